@@ -1,0 +1,234 @@
+"""One vehicle's CFS-DMPC planner: lines 4-7 of Algorithm 1 for vehicle i.
+
+Each replanning resamples the neighbours' broadcast plans at the current time, convexifies the
+collision constraints around the previous plan (eq. (8), the convex feasible set), solves the QP and
+broadcasts the result. One CFS iteration per replanning by default, as in the paper: each iterate
+satisfies the original non-convex constraints, so stopping early is safe. A QP that OSQP does not
+report ``solved`` never reaches the vehicle: the previous plan, shifted and braked along, is used
+instead and the status is recorded.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .geometry import Array, headings_along, signed_distance
+from .params import PlannerParams
+from .plans import Plan, resample, shift_rows
+from .qp import QPSolution, VehicleQP
+from .reference import Path, Route
+
+A_BRAKE = 5.0  # deceleration along the previous plan in a fallback [m/s^2], the controller's limit
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """Another road user as the ego sees it: a broadcast (or predicted) plan and its footprint.
+
+    ``heading`` [rad] is its reported heading, used where its plan does not move. ``l``/``w``
+    default to the planner's rectangle.
+    """
+
+    id: str
+    plan: Plan
+    position: Array
+    heading: float
+    l: float | None = None
+    w: float | None = None
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one replanning of one vehicle."""
+
+    plan: Plan
+    status: str  # OSQP's status; "fallback: <status>" when the fallback plan was used
+    fallback: bool
+    cfs_iterations: int
+    osqp_iterations: int
+    planning_seconds: float  # everything from receiving plans to returning the new plan
+    solver_seconds: float  # wall time of OSQP's update + solve
+    objective: float  # J in world coordinates without its constant term
+    active_constraints: int
+    neighbours: tuple[str, ...]
+    clearance: dict[str, float] = field(default_factory=dict)  # min_h phi at the new plan [m]
+
+
+def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float) -> Plan:
+    """The previous plan resampled at ``t`` and braked along at ``A_BRAKE`` from speed ``v``."""
+    T_s = previous.T_s
+    pts = previous.at(t, H)
+    pts = pts - pts[0] + x_c
+    tau = T_s * np.arange(H)
+    travelled = np.where(tau < v / A_BRAKE, v * tau - 0.5 * A_BRAKE * tau**2, v**2 / (2 * A_BRAKE))
+    if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
+        return Plan(np.repeat(x_c[None], H, axis=0), t, T_s)
+    return Plan(Path(pts, extend=True).at(travelled)[0], t, T_s)
+
+
+def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
+    """J of problem (Eq_DCFS_opt) without the constant 1/2 c_o x_ref' x_ref, world coordinates."""
+    acc = x[2:] - 2 * x[1:-1] + x[:-2]
+    return float(
+        0.5 * p.c_o * np.sum(x * x)
+        - p.c_o * np.sum(x * x_ref)
+        + 0.5 * p.c_a * np.sum(acc * acc)
+        + p.c_s * np.sum(s * s)
+    )
+
+
+class VehiclePlanner:
+    """The planner of one vehicle; it keeps its previous plan, duals and desired speed."""
+
+    def __init__(self, vid: str, params: PlannerParams, route: Route, v_des: float,
+                 initial_plan: Plan, capacity: int) -> None:
+        self.id = vid
+        self.p = params
+        self.route = route
+        self.v_des_original = v_des
+        self.v_des = v_des
+        self.plan = initial_plan
+        self._capacity = max(1, min(capacity, params.max_neighbours))
+        self._qp = self._build_qp()
+        self._slots: tuple[str, ...] = ()
+        self._y: Array | None = None
+        self._y_t0 = initial_plan.t0
+        self.replannings = 0
+        self.last_clearance: dict[str, float] = {}
+
+    def _build_qp(self) -> VehicleQP:
+        p = self.p
+        return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, self._capacity,
+                         road=self.route.lateral_bounds is not None)
+
+    def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
+        """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order."""
+        if not others:
+            return []
+        d = np.array([np.hypot(*(o.position - x_c)) for o in others])
+        order = np.argsort(d, kind="stable")
+        near = [others[k] for k in order[: self.p.max_neighbours] if d[k] <= self.p.sensing_radius]
+        return sorted(near, key=lambda o: o.id)
+
+    def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle]) -> PlanResult:
+        """Plan from ``x_c`` [m] at time ``t`` [s] against the ``others``' plans."""
+        start = time.perf_counter()
+        p, H = self.p, self.p.H
+        x_c = np.asarray(x_c, dtype=float)
+        neigh = self.select_neighbours(x_c, others)
+        if len(neigh) > self._capacity:
+            self._capacity = min(p.max_neighbours, max(len(neigh), 2 * self._capacity))
+            self._qp, self._y = self._build_qp(), None
+        M = len(neigh)
+        cap = self._capacity
+        x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
+        # neighbours at the ego's plan times, with their headings and footprints
+        obs = np.zeros((cap, H, 2))
+        theta = np.zeros((cap, H))
+        half_l = np.full((cap, 1), p.l)
+        half_w = np.full((cap, 1), p.w)
+        active = np.zeros(cap, dtype=bool)
+        active[:M] = True
+        if M:
+            shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
+            if all(len(o.plan.points) == H for o in neigh):
+                obs[:M] = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
+            else:
+                obs[:M] = np.stack([o.plan.at(t, H) for o in neigh])
+            theta[:M] = headings_along(obs[:M], np.array([o.heading for o in neigh]))
+            half_l[:M, 0] = [p.l if o.l is None else o.l for o in neigh]
+            half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
+        # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
+        x_k = self.plan.at(t, H)
+        ids = tuple(o.id for o in neigh)
+        warm_y = self._shifted_duals(t) if ids == self._slots else None
+        self._slots = ids
+        origin = x_c
+        solved: QPSolution | None = None
+        status, osqp_iters, solver_s, cfs_iters = "", 0, 0.0, 0
+        for it in range(1, p.max_cfs_iter + 1):
+            cfs_iters = it
+            sd, grad = signed_distance(x_k[None], obs, theta, half_l, half_w)
+            phi = sd - p.r
+            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - phi
+            sol = self._qp.solve(x_ref - origin, grad, bound, active, *self._road_rows(x_k, origin),
+                                 warm_x=x_k - origin, warm_y=warm_y)
+            osqp_iters += sol.iterations
+            solver_s += sol.solve_seconds
+            status = sol.status
+            if status != "solved":
+                break
+            solved, x_new = sol, sol.x + origin
+            moved = float(np.max(np.abs(x_new - x_k)))
+            x_k, warm_y = x_new, sol.y
+            if moved < p.cfs_tol:
+                break
+        self.replannings += 1
+        if solved is not None:  # a failed later CFS iteration keeps the last feasible iterate
+            plan = Plan(x_k, t, p.T_s)
+            self._y, self._y_t0 = solved.y, t
+            s = solved.s
+            fell_back = False
+            status = "solved"
+        else:
+            plan = fallback_plan(self.plan, t, H, x_c, v)
+            self._y, self._slots = None, ()
+            s = np.zeros(2)
+            status, fell_back = f"fallback: {status}", True
+        self.plan = plan
+        clearance, n_active = {}, 0
+        if M:
+            sd_new, _ = signed_distance(plan.points[None], obs[:M], theta[:M], half_l[:M],
+                                        half_w[:M])
+            phi_new = sd_new - p.r
+            clearance = {o.id: float(c) for o, c in zip(neigh, phi_new.min(axis=1), strict=True)}
+            n_active = int(np.sum(phi_new < 1e-3))
+        self.last_clearance = clearance
+        return PlanResult(
+            plan=plan,
+            status=status,
+            fallback=fell_back,
+            cfs_iterations=cfs_iters,
+            osqp_iterations=osqp_iters,
+            planning_seconds=time.perf_counter() - start,
+            solver_seconds=solver_s,
+            objective=objective(plan.points, s, x_ref, p),
+            active_constraints=n_active,
+            neighbours=ids,
+            clearance=clearance,
+        )
+
+    def _shifted_duals(self, t: float) -> Array | None:
+        """The last duals moved forward by the steps elapsed since they were computed."""
+        if self._y is None:
+            return None
+        H, cap = self.p.H, self._capacity
+        k = int(round((t - self._y_t0) / self.p.T_s))
+        y = self._y.copy()
+        q = self._qp
+        col = y[q.row_collision : q.row_road].reshape(cap, H).T
+        y[q.row_collision : q.row_road] = shift_rows(col, k).T.ravel()
+        if q.road:
+            y[q.row_road :] = shift_rows(y[q.row_road :], k)
+        return y
+
+    def _road_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
+        """Corridor rows linearised at the current iterate's projection on the path."""
+        if self.route.lateral_bounds is None:
+            return None, None, None
+        lo, hi = self.route.lateral_bounds
+        s, _ = self.route.path.project(x_k)
+        foot, tangent = self.route.path.at(s)
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        c = np.einsum("hd,hd->h", normal, foot - origin)
+        return normal, c + lo, c + hi
+
+
+def straight_plan(x_c: Array, heading: float, v: float, t0: float, T_s: float, H: int) -> Plan:
+    """A constant-velocity plan along ``heading``: the initial broadcast before any replanning."""
+    step = v * T_s * np.array([np.cos(heading), np.sin(heading)])
+    return Plan(np.asarray(x_c, dtype=float) + np.arange(H)[:, None] * step, t0, T_s)
+

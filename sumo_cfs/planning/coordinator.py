@@ -1,0 +1,151 @@
+"""One replanning round for a set of vehicles: the V2V exchange of Algorithm 1.
+
+Update orders:
+- ``sequential`` (default, Gauss-Seidel): in a fixed order each vehicle plans against the plans its
+  neighbours have broadcast so far, including those broadcast earlier in this round. The published
+  simulation runs this way and the paper's outcomes depend on it. The order is the paper's priority
+  order (:func:`~sumo_cfs.planning.deadlock.priority_order` on the vehicles' offsets from their
+  references when they are taken over): the front vehicle first, then the one nearer its reference,
+  then the one left of its reference. Whoever plans first in a symmetric situation takes the
+  contested space, so a sweep by vehicle number would let the numbering decide; in priority order
+  the crossing's vehicle 2 (merging from the left) plans first and crosses first, as in the paper,
+  whatever the vehicles are called.
+- ``synchronous`` (Jacobi, Algorithm 1 read literally): every vehicle plans against the plans of the
+  previous round, as parallel vehicles with stale messages would. In the crossing both vehicles
+  then plan into the middle lane in the same round; see the tests for what follows.
+
+This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner, straight_plan
+from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
+from .geometry import Array
+from .params import PlannerParams
+from .plans import Plan
+from .reference import Route
+
+
+@dataclass(frozen=True)
+class VehicleInput:
+    """A controlled vehicle's measured state at the start of a round."""
+
+    position: Array  # centre [m]
+    heading: float  # [rad, counter-clockwise from +x]
+    speed: float  # [m/s]
+
+
+@dataclass(frozen=True)
+class DeadlockEvent:
+    """A desired-speed change: ``detected`` (deadlock broken by a new speed) or ``restored``."""
+
+    vehicle: str
+    kind: str
+    v_des: float
+    mean_d: float
+
+
+@dataclass(frozen=True)
+class RoundResult:
+    t: float
+    results: dict[str, PlanResult]
+    deadlock_events: list[DeadlockEvent]
+    consensus: bool  # every plan reaches its reference without a planned collision
+
+
+class Coordinator:
+    """Holds every controlled vehicle's planner and its last broadcast plan."""
+
+    def __init__(self, params: PlannerParams) -> None:
+        self.p = params
+        self.planners: dict[str, VehiclePlanner] = {}  # in sweep (priority) order
+        self._rank_keys: dict[str, Candidate] = {}
+
+    def add(self, vid: str, route: Route, v_des: float, state: VehicleInput, t: float,
+            initial_plan: Plan | None = None, capacity: int | None = None) -> None:
+        """Take a vehicle under control; its first broadcast is a straight constant-speed plan."""
+        p = self.p
+        plan = initial_plan or straight_plan(state.position, state.heading, state.speed, t, p.T_s,
+                                             p.H)
+        cap = capacity if capacity is not None else max(1, len(self.planners))
+        self.planners[vid] = VehiclePlanner(vid, p, route, v_des, plan, cap)
+        pos = np.asarray(state.position, dtype=float)
+        s, offset = route.path.project(pos[None])
+        self._rank_keys[vid] = Candidate(vid, pos, route.path.at(s)[1][0], float(offset[0]),
+                                         frozenset())
+        order = priority_order(list(self._rank_keys.values()), 2 * p.l, p.epsilon_2)
+        self.planners = {v: self.planners[v] for v in order}
+
+    def remove(self, vid: str) -> None:
+        self.planners.pop(vid, None)
+        self._rank_keys.pop(vid, None)
+
+    def plans(self) -> dict[str, Plan]:
+        return {vid: pl.plan for vid, pl in self.planners.items()}
+
+    def round(self, t: float, states: dict[str, VehicleInput],
+              external: list[Obstacle] | None = None) -> RoundResult:
+        """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
+
+        ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
+        plans); they enter each QP exactly like a neighbour's broadcast plan.
+        """
+        events = self._deadlocks(t, states)
+        external = external or []
+        snapshot = {vid: self._as_obstacle(vid, states) for vid in self.planners}
+        results: dict[str, PlanResult] = {}
+        for vid, planner in self.planners.items():
+            others = [o for j, o in snapshot.items() if j != vid] + external
+            st = states[vid]
+            res = planner.replan(t, st.position, st.speed, others)
+            results[vid] = res
+            if self.p.update_order == "sequential":
+                snapshot[vid] = self._as_obstacle(vid, states)
+        consensus = all(
+            pl.route.reached(pl.plan.points[-self.p.n :], self.p.epsilon_2)
+            and min(results[v].clearance.values(), default=0.0) >= -1e-6
+            for v, pl in self.planners.items()
+        )
+        return RoundResult(t, results, events, consensus)
+
+    def _as_obstacle(self, vid: str, states: dict[str, VehicleInput]) -> Obstacle:
+        st = states[vid]
+        return Obstacle(vid, self.planners[vid].plan, np.asarray(st.position), st.heading)
+
+    def _deadlocks(self, t: float, states: dict[str, VehicleInput]) -> list[DeadlockEvent]:
+        """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks."""
+        p = self.p
+        events: list[DeadlockEvent] = []
+        cands: list[Candidate] = []
+        for vid, pl in self.planners.items():
+            if pl.replannings == 0:  # the initial straight plan would pass the test trivially
+                continue
+            end = pl.plan.points[-p.n :]
+            d = pl.route.deadlock_distances(end)
+            if pl.v_des != pl.v_des_original:
+                x_c = np.asarray(states[vid].position)[None]
+                on_ref = abs(pl.route.deadlock_distances(x_c)[0]) < p.epsilon_2 \
+                    if pl.route.deadlock_point is None else True
+                if on_ref and pl.route.reached(end, p.epsilon_2):
+                    pl.v_des = pl.v_des_original
+                    events.append(DeadlockEvent(vid, "restored", pl.v_des, float(np.mean(d))))
+                continue
+            if is_deadlocked(d, p.epsilon_1, p.epsilon_2):
+                pos = np.asarray(states[vid].position, dtype=float)
+                s, _ = pl.route.path.project(pos[None])
+                _, tangent = pl.route.path.at(s)
+                cands.append(Candidate(
+                    vid, pos, tangent[0], float(np.mean(d)),
+                    frozenset(j for j, c in pl.last_clearance.items() if c < p.deadlock_margin),
+                ))
+        factors = speed_factors(cands, p.deadlock_gain, car_length=2 * p.l, tie_tol=p.epsilon_2)
+        for c in cands:
+            pl = self.planners[c.id]
+            pl.v_des = pl.v_des_original * factors[c.id]
+            events.append(DeadlockEvent(c.id, "detected", pl.v_des, c.mean_d))
+        return events

@@ -1,0 +1,388 @@
+"""ORCA: optimal reciprocal collision avoidance for holonomic disc agents (a CFS-DMPC baseline).
+
+Van den Berg, Guy, Lin, Manocha, "Reciprocal n-body collision avoidance", ISRR 2011. Each agent
+A, for every neighbour B, takes the smallest change ``u`` of the relative velocity that leaves
+the truncated velocity obstacle ``VO^tau_{A|B}`` and claims half of it: the permitted velocities
+form the half-plane ``ORCA^tau_{A|B} = {v : (v - (v_A + u/2)) . n >= 0}``, with ``n`` the outward
+normal of the obstacle at ``v_A - v_B + u``. The new velocity is the one closest to ``v_pref``
+inside all half-planes and the ``max_speed`` disc (a 2-D incremental linear program); if there is
+none, the one that violates the half-planes least (a 3-D linear program). The structure, the
+special cases and the tie rules follow the RVO2 library (``Agent::computeNewVelocity``,
+``linearProgram1/2/3``), so results match it up to float precision.
+
+A half-plane is stored as a directed line (``OrcaLine``): a point on it and a unit direction; the
+permitted side is on its left, ``det(direction, v - point) >= 0``, i.e. ``n`` is ``direction``
+turned +90 degrees.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+Vec = tuple[float, float]
+
+#: Parallel-line tolerance of RVO2 (``RVO_EPSILON``), on the sine of the angle between lines.
+EPSILON = 1e-5
+
+
+@dataclass(frozen=True)
+class OrcaParams:
+    """Parameters shared by all agents (homogeneous discs).
+
+    radius           safety radius r of every disc; two agents collide below 2 r [m]
+    time_horizon     tau: velocities are made collision-free for this long [s]
+    neighbour_dist   neighbours farther than this (centre to centre) are ignored [m]
+    max_neighbours   only the nearest this many neighbours give half-planes
+    max_speed        radius of the disc of admissible velocities [m/s]
+    """
+
+    radius: float = 3.0
+    time_horizon: float = 2.0
+    neighbour_dist: float = 15.0
+    max_neighbours: int = 10
+    max_speed: float = 10.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "radius": self.radius > 0,
+            "time_horizon": self.time_horizon > 0,
+            "neighbour_dist": self.neighbour_dist > 0,
+            "max_neighbours": self.max_neighbours >= 0,
+            "max_speed": self.max_speed > 0,
+        }
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"invalid ORCA parameter(s): {', '.join(bad)}")
+
+
+class OrcaLine(NamedTuple):
+    """A half-plane of permitted velocities: the left side of the directed line."""
+
+    point: Vec
+    direction: Vec  # unit length
+
+    @classmethod
+    def from_normal(cls, point: ArrayLike, n: ArrayLike) -> OrcaLine:
+        """The half-plane ``{v : (v - point) . n >= 0}`` (``n`` need not be unit)."""
+        nx, ny = (float(c) for c in np.asarray(n, dtype=float))
+        norm = math.hypot(nx, ny)
+        px, py = (float(c) for c in np.asarray(point, dtype=float))
+        return cls((px, py), (ny / norm, -nx / norm))
+
+    def violation(self, v: ArrayLike) -> float:
+        """Signed distance of ``v`` outside the half-plane (<= 0 when ``v`` satisfies it)."""
+        vx, vy = (float(c) for c in np.asarray(v, dtype=float))
+        return _det(self.direction, (self.point[0] - vx, self.point[1] - vy))
+
+
+def _det(a: Vec, b: Vec) -> float:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+# --------------------------------------------------------------------------------------------
+# Linear programs (RVO2 linearProgram1/2/3)
+# --------------------------------------------------------------------------------------------
+
+
+def linear_program1(
+    lines: Sequence[OrcaLine],
+    line_no: int,
+    radius: float,
+    opt_velocity: Vec,
+    direction_opt: bool,
+) -> Vec | None:
+    """Best point on line ``line_no`` inside the disc and the half-planes of lines before it.
+
+    With ``direction_opt`` the objective is to go as far as possible along the unit vector
+    ``opt_velocity``; otherwise to be as close as possible to it. ``None`` if the segment of the
+    line left by the disc and the earlier half-planes is empty.
+    """
+    (px, py), (dx, dy) = lines[line_no]
+    dot = px * dx + py * dy
+    discriminant = dot * dot + radius * radius - (px * px + py * py)
+    if discriminant < 0.0:
+        return None  # the max-speed disc lies wholly outside this line's half-plane
+    sqrt_disc = math.sqrt(discriminant)
+    t_left = -dot - sqrt_disc
+    t_right = -dot + sqrt_disc
+
+    for i in range(line_no):
+        (qx, qy), (ex, ey) = lines[i]
+        denominator = dx * ey - dy * ex  # det(d_lineNo, d_i)
+        numerator = ex * (py - qy) - ey * (px - qx)  # det(d_i, p_lineNo - p_i)
+        if abs(denominator) <= EPSILON:
+            if numerator < 0.0:
+                return None  # (almost) parallel, and line_no lies outside half-plane i
+            continue
+        t = numerator / denominator
+        if denominator >= 0.0:
+            t_right = min(t_right, t)  # line i bounds line_no on the right
+        else:
+            t_left = max(t_left, t)  # line i bounds line_no on the left
+        if t_left > t_right:
+            return None
+
+    if direction_opt:
+        t = t_right if opt_velocity[0] * dx + opt_velocity[1] * dy > 0.0 else t_left
+    else:
+        t = dx * (opt_velocity[0] - px) + dy * (opt_velocity[1] - py)
+        t = min(max(t, t_left), t_right)
+    return (px + t * dx, py + t * dy)
+
+
+def linear_program2(
+    lines: Sequence[OrcaLine],
+    radius: float,
+    opt_velocity: ArrayLike,
+    direction_opt: bool = False,
+) -> tuple[int, Vec]:
+    """The 2-D LP: the velocity closest to ``opt_velocity`` (``v_pref``) in all half-planes.
+
+    Seidel-style incremental: whenever the current optimum violates a half-plane, the new one
+    lies on its line (``linear_program1``). Returns ``(k, v)``: ``k == len(lines)`` on success;
+    otherwise ``k`` is the first line that could not be satisfied and ``v`` the optimum of
+    lines ``0..k-1`` (the starting point for ``linear_program3``).
+    """
+    ox, oy = (float(c) for c in np.asarray(opt_velocity, dtype=float))
+    opt: Vec = (ox, oy)
+    if direction_opt:
+        result = (ox * radius, oy * radius)  # opt is a unit direction here
+    elif ox * ox + oy * oy > radius * radius:
+        norm = math.hypot(ox, oy)
+        result = (ox / norm * radius, oy / norm * radius)
+    else:
+        result = opt
+
+    for i, ((px, py), (dx, dy)) in enumerate(lines):
+        if dx * (py - result[1]) - dy * (px - result[0]) > 0.0:  # result violates line i
+            new = linear_program1(lines, i, radius, opt, direction_opt)
+            if new is None:
+                return i, result
+            result = new
+    return len(lines), result
+
+
+def linear_program3(
+    lines: Sequence[OrcaLine],
+    num_obst_lines: int,
+    begin_line: int,
+    radius: float,
+    result: ArrayLike,
+) -> Vec:
+    """The 3-D LP used when the 2-D one is infeasible: minimise the largest violation.
+
+    Finds the velocity in the max-speed disc that minimises ``max_i det(d_i, p_i - v)`` over
+    the agent lines (lines before ``num_obst_lines`` stay hard constraints), by incrementally
+    solving, for each line still violated more than the current optimum, a 2-D LP on the
+    bisectors between it and the earlier lines. ``result`` is the output of
+    ``linear_program2`` and ``begin_line`` the line it failed on.
+    """
+    rx, ry = (float(c) for c in np.asarray(result, dtype=float))
+    res: Vec = (rx, ry)
+    distance = 0.0
+    for i in range(begin_line, len(lines)):
+        (pix, piy), (dix, diy) = lines[i]
+        if dix * (piy - res[1]) - diy * (pix - res[0]) <= distance:
+            continue
+        proj_lines: list[OrcaLine] = list(lines[:num_obst_lines])
+        for j in range(num_obst_lines, i):
+            (pjx, pjy), (djx, djy) = lines[j]
+            determinant = dix * djy - diy * djx
+            if abs(determinant) <= EPSILON:
+                if dix * djx + diy * djy > 0.0:
+                    continue  # parallel, same direction: line i already dominates
+                point = (0.5 * (pix + pjx), 0.5 * (piy + pjy))  # opposite: the midline
+            else:
+                s = (djx * (piy - pjy) - djy * (pix - pjx)) / determinant
+                point = (pix + s * dix, piy + s * diy)
+            bx, by = djx - dix, djy - diy
+            norm = math.hypot(bx, by)
+            proj_lines.append(OrcaLine(point, (bx / norm, by / norm)))
+
+        # Go as far as possible along the inward normal of line i.
+        k, new = linear_program2(proj_lines, radius, (-diy, dix), direction_opt=True)
+        if k == len(proj_lines):
+            res = new
+        # else: float round-off (the previous result is feasible by construction); keep it.
+        distance = dix * (piy - res[1]) - diy * (pix - res[0])
+    return res
+
+
+# --------------------------------------------------------------------------------------------
+# ORCA half-planes and the per-step velocity update
+# --------------------------------------------------------------------------------------------
+
+
+def neighbours(positions: Array, params: OrcaParams) -> list[list[int]]:
+    """Per agent, the indices of its neighbours: strictly within ``neighbour_dist``, nearest
+    first (ties by index), at most ``max_neighbours`` of them."""
+    n_agents = positions.shape[0]
+    diff = positions[None, :, :] - positions[:, None, :]
+    dist_sq = np.einsum("ijk,ijk->ij", diff, diff)
+    range_sq = params.neighbour_dist**2
+    out: list[list[int]] = []
+    for i in range(n_agents):
+        cand = [j for j in range(n_agents) if j != i and dist_sq[i, j] < range_sq]
+        cand.sort(key=lambda j: (dist_sq[i, j], j))
+        out.append(cand[: params.max_neighbours])
+    return out
+
+
+def orca_line(
+    i: int,
+    j: int,
+    rel_position: Vec,
+    rel_velocity: Vec,
+    velocity: Vec,
+    combined_radius: float,
+    tau: float,
+    dt: float,
+) -> OrcaLine:
+    """``ORCA^tau_{A|B}`` for agent ``A = i`` against ``B = j``.
+
+    ``rel_position = p_B - p_A``, ``rel_velocity = v_A - v_B``, ``velocity = v_A``. ``u`` is the
+    vector from ``v_A - v_B`` to the nearest point on the boundary of ``VO^tau_{A|B}`` (the
+    cut-off disc of centre ``(p_B - p_A)/tau`` and radius ``combined_radius/tau``, or one of the
+    two legs); ``n`` is the boundary's outward normal there. Already overlapping agents use the
+    cut-off disc for ``tau = dt`` instead, so they separate within one step (as RVO2 does).
+    """
+    px, py = rel_position
+    vx, vy = rel_velocity
+    dist_sq = px * px + py * py
+    r_sq = combined_radius * combined_radius
+
+    if dist_sq > r_sq:
+        inv_tau = 1.0 / tau
+        wx, wy = vx - inv_tau * px, vy - inv_tau * py  # from cut-off centre to v_A - v_B
+        w_len_sq = wx * wx + wy * wy
+        dot1 = wx * px + wy * py
+        if dot1 < 0.0 and dot1 * dot1 > r_sq * w_len_sq:
+            # Nearest boundary point is on the cut-off circle.
+            w_len = math.sqrt(w_len_sq)
+            ux_, uy_ = wx / w_len, wy / w_len
+            direction = (uy_, -ux_)
+            scale = combined_radius * inv_tau - w_len
+            u = (scale * ux_, scale * uy_)
+        else:
+            # Nearest boundary point is on a leg; the left one if w is left of p_B - p_A
+            # (an exact tie, det = 0, takes the right leg as RVO2 does).
+            leg = math.sqrt(dist_sq - r_sq)
+            if px * wy - py * wx > 0.0:
+                direction = (
+                    (px * leg - py * combined_radius) / dist_sq,
+                    (px * combined_radius + py * leg) / dist_sq,
+                )
+            else:
+                direction = (
+                    -(px * leg + py * combined_radius) / dist_sq,
+                    -(-px * combined_radius + py * leg) / dist_sq,
+                )
+            dot2 = vx * direction[0] + vy * direction[1]
+            u = (dot2 * direction[0] - vx, dot2 * direction[1] - vy)
+    else:
+        inv_dt = 1.0 / dt
+        wx, wy = vx - inv_dt * px, vy - inv_dt * py
+        w_len = math.hypot(wx, wy)
+        if w_len > 0.0:
+            ux_, uy_ = wx / w_len, wy / w_len
+        else:
+            # Degenerate (RVO2 divides by zero): v_A - v_B == (p_B - p_A)/dt, only possible for
+            # coincident agents at equal velocity. Push apart along x; the lower index goes -x,
+            # so the two half-planes are reciprocal.
+            ux_, uy_ = (-1.0, 0.0) if i < j else (1.0, 0.0)
+        direction = (uy_, -ux_)
+        scale = combined_radius * inv_dt - w_len
+        u = (scale * ux_, scale * uy_)
+
+    point = (velocity[0] + 0.5 * u[0], velocity[1] + 0.5 * u[1])
+    return OrcaLine(point, direction)
+
+
+def orca_velocities(
+    positions: ArrayLike,
+    velocities: ArrayLike,
+    pref_velocities: ArrayLike,
+    params: OrcaParams,
+    dt: float,
+) -> Array:
+    """New velocity of every agent, ``(N, 2)`` [m/s], from positions, current velocities and
+    preferred velocities ``v_pref`` (all ``(N, 2)``).
+
+    All agents are updated from the same snapshot (synchronous, as in RVO2's ``doStep``); the
+    caller then moves them by ``v dt``. ``dt`` [s] is the step, used for overlapping pairs.
+    Deterministic: no randomness, and ties are broken by agent index.
+    """
+    if not dt > 0:
+        raise ValueError(f"dt must be positive, got {dt}")
+    pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+    vel = np.asarray(velocities, dtype=float).reshape(-1, 2)
+    pref = np.asarray(pref_velocities, dtype=float).reshape(-1, 2)
+    if not (pos.shape == vel.shape == pref.shape):
+        raise ValueError("positions, velocities and pref_velocities must all be (N, 2)")
+
+    combined_radius = 2.0 * params.radius
+    pos_l = pos.tolist()
+    vel_l = vel.tolist()
+    out = np.empty_like(pos)
+    for i, nbrs in enumerate(neighbours(pos, params)):
+        pa, va = pos_l[i], vel_l[i]
+        lines = [
+            orca_line(
+                i,
+                j,
+                (pos_l[j][0] - pa[0], pos_l[j][1] - pa[1]),
+                (va[0] - vel_l[j][0], va[1] - vel_l[j][1]),
+                (va[0], va[1]),
+                combined_radius,
+                params.time_horizon,
+                dt,
+            )
+            for j in nbrs
+        ]
+        k, v = linear_program2(lines, params.max_speed, pref[i])
+        if k < len(lines):
+            v = linear_program3(lines, 0, k, params.max_speed, v)
+        out[i] = v
+    return out
+
+
+def pref_velocity_to_goal(
+    positions: ArrayLike,
+    goals: ArrayLike,
+    v_des: float | ArrayLike,
+    dt: float,
+    bias_angle: float = 0.0,
+) -> Array:
+    """Preferred velocity ``v_pref`` ``(N, 2)`` [m/s]: towards the goal at speed ``v_des``,
+    slowed to ``distance/dt`` near it so that one step of ``dt`` lands exactly on the goal (zero
+    at the goal).
+
+    ``bias_angle`` [rad] turns the cruising ``v_pref`` (not the final, landing step) clockwise:
+    a deterministic "keep right" bias. ORCA deadlocks in exactly symmetric encounters (head-on,
+    circle swaps): the relative velocity then points straight at the velocity obstacle's
+    centre, whose nearest boundary point is straight behind it, so agents only brake. RVO2's
+    examples break such symmetry by randomly perturbing ``v_pref``; a small bias does it
+    without randomness.
+    """
+    if not dt > 0:
+        raise ValueError(f"dt must be positive, got {dt}")
+    pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+    to_goal = np.asarray(goals, dtype=float).reshape(-1, 2) - pos
+    dist = np.linalg.norm(to_goal, axis=1)
+    v = np.broadcast_to(np.asarray(v_des, dtype=float), dist.shape)
+    speed = np.minimum(v, dist / dt)
+    scale = np.divide(speed, dist, out=np.zeros_like(dist), where=dist > 0)
+    pref = to_goal * scale[:, None]
+    if bias_angle != 0.0:
+        c, s = math.cos(bias_angle), math.sin(bias_angle)
+        cruising = dist / dt > v
+        rotated = np.column_stack((c * pref[:, 0] + s * pref[:, 1], c * pref[:, 1] - s * pref[:, 0]))
+        pref = np.where(cruising[:, None], rotated, pref)
+    return pref

@@ -1,0 +1,83 @@
+"""Parameters of CFS-DMPC, named as in the paper (Zhou & Liu, ICRA 2021, Algorithm 1).
+
+Defaults reproduce the published implementation's effective cost, so results compare number for
+number: ``c_o = 2``, ``c_a = 11`` on raw second differences (``x^{h+1} - 2 x^h + x^{h-1}``, not
+divided by ``T_s^2``), ``c_s = 50``, ``r = 3``, ``l = 1.9``, ``w = 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Everything one vehicle's planner needs; units are SI throughout.
+
+    H          planning horizon [steps]
+    T_s        sampling time of a plan: plan point h is at time t0 + (h - 1) T_s [s]
+    T_r        replanning period [s]
+    c_o        weight of the deviation from the reference [1/m^2]
+    c_a        weight of the raw second differences of the plan [1/m^2]
+    c_s        weight of the start slack s, x^1 = x^c + s [1/m^2]
+    r          radius of the ego circle kept out of the others' rectangles [m]
+    l, w       half-length and half-width of the others' rectangles [m]
+    n          number of final plan points the deadlock test looks at
+    epsilon_1  deadlock test: spread of their distances to the reference at most this [m]
+    epsilon_2  deadlock test: mean distance to the reference at least this [m]
+    deadlock_gain     speed added per lower-priority vehicle when a deadlock is broken [x v_des]
+    deadlock_margin   a neighbour whose clearance phi along the plan is below this takes part in
+                      the ego's deadlock [m]
+    max_cfs_iter      CFS iterations per replanning (the paper: 1; every iterate is feasible)
+    cfs_tol           stop CFS iterating when the plan moves less than this [m]
+    sensing_radius    neighbours farther than this (centre to centre) are ignored [m]
+    max_neighbours    QP rows are sized for this many neighbours; the nearest are kept
+    update_order      ``sequential`` (Gauss-Seidel) or ``synchronous`` (Jacobi) rounds
+    """
+
+    H: int = 20
+    T_s: float = 0.1
+    T_r: float = 0.1
+    c_o: float = 2.0
+    c_a: float = 11.0
+    c_s: float = 50.0
+    r: float = 3.0
+    l: float = 1.9
+    w: float = 1.0
+    n: int = 5
+    epsilon_1: float = 0.01
+    epsilon_2: float = 0.2
+    deadlock_gain: float = 0.5
+    deadlock_margin: float = 3.0
+    max_cfs_iter: int = 1
+    cfs_tol: float = 1e-3
+    sensing_radius: float = math.inf
+    max_neighbours: int = 8
+    update_order: Literal["sequential", "synchronous"] = "sequential"
+
+    def __post_init__(self) -> None:
+        checks = {
+            "H": self.H >= 3,
+            "T_s": self.T_s > 0,
+            "T_r": self.T_r > 0,
+            "c_o": self.c_o > 0,
+            "c_a": self.c_a >= 0,
+            "c_s": self.c_s > 0,
+            "r": self.r > 0,
+            "l": self.l > 0,
+            "w": self.w > 0,
+            "n": 1 <= self.n <= self.H,
+            "epsilon_1": self.epsilon_1 >= 0,
+            "epsilon_2": self.epsilon_2 >= 0,
+            "deadlock_gain": self.deadlock_gain >= 0,
+            "max_cfs_iter": self.max_cfs_iter >= 1,
+            "cfs_tol": self.cfs_tol > 0,
+            "sensing_radius": self.sensing_radius > 0,
+            "max_neighbours": self.max_neighbours >= 1,
+            "update_order": self.update_order in ("sequential", "synchronous"),
+        }
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"invalid planner parameter(s): {', '.join(bad)}")

@@ -1,0 +1,56 @@
+"""Broadcast plans: a trajectory with the time stamp of its first point, and its resampling.
+
+A plan ``points`` (H, 2) holds the planned centre positions at times ``t0 + (h - 1) T_s``. A plan
+received at time ``t`` is resampled at ``t + (h - 1) T_s``: it is shifted by ``(t - t0) / T_s`` steps,
+which is the ``ceil(T_r / T_s)``-step shift of the published code whenever ``T_r`` is a multiple of
+``T_s`` and a linear interpolation otherwise (a plan made ``T_r = 0.02 s`` ago moves 0.02 s on,
+not a whole ``T_s``). Past its end the plan is extended with its last velocity, never with its last
+point: padding with the last point would zero the neighbour's velocity at the horizon's end and
+turn its rectangle sideways.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import Array
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A vehicle's broadcast trajectory: ``points`` [m] (H, 2) from time ``t0`` [s], spaced ``T_s``."""
+
+    points: Array
+    t0: float
+    T_s: float
+
+    def at(self, t: float, H: int | None = None) -> Array:
+        """The plan resampled at ``t + (h - 1) T_s`` for h = 1..H (default: its own length)."""
+        return resample(self.points, (t - self.t0) / self.T_s, H or len(self.points))
+
+
+def resample(points: Array, shift: float | Array, H: int) -> Array:
+    """``points`` (..., K, 2) evaluated at fractional indices ``shift + 0..H-1``, extrapolated linearly.
+
+    ``shift`` is a scalar or one per leading index. Indices before 0 extrapolate with the first
+    segment's velocity, past K-1 with the last one's.
+    """
+    K = points.shape[-2]
+    if K == 1:
+        return np.repeat(points, H, axis=-2).astype(float)
+    idx = np.asarray(shift, dtype=float)[..., None] + np.arange(H, dtype=float)  # (..., H)
+    lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
+    frac = (idx - lo)[..., None]
+    p0 = np.take_along_axis(points, lo[..., None], axis=-2)
+    p1 = np.take_along_axis(points, lo[..., None] + 1, axis=-2)
+    return p0 + frac * (p1 - p0)
+
+
+def shift_rows(values: Array, steps: int) -> Array:
+    """Shift per-step rows ``values`` (H, ...) by ``steps`` towards the start, repeating the last."""
+    if steps <= 0:
+        return values.copy()
+    steps = min(steps, len(values) - 1)
+    return np.concatenate([values[steps:], np.repeat(values[-1:], steps, axis=0)], axis=0)

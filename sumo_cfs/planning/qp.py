@@ -1,0 +1,166 @@
+"""The per-vehicle QP of problem (Eq_DCFS_opt), built once and updated every replanning.
+
+Variables ``z = [x^1; ...; x^H; s]`` (2H + 2), in a frame translated to the vehicle's current
+position ``x^c`` (OSQP's relative tolerance scales with |x|, so world coordinates of kilometres
+would loosen it). The objective is
+
+    J = 1/2 c_o ||x - x_ref||^2 + 1/2 c_a ||A x||^2 + c_s ||s||^2
+
+with ``A`` the raw second difference ``x^{h+1} - 2 x^h + x^{h-1}`` over h = 2..H-1. The rows are
+
+    x^1 - s = x^c                                   (2 rows, the start constraint)
+    grad(phi)^T x^h >= grad(phi)^T x^h(k) - phi     (one per neighbour slot and step: eq. (8))
+    lo_h <= n_h^T x^h <= hi_h                        (one per step, optional road corridor)
+
+The sparsity pattern is fixed by H and the neighbour capacity; unused neighbour slots keep a
+placeholder coefficient and infinite bounds. Each replanning only updates ``q``, ``l``, ``u`` and
+``Ax``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from .geometry import Array
+
+# OSQP settings, chosen deliberately:
+# - eps 1e-4 with polishing: polishing recovers the exact active-set solution, so the linearised
+#   collision rows hold to ~1e-9 m instead of OSQP's ~1e-3 residual, for ~20 us per solve, cheaper
+#   than tightening eps further;
+# - check_termination 5: the default 25 rounds iteration counts up to multiples of 25, wasting
+#   iterations on these small warm-started problems;
+# - max_iter 4000 (the default) bounds a bad solve; any status but "solved" triggers the fallback.
+OSQP_SETTINGS = dict(
+    eps_abs=1e-4,
+    eps_rel=1e-4,
+    polishing=True,
+    check_termination=5,
+    max_iter=4000,
+    warm_starting=True,
+    verbose=False,
+)
+
+
+def second_difference(H: int) -> sp.csc_matrix:
+    """``A``: (2(H-2), 2H) raw second differences of a stacked 2-D trajectory."""
+    D = sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(H - 2, H))
+    return sp.kron(D, sp.identity(2), format="csc")
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """What one OSQP call returned, in the QP's local frame."""
+
+    status: str
+    x: Array  # (H, 2) plan, local frame
+    s: Array  # (2,) start slack
+    y: Array  # duals
+    iterations: int
+    solve_seconds: float  # wall time of update + solve (update refactorises the KKT matrix)
+
+
+class VehicleQP:
+    """One vehicle's QP: fixed structure, numbers updated each replanning."""
+
+    def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool):
+        self.H, self.capacity, self.road = H, capacity, road
+        nx = 2 * H
+        A2 = second_difference(H)
+        P = sp.block_diag(
+            [c_o * sp.identity(nx) + c_a * (A2.T @ A2), 2.0 * c_s * sp.identity(2)], format="csc"
+        )
+        self.P = sp.triu(P, format="csc")
+        self.c_o = c_o
+        # rows: 2 start, capacity * H collision (slot-major), H road
+        self.row_collision = 2
+        self.row_road = 2 + capacity * H
+        self.m = self.row_road + (H if road else 0)
+        rows, cols = [0, 1, 0, 1], [0, 1, nx, nx + 1]
+        h = np.arange(H)
+        for j in range(capacity):
+            r = self.row_collision + j * H + h
+            rows += list(r) + list(r)
+            cols += list(2 * h) + list(2 * h + 1)
+        if road:
+            r = self.row_road + h
+            rows += list(r) + list(r)
+            cols += list(2 * h) + list(2 * h + 1)
+        nnz = len(rows)
+        ids = sp.csc_matrix(
+            (np.arange(1, nnz + 1, dtype=float), (rows, cols)), shape=(self.m, nx + 2)
+        )
+        # position in CSC data of each entry in the order listed above
+        self._perm = np.empty(nnz, dtype=int)
+        self._perm[ids.data.astype(int) - 1] = np.arange(nnz)
+        self._values = np.ones(nnz)
+        self._values[2:4] = -1.0  # -s in the start rows
+        self._A = sp.csc_matrix(
+            (self._values[np.argsort(self._perm)], ids.indices.copy(), ids.indptr.copy()),
+            shape=ids.shape,
+        )
+        self.l = np.full(self.m, -np.inf)
+        self.u = np.full(self.m, np.inf)
+        self.l[:2] = self.u[:2] = 0.0  # x^1 - s = x^c = 0 in the local frame
+        self.q = np.zeros(nx + 2)
+        self.solver = osqp.OSQP()
+        # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies.
+        self.solver.setup(self.P.copy(), self.q.copy(), self._A.copy(), self.l.copy(),
+                          self.u.copy(), **OSQP_SETTINGS)
+        n_col = capacity * H * 2
+        self._col_slice = slice(4, 4 + n_col)
+        self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
+
+    def solve(
+        self,
+        x_ref: Array,
+        grad: Array,
+        bound: Array,
+        active: Array,
+        road_normal: Array | None,
+        road_lo: Array | None,
+        road_hi: Array | None,
+        warm_x: Array,
+        warm_y: Array | None,
+    ) -> QPSolution:
+        """Solve with the given numbers, all in the local frame.
+
+        ``grad`` (capacity, H, 2) and ``bound`` (capacity, H) give the rows ``grad . x^h >= bound``
+        of the used slots ``active`` (capacity,) bool; ``road_*`` (H, 2) / (H,) the corridor rows;
+        ``warm_x`` (H, 2) and ``warm_y`` (m,) or None the warm start.
+        """
+        H = self.H
+        self.q[: 2 * H] = -self.c_o * x_ref.ravel()
+        g = np.where(active[:, None, None], grad, np.array([1.0, 0.0]))
+        # entries were listed per slot: all x-coefficients of the H steps, then all y-coefficients
+        self._values[self._col_slice] = np.concatenate([g[..., 0], g[..., 1]], axis=1).ravel()
+        lo = np.where(active[:, None], bound, -np.inf).ravel()
+        self.l[self.row_collision : self.row_road] = lo
+        if self.road:
+            self._values[self._road_slice] = np.concatenate([road_normal[:, 0], road_normal[:, 1]])
+            self.l[self.row_road :] = road_lo
+            self.u[self.row_road :] = road_hi
+        Ax = np.empty_like(self._values)
+        Ax[self._perm] = self._values
+        warm_z = np.concatenate([warm_x.ravel(), warm_x[0]])  # s = x^1 - x^c, x^c = 0
+        t = time.perf_counter()
+        self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
+        if warm_y is None:
+            self.solver.warm_start(x=warm_z, y=np.zeros(self.m))
+        else:
+            self.solver.warm_start(x=warm_z, y=warm_y)
+        res = self.solver.solve(raise_error=False)
+        elapsed = time.perf_counter() - t
+        z = np.asarray(res.x)
+        return QPSolution(
+            status=res.info.status,
+            x=z[: 2 * H].reshape(H, 2),
+            s=z[2 * H :],
+            y=np.asarray(res.y),
+            iterations=int(res.info.iter),
+            solve_seconds=elapsed,
+        )
