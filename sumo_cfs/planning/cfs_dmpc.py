@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import Array, headings_along, signed_distance
+from .geometry import Array, directions_along, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
 from .qp import QPSolution, VehicleQP
@@ -54,7 +54,9 @@ class PlanResult:
     objective: float  # J in world coordinates without its constant term
     active_constraints: int
     neighbours: tuple[str, ...]
-    clearance: dict[str, float] = field(default_factory=dict)  # min_h phi at the new plan [m]
+    # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
+    # true clearance) [m]; empty after a fallback
+    clearance: dict[str, float] = field(default_factory=dict)
 
 
 def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float) -> Plan:
@@ -71,13 +73,10 @@ def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float) -> Pla
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
     """J of problem (Eq_DCFS_opt) without the constant 1/2 c_o x_ref' x_ref, world coordinates."""
-    acc = x[2:] - 2 * x[1:-1] + x[:-2]
-    return float(
-        0.5 * p.c_o * np.sum(x * x)
-        - p.c_o * np.sum(x * x_ref)
-        + 0.5 * p.c_a * np.sum(acc * acc)
-        + p.c_s * np.sum(s * s)
-    )
+    xf = x.ravel()
+    acc = (x[2:] - 2 * x[1:-1] + x[:-2]).ravel()
+    return float(p.c_o * (0.5 * xf @ xf - xf @ x_ref.ravel()) + 0.5 * p.c_a * acc @ acc
+                 + p.c_s * s @ s)
 
 
 class VehiclePlanner:
@@ -108,7 +107,8 @@ class VehiclePlanner:
         """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order."""
         if not others:
             return []
-        d = np.array([np.hypot(*(o.position - x_c)) for o in others])
+        rel = np.array([o.position for o in others]) - x_c
+        d = np.hypot(rel[:, 0], rel[:, 1])
         order = np.argsort(d, kind="stable")
         near = [others[k] for k in order[: self.p.max_neighbours] if d[k] <= self.p.sensing_radius]
         return sorted(near, key=lambda o: o.id)
@@ -127,7 +127,7 @@ class VehiclePlanner:
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
         # neighbours at the ego's plan times, with their headings and footprints
         obs = np.zeros((cap, H, 2))
-        theta = np.zeros((cap, H))
+        heading = np.tile([1.0, 0.0], (cap, H, 1))
         half_l = np.full((cap, 1), p.l)
         half_w = np.full((cap, 1), p.w)
         active = np.zeros(cap, dtype=bool)
@@ -138,11 +138,11 @@ class VehiclePlanner:
                 obs[:M] = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
             else:
                 obs[:M] = np.stack([o.plan.at(t, H) for o in neigh])
-            theta[:M] = headings_along(obs[:M], np.array([o.heading for o in neigh]))
+            heading[:M] = directions_along(obs[:M], unit([o.heading for o in neigh]))
             half_l[:M, 0] = [p.l if o.l is None else o.l for o in neigh]
             half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
-        x_k = self.plan.at(t, H)
+        x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         ids = tuple(o.id for o in neigh)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
@@ -151,7 +151,7 @@ class VehiclePlanner:
         status, osqp_iters, solver_s, cfs_iters = "", 0, 0.0, 0
         for it in range(1, p.max_cfs_iter + 1):
             cfs_iters = it
-            sd, grad = signed_distance(x_k[None], obs, theta, half_l, half_w)
+            sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
             phi = sd - p.r
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - phi
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *self._road_rows(x_k, origin),
@@ -180,12 +180,12 @@ class VehiclePlanner:
             status, fell_back = f"fallback: {status}", True
         self.plan = plan
         clearance, n_active = {}, 0
-        if M:
-            sd_new, _ = signed_distance(plan.points[None], obs[:M], theta[:M], half_l[:M],
-                                        half_w[:M])
-            phi_new = sd_new - p.r
-            clearance = {o.id: float(c) for o, c in zip(neigh, phi_new.min(axis=1), strict=True)}
-            n_active = int(np.sum(phi_new < 1e-3))
+        if M and not fell_back:
+            # phi linearised at the last iterate: the QP's own rows, and (sd being convex) a lower
+            # bound on the true clearance of the new plan
+            phi_lin = np.einsum("mhd,hd->mh", grad[:M], plan.points - origin) - bound[:M]
+            clearance = dict(zip(ids, phi_lin.min(axis=1).tolist(), strict=True))
+            n_active = int(np.count_nonzero(phi_lin < 1e-6))
         self.last_clearance = clearance
         return PlanResult(
             plan=plan,

@@ -23,21 +23,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner, straight_plan
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
-from .geometry import Array
 from .params import PlannerParams
 from .plans import Plan
 from .reference import Route
-
-
-@dataclass(frozen=True)
-class VehicleInput:
-    """A controlled vehicle's measured state at the start of a round."""
-
-    position: Array  # centre [m]
-    heading: float  # [rad, counter-clockwise from +x]
-    speed: float  # [m/s]
 
 
 @dataclass(frozen=True)
@@ -66,12 +57,11 @@ class Coordinator:
         self.planners: dict[str, VehiclePlanner] = {}  # in sweep (priority) order
         self._rank_keys: dict[str, Candidate] = {}
 
-    def add(self, vid: str, route: Route, v_des: float, state: VehicleInput, t: float,
+    def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
             initial_plan: Plan | None = None, capacity: int | None = None) -> None:
         """Take a vehicle under control; its first broadcast is a straight constant-speed plan."""
         p = self.p
-        plan = initial_plan or straight_plan(state.position, state.heading, state.speed, t, p.T_s,
-                                             p.H)
+        plan = initial_plan or straight_plan(state.position, state.theta, state.v, t, p.T_s, p.H)
         cap = capacity if capacity is not None else max(1, len(self.planners))
         self.planners[vid] = VehiclePlanner(vid, p, route, v_des, plan, cap)
         pos = np.asarray(state.position, dtype=float)
@@ -88,7 +78,7 @@ class Coordinator:
     def plans(self) -> dict[str, Plan]:
         return {vid: pl.plan for vid, pl in self.planners.items()}
 
-    def round(self, t: float, states: dict[str, VehicleInput],
+    def round(self, t: float, states: dict[str, VehicleState],
               external: list[Obstacle] | None = None) -> RoundResult:
         """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
 
@@ -102,7 +92,7 @@ class Coordinator:
         for vid, planner in self.planners.items():
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
-            res = planner.replan(t, st.position, st.speed, others)
+            res = planner.replan(t, st.position, st.v, others)
             results[vid] = res
             if self.p.update_order == "sequential":
                 snapshot[vid] = self._as_obstacle(vid, states)
@@ -113,11 +103,11 @@ class Coordinator:
         )
         return RoundResult(t, results, events, consensus)
 
-    def _as_obstacle(self, vid: str, states: dict[str, VehicleInput]) -> Obstacle:
+    def _as_obstacle(self, vid: str, states: dict[str, VehicleState]) -> Obstacle:
         st = states[vid]
-        return Obstacle(vid, self.planners[vid].plan, np.asarray(st.position), st.heading)
+        return Obstacle(vid, self.planners[vid].plan, st.position, st.theta)
 
-    def _deadlocks(self, t: float, states: dict[str, VehicleInput]) -> list[DeadlockEvent]:
+    def _deadlocks(self, t: float, states: dict[str, VehicleState]) -> list[DeadlockEvent]:
         """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks."""
         p = self.p
         events: list[DeadlockEvent] = []

@@ -14,52 +14,89 @@ Array = NDArray[np.float64]
 
 
 def signed_distance(
-    points: Array, centres: Array, theta: Array, l: float, w: float
-) -> tuple[Array, Array]:
+    points: Array, centres: Array, heading: Array, l: float | Array, w: float | Array,
+    with_grad: bool = True,
+) -> tuple[Array, Array | None]:
     """Signed distance ``sd`` [m] and its gradient w.r.t. the point (unit vectors).
 
-    ``points`` and ``centres`` are (..., 2), ``theta`` is (...). Outside the rectangle the gradient
+    ``points`` and ``centres`` are (..., 2); ``heading`` is the rectangles' unit direction
+    (cos theta, sin theta), (..., 2) (see :func:`directions_along`). Outside the rectangle the gradient
     points from the nearest boundary point to the point; inside (and on the boundary) it is the
     outward normal of the nearest side, a subgradient where sides tie. At the exact centre the
-    +heading side is chosen, so the gradient is never zero.
+    +heading side is chosen, so the gradient is never zero. ``with_grad=False`` skips it.
     """
-    cos, sin = np.cos(theta), np.sin(theta)
-    rel = points - centres
+    cos, sin = heading[..., 0], heading[..., 1]
+    rx = points[..., 0] - centres[..., 0]
+    ry = points[..., 1] - centres[..., 1]
     # local frame: u along the heading, v to its left
-    u = cos * rel[..., 0] + sin * rel[..., 1]
-    v = -sin * rel[..., 0] + cos * rel[..., 1]
-    su = np.where(u >= 0.0, 1.0, -1.0)
-    sv = np.where(v >= 0.0, 1.0, -1.0)
+    u = cos * rx + sin * ry
+    v = cos * ry - sin * rx
     du = np.abs(u) - l
     dv = np.abs(v) - w
     ou, ov = np.maximum(du, 0.0), np.maximum(dv, 0.0)
-    outside = np.hypot(ou, ov)
+    outside = np.sqrt(ou * ou + ov * ov)
+    sd = outside + np.minimum(np.maximum(du, dv), 0.0)
+    if not with_grad:
+        return sd, None
+    su = np.where(u >= 0.0, 1.0, -1.0)
+    sv = np.where(v >= 0.0, 1.0, -1.0)
     is_out = outside > 0.0
-    inside = np.minimum(np.maximum(du, dv), 0.0)
-    sd = outside + inside
-    safe = np.where(is_out, outside, 1.0)
+    inv = 1.0 / np.where(is_out, outside, 1.0)
     along_u = du >= dv  # nearest side when inside or on the boundary
-    gu = np.where(is_out, su * ou / safe, np.where(along_u, su, 0.0))
-    gv = np.where(is_out, sv * ov / safe, np.where(along_u, 0.0, sv))
+    gu = su * np.where(is_out, ou * inv, along_u)
+    gv = sv * np.where(is_out, ov * inv, ~along_u)
     grad = np.stack([cos * gu - sin * gv, sin * gu + cos * gv], axis=-1)
     return sd, grad
 
 
-def headings_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
-    """Heading [rad] of each point of each plan, from its velocity along the plan.
+def unit(theta: Array) -> Array:
+    """Unit direction vectors (..., 2) of headings ``theta`` [rad]."""
+    theta = np.asarray(theta, dtype=float)
+    return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+
+
+def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
+    """Unit heading (cos, sin) of each point of each plan, from its velocity along the plan.
 
     ``plans`` is (M, H, 2); point h takes the direction of the segment h -> h+1 (the last point
     that of the segment before it). A segment shorter than ``eps`` [m] (a stopped vehicle) keeps the
-    last known heading; before any moving segment that is ``fallback`` (M,), the vehicle's own
+    last known heading; before any moving segment that is ``fallback`` (M, 2), the vehicle's own
     reported heading. The rectangle therefore never silently turns axis-aligned.
     """
-    seg = np.diff(plans, axis=1)  # (M, H-1, 2)
-    seg = np.concatenate([seg, seg[:, -1:]], axis=1)
-    moving = np.hypot(seg[..., 0], seg[..., 1]) > eps
-    ang = np.arctan2(seg[..., 1], seg[..., 0])
+    seg = np.empty_like(plans)
+    seg[:, :-1] = plans[:, 1:] - plans[:, :-1]
+    seg[:, -1] = seg[:, -2]
+    norm = np.sqrt(seg[..., 0] ** 2 + seg[..., 1] ** 2)
+    moving = norm > eps
+    if moving.all():
+        return seg / norm[..., None]
     M, H = moving.shape
-    idx = np.where(moving, np.arange(H)[None, :], -1)
-    last = np.maximum.accumulate(idx, axis=1)
-    known = last >= 0
-    ang_ff = np.take_along_axis(ang, np.maximum(last, 0), axis=1)
-    return np.where(known, ang_ff, np.broadcast_to(np.asarray(fallback)[:, None], (M, H)))
+    direction = seg / np.where(moving, norm, 1.0)[..., None]
+    last = np.maximum.accumulate(np.where(moving, np.arange(H), -1), axis=1)
+    ff = direction[np.arange(M)[:, None], np.maximum(last, 0)]
+    return np.where((last >= 0)[..., None], ff, np.asarray(fallback, dtype=float)[:, None, :])
+
+
+def rectangles_overlap(
+    c1: Array, theta1: Array, c2: Array, theta2: Array, l1: float, w1: float, l2: float, w2: float
+) -> Array:
+    """Whether oriented rectangles overlap (separating-axis test), broadcast over leading axes.
+
+    Touching rectangles do not overlap. This is the footprint check behind "no collision", and is
+    independent of the planner's circle-to-rectangle model.
+    """
+    d = c2 - c1
+    a1 = np.stack([np.cos(theta1), np.sin(theta1)], axis=-1)
+    b1 = np.stack([-np.sin(theta1), np.cos(theta1)], axis=-1)
+    a2 = np.stack([np.cos(theta2), np.sin(theta2)], axis=-1)
+    b2 = np.stack([-np.sin(theta2), np.cos(theta2)], axis=-1)
+
+    def dot(u: Array, v: Array) -> Array:
+        return np.abs(np.sum(u * v, axis=-1))
+
+    separated = np.zeros(np.broadcast_shapes(d.shape[:-1], a1.shape[:-1], a2.shape[:-1]), bool)
+    for axis in (a1, b1, a2, b2):
+        r1 = l1 * dot(axis, a1) + w1 * dot(axis, b1)
+        r2 = l2 * dot(axis, a2) + w2 * dot(axis, b2)
+        separated |= dot(d, axis) >= r1 + r2
+    return ~separated

@@ -8,7 +8,10 @@ normal of the obstacle at ``v_A - v_B + u``. The new velocity is the one closest
 inside all half-planes and the ``max_speed`` disc (a 2-D incremental linear program); if there is
 none, the one that violates the half-planes least (a 3-D linear program). The structure, the
 special cases and the tie rules follow the RVO2 library (``Agent::computeNewVelocity``,
-``linearProgram1/2/3``), so results match it up to float precision.
+``linearProgram1/2/3``, agents only, no static obstacles), in float64.
+
+Pure ORCA deadlocks in exactly symmetric encounters; ``pref_velocity_to_goal(bias_angle=...)``
+gives a deterministic way out (see there).
 
 A half-plane is stored as a directed line (``OrcaLine``): a point on it and a unit direction; the
 permitted side is on its left, ``det(direction, v - point) >= 0``, i.e. ``n`` is ``direction``
@@ -305,6 +308,37 @@ def orca_line(
     return OrcaLine(point, direction)
 
 
+def agent_orca_lines(
+    positions: ArrayLike, velocities: ArrayLike, params: OrcaParams, dt: float
+) -> list[list[OrcaLine]]:
+    """Per agent, its ORCA half-planes, one per neighbour (nearest neighbour first)."""
+    pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+    vel = np.asarray(velocities, dtype=float).reshape(-1, 2)
+    if pos.shape != vel.shape:
+        raise ValueError("positions and velocities must both be (N, 2)")
+    combined_radius = 2.0 * params.radius
+    pos_l, vel_l = pos.tolist(), vel.tolist()
+    out: list[list[OrcaLine]] = []
+    for i, nbrs in enumerate(neighbours(pos, params)):
+        pa, va = pos_l[i], vel_l[i]
+        out.append(
+            [
+                orca_line(
+                    i,
+                    j,
+                    (pos_l[j][0] - pa[0], pos_l[j][1] - pa[1]),
+                    (va[0] - vel_l[j][0], va[1] - vel_l[j][1]),
+                    (va[0], va[1]),
+                    combined_radius,
+                    params.time_horizon,
+                    dt,
+                )
+                for j in nbrs
+            ]
+        )
+    return out
+
+
 def orca_velocities(
     positions: ArrayLike,
     velocities: ArrayLike,
@@ -321,31 +355,12 @@ def orca_velocities(
     """
     if not dt > 0:
         raise ValueError(f"dt must be positive, got {dt}")
-    pos = np.asarray(positions, dtype=float).reshape(-1, 2)
-    vel = np.asarray(velocities, dtype=float).reshape(-1, 2)
     pref = np.asarray(pref_velocities, dtype=float).reshape(-1, 2)
-    if not (pos.shape == vel.shape == pref.shape):
-        raise ValueError("positions, velocities and pref_velocities must all be (N, 2)")
-
-    combined_radius = 2.0 * params.radius
-    pos_l = pos.tolist()
-    vel_l = vel.tolist()
-    out = np.empty_like(pos)
-    for i, nbrs in enumerate(neighbours(pos, params)):
-        pa, va = pos_l[i], vel_l[i]
-        lines = [
-            orca_line(
-                i,
-                j,
-                (pos_l[j][0] - pa[0], pos_l[j][1] - pa[1]),
-                (va[0] - vel_l[j][0], va[1] - vel_l[j][1]),
-                (va[0], va[1]),
-                combined_radius,
-                params.time_horizon,
-                dt,
-            )
-            for j in nbrs
-        ]
+    all_lines = agent_orca_lines(positions, velocities, params, dt)
+    if len(all_lines) != pref.shape[0]:
+        raise ValueError("pref_velocities must be (N, 2) like positions")
+    out = np.empty_like(pref)
+    for i, lines in enumerate(all_lines):
         k, v = linear_program2(lines, params.max_speed, pref[i])
         if k < len(lines):
             v = linear_program3(lines, 0, k, params.max_speed, v)

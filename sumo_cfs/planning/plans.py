@@ -43,9 +43,10 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
     idx = np.asarray(shift, dtype=float)[..., None] + np.arange(H, dtype=float)  # (..., H)
     lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
     frac = (idx - lo)[..., None]
-    p0 = np.take_along_axis(points, lo[..., None], axis=-2)
-    p1 = np.take_along_axis(points, lo[..., None] + 1, axis=-2)
-    return p0 + frac * (p1 - p0)
+    flat = points.reshape(-1, 2)
+    base = (np.arange(flat.shape[0] // K) * K).reshape(lo.shape[:-1] + (1,))
+    p0 = flat[base + lo]
+    return p0 + frac * (flat[base + lo + 1] - p0)
 
 
 def shift_rows(values: Array, steps: int) -> Array:

@@ -43,6 +43,12 @@ class Path:
         ``points`` is (P, 2). Beyond the ends (with ``extend``) the end segments are prolonged,
         so a vehicle ahead of the path's end still gets a meaningful projection.
         """
+        if len(self._seg_len) == 1:  # a straight path: no search
+            rel = np.atleast_2d(points) - self.points[0]
+            t = self._tangent[0]
+            along = rel[:, 0] * t[0] + rel[:, 1] * t[1]
+            lateral = rel[:, 1] * t[0] - rel[:, 0] * t[1]
+            return np.minimum(np.maximum(along, self._along_lo[0]), self._along_hi[0]), lateral
         rel = np.atleast_2d(points)[:, None, :] - self.points[None, :-1]  # (P, K, 2)
         t = self._tangent
         along = rel[..., 0] * t[:, 0] + rel[..., 1] * t[:, 1]
@@ -56,8 +62,12 @@ class Path:
         """Points (.., 2) and unit tangents (.., 2) at arc lengths ``s``."""
         s = np.asarray(s, dtype=float)
         if not self.extend:
-            s = np.clip(s, 0.0, self.length)
-        k = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self._seg_len) - 1)
+            s = np.minimum(np.maximum(s, 0.0), self.length)
+        if len(self._seg_len) == 1:
+            k = np.zeros(s.shape, dtype=int)
+        else:
+            k = np.minimum(np.maximum(np.searchsorted(self.s, s, side="right") - 1, 0),
+                           len(self._seg_len) - 1)
         tangent = self._tangent[k]
         return self.points[k] + (s - self.s[k])[..., None] * tangent, tangent
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 __all__ = ["VehicleState", "bicycle_step"]
 
 
@@ -19,6 +21,11 @@ class VehicleState:
     y: float
     theta: float
     v: float
+
+    @property
+    def position(self) -> np.ndarray:
+        """The centre as a (2,) array, as the planner takes it."""
+        return np.array([self.x, self.y])
 
 
 def _sinc(u: float) -> float:

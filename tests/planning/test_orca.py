@@ -15,6 +15,7 @@ from scipy.optimize import linprog
 from sumo_cfs.planning.orca import (
     OrcaLine,
     OrcaParams,
+    agent_orca_lines,
     linear_program2,
     linear_program3,
     neighbours,
@@ -225,20 +226,19 @@ def test_lp3_empty_triangle() -> None:
     assert [ln.violation(v) for ln in lines] == pytest.approx([1.0, 1.0, 1.0], abs=1e-9)
 
 
-def min_max_violation_lp(lines: list[OrcaLine], box: float) -> float:
-    """min over v in [-box, box]^2 of max_i det(d_i, p_i - v), as an LP in (v_x, v_y, t)."""
+def min_max_violation_lp(lines: list[OrcaLine], apothem: float, sides: int = 4) -> float:
+    """min over v in a regular polygon (``sides``, given apothem) of max_i det(d_i, p_i - v),
+    as an LP in (v_x, v_y, t) solved by HiGHS."""
     a_ub, b_ub = [], []
     for (px, py), (dx, dy) in lines:
         # dx (py - vy) - dy (px - vx) <= t
         a_ub.append([dy, -dx, -1.0])
         b_ub.append(dy * px - dx * py)
-    res = linprog(
-        c=[0.0, 0.0, 1.0],
-        A_ub=a_ub,
-        b_ub=b_ub,
-        bounds=[(-box, box), (-box, box), (None, None)],
-        method="highs",
-    )
+    for k in range(sides):
+        a = 2 * math.pi * k / sides
+        a_ub.append([math.cos(a), math.sin(a), 0.0])
+        b_ub.append(apothem)
+    res = linprog(c=[0.0, 0.0, 1.0], A_ub=a_ub, b_ub=b_ub, bounds=[(None, None)] * 3, method="highs")
     assert res.status == 0
     return float(res.fun)
 
@@ -261,6 +261,32 @@ def test_lp3_minimises_max_violation_against_reference_lp() -> None:
         assert worst == pytest.approx(min_max_violation_lp(lines, radius / 2), abs=1e-7)
         checked += 1
     assert checked > 50
+
+
+def test_orca_falls_back_to_lp3_when_crowded() -> None:
+    """Agent 0 is rushed by three neighbours faster than its max speed allows it to escape, so
+    its ORCA half-planes and speed disc have no common point: the new velocity must minimise the
+    largest violation over the disc. The optimum is bracketed by the same LP over an inscribed
+    and a circumscribed 720-gon."""
+    params = OrcaParams(radius=1.0, max_speed=1.0)
+    ang = np.deg2rad([0.0, 110.0, 250.0])
+    ring = np.column_stack((np.cos(ang), np.sin(ang)))
+    pos = np.vstack([[0.0, 0.0], 2.5 * ring])
+    vel = np.vstack([[0.0, 0.0], -3.0 * ring])
+    pref = np.zeros((4, 2))
+    pref[0] = [1.0, 0.0]
+    lines = agent_orca_lines(pos, vel, params, DT)[0]
+    assert len(lines) == 3
+    k, _ = linear_program2(lines, params.max_speed, pref[0])
+    assert k < len(lines)  # the 2-D program is infeasible
+    v = orca_velocities(pos, vel, pref, params, DT)[0]
+    assert np.linalg.norm(v) <= params.max_speed + 1e-9
+    worst = max(ln.violation(v) for ln in lines)
+    sides = 720
+    lower = min_max_violation_lp(lines, params.max_speed, sides)  # circumscribed polygon
+    upper = min_max_violation_lp(lines, params.max_speed * math.cos(math.pi / sides), sides)
+    assert lower - 1e-9 <= worst <= upper + 1e-9
+    assert upper - lower < 1e-4
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,0 +1,113 @@
+"""Signed distance and footprint overlap against brute-force references."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sumo_cfs.planning.geometry import directions_along, rectangles_overlap, signed_distance, unit
+
+L, W = 1.9, 1.0
+coord = st.floats(-8, 8, allow_nan=False)
+angle = st.floats(-np.pi, np.pi, allow_nan=False)
+
+
+def corners(c, theta, l=L, w=W):
+    a = np.array([np.cos(theta), np.sin(theta)])
+    b = np.array([-np.sin(theta), np.cos(theta)])
+    return np.array([c + l * a + w * b, c - l * a + w * b, c - l * a - w * b, c + l * a - w * b])
+
+
+def brute_sd(p, c, theta):
+    """Distance to the four edges as segments; inside by the sign of the four cross products."""
+    k = corners(c, theta)
+    dists = []
+    inside = True
+    for i in range(4):
+        a, b = k[i], k[(i + 1) % 4]
+        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0, 1)
+        dists.append(np.hypot(*(p - (a + t * (b - a)))))
+        e, q = b - a, p - a
+        inside &= e[0] * q[1] - e[1] * q[0] > 0  # counter-clockwise corners: left of every edge
+    d = min(dists)
+    return -d if inside else d
+
+
+@settings(max_examples=400, deadline=None)
+@given(coord, coord, coord, coord, angle)
+def test_signed_distance_matches_brute_force(px, py, cx, cy, theta):
+    p, c = np.array([px, py]), np.array([cx, cy])
+    sd, grad = signed_distance(p, c, unit(theta), L, W)
+    assert abs(sd - brute_sd(p, c, theta)) < 1e-9
+    assert abs(np.hypot(*grad) - 1) < 1e-9
+
+
+@settings(max_examples=300, deadline=None)
+@given(coord, coord, angle, st.integers(0, 3), st.floats(0, 1), st.floats(-1e-9, 1e-9))
+def test_points_on_edges_and_near_corners(cx, cy, theta, edge, t, eps):
+    c = np.array([cx, cy])
+    k = corners(c, theta)
+    p = k[edge] + t * (k[(edge + 1) % 4] - k[edge])
+    n = np.array([k[(edge + 1) % 4][1] - k[edge][1], k[edge][0] - k[(edge + 1) % 4][0]])
+    p = p + eps * n / np.hypot(*n)
+    sd, grad = signed_distance(p, c, unit(theta), L, W)
+    assert abs(sd) < 1e-8
+    assert abs(sd - brute_sd(p, c, theta)) < 1e-8
+    # the gradient is an outward (sub)gradient: it never points into the rectangle
+    assert np.dot(grad, p - c) > 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(coord, coord, coord, coord, angle)
+def test_gradient_is_a_subgradient_of_the_convex_signed_distance(px, py, qx, qy, theta):
+    """sd to a convex set is convex: sd(q) >= sd(p) + g . (q - p). This is what makes every CFS
+    iterate feasible for the original constraint."""
+    c = np.zeros(2)
+    p, q = np.array([px, py]), np.array([qx, qy])
+    sd_p, g = signed_distance(p, c, unit(theta), L, W)
+    sd_q, _ = signed_distance(q, c, unit(theta), L, W)
+    assert sd_q >= sd_p + g @ (q - p) - 1e-9
+
+
+def test_vectorised_over_horizon_and_neighbours():
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-10, 10, (20, 2))
+    centres = rng.uniform(-10, 10, (4, 20, 2))
+    theta = rng.uniform(-np.pi, np.pi, (4, 20))
+    sd, grad = signed_distance(pts[None], centres, unit(theta), L, W)
+    assert sd.shape == (4, 20) and grad.shape == (4, 20, 2)
+    for j in range(4):
+        for h in range(20):
+            assert abs(sd[j, h] - brute_sd(pts[h], centres[j, h], theta[j, h])) < 1e-9
+
+
+def test_centre_gets_a_nonzero_gradient():
+    _, g = signed_distance(np.zeros(2), np.zeros(2), unit(0.3), L, W)
+    assert abs(np.hypot(*g) - 1) < 1e-12
+
+
+def test_directions_follow_velocity_and_keep_last_when_stopped():
+    plan = np.array([[[0, 0], [1, 1], [2, 2], [2, 2], [2, 2]]], dtype=float)
+    d = directions_along(plan, unit([1.0]))
+    assert np.allclose(d[0], unit(np.pi / 4))
+    stopped = np.zeros((1, 5, 2))
+    assert np.allclose(directions_along(stopped, unit([0.7])), unit(0.7))  # never axis-aligned
+    late_start = np.array([[[0, 0], [0, 0], [0, 1], [0, 2], [0, 3]]], dtype=float)
+    expected = unit([2.0, np.pi / 2, np.pi / 2, np.pi / 2, np.pi / 2])
+    assert np.allclose(directions_along(late_start, unit([2.0]))[0], expected)
+
+
+@settings(max_examples=300, deadline=None)
+@given(coord, coord, angle, angle)
+def test_rectangles_overlap_matches_sampling(cx, cy, t1, t2):
+    c1, c2 = np.zeros(2), np.array([cx, cy]) / 2
+    got = bool(rectangles_overlap(c1, np.array(t1), c2, np.array(t2), L, W, L, W))
+    # brute force: some point of a fine grid of rectangle 2 lies inside rectangle 1 (or vice versa)
+    u, v = np.meshgrid(np.linspace(-L, L, 61), np.linspace(-W, W, 33))
+    a = np.array([np.cos(t2), np.sin(t2)])
+    b = np.array([-np.sin(t2), np.cos(t2)])
+    pts = c2 + u.reshape(-1, 1) * a + v.reshape(-1, 1) * b
+    sd, _ = signed_distance(pts, c1, unit(t1), L, W)
+    if sd.min() < -0.02:
+        assert got
+    if sd.min() > 0.02:
+        assert not got
