@@ -1,0 +1,126 @@
+"""The per-vehicle QP and planner: conformance with the published implementation, structure,
+failure handling."""
+
+import numpy as np
+
+from sumo_cfs.bench import cases
+from sumo_cfs.bench.cases import lane
+from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner, straight_plan
+from sumo_cfs.planning.params import PlannerParams
+from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.rollout import rollout
+
+from .checks import overlapping_pairs
+
+GOLDEN_OBJECTIVE = -9854.5628  # vehicle 0, first replanning, canonical platoon, published code
+
+
+def test_canonical_platoon_matches_the_published_objective_and_converges():
+    case = cases.platoon(5)
+    run = rollout(case.coordinator, case.states, case.steps)
+    obj0 = run.rounds[0].results["0"].objective
+    assert abs(obj0 - GOLDEN_OBJECTIVE) <= 1e-3 * abs(GOLDEN_OBJECTIVE)
+    # every vehicle within 0.1 m of y = 0 from MPC step 7 on
+    for k, states in enumerate(run.states[7:], start=7):
+        for vid, s in states.items():
+            assert abs(s.y) < 0.1, (k, vid, s.y)
+    assert overlapping_pairs(run) == []
+    assert all(r.status == "solved" for rnd in run.rounds for r in rnd.results.values())
+
+
+def test_qp_structure_is_built_once_and_only_its_numbers_change():
+    case = cases.platoon(3)
+    planner = case.coordinator.planners["0"]
+    qp = planner._qp
+    solver, A_setup = qp.solver, qp._A.copy()
+    indices, indptr = qp._A.indices.copy(), qp._A.indptr.copy()
+    rollout(case.coordinator, case.states, 10)
+    assert planner._qp is qp and qp.solver is solver
+    # the matrix we keep was never handed to OSQP, so OSQP's in-place update left it alone
+    assert np.array_equal(qp._A.data, A_setup.data)
+    assert np.array_equal(qp._A.indices, indices) and np.array_equal(qp._A.indptr, indptr)
+
+
+def _squeezed(p: PlannerParams) -> tuple[VehiclePlanner, list[Obstacle]]:
+    """A vehicle between two neighbours 4 m to each side: no point is 3 m clear of both."""
+    init = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
+    planner = VehiclePlanner("ego", p, lane(0.0), 10.0, init, capacity=2)
+    others = [Obstacle(n, straight_plan(np.array([0.0, y]), 0.0, 10.0, 0.0, p.T_s, p.H),
+                       np.array([0.0, y]), 0.0) for n, y in (("left", 3.5), ("right", -3.5))]
+    return planner, others
+
+
+def test_an_infeasible_qp_never_reaches_the_vehicle():
+    p = PlannerParams(H=10)
+    planner, others = _squeezed(p)
+    before = planner.plan
+    res = planner.replan(0.1, np.array([1.0, 0.0]), 10.0, others)
+    assert res.fallback and res.status.startswith("fallback: primal infeasible")
+    pts = res.plan.points
+    assert np.all(np.abs(pts) < 1e3)  # never OSQP's garbage (about 2e9)
+    assert np.allclose(pts[0], [1.0, 0.0])
+    # braking along the previous plan: forward, slowing down, never backwards
+    step = np.diff(pts[:, 0])
+    assert np.all(step >= -1e-12) and np.all(np.diff(step) <= 1e-12) and step[0] < 1.0
+    assert np.allclose(pts[:, 1], before.points[0, 1])
+    # and the loop goes on: the next replanning with the neighbours gone succeeds
+    assert planner.replan(0.2, pts[1], 9.5, []).status == "solved"
+
+
+def test_sensing_radius_and_nearest_neighbours():
+    p = PlannerParams(H=10, sensing_radius=20.0, max_neighbours=2)
+    init = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
+    planner = VehiclePlanner("ego", p, lane(0.0), 10.0, init, capacity=2)
+    others = [Obstacle(str(k), straight_plan(np.array([x, 4.0]), 0.0, 10.0, 0.0, p.T_s, p.H),
+                       np.array([x, 4.0]), 0.0) for k, x in enumerate([30.0, 5.0, -10.0, 9.0])]
+    res = planner.replan(0.1, np.array([1.0, 0.0]), 10.0, others)
+    assert res.neighbours == ("1", "3")  # the two nearest within 20 m, in id order
+
+
+def test_capacity_grows_when_more_neighbours_arrive():
+    p = PlannerParams(H=10)
+    init = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
+    planner = VehiclePlanner("ego", p, lane(0.0), 10.0, init, capacity=1)
+    others = [Obstacle(str(k), straight_plan(np.array([x, 4.0]), 0.0, 10.0, 0.0, p.T_s, p.H),
+                       np.array([x, 4.0]), 0.0) for k, x in enumerate([10.0, -10.0, 20.0])]
+    res = planner.replan(0.1, np.array([1.0, 0.0]), 10.0, others)
+    assert res.status == "solved" and len(res.neighbours) == 3 and planner._capacity >= 3
+
+
+def test_road_corridor_rows_keep_the_plan_on_the_road():
+    p = PlannerParams(H=20)
+    init = straight_plan(np.array([0.0, 4.0]), 0.0, 10.0, 0.0, p.T_s, p.H)
+    # target far to the right of the road: the corridor [-1, 1] around y = 0 must hold
+    route = lane(-8.0, (7.0, 9.0))
+    planner = VehiclePlanner("ego", p, route, 10.0, init, capacity=1)
+    res = planner.replan(0.0, np.array([0.0, 4.0]), 10.0, [])
+    assert res.status == "solved"
+    assert np.all(res.plan.points[1:, 1] >= -1.0 - 1e-6)  # x^1 is tied to x^c by the slack only
+    free = VehiclePlanner("ego", p, lane(-8.0), 10.0, init, capacity=1).replan(
+        0.0, np.array([0.0, 4.0]), 10.0, [])
+    assert free.plan.points[-1, 1] < -5.0  # without the rows it would leave the road
+
+
+def test_lane_keeping_equality_rows():
+    p = PlannerParams(H=10)
+    init = straight_plan(np.array([0.0, 0.3]), 0.0, 10.0, 0.0, p.T_s, p.H)
+    planner = VehiclePlanner("ego", p, lane(0.0, (0.0, 0.0)), 10.0, init, capacity=1)
+    res = planner.replan(0.0, np.array([0.0, 0.3]), 10.0, [])
+    assert np.allclose(res.plan.points[1:, 1], 0.0, atol=1e-6)
+
+
+def test_warm_start_shift_keeps_a_converged_plan_converged():
+    """Replanning a settled vehicle with its shifted plan as warm start reproduces it."""
+    case = cases.platoon(2)
+    run = rollout(case.coordinator, case.states, 25)
+    last = run.rounds[-1].results["0"]
+    assert last.osqp_iterations <= 50
+    pts = last.plan.points
+    assert np.allclose(np.diff(pts[:, 0]), 2.0, atol=1e-3) and np.allclose(pts[:, 1], 0, atol=1e-3)
+
+
+def test_plan_timestamps():
+    case = cases.platoon(2)
+    run = rollout(case.coordinator, case.states, 3)
+    assert [rnd.results["0"].plan.t0 for rnd in run.rounds] == [0.0, 0.1, 0.2]
+    assert isinstance(run.rounds[0].results["1"].plan, Plan)

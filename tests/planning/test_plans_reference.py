@@ -1,0 +1,80 @@
+"""Plan resampling (time stamps, extension by velocity) and reference paths."""
+
+import numpy as np
+import pytest
+
+from sumo_cfs.planning.plans import Plan, resample
+from sumo_cfs.planning.reference import Path, Route
+
+
+def test_received_plan_is_shifted_by_elapsed_steps_and_extended_by_last_velocity():
+    pts = np.stack([np.arange(5.0), np.zeros(5)], axis=1) * [2.0, 0.0]  # 2 m per step along x
+    plan = Plan(pts, t0=0.0, T_s=0.1)
+    shifted = plan.at(0.2)  # two steps old: ceil(T_r / T_s) = 2 for T_r = 0.2
+    assert np.allclose(shifted[:, 0], [4, 6, 8, 10, 12])  # extended with the last velocity
+    # padding with the last point would have given [4, 6, 8, 8, 8]: a stopped obstacle
+    assert np.allclose(np.diff(shifted[:, 0]), 2.0)
+
+
+def test_fractional_shift_interpolates_for_replanning_faster_than_sampling():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    out = resample(pts, 0.2, 3)
+    assert np.allclose(out, [[0.2, 0.0], [1.2, 0.2], [2.2, 1.2]])
+
+
+def test_resample_many_plans_with_own_shifts():
+    pts = np.stack([np.stack([np.arange(4.0), np.full(4, j)], axis=1) for j in range(3)])
+    out = resample(pts, np.array([0.0, 1.0, 2.5]), 4)
+    assert np.allclose(out[0, :, 0], [0, 1, 2, 3])
+    assert np.allclose(out[1, :, 0], [1, 2, 3, 4])
+    assert np.allclose(out[2, :, 0], [2.5, 3.5, 4.5, 5.5])
+    assert np.allclose(out[:, :, 1], np.arange(3)[:, None])
+
+
+def test_reference_starts_at_projection_with_speed_spacing():
+    path = Path(np.array([[0.0, 0.0], [100.0, 0.0]]))
+    ref = path.reference(np.array([10.3, -4.0]), v_des=20.0, T_s=0.1, H=20)
+    assert np.allclose(ref[:, 0], 10.3 + 2.0 * np.arange(20))
+    assert np.allclose(ref[:, 1], 0.0)
+
+
+def test_reference_follows_a_curved_chain_of_lanes():
+    # straight, then a quarter circle of radius 10 to the left, then straight north
+    arc = [(10 * np.sin(a), 10 - 10 * np.cos(a)) for a in np.linspace(0, np.pi / 2, 30)]
+    pts = np.array([(-50.0, 0.0)] + [(x, y) for x, y in arc] + [(10.0, 60.0)])
+    path = Path(pts)
+    ref = path.reference(np.array([-5.0, 0.5]), v_des=10.0, T_s=0.1, H=40)
+    step = np.hypot(*np.diff(ref, axis=0).T)
+    assert np.all(step <= 1.0 + 1e-9) and np.all(step > 0.97)  # chords of 1 m of arc length
+    s, lat = path.project(ref)
+    assert np.allclose(s - s[0], np.arange(40) * 1.0, atol=1e-6)
+    assert np.allclose(lat, 0.0, atol=1e-9)
+    assert ref[-1, 1] > 10  # it went round the bend
+
+
+def test_lateral_offset_is_signed_left_positive():
+    path = Path(np.array([[0.0, 0.0], [10.0, 0.0]]))
+    _, lat = path.project(np.array([[5.0, 2.0], [5.0, -3.0]]))
+    assert np.allclose(lat, [2.0, -3.0])
+
+
+def test_goal_path_stops_at_the_goal():
+    path = Path(np.array([[0.0, 0.0], [5.0, 0.0]]), extend=False)
+    ref = path.reference(np.array([3.0, 0.0]), v_des=10.0, T_s=0.1, H=5)
+    assert np.allclose(ref[:, 0], [3, 4, 5, 5, 5])
+
+
+def test_route_reached_and_deadlock_point():
+    path = Path(np.array([[2.0, -100.0], [2.0, 200.0]]))
+    lane = Route(path)
+    assert lane.reached(np.array([[2.1, 10.0], [2.1, 11.0]]), epsilon_2=0.2)
+    assert not lane.reached(np.array([[2.5, 10.0], [2.5, 11.0]]), epsilon_2=0.2)
+    junction = Route(path, lateral_bounds=(0.0, 0.0), deadlock_point=(2.0, 33.0))
+    assert np.allclose(junction.deadlock_distances(np.array([[2.0, 20.0]])), 13.0)
+    assert not junction.reached(np.array([[2.0, 20.0]]), 2.0)
+    assert junction.reached(np.array([[2.0, 40.0]]), 2.0)
+
+
+def test_path_needs_two_points():
+    with pytest.raises(ValueError):
+        Path(np.array([[1.0, 1.0], [1.0, 1.0]]))
