@@ -30,7 +30,7 @@ CASES: dict[str, list[tuple[str, Callable[[], cases.Case]]]] = {
 
 def measure(make: Callable[[], cases.Case], repeats: int) -> dict[str, float]:
     """Run a case ``repeats`` times from scratch and pool its timings."""
-    plan_s, solver_s, iters, rounds, not_solved = [], [], [], [], 0
+    plan_s, solver_s, iters, rounds, not_solved, infeasible = [], [], [], [], 0, 0
     for _ in range(repeats):
         case = make()
         run = rollout(case.coordinator, case.states, case.steps, tracking=case.tracking)
@@ -41,6 +41,7 @@ def measure(make: Callable[[], cases.Case], repeats: int) -> dict[str, float]:
                 solver_s.append(res.solver_seconds)
                 iters.append(res.osqp_iterations)
                 not_solved += res.fallback
+                infeasible += res.fallback and "infeasible" in res.status
     ms = 1e3 * np.asarray(plan_s)
     return {
         "median_ms": round(float(np.median(ms)), 4),
@@ -50,6 +51,7 @@ def measure(make: Callable[[], cases.Case], repeats: int) -> dict[str, float]:
         "iterations_median": float(np.median(iters)),
         "total_median_ms": round(float(np.median(rounds)) * 1e3, 4),
         "not_solved": int(not_solved),
+        "infeasible": int(infeasible),  # of not_solved: certified (primal) infeasible by OSQP
         "replannings": len(plan_s),
     }
 
@@ -58,8 +60,8 @@ def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict
     """Measure every case; print the table as it goes and return the JSON-able results."""
     out: dict[str, dict[str, dict]] = {}
     echo(f"{'case':<24}{'median':>9}{'p95':>9}{'max':>9}{'osqp':>9}{'ratio':>7}{'iters':>7}"
-         f"{'round':>10}{'failed':>8}")
-    echo(f"{'':<24}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'ms':>10}{'':>8}")
+         f"{'round':>10}{'failed':>8}{'infeas':>8}")
+    echo(f"{'':<24}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'ms':>10}{'':>8}{'':>8}")
     for group, entries in CASES.items():
         out[group] = {}
         for key, make in entries:
@@ -69,7 +71,7 @@ def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict
             echo(f"{group + ' ' + key:<24}{m['median_ms']:>9.3f}{m['p95_ms']:>9.3f}"
                  f"{m['max_ms']:>9.3f}{m['solver_median_ms']:>9.3f}{ratio:>7.2f}"
                  f"{m['iterations_median']:>7.0f}{m['total_median_ms']:>10.3f}"
-                 f"{m['not_solved']:>8d}")
+                 f"{m['not_solved']:>8d}{m['infeasible']:>8d}")
     return out
 
 

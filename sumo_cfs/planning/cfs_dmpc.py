@@ -154,8 +154,15 @@ class VehiclePlanner:
             sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
             phi = sd - p.r
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - phi
-            sol = self._qp.solve(x_ref - origin, grad, bound, active, *self._road_rows(x_k, origin),
+            road = self._road_rows(x_k, origin)
+            sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y)
+            if sol.status != "solved" and "infeasible" not in sol.status:
+                # not certified infeasible (iteration limit, inaccurate): once more from cold duals
+                osqp_iters += sol.iterations
+                solver_s += sol.solve_seconds
+                sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
+                                     warm_x=x_k - origin, warm_y=None)
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
             status = sol.status

@@ -1,0 +1,179 @@
+"""Run configuration: YAML parsed and validated once, at the edge, into typed objects.
+
+Every error names the file and the key and says what is expected; ``ConfigError`` carries that one
+line, and the CLI prints it and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .planning.params import PlannerParams
+
+
+class ConfigError(Exception):
+    """A configuration problem, as one line naming the file and the key."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+PosFloat = Annotated[float, Field(gt=0)]
+
+
+class PlannerConfig(_Strict):
+    """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`)."""
+
+    kind: Literal["cfs-dmpc"] = "cfs-dmpc"
+    H: Annotated[int, Field(ge=3, le=200)] = 20
+    T_s: PosFloat = 0.1
+    c_o: PosFloat = 2.0
+    c_a: Annotated[float, Field(ge=0)] = 11.0
+    c_s: PosFloat = 50.0
+    r: PosFloat = 3.0
+    l: PosFloat = 1.9
+    w: PosFloat = 1.0
+    n: Annotated[int, Field(ge=1)] = 5
+    epsilon_1: Annotated[float, Field(ge=0)] = 0.01
+    epsilon_2: Annotated[float, Field(ge=0)] = 0.2
+    deadlock_gain: Annotated[float, Field(ge=0)] = 0.5
+    deadlock_margin: Annotated[float, Field(ge=0)] = 3.0
+    max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
+    cfs_tol: PosFloat = 1e-3
+    sensing_radius: PosFloat | None = None
+    max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
+    update_order: Literal["sequential", "synchronous"] = "sequential"
+
+    @model_validator(mode="after")
+    def _n_within_horizon(self) -> PlannerConfig:
+        if self.n > self.H:
+            raise ValueError(f"n = {self.n} must not exceed the horizon H = {self.H}")
+        return self
+
+    def params(self, T_r: float) -> PlannerParams:
+        fields = self.model_dump(exclude={"kind", "sensing_radius"})
+        radius = math.inf if self.sensing_radius is None else self.sensing_radius
+        return PlannerParams(T_r=T_r, sensing_radius=radius, **fields)
+
+
+class SimConfig(_Strict):
+    """Simulation settings. Times in seconds."""
+
+    duration: PosFloat = 10.0
+    T_r: PosFloat = 0.1  # replanning period = SUMO's step length
+    seed: Annotated[int, Field(ge=0)] = 0
+    tracking: Literal["ideal", "controller"] = "ideal"
+    wheelbase: PosFloat = 2.7  # [m], bicycle model under the tracking controller
+    lateral_resolution: PosFloat | None = None  # SUMO's sublane model; None = off
+    road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
+    lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
+    deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
+    collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
+
+
+class VehicleConfig(_Strict):
+    """A controlled vehicle of a bundled scenario. Positions are the vehicle's centre [m]."""
+
+    id: str
+    x: float
+    y: float
+    speed: Annotated[float, Field(ge=0)] = 10.0  # initial speed [m/s]
+    v_des: PosFloat | None = None  # desired speed [m/s]; default: the initial speed
+    heading_deg: float | None = None  # [deg, counter-clockwise from +x]; default: along its path
+    target_lane: Annotated[int, Field(ge=0)] | None = None  # SUMO lane index to drive on
+    route: list[str] | None = None  # SUMO edges; default: the edge it starts on
+    goal: tuple[float, float] | None = None  # free space: drive straight to this point
+
+    @model_validator(mode="after")
+    def _one_reference(self) -> VehicleConfig:
+        if self.goal is not None and (self.target_lane is not None or self.route is not None):
+            raise ValueError("give either goal (free space) or target_lane/route, not both")
+        return self
+
+
+class OutputConfig(_Strict):
+    plans: bool = True  # write plans.csv (every replanning's planned trajectory)
+
+
+class ScenarioConfig(_Strict):
+    """One run: a network, the controlled vehicles, the planner and the simulation settings."""
+
+    name: str | None = None
+    network: str = "highway"  # a bundled network's name, or a .net.xml path
+    planner: PlannerConfig = PlannerConfig()
+    sim: SimConfig = SimConfig()
+    vehicles: list[VehicleConfig] = Field(min_length=1)
+    outputs: OutputConfig = OutputConfig()
+
+    @model_validator(mode="after")
+    def _unique_ids(self) -> ScenarioConfig:
+        ids = [v.id for v in self.vehicles]
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        if dup:
+            raise ValueError(f"vehicle ids must be unique, repeated: {', '.join(dup)}")
+        return self
+
+
+def _key(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def _message(err: dict) -> str:
+    kind, msg = err["type"], err["msg"]
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "missing":
+        return "required key is missing"
+    return msg.removeprefix("Value error, ")
+
+
+def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
+    """Read and validate ``path``; returns the config and the network file it names."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark else ""
+        raise ConfigError(f"{path}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: expected a mapping of keys at the top level")
+    for key, value in (overrides or {}).items():
+        node = raw
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    raw.setdefault("name", path.stem)
+    try:
+        cfg = ScenarioConfig.model_validate(raw)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+        got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
+        raise ConfigError(f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}") from None
+    return cfg, resolve_network(cfg.network, path)
+
+
+def resolve_network(network: str, config_path: Path) -> Path:
+    """A bundled network's .net.xml, or a path relative to the config file."""
+    from .scenarios.networks import NETWORK_NAMES, bundled_net
+
+    if network in NETWORK_NAMES:
+        return bundled_net(network)
+    net = (config_path.parent / network).resolve()
+    if not net.is_file():
+        raise ConfigError(f"{config_path}: network: no such network file {net} "
+                          f"(or use a bundled network: {', '.join(NETWORK_NAMES)})")
+    return net

@@ -1,0 +1,144 @@
+"""From a network and a vehicle's config to the planner's reference route and SUMO's edge route.
+
+Uses sumolib only (network geometry); nothing here runs SUMO. A vehicle's reference path is the
+chain of lane centrelines along its SUMO route on its target lane index, through the junctions'
+internal lanes; in free space it is the straight line to its goal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import sumolib
+
+from ..config import ScenarioConfig, VehicleConfig
+from ..planning.reference import Path as RefPath
+from ..planning.reference import Route
+from ..vehicle.model import VehicleState
+
+
+class ScenarioError(Exception):
+    """A scenario that cannot be set up on its network (no lane near a start point, a bad edge)."""
+
+
+@dataclass(frozen=True)
+class ControlledSpec:
+    """Everything needed to insert and control one vehicle."""
+
+    id: str
+    state: VehicleState  # initial centre, heading, speed
+    v_des: float
+    route: Route  # the planner's reference
+    edges: tuple[str, ...]  # SUMO route
+    lane_index: int  # SUMO lane index to insert on
+    target_lane: int
+
+
+@lru_cache(maxsize=8)
+def read_net(net_file: Path) -> sumolib.net.Net:
+    return sumolib.net.readNet(str(net_file), withInternal=True)
+
+
+def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0):
+    lanes = [(lane, d) for lane, d in net.getNeighboringLanes(x, y, radius, includeJunctions=False)
+             if not lane.getEdge().isSpecial()]
+    if not lanes:
+        return None
+    return min(lanes, key=lambda ld: (ld[1], ld[0].getID()))[0]
+
+
+def _straight_on(edge) -> list:
+    """The edges reached by going straight on from ``edge`` until the network ends."""
+    out, seen = [edge], {edge.getID()}
+    while True:
+        nxt = [c for c in edge.getOutgoing().values() for c in c if c.getDirection() == "s"]
+        nxt = [c.getTo() for c in nxt if c.getTo().getID() not in seen]
+        if not nxt:
+            return out
+        edge = nxt[0]
+        out.append(edge)
+        seen.add(edge.getID())
+
+
+def _lane_chain(net: sumolib.net.Net, edges: list, index: int) -> tuple[np.ndarray, list]:
+    """Centreline points along ``edges`` on lane ``index`` (clipped per edge), via internal lanes."""
+    pts: list[tuple[float, float]] = []
+    lanes = [e.getLane(min(index, e.getLaneNumber() - 1)) for e in edges]
+    exits = []
+    for k, lane in enumerate(lanes):
+        if k:
+            conns = [c for c in lanes[k - 1].getOutgoing() if c.getToLane() == lane] or \
+                [c for c in lanes[k - 1].getEdge().getConnections(lane.getEdge())]
+            if not conns:
+                raise ScenarioError(f"edges {edges[k - 1].getID()} and {edges[k].getID()} are not "
+                                    "connected")
+            via = conns[0].getViaLaneID()
+            while via:
+                vlane = net.getLane(via)
+                pts += vlane.getShape()
+                nxt = vlane.getOutgoing()
+                via = nxt[0].getViaLaneID() if nxt else ""
+            exits.append(lane.getShape()[0])
+        pts += lane.getShape()
+    return np.array(pts, dtype=float), exits
+
+
+def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
+    """The controlled vehicle ``v`` of ``cfg`` on the network ``net_file``."""
+    net = read_net(net_file)
+    sim, w = cfg.sim, cfg.planner.w
+    start = np.array([v.x, v.y], dtype=float)
+    v_des = v.v_des or v.speed
+    if v.goal is not None:
+        path = RefPath(np.array([start, v.goal], dtype=float), extend=False)
+        lane = _nearest_lane(net, v.x, v.y, radius=1000.0)
+        if lane is None:
+            raise ScenarioError(f"vehicle {v.id}: no road within 1 km of ({v.x}, {v.y})")
+        route = Route(path)
+        edges = [lane.getEdge()]
+        index = target = lane.getIndex()
+    else:
+        lane = _nearest_lane(net, v.x, v.y)
+        if lane is None:
+            raise ScenarioError(f"vehicle {v.id}: no lane within 10 m of ({v.x}, {v.y})")
+        if v.route:
+            try:
+                edges = [net.getEdge(e) for e in v.route]
+            except KeyError as exc:
+                raise ScenarioError(f"vehicle {v.id}: route: no edge {exc} in {net_file.name}") \
+                    from None
+            if edges[0] != lane.getEdge():
+                raise ScenarioError(f"vehicle {v.id}: route starts on {edges[0].getID()} but "
+                                    f"({v.x}, {v.y}) is on {lane.getEdge().getID()}")
+        else:
+            edges = _straight_on(lane.getEdge())
+        index = lane.getIndex()
+        target = index if v.target_lane is None else v.target_lane
+        if target >= edges[0].getLaneNumber():
+            raise ScenarioError(f"vehicle {v.id}: target_lane {target}: edge "
+                                f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
+        pts, exits = _lane_chain(net, edges, target)
+        path = RefPath(pts, extend=True)
+        bounds = None
+        if sim.lane_keeping:
+            bounds = (0.0, 0.0)
+        elif sim.road_bounds:
+            e0 = edges[0]
+            right = sum(e0.getLane(k).getWidth() for k in range(target))
+            left = sum(e0.getLane(k).getWidth() for k in range(target + 1, e0.getLaneNumber()))
+            half = e0.getLane(target).getWidth() / 2
+            bounds = (-(right + half) + w, left + half - w)
+        point = tuple(exits[0]) if sim.deadlock_at_junction_exit and exits else None
+        route = Route(path, lateral_bounds=bounds, deadlock_point=point)
+    if v.heading_deg is not None:
+        theta = math.radians(v.heading_deg)
+    else:
+        s, _ = route.path.project(start[None])
+        tangent = route.path.at(s)[1][0]
+        theta = math.atan2(tangent[1], tangent[0])
+    return ControlledSpec(v.id, VehicleState(v.x, v.y, theta, v.speed), v_des, route,
+                          tuple(e.getID() for e in edges), index, target)

@@ -1,0 +1,252 @@
+"""The co-simulation loop: SUMO steps the world, CFS-DMPC plans the controlled vehicles.
+
+A thin orchestrator (the shape of CARLA's Co-Simulation/Sumo): every step of ``T_r`` it
+1. runs one coordinator round on the controlled vehicles' states (Algorithm 1),
+2. advances each controlled vehicle one ``T_r`` along its new plan (ideal tracking, or the tracking
+   controller on the kinematic bicycle model),
+3. writes the new poses into SUMO with ``moveToXY`` and steps SUMO,
+4. records trajectories, plans, planner statistics, SUMO's collisions and our own footprint check.
+The controlled vehicles' states are the project's own (SUMO's reported speed is capped and derived
+from displacement); SUMO is the world they are written into.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..config import ScenarioConfig
+from ..planning.coordinator import Coordinator
+from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
+from ..results.writer import RunWriter
+from ..scenarios.routes import ControlledSpec, build_vehicle
+from ..vehicle.model import VehicleState, bicycle_step
+from ..vehicle.tracking import TrackingController, ideal_tracking
+from .options import SumoOptions
+from .session import SumoSession
+
+CONTROLLED_TYPE = "sumo_cfs_controlled"
+GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
+END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
+
+
+@dataclass
+class RunSummary:
+    """The one-row ``summary.csv`` of a run."""
+
+    values: dict = field(default_factory=dict)
+
+    def line(self) -> str:
+        v = self.values
+        return (f"{v['scenario']}: {v['vehicles_controlled']} controlled, "
+                f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
+                f"min distance {v['min_distance']:.2f} m (r = {v['r']}), consensus at "
+                f"{v['consensus_tr']} T_r, planning {v['planning_ms_mean']:.2f} ms mean, "
+                f"wall {v['wall_s']:.1f} s ({v['real_time_factor']:.1f}x real time)")
+
+
+def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
+        backend: str = "libsumo", gui: bool = False,
+        progress: Callable[[int, int], None] | None = None) -> RunSummary:
+    """Run ``cfg`` for ``steps`` steps (default: its duration) and write the results to ``out``."""
+    wall0 = time.perf_counter()
+    sim = cfg.sim
+    T_r = sim.T_r
+    p = cfg.planner.params(T_r)
+    n_steps = steps if steps is not None else int(round(sim.duration / T_r))
+    specs = [build_vehicle(v, cfg, net_file) for v in cfg.vehicles]
+    with RunWriter(out, plans=cfg.outputs.plans) as writer:
+        opts = SumoOptions(net_file=net_file, step_length=T_r, seed=sim.seed,
+                           lateral_resolution=sim.lateral_resolution, gui=gui,
+                           collision_output=writer.tmp / "sumo_collisions.xml",
+                           tripinfo_output=writer.tmp / "tripinfo.xml")
+        with SumoSession.start(opts, backend=backend) as sumo:
+            writer.text("sumo_command.txt", " ".join(sumo.command) + "\n")
+            writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
+            loop = _Loop(cfg, specs, sumo, writer, p)
+            loop.start()
+            for k in range(n_steps):
+                if not loop.step(k):
+                    break
+                if progress:
+                    progress(k + 1, n_steps)
+            summary = loop.summary(time.perf_counter() - wall0)
+            sumo.close()
+        writer.commit(summary.values)
+    return summary
+
+
+class _Loop:
+    def __init__(self, cfg: ScenarioConfig, specs: list[ControlledSpec], sumo: SumoSession,
+                 writer: RunWriter, p) -> None:
+        self.cfg, self.specs, self.sumo, self.w, self.p = cfg, specs, sumo, writer, p
+        self.coord = Coordinator(p)
+        self.controller = TrackingController(wheelbase=cfg.sim.wheelbase)
+        self.states: dict[str, VehicleState] = {}
+        self.spec = {s.id: s for s in specs}
+        self.commands: dict[str, tuple[float, float]] = {}
+        self.collided_sumo: set[tuple[str, str]] = set()
+        self.collided_own: set[tuple[str, str]] = set()
+        self.overlapping: set[tuple[str, str]] = set()
+        self.min_distance = math.inf
+        self.consensus_tr: int | None = None
+        self.total_cost = 0.0
+        self.plan_ms: list[float] = []
+        self.fallbacks = 0
+        self.deadlocks = 0
+        self.teleports = 0
+        self.arrived: list[str] = []
+        self.t = 0.0
+
+    def start(self) -> None:
+        """Insert the controlled vehicles at their start poses; their first step places them."""
+        s = self.cfg.planner
+        self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w)
+        for spec in self.specs:
+            st = spec.state
+            self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
+                                     CONTROLLED_TYPE, lane_index=spec.lane_index)
+        self.sumo.step()
+        self.t = self.sumo.time
+        for spec in self.specs:
+            self.states[spec.id] = spec.state
+            self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
+                           capacity=len(self.specs) - 1)
+        self._record()
+        self.w.rows("events", [(self.t, "taken_over", s.id, "", "") for s in self.specs])
+
+    def step(self, k: int) -> bool:
+        """One T_r; returns False when no controlled vehicle is left."""
+        if not self.states:
+            return False
+        p, t = self.p, self.t
+        rnd = self.coord.round(t, self.states)
+        if rnd.consensus and self.consensus_tr is None:
+            self.consensus_tr = k
+        events = []
+        for e in rnd.deadlock_events:
+            self.deadlocks += e.kind == "detected"
+            events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
+        plan_rows, stat_rows = [], []
+        for vid, res in rnd.results.items():
+            self.total_cost += res.objective
+            self.plan_ms.append(res.planning_seconds * 1e3)
+            if res.fallback:
+                self.fallbacks += 1
+                events.append((t, "fallback", vid, "", res.status))
+            pl = self.coord.planners[vid]
+            state = "resolving" if pl.v_des != pl.v_des_original else "normal"
+            stat_rows.append((t, vid, res.status, int(res.fallback), res.cfs_iterations,
+                              res.osqp_iterations, round(res.planning_seconds * 1e3, 4),
+                              round(res.solver_seconds * 1e3, 4), res.active_constraints,
+                              len(res.neighbours), state, pl.v_des, res.objective))
+            plan_rows += [(t, vid, h, x, y) for h, (x, y) in enumerate(res.plan.points, 1)]
+        self.w.rows("planner", stat_rows)
+        self.w.rows("plans", plan_rows)
+        nxt = {}
+        for vid, res in rnd.results.items():
+            st = self.states[vid]
+            if self.cfg.sim.tracking == "ideal":
+                nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
+                self.commands[vid] = ((nxt[vid].v - st.v) / p.T_r, 0.0)
+            else:
+                a, delta = self.controller.control(st, res.plan.points, res.plan.t0, t, p.T_s)
+                nxt[vid] = bicycle_step(st, a, delta, p.T_r, self.cfg.sim.wheelbase)
+                self.commands[vid] = (a, delta)
+            self.sumo.move(vid, nxt[vid].x, nxt[vid].y, nxt[vid].theta)
+        self.states = nxt
+        self.sumo.step()
+        self.t = self.sumo.time
+        self.teleports += len(self.sumo.teleports())
+        for c in self.sumo.collisions():
+            pair = (c.collider, c.victim)
+            if pair not in self.collided_sumo:
+                self.collided_sumo.add(pair)
+                events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
+        events += self._record()
+        events += self._release_finished()
+        self.w.rows("events", events)
+        return True
+
+    def _record(self) -> list[tuple]:
+        """Trajectories of every vehicle at the current time, and the own footprint check."""
+        t, s = self.t, self.cfg.planner
+        rows, ids, centres, theta, hl, hw, ctrl = [], [], [], [], [], [], []
+        others = self.sumo.background_states()
+        for vid, st in self.states.items():
+            a, delta = self.commands.get(vid, (0.0, 0.0))
+            rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, self.sumo.lane_id(vid), a, delta))
+            ids.append(vid)
+            centres.append((st.x, st.y))
+            theta.append(st.theta)
+            hl.append(s.l)
+            hw.append(s.w)
+            ctrl.append(True)
+        for vid, o in others.items():
+            rows.append((t, vid, 0, o.x, o.y, o.speed, o.theta, o.lane_id, "", ""))
+            ids.append(vid)
+            centres.append((o.x, o.y))
+            theta.append(o.theta)
+            hl.append(o.length / 2)
+            hw.append(o.width / 2)
+            ctrl.append(False)
+        self.w.rows("trajectories", rows)
+        if not ids:
+            return []
+        fp = Footprints(ids, np.array(centres, dtype=float), np.array(theta), np.array(hl),
+                        np.array(hw), np.array(ctrl))
+        self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
+        now = set(overlaps(fp, self.cfg.sim.collision_radius))
+        events = [(t, "collision_own", a, b, "footprints overlap")
+                  for a, b in sorted(now - self.overlapping) if (a, b) not in self.collided_own]
+        self.collided_own |= now
+        self.overlapping = now
+        return events
+
+    def _release_finished(self) -> list[tuple]:
+        done = []
+        for vid, st in self.states.items():
+            route = self.spec[vid].route
+            s, _ = route.path.project(np.array([[st.x, st.y]]))
+            if (not route.path.extend and route.path.length - s[0] < GOAL_TOLERANCE) or \
+                    (route.path.extend and route.path.length - s[0] < END_MARGIN):
+                done.append(vid)
+        for vid in done:
+            self.sumo.remove(vid)
+            self.coord.remove(vid)
+            del self.states[vid]
+            self.arrived.append(vid)
+        return [(self.t, "arrived", vid, "", "") for vid in done]
+
+    def summary(self, wall: float) -> RunSummary:
+        cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
+        sim_time = self.t
+        return RunSummary({
+            "scenario": cfg.name,
+            "planner": cfg.planner.kind,
+            "seed": cfg.sim.seed,
+            "update_order": cfg.planner.update_order,
+            "tracking": cfg.sim.tracking,
+            "vehicles_controlled": len(self.specs),
+            "vehicles_arrived": len(self.arrived),
+            "collisions_sumo": len(self.collided_sumo),
+            "collisions_own": len(self.collided_own),
+            "min_distance": round(self.min_distance, 4),
+            "r": cfg.planner.r,
+            "consensus_tr": self.consensus_tr if self.consensus_tr is not None else "",
+            "deadlocks_detected": self.deadlocks,
+            "fallback_plans": self.fallbacks,
+            "teleports": self.teleports,
+            "total_cost": round(self.total_cost, 4),
+            "planning_ms_mean": round(float(np.mean(ms)), 4),
+            "planning_ms_max": round(float(np.max(ms)), 4),
+            "sim_time_s": round(sim_time, 4),
+            "wall_s": round(wall, 3),
+            "real_time_factor": round(sim_time / wall, 3) if wall > 0 else "",
+        })

@@ -1,0 +1,205 @@
+"""SUMO's command line: every option the project passes to ``sumo`` / ``sumo-gui`` is built here.
+
+:class:`SumoOptions` holds what varies between runs; :func:`build_command` turns it into the argv
+given to ``libsumo.start`` or to the ``sumo``/``sumo-gui`` process that TraCI talks to. The fixed
+options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO documentation):
+
+``--collision.action warn``
+    Collisions are reported (warning, ``--collision-output``, ``simulation.getCollisions()``) and
+    nothing else happens. The default, ``teleport``, would move the follower away and hide the
+    planner's failure. (Simulation/Safety: "warn: a warning is issued".)
+``--collision.check-junctions true``
+    Also check overlapping vehicle shapes on intersections; off by default, and without it
+    collisions on the junction of the intersection scenario are never registered.
+``--collision.mingap-factor 0``
+    Only physical contact counts. The default ``-1`` uses the car-following model's factor
+    (1 for Krauss): a gap below ``minGap`` (2.5 m) would already be a "collision".
+    (Simulation/Safety: "When setting --collision.mingap-factor 0, only physical collisions (i.e.
+    front and back bumper meet or overlap) are registered.")
+``--time-to-teleport -1``
+    Never teleport a vehicle that has been stuck for a while (default 300 s): a standing
+    controlled vehicle must stay where the planner left it. (``sumo --help``: "non-positive values
+    disable teleporting".) ``--time-to-teleport.highways`` defaults to 0 (off) already.
+``--no-step-log true``, ``--duration-log.disable true``
+    No per-step console lines. Warnings are **not** silenced (``--no-warnings`` is never set): they
+    report collisions, emergency braking and implausible moves.
+``--start true``, ``--quit-on-end true`` (``sumo-gui`` only)
+    Without ``--start`` the GUI waits for the play button before running the TraCI client's steps
+    (eclipse-sumo/sumo#7719, #15487).
+
+``--begin``, ``--step-length`` and ``--seed`` are always written out, so the argv documents the run
+completely. With a user's ``.sumocfg`` (``-c``) the options given here override the file's values.
+``--remote-port`` is added by the session when it runs SUMO as a TraCI server.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sumo_cfs.scenarios.networks import sumo_binary
+
+__all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS"]
+
+
+def _path(value: Path | str | None) -> Path | None:
+    return None if value is None else Path(value)
+
+
+def _paths(values: Iterable[Path | str]) -> tuple[Path, ...]:
+    if isinstance(values, (str, Path)):
+        values = (values,)
+    return tuple(Path(v) for v in values)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SumoOptions:
+    """What varies between SUMO runs; keyword-only, immutable.
+
+    Attributes:
+        net_file: the ``.net.xml`` (``-n``); may be omitted when ``sumocfg`` names one.
+        route_files: route/demand files (``-r``), e.g. the background traffic.
+        additional_files: additional files (``-a``): vTypes, detectors, ...
+        sumocfg: a user's own ``.sumocfg`` (``-c``) instead of, or under, the files above (files
+            given here as well override the configuration's).
+        step_length: SUMO's step [s]; the planners' replanning period ``T_r``.
+        seed: SUMO's random seed (``--seed``).
+        lateral_resolution: ``--lateral-resolution`` [m]; ``None`` keeps the sublane model off
+            (it costs about 40x per step, see the shared notes).
+        begin: simulation begin time [s] (``--begin``).
+        gui: run ``sumo-gui`` (needs the TraCI backend; libsumo cannot drive the GUI).
+        collision_output: ``--collision-output`` file, if any.
+        tripinfo_output: ``--tripinfo-output`` file, if any.
+        extra_args: further SUMO options, appended last. Options that are set from the fields
+            above (see :data:`MANAGED_OPTIONS`) are rejected: SUMO refuses an option given twice.
+    """
+
+    net_file: Path | None = None
+    route_files: tuple[Path, ...] = ()
+    additional_files: tuple[Path, ...] = ()
+    sumocfg: Path | None = None
+    step_length: float
+    seed: int
+    lateral_resolution: float | None = None
+    begin: float = 0.0
+    gui: bool = False
+    collision_output: Path | None = None
+    tripinfo_output: Path | None = None
+    extra_args: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        # Normalise (str -> Path, list -> tuple) so that equal options compare equal.
+        set_ = object.__setattr__
+        set_(self, "net_file", _path(self.net_file))
+        set_(self, "sumocfg", _path(self.sumocfg))
+        set_(self, "collision_output", _path(self.collision_output))
+        set_(self, "tripinfo_output", _path(self.tripinfo_output))
+        set_(self, "route_files", _paths(self.route_files))
+        set_(self, "additional_files", _paths(self.additional_files))
+        if isinstance(self.extra_args, str):
+            raise TypeError("extra_args must be a sequence of argv tokens, not one string")
+        set_(self, "extra_args", tuple(str(a) for a in self.extra_args))
+
+        if self.net_file is None and self.sumocfg is None:
+            raise ValueError("SumoOptions needs a net_file or a sumocfg")
+        if not (isinstance(self.step_length, (int, float)) and self.step_length > 0):
+            raise ValueError(f"step_length must be a positive number of seconds, got {self.step_length!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative int, got {self.seed!r}")
+        if self.lateral_resolution is not None and not self.lateral_resolution > 0:
+            raise ValueError(f"lateral_resolution must be > 0 or None, got {self.lateral_resolution!r}")
+        for p in (*self.route_files, *self.additional_files):
+            if "," in str(p):
+                raise ValueError(f"SUMO separates file lists with commas; rename {str(p)!r}")
+        for token in self.extra_args:
+            name = _option_name(token)
+            if name in MANAGED_OPTIONS:
+                raise ValueError(
+                    f"extra_args must not set {token!r}: SUMO rejects an option given twice and "
+                    f"build_command sets it already ({MANAGED_OPTIONS[name]})"
+                )
+
+
+# Every spelling (short form, synonym) of the options build_command writes, mapped to where the
+# value comes from. extra_args may not repeat any of them.
+MANAGED_OPTIONS: dict[str, str] = {
+    "-c": "SumoOptions.sumocfg",
+    "--configuration-file": "SumoOptions.sumocfg",
+    "-n": "SumoOptions.net_file",
+    "--net-file": "SumoOptions.net_file",
+    "-r": "SumoOptions.route_files",
+    "--route-files": "SumoOptions.route_files",
+    "-a": "SumoOptions.additional_files",
+    "--additional-files": "SumoOptions.additional_files",
+    "-b": "SumoOptions.begin",
+    "--begin": "SumoOptions.begin",
+    "--step-length": "SumoOptions.step_length",
+    "--seed": "SumoOptions.seed",
+    "--srand": "SumoOptions.seed",
+    "--lateral-resolution": "SumoOptions.lateral_resolution",
+    "--collision-output": "SumoOptions.collision_output",
+    "--tripinfo-output": "SumoOptions.tripinfo_output",
+    "--collision.action": "fixed: warn",
+    "--collision.check-junctions": "fixed: true",
+    "--collision.mingap-factor": "fixed: 0",
+    "--time-to-teleport": "fixed: -1",
+    "--no-step-log": "fixed: true",
+    "--duration-log.disable": "fixed: true",
+    "--no-duration-log": "fixed: --duration-log.disable true",
+    "-S": "SumoOptions.gui",
+    "--start": "SumoOptions.gui",
+    "-Q": "SumoOptions.gui",
+    "--quit-on-end": "SumoOptions.gui",
+    "--remote-port": "the TraCI session",
+}
+
+
+def _option_name(token: str) -> str | None:
+    if not token.startswith("-") or token[1:2].isdigit() or token == "-":
+        return None  # a value (e.g. "-1"), not an option
+    return token.split("=", 1)[0]
+
+
+def _num(value: float) -> str:
+    # Shortest repr that round-trips: 0.1 -> "0.1", 2 -> "2.0".
+    return repr(float(value))
+
+
+def _file(p: Path) -> str:
+    return os.path.abspath(p)
+
+
+def build_command(opts: SumoOptions) -> list[str]:
+    """The complete SUMO argv for ``opts`` (binary first); see the module docstring."""
+    argv = [sumo_binary("sumo-gui" if opts.gui else "sumo")]
+    if opts.sumocfg is not None:
+        argv += ["-c", _file(opts.sumocfg)]
+    if opts.net_file is not None:
+        argv += ["-n", _file(opts.net_file)]
+    if opts.route_files:
+        argv += ["-r", ",".join(_file(p) for p in opts.route_files)]
+    if opts.additional_files:
+        argv += ["-a", ",".join(_file(p) for p in opts.additional_files)]
+    argv += [
+        "--begin", _num(opts.begin),
+        "--step-length", _num(opts.step_length),
+        "--seed", str(opts.seed),
+        "--collision.action", "warn",
+        "--collision.check-junctions", "true",
+        "--collision.mingap-factor", "0",
+        "--time-to-teleport", "-1",
+        "--no-step-log", "true",
+        "--duration-log.disable", "true",
+    ]  # fmt: skip
+    if opts.lateral_resolution is not None:
+        argv += ["--lateral-resolution", _num(opts.lateral_resolution)]
+    if opts.collision_output is not None:
+        argv += ["--collision-output", _file(opts.collision_output)]
+    if opts.tripinfo_output is not None:
+        argv += ["--tripinfo-output", _file(opts.tripinfo_output)]
+    if opts.gui:
+        argv += ["--start", "true", "--quit-on-end", "true"]
+    argv += list(opts.extra_args)
+    return argv
