@@ -42,3 +42,73 @@ def networks_build(out: Path | None) -> None:
 
     for path in build_all(out):
         click.echo(path)
+
+
+def _fail(message: str) -> None:
+    """One line on stderr and exit status 2: the convention for bad input."""
+    click.echo(f"sumo_cfs: error: {message}", err=True)
+    raise SystemExit(2)
+
+
+def _load(config: Path, seed: int | None = None):
+    from .config import ConfigError, load
+
+    try:
+        return load(config, {"sim.seed": seed} if seed is not None else None)
+    except ConfigError as exc:
+        _fail(str(exc))
+
+
+@main.command("validate")
+@click.argument("config", type=click.Path(path_type=Path))
+def validate(config: Path) -> None:
+    """Check CONFIG (keys, types, ranges, files) and the vehicles' placement on the network."""
+    from .scenarios.routes import ScenarioError, build_vehicle
+
+    cfg, net = _load(config)
+    for i, v in enumerate(cfg.vehicles):
+        try:
+            build_vehicle(v, cfg, net)
+        except ScenarioError as exc:
+            _fail(f"{config}: vehicles[{i}]: {exc}")
+    click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles on {net.name})")
+
+
+@main.command("run")
+@click.argument("config", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Output folder [default: results/<config name>/].")
+@click.option("--gui", is_flag=True, help="Watch in sumo-gui (through TraCI).")
+@click.option("--seed", type=click.IntRange(0), default=None, help="Override sim.seed.")
+@click.option("--steps", type=click.IntRange(1), default=None, help="Run this many steps only.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int | None,
+            quiet: bool) -> None:
+    """Co-simulate CONFIG in SUMO with the controlled vehicles planned by CFS-DMPC."""
+    import sys
+
+    from tqdm import tqdm
+
+    from .scenarios.routes import ScenarioError
+    from .sim.cosim import run
+    from .sim.session import SumoError
+
+    cfg, net = _load(config, seed)
+    out = out or Path("results") / (cfg.name or config.stem)
+    bar = tqdm(total=steps or int(round(cfg.sim.duration / cfg.sim.T_r)), unit="step",
+               disable=quiet or not sys.stderr.isatty(), desc=cfg.name, leave=False)
+
+    def progress(done: int, total: int) -> None:
+        bar.update(done - bar.n)
+
+    try:
+        summary = run(cfg, net, out, steps=steps, backend="traci" if gui else "libsumo", gui=gui,
+                      progress=progress)
+    except ScenarioError as exc:
+        _fail(f"{config}: vehicles: {exc}")
+    except SumoError as exc:
+        _fail(f"{config}: SUMO: {exc}")
+    finally:
+        bar.close()
+    click.echo(summary.line())
+    click.echo(f"results in {out}/")

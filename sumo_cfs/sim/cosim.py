@@ -107,7 +107,10 @@ class _Loop:
     def start(self) -> None:
         """Insert the controlled vehicles at their start poses; their first step places them."""
         s = self.cfg.planner
-        self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w)
+        # SUMO does not drive these vehicles: decelerations it infers from our moves (a lateral move
+        # lowers its longitudinal speed) are not braking, so they must not raise warnings
+        self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w,
+                                         decel=1000.0, emergency_decel=1000.0)
         for spec in self.specs:
             st = spec.state
             self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,

@@ -281,6 +281,22 @@ _STEP_VARS = (_VAR_TIME, _VAR_DEPARTED, _VAR_ARRIVED, _VAR_TELEPORT_START, _VAR_
 Backend = Literal["libsumo", "traci"]
 
 
+def _traci_errors() -> tuple[type[BaseException], ...]:
+    """traci's exception classes, including the original ``TraCIException``.
+
+    Importing libsumo replaces ``traci.exceptions.TraCIException`` by libsumo's class
+    (``libsumo/__init__.py``: ``exceptions.TraCIException = TraCIException``), but traci's
+    connection code keeps raising the original it imported before; some traci helpers look the
+    name up at call time. Both are caught.
+    """
+    import traci.connection
+    import traci.exceptions
+
+    classes = (traci.connection.TraCIException, traci.exceptions.TraCIException,
+               traci.connection.FatalTraCIError, traci.exceptions.FatalTraCIError)  # fmt: skip
+    return tuple(dict.fromkeys(classes))
+
+
 def _centre_state(xf: float, yf: float, angle: float, speed: float, lane: str, length: float) -> VehicleState:
     # coords.sumo_to_centre (scalar path), inlined: this runs once per vehicle and step.
     if xf == _INVALID_DOUBLE or angle == _INVALID_DOUBLE:  # added, but not through a step yet
@@ -386,7 +402,7 @@ class SumoSession:
                 "libsumo already runs a simulation in this process that no SumoSession started; "
                 "call libsumo.close() first"
             )
-        errors = (libsumo.TraCIException, libsumo.FatalTraCIError)
+        errors = (libsumo.TraCIException, libsumo.FatalTraCIError, *_traci_errors())
         command = build_command(opts)
         try:
             libsumo.start(command)
@@ -403,14 +419,17 @@ class SumoSession:
     @classmethod
     def _start_traci(cls, opts: SumoOptions | None, port: int | None, host: str | None) -> SumoSession:
         import traci
-        from traci.exceptions import FatalTraCIError, TraCIException
 
-        errors: tuple[type[BaseException], ...] = (TraCIException, FatalTraCIError, ConnectionError)
+        errors = (*_traci_errors(), ConnectionError)
         label = f"sumo_cfs_{next(cls._labels)}"
         command: list[str] | None = None
         if port is not None:  # connect to a running SUMO
             try:
-                conn = traci.connect(port=port, host=host or "localhost", label=label)
+                with contextlib.redirect_stdout(io.StringIO()):  # traci's "Retrying in ..." lines
+                    conn = traci.connect(
+                        port=port, numRetries=int(_TRACI_CONNECT_TIMEOUT / _TRACI_CONNECT_POLL),
+                        host=host or "localhost", waitBetweenRetries=_TRACI_CONNECT_POLL, label=label,
+                    )  # fmt: skip
             except (*errors, OSError) as exc:
                 raise SumoError(f"could not connect to SUMO at {host or 'localhost'}:{port}: {exc}") from exc
         else:

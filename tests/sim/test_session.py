@@ -353,7 +353,8 @@ def test_start_errors() -> None:
 
 # --- the TraCI backend (one test: a socket start is slower) ------------------------------------
 def test_traci_backend() -> None:
-    from traci.exceptions import TraCIException
+    # not traci.exceptions.TraCIException: importing libsumo replaces that name with libsumo's class
+    from traci.connection import TraCIException
 
     with SumoSession.start(_opts(), backend="traci") as sumo:
         assert sumo.backend == "traci"
@@ -380,3 +381,24 @@ def test_traci_backend() -> None:
         assert info.value.vehicle == "ghost" and isinstance(info.value.__cause__, TraCIException)
     assert sumo.closed
     sumo.close()
+
+
+def test_traci_connects_to_a_running_sumo() -> None:
+    import subprocess
+
+    from sumolib.miscutils import getFreeSocketPort
+
+    port = getFreeSocketPort()
+    proc = subprocess.Popen([*build_command(_opts()), "--remote-port", str(port)])
+    try:
+        with SumoSession.start(None, backend="traci", port=port) as sumo:
+            assert sumo.command is None
+            sumo.define_controlled_type()
+            sumo.add_controlled("a", ["highway"], 5.0, -4.0, 0.0, 3.0)
+            sumo.step()
+            assert sumo.states()["a"][:2] == (pytest.approx(5.0), pytest.approx(-4.0))
+        assert proc.wait(timeout=10) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
