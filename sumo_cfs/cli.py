@@ -63,14 +63,13 @@ def _load(config: Path, seed: int | None = None):
 @click.argument("config", type=click.Path(path_type=Path))
 def validate(config: Path) -> None:
     """Check CONFIG (keys, types, ranges, files) and the vehicles' placement on the network."""
-    from .scenarios.routes import ScenarioError, build_vehicle
+    from .scenarios.routes import ScenarioError, build_vehicles
 
     cfg, net = _load(config)
-    for i, v in enumerate(cfg.vehicles):
-        try:
-            build_vehicle(v, cfg, net)
-        except ScenarioError as exc:
-            _fail(f"{config}: vehicles[{i}]: {exc}")
+    try:
+        build_vehicles(cfg, net)
+    except ScenarioError as exc:
+        _fail(f"{config}: {exc}")
     click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles on {net.name})")
 
 
@@ -105,10 +104,14 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
         summary = run(cfg, net, out, steps=steps, backend="traci" if gui else "libsumo", gui=gui,
                       progress=progress)
     except ScenarioError as exc:
-        _fail(f"{config}: vehicles: {exc}")
+        _fail(f"{config}: {exc}")
     except SumoError as exc:
         _fail(f"{config}: SUMO: {exc}")
     finally:
         bar.close()
     click.echo(summary.line())
     click.echo(f"results in {out}/")
+
+
+if __name__ == "__main__":
+    main()

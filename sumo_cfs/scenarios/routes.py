@@ -142,3 +142,14 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         theta = math.atan2(tangent[1], tangent[0])
     return ControlledSpec(v.id, VehicleState(v.x, v.y, theta, v.speed), v_des, route,
                           tuple(e.getID() for e in edges), index, target)
+
+
+def build_vehicles(cfg: ScenarioConfig, net_file: Path) -> list[ControlledSpec]:
+    """Every controlled vehicle of ``cfg``; an error names the vehicle's index in the config."""
+    specs = []
+    for i, v in enumerate(cfg.vehicles):
+        try:
+            specs.append(build_vehicle(v, cfg, net_file))
+        except ScenarioError as exc:
+            raise ScenarioError(f"vehicles[{i}]: {exc}") from None
+    return specs

@@ -25,7 +25,7 @@ from ..config import ScenarioConfig
 from ..planning.coordinator import Coordinator
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.writer import RunWriter
-from ..scenarios.routes import ControlledSpec, build_vehicle
+from ..scenarios.routes import ControlledSpec, build_vehicles
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import TrackingController, ideal_tracking
 from .options import SumoOptions
@@ -60,7 +60,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     T_r = sim.T_r
     p = cfg.planner.params(T_r)
     n_steps = steps if steps is not None else int(round(sim.duration / T_r))
-    specs = [build_vehicle(v, cfg, net_file) for v in cfg.vehicles]
+    specs = build_vehicles(cfg, net_file)
     with RunWriter(out, plans=cfg.outputs.plans) as writer:
         opts = SumoOptions(net_file=net_file, step_length=T_r, seed=sim.seed,
                            lateral_resolution=sim.lateral_resolution, gui=gui,
