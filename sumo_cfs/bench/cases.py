@@ -54,7 +54,8 @@ def platoon(N: int, steps: int = 30, **kw) -> Case:
 
 def crossing(steps: int = 40, **kw) -> Case:
     """The paper's crossing: vehicle 1 from (0, -4) to y = +4, vehicle 2 from (0, 4) to y = -4."""
-    p = PlannerParams(H=20, T_s=0.1, T_r=0.1, n=5, epsilon_1=0.01, epsilon_2=0.2, **kw)
+    p = PlannerParams(**{"H": 20, "T_s": 0.1, "T_r": 0.1, "n": 5, "epsilon_1": 0.01,
+                         "epsilon_2": 0.2, **kw})
     veh = [("1", 0.0, -4.0, 0.0, lane(4.0), 10.0), ("2", 0.0, 4.0, 0.0, lane(-4.0), 10.0)]
     return _case("crossing", p, veh, steps)
 
