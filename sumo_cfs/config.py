@@ -49,6 +49,7 @@ class PlannerConfig(_Strict):
     sensing_radius: PosFloat | None = None
     max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
+    mutual_margin: bool = False
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:

@@ -100,7 +100,8 @@ class VehiclePlanner:
 
     def _build_qp(self) -> VehicleQP:
         p = self.p
-        return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, self._capacity,
+        slots = self._capacity * (2 if p.mutual_margin else 1)
+        return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, slots,
                          road=self.route.lateral_bounds is not None)
 
     def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
@@ -143,6 +144,17 @@ class VehiclePlanner:
             half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
+        if p.mutual_margin:
+            # the reverse rows: the ego's own rectangle (its heading along its previous plan) kept
+            # r away from each neighbour's centre, i.e. the ego's point outside a rectangle of the
+            # ego's orientation centred on the neighbour
+            ref_dir = x_ref[-1] - x_ref[0]
+            own = directions_along(x_k[None], unit([np.arctan2(ref_dir[1], ref_dir[0])]))
+            obs = np.concatenate([obs, obs])
+            heading = np.concatenate([heading, np.broadcast_to(own, heading.shape)])
+            half_l = np.concatenate([half_l, np.full((cap, 1), p.l)])
+            half_w = np.concatenate([half_w, np.full((cap, 1), p.w)])
+            active = np.concatenate([active, active])
         ids = tuple(o.id for o in neigh)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
@@ -190,7 +202,10 @@ class VehiclePlanner:
         if M and not fell_back:
             # phi linearised at the last iterate: the QP's own rows, and (sd being convex) a lower
             # bound on the true clearance of the new plan
-            phi_lin = np.einsum("mhd,hd->mh", grad[:M], plan.points - origin) - bound[:M]
+            phi_lin = np.einsum("mhd,hd->mh", grad, plan.points - origin) - bound
+            if p.mutual_margin:
+                phi_lin = np.minimum(phi_lin[:cap], phi_lin[cap:])
+            phi_lin = phi_lin[:M]
             clearance = dict(zip(ids, phi_lin.min(axis=1).tolist(), strict=True))
             n_active = int(np.count_nonzero(phi_lin < 1e-6))
         self.last_clearance = clearance
@@ -212,7 +227,7 @@ class VehiclePlanner:
         """The last duals moved forward by the steps elapsed since they were computed."""
         if self._y is None:
             return None
-        H, cap = self.p.H, self._capacity
+        H, cap = self.p.H, self._qp.capacity
         k = int(round((t - self._y_t0) / self.p.T_s))
         y = self._y.copy()
         q = self._qp

@@ -89,7 +89,8 @@ class Coordinator:
         external = external or []
         snapshot = {vid: self._as_obstacle(vid, states) for vid in self.planners}
         results: dict[str, PlanResult] = {}
-        for vid, planner in self.planners.items():
+        for vid in self.sweep_order():
+            planner = self.planners[vid]
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
             res = planner.replan(t, st.position, st.v, others)
@@ -133,9 +134,19 @@ class Coordinator:
                     vid, pos, tangent[0], float(np.mean(d)),
                     frozenset(j for j, c in pl.last_clearance.items() if c < p.deadlock_margin),
                 ))
-        factors = speed_factors(cands, p.deadlock_gain, car_length=2 * p.l, tie_tol=p.epsilon_2)
+        resolving = frozenset(v for v, pl in self.planners.items()
+                              if pl.v_des != pl.v_des_original)
+        factors = speed_factors(cands, p.deadlock_gain, 2 * p.l, p.epsilon_2, resolving)
         for c in cands:
+            if factors[c.id] == 1.0:  # everything it waits for already has precedence: it waits
+                continue
             pl = self.planners[c.id]
             pl.v_des = pl.v_des_original * factors[c.id]
             events.append(DeadlockEvent(c.id, "detected", pl.v_des, c.mean_d))
         return events
+
+    def sweep_order(self) -> list[str]:
+        """The sequential order of a round: faster-than-desired (deadlock-breaking) vehicles first,
+        then the priority order fixed at take-over."""
+        order = list(self.planners)
+        return sorted(order, key=lambda v: -self.planners[v].v_des / self.planners[v].v_des_original)

@@ -9,7 +9,8 @@ The paper's priority rules, read as one total order over the deadlocked vehicles
 3. if those tie (within ``tie_tol``), the vehicle left of its reference (merging from the left,
    ``mean d > 0``) first; the vehicle id last, so the order is always defined.
 Vehicles that are not deadlocked (they already drive on their reference) rank below all deadlocked
-ones and keep their speed. A deadlocked vehicle's desired speed becomes
+ones and keep their speed; vehicles still breaking an earlier deadlock rank above the new ones.
+A deadlocked vehicle's desired speed becomes
 ``v_des (1 + deadlock_gain * k)``, with ``k`` the number of lower-ranked vehicles among those it
 interacts with (its neighbours whose clearance ``phi`` along its plan is below ``deadlock_margin``).
 With ``deadlock_gain = 0.5`` this reproduces the paper's merge (vehicle 4: 10 -> 25 m/s, vehicle 3:
@@ -61,12 +62,17 @@ def priority_order(cands: list[Candidate], car_length: float, tie_tol: float) ->
     return [c.id for c in sorted(cands, key=cmp_to_key(cmp))]
 
 
-def speed_factors(cands: list[Candidate], gain: float, car_length: float,
-                  tie_tol: float) -> dict[str, float]:
-    """Desired-speed multiplier of each deadlocked vehicle: ``1 + gain * k`` (see module doc)."""
+def speed_factors(cands: list[Candidate], gain: float, car_length: float, tie_tol: float,
+                  resolving: frozenset[str] = frozenset()) -> dict[str, float]:
+    """Desired-speed multiplier of each deadlocked vehicle: ``1 + gain * k`` (see module doc).
+
+    Vehicles in ``resolving`` are breaking an earlier deadlock with a raised speed: they keep their
+    precedence, so they rank above the new candidates and are not counted as lower.
+    """
     rank = {vid: r for r, vid in enumerate(priority_order(cands, car_length, tie_tol))}
     out = {}
     for c in cands:
-        lower = [j for j in c.interacting if j not in rank or rank[j] > rank[c.id]]
+        lower = [j for j in c.interacting
+                 if j not in resolving and (j not in rank or rank[j] > rank[c.id])]
         out[c.id] = 1.0 + gain * len(lower)
     return out

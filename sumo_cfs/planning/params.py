@@ -35,6 +35,9 @@ class PlannerParams:
     sensing_radius    neighbours farther than this (centre to centre) are ignored [m]
     max_neighbours    QP rows are sized for this many neighbours; the nearest are kept
     update_order      ``sequential`` (Gauss-Seidel) or ``synchronous`` (Jacobi) rounds
+    mutual_margin     also keep each neighbour's centre r away from the ego's own rectangle (a
+                      second linearised row per neighbour and step), so the margin holds in both
+                      directions instead of only from the ego's circle; off: the paper's QP
     """
 
     H: int = 20
@@ -56,6 +59,7 @@ class PlannerParams:
     sensing_radius: float = math.inf
     max_neighbours: int = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
+    mutual_margin: bool = False
 
     def __post_init__(self) -> None:
         checks = {

@@ -4,8 +4,10 @@ import numpy as np
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
+from sumo_cfs.planning.cfs_dmpc import straight_plan
 from sumo_cfs.planning.deadlock import Candidate, is_deadlocked, priority_order
 from sumo_cfs.planning.rollout import rollout
+from sumo_cfs.vehicle.model import VehicleState
 
 from .checks import overlapping_pairs
 
@@ -99,11 +101,16 @@ def test_deadlock_breaking_can_fire_again_after_recovery():
     coord = case.coordinator
     run = rollout(coord, case.states, 30)
     assert [e[1:3] for e in events(run)].count(("2", "restored")) == 1
-    # swap the targets back: the same vehicles deadlock again and it is broken again
-    coord.planners["1"].route = lane(-4.0)
-    coord.planners["2"].route = lane(4.0)
-    again = rollout(coord, run.states[-1], 30, t0=3.0)
-    assert any(kind == "detected" for _, _, kind, _ in events(again))
+    assert all(pl.v_des == pl.v_des_original for pl in coord.planners.values())
+    # later they meet side by side again and swap back: the same planners deadlock again and
+    # break it again
+    x, t = max(s.x for s in run.states[-1].values()), 3.0
+    states = {"1": VehicleState(x, 4.0, 0.0, 10.0), "2": VehicleState(x, -4.0, 0.0, 10.0)}
+    for vid, y in (("1", -4.0), ("2", 4.0)):
+        coord.planners[vid].route = lane(y)
+        coord.planners[vid].plan = straight_plan(states[vid].position, 0.0, 10.0, t, 0.1, 20)
+    again = rollout(coord, states, 30, t0=t)
+    assert any(kind == "detected" and speed > 10.0 for _, _, kind, speed in events(again))
     assert overlapping_pairs(again) == []
     end = again.states[-1]
     assert abs(end["1"].y + 4.0) < 0.1 and abs(end["2"].y - 4.0) < 0.1
