@@ -54,6 +54,7 @@ class PlanResult:
     objective: float  # J in world coordinates without its constant term
     active_constraints: int
     neighbours: tuple[str, ...]
+    plan_change: float  # largest move of a plan point against the previous plan shifted to now [m]
     # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
     # true clearance) [m]; empty after a fallback
     clearance: dict[str, float] = field(default_factory=dict)
@@ -144,6 +145,7 @@ class VehiclePlanner:
             half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
+        x_prev = x_k
         if p.mutual_margin:
             # the reverse rows: the ego's own rectangle (its heading along its previous plan) kept
             # r away from each neighbour's centre, i.e. the ego's point outside a rectangle of the
@@ -220,6 +222,7 @@ class VehiclePlanner:
             objective=objective(plan.points, s, x_ref, p),
             active_constraints=n_active,
             neighbours=ids,
+            plan_change=float(np.max(np.abs(plan.points[:-1] - x_prev[:-1]))),
             clearance=clearance,
         )
 

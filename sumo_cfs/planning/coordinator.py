@@ -14,6 +14,13 @@ Update orders:
   previous round, as parallel vehicles with stale messages would. In the crossing both vehicles
   then plan into the middle lane in the same round; see the tests for what follows.
 
+**Consensus** (the paper: "all vehicles plan trajectories to reach their reference trajectories
+without inter-vehicle collision") holds in a round when every plan's last ``n`` points reach the
+reference (|mean d| < epsilon_2; at a junction: past its exit), no plan is a fallback and no
+planned collision row is violated. The consensus time
+(:func:`~sumo_cfs.results.metrics.consensus_time`) counts the rounds from the first round without
+consensus to the next one with it.
+
 This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.
 """
 
@@ -99,6 +106,7 @@ class Coordinator:
                 snapshot[vid] = self._as_obstacle(vid, states)
         consensus = all(
             pl.route.reached(pl.plan.points[-self.p.n :], self.p.epsilon_2)
+            and not results[v].fallback
             and min(results[v].clearance.values(), default=0.0) >= -1e-6
             for v, pl in self.planners.items()
         )

@@ -57,3 +57,18 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
                             fp.half_width[ctrl][None], with_grad=False)
     np.fill_diagonal(sd, np.inf)
     return float(sd.min())
+
+
+def consensus_time(reached: list[bool]) -> int | None:
+    """The paper's consensus time in rounds (``T_r``), from each round's consensus flag.
+
+    Counted from the first round in which some plan does not reach its reference (the vehicles
+    start to interact) to the first later round in which every plan reaches it again: 1 for a
+    platoon that agrees in the round after it starts forming, 0 when no vehicle ever had to
+    deviate, None when consensus never came back.
+    """
+    start = next((k for k, ok in enumerate(reached) if not ok), None)
+    if start is None:
+        return 0
+    end = next((k for k in range(start + 1, len(reached)) if reached[k]), None)
+    return None if end is None else end - start

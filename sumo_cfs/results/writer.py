@@ -18,8 +18,8 @@ TABLES: dict[str, tuple[str, ...]] = {
                      "accel", "steer"),
     "plans": ("time", "vehicle_id", "h", "x", "y"),
     "planner": ("time", "vehicle_id", "status", "fallback", "cfs_iterations", "osqp_iterations",
-                "planning_ms", "solver_ms", "active_constraints", "neighbours", "deadlock_state",
-                "v_des", "objective"),
+                "planning_ms", "solver_ms", "active_constraints", "neighbours", "plan_change",
+                "deadlock_state", "v_des", "objective"),
     "events": ("time", "kind", "vehicle_id", "other_id", "detail"),
 }
 

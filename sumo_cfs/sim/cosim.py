@@ -23,7 +23,7 @@ import yaml
 
 from ..config import ScenarioConfig
 from ..planning.coordinator import Coordinator
-from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
+from ..results.metrics import Footprints, consensus_time, min_circle_to_rectangle, overlaps
 from ..results.writer import RunWriter
 from ..scenarios.routes import ControlledSpec, build_vehicles
 from ..vehicle.model import VehicleState, bicycle_step
@@ -44,10 +44,11 @@ class RunSummary:
 
     def line(self) -> str:
         v = self.values
+        consensus = v["consensus_tr"] if v["consensus_tr"] != "" else "never"
         return (f"{v['scenario']}: {v['vehicles_controlled']} controlled, "
                 f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
-                f"min distance {v['min_distance']:.2f} m (r = {v['r']}), consensus at "
-                f"{v['consensus_tr']} T_r, planning {v['planning_ms_mean']:.2f} ms mean, "
+                f"min distance {v['min_distance']:.2f} m (r = {v['r']}), consensus in "
+                f"{consensus} T_r, planning {v['planning_ms_mean']:.2f} ms mean, "
                 f"wall {v['wall_s']:.1f} s ({v['real_time_factor']:.1f}x real time)")
 
 
@@ -95,7 +96,7 @@ class _Loop:
         self.collided_own: set[tuple[str, str]] = set()
         self.overlapping: set[tuple[str, str]] = set()
         self.min_distance = math.inf
-        self.consensus_tr: int | None = None
+        self.consensus: list[bool] = []
         self.total_cost = 0.0
         self.plan_ms: list[float] = []
         self.fallbacks = 0
@@ -130,8 +131,7 @@ class _Loop:
             return False
         p, t = self.p, self.t
         rnd = self.coord.round(t, self.states)
-        if rnd.consensus and self.consensus_tr is None:
-            self.consensus_tr = k
+        self.consensus.append(rnd.consensus)
         events = []
         for e in rnd.deadlock_events:
             self.deadlocks += e.kind == "detected"
@@ -148,7 +148,8 @@ class _Loop:
             stat_rows.append((t, vid, res.status, int(res.fallback), res.cfs_iterations,
                               res.osqp_iterations, round(res.planning_seconds * 1e3, 4),
                               round(res.solver_seconds * 1e3, 4), res.active_constraints,
-                              len(res.neighbours), state, pl.v_des, res.objective))
+                              len(res.neighbours), round(res.plan_change, 4), state, pl.v_des,
+                              res.objective))
             plan_rows += [(t, vid, h, x, y) for h, (x, y) in enumerate(res.plan.points, 1)]
         self.w.rows("planner", stat_rows)
         self.w.rows("plans", plan_rows)
@@ -229,6 +230,7 @@ class _Loop:
 
     def summary(self, wall: float) -> RunSummary:
         cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
+        consensus = consensus_time(self.consensus)
         sim_time = self.t
         return RunSummary({
             "scenario": cfg.name,
@@ -242,7 +244,7 @@ class _Loop:
             "collisions_own": len(self.collided_own),
             "min_distance": round(self.min_distance, 4),
             "r": cfg.planner.r,
-            "consensus_tr": self.consensus_tr if self.consensus_tr is not None else "",
+            "consensus_tr": "" if consensus is None else consensus,
             "deadlocks_detected": self.deadlocks,
             "fallback_plans": self.fallbacks,
             "teleports": self.teleports,
