@@ -1,6 +1,6 @@
 # The paper's unstructured road: three vehicles on a 20 m circle drive to the opposite points in
-# free space (ideal tracking). Placed on the highway network; off the road SUMO only mirrors them.
-network: highway
+# free space (ideal tracking), on the bundled "open" network: no road anywhere near.
+network: open
 planner: {H: 10, T_s: 0.1}
 sim: {T_r: 0.1, tracking: ideal, duration: 8.0}
 vehicles:

@@ -10,6 +10,9 @@ committed. :func:`build_all` regenerates every ``.net.xml`` in place (the CLI's
     (``highway_0`` = SUMO index 0 = rightmost, ``highway_1``, ``highway_2``), 60 m/s. It starts at
     x = -100 rather than 0 so that a vehicle whose centre is at x = 0 (SUMO position = front
     bumper = centre + 1.9 m) is well inside the lane; one edge keeps every route trivial.
+``open``
+    Free space for the unstructured-road scenario: one short edge ``far`` from (-500, -500) to
+    (-400, -500) and nothing within 400 m of the origin (SUMO needs a network).
 ``intersection``
     Four-way all-way stop ``C`` at (0, 25), arms of 200 m from the centre, one 4 m lane per
     direction: ``S2C``/``C2N`` at x = +2, ``N2C``/``C2S`` at x = -2, ``W2C``/``C2E`` at y = 23,
@@ -56,6 +59,7 @@ class _NetworkSpec:
 _NETWORKS: dict[str, _NetworkSpec] = {
     "highway": _NetworkSpec(),
     "intersection": _NetworkSpec(),
+    "open": _NetworkSpec(),
 }
 
 NETWORK_NAMES: tuple[str, ...] = tuple(_NETWORKS)

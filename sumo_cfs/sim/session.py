@@ -140,6 +140,7 @@ class VehicleDomain(Protocol):
     def getAngle(self, vehID: str, /) -> float: ...
     def getSpeed(self, vehID: str, /) -> float: ...
     def getLaneID(self, vehID: str, /) -> str: ...
+    def getRoute(self, vehID: str, /) -> Sequence[str]: ...
     def getLength(self, vehID: str, /) -> float: ...
     def getWidth(self, vehID: str, /) -> float: ...
     def getSpeedMode(self, vehID: str, /) -> int: ...
@@ -336,6 +337,7 @@ class SumoSession:
         self._widths: dict[str, float] = {}  # vehicle id -> width [m], cached
         self._type_lengths: dict[str, float] = {}  # controlled vType id -> length
         self._added: dict[str, None] = {}  # controlled vehicles inserted by add_controlled (ordered)
+        self._parked: set[str] = set()  # off-road vehicles moved back onto their route for removal
         self._taken_over: dict[str, _Previous] = {}  # SUMO vehicles controlled via take_over
         self._subscribed: set[str] = set()  # traci: vehicles with a state subscription
         self._route_ids = itertools.count()
@@ -549,7 +551,14 @@ class SumoSession:
         self._teleports = Teleports(tuple(tp_start), tuple(tp_end))
         for vid in self._arrived:
             self._forget(vid)
-        self._update_collisions(raw, begin)
+        # a parked vehicle's jump back onto the road is no collision
+        self._update_collisions([c for c in raw if not {c.collider, c.victim} & self._parked], begin)
+        for vid in sorted(self._parked):
+            try:
+                self._vehicle.remove(vid)
+            except self._errors as exc:
+                raise self._error("removing the vehicle failed", vid, exc) from exc
+        self._parked.clear()
         return self._time
 
     def _forget(self, vid: str) -> None:
@@ -614,7 +623,7 @@ class SumoSession:
         """All vehicles in the network (inserted, not yet arrived)."""
         self._check_open()
         try:
-            return tuple(self._vehicle.getIDList())
+            return tuple(v for v in self._vehicle.getIDList() if v not in self._parked)
         except self._errors as exc:
             raise self._error("vehicle.getIDList failed", None, exc) from exc
 
@@ -872,10 +881,21 @@ class SumoSession:
             raise self._error("moveToXY failed", vid, exc) from exc
 
     def remove(self, vid: str) -> None:
-        """Remove a vehicle from the simulation now."""
+        """Remove a vehicle from the simulation (an off-road one at the next step).
+
+        SUMO 1.28 crashes (segmentation fault) when a vehicle that is off the road is removed while
+        ``--tripinfo-output`` is on. Such a vehicle is first moved back onto the start of its
+        route's first lane and removed right after the next step; until then it is in no list.
+        """
         self._check_open()
         try:
-            self._vehicle.remove(vid)
+            if self._vehicle.getLaneID(vid) == "":
+                edge = self._vehicle.getRoute(vid)[0]
+                x, y = self._api.lane.getShape(f"{edge}_0")[0]
+                self._vehicle.moveToXY(vid, edge, 0, x, y, _INVALID_DOUBLE, 1)
+                self._parked.add(vid)
+            else:
+                self._vehicle.remove(vid)
         except self._errors as exc:
             raise self._error("removing the vehicle failed", vid, exc) from exc
         finally:

@@ -402,3 +402,25 @@ def test_traci_connects_to_a_running_sumo() -> None:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_off_road_vehicle_is_removed_without_crashing_sumo(tmp_path: Path) -> None:
+    """SUMO 1.28 segfaults removing an off-road vehicle with --tripinfo-output on; the session
+    moves it back onto its route first and removes it after the next step."""
+    session = SumoSession.start(_opts("open", tripinfo_output=tmp_path / "tripinfo.xml"))
+    try:
+        session.define_controlled_type()
+        session.add_controlled("a", ["far"], 20.0, 0.0, math.pi, 10.0)
+        session.add_controlled("b", ["far"], -20.0, 0.0, 0.0, 10.0)
+        session.step()
+        assert session.lane_id("a") == ""  # off the road
+        session.remove("a")
+        assert "a" not in session.vehicle_ids() and "a" not in session.background_states()
+        session.move("b", -19.0, 0.0, 0.0)
+        session.step()
+        assert session.vehicle_ids() == ("b",) and session.collisions() == []
+        session.move("b", -18.0, 0.0, 0.0)
+        session.step()
+    finally:
+        session.close()
+    assert "a" in (tmp_path / "tripinfo.xml").read_text()
