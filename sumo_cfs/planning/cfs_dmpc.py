@@ -162,7 +162,7 @@ class VehiclePlanner:
         self._slots = ids
         origin = x_c
         solved: QPSolution | None = None
-        status, osqp_iters, solver_s, cfs_iters = "", 0, 0.0, 0
+        status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
         for it in range(1, p.max_cfs_iter + 1):
             cfs_iters = it
             sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
@@ -180,6 +180,20 @@ class VehiclePlanner:
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
             status = sol.status
+            if status != "solved" and solved is None and not restarted:
+                # the convex feasible set around the previous plan is empty (the neighbours moved
+                # into it): linearise once more around standing still here, which is inside its own
+                # convex feasible set whenever stopping is safe
+                restarted = True
+                x_k, warm_y = np.repeat(x_c[None], H, axis=0), None
+                sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
+                bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
+                sol = self._qp.solve(x_ref - origin, grad, bound, active,
+                                     *self._road_rows(x_k, origin), warm_x=x_k - origin,
+                                     warm_y=None)
+                osqp_iters += sol.iterations
+                solver_s += sol.solve_seconds
+                status = sol.status
             if status != "solved":
                 break
             solved, x_new = sol, sol.x + origin

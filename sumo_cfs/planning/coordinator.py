@@ -3,13 +3,15 @@
 Update orders:
 - ``sequential`` (default, Gauss-Seidel): in a fixed order each vehicle plans against the plans its
   neighbours have broadcast so far, including those broadcast earlier in this round. The published
-  simulation runs this way and the paper's outcomes depend on it. The order is the paper's priority
-  order (:func:`~sumo_cfs.planning.deadlock.priority_order` on the vehicles' offsets from their
-  references when they are taken over): the front vehicle first, then the one nearer its reference,
-  then the one left of its reference. Whoever plans first in a symmetric situation takes the
-  contested space, so a sweep by vehicle number would let the numbering decide; in priority order
-  the crossing's vehicle 2 (merging from the left) plans first and crosses first, as in the paper,
-  whatever the vehicles are called.
+  simulation runs this way and the paper's outcomes depend on it. Whoever plans first takes the
+  contested space, so the order is priority, read from the paper: the higher desired speed first
+  (breaking a deadlock raises the speed of the vehicles that are to go first; a fast vehicle coming
+  from behind, as in the overtake, plans its way around the slower ones rather than pushing them
+  aside), then the paper's priority rules on the vehicles' offsets from their references when they
+  are taken over (:func:`~sumo_cfs.planning.deadlock.priority_order`: the front vehicle, then the
+  one nearer its reference, then the one left of it). A sweep by vehicle number would let the
+  numbering decide; in this order the crossing's vehicle 2 (merging from the left) plans first and
+  crosses first, as in the paper, whatever the vehicles are called.
 - ``synchronous`` (Jacobi, Algorithm 1 read literally): every vehicle plans against the plans of the
   previous round, as parallel vehicles with stale messages would. In the crossing both vehicles
   then plan into the middle lane in the same round; see the tests for what follows.
@@ -154,7 +156,6 @@ class Coordinator:
         return events
 
     def sweep_order(self) -> list[str]:
-        """The sequential order of a round: faster-than-desired (deadlock-breaking) vehicles first,
-        then the priority order fixed at take-over."""
-        order = list(self.planners)
-        return sorted(order, key=lambda v: -self.planners[v].v_des / self.planners[v].v_des_original)
+        """The sequential order of a round: by desired speed, fastest first, then in the priority
+        order fixed at take-over (see the module docstring)."""
+        return sorted(self.planners, key=lambda v: -self.planners[v].v_des)
