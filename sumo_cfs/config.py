@@ -70,6 +70,7 @@ class SimConfig(_Strict):
     T_r: PosFloat = 0.1  # replanning period = SUMO's step length
     seed: Annotated[int, Field(ge=0)] = 0
     tracking: Literal["ideal", "controller"] = "ideal"
+    controller: Literal["pursuit", "path"] = "pursuit"  # which low-level tracking controller
     wheelbase: PosFloat = 2.7  # [m], bicycle model under the tracking controller
     lateral_resolution: PosFloat | None = None  # SUMO's sublane model; None = off
     road_bounds: bool = True  # keep plans inside the road's outer edges (highway)

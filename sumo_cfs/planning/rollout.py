@@ -11,8 +11,9 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
+from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
-from ..vehicle.tracking import TrackingController, ideal_tracking
+from ..vehicle.tracking import ideal_tracking
 from .coordinator import Coordinator, RoundResult
 
 WHEELBASE = 2.7  # [m], of the vehicles driven by the tracking controller
@@ -28,10 +29,11 @@ class Rollout:
 
 
 def rollout(coord: Coordinator, states: dict[str, VehicleState], steps: int, t0: float = 0.0,
-            tracking: Literal["ideal", "controller"] = "ideal") -> Rollout:
+            tracking: Literal["ideal", "controller"] = "ideal",
+            controller: str = "pursuit") -> Rollout:
     """Run ``steps`` replanning rounds of ``T_r`` each from ``states`` at time ``t0``."""
     p = coord.p
-    controller = TrackingController(wheelbase=WHEELBASE)
+    ctrl = make_controller(controller, WHEELBASE)
     out = Rollout()
     t = t0
     for _ in range(steps):
@@ -46,7 +48,7 @@ def rollout(coord: Coordinator, states: dict[str, VehicleState], steps: int, t0:
             if tracking == "ideal":
                 nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
             else:
-                a, delta = controller.control(st, res.plan.points, res.plan.t0, t, p.T_s)
+                a, delta = ctrl.control(st, res.plan.points, res.plan.t0, t, p.T_s)
                 nxt[vid] = bicycle_step(st, a, delta, p.T_r, WHEELBASE)
         states = nxt
         t += p.T_r

@@ -26,8 +26,9 @@ from ..planning.coordinator import Coordinator
 from ..results.metrics import Footprints, consensus_time, min_circle_to_rectangle, overlaps
 from ..results.writer import RunWriter
 from ..scenarios.routes import ControlledSpec, build_vehicles
+from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
-from ..vehicle.tracking import TrackingController, ideal_tracking
+from ..vehicle.tracking import ideal_tracking
 from .options import SumoOptions
 from .session import SumoSession
 
@@ -88,7 +89,7 @@ class _Loop:
                  writer: RunWriter, p) -> None:
         self.cfg, self.specs, self.sumo, self.w, self.p = cfg, specs, sumo, writer, p
         self.coord = Coordinator(p)
-        self.controller = TrackingController(wheelbase=cfg.sim.wheelbase)
+        self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase)
         self.states: dict[str, VehicleState] = {}
         self.spec = {s.id: s for s in specs}
         self.commands: dict[str, tuple[float, float]] = {}

@@ -1,9 +1,10 @@
 """The paper's six scenarios through real SUMO (libsumo), on ``sumo_cfs run``'s code path.
 
-Each test states the paper's figure beside its own bound. The highway scenarios (crossing, merge,
-overtake) are checked in ideal tracking with T_r = T_s = 0.1 s: under the tracking controller at
-T_r = 0.02 s their footprints overlap, because the paper's QP plans motions a car cannot follow
-(see the README); that is reported, not hidden, and not tested as a pass.
+Each test states the paper's figure beside its own bound. The highway scenarios run as configured
+(T_r = 0.02 s, the pursuit controller on the bicycle model), except the crossing, which is checked
+in ideal tracking with T_r = T_s = 0.1 s: under the controller its footprints overlap, because the
+paper's QP asks vehicle 1 to back up and cut behind vehicle 2, which a car cannot do (see the
+README); that is reported, not hidden, and not tested as a pass.
 """
 
 from pathlib import Path
@@ -88,7 +89,7 @@ def test_crossing_deadlock_broken_vehicle_2_crosses_first(tmp_path):
 def test_merge_vehicles_4_and_3_merge_in_front(tmp_path):
     """Paper: vehicle 4 speeds up to 25 m/s and vehicle 3 to 20 m/s; they merge into Lane 1 in front
     of vehicles 1 and 2, 4 first; consensus in 3 T_r."""
-    summary, traj, events = run_config("merge", tmp_path, IDEAL)
+    summary, traj, events = run_config("merge", tmp_path)
     assert_safe(summary)
     d = detected(events)
     speeds = dict(zip(d.vehicle_id, d.detail, strict=True))
@@ -103,7 +104,7 @@ def test_merge_vehicles_4_and_3_merge_in_front(tmp_path):
 
 def test_overtake_vehicle_1_passes_all_three_which_keep_their_lane(tmp_path):
     """Paper: vehicle 1 at 50 m/s changes lane to overtake; the others follow their references."""
-    summary, traj, events = run_config("overtake", tmp_path, IDEAL)
+    summary, traj, events = run_config("overtake", tmp_path)
     assert_safe(summary)
     end = traj[traj.time == traj.time.max()].set_index("vehicle_id")
     assert end.x["1"] > max(end.x["2"], end.x["3"], end.x["4"]) + 3.8
