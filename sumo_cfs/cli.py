@@ -70,7 +70,8 @@ def validate(config: Path) -> None:
         build_vehicles(cfg, net)
     except ScenarioError as exc:
         _fail(f"{config}: {exc}")
-    click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles on {net.name})")
+    chosen = " + SUMO's vehicles selected by controlled" if cfg.controlled else ""
+    click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles{chosen} on {net.name})")
 
 
 @main.command("run")
@@ -100,9 +101,12 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
     def progress(done: int, total: int) -> None:
         bar.update(done - bar.n)
 
+    from .config import resolve_files
+
+    sumocfg, route_files = resolve_files(cfg, config)
     try:
         summary = run(cfg, net, out, steps=steps, backend="traci" if gui else "libsumo", gui=gui,
-                      progress=progress)
+                      progress=progress, sumocfg=sumocfg, route_files=route_files)
     except ScenarioError as exc:
         _fail(f"{config}: {exc}")
     except SumoError as exc:

@@ -99,6 +99,26 @@ class VehicleConfig(_Strict):
         return self
 
 
+class ControlSelector(_Strict):
+    """Which vehicles of a user's own SUMO scenario the planners take over when they depart."""
+
+    vtypes: list[str] = []  # by vType id
+    id_prefix: str | None = None  # by id prefix
+    ids: list[str] = []  # a listed set of ids
+    target_lane: Annotated[int, Field(ge=0)] | None = None  # lane index; default: its own lane
+    v_des: PosFloat | None = None  # desired speed [m/s]; default: its lane's speed limit
+
+    @model_validator(mode="after")
+    def _selects_something(self) -> ControlSelector:
+        if not (self.vtypes or self.id_prefix or self.ids):
+            raise ValueError("give vtypes, id_prefix or ids")
+        return self
+
+    def matches(self, vid: str, type_id: str) -> bool:
+        return (type_id in self.vtypes or vid in self.ids
+                or (self.id_prefix is not None and vid.startswith(self.id_prefix)))
+
+
 class OutputConfig(_Strict):
     plans: bool = True  # write plans.csv (every replanning's planned trajectory)
 
@@ -108,13 +128,19 @@ class ScenarioConfig(_Strict):
 
     name: str | None = None
     network: str = "highway"  # a bundled network's name, or a .net.xml path
+    sumocfg: str | None = None  # a user's own .sumocfg (its net, routes and settings) instead
+    route_files: list[str] = []  # extra SUMO route files (demand), relative to this config
     planner: PlannerConfig = PlannerConfig()
     sim: SimConfig = SimConfig()
-    vehicles: list[VehicleConfig] = Field(min_length=1)
+    vehicles: list[VehicleConfig] = []
+    controlled: ControlSelector | None = None
     outputs: OutputConfig = OutputConfig()
 
     @model_validator(mode="after")
     def _unique_ids(self) -> ScenarioConfig:
+        if not self.vehicles and self.controlled is None:
+            raise ValueError("nothing to control: give vehicles, or controlled with a sumocfg or "
+                             "route_files")
         ids = [v.id for v in self.vehicles]
         dup = sorted({i for i in ids if ids.count(i) > 1})
         if dup:
@@ -165,7 +191,41 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
         more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
         got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
         raise ConfigError(f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}") from None
+    if cfg.sumocfg is not None:
+        return cfg, _net_of_sumocfg(_existing(cfg.sumocfg, path, "sumocfg"), path)
+    for i, f in enumerate(cfg.route_files):
+        _existing(f, path, f"route_files[{i}]")
     return cfg, resolve_network(cfg.network, path)
+
+
+def _existing(name: str, config_path: Path, key: str) -> Path:
+    f = (config_path.parent / name).resolve()
+    if not f.is_file():
+        raise ConfigError(f"{config_path}: {key}: no such file {f}")
+    return f
+
+
+def resolve_files(cfg: ScenarioConfig, config_path: Path) -> tuple[Path | None, tuple[Path, ...]]:
+    """The config's ``sumocfg`` and ``route_files`` as absolute paths."""
+    base = Path(config_path).parent
+    sumocfg = (base / cfg.sumocfg).resolve() if cfg.sumocfg else None
+    return sumocfg, tuple((base / f).resolve() for f in cfg.route_files)
+
+
+def _net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
+    """The network a .sumocfg names (its input/net-file), which sumolib reads for geometry."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        node = ET.parse(sumocfg).find("./input/net-file")
+    except ET.ParseError as exc:
+        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} is not valid XML: {exc}") from None
+    if node is None or not node.get("value"):
+        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} names no input/net-file")
+    net = (sumocfg.parent / node.get("value")).resolve()
+    if not net.is_file():
+        raise ConfigError(f"{config_path}: sumocfg: its net-file {net} does not exist")
+    return net
 
 
 def resolve_network(network: str, config_path: Path) -> Path:

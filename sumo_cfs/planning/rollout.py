@@ -33,7 +33,7 @@ def rollout(coord: Coordinator, states: dict[str, VehicleState], steps: int, t0:
             controller: str = "pursuit") -> Rollout:
     """Run ``steps`` replanning rounds of ``T_r`` each from ``states`` at time ``t0``."""
     p = coord.p
-    ctrl = make_controller(controller, WHEELBASE)
+    ctrl = make_controller(controller, WHEELBASE, p.T_r)
     out = Rollout()
     t = t0
     for _ in range(steps):

@@ -87,10 +87,45 @@ def _lane_chain(net: sumolib.net.Net, edges: list, index: int) -> tuple[np.ndarr
     return np.array(pts, dtype=float), exits
 
 
+def lane_route(net: sumolib.net.Net, edges: list, target: int, cfg: ScenarioConfig) -> Route:
+    """The planner's reference along SUMO ``edges`` on lane index ``target``, with the corridor
+    (road edges, or the lane centre with ``lane_keeping``) and the junction-exit deadlock point."""
+    sim, w = cfg.sim, cfg.planner.w
+    pts, exits = _lane_chain(net, edges, target)
+    bounds = None
+    if sim.lane_keeping:
+        bounds = (0.0, 0.0)
+    elif sim.road_bounds:
+        e0 = edges[0]
+        right = sum(e0.getLane(k).getWidth() for k in range(target))
+        left = sum(e0.getLane(k).getWidth() for k in range(target + 1, e0.getLaneNumber()))
+        half = e0.getLane(target).getWidth() / 2
+        bounds = (-(right + half) + w, left + half - w)
+    point = tuple(exits[0]) if sim.deadlock_at_junction_exit and exits else None
+    return Route(RefPath(pts, extend=True), lateral_bounds=bounds, deadlock_point=point)
+
+
+def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
+                   lane_speed: float, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
+    """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
+    on ``controlled.target_lane`` (default: the lane it is on) at ``controlled.v_des`` (default:
+    its lane's speed limit)."""
+    net = read_net(net_file)
+    sel = cfg.controlled
+    chain = [net.getEdge(e) for e in edges]
+    start = _nearest_lane(net, state.x, state.y)
+    if start is not None and start.getEdge() in chain:
+        chain = chain[chain.index(start.getEdge()):]
+    target = lane_index if sel.target_lane is None else sel.target_lane
+    target = min(max(target, 0), chain[0].getLaneNumber() - 1)
+    v_des = sel.v_des or lane_speed
+    return ControlledSpec(vid, state, v_des, lane_route(net, chain, target, cfg),
+                          tuple(e.getID() for e in chain), lane_index, target)
+
+
 def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
     """The controlled vehicle ``v`` of ``cfg`` on the network ``net_file``."""
     net = read_net(net_file)
-    sim, w = cfg.sim, cfg.planner.w
     start = np.array([v.x, v.y], dtype=float)
     v_des = v.v_des or v.speed
     if v.goal is not None:
@@ -121,19 +156,7 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         if target >= edges[0].getLaneNumber():
             raise ScenarioError(f"vehicle {v.id}: target_lane {target}: edge "
                                 f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
-        pts, exits = _lane_chain(net, edges, target)
-        path = RefPath(pts, extend=True)
-        bounds = None
-        if sim.lane_keeping:
-            bounds = (0.0, 0.0)
-        elif sim.road_bounds:
-            e0 = edges[0]
-            right = sum(e0.getLane(k).getWidth() for k in range(target))
-            left = sum(e0.getLane(k).getWidth() for k in range(target + 1, e0.getLaneNumber()))
-            half = e0.getLane(target).getWidth() / 2
-            bounds = (-(right + half) + w, left + half - w)
-        point = tuple(exits[0]) if sim.deadlock_at_junction_exit and exits else None
-        route = Route(path, lateral_bounds=bounds, deadlock_point=point)
+        route = lane_route(net, edges, target, cfg)
     if v.heading_deg is not None:
         theta = math.radians(v.heading_deg)
     else:

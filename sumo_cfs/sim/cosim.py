@@ -25,7 +25,7 @@ from ..config import ScenarioConfig
 from ..planning.coordinator import Coordinator
 from ..results.metrics import Footprints, consensus_time, min_circle_to_rectangle, overlaps
 from ..results.writer import RunWriter
-from ..scenarios.routes import ControlledSpec, build_vehicles
+from ..scenarios.routes import ControlledSpec, build_vehicles, take_over_spec
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
@@ -55,8 +55,13 @@ class RunSummary:
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
         backend: str = "libsumo", gui: bool = False,
-        progress: Callable[[int, int], None] | None = None) -> RunSummary:
-    """Run ``cfg`` for ``steps`` steps (default: its duration) and write the results to ``out``."""
+        progress: Callable[[int, int], None] | None = None, sumocfg: Path | None = None,
+        route_files: tuple[Path, ...] = ()) -> RunSummary:
+    """Run ``cfg`` for ``steps`` steps (default: its duration) and write the results to ``out``.
+
+    ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
+    vehicles selected by ``cfg.controlled`` are taken over when they depart.
+    """
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
@@ -64,17 +69,18 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     n_steps = steps if steps is not None else int(round(sim.duration / T_r))
     specs = build_vehicles(cfg, net_file)
     with RunWriter(out, plans=cfg.outputs.plans) as writer:
-        opts = SumoOptions(net_file=net_file, step_length=T_r, seed=sim.seed,
+        opts = SumoOptions(net_file=net_file, sumocfg=sumocfg, route_files=route_files,
+                           step_length=T_r, seed=sim.seed,
                            lateral_resolution=sim.lateral_resolution, gui=gui,
                            collision_output=writer.tmp / "sumo_collisions.xml",
                            tripinfo_output=writer.tmp / "tripinfo.xml")
         with SumoSession.start(opts, backend=backend) as sumo:
             writer.text("sumo_command.txt", " ".join(sumo.command) + "\n")
             writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
-            loop = _Loop(cfg, specs, sumo, writer, p)
+            loop = _Loop(cfg, net_file, specs, sumo, writer, p)
             loop.start()
             for k in range(n_steps):
-                if not loop.step(k):
+                if not loop.step(k) and cfg.controlled is None:
                     break
                 if progress:
                     progress(k + 1, n_steps)
@@ -85,11 +91,13 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
 
 
 class _Loop:
-    def __init__(self, cfg: ScenarioConfig, specs: list[ControlledSpec], sumo: SumoSession,
-                 writer: RunWriter, p) -> None:
-        self.cfg, self.specs, self.sumo, self.w, self.p = cfg, specs, sumo, writer, p
+    def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
+                 sumo: SumoSession, writer: RunWriter, p) -> None:
+        self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
+        self.n_controlled = len(specs)
+        self.taken_over: set[str] = set()
         self.coord = Coordinator(p)
-        self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase)
+        self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
         self.states: dict[str, VehicleState] = {}
         self.spec = {s.id: s for s in specs}
         self.commands: dict[str, tuple[float, float]] = {}
@@ -113,24 +121,56 @@ class _Loop:
         # lowers its longitudinal speed) are not braking, so they must not raise warnings
         self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w,
                                          decel=1000.0, emergency_decel=1000.0)
-        for spec in self.specs:
+        specs = list(self.spec.values())
+        for spec in specs:
             st = spec.state
             self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
                                      CONTROLLED_TYPE, lane_index=spec.lane_index)
         self.sumo.step()
         self.t = self.sumo.time
-        for spec in self.specs:
+        for spec in specs:
             self.states[spec.id] = spec.state
             self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
-                           capacity=len(self.specs) - 1)
+                           capacity=len(specs) - 1)
+        events = [(self.t, "taken_over", s.id, "", "") for s in specs] + self._take_over_departed()
         self._record()
-        self.w.rows("events", [(self.t, "taken_over", s.id, "", "") for s in self.specs])
+        self.w.rows("events", events)
+
+    def _take_over_departed(self) -> list[tuple]:
+        """Take over the selected vehicles of a user's scenario that departed in the last step."""
+        sel = self.cfg.controlled
+        if sel is None:
+            return []
+        events = []
+        for vid in self.sumo.departed():
+            info = self.sumo.describe(vid)
+            if not sel.matches(vid, info.type_id):
+                continue
+            st = self.sumo.states([vid])[vid]
+            state = VehicleState(st.x, st.y, st.theta, st.speed)
+            spec = take_over_spec(vid, state, list(info.route), info.lane_index, info.lane_speed,
+                                  self.cfg, self.net_file)
+            self.sumo.take_over(vid)
+            self.spec[vid] = spec
+            self.states[vid] = state
+            self.coord.add(vid, spec.route, spec.v_des, state, self.t,
+                           capacity=max(1, len(self.states) - 1))
+            self.taken_over.add(vid)
+            self.n_controlled += 1
+            events.append((self.t, "taken_over", vid, "", f"type={info.type_id}"))
+        return events
 
     def step(self, k: int) -> bool:
         """One T_r; returns False when no controlled vehicle is left."""
-        if not self.states:
-            return False
         p, t = self.p, self.t
+        if not self.states:
+            if self.cfg.controlled is None:
+                return False
+            self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
+            self.t = self.sumo.time
+            events = self._take_over_departed() + self._record()
+            self.w.rows("events", events)
+            return False
         rnd = self.coord.round(t, self.states)
         self.consensus.append(rnd.consensus)
         events = []
@@ -174,8 +214,9 @@ class _Loop:
             if pair not in self.collided_sumo:
                 self.collided_sumo.add(pair)
                 events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
-        events += self._record()
         events += self._release_finished()
+        events += self._take_over_departed()
+        events += self._record()
         self.w.rows("events", events)
         return True
 
@@ -215,6 +256,8 @@ class _Loop:
         return events
 
     def _release_finished(self) -> list[tuple]:
+        """Vehicles at their goal or near their route's end leave control: inserted ones are
+        removed, taken-over ones are handed back to SUMO, which drives them to their arrival."""
         done = []
         for vid, st in self.states.items():
             route = self.spec[vid].route
@@ -222,12 +265,19 @@ class _Loop:
             if (not route.path.extend and route.path.length - s[0] < GOAL_TOLERANCE) or \
                     (route.path.extend and route.path.length - s[0] < END_MARGIN):
                 done.append(vid)
+        events = []
         for vid in done:
-            self.sumo.remove(vid)
+            if vid in self.taken_over:
+                self.sumo.release(vid)
+                self.taken_over.discard(vid)
+                events.append((self.t, "released", vid, "", ""))
+            else:
+                self.sumo.remove(vid)
+                events.append((self.t, "arrived", vid, "", ""))
             self.coord.remove(vid)
             del self.states[vid]
             self.arrived.append(vid)
-        return [(self.t, "arrived", vid, "", "") for vid in done]
+        return events
 
     def summary(self, wall: float) -> RunSummary:
         cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
@@ -239,7 +289,7 @@ class _Loop:
             "seed": cfg.sim.seed,
             "update_order": cfg.planner.update_order,
             "tracking": cfg.sim.tracking,
-            "vehicles_controlled": len(self.specs),
+            "vehicles_controlled": self.n_controlled,
             "vehicles_arrived": len(self.arrived),
             "collisions_sumo": len(self.collided_sumo),
             "collisions_own": len(self.collided_own),

@@ -85,6 +85,7 @@ CONTROLLED_TYPE = "sumo_cfs_controlled"
 
 _UNCAPPED_MAX_SPEED = 1000.0  # m/s
 _UNCAPPED_SPEED_FACTOR = 100.0  # x lane speed limit
+_UNCAPPED_DECEL = 1000.0  # m/s^2: moved vehicles do not brake, SUMO must not warn that they do
 _INVALID_DOUBLE = -1073741824.0  # libsumo/traci INVALID_DOUBLE_VALUE
 _TRACI_CONNECT_TIMEOUT = 60.0  # s, for SUMO to open its TraCI port
 _TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1 s)
@@ -141,6 +142,8 @@ class VehicleDomain(Protocol):
     def getSpeed(self, vehID: str, /) -> float: ...
     def getLaneID(self, vehID: str, /) -> str: ...
     def getRoute(self, vehID: str, /) -> Sequence[str]: ...
+    def getTypeID(self, vehID: str, /) -> str: ...
+    def getLaneIndex(self, vehID: str, /) -> int: ...
     def getLength(self, vehID: str, /) -> float: ...
     def getWidth(self, vehID: str, /) -> float: ...
     def getSpeedMode(self, vehID: str, /) -> int: ...
@@ -151,6 +154,10 @@ class VehicleDomain(Protocol):
     def setMaxSpeed(self, vehID: str, speed: float, /) -> None: ...
     def getSpeedFactor(self, vehID: str, /) -> float: ...
     def setSpeedFactor(self, vehID: str, factor: float, /) -> None: ...
+    def getDecel(self, vehID: str, /) -> float: ...
+    def setDecel(self, vehID: str, decel: float, /) -> None: ...
+    def getEmergencyDecel(self, vehID: str, /) -> float: ...
+    def setEmergencyDecel(self, vehID: str, decel: float, /) -> None: ...
     def subscribe(self, objectID: str, varIDs: Any = ..., /) -> Any: ...
     def getSubscriptionResults(self, objectID: str, /) -> Any: ...
 
@@ -180,6 +187,7 @@ class VehicleTypeDomain(Protocol):
 
 @runtime_checkable
 class LaneDomain(Protocol):
+    def getMaxSpeed(self, laneID: str, /) -> float: ...
     def getLength(self, laneID: str, /) -> float: ...
     def getWidth(self, laneID: str, /) -> float: ...
     def getShape(self, laneID: str, /) -> Sequence[tuple[float, float]]: ...
@@ -205,6 +213,15 @@ class SumoAPI(Protocol):
 
 
 # --- results ------------------------------------------------------------------------------------
+class VehicleInfo(NamedTuple):
+    """What the bridge needs to take a SUMO vehicle over."""
+
+    type_id: str
+    route: tuple[str, ...]  # edge ids
+    lane_index: int
+    lane_speed: float  # speed limit of its lane [m/s] (NaN off the road)
+
+
 class VehicleState(NamedTuple):
     """A vehicle's state in the planners' convention (centre, heading CCW from +x in rad)."""
 
@@ -267,6 +284,8 @@ class _Previous:
     lane_change_mode: int
     max_speed: float | None
     speed_factor: float | None
+    decel: float | None = None
+    emergency_decel: float | None = None
 
 
 # traci variable ids for the per-vehicle subscription (traci.constants): position, angle, speed,
@@ -815,7 +834,8 @@ class SumoSession:
         Sets speed mode :data:`SPEED_MODE_ALL_CHECKS_OFF` (32) and lane change mode
         :data:`LANE_CHANGE_MODE_ALL_OFF` (0), remembering the previous modes; with ``uncap_speed``
         also the vehicle's own ``maxSpeed``/``speedFactor`` (as in the controlled vType), so
-        that its reported speed is not capped while it is moved.
+        that its reported speed is not capped while it is moved, and its decelerations, so that
+        SUMO does not warn of "emergency braking" it infers from moves it does not make itself.
         """
         self._check_open()
         if vid in self._taken_over or vid in self._added:
@@ -825,12 +845,15 @@ class SumoSession:
             prev = _Previous(v.getSpeedMode(vid), v.getLaneChangeMode(vid), None, None)
             if uncap_speed:
                 prev.max_speed, prev.speed_factor = v.getMaxSpeed(vid), v.getSpeedFactor(vid)
+                prev.decel, prev.emergency_decel = v.getDecel(vid), v.getEmergencyDecel(vid)
             self._length(vid)
             v.setSpeedMode(vid, SPEED_MODE_ALL_CHECKS_OFF)
             v.setLaneChangeMode(vid, LANE_CHANGE_MODE_ALL_OFF)
             if uncap_speed:
                 v.setMaxSpeed(vid, _UNCAPPED_MAX_SPEED)
                 v.setSpeedFactor(vid, _UNCAPPED_SPEED_FACTOR)
+                v.setDecel(vid, _UNCAPPED_DECEL)
+                v.setEmergencyDecel(vid, _UNCAPPED_DECEL)
         except self._errors as exc:
             raise self._error("take_over failed", vid, exc) from exc
         self._taken_over[vid] = prev
@@ -851,8 +874,22 @@ class SumoSession:
                 v.setMaxSpeed(vid, prev.max_speed)
             if prev.speed_factor is not None:
                 v.setSpeedFactor(vid, prev.speed_factor)
+            if prev.decel is not None:
+                v.setDecel(vid, prev.decel)
+                v.setEmergencyDecel(vid, prev.emergency_decel)
         except self._errors as exc:
             raise self._error("release failed", vid, exc) from exc
+
+    def describe(self, vid: str) -> VehicleInfo:
+        """A vehicle's type, route, lane index and its lane's speed limit, as of the last step."""
+        self._check_open()
+        v = self._vehicle
+        try:
+            lane = v.getLaneID(vid)
+            return VehicleInfo(v.getTypeID(vid), tuple(v.getRoute(vid)), v.getLaneIndex(vid),
+                               self._api.lane.getMaxSpeed(lane) if lane else math.nan)
+        except self._errors as exc:
+            raise self._error("reading the vehicle failed", vid, exc) from exc
 
     def controlled(self) -> tuple[str, ...]:
         """Vehicles currently controlled (added with :meth:`add_controlled` or taken over)."""

@@ -10,10 +10,10 @@ so the controller only has to execute its beginning. It aims at the plan's posit
 - acceleration: the constant ``a`` that covers the along-track distance ``D cos(alpha)`` in the
   lookahead time, ``a = 2 (D cos(alpha) - v lookahead) / lookahead^2``;
 both saturated to the paper's limits (a in [-5, 5] m/s^2, delta in [-45, 45] deg). With a lookahead
-of 2 T_r the vehicle follows the plan's timing closely; the path-tracking controller of
-:mod:`sumo_cfs.vehicle.tracking` follows its geometry instead, and lags the CFS-DMPC plans (which
-change lane within a few tenths of a second) far enough for footprints to overlap in the merge and
-the overtake.
+of 2 T_r (what the co-simulation uses) the vehicle follows the plan's timing closely; the
+path-tracking controller of :mod:`sumo_cfs.vehicle.tracking` follows its geometry instead, and
+lags the CFS-DMPC plans (which change lane within a few tenths of a second) far enough for
+footprints to overlap in the merge and the overtake.
 """
 
 from __future__ import annotations
