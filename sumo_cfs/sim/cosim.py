@@ -214,9 +214,9 @@ class _Loop:
             if pair not in self.collided_sumo:
                 self.collided_sumo.add(pair)
                 events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
-        events += self._release_finished()
-        events += self._take_over_departed()
         events += self._record()
+        events += self._release_finished()
+        events += self._take_over_departed()  # recorded from the next step on
         self.w.rows("events", events)
         return True
 
