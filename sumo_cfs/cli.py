@@ -117,5 +117,19 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
     click.echo(f"results in {out}/")
 
 
+@main.command("plot")
+@click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="PNG to write [default: RUN_DIR/trajectories.png].")
+def plot_cmd(run_dir: Path, out: Path | None) -> None:
+    """Draw a run's trajectories like the paper's figures (PNG)."""
+    from .results.plot import PlotError, plot_run
+
+    try:
+        click.echo(plot_run(run_dir, out))
+    except PlotError as exc:
+        _fail(str(exc))
+
+
 if __name__ == "__main__":
     main()

@@ -20,7 +20,7 @@ Update orders:
 without inter-vehicle collision") holds in a round when every plan's last ``n`` points reach the
 reference (|mean d| < epsilon_2; at a junction: past its exit), no plan is a fallback and no
 planned collision row is violated. The consensus time
-(:func:`~sumo_cfs.results.metrics.consensus_time`) counts the rounds from the first round without
+(:func:`~sumo_cfs.results.metrics.consensus_rounds`) counts the rounds from the first round without
 consensus to the next one with it.
 
 This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.

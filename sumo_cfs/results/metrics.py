@@ -59,16 +59,17 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
     return float(sd.min())
 
 
-def consensus_time(reached: list[bool]) -> int | None:
-    """The paper's consensus time in rounds (``T_r``), from each round's consensus flag.
+def consensus_rounds(reached: list[bool]) -> tuple[int, int] | None:
+    """When the paper's consensus was lost and regained, from each round's consensus flag.
 
-    Counted from the first round in which some plan does not reach its reference (the vehicles
-    start to interact) to the first later round in which every plan reaches it again: 1 for a
-    platoon that agrees in the round after it starts forming, 0 when no vehicle ever had to
-    deviate, None when consensus never came back.
+    Returns (the first round in which some plan does not reach its reference, i.e. the vehicles
+    start to interact; the first later round in which every plan reaches it again). The consensus
+    time is their difference in ``T_r``: 1 for a platoon that agrees in the round after it starts
+    forming. ``(k, k)`` when no vehicle ever had to deviate (k = 0), None when consensus never
+    came back.
     """
     start = next((k for k, ok in enumerate(reached) if not ok), None)
     if start is None:
-        return 0
+        return (0, 0)
     end = next((k for k in range(start + 1, len(reached)) if reached[k]), None)
-    return None if end is None else end - start
+    return None if end is None else (start, end)

@@ -23,7 +23,7 @@ import yaml
 
 from ..config import ScenarioConfig
 from ..planning.coordinator import Coordinator
-from ..results.metrics import Footprints, consensus_time, min_circle_to_rectangle, overlaps
+from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
 from ..results.writer import RunWriter
 from ..scenarios.routes import ControlledSpec, build_vehicles, take_over_spec
 from ..vehicle import make_controller
@@ -106,6 +106,7 @@ class _Loop:
         self.overlapping: set[tuple[str, str]] = set()
         self.min_distance = math.inf
         self.consensus: list[bool] = []
+        self.round_times: list[float] = []
         self.total_cost = 0.0
         self.plan_ms: list[float] = []
         self.fallbacks = 0
@@ -173,6 +174,7 @@ class _Loop:
             return False
         rnd = self.coord.round(t, self.states)
         self.consensus.append(rnd.consensus)
+        self.round_times.append(t)
         events = []
         for e in rnd.deadlock_events:
             self.deadlocks += e.kind == "detected"
@@ -281,7 +283,7 @@ class _Loop:
 
     def summary(self, wall: float) -> RunSummary:
         cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
-        consensus = consensus_time(self.consensus)
+        consensus = consensus_rounds(self.consensus)
         sim_time = self.t
         return RunSummary({
             "scenario": cfg.name,
@@ -295,7 +297,9 @@ class _Loop:
             "collisions_own": len(self.collided_own),
             "min_distance": round(self.min_distance, 4),
             "r": cfg.planner.r,
-            "consensus_tr": "" if consensus is None else consensus,
+            "consensus_tr": "" if consensus is None else consensus[1] - consensus[0],
+            "consensus_at_s": "" if consensus is None or not self.round_times
+            else self.round_times[consensus[1]],
             "deadlocks_detected": self.deadlocks,
             "fallback_plans": self.fallbacks,
             "teleports": self.teleports,
