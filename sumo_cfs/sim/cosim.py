@@ -210,7 +210,10 @@ class _Loop:
         self.states = nxt
         self.sumo.step()
         self.t = self.sumo.time
-        self.teleports += len(self.sumo.teleports())
+        tp = self.sumo.teleports()
+        self.teleports += len(tp)
+        events += [(self.t, "teleport_start", v, "", "") for v in tp.starting]
+        events += [(self.t, "teleport_end", v, "", "") for v in tp.ending]
         for c in self.sumo.collisions():
             pair = (c.collider, c.victim)
             if pair not in self.collided_sumo:
