@@ -98,6 +98,22 @@ class VehiclePlanner:
         self._y_t0 = initial_plan.t0
         self.replannings = 0
         self.last_clearance: dict[str, float] = {}
+        self._buf_cap: int | None = None
+        self._buf: tuple[Array, ...] = ()
+
+    def _buffers(self) -> tuple[Array, ...]:
+        """Per-slot neighbour arrays, allocated once per capacity and reset each replanning."""
+        p, cap = self.p, self._capacity
+        if self._buf_cap != cap:
+            self._buf_cap = cap
+            self._buf = (np.zeros((cap, p.H, 2)), np.zeros((cap, p.H, 2)),
+                         np.empty((cap, 1)), np.empty((cap, 1)), np.empty(cap, dtype=bool))
+        obs, heading, half_l, half_w, active = self._buf
+        heading[..., 0], heading[..., 1] = 1.0, 0.0
+        half_l.fill(p.l)
+        half_w.fill(p.w)
+        active.fill(False)
+        return self._buf
 
     def _build_qp(self) -> VehicleQP:
         p = self.p
@@ -127,12 +143,9 @@ class VehiclePlanner:
         M = len(neigh)
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
-        # neighbours at the ego's plan times, with their headings and footprints
-        obs = np.zeros((cap, H, 2))
-        heading = np.tile([1.0, 0.0], (cap, H, 1))
-        half_l = np.full((cap, 1), p.l)
-        half_w = np.full((cap, 1), p.w)
-        active = np.zeros(cap, dtype=bool)
+        # neighbours at the ego's plan times, with their headings and footprints (unused slots
+        # keep a harmless placeholder: their rows have infinite bounds)
+        obs, heading, half_l, half_w, active = self._buffers()
         active[:M] = True
         if M:
             shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])

@@ -40,7 +40,15 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
     K = points.shape[-2]
     if K == 1:
         return np.repeat(points, H, axis=-2).astype(float)
-    idx = np.asarray(shift, dtype=float)[..., None] + np.arange(H, dtype=float)  # (..., H)
+    shift = np.asarray(shift, dtype=float)
+    k = int(round(float(shift.flat[0]))) if shift.size else 0
+    if K == H and 0 <= k < H and np.all(shift == k):  # whole steps (T_r a multiple of T_s)
+        out = np.empty(points.shape[:-2] + (H, 2))
+        out[..., : H - k, :] = points[..., k:, :]
+        step = points[..., -1:, :] - points[..., -2:-1, :]
+        out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
+        return out
+    idx = shift[..., None] + np.arange(H, dtype=float)  # (..., H)
     lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
     frac = (idx - lo)[..., None]
     flat = points.reshape(-1, 2)
