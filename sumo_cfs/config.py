@@ -191,10 +191,9 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
         more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
         got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
         raise ConfigError(f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}") from None
-    if cfg.sumocfg is not None:
-        return cfg, _net_of_sumocfg(_existing(cfg.sumocfg, path, "sumocfg"), path)
-    for i, f in enumerate(cfg.route_files):
-        _existing(f, path, f"route_files[{i}]")
+    sumocfg, _ = resolve_files(cfg, path)  # checks that every named file exists
+    if sumocfg is not None:
+        return cfg, _net_of_sumocfg(sumocfg, path)
     return cfg, resolve_network(cfg.network, path)
 
 
@@ -206,10 +205,11 @@ def _existing(name: str, config_path: Path, key: str) -> Path:
 
 
 def resolve_files(cfg: ScenarioConfig, config_path: Path) -> tuple[Path | None, tuple[Path, ...]]:
-    """The config's ``sumocfg`` and ``route_files`` as absolute paths."""
-    base = Path(config_path).parent
-    sumocfg = (base / cfg.sumocfg).resolve() if cfg.sumocfg else None
-    return sumocfg, tuple((base / f).resolve() for f in cfg.route_files)
+    """The config's ``sumocfg`` and ``route_files`` as absolute, existing paths."""
+    path = Path(config_path)
+    sumocfg = _existing(cfg.sumocfg, path, "sumocfg") if cfg.sumocfg else None
+    return sumocfg, tuple(_existing(f, path, f"route_files[{i}]")
+                          for i, f in enumerate(cfg.route_files))
 
 
 def _net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:

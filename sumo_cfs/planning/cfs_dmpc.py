@@ -176,22 +176,28 @@ class VehiclePlanner:
         origin = x_c
         solved: QPSolution | None = None
         status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
-        for it in range(1, p.max_cfs_iter + 1):
-            cfs_iters = it
+        def linearise_and_solve(x_k: Array, warm_y: Array | None,
+                                retry: bool) -> tuple[QPSolution, Array, Array]:
+            """Eq. (8) around ``x_k``, then the QP; with ``retry`` a failure OSQP does not certify
+            as infeasible (iteration limit, inaccurate) is solved once more from cold duals."""
+            nonlocal osqp_iters, solver_s
             sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-            phi = sd - p.r
-            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - phi
+            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y)
-            if sol.status != "solved" and "infeasible" not in sol.status:
-                # not certified infeasible (iteration limit, inaccurate): once more from cold duals
+            if retry and sol.status != "solved" and "infeasible" not in sol.status:
                 osqp_iters += sol.iterations
                 solver_s += sol.solve_seconds
                 sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                      warm_x=x_k - origin, warm_y=None)
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
+            return sol, grad, bound
+
+        for it in range(1, p.max_cfs_iter + 1):
+            cfs_iters = it
+            sol, grad, bound = linearise_and_solve(x_k, warm_y, retry=True)
             status = sol.status
             if status != "solved" and solved is None and not restarted:
                 # the convex feasible set around the previous plan is empty (the neighbours moved
@@ -199,13 +205,7 @@ class VehiclePlanner:
                 # convex feasible set whenever stopping is safe
                 restarted = True
                 x_k, warm_y = np.repeat(x_c[None], H, axis=0), None
-                sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-                bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
-                sol = self._qp.solve(x_ref - origin, grad, bound, active,
-                                     *self._road_rows(x_k, origin), warm_x=x_k - origin,
-                                     warm_y=None)
-                osqp_iters += sol.iterations
-                solver_s += sol.solve_seconds
+                sol, grad, bound = linearise_and_solve(x_k, None, retry=False)
                 status = sol.status
             if status != "solved":
                 break
