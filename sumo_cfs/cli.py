@@ -50,13 +50,31 @@ def _fail(message: str) -> None:
     raise SystemExit(2)
 
 
-def _load(config: Path, seed: int | None = None):
+def _load(config: Path, overrides: dict | None = None):
     from .config import ConfigError, load
 
     try:
-        return load(config, {"sim.seed": seed} if seed is not None else None)
+        return load(config, overrides or None)
     except ConfigError as exc:
         _fail(str(exc))
+
+
+def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
+    """``--set KEY=VALUE`` (the value read as YAML) and ``--seed`` (applied last) as overrides."""
+    import yaml
+
+    out: dict = {}
+    for item in sets:
+        key, eq, text = item.partition("=")
+        if not eq or not key.strip():
+            _fail(f"--set {item}: expected KEY=VALUE, e.g. --set sim.duration=20")
+        try:
+            out[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            _fail(f"--set {item}: the value is not valid YAML: {getattr(exc, 'problem', exc)}")
+    if seed is not None:
+        out["sim.seed"] = seed
+    return out
 
 
 @main.command("validate")
@@ -81,9 +99,12 @@ def validate(config: Path) -> None:
 @click.option("--gui", is_flag=True, help="Watch in sumo-gui (through TraCI).")
 @click.option("--seed", type=click.IntRange(0), default=None, help="Override sim.seed.")
 @click.option("--steps", type=click.IntRange(1), default=None, help="Run this many steps only.")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Override a dotted config key (the value is YAML), e.g. --set sim.duration=20; "
+                   "repeatable.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int | None,
-            quiet: bool) -> None:
+            sets: tuple[str, ...], quiet: bool) -> None:
     """Co-simulate CONFIG in SUMO with the controlled vehicles planned by CFS-DMPC."""
     import sys
 
@@ -93,7 +114,7 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
     from .sim.cosim import run
     from .sim.session import SumoError
 
-    cfg, net = _load(config, seed)
+    cfg, net = _load(config, _overrides(sets, seed))
     out = out or Path("results") / (cfg.name or config.stem)
     bar = tqdm(total=steps or int(round(cfg.sim.duration / cfg.sim.T_r)), unit="step",
                disable=quiet or not sys.stderr.isatty(), desc=cfg.name, leave=False)
@@ -117,16 +138,78 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
     click.echo(f"results in {out}/")
 
 
+@main.command("batch")
+@click.argument("sweep", type=click.Path(path_type=Path))
+@click.option("--workers", type=click.IntRange(1), default=None,
+              help="Concurrent runs on this machine [default: the CPU count].")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Run on a dask distributed cluster instead, e.g. tcp://host:8786 (its workers "
+                   "need this package and the same paths).")
+@click.option("--resume", is_flag=True,
+              help="Complete the batch in --out: skip its complete runs, re-run the rest.")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Batch folder [default: results/<sweep name>/].")
+@click.option("--quick", is_flag=True, help="Apply the sweep file's quick section (smoke runs).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def batch_cmd(sweep: Path, workers: int | None, scheduler: str | None, resume: bool,
+              out: Path | None, quick: bool, quiet: bool) -> None:
+    """Run every run of the SWEEP file, each in its own process, into one batch folder.
+
+    Results in DIR/runs/<run id>/, one row per run in DIR/summary.csv. Exit status 0 if every run
+    is ok, 1 if some failed or timed out (the summary is still written), 2 for bad input.
+    """
+    from .batch.engine import BatchError, run_batch
+    from .batch.sweep import SweepError, load_sweep
+
+    if workers is not None and scheduler is not None:
+        _fail("--workers applies to local runs; with --scheduler the cluster's workers run them")
+    try:
+        plan = load_sweep(sweep, quick=quick)
+    except SweepError as exc:
+        _fail(str(exc))
+    out = out or Path("results") / plan.name
+    try:
+        result = run_batch(plan, out, workers=workers, scheduler=scheduler, resume=resume,
+                           progress=not quiet)
+    except BatchError as exc:
+        _fail(str(exc))
+    except KeyboardInterrupt:
+        click.echo(f"sumo_cfs: interrupted; summary so far in {out}/summary.csv; pass --resume to "
+                   "complete the batch", err=True)
+        raise SystemExit(130) from None
+    click.echo(result.line())
+    if result.failed:
+        raise SystemExit(1)
+
+
 @main.command("plot")
 @click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="PNG to write [default: RUN_DIR/trajectories.png].")
-def plot_cmd(run_dir: Path, out: Path | None) -> None:
-    """Draw a run's trajectories like the paper's figures (PNG)."""
+              help="PNG to write [default: RUN_DIR/trajectories.png; RUN_DIR/summary.png for a "
+                   "batch folder].")
+@click.option("--x", "x_key", default=None, metavar="KEY",
+              help="Batch folder: the swept key on the x axis [default: a demand key, else the "
+                   "first numeric non-seed one].")
+@click.option("--metric", "metrics", multiple=True, metavar="COLUMN",
+              help="Batch folder: a summary column to plot; repeatable [default: a standard set].")
+def plot_cmd(run_dir: Path, out: Path | None, x_key: str | None, metrics: tuple[str, ...]) -> None:
+    """Draw a run's trajectories like the paper's figures, or a batch folder's metrics (PNG).
+
+    A batch folder (sweep.yaml and summary.csv, from ``sumo_cfs batch``) gets one subplot per
+    metric against a swept key: one line per planner (and other swept keys), the median over seeds
+    with a min-max band.
+    """
     from .results.plot import PlotError, plot_run
 
     try:
-        click.echo(plot_run(run_dir, out))
+        if (run_dir / "sweep.yaml").is_file() and (run_dir / "summary.csv").is_file():
+            from .results.batch_plot import plot_batch
+
+            click.echo(plot_batch(run_dir, out, x=x_key, metrics=metrics))
+        elif x_key or metrics:
+            _fail(f"{run_dir}: --x and --metric apply to a batch folder (with sweep.yaml) only")
+        else:
+            click.echo(plot_run(run_dir, out))
     except PlotError as exc:
         _fail(str(exc))
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .planning.params import PlannerParams
 
@@ -27,10 +27,30 @@ class _Strict(BaseModel):
 PosFloat = Annotated[float, Field(gt=0)]
 
 
-class PlannerConfig(_Strict):
-    """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`)."""
+class MccfsConfig(_Strict):
+    """The centralized baseline's CFS loop, iterated to convergence at every replanning."""
 
-    kind: Literal["cfs-dmpc"] = "cfs-dmpc"
+    tol: PosFloat = 1e-3  # stop when no plan point moves more than this [m]
+    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50  # CFS iterations per replanning at most
+
+
+class OrcaConfig(_Strict):
+    """The RVO baseline (ORCA); its discs keep centres ``r + sqrt(l^2 + w^2)`` apart."""
+
+    time_horizon: PosFloat = 2.0  # tau: velocities collision-free for this long [s]
+    lookahead: PosFloat = 1.0  # preferred velocity aims this far ahead on the reference [s]
+
+
+class PlannerConfig(_Strict):
+    """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`).
+
+    ``kind``: ``cfs-dmpc`` (distributed, default), ``mccfs`` (centralized), ``orca`` (reciprocal
+    velocity obstacles) or ``sumo`` (SUMO's own driver models; nothing is taken over).
+    """
+
+    kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
+    mccfs: MccfsConfig = MccfsConfig()
+    orca: OrcaConfig = OrcaConfig()
     H: Annotated[int, Field(ge=3, le=200)] = 20
     T_s: PosFloat = 0.1
     c_o: PosFloat = 2.0
@@ -49,6 +69,7 @@ class PlannerConfig(_Strict):
     sensing_radius: PosFloat | None = None
     max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
+    time_gap: Annotated[float, Field(ge=0)] = 0.0  # [s], see PlannerParams; 0: the paper's margin
     mutual_margin: bool = False
 
     @model_validator(mode="after")
@@ -58,7 +79,7 @@ class PlannerConfig(_Strict):
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius"})
+        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca"})
         radius = math.inf if self.sensing_radius is None else self.sensing_radius
         return PlannerParams(T_r=T_r, sensing_radius=radius, **fields)
 
@@ -119,8 +140,47 @@ class ControlSelector(_Strict):
                 or (self.id_prefix is not None and vid.startswith(self.id_prefix)))
 
 
+class VTypeSpec(_Strict):
+    """One vType of the background mix (SUMO's vType attributes, SI units)."""
+
+    id: str
+    share: Annotated[float, Field(gt=0)]  # relative share of the background departures
+    vClass: str = "passenger"
+    length: PosFloat = 4.5  # [m]
+    width: PosFloat = 1.8  # [m]
+    max_speed: PosFloat = 33.33  # [m/s]
+    accel: PosFloat = 2.6  # [m/s^2]
+    decel: PosFloat = 4.5  # [m/s^2]
+    sigma: Annotated[float, Field(ge=0, le=1)] = 0.5  # Krauss driver imperfection
+    speed_dev: Annotated[float, Field(ge=0)] = 0.1  # spread of the desired speed factor
+
+
+class TrafficConfig(_Strict):
+    """Background traffic on a bundled network: SUMO flows, a share of which the planners take over.
+
+    ``demand`` [veh/h] is per lane on the highway, per approach at the intersection. Each departure
+    is a controlled vehicle (vType ``cav``, the planner's rectangle) with probability
+    ``penetration``, else a background vehicle drawn from ``mix``; SUMO's seeded random numbers
+    decide, so a seed gives the same departures for every planner.
+    """
+
+    demand: PosFloat
+    penetration: Annotated[float, Field(ge=0, le=1)] = 0.2
+    warmup: Annotated[float, Field(ge=0)] = 0.0  # metrics count from this time on [s]
+    v_des: PosFloat = 30.0  # the controlled vehicles' desired speed [m/s]
+    mix: list[VTypeSpec] = [VTypeSpec(id="car", share=0.9),
+                            VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
+                                      max_speed=25.0, accel=1.3, decel=4.0)]
+    turning: tuple[float, float, float] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
+    perception_radius: PosFloat = 60.0  # background vehicles this close are predicted obstacles [m]
+    ssm: bool = True  # SUMO's SSM device on every vehicle, for near misses
+    ttc_threshold: PosFloat = 1.5  # a near miss: time-to-collision below this [s]
+
+
 class OutputConfig(_Strict):
     plans: bool = True  # write plans.csv (every replanning's planned trajectory)
+    # trajectories.csv: every vehicle, the controlled ones only, or none (long traffic runs)
+    trajectories: Literal["all", "controlled", "none"] = "all"
 
 
 class ScenarioConfig(_Strict):
@@ -134,13 +194,31 @@ class ScenarioConfig(_Strict):
     sim: SimConfig = SimConfig()
     vehicles: list[VehicleConfig] = []
     controlled: ControlSelector | None = None
+    traffic: TrafficConfig | None = None
     outputs: OutputConfig = OutputConfig()
+
+    @field_validator("planner", mode="before")
+    @classmethod
+    def _planner_by_name(cls, value: object) -> object:
+        """``planner: mccfs`` is short for ``planner: {kind: mccfs}``."""
+        return {"kind": value} if isinstance(value, str) else value
 
     @model_validator(mode="after")
     def _unique_ids(self) -> ScenarioConfig:
-        if not self.vehicles and self.controlled is None:
-            raise ValueError("nothing to control: give vehicles, or controlled with a sumocfg or "
-                             "route_files")
+        if not self.vehicles and self.controlled is None and self.traffic is None:
+            raise ValueError("nothing to control: give vehicles, traffic, or controlled with a "
+                             "sumocfg or route_files")
+        if self.traffic is not None:
+            if self.network not in ("highway", "intersection") or self.sumocfg:
+                raise ValueError("traffic: flows are built for the bundled highway and intersection "
+                                 "networks; on your own scenario give its route files and controlled")
+            if self.controlled is not None:
+                raise ValueError("give traffic (whose cav vehicles are controlled) or controlled, not both")
+        if self.planner.kind == "sumo":
+            free = [i for i, v in enumerate(self.vehicles) if v.goal is not None]
+            if free:
+                raise ValueError(f"planner sumo: SUMO drives vehicles on lanes only, but "
+                                 f"vehicles[{free[0]}] has a goal in free space")
         ids = [v.id for v in self.vehicles]
         dup = sorted({i for i in ids if ids.count(i) > 1})
         if dup:
@@ -181,6 +259,8 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
         node = raw
         *parents, leaf = key.split(".")
         for part in parents:
+            if isinstance(node.get(part), str) and part == "planner":
+                node[part] = {"kind": node[part]}  # the ``planner: NAME`` shorthand
             node = node.setdefault(part, {})
         node[leaf] = value
     raw.setdefault("name", path.stem)

@@ -156,6 +156,12 @@ class VehiclePlanner:
             heading[:M] = directions_along(obs[:M], unit([o.heading for o in neigh]))
             half_l[:M, 0] = [p.l if o.l is None else o.l for o in neigh]
             half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
+        if p.time_gap > 0:
+            # each neighbour's footprint reaches time_gap seconds of its planned speed further back
+            step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
+            reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
+            obs = obs - reach[..., None] / 2 * heading
+            half_l = half_l + reach / 2
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         x_prev = x_k
@@ -167,7 +173,7 @@ class VehiclePlanner:
             own = directions_along(x_k[None], unit([np.arctan2(ref_dir[1], ref_dir[0])]))
             obs = np.concatenate([obs, obs])
             heading = np.concatenate([heading, np.broadcast_to(own, heading.shape)])
-            half_l = np.concatenate([half_l, np.full((cap, 1), p.l)])
+            half_l = np.concatenate([np.broadcast_to(half_l, (cap, H)), np.full((cap, H), p.l)])
             half_w = np.concatenate([half_w, np.full((cap, 1), p.w)])
             active = np.concatenate([active, active])
         ids = tuple(o.id for o in neigh)
@@ -182,7 +188,19 @@ class VehiclePlanner:
             as infeasible (iteration limit, inaccurate) is solved once more from cold duals."""
             nonlocal osqp_iters, solver_s
             sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
+            at = np.broadcast_to(x_k[None], obs.shape)
+            inside = sd < 0.0
+            if inside.any():
+                # a point of the iterate inside a neighbour's new footprint: there the nearest side
+                # may be the far one, and the row would push the plan through the neighbour; such
+                # rows are linearised at the vehicle's current position, on its own side (sd is
+                # convex, so every linearisation is a safe under-estimate)
+                sd_c, grad_c = signed_distance(np.broadcast_to(x_c, obs.shape), obs, heading,
+                                               half_l, half_w)
+                sd = np.where(inside, sd_c, sd)
+                grad = np.where(inside[..., None], grad_c, grad)
+                at = np.where(inside[..., None], x_c, at)
+            bound = np.einsum("mhd,mhd->mh", grad, at - origin) - (sd - p.r)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y)

@@ -29,6 +29,7 @@ This is what the SUMO bridge calls every ``T_r``, and what the tests and benchma
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -56,6 +57,22 @@ class RoundResult:
     results: dict[str, PlanResult]
     deadlock_events: list[DeadlockEvent]
     consensus: bool  # every plan reaches its reference without a planned collision
+
+
+class RoundPlanner(Protocol):
+    """What the simulation loop needs of a planner: CFS-DMPC's :class:`Coordinator`, the
+    centralized MCCFS and ORCA all satisfy it. ``planners`` maps each vehicle to an object with its
+    ``plan``, ``route``, ``v_des`` and ``v_des_original``."""
+
+    planners: dict
+
+    def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
+            initial_plan: Plan | None = None, capacity: int | None = None) -> None: ...
+
+    def remove(self, vid: str) -> None: ...
+
+    def round(self, t: float, states: dict[str, VehicleState],
+              external: list[Obstacle] | None = None) -> RoundResult: ...
 
 
 class Coordinator:

@@ -35,6 +35,8 @@ class PlannerParams:
     sensing_radius    neighbours farther than this (centre to centre) are ignored [m]
     max_neighbours    QP rows are sized for this many neighbours; the nearest are kept
     update_order      ``sequential`` (Gauss-Seidel) or ``synchronous`` (Jacobi) rounds
+    time_gap          each neighbour's footprint reaches back this many seconds of its planned
+                      speed, so followers keep a speed-dependent gap, not only r [s]; 0: the paper
     mutual_margin     also keep each neighbour's centre r away from the ego's own rectangle (a
                       second linearised row per neighbour and step), so the margin holds in both
                       directions instead of only from the ego's circle; off: the paper's QP
@@ -59,6 +61,7 @@ class PlannerParams:
     sensing_radius: float = math.inf
     max_neighbours: int = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
+    time_gap: float = 0.0
     mutual_margin: bool = False
 
     def __post_init__(self) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import sumolib
 
-from ..config import ScenarioConfig, VehicleConfig
+from ..config import ControlSelector, ScenarioConfig, VehicleConfig
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route
 from ..vehicle.model import VehicleState
@@ -106,12 +106,12 @@ def lane_route(net: sumolib.net.Net, edges: list, target: int, cfg: ScenarioConf
 
 
 def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
-                   lane_speed: float, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
+                   lane_speed: float, cfg: ScenarioConfig, net_file: Path,
+                   sel: ControlSelector) -> ControlledSpec:
     """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
-    on ``controlled.target_lane`` (default: the lane it is on) at ``controlled.v_des`` (default:
-    its lane's speed limit)."""
+    on ``sel.target_lane`` (default: the lane it is on) at ``sel.v_des`` (default: its lane's
+    speed limit)."""
     net = read_net(net_file)
-    sel = cfg.controlled
     chain = [net.getEdge(e) for e in edges]
     start = _nearest_lane(net, state.x, state.y)
     if start is not None and start.getEdge() in chain:

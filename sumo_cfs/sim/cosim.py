@@ -22,17 +22,26 @@ import numpy as np
 import yaml
 
 from ..config import ScenarioConfig
-from ..planning.coordinator import Coordinator
+from ..planning.cfs_dmpc import Obstacle
+from ..planning.coordinator import Coordinator, RoundPlanner
+from ..planning.mccfs import CentralizedCoordinator
+from ..planning.orca_planner import OrcaCoordinator
+from ..planning.params import PlannerParams
+from ..planning.plans import Plan
+from ..planning.reference import Path as RefPath
 from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
+from ..results.traffic import TrafficMeter, near_misses, sections_for, tripinfo_means
 from ..results.writer import RunWriter
-from ..scenarios.routes import ControlledSpec, build_vehicles, take_over_spec
+from ..scenarios.routes import ControlledSpec, build_vehicles, read_net, take_over_spec
+from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
 from .options import SumoOptions
-from .session import SumoSession
+from .session import BackgroundState, SumoSession
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
+DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
 GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
 END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
 
@@ -46,10 +55,11 @@ class RunSummary:
     def line(self) -> str:
         v = self.values
         consensus = v["consensus_tr"] if v["consensus_tr"] != "" else "never"
-        return (f"{v['scenario']}: {v['vehicles_controlled']} controlled, "
+        planned = (f", consensus in {consensus} T_r, planning {v['planning_ms_mean']:.2f} ms mean"
+                   if v["planner"] != "sumo" else ", driven by SUMO")
+        return (f"{v['scenario']} [{v['planner']}]: {v['vehicles_controlled']} controlled, "
                 f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
-                f"min distance {v['min_distance']:.2f} m (r = {v['r']}), consensus in "
-                f"{consensus} T_r, planning {v['planning_ms_mean']:.2f} ms mean, "
+                f"min distance {v['min_distance']:.2f} m (r = {v['r']}){planned}, "
                 f"wall {v['wall_s']:.1f} s ({v['real_time_factor']:.1f}x real time)")
 
 
@@ -69,25 +79,43 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     n_steps = steps if steps is not None else int(round(sim.duration / T_r))
     specs = build_vehicles(cfg, net_file)
     with RunWriter(out, plans=cfg.outputs.plans) as writer:
+        extra: tuple[str, ...] = ()
+        if cfg.traffic is not None:
+            demand = write_demand(cfg, net_file, writer.tmp / "demand.rou.xml", n_steps * T_r)
+            route_files = (*route_files, demand)
+            if cfg.traffic.ssm:
+                extra = ("--device.ssm.file", str(writer.tmp / "ssm.xml"), "--device.ssm.measures",
+                         "TTC", "--device.ssm.thresholds", repr(cfg.traffic.ttc_threshold),
+                         "--device.ssm.trajectories", "false")
         opts = SumoOptions(net_file=net_file, sumocfg=sumocfg, route_files=route_files,
                            step_length=T_r, seed=sim.seed,
                            lateral_resolution=sim.lateral_resolution, gui=gui,
                            collision_output=writer.tmp / "sumo_collisions.xml",
-                           tripinfo_output=writer.tmp / "tripinfo.xml")
+                           tripinfo_output=writer.tmp / "tripinfo.xml", extra_args=extra)
         with SumoSession.start(opts, backend=backend) as sumo:
             writer.text("sumo_command.txt", " ".join(sumo.command) + "\n")
             writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
             loop = _Loop(cfg, net_file, specs, sumo, writer, p)
             loop.start()
             for k in range(n_steps):
-                if not loop.step(k) and cfg.controlled is None:
+                if not loop.step(k) and loop.selector is None:
                     break
                 if progress:
                     progress(k + 1, n_steps)
+            sumo.close()  # flushes SUMO's outputs (tripinfo, SSM), which the summary reads
             summary = loop.summary(time.perf_counter() - wall0)
-            sumo.close()
         writer.commit(summary.values)
     return summary
+
+
+def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
+    """The round planner that ``planner.kind`` names (``sumo`` has none: SUMO drives)."""
+    kind = cfg.planner.kind
+    if kind == "mccfs":
+        return CentralizedCoordinator(p, tol=cfg.planner.mccfs.tol, max_iter=cfg.planner.mccfs.max_iter)
+    if kind == "orca":
+        return OrcaCoordinator(p, cfg.planner.orca.time_horizon, cfg.planner.orca.lookahead)
+    return Coordinator(p)
 
 
 class _Loop:
@@ -96,7 +124,18 @@ class _Loop:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
         self.n_controlled = len(specs)
         self.taken_over: set[str] = set()
-        self.coord = Coordinator(p)
+        self.sumo_drives = cfg.planner.kind == "sumo"
+        # departures to take over: a user scenario's selection, or the traffic's cav vehicles
+        self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
+        self.perception_radius = cfg.traffic.perception_radius if cfg.traffic else 0.0
+        self.background: dict[str, BackgroundState] = {}
+        self._lanes: dict[str, RefPath] = {}
+        self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
+                                  else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r)
+        self.seen_background: set[str] = set()
+        self.coord = make_planner(cfg, p)
+        # ORCA's agents are holonomic: they move exactly along their new velocity
+        self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
         self.states: dict[str, VehicleState] = {}
         self.spec = {s.id: s for s in specs}
@@ -108,11 +147,15 @@ class _Loop:
         self.consensus: list[bool] = []
         self.round_times: list[float] = []
         self.total_cost = 0.0
-        self.plan_ms: list[float] = []
+        self.plan_ms: list[float] = []  # per vehicle and replanning
+        self.round_ms: list[float] = []  # per round, summed over the vehicles
         self.fallbacks = 0
         self.deadlocks = 0
+        self.deadlocks_resolved = 0
         self.teleports = 0
         self.arrived: list[str] = []
+        self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
+        self._last_pos: dict[str, tuple[float, float]] = {}
         self.t = 0.0
 
     def start(self) -> None:
@@ -123,23 +166,31 @@ class _Loop:
         self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w,
                                          decel=1000.0, emergency_decel=1000.0)
         specs = list(self.spec.values())
+        if self.sumo_drives:
+            self.sumo.define_controlled_type(DRIVEN_TYPE, length=2 * s.l, width=2 * s.w)
         for spec in specs:
             st = spec.state
-            self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                     CONTROLLED_TYPE, lane_index=spec.lane_index)
+            if self.sumo_drives:
+                self.sumo.add_driven(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
+                                     spec.v_des, DRIVEN_TYPE, spec.lane_index, spec.target_lane)
+            else:
+                self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
+                                         CONTROLLED_TYPE, lane_index=spec.lane_index)
         self.sumo.step()
         self.t = self.sumo.time
         for spec in specs:
             self.states[spec.id] = spec.state
-            self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
-                           capacity=len(specs) - 1)
-        events = [(self.t, "taken_over", s.id, "", "") for s in specs] + self._take_over_departed()
+            if not self.sumo_drives:
+                self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
+                               capacity=len(specs) - 1)
+        kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
+        events = [(self.t, kind, s.id, "", "") for s in specs] + self._take_over_departed()
         self._record()
         self.w.rows("events", events)
 
     def _take_over_departed(self) -> list[tuple]:
         """Take over the selected vehicles of a user's scenario that departed in the last step."""
-        sel = self.cfg.controlled
+        sel = self.selector
         if sel is None:
             return []
         events = []
@@ -150,14 +201,17 @@ class _Loop:
             st = self.sumo.states([vid])[vid]
             state = VehicleState(st.x, st.y, st.theta, st.speed)
             spec = take_over_spec(vid, state, list(info.route), info.lane_index, info.lane_speed,
-                                  self.cfg, self.net_file)
-            self.sumo.take_over(vid)
+                                  self.cfg, self.net_file, sel)
             self.spec[vid] = spec
             self.states[vid] = state
+            self.n_controlled += 1
+            if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
+                events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
+                continue
+            self.sumo.take_over(vid)
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
                            capacity=max(1, len(self.states) - 1))
             self.taken_over.add(vid)
-            self.n_controlled += 1
             events.append((self.t, "taken_over", vid, "", f"type={info.type_id}"))
         return events
 
@@ -165,21 +219,26 @@ class _Loop:
         """One T_r; returns False when no controlled vehicle is left."""
         p, t = self.p, self.t
         if not self.states:
-            if self.cfg.controlled is None:
+            if self.selector is None:
                 return False
             self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
             self.t = self.sumo.time
             events = self._take_over_departed() + self._record()
             self.w.rows("events", events)
             return False
-        rnd = self.coord.round(t, self.states)
+        if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
+            self.w.rows("events", self._advance())
+            return True
+        rnd = self.coord.round(t, self.states, self._perceived(t))
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)
         events = []
         for e in rnd.deadlock_events:
             self.deadlocks += e.kind == "detected"
+            self.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
         plan_rows, stat_rows = [], []
+        self.round_ms.append(sum(r.planning_seconds for r in rnd.results.values()) * 1e3)
         for vid, res in rnd.results.items():
             self.total_cost += res.objective
             self.plan_ms.append(res.planning_seconds * 1e3)
@@ -199,7 +258,7 @@ class _Loop:
         nxt = {}
         for vid, res in rnd.results.items():
             st = self.states[vid]
-            if self.cfg.sim.tracking == "ideal":
+            if self.tracking == "ideal":
                 nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
                 self.commands[vid] = ((nxt[vid].v - st.v) / p.T_r, 0.0)
             else:
@@ -208,8 +267,22 @@ class _Loop:
                 self.commands[vid] = (a, delta)
             self.sumo.move(vid, nxt[vid].x, nxt[vid].y, nxt[vid].theta)
         self.states = nxt
+        self.w.rows("events", events + self._advance())
+        return True
+
+    def _advance(self) -> list[tuple]:
+        """Step SUMO; record teleports, collisions, trajectories; release, take over."""
+        events = []
         self.sumo.step()
         self.t = self.sumo.time
+        if self.sumo_drives:
+            gone = set(self.sumo.arrived())
+            for vid in [v for v in self.states if v in gone]:
+                del self.states[vid]
+                self.arrived.append(vid)
+                events.append((self.t, "arrived", vid, "", ""))
+            now = self.sumo.states([v for v in self.states])
+            self.states = {v: VehicleState(st.x, st.y, st.theta, st.speed) for v, st in now.items()}
         tp = self.sumo.teleports()
         self.teleports += len(tp)
         events += [(self.t, "teleport_start", v, "", "") for v in tp.starting]
@@ -220,19 +293,31 @@ class _Loop:
                 self.collided_sumo.add(pair)
                 events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
         events += self._record()
-        events += self._release_finished()
+        if not self.sumo_drives:
+            events += self._release_finished()
         events += self._take_over_departed()  # recorded from the next step on
-        self.w.rows("events", events)
-        return True
+        return events
 
     def _record(self) -> list[tuple]:
         """Trajectories of every vehicle at the current time, and the own footprint check."""
         t, s = self.t, self.cfg.planner
         rows, ids, centres, theta, hl, hw, ctrl = [], [], [], [], [], [], []
-        others = self.sumo.background_states()
+        others = {v: o for v, o in self.sumo.background_states().items() if v not in self.states}
+        self.background = others
+        self.seen_background.update(others)
+        keep = self.cfg.outputs.trajectories
+        speeds = []
         for vid, st in self.states.items():
-            a, delta = self.commands.get(vid, (0.0, 0.0))
-            rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, self.sumo.lane_id(vid), a, delta))
+            prev = self._last_pos.get(vid)
+            if prev is not None:
+                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(st.x - prev[0],
+                                                                                     st.y - prev[1])
+            self._last_pos[vid] = (st.x, st.y)
+            a, delta = self.commands.get(vid, ("", "") if self.sumo_drives else (0.0, 0.0))
+            if keep != "none":
+                rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, self.sumo.lane_id(vid), a,
+                             delta))
+            speeds.append(st.v)
             ids.append(vid)
             centres.append((st.x, st.y))
             theta.append(st.theta)
@@ -240,7 +325,9 @@ class _Loop:
             hw.append(s.w)
             ctrl.append(True)
         for vid, o in others.items():
-            rows.append((t, vid, 0, o.x, o.y, o.speed, o.theta, o.lane_id, "", ""))
+            if keep == "all":
+                rows.append((t, vid, 0, o.x, o.y, o.speed, o.theta, o.lane_id, "", ""))
+            speeds.append(o.speed)
             ids.append(vid)
             centres.append((o.x, o.y))
             theta.append(o.theta)
@@ -252,6 +339,7 @@ class _Loop:
             return []
         fp = Footprints(ids, np.array(centres, dtype=float), np.array(theta), np.array(hl),
                         np.array(hw), np.array(ctrl))
+        self.meter.update(t, ids, fp.centres, np.array(speeds, dtype=float), fp.controlled)
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
         events = [(t, "collision_own", a, b, "footprints overlap")
@@ -259,6 +347,42 @@ class _Loop:
         self.collided_own |= now
         self.overlapping = now
         return events
+
+    def _lane_path(self, lane_id: str) -> RefPath | None:
+        """A lane's centreline (cached), or None off the road."""
+        if not lane_id:
+            return None
+        path = self._lanes.get(lane_id)
+        if path is None:
+            shape = read_net(self.net_file).getLane(lane_id).getShape()
+            path = self._lanes[lane_id] = RefPath(np.asarray(shape, dtype=float), extend=True)
+        return path
+
+    def _perceived(self, t: float) -> list[Obstacle]:
+        """SUMO's vehicles within the perception radius of a controlled one, as obstacles that do
+        not communicate: each predicted at its current speed along its lane's centreline (from its
+        own position, keeping its lateral offset; straight on past the lane's end or off the road).
+        """
+        if not self.background or self.perception_radius <= 0:
+            return []
+        p = self.p
+        ids = list(self.background)
+        pos = np.array([(b.x, b.y) for b in self.background.values()])
+        ego = np.array([st.position for st in self.states.values()])
+        near = np.hypot(pos[:, None, 0] - ego[None, :, 0], pos[:, None, 1] - ego[None, :, 1]).min(axis=1)
+        tau = p.T_s * np.arange(p.H)
+        out = []
+        for k in np.flatnonzero(near <= self.perception_radius):
+            b = self.background[ids[k]]
+            path = self._lane_path(b.lane_id)
+            if path is None:
+                pts = pos[k] + np.outer(b.speed * tau, (math.cos(b.theta), math.sin(b.theta)))
+            else:
+                s0 = path.project(pos[k][None])[0][0]
+                pts = path.at(s0 + b.speed * tau)[0]
+                pts = pts - pts[0] + pos[k]
+            out.append(Obstacle(ids[k], Plan(pts, t, p.T_s), pos[k], b.theta, b.length / 2, b.width / 2))
+        return out
 
     def _release_finished(self) -> list[tuple]:
         """Vehicles at their goal or near their route's end leave control: inserted ones are
@@ -286,7 +410,23 @@ class _Loop:
 
     def summary(self, wall: float) -> RunSummary:
         cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
-        consensus = consensus_rounds(self.consensus)
+        subjects = set(self.spec)
+        sumo_ctrl = sum(1 for a, b in self.collided_sumo if a in subjects or b in subjects)
+        own_cc = sum(1 for a, b in self.collided_own if b in subjects)
+        traffic = {}
+        if cfg.traffic is not None:
+            tr = cfg.traffic
+            traffic = {"demand": tr.demand, "penetration": tr.penetration,
+                       "vehicles_background": len(self.seen_background - subjects),
+                       **self.meter.values(),
+                       "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
+                                                                     | set(self.background)),
+                       **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup),
+                       **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
+                          if tr.ssm else {})}
+        rms = np.asarray(self.round_ms or [math.nan])
+        planned = not self.sumo_drives
+        consensus = consensus_rounds(self.consensus) if self.consensus else None
         sim_time = self.t
         return RunSummary({
             "scenario": cfg.name,
@@ -297,19 +437,31 @@ class _Loop:
             "vehicles_controlled": self.n_controlled,
             "vehicles_arrived": len(self.arrived),
             "collisions_sumo": len(self.collided_sumo),
+            "collisions_sumo_controlled": sumo_ctrl,
             "collisions_own": len(self.collided_own),
+            "collisions_own_cc": own_cc,
+            "collisions_own_cb": len(self.collided_own) - own_cc,
             "min_distance": round(self.min_distance, 4),
             "r": cfg.planner.r,
             "consensus_tr": "" if consensus is None else consensus[1] - consensus[0],
             "consensus_at_s": "" if consensus is None or not self.round_times
             else self.round_times[consensus[1]],
+            "all_arrived_s": round(self.t, 4) if self.n_controlled and not self.states
+            and len(self.arrived) == self.n_controlled else "",
+            "mean_path_length_m": round(float(np.mean(list(self.path_length.values()))), 4)
+            if self.path_length else "",
             "deadlocks_detected": self.deadlocks,
+            "deadlocks_resolved": self.deadlocks_resolved,
             "fallback_plans": self.fallbacks,
             "teleports": self.teleports,
-            "total_cost": round(self.total_cost, 4),
-            "planning_ms_mean": round(float(np.mean(ms)), 4),
-            "planning_ms_max": round(float(np.max(ms)), 4),
+            "total_cost": round(self.total_cost, 4) if planned else "",
+            "planning_ms_mean": round(float(np.mean(ms)), 4) if planned else "",
+            "planning_ms_p95": round(float(np.percentile(ms, 95)), 4) if planned else "",
+            "planning_ms_max": round(float(np.max(ms)), 4) if planned else "",
+            "round_ms_mean": round(float(np.mean(rms)), 4) if planned else "",
+            "round_ms_max": round(float(np.max(rms)), 4) if planned else "",
             "sim_time_s": round(sim_time, 4),
             "wall_s": round(wall, 3),
             "real_time_factor": round(sim_time / wall, 3) if wall > 0 else "",
+            **traffic,
         })

@@ -137,6 +137,7 @@ class VehicleDomain(Protocol):
         self, vehID: str, edgeID: str, laneIndex: int, x: float, y: float, angle: float = ...,
         keepRoute: int = ..., /,
     ) -> None: ...  # fmt: skip
+    def changeLane(self, vehID: str, laneIndex: int, duration: float, /) -> None: ...
     def getPosition(self, vehID: str, /) -> tuple[float, float]: ...
     def getAngle(self, vehID: str, /) -> float: ...
     def getSpeed(self, vehID: str, /) -> float: ...
@@ -827,6 +828,33 @@ class SumoSession:
             raise self._error("placing the controlled vehicle failed", vid, exc) from exc
         self._lengths[vid] = length
         self._added[vid] = None
+
+    def add_driven(self, vid: str, edges: Sequence[str], x: float, y: float, theta: float,
+                   speed: float, v_des: float, type_id: str, lane_index: int | None = None,
+                   target_lane: int | None = None) -> None:
+        """Insert a vehicle that SUMO drives (the ``sumo`` baseline) where a controlled one would
+        start: centre (x, y), heading ``theta``, ``speed``; SUMO's models drive it at up to
+        ``v_des`` [m/s] along ``edges``, and its lane-change model takes it to ``target_lane``
+        (``changeLane`` held for the whole run) when that is safe."""
+        self._check_open()
+        try:
+            length = float(self._api.vehicletype.getLength(type_id))
+            xf, yf = x + 0.5 * length * math.cos(theta), y + 0.5 * length * math.sin(theta)
+            edge, pos, index = self._sim.convertRoad(xf, yf)
+            if edge != edges[0]:
+                raise SumoError(f"its start ({x:.2f}, {y:.2f}) is not on its first edge {edges[0]!r} "
+                                "(SUMO drives vehicles only on lanes)", vid, self._time)
+            route_id = f"sumo_cfs_route_{vid}_{next(self._route_ids)}"
+            self._api.route.add(route_id, list(edges))
+            lane = index if lane_index is None else int(lane_index)
+            self._vehicle.add(vid, route_id, typeID=type_id, depart="now", departLane=str(lane),
+                              departPos=repr(max(float(pos), 0.0)), departSpeed=repr(float(speed)))
+            self._vehicle.setMaxSpeed(vid, float(v_des))
+            if target_lane is not None:
+                self._vehicle.changeLane(vid, int(target_lane), 1e9)
+        except self._errors as exc:
+            raise self._error("adding the SUMO-driven vehicle failed", vid, exc) from exc
+        self._lengths[vid] = length
 
     def take_over(self, vid: str, uncap_speed: bool = True) -> None:
         """Hand a SUMO-driven vehicle to the planners (undo with :meth:`release`).

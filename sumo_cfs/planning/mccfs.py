@@ -1,0 +1,489 @@
+"""MCCFS: the centralized baseline, problem (Eq_CMPC_opt) solved by CFS (ref. MCCFS2020).
+
+One QP over all N controlled vehicles, variables ``z = [x_1 (2H); s_1 (2); ...; x_N; s_N]``, with
+the objective ``sum_i J_i`` of :mod:`~sumo_cfs.planning.qp` (``c_o`` deviation from ``x_i^ref``,
+``c_a`` on raw second differences, ``c_s`` slack) and the rows
+
+    x_i^1 - s_i = x_i^c                                  (2 per vehicle)
+    g . (x_i^h - x_j^h) >= g . (x_i^k - x_j^k) - (sd - r)  (every ordered pair i != j, every h)
+    g . x_i^h >= g . x_i^k - (sd - r)                     (non-communicating obstacles, ego only)
+    lo_h <= n_h . x_i^h <= hi_h                           (road corridor, as the distributed QP)
+
+``phi_ij = sd - r`` is the signed distance from ``x_i^h`` to the rectangle (half sizes ``l``,
+``w``) of ``j`` centred at ``x_j^h``, headed along ``j``'s iterate ``x^k``. The rectangle moves
+with ``x_j``, so with the heading held at the iterate ``d phi / d x_i = g`` and
+``d phi / d x_j = -g``: the row is linearized in both vehicles. It is the distributed planner's
+constraint family (the ego's circle of radius ``r`` outside the other's rectangle), in both
+directions, so the two are compared like for like. Pairs farther apart than ``sensing_radius``
+(centre to centre, now) keep their rows with infinite bounds, so the structure stays fixed.
+
+CFS runs to convergence at every replanning, as the paper runs MCCFS: linearize around the
+iterate, solve, repeat until ``max |x^{k+1} - x^k| < tol`` or ``max_iter`` QPs. The first iterate
+is the previous plans shifted to now; if that QP fails, it is linearized once more around every
+vehicle standing still where it is; if that fails too, every vehicle gets
+:func:`~sumo_cfs.planning.cfs_dmpc.fallback_plan`. A failure after a solved iterate keeps that
+iterate (each is feasible). There is no deadlock breaking (MCCFS has none): desired speeds never
+change.
+
+The QP is solved in coordinates centred on the mean current position, with the OSQP settings of
+the distributed QP. Its sparsity structure is built once per vehicle set (and obstacle capacity);
+each iteration only updates ``q``, ``l``, ``u`` and ``Ax``.
+
+Time accounting: the round is one computation for all vehicles, so each vehicle's
+``planning_seconds`` (and ``solver_seconds``) is the round's wall time (OSQP time) divided by N;
+the sum over the vehicles is the round's time, comparable to the sum of the distributed
+planners' times.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from ..vehicle.model import VehicleState
+from .cfs_dmpc import Obstacle, PlanResult, fallback_plan, objective, straight_plan
+from .coordinator import RoundResult
+from .geometry import Array, directions_along, signed_distance, unit
+from .params import PlannerParams
+from .plans import Plan, resample, shift_rows
+from .qp import OSQP_SETTINGS, second_difference
+from .reference import Route
+
+
+@dataclass
+class CentralizedVehicle:
+    """One vehicle as the central planner keeps it (the fields the simulation loop reads)."""
+
+    id: str
+    route: Route
+    v_des: float
+    v_des_original: float
+    plan: Plan
+    replannings: int = 0
+    last_clearance: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """The linearized rows of one CFS iteration, in the local frame."""
+
+    pair_grad: Array  # (P, H, 2): g of row (i, j) at step h
+    pair_bound: Array  # (P, H)
+    ext_grad: Array  # (N, S, H, 2): coefficient on x_i^h
+    ext_bound: Array  # (N, S, H)
+    road: tuple[Array, Array, Array] | None  # normals (R, H, 2), lo (R, H), hi (R, H)
+
+
+@dataclass(frozen=True)
+class _Externals:
+    """The non-communicating obstacles of a round: ``obs`` (E, H, 2) plans resampled at ``t``,
+    ``heading`` (E, H, 2), ``half`` (E, 2) half sizes; per vehicle ``idx`` (N, M) the obstacles
+    it keeps clear of (-1: none), ``ids`` their ids."""
+
+    obs: Array
+    heading: Array
+    half: Array
+    idx: Array
+    ids: list[tuple[str, ...]]
+
+    @property
+    def active(self) -> Array:
+        return self.idx >= 0
+
+
+class _Structure:
+    """The joint QP's fixed sparsity pattern for N vehicles, S obstacle slots each, R road rows.
+
+    Entries are listed block by block (start, pairs, obstacles, road); ``_perm`` maps that order
+    to the positions in the CSC data, as in :class:`~sumo_cfs.planning.qp.VehicleQP`.
+    """
+
+    def __init__(self, p: PlannerParams, N: int, slots: int, road: Array,
+                 road_routes: list[Route]) -> None:
+        H = p.H
+        self.N, self.S, self.H, self.c_o = N, slots, H, p.c_o
+        self.road_routes = road_routes
+        self.nb = nb = 2 * H + 2
+        self.n = N * nb
+        I, J = np.nonzero(~np.eye(N, dtype=bool))  # ordered pairs, i-major
+        self.I, self.J, self.P = I, J, len(I)
+        self.pair_index = np.full((N, N), -1, dtype=int)
+        self.pair_index[I, J] = np.arange(self.P)
+        self.road = road  # (R,) indices of the vehicles with a corridor
+        R = len(road)
+        self.row_pair = 2 * N
+        self.row_ext = self.row_pair + self.P * H
+        self.row_road = self.row_ext + N * slots * H
+        self.m = self.row_road + R * H
+        h = np.arange(H)
+        xcol = lambda veh: veh[..., None] * nb + 2 * h  # noqa: E731  (.., H) x-column of x^h
+        # start rows: x_i^1 (coefficient 1) and s_i (-1)
+        v = np.arange(N)
+        r0 = 2 * v[:, None] + np.arange(2)  # (N, 2)
+        rows = [np.stack([r0, r0], axis=-1).ravel()]
+        cols = [np.stack([v[:, None] * nb + np.arange(2), v[:, None] * nb + 2 * H + np.arange(2)],
+                         axis=-1).ravel()]
+        # pair rows: (P, H, 4) entries g_x, g_y on x_i^h, -g_x, -g_y on x_j^h
+        rp = self.row_pair + np.arange(self.P)[:, None] * H + h  # (P, H)
+        ci, cj = xcol(I), xcol(J)
+        rows.append(np.repeat(rp[..., None], 4, axis=-1).ravel())
+        cols.append(np.stack([ci, ci + 1, cj, cj + 1], axis=-1).ravel())
+        # obstacle rows: (N, S, H, 2) on x_i^h
+        re = self.row_ext + (v[:, None] * slots + np.arange(slots))[..., None] * H + h  # (N, S, H)
+        ce = np.broadcast_to(xcol(v)[:, None, :], re.shape)
+        rows.append(np.repeat(re[..., None], 2, axis=-1).ravel())
+        cols.append(np.stack([ce, ce + 1], axis=-1).ravel())
+        # road rows: (R, H, 2) on x_i^h
+        rr = self.row_road + np.arange(R)[:, None] * H + h
+        cr = xcol(road)
+        rows.append(np.repeat(rr[..., None], 2, axis=-1).ravel())
+        cols.append(np.stack([cr, cr + 1], axis=-1).ravel())
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        nnz = len(rows)
+        ids = sp.csc_matrix((np.arange(1, nnz + 1, dtype=float), (rows, cols)), shape=(self.m, self.n))
+        self.perm = np.empty(nnz, dtype=int)
+        self.perm[ids.data.astype(int) - 1] = np.arange(nnz)
+        self.values = np.ones(nnz)
+        self.values[1 : 4 * N : 2] = -1.0  # -s_i in the start rows (entries alternate x, s)
+        self._sl_pair = slice(4 * N, 4 * N + 4 * self.P * H)
+        self._sl_ext = slice(self._sl_pair.stop, self._sl_pair.stop + 2 * N * slots * H)
+        self._sl_road = slice(self._sl_ext.stop, self._sl_ext.stop + 2 * R * H)
+        A = sp.csc_matrix((self.values[np.argsort(self.perm)], ids.indices.copy(), ids.indptr.copy()),
+                          shape=ids.shape)
+        A2 = second_difference(H)
+        Pi = sp.block_diag([p.c_o * sp.identity(2 * H) + p.c_a * (A2.T @ A2),
+                            2.0 * p.c_s * sp.identity(2)], format="csc")
+        P = sp.triu(sp.kron(sp.identity(N), Pi, format="csc"), format="csc")
+        self.l = np.full(self.m, -np.inf)
+        self.u = np.full(self.m, np.inf)
+        self.q = np.zeros(self.n)
+        self.solver = osqp.OSQP()
+        # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies
+        self.solver.setup(P.copy(), self.q.copy(), A.copy(), self.l.copy(), self.u.copy(),
+                          **OSQP_SETTINGS)
+
+    def set_rows(self, rows: _Rows, x_c: Array, x_ref: Array, in_range: Array,
+                 ext_active: Array) -> None:
+        """Numbers of one QP (local frame): ``x_c`` (N, 2), ``x_ref`` (N, H, 2), ``in_range`` (P,)
+        pairs with rows, ``ext_active`` (N, S) used obstacle slots."""
+        H, nb = self.H, self.nb
+        q = self.q.reshape(self.N, nb)
+        q[:, : 2 * H] = -self.c_o * x_ref.reshape(self.N, 2 * H)
+        self.l[: self.row_pair] = self.u[: self.row_pair] = x_c.ravel()
+        g = rows.pair_grad
+        self.values[self._sl_pair] = np.concatenate([g, -g], axis=-1).ravel()
+        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None], rows.pair_bound,
+                                                        -np.inf).ravel()
+        self.values[self._sl_ext] = rows.ext_grad.ravel()
+        self.l[self.row_ext : self.row_road] = np.where(ext_active[..., None], rows.ext_bound,
+                                                        -np.inf).ravel()
+        if rows.road is not None:
+            normal, lo, hi = rows.road
+            self.values[self._sl_road] = normal.ravel()
+            self.l[self.row_road :], self.u[self.row_road :] = lo.ravel(), hi.ravel()
+
+    def solve(self, warm_z: Array, warm_y: Array | None):
+        Ax = np.empty_like(self.values)
+        Ax[self.perm] = self.values
+        t = time.perf_counter()
+        self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
+        self.solver.warm_start(x=warm_z, y=np.zeros(self.m) if warm_y is None else warm_y)
+        res = self.solver.solve(raise_error=False)
+        return res, time.perf_counter() - t
+
+
+class CentralizedCoordinator:
+    """MCCFS behind the :class:`~sumo_cfs.planning.coordinator.Coordinator` interface."""
+
+    def __init__(self, params: PlannerParams, tol: float = 1e-3, max_iter: int = 50,
+                 headings: Literal["previous", "iterate"] = "previous") -> None:
+        if tol <= 0 or max_iter < 1 or headings not in ("previous", "iterate"):
+            raise ValueError("MCCFS needs tol > 0, max_iter >= 1, headings previous or iterate")
+        self.p = params
+        self.tol, self.max_iter, self.headings = tol, max_iter, headings
+        self.planners: dict[str, CentralizedVehicle] = {}
+        self.setups = 0  # OSQP set-ups so far: one per vehicle set (and obstacle capacity)
+        self.last_converged = True  # whether the last round's CFS met ``tol`` within ``max_iter``
+        self._qp: _Structure | None = None
+        self._key: tuple | None = None
+        self._capacity = 0  # obstacles per vehicle the QP has rows for
+        self._y: Array | None = None
+        self._y_t0 = 0.0
+        self._ext_ids: list[tuple[str, ...]] = []
+
+    # -- the Coordinator interface ------------------------------------------------------------
+
+    def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
+            initial_plan: Plan | None = None, capacity: int | None = None) -> None:
+        """Take a vehicle under control; its first plan is a straight constant-speed one.
+        (``capacity`` is accepted for the interface: the joint QP always has every pair.)"""
+        p = self.p
+        plan = initial_plan or straight_plan(state.position, state.theta, state.v, t, p.T_s, p.H)
+        self.planners[vid] = CentralizedVehicle(vid, route, v_des, v_des, plan)
+
+    def remove(self, vid: str) -> None:
+        self.planners.pop(vid, None)
+
+    def plans(self) -> dict[str, Plan]:
+        return {vid: v.plan for vid, v in self.planners.items()}
+
+    def round(self, t: float, states: dict[str, VehicleState],
+              external: list[Obstacle] | None = None) -> RoundResult:
+        """Replan all controlled vehicles jointly at ``t`` [s] from their measured ``states``.
+
+        ``external``: obstacles that do not communicate; each vehicle keeps clear of the nearest
+        ``max_neighbours`` within the sensing radius, with rows on its own plan only.
+        """
+        start = time.perf_counter()
+        p, H = self.p, self.p.H
+        vids = list(self.planners)
+        N = len(vids)
+        if N == 0:
+            return RoundResult(t, {}, [], True)
+        veh = [self.planners[v] for v in vids]
+        st = [states[v] for v in vids]
+        x_c = np.array([s.position for s in st], dtype=float)
+        theta = np.array([s.theta for s in st], dtype=float)
+        origin = x_c.mean(axis=0)
+        ext = self._externals(t, x_c, external or [])
+        qp, fresh = self._structure(vids, ext.idx.shape[1])
+        x_ref = np.stack([v.route.path.reference(x_c[k], v.v_des, p.T_s, H)
+                          for k, v in enumerate(veh)])
+        in_range = np.hypot(*(x_c[qp.I] - x_c[qp.J]).T) <= p.sensing_radius  # (P,)
+        ext_active = self._slot_mask(ext.active)
+        prev = self._shifted(t, veh)
+        heading_prev = directions_along(prev, unit(theta))
+        warm_y = None if fresh else self._shifted_duals(t)
+        if warm_y is not None and qp.S:
+            for k, ids in enumerate(ext.ids):  # obstacle slots that changed hands: cold duals
+                if k >= len(self._ext_ids) or ids != self._ext_ids[k]:
+                    r = qp.row_ext + k * qp.S * H
+                    warm_y[r : r + qp.S * H] = 0.0
+        self._ext_ids = ext.ids
+        osqp_iters, solver_s = 0, 0.0
+
+        def solve_at(x_k: Array, warm_y: Array | None, retry: bool):
+            """Linearize around ``x_k`` and solve; with ``retry`` a failure OSQP does not certify
+            as infeasible is solved once more from cold duals (as the distributed planner)."""
+            nonlocal osqp_iters, solver_s
+            heading = directions_along(x_k, unit(theta)) if self.headings == "iterate" \
+                else heading_prev
+            rows = self._linearize(x_k, heading, origin, ext)
+            qp.set_rows(rows, x_c - origin, x_ref - origin, in_range, ext_active)
+            warm_z = np.concatenate([(x_k - origin).reshape(N, 2 * H), x_k[:, 0] - x_c],
+                                    axis=1).ravel()
+            res, secs = qp.solve(warm_z, warm_y)
+            if retry and res.info.status != "solved" and "infeasible" not in res.info.status:
+                osqp_iters += int(res.info.iter)
+                solver_s += secs
+                res, secs = qp.solve(warm_z, None)
+            osqp_iters += int(res.info.iter)
+            solver_s += secs
+            return res, rows
+
+        x_k, y_k = prev, warm_y
+        solved = None  # (slack (N, 2), duals, rows) of the last solved iterate
+        status, cfs_iters, restarted, converged = "", 0, False, False
+        for it in range(1, self.max_iter + 1):
+            cfs_iters = it
+            res, rows = solve_at(x_k, y_k, retry=True)
+            status = res.info.status
+            if status != "solved" and solved is None and not restarted:
+                # the convex feasible set around the shifted plans is empty: linearize once more
+                # around every vehicle standing still where it is
+                restarted = True
+                x_k = np.repeat(x_c[:, None], H, axis=1)
+                res, rows = solve_at(x_k, None, retry=False)
+                status = res.info.status
+            if status != "solved":
+                break  # a failure after a solved iterate keeps that (feasible) iterate
+            z = np.asarray(res.x).reshape(N, qp.nb)
+            x_new = z[:, : 2 * H].reshape(N, H, 2) + origin
+            solved = (z[:, 2 * H :].copy(), np.asarray(res.y).copy(), rows)
+            moved = float(np.max(np.abs(x_new - x_k)))
+            x_k, y_k = x_new, solved[1]
+            if moved < self.tol:
+                converged = True
+                break
+        self.last_converged = converged
+        fell_back = solved is None
+        if fell_back:
+            plans = [fallback_plan(v.plan, t, H, x_c[k], st[k].v) for k, v in enumerate(veh)]
+            slack = np.zeros((N, 2))
+            self._y = None
+            status = f"fallback: {status}"
+            clearance, n_active = [{} for _ in range(N)], [0] * N
+        else:
+            plans = [Plan(x_k[k], t, p.T_s) for k in range(N)]
+            slack, self._y, rows = solved
+            self._y_t0 = t
+            status = "solved"
+            clearance, n_active = self._clearance(vids, x_k - origin, rows, in_range, ext)
+        near = [[] for _ in range(N)]
+        for i, j in zip(qp.I[in_range], qp.J[in_range], strict=True):
+            near[i].append(vids[j])
+        fields = []
+        for k, v in enumerate(veh):
+            fields.append(dict(
+                plan=plans[k], status=status, fallback=fell_back, cfs_iterations=cfs_iters,
+                osqp_iterations=osqp_iters, solver_seconds=solver_s / N,
+                objective=objective(plans[k].points, slack[k], x_ref[k], p),
+                active_constraints=int(n_active[k]),
+                neighbours=tuple(sorted(near[k] + list(ext.ids[k]))),
+                plan_change=float(np.max(np.abs(plans[k].points[:-1] - prev[k, :-1]))),
+                clearance=clearance[k]))
+            v.plan = plans[k]
+            v.replannings += 1
+            v.last_clearance = clearance[k]
+        consensus = not fell_back and all(
+            v.route.reached(v.plan.points[-p.n :], p.epsilon_2)
+            and min(v.last_clearance.values(), default=0.0) >= -1e-6 for v in veh)
+        share = (time.perf_counter() - start) / N  # the round's wall time, shared out
+        results = {vid: PlanResult(planning_seconds=share, **fields[k]) for k, vid in enumerate(vids)}
+        return RoundResult(t, results, [], consensus)
+
+    # -- internals ----------------------------------------------------------------------------
+
+    def _structure(self, vids: list[str], needed: int) -> tuple[_Structure, bool]:
+        """The QP of this vehicle set; rebuilt (``fresh``) when the set changes or more obstacle
+        slots are needed than it has."""
+        p = self.p
+        if needed > self._capacity:
+            self._capacity = min(p.max_neighbours, max(needed, 2 * self._capacity))
+        key = (tuple(vids), self._capacity)
+        if self._qp is not None and key == self._key:
+            return self._qp, False
+        road = [k for k, v in enumerate(vids) if self.planners[v].route.lateral_bounds is not None]
+        self._qp = _Structure(p, len(vids), self._capacity * (2 if p.mutual_margin else 1),
+                              np.array(road, dtype=int), [self.planners[vids[k]].route for k in road])
+        self._key = key
+        self._y, self._ext_ids = None, []
+        self.setups += 1
+        return self._qp, True
+
+    def _slot_mask(self, active: Array) -> Array:
+        """(N, S) used obstacle rows from (N, M) used obstacles (twice with ``mutual_margin``)."""
+        N, M = active.shape
+        mask = np.zeros((N, self._capacity), dtype=bool)
+        mask[:, :M] = active
+        return np.concatenate([mask, mask], axis=1) if self.p.mutual_margin else mask
+
+    def _shifted(self, t: float, veh: list[CentralizedVehicle]) -> Array:
+        """The previous plans resampled at ``t + (h - 1) T_s``: (N, H, 2)."""
+        H = self.p.H
+        if all(len(v.plan.points) == H for v in veh):
+            shifts = np.array([(t - v.plan.t0) / v.plan.T_s for v in veh])
+            return resample(np.stack([v.plan.points for v in veh]), shifts, H)
+        return np.stack([v.plan.at(t, H) for v in veh])
+
+    def _shifted_duals(self, t: float) -> Array | None:
+        """The last round's duals moved forward by the steps elapsed since."""
+        if self._y is None:
+            return None
+        qp, H = self._qp, self.p.H
+        k = int(round((t - self._y_t0) / self.p.T_s))
+        y = self._y.copy()
+        body = y[qp.row_pair :].reshape(-1, H).T  # every block after the start rows is per step
+        y[qp.row_pair :] = shift_rows(body, k).T.ravel()
+        return y
+
+    def _externals(self, t: float, x_c: Array, external: list[Obstacle]) -> _Externals:
+        """The obstacles resampled at ``t`` and, per vehicle, the nearest ``max_neighbours``
+        within the sensing radius (in id order, as the distributed planner selects them)."""
+        p, H, N = self.p, self.p.H, len(x_c)
+        if not external:
+            return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, 2)),
+                              np.zeros((N, 0), dtype=int), [()] * N)
+        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in external])
+        if all(len(o.plan.points) == H for o in external):
+            obs = resample(np.stack([o.plan.points for o in external]), shifts, H)
+        else:
+            obs = np.stack([o.plan.at(t, H) for o in external])
+        heading = directions_along(obs, unit([o.heading for o in external]))
+        half = np.array([[p.l if o.l is None else o.l, p.w if o.w is None else o.w]
+                         for o in external])
+        pos = np.array([o.position for o in external], dtype=float)
+        d = np.hypot(*(x_c[:, None] - pos[None]).transpose(2, 0, 1))  # (N, E)
+        order = np.argsort(d, axis=1, kind="stable")[:, : p.max_neighbours]
+        names = [o.id for o in external]
+        sel = [sorted((e for e in order[k] if d[k, e] <= p.sensing_radius), key=names.__getitem__)
+               for k in range(N)]
+        idx = np.full((N, max(len(s) for s in sel)), -1, dtype=int)
+        for k, s in enumerate(sel):
+            idx[k, : len(s)] = s
+        return _Externals(obs, heading, half, idx, [tuple(names[e] for e in s) for s in sel])
+
+    def _linearize(self, x_k: Array, heading: Array, origin: Array, ext: _Externals) -> _Rows:
+        """Every row of the QP linearized around ``x_k`` (N, H, 2) [world] with the rectangles
+        headed along ``heading`` (N, H, 2); bounds in the frame centred on ``origin``."""
+        p, qp = self.p, self._qp
+        I, J = qp.I, qp.J
+        N, H, S = len(x_k), p.H, qp.S
+        sd, g = signed_distance(x_k[I], x_k[J], heading[J], p.l, p.w)
+        bound = np.einsum("phd,phd->ph", g, x_k[I] - x_k[J]) - (sd - p.r)  # frame-free
+        ext_grad = np.zeros((N, S, H, 2))
+        ext_grad[..., 0] = 1.0  # placeholder of unused slots (their rows have infinite bounds)
+        ext_bound = np.zeros((N, S, H))
+        M = ext.idx.shape[1]
+        if M:
+            e = np.maximum(ext.idx, 0)
+            ego = x_k[:, None]  # (N, 1, H, 2)
+            sd_e, g_e = signed_distance(ego, ext.obs[e], ext.heading[e], ext.half[e, 0][..., None],
+                                        ext.half[e, 1][..., None])
+            ext_grad[:, :M] = g_e
+            ext_bound[:, :M] = np.einsum("nmhd,nmhd->nmh", g_e, ego - origin) - (sd_e - p.r)
+            if p.mutual_margin:  # the ego's own rectangle kept r away from each obstacle's centre
+                sd_m, g_m = signed_distance(ext.obs[e], ego, heading[:, None], p.l, p.w)
+                c = self._capacity
+                ext_grad[:, c : c + M] = -g_m
+                ext_bound[:, c : c + M] = np.einsum("nmhd,nmhd->nmh", -g_m, ego - origin) \
+                    - (sd_m - p.r)
+        road = None
+        if len(qp.road):
+            normals, cs, bounds = [], [], []
+            for k, route in zip(qp.road, qp.road_routes, strict=True):
+                s, _ = route.path.project(x_k[k])
+                foot, tangent = route.path.at(s)
+                normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+                normals.append(normal)
+                cs.append(np.einsum("hd,hd->h", normal, foot - origin))
+                bounds.append(route.lateral_bounds)
+            c, lohi = np.stack(cs), np.array(bounds)
+            road = (np.stack(normals), c + lohi[:, :1], c + lohi[:, 1:])
+        return _Rows(g, bound, ext_grad, ext_bound, road)
+
+    def _clearance(self, vids: list[str], x: Array, rows: _Rows, in_range: Array,
+                   ext: _Externals) -> tuple[list[dict[str, float]], Array]:
+        """Per vehicle, at the plan ``x`` (local frame): the min over h of the linearized phi
+        against every other vehicle in range (both rows of the pair: each one's circle outside
+        the other's rectangle) and every obstacle; and the number of its active rows (a pair row
+        counted for the vehicle whose circle it keeps out)."""
+        qp, N = self._qp, len(vids)
+        I, J = qp.I, qp.J
+        phi = np.einsum("phd,phd->ph", rows.pair_grad, x[I] - x[J]) - rows.pair_bound
+        C = np.full((N, N), np.inf)
+        C[I, J] = phi.min(axis=1)
+        C = np.minimum(C, C.T)
+        n_active = np.zeros(N, dtype=int)
+        np.add.at(n_active, I[in_range], np.count_nonzero(phi[in_range] < 1e-6, axis=1))
+        ok = np.zeros((N, N), dtype=bool)
+        ok[I, J] = in_range
+        clearance = [{vids[j]: float(C[i, j]) for j in np.flatnonzero(ok[i])} for i in range(N)]
+        M = ext.idx.shape[1]
+        if M:
+            phi_e = np.einsum("nshd,nhd->nsh", rows.ext_grad, x) - rows.ext_bound
+            blocks = [phi_e[:, :M]]
+            if self.p.mutual_margin:
+                blocks.append(phi_e[:, self._capacity : self._capacity + M])
+            phi_m = np.min(blocks, axis=0)  # (N, M, H)
+            for k in range(N):
+                for m, oid in enumerate(ext.ids[k]):
+                    clearance[k][oid] = float(phi_m[k, m].min())
+            n_active += np.count_nonzero((np.stack(blocks) < 1e-6) & ext.active[None, ..., None],
+                                         axis=(0, 2, 3))
+        return clearance, n_active

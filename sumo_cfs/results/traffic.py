@@ -1,0 +1,144 @@
+"""Traffic metrics of a run: mean speed, throughput through cross-sections, stuck vehicles (every
+step), and travel times and near misses from SUMO's own outputs (tripinfo, SSM device) at the end.
+
+Definitions, stated once:
+- mean speed: over every vehicle and step from the warm-up on [m/s];
+- throughput: crossings of the measurement cross-sections (line segments) from the warm-up on,
+  per hour of measured time [veh/h];
+- stuck: a vehicle slower than :data:`STUCK_SPEED` for more than :data:`STUCK_TIME`;
+- near miss: an SSM conflict whose minimum time-to-collision is below the threshold, one per pair.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..planning.geometry import Array
+
+STUCK_SPEED = 0.1  # [m/s]
+STUCK_TIME = 30.0  # [s]
+
+
+class TrafficMeter:
+    """Accumulates the per-step traffic metrics of all vehicles."""
+
+    def __init__(self, sections: list[tuple[tuple[float, float], tuple[float, float]]],
+                 warmup: float, T_r: float) -> None:
+        self.sections = [(np.asarray(p, float), np.asarray(q, float)) for p, q in sections]
+        self.warmup, self.T_r = warmup, T_r
+        self._side: list[dict[str, float]] = [{} for _ in self.sections]
+        self._slow_since: dict[str, float] = {}
+        self.stuck: set[str] = set()
+        self.crossings = 0
+        self.speed_sum = self.speed_count = 0.0
+        self.ctrl_speed_sum = self.ctrl_speed_count = 0.0
+        self.t_first: float | None = None
+        self.t_last = 0.0
+
+    def update(self, t: float, ids: list[str], centres: Array, speeds: Array,
+               controlled: Array) -> None:
+        measured = t >= self.warmup - 1e-9
+        if measured:
+            if self.t_first is None:
+                self.t_first = t
+            self.t_last = t
+            self.speed_sum += float(speeds.sum())
+            self.speed_count += len(speeds)
+            self.ctrl_speed_sum += float(speeds[controlled].sum())
+            self.ctrl_speed_count += int(controlled.sum())
+        for (p, q), prev in zip(self.sections, self._side, strict=True):
+            d = q - p
+            rel = centres - p
+            side = d[0] * rel[:, 1] - d[1] * rel[:, 0]
+            along = rel @ d / (d @ d)
+            within = (along >= 0) & (along <= 1)
+            now = {}
+            for vid, sd, w in zip(ids, side, within, strict=True):
+                if w:
+                    before = prev.get(vid)
+                    if measured and before is not None and (before < 0) != (sd < 0):
+                        self.crossings += 1
+                    now[vid] = sd
+            prev.clear()
+            prev.update(now)
+        for vid, v in zip(ids, speeds, strict=True):
+            if v < STUCK_SPEED:
+                since = self._slow_since.setdefault(vid, t)
+                if t - since > STUCK_TIME:
+                    self.stuck.add(vid)
+            else:
+                self._slow_since.pop(vid, None)
+
+    def stuck_now(self, t: float, present: set[str]) -> int:
+        """Vehicles still present and stuck at the end."""
+        return sum(1 for v, since in self._slow_since.items() if v in present and t - since > STUCK_TIME)
+
+    def values(self) -> dict:
+        span = (self.t_last - self.t_first + self.T_r) if self.t_first is not None else 0.0
+        return {
+            "mean_speed": round(self.speed_sum / self.speed_count, 4) if self.speed_count else "",
+            "mean_speed_controlled": round(self.ctrl_speed_sum / self.ctrl_speed_count, 4)
+            if self.ctrl_speed_count else "",
+            "throughput_veh_h": round(self.crossings * 3600.0 / span, 2)
+            if self.sections and span > 0 else "",
+            "vehicles_stuck": len(self.stuck),
+        }
+
+
+def tripinfo_means(path: Path, warmup: float) -> dict:
+    """Mean travel time and time loss [s] of the trips that departed from the warm-up on."""
+    durations, losses = [], []
+    if path.is_file():
+        for _, el in ET.iterparse(path):
+            if el.tag == "tripinfo":
+                if float(el.get("depart", "nan")) >= warmup:
+                    durations.append(float(el.get("duration")))
+                    losses.append(float(el.get("timeLoss")))
+                el.clear()
+    return {"trips": len(durations),
+            "mean_travel_time_s": round(float(np.mean(durations)), 3) if durations else "",
+            "time_loss_s": round(float(np.mean(losses)), 3) if losses else ""}
+
+
+def near_misses(path: Path, threshold: float, subjects: set[str]) -> dict:
+    """SSM conflicts with min TTC below ``threshold`` [s]: all pairs, and those with a subject."""
+    pairs: set[tuple[str, str]] = set()
+    if path.is_file():
+        for _, el in ET.iterparse(path):
+            if el.tag == "conflict":
+                ttc = el.find("minTTC")
+                value = ttc.get("value") if ttc is not None else None
+                if value not in (None, "NA") and float(value) < threshold:
+                    pairs.add(tuple(sorted((el.get("ego"), el.get("foe")))))
+                el.clear()
+    return {"near_misses": len(pairs),
+            "near_misses_controlled": sum(1 for a, b in pairs if a in subjects or b in subjects)}
+
+
+def sections_for(network: str, net) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """The measurement cross-sections of a bundled network: across the highway at its middle; at
+    the intersection across every lane leaving the junction, 20 m after it."""
+    out = []
+    if network == "highway":
+        edge = net.getEdge("highway")
+        (x0, _), (x1, _) = edge.getShape()[0], edge.getShape()[-1]
+        half = sum(edge.getLane(k).getWidth() for k in range(edge.getLaneNumber())) / 2
+        xm = (x0 + x1) / 2
+        out.append(((xm, -half - 1.0), (xm, half + 1.0)))
+    elif network == "intersection":
+        for node in net.getNodes():
+            if node.getType() == "dead_end":
+                continue
+            for edge in node.getOutgoing():
+                for lane in edge.getLanes():
+                    shape = np.asarray(lane.getShape(), float)
+                    d = shape[1] - shape[0]
+                    d /= math.hypot(*d)
+                    c = shape[0] + 20.0 * d
+                    n = np.array([-d[1], d[0]]) * (lane.getWidth() / 2 + 0.5)
+                    out.append((tuple(c - n), tuple(c + n)))
+    return out
