@@ -134,6 +134,8 @@ def sections_for(network: str, net) -> list[tuple[tuple[float, float], tuple[flo
             if node.getType() == "dead_end":
                 continue
             for edge in node.getOutgoing():
+                if edge.getFunction() == "internal":
+                    continue
                 for lane in edge.getLanes():
                     shape = np.asarray(lane.getShape(), float)
                     d = shape[1] - shape[0]

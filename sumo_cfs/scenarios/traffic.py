@@ -62,7 +62,8 @@ def write_demand(cfg: ScenarioConfig, net_file: Path, out: Path, end: float) -> 
         for junction in net.getNodes():
             if junction.getType() == "dead_end":
                 continue
-            for inc in sorted(junction.getIncoming(), key=lambda e: e.getID()):
+            approaches = [e for e in junction.getIncoming() if e.getFunction() != "internal"]
+            for inc in sorted(approaches, key=lambda e: e.getID()):
                 targets = {}
                 for conn in inc.getOutgoing().values():
                     for c in conn:
