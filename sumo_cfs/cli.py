@@ -182,6 +182,33 @@ def batch_cmd(sweep: Path, workers: int | None, scheduler: str | None, resume: b
         raise SystemExit(1)
 
 
+@main.command("reproduce")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("results/paper"),
+              show_default=True, help="Folder for the runs, the tables and the figures.")
+@click.option("--workers", type=click.IntRange(1), default=1, show_default=True,
+              help="Concurrent runs (more than 1 inflates the measured computation times).")
+@click.option("--resume", is_flag=True, help="Keep the complete runs of an earlier reproduce in --out.")
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+def reproduce_cmd(out: Path, workers: int, resume: bool, quiet: bool) -> None:
+    """Re-run the paper's Tables I-III (configs/paper/) and its section IV figures.
+
+    Writes OUT/table_i|ii|iii.csv and .md (our numbers beside the paper's), OUT/tables.md with the
+    checks of the paper's claims, and OUT/figures/<scenario>.png.
+    """
+    from .batch.engine import BatchError
+    from .paper.reproduce import reproduce
+
+    try:
+        written = reproduce(out, workers=workers, resume=resume, quiet=quiet)
+    except BatchError as exc:
+        _fail(str(exc))
+    except RuntimeError as exc:
+        click.echo(f"sumo_cfs: {exc}", err=True)
+        raise SystemExit(1) from None
+    for path in written:
+        click.echo(path)
+
+
 @main.command("plot")
 @click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,

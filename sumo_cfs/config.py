@@ -98,6 +98,8 @@ class SimConfig(_Strict):
     lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
     deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
     collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
+    # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
+    perception_radius: Annotated[float, Field(ge=0)] = 60.0
 
 
 class VehicleConfig(_Strict):
@@ -172,7 +174,6 @@ class TrafficConfig(_Strict):
                             VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
                                       max_speed=25.0, accel=1.3, decel=4.0)]
     turning: tuple[float, float, float] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
-    perception_radius: PosFloat = 60.0  # background vehicles this close are predicted obstacles [m]
     ssm: bool = True  # SUMO's SSM device on every vehicle, for near misses
     ttc_threshold: PosFloat = 1.5  # a near miss: time-to-collision below this [s]
 

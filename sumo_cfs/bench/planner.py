@@ -1,10 +1,14 @@
-"""``sumo_cfs bench planner``: per-vehicle replanning time of CFS-DMPC without SUMO.
+"""``sumo_cfs bench planner``: replanning time of CFS-DMPC and of the centralized MCCFS, no SUMO.
 
 For each case it reports the median, p95 and max time of one vehicle's replanning (everything from
 receiving the plans to returning the new plan), the wall time of OSQP's ``update`` + ``solve`` alone
-(``update`` refactorises the KKT matrix, so it counts), OSQP iterations, results that were not
-``solved`` and the median time of a whole round (all vehicles). It prints a table, then one line
-of JSON.
+(``update`` refactorises the KKT matrix, so it counts), OSQP and CFS iterations, results that were
+not ``solved``, footprint overlaps in the executed states and the median and max time of a whole
+replanning round: the sum of the vehicles' planning times in that round. MCCFS (the ``mccfs_*``
+groups, the same cases) plans all vehicles in one QP and gives each vehicle the round's time
+divided by N, so its round time is the joint computation's wall time; the distributed figure is
+what one processor running every vehicle's planner in turn would take. A last table sets the two
+round times side by side. It prints the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -14,32 +18,66 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..planning.rollout import rollout
+from ..planning.geometry import rectangles_overlap
+from ..planning.rollout import Rollout, rollout
 from . import cases
 
-CASES: dict[str, list[tuple[str, Callable[[], cases.Case]]]] = {
-    "platoon": [(f"N{n}", lambda n=n: cases.platoon(n)) for n in (2, 3, 4, 5)],
-    "interacting": [
-        ("crossing_N2", lambda: cases.crossing()),
-        ("merge_N4", lambda: cases.merge()),
-        ("circle_N8", lambda: cases.circle_swap(8)),
-    ],
+Make = Callable[[], cases.Case]
+
+
+def _platoon(centralized: bool) -> list[tuple[str, Make]]:
+    return [(f"N{n}", lambda n=n: cases.platoon(n, centralized=centralized)) for n in (2, 3, 4, 5)]
+
+
+def _interacting(centralized: bool) -> list[tuple[str, Make]]:
+    c = centralized
+    return [
+        ("crossing_N2", lambda: cases.crossing(centralized=c)),
+        ("merge_N4", lambda: cases.merge(centralized=c)),
+        *[(f"circle_N{n}", lambda n=n: cases.circle_swap(n, centralized=c)) for n in (8, 10, 20)],
+    ]
+
+
+CASES: dict[str, list[tuple[str, Make]]] = {
+    "platoon": _platoon(False),
+    "interacting": _interacting(False),
     "scaling": [(f"N{n}", lambda n=n: cases.traffic(n)) for n in (10, 20, 50, 100)],
+    "mccfs_platoon": _platoon(True),
+    "mccfs_interacting": _interacting(True),
 }
+# distributed group -> the centralized group of the same cases
+COMPARED = {"platoon": "mccfs_platoon", "interacting": "mccfs_interacting"}
 
 
-def measure(make: Callable[[], cases.Case], repeats: int) -> dict[str, float]:
+def overlap_count(run: Rollout, l: float, w: float) -> int:
+    """(step, pair) footprint overlaps in the executed states, footprints ``l`` x ``w`` half
+    sizes [m]."""
+    n = 0
+    for states in run.states:
+        s = list(states.values())
+        if len(s) < 2:
+            continue
+        i, j = np.triu_indices(len(s), 1)
+        c = np.array([v.position for v in s])
+        th = np.array([v.theta for v in s])
+        n += int(np.count_nonzero(rectangles_overlap(c[i], th[i], c[j], th[j], l, w, l, w)))
+    return n
+
+
+def measure(make: Make, repeats: int) -> dict[str, float]:
     """Run a case ``repeats`` times from scratch and pool its timings."""
-    plan_s, solver_s, iters, rounds, not_solved, infeasible = [], [], [], [], 0, 0
+    plan_s, solver_s, iters, cfs, totals, not_solved, infeasible, overlaps = [], [], [], [], [], 0, 0, 0
     for _ in range(repeats):
         case = make()
         run = rollout(case.coordinator, case.states, case.steps, tracking=case.tracking)
-        rounds += run.round_seconds
+        overlaps += overlap_count(run, case.coordinator.p.l, case.coordinator.p.w)
         for rnd in run.rounds:
+            totals.append(sum(res.planning_seconds for res in rnd.results.values()))
             for res in rnd.results.values():
                 plan_s.append(res.planning_seconds)
                 solver_s.append(res.solver_seconds)
                 iters.append(res.osqp_iterations)
+                cfs.append(res.cfs_iterations)
                 not_solved += res.fallback
                 infeasible += res.fallback and "infeasible" in res.status
     ms = 1e3 * np.asarray(plan_s)
@@ -49,29 +87,56 @@ def measure(make: Callable[[], cases.Case], repeats: int) -> dict[str, float]:
         "max_ms": round(float(np.max(ms)), 4),
         "solver_median_ms": round(float(np.median(solver_s)) * 1e3, 4),
         "iterations_median": float(np.median(iters)),
-        "total_median_ms": round(float(np.median(rounds)) * 1e3, 4),
+        "cfs_iterations_median": float(np.median(cfs)),
+        "cfs_iterations_max": int(np.max(cfs)),
+        "total_median_ms": round(float(np.median(totals)) * 1e3, 4),  # per round, all vehicles
+        "total_max_ms": round(float(np.max(totals)) * 1e3, 4),
         "not_solved": int(not_solved),
         "infeasible": int(infeasible),  # of not_solved: certified (primal) infeasible by OSQP
+        "overlaps": int(overlaps),
         "replannings": len(plan_s),
     }
 
 
+def compare(out: dict[str, dict[str, dict]]) -> dict[str, dict[str, dict]]:
+    """Per case: the median round time of both planners and centralized / distributed."""
+    res: dict[str, dict[str, dict]] = {}
+    for dist, cent in COMPARED.items():
+        res[dist] = {}
+        for key, d in out[dist].items():
+            c = out[cent][key]
+            res[dist][key] = {"distributed_ms": d["total_median_ms"],
+                              "centralized_ms": c["total_median_ms"],
+                              "ratio": round(c["total_median_ms"] / d["total_median_ms"], 2)}
+    return res
+
+
 def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict[str, dict]]:
-    """Measure every case; print the table as it goes and return the JSON-able results."""
+    """Measure every case; print the tables as it goes and return the JSON-able results."""
     out: dict[str, dict[str, dict]] = {}
-    echo(f"{'case':<24}{'median':>9}{'p95':>9}{'max':>9}{'osqp':>9}{'ratio':>7}{'iters':>7}"
-         f"{'round':>10}{'failed':>8}{'infeas':>8}")
-    echo(f"{'':<24}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'ms':>10}{'':>8}{'':>8}")
+    echo(f"{'case':<30}{'median':>9}{'p95':>9}{'max':>9}{'osqp':>9}{'ratio':>7}{'iters':>7}"
+         f"{'cfs':>5}{'round':>10}{'failed':>8}{'infeas':>8}{'overlap':>8}")
+    echo(f"{'':<30}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'':>5}{'ms':>10}")
     for group, entries in CASES.items():
         out[group] = {}
         for key, make in entries:
             m = measure(make, repeats)
             out[group][key] = m
             ratio = m["median_ms"] / m["solver_median_ms"]
-            echo(f"{group + ' ' + key:<24}{m['median_ms']:>9.3f}{m['p95_ms']:>9.3f}"
+            echo(f"{group + ' ' + key:<30}{m['median_ms']:>9.3f}{m['p95_ms']:>9.3f}"
                  f"{m['max_ms']:>9.3f}{m['solver_median_ms']:>9.3f}{ratio:>7.2f}"
-                 f"{m['iterations_median']:>7.0f}{m['total_median_ms']:>10.3f}"
-                 f"{m['not_solved']:>8d}{m['infeasible']:>8d}")
+                 f"{m['iterations_median']:>7.0f}{m['cfs_iterations_median']:>5.0f}"
+                 f"{m['total_median_ms']:>10.3f}{m['not_solved']:>8d}{m['infeasible']:>8d}"
+                 f"{m['overlaps']:>8d}")
+    cmp = compare(out)
+    echo("")
+    echo("median round time (all vehicles): distributed CFS-DMPC vs centralized MCCFS, same run")
+    echo(f"{'case':<30}{'distr ms':>11}{'centr ms':>11}{'centr/distr':>13}")
+    for group, entries in cmp.items():
+        for key, c in entries.items():
+            echo(f"{group + ' ' + key:<30}{c['distributed_ms']:>11.3f}{c['centralized_ms']:>11.3f}"
+                 f"{c['ratio']:>13.2f}")
+    out["centralized_vs_distributed"] = cmp
     return out
 
 

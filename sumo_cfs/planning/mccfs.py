@@ -10,12 +10,21 @@ the objective ``sum_i J_i`` of :mod:`~sumo_cfs.planning.qp` (``c_o`` deviation f
     lo_h <= n_h . x_i^h <= hi_h                           (road corridor, as the distributed QP)
 
 ``phi_ij = sd - r`` is the signed distance from ``x_i^h`` to the rectangle (half sizes ``l``,
-``w``) of ``j`` centred at ``x_j^h``, headed along ``j``'s iterate ``x^k``. The rectangle moves
-with ``x_j``, so with the heading held at the iterate ``d phi / d x_i = g`` and
-``d phi / d x_j = -g``: the row is linearized in both vehicles. It is the distributed planner's
-constraint family (the ego's circle of radius ``r`` outside the other's rectangle), in both
-directions, so the two are compared like for like. Pairs farther apart than ``sensing_radius``
-(centre to centre, now) keep their rows with infinite bounds, so the structure stays fixed.
+``w``) of ``j`` centred at ``x_j^h``. The rectangle moves with ``x_j``, so with its heading held
+fixed ``d phi / d x_i = g`` and ``d phi / d x_j = -g``: the row is linearized in both vehicles at
+the iterate ``x^k``. It is the distributed planner's constraint family (the ego's circle of radius
+``r`` outside the other's rectangle), in both directions, so the two are compared like for like.
+Pairs farther apart than ``sensing_radius`` (centre to centre, now) keep their rows with infinite
+bounds, so the structure stays fixed.
+
+Headings: by default (``headings="previous"``) each rectangle is headed along its vehicle's
+previous plan shifted to now (:func:`~sumo_cfs.planning.geometry.directions_along`), for the whole
+replanning, as the distributed planner heads a neighbour along its broadcast plan. The problem then
+stays fixed while CFS iterates and, ``sd`` being convex in the relative position, each linearized
+row is a lower bound of ``phi``: every iterate is feasible and ``sum J`` decreases monotonically.
+``headings="iterate"`` re-heads the rectangles along every iterate; that ignores the heading's
+derivative, loses the descent property and in dense scenes (the circle swap) CFS then oscillates
+at ~0.1-1 m per iteration up to ``max_iter``.
 
 CFS runs to convergence at every replanning, as the paper runs MCCFS: linearize around the
 iterate, solve, repeat until ``max |x^{k+1} - x^k| < tol`` or ``max_iter`` QPs. The first iterate
@@ -81,13 +90,14 @@ class _Rows:
 
 @dataclass(frozen=True)
 class _Externals:
-    """The non-communicating obstacles of a round: ``obs`` (E, H, 2) plans resampled at ``t``,
-    ``heading`` (E, H, 2), ``half`` (E, 2) half sizes; per vehicle ``idx`` (N, M) the obstacles
-    it keeps clear of (-1: none), ``ids`` their ids."""
+    """The non-communicating obstacles of a round: ``obs`` (E, H, 2) rectangle centres (their
+    plans resampled at ``t``), ``heading`` (E, H, 2), half sizes ``half_l`` (E, H) and ``half_w``
+    (E,); per vehicle ``idx`` (N, M) the obstacles it keeps clear of (-1: none), ``ids`` theirs."""
 
     obs: Array
     heading: Array
-    half: Array
+    half_l: Array
+    half_w: Array
     idx: Array
     ids: list[tuple[str, ...]]
 
@@ -170,14 +180,21 @@ class _Structure:
     def set_rows(self, rows: _Rows, x_c: Array, x_ref: Array, in_range: Array,
                  ext_active: Array) -> None:
         """Numbers of one QP (local frame): ``x_c`` (N, 2), ``x_ref`` (N, H, 2), ``in_range`` (P,)
-        pairs with rows, ``ext_active`` (N, S) used obstacle slots."""
+        pairs with rows, ``ext_active`` (N, S) used obstacle slots.
+
+        Where the rows (i, j) and (j, i) of a step coincide (equal headings and sizes: two
+        vehicles side by side), the second gets infinite bounds: the feasible set is the same,
+        and OSQP's polishing fails on an active set with duplicate rows."""
         H, nb = self.H, self.nb
         q = self.q.reshape(self.N, nb)
         q[:, : 2 * H] = -self.c_o * x_ref.reshape(self.N, 2 * H)
         self.l[: self.row_pair] = self.u[: self.row_pair] = x_c.ravel()
         g = rows.pair_grad
         self.values[self._sl_pair] = np.concatenate([g, -g], axis=-1).ravel()
-        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None], rows.pair_bound,
+        rev = self.pair_index[self.J, self.I]  # (j, i) of each (i, j)
+        dup = (np.max(np.abs(g + g[rev]), axis=-1) < 1e-9) \
+            & (np.abs(rows.pair_bound - rows.pair_bound[rev]) < 1e-9) & (self.I > self.J)[:, None]
+        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None] & ~dup, rows.pair_bound,
                                                         -np.inf).ravel()
         self.values[self._sl_ext] = rows.ext_grad.ravel()
         self.l[self.row_ext : self.row_road] = np.where(ext_active[..., None], rows.ext_bound,
@@ -254,10 +271,12 @@ class CentralizedCoordinator:
         qp, fresh = self._structure(vids, ext.idx.shape[1])
         x_ref = np.stack([v.route.path.reference(x_c[k], v.v_des, p.T_s, H)
                           for k, v in enumerate(veh)])
-        in_range = np.hypot(*(x_c[qp.I] - x_c[qp.J]).T) <= p.sensing_radius  # (P,)
+        in_range = np.hypot(*(x_c[qp.I] - x_c[qp.J]).T) <= p.sensing_radius  # (P,) pairs with rows
+        linked = np.zeros((N, N), dtype=bool)
+        linked[qp.I, qp.J] = in_range
         ext_active = self._slot_mask(ext.active)
         prev = self._shifted(t, veh)
-        heading_prev = directions_along(prev, unit(theta))
+        fp_prev = self._footprints(prev, theta)
         warm_y = None if fresh else self._shifted_duals(t)
         if warm_y is not None and qp.S:
             for k, ids in enumerate(ext.ids):  # obstacle slots that changed hands: cold duals
@@ -271,9 +290,8 @@ class CentralizedCoordinator:
             """Linearize around ``x_k`` and solve; with ``retry`` a failure OSQP does not certify
             as infeasible is solved once more from cold duals (as the distributed planner)."""
             nonlocal osqp_iters, solver_s
-            heading = directions_along(x_k, unit(theta)) if self.headings == "iterate" \
-                else heading_prev
-            rows = self._linearize(x_k, heading, origin, ext)
+            fp = self._footprints(x_k, theta) if self.headings == "iterate" else fp_prev
+            rows = self._linearize(x_k, fp, origin, ext)
             qp.set_rows(rows, x_c - origin, x_ref - origin, in_range, ext_active)
             warm_z = np.concatenate([(x_k - origin).reshape(N, 2 * H), x_k[:, 0] - x_c],
                                     axis=1).ravel()
@@ -323,10 +341,7 @@ class CentralizedCoordinator:
             slack, self._y, rows = solved
             self._y_t0 = t
             status = "solved"
-            clearance, n_active = self._clearance(vids, x_k - origin, rows, in_range, ext)
-        near = [[] for _ in range(N)]
-        for i, j in zip(qp.I[in_range], qp.J[in_range], strict=True):
-            near[i].append(vids[j])
+            clearance, n_active = self._clearance(vids, x_k - origin, rows, linked, ext)
         fields = []
         for k, v in enumerate(veh):
             fields.append(dict(
@@ -334,7 +349,8 @@ class CentralizedCoordinator:
                 osqp_iterations=osqp_iters, solver_seconds=solver_s / N,
                 objective=objective(plans[k].points, slack[k], x_ref[k], p),
                 active_constraints=int(n_active[k]),
-                neighbours=tuple(sorted(near[k] + list(ext.ids[k]))),
+                neighbours=tuple(sorted([vids[j] for j in np.flatnonzero(linked[k])]
+                                        + list(ext.ids[k]))),
                 plan_change=float(np.max(np.abs(plans[k].points[:-1] - prev[k, :-1]))),
                 clearance=clearance[k]))
             v.plan = plans[k]
@@ -397,16 +413,18 @@ class CentralizedCoordinator:
         within the sensing radius (in id order, as the distributed planner selects them)."""
         p, H, N = self.p, self.p.H, len(x_c)
         if not external:
-            return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, 2)),
-                              np.zeros((N, 0), dtype=int), [()] * N)
+            return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, H)),
+                              np.zeros(0), np.zeros((N, 0), dtype=int), [()] * N)
         shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in external])
         if all(len(o.plan.points) == H for o in external):
             obs = resample(np.stack([o.plan.points for o in external]), shifts, H)
         else:
             obs = np.stack([o.plan.at(t, H) for o in external])
         heading = directions_along(obs, unit([o.heading for o in external]))
-        half = np.array([[p.l if o.l is None else o.l, p.w if o.w is None else o.w]
-                         for o in external])
+        half_l = np.array([[p.l if o.l is None else o.l] for o in external])
+        half_w = np.array([p.w if o.w is None else o.w for o in external])
+        back, reach = self._time_gap(obs, heading)
+        obs, half_l = obs - back, half_l + reach / 2
         pos = np.array([o.position for o in external], dtype=float)
         d = np.hypot(*(x_c[:, None] - pos[None]).transpose(2, 0, 1))  # (N, E)
         order = np.argsort(d, axis=1, kind="stable")[:, : p.max_neighbours]
@@ -416,15 +434,36 @@ class CentralizedCoordinator:
         idx = np.full((N, max(len(s) for s in sel)), -1, dtype=int)
         for k, s in enumerate(sel):
             idx[k, : len(s)] = s
-        return _Externals(obs, heading, half, idx, [tuple(names[e] for e in s) for s in sel])
+        return _Externals(obs, heading, half_l, half_w, idx,
+                          [tuple(names[e] for e in s) for s in sel])
 
-    def _linearize(self, x_k: Array, heading: Array, origin: Array, ext: _Externals) -> _Rows:
+    def _time_gap(self, plans: Array, heading: Array) -> tuple[Array, Array]:
+        """``time_gap``: the rectangles' centres move back (..., H, 2) by half their extension
+        (..., H), ``time_gap`` seconds of the planned speed, as in the distributed planner."""
+        p = self.p
+        if p.time_gap <= 0:
+            return np.zeros_like(plans), np.zeros(plans.shape[:-1])
+        step = np.diff(plans, axis=-2, append=2 * plans[..., -1:, :] - plans[..., -2:-1, :])
+        reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
+        return reach[..., None] / 2 * heading, reach
+
+    def _footprints(self, plans: Array, theta: Array) -> tuple[Array, Array, Array]:
+        """The controlled vehicles' rectangles along ``plans`` (N, H, 2): headings (N, H, 2),
+        centre offsets from the plan points (N, H, 2) and half-lengths (N, H)."""
+        heading = directions_along(plans, unit(theta))
+        back, reach = self._time_gap(plans, heading)
+        return heading, back, self.p.l + reach / 2
+
+    def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
+                   ext: _Externals) -> _Rows:
         """Every row of the QP linearized around ``x_k`` (N, H, 2) [world] with the rectangles
-        headed along ``heading`` (N, H, 2); bounds in the frame centred on ``origin``."""
+        ``fp`` (see :meth:`_footprints`); bounds in the frame centred on ``origin``."""
         p, qp = self.p, self._qp
         I, J = qp.I, qp.J
         N, H, S = len(x_k), p.H, qp.S
-        sd, g = signed_distance(x_k[I], x_k[J], heading[J], p.l, p.w)
+        heading, back, half_l = fp
+        # the rectangle of j translates with x_j (its heading and offset held): d phi / d x_j = -g
+        sd, g = signed_distance(x_k[I], x_k[J] - back[J], heading[J], half_l[J], p.w)
         bound = np.einsum("phd,phd->ph", g, x_k[I] - x_k[J]) - (sd - p.r)  # frame-free
         ext_grad = np.zeros((N, S, H, 2))
         ext_grad[..., 0] = 1.0  # placeholder of unused slots (their rows have infinite bounds)
@@ -433,8 +472,8 @@ class CentralizedCoordinator:
         if M:
             e = np.maximum(ext.idx, 0)
             ego = x_k[:, None]  # (N, 1, H, 2)
-            sd_e, g_e = signed_distance(ego, ext.obs[e], ext.heading[e], ext.half[e, 0][..., None],
-                                        ext.half[e, 1][..., None])
+            sd_e, g_e = signed_distance(ego, ext.obs[e], ext.heading[e], ext.half_l[e],
+                                        ext.half_w[e][..., None])
             ext_grad[:, :M] = g_e
             ext_bound[:, :M] = np.einsum("nmhd,nmhd->nmh", g_e, ego - origin) - (sd_e - p.r)
             if p.mutual_margin:  # the ego's own rectangle kept r away from each obstacle's centre
@@ -457,7 +496,7 @@ class CentralizedCoordinator:
             road = (np.stack(normals), c + lohi[:, :1], c + lohi[:, 1:])
         return _Rows(g, bound, ext_grad, ext_bound, road)
 
-    def _clearance(self, vids: list[str], x: Array, rows: _Rows, in_range: Array,
+    def _clearance(self, vids: list[str], x: Array, rows: _Rows, linked: Array,
                    ext: _Externals) -> tuple[list[dict[str, float]], Array]:
         """Per vehicle, at the plan ``x`` (local frame): the min over h of the linearized phi
         against every other vehicle in range (both rows of the pair: each one's circle outside
@@ -469,11 +508,10 @@ class CentralizedCoordinator:
         C = np.full((N, N), np.inf)
         C[I, J] = phi.min(axis=1)
         C = np.minimum(C, C.T)
+        in_range = linked[I, J]
         n_active = np.zeros(N, dtype=int)
         np.add.at(n_active, I[in_range], np.count_nonzero(phi[in_range] < 1e-6, axis=1))
-        ok = np.zeros((N, N), dtype=bool)
-        ok[I, J] = in_range
-        clearance = [{vids[j]: float(C[i, j]) for j in np.flatnonzero(ok[i])} for i in range(N)]
+        clearance = [{vids[j]: float(C[i, j]) for j in np.flatnonzero(linked[i])} for i in range(N)]
         M = ext.idx.shape[1]
         if M:
             phi_e = np.einsum("nshd,nhd->nsh", rows.ext_grad, x) - rows.ext_bound

@@ -127,7 +127,6 @@ class _Loop:
         self.sumo_drives = cfg.planner.kind == "sumo"
         # departures to take over: a user scenario's selection, or the traffic's cav vehicles
         self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
-        self.perception_radius = cfg.traffic.perception_radius if cfg.traffic else 0.0
         self.background: dict[str, BackgroundState] = {}
         self._lanes: dict[str, RefPath] = {}
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
@@ -172,7 +171,7 @@ class _Loop:
             st = spec.state
             if self.sumo_drives:
                 self.sumo.add_driven(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                     spec.v_des, DRIVEN_TYPE, spec.lane_index, spec.target_lane)
+                                     spec.v_des, DRIVEN_TYPE, spec.lane_index)
             else:
                 self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
                                          CONTROLLED_TYPE, lane_index=spec.lane_index)
@@ -180,7 +179,9 @@ class _Loop:
         self.t = self.sumo.time
         for spec in specs:
             self.states[spec.id] = spec.state
-            if not self.sumo_drives:
+            if self.sumo_drives:
+                self.sumo.request_lane(spec.id, spec.target_lane)
+            else:
                 self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
                                capacity=len(specs) - 1)
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
@@ -363,7 +364,7 @@ class _Loop:
         not communicate: each predicted at its current speed along its lane's centreline (from its
         own position, keeping its lateral offset; straight on past the lane's end or off the road).
         """
-        if not self.background or self.perception_radius <= 0:
+        if not self.background or self.cfg.sim.perception_radius <= 0:
             return []
         p = self.p
         ids = list(self.background)
@@ -372,7 +373,7 @@ class _Loop:
         near = np.hypot(pos[:, None, 0] - ego[None, :, 0], pos[:, None, 1] - ego[None, :, 1]).min(axis=1)
         tau = p.T_s * np.arange(p.H)
         out = []
-        for k in np.flatnonzero(near <= self.perception_radius):
+        for k in np.flatnonzero(near <= self.cfg.sim.perception_radius):
             b = self.background[ids[k]]
             path = self._lane_path(b.lane_id)
             if path is None:

@@ -429,6 +429,8 @@ class SumoSession:
         try:
             libsumo.start(command)
         except errors as exc:
+            with contextlib.suppress(*errors):  # a failed load can leave libsumo "loaded"
+                libsumo.close()
             raise SumoError(
                 f"libsumo could not start SUMO ({exc}; SUMO's reason is printed above): "
                 f"{' '.join(command)}"
@@ -507,6 +509,9 @@ class SumoSession:
         """End the simulation (SUMO writes its outputs); safe to call again."""
         if self._closed:
             return
+        if self._parked:  # finish their removal: SUMO 1.28 crashes at the next load otherwise
+            with contextlib.suppress(SumoError):
+                self.step()
         self._closed = True
         try:
             self._api.close()
@@ -830,12 +835,10 @@ class SumoSession:
         self._added[vid] = None
 
     def add_driven(self, vid: str, edges: Sequence[str], x: float, y: float, theta: float,
-                   speed: float, v_des: float, type_id: str, lane_index: int | None = None,
-                   target_lane: int | None = None) -> None:
+                   speed: float, v_des: float, type_id: str, lane_index: int | None = None) -> None:
         """Insert a vehicle that SUMO drives (the ``sumo`` baseline) where a controlled one would
         start: centre (x, y), heading ``theta``, ``speed``; SUMO's models drive it at up to
-        ``v_des`` [m/s] along ``edges``, and its lane-change model takes it to ``target_lane``
-        (``changeLane`` held for the whole run) when that is safe."""
+        ``v_des`` [m/s] along ``edges`` (see :meth:`request_lane` for a target lane)."""
         self._check_open()
         try:
             length = float(self._api.vehicletype.getLength(type_id))
@@ -850,11 +853,19 @@ class SumoSession:
             self._vehicle.add(vid, route_id, typeID=type_id, depart="now", departLane=str(lane),
                               departPos=repr(max(float(pos), 0.0)), departSpeed=repr(float(speed)))
             self._vehicle.setMaxSpeed(vid, float(v_des))
-            if target_lane is not None:
-                self._vehicle.changeLane(vid, int(target_lane), 1e9)
         except self._errors as exc:
             raise self._error("adding the SUMO-driven vehicle failed", vid, exc) from exc
         self._lengths[vid] = length
+
+    def request_lane(self, vid: str, lane: int) -> None:
+        """Ask SUMO's lane-change model to take an inserted vehicle to ``lane`` and keep it there
+        (``changeLane`` for the whole run); SUMO changes when it finds the gap. (Only after the
+        vehicle's first step: SUMO 1.28 crashes on changeLane for a vehicle not yet inserted.)"""
+        self._check_open()
+        try:
+            self._vehicle.changeLane(vid, int(lane), 1e9)
+        except self._errors as exc:
+            raise self._error("changeLane failed", vid, exc) from exc
 
     def take_over(self, vid: str, uncap_speed: bool = True) -> None:
         """Hand a SUMO-driven vehicle to the planners (undo with :meth:`release`).
