@@ -192,7 +192,7 @@ class _Structure:
         g = rows.pair_grad
         self.values[self._sl_pair] = np.concatenate([g, -g], axis=-1).ravel()
         rev = self.pair_index[self.J, self.I]  # (j, i) of each (i, j)
-        dup = (np.max(np.abs(g + g[rev]), axis=-1) < 1e-9) \
+        dup = (np.max(np.abs(g + g[rev]), axis=-1) < 1e-2) \
             & (np.abs(rows.pair_bound - rows.pair_bound[rev]) < 1e-9) & (self.I > self.J)[:, None]
         self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None] & ~dup, rows.pair_bound,
                                                         -np.inf).ravel()

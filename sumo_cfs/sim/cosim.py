@@ -97,11 +97,13 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
             writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
             loop = _Loop(cfg, net_file, specs, sumo, writer, p)
             loop.start()
+            t_loop = time.perf_counter()
             for k in range(n_steps):
                 if not loop.step(k) and loop.selector is None:
                     break
                 if progress:
                     progress(k + 1, n_steps)
+            loop.time_loop = time.perf_counter() - t_loop
             sumo.close()  # flushes SUMO's outputs (tripinfo, SSM), which the summary reads
             summary = loop.summary(time.perf_counter() - wall0)
         writer.commit(summary.values)
@@ -151,6 +153,9 @@ class _Loop:
         self.fallbacks = 0
         self.deadlocks = 0
         self.deadlocks_resolved = 0
+        # wall time of the stepping loop: in SUMO's simulationStep, in planning (perception and the
+        # round), and the rest (the bridge: reading states, tracking, moveToXY, recording) [s]
+        self.time_sumo = self.time_planning = self.time_loop = 0.0
         self.teleports = 0
         self.arrived: list[str] = []
         self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
@@ -222,7 +227,9 @@ class _Loop:
         if not self.states:
             if self.selector is None:
                 return False
+            t0 = time.perf_counter()
             self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
+            self.time_sumo += time.perf_counter() - t0
             self.t = self.sumo.time
             events = self._take_over_departed() + self._record()
             self.w.rows("events", events)
@@ -230,7 +237,9 @@ class _Loop:
         if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
             self.w.rows("events", self._advance())
             return True
+        t0 = time.perf_counter()
         rnd = self.coord.round(t, self.states, self._perceived(t))
+        self.time_planning += time.perf_counter() - t0
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)
         events = []
@@ -274,7 +283,9 @@ class _Loop:
     def _advance(self) -> list[tuple]:
         """Step SUMO; record teleports, collisions, trajectories; release, take over."""
         events = []
+        t0 = time.perf_counter()
         self.sumo.step()
+        self.time_sumo += time.perf_counter() - t0
         self.t = self.sumo.time
         if self.sumo_drives:
             gone = set(self.sumo.arrived())
@@ -464,5 +475,8 @@ class _Loop:
             "sim_time_s": round(sim_time, 4),
             "wall_s": round(wall, 3),
             "real_time_factor": round(sim_time / wall, 3) if wall > 0 else "",
+            "time_sumo_s": round(self.time_sumo, 3),
+            "time_planning_s": round(self.time_planning, 3),
+            "time_bridge_s": round(self.time_loop - self.time_sumo - self.time_planning, 3),
             **traffic,
         })
