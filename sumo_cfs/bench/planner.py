@@ -90,6 +90,7 @@ def measure(make: Make, repeats: int) -> dict[str, float]:
         "cfs_iterations_median": float(np.median(cfs)),
         "cfs_iterations_max": int(np.max(cfs)),
         "total_median_ms": round(float(np.median(totals)) * 1e3, 4),  # per round, all vehicles
+        "total_mean_ms": round(float(np.mean(totals)) * 1e3, 4),
         "total_max_ms": round(float(np.max(totals)) * 1e3, 4),
         "not_solved": int(not_solved),
         "infeasible": int(infeasible),  # of not_solved: certified (primal) infeasible by OSQP
@@ -99,15 +100,21 @@ def measure(make: Make, repeats: int) -> dict[str, float]:
 
 
 def compare(out: dict[str, dict[str, dict]]) -> dict[str, dict[str, dict]]:
-    """Per case: the median round time of both planners and centralized / distributed."""
+    """Per case: the median and mean round time of both planners, and centralized / distributed
+    (how many times longer MCCFS takes for a round)."""
     res: dict[str, dict[str, dict]] = {}
     for dist, cent in COMPARED.items():
         res[dist] = {}
         for key, d in out[dist].items():
             c = out[cent][key]
-            res[dist][key] = {"distributed_ms": d["total_median_ms"],
-                              "centralized_ms": c["total_median_ms"],
-                              "ratio": round(c["total_median_ms"] / d["total_median_ms"], 2)}
+            res[dist][key] = {
+                "distributed_median_ms": d["total_median_ms"],
+                "centralized_median_ms": c["total_median_ms"],
+                "ratio_median": round(c["total_median_ms"] / d["total_median_ms"], 2),
+                "distributed_mean_ms": d["total_mean_ms"],
+                "centralized_mean_ms": c["total_mean_ms"],
+                "ratio_mean": round(c["total_mean_ms"] / d["total_mean_ms"], 2),
+            }
     return res
 
 
@@ -130,12 +137,17 @@ def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict
                  f"{m['overlaps']:>8d}")
     cmp = compare(out)
     echo("")
-    echo("median round time (all vehicles): distributed CFS-DMPC vs centralized MCCFS, same run")
-    echo(f"{'case':<30}{'distr ms':>11}{'centr ms':>11}{'centr/distr':>13}")
+    echo("round time (all vehicles): distributed CFS-DMPC vs centralized MCCFS, same run")
+    echo(f"{'':<30}{'--------------- median ---------------':>38}"
+         f"{'---------------- mean ----------------':>40}")
+    echo(f"{'case':<30}{'distr ms':>12}{'centr ms':>12}{'centr/distr':>14}"
+         f"{'distr ms':>14}{'centr ms':>12}{'centr/distr':>14}")
     for group, entries in cmp.items():
         for key, c in entries.items():
-            echo(f"{group + ' ' + key:<30}{c['distributed_ms']:>11.3f}{c['centralized_ms']:>11.3f}"
-                 f"{c['ratio']:>13.2f}")
+            echo(f"{group + ' ' + key:<30}{c['distributed_median_ms']:>12.3f}"
+                 f"{c['centralized_median_ms']:>12.3f}{c['ratio_median']:>14.2f}"
+                 f"{c['distributed_mean_ms']:>14.3f}{c['centralized_mean_ms']:>12.3f}"
+                 f"{c['ratio_mean']:>14.2f}")
     out["centralized_vs_distributed"] = cmp
     return out
 

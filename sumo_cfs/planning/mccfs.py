@@ -15,13 +15,17 @@ fixed ``d phi / d x_i = g`` and ``d phi / d x_j = -g``: the row is linearized in
 the iterate ``x^k``. It is the distributed planner's constraint family (the ego's circle of radius
 ``r`` outside the other's rectangle), in both directions, so the two are compared like for like.
 Pairs farther apart than ``sensing_radius`` (centre to centre, now) keep their rows with infinite
-bounds, so the structure stays fixed.
+bounds, so the structure stays fixed. ``time_gap`` lengthens the rectangles backwards as in the
+distributed planner; ``mutual_margin`` only adds the reverse rows for the obstacles, the pairs
+having both directions already.
 
 Headings: by default (``headings="previous"``) each rectangle is headed along its vehicle's
 previous plan shifted to now (:func:`~sumo_cfs.planning.geometry.directions_along`), for the whole
 replanning, as the distributed planner heads a neighbour along its broadcast plan. The problem then
 stays fixed while CFS iterates and, ``sd`` being convex in the relative position, each linearized
-row is a lower bound of ``phi``: every iterate is feasible and ``sum J`` decreases monotonically.
+row is a lower bound of ``phi``: every iterate is feasible for it and ``sum J`` decreases
+monotonically (slowly where many vehicles press on each other: the circle swap takes tens of
+iterations per round).
 ``headings="iterate"`` re-heads the rectangles along every iterate; that ignores the heading's
 derivative, loses the descent property and in dense scenes (the circle swap) CFS then oscillates
 at ~0.1-1 m per iteration up to ``max_iter``.
@@ -36,7 +40,10 @@ change.
 
 The QP is solved in coordinates centred on the mean current position, with the OSQP settings of
 the distributed QP. Its sparsity structure is built once per vehicle set (and obstacle capacity);
-each iteration only updates ``q``, ``l``, ``u`` and ``Ax``.
+each iteration only updates ``q``, ``l``, ``u`` and ``Ax``, warm-started from the iterate and the
+last duals (shifted to now). The rows (i, j) and (j, i) of two vehicles side by side are nearly
+parallel, which often defeats OSQP's polishing: the rows then hold to OSQP's tolerance (~1e-3 m)
+rather than exactly.
 
 Time accounting: the round is one computation for all vehicles, so each vehicle's
 ``planning_seconds`` (and ``solver_seconds``) is the round's wall time (OSQP time) divided by N;
@@ -109,21 +116,17 @@ class _Externals:
 class _Structure:
     """The joint QP's fixed sparsity pattern for N vehicles, S obstacle slots each, R road rows.
 
-    Entries are listed block by block (start, pairs, obstacles, road); ``_perm`` maps that order
+    Entries are listed block by block (start, pairs, obstacles, road); ``perm`` maps that order
     to the positions in the CSC data, as in :class:`~sumo_cfs.planning.qp.VehicleQP`.
     """
 
-    def __init__(self, p: PlannerParams, N: int, slots: int, road: Array,
-                 road_routes: list[Route]) -> None:
+    def __init__(self, p: PlannerParams, N: int, slots: int, road: Array) -> None:
         H = p.H
         self.N, self.S, self.H, self.c_o = N, slots, H, p.c_o
-        self.road_routes = road_routes
         self.nb = nb = 2 * H + 2
         self.n = N * nb
         I, J = np.nonzero(~np.eye(N, dtype=bool))  # ordered pairs, i-major
         self.I, self.J, self.P = I, J, len(I)
-        self.pair_index = np.full((N, N), -1, dtype=int)
-        self.pair_index[I, J] = np.arange(self.P)
         self.road = road  # (R,) indices of the vehicles with a corridor
         R = len(road)
         self.row_pair = 2 * N
@@ -180,21 +183,14 @@ class _Structure:
     def set_rows(self, rows: _Rows, x_c: Array, x_ref: Array, in_range: Array,
                  ext_active: Array) -> None:
         """Numbers of one QP (local frame): ``x_c`` (N, 2), ``x_ref`` (N, H, 2), ``in_range`` (P,)
-        pairs with rows, ``ext_active`` (N, S) used obstacle slots.
-
-        Where the rows (i, j) and (j, i) of a step coincide (equal headings and sizes: two
-        vehicles side by side), the second gets infinite bounds: the feasible set is the same,
-        and OSQP's polishing fails on an active set with duplicate rows."""
+        pairs with rows, ``ext_active`` (N, S) used obstacle slots."""
         H, nb = self.H, self.nb
         q = self.q.reshape(self.N, nb)
         q[:, : 2 * H] = -self.c_o * x_ref.reshape(self.N, 2 * H)
         self.l[: self.row_pair] = self.u[: self.row_pair] = x_c.ravel()
         g = rows.pair_grad
         self.values[self._sl_pair] = np.concatenate([g, -g], axis=-1).ravel()
-        rev = self.pair_index[self.J, self.I]  # (j, i) of each (i, j)
-        dup = (np.max(np.abs(g + g[rev]), axis=-1) < 1e-2) \
-            & (np.abs(rows.pair_bound - rows.pair_bound[rev]) < 1e-9) & (self.I > self.J)[:, None]
-        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None] & ~dup, rows.pair_bound,
+        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None], rows.pair_bound,
                                                         -np.inf).ravel()
         self.values[self._sl_ext] = rows.ext_grad.ravel()
         self.l[self.row_ext : self.row_road] = np.where(ext_active[..., None], rows.ext_bound,
@@ -204,7 +200,8 @@ class _Structure:
             self.values[self._sl_road] = normal.ravel()
             self.l[self.row_road :], self.u[self.row_road :] = lo.ravel(), hi.ravel()
 
-    def solve(self, warm_z: Array, warm_y: Array | None):
+    def solve(self, warm_z: Array, warm_y: Array | None) -> tuple[object, float]:
+        """OSQP's result and the wall time of update + solve [s]."""
         Ax = np.empty_like(self.values)
         Ax[self.perm] = self.values
         t = time.perf_counter()
@@ -226,6 +223,7 @@ class CentralizedCoordinator:
         self.planners: dict[str, CentralizedVehicle] = {}
         self.setups = 0  # OSQP set-ups so far: one per vehicle set (and obstacle capacity)
         self.last_converged = True  # whether the last round's CFS met ``tol`` within ``max_iter``
+        self.last_iterations = 0  # the last round's CFS iterations (QPs, without retries)
         self._qp: _Structure | None = None
         self._key: tuple | None = None
         self._capacity = 0  # obstacles per vehicle the QP has rows for
@@ -328,7 +326,7 @@ class CentralizedCoordinator:
             if moved < self.tol:
                 converged = True
                 break
-        self.last_converged = converged
+        self.last_converged, self.last_iterations = converged, cfs_iters
         fell_back = solved is None
         if fell_back:
             plans = [fallback_plan(v.plan, t, H, x_c[k], st[k].v) for k, v in enumerate(veh)]
@@ -371,12 +369,13 @@ class CentralizedCoordinator:
         p = self.p
         if needed > self._capacity:
             self._capacity = min(p.max_neighbours, max(needed, 2 * self._capacity))
-        key = (tuple(vids), self._capacity)
+        road = tuple(k for k, v in enumerate(vids)
+                     if self.planners[v].route.lateral_bounds is not None)
+        key = (tuple(vids), self._capacity, road)
         if self._qp is not None and key == self._key:
             return self._qp, False
-        road = [k for k, v in enumerate(vids) if self.planners[v].route.lateral_bounds is not None]
         self._qp = _Structure(p, len(vids), self._capacity * (2 if p.mutual_margin else 1),
-                              np.array(road, dtype=int), [self.planners[vids[k]].route for k in road])
+                              np.array(road, dtype=int))
         self._key = key
         self._y, self._ext_ids = None, []
         self.setups += 1
@@ -485,7 +484,9 @@ class CentralizedCoordinator:
         road = None
         if len(qp.road):
             normals, cs, bounds = [], [], []
-            for k, route in zip(qp.road, qp.road_routes, strict=True):
+            routes = [v.route for v in self.planners.values()]  # in the QP's vehicle order
+            for k in qp.road:
+                route = routes[k]
                 s, _ = route.path.project(x_k[k])
                 foot, tangent = route.path.at(s)
                 normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)

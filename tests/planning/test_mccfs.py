@@ -67,7 +67,8 @@ def test_centralized_round_costs_less_than_the_distributed_round_from_the_same_s
 def _kkt(coord: CentralizedCoordinator, t: float, states: dict[str, VehicleState]):
     """Plan one round; return the smallest true phi over all ordered pairs and steps (rectangles
     headed along the previous plans, as MCCFS heads them), the number of active pair constraints
-    and the relative residual of the KKT stationarity of sum J with multipliers >= 0 on them."""
+    (|phi| < 5 mm) and the relative residual of the KKT stationarity of sum J with multipliers
+    >= 0 on them."""
     p, H = coord.p, coord.p.H
     vids = list(coord.planners)
     N = len(vids)
@@ -90,7 +91,7 @@ def _kkt(coord: CentralizedCoordinator, t: float, states: dict[str, VehicleState
     I, J = np.nonzero(~np.eye(N, dtype=bool))
     sd, g = signed_distance(X[I], X[J], heading[J], p.l, p.w)
     phi = sd - p.r
-    pair, h = np.nonzero(np.abs(phi) < 1e-4)
+    pair, h = np.nonzero(np.abs(phi) < 5e-3)
     G = np.zeros((len(pair), N, H, 2))
     k = np.arange(len(pair))
     G[k, I[pair], h] = g[pair, h]
@@ -101,13 +102,23 @@ def _kkt(coord: CentralizedCoordinator, t: float, states: dict[str, VehicleState
 
 def test_a_converged_solution_is_a_kkt_point_of_the_joint_problem():
     """At convergence every pairwise constraint phi_ij >= 0 holds on the true (non-convex) signed
-    distance, and grad sum J = sum lambda grad phi with lambda >= 0 on the active ones."""
+    distance, and grad sum J = sum lambda grad phi with lambda >= 0 on the active ones: the first
+    merge round, and a circle-swap round that takes CFS many iterations (a single QP would not be
+    stationary there)."""
     case = cases.merge(centralized=True)
     phi_min, n_active, rel = _kkt(case.coordinator, 0.0, case.states)
-    assert case.coordinator.last_converged
+    assert case.coordinator.last_converged and case.coordinator.last_iterations >= 2
     assert phi_min >= -1e-6
     assert n_active >= 20  # the merge presses the vehicles together: far from the free optimum
     assert rel < 1e-4
+    case = cases.circle_swap(8, centralized=True)
+    coord = case.coordinator
+    run = rollout(coord, case.states, 20)
+    phi_min, n_active, rel = _kkt(coord, 2.0, run.states[-1])
+    assert coord.last_converged and coord.last_iterations > 5
+    # OSQP's tolerance when polishing fails (duplicate-like rows (i, j), (j, i) of vehicles side by
+    # side often defeat it): rows hold to ~1e-3 m
+    assert phi_min >= -5e-3 and n_active >= 20 and rel < 1e-3
 
 
 def test_crossing_and_merge_run_without_overlap():
