@@ -28,6 +28,29 @@ def bench_planner(repeats: int) -> None:
     run(repeats)
 
 
+@bench.command("sim")
+@click.option("--quick", is_flag=True, help="Small sizes and few steps (tests and smoke runs).")
+def bench_sim(quick: bool) -> None:
+    """Co-simulation step time and its SUMO / planning / bridge shares.
+
+    Against controlled and background vehicles, the sublane model's cost, and the real-time
+    factor of the mixed-traffic highway."""
+    from .bench.sim import main as run
+
+    run(quick)
+
+
+@bench.command("batch")
+@click.option("--runs", default=None, type=click.IntRange(1, 10_000),
+              help="Runs in the sweep  [default: 40, 4 with --quick].")
+@click.option("--quick", is_flag=True, help="Short runs, 4 of them unless --runs says otherwise.")
+def bench_batch(runs: int | None, quick: bool) -> None:
+    """Wall time of a sweep of short runs on 1 and on 2 local workers, and their ratio."""
+    from .bench.batch import main as run
+
+    run(runs or (4 if quick else 40), quick)
+
+
 @main.group()
 def networks() -> None:
     """The bundled SUMO networks."""
@@ -80,15 +103,32 @@ def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
 @main.command("validate")
 @click.argument("config", type=click.Path(path_type=Path))
 def validate(config: Path) -> None:
-    """Check CONFIG (keys, types, ranges, files) and the vehicles' placement on the network."""
+    """Check CONFIG (keys, types, ranges, files) and the vehicles' placement on the network; a
+    sweep file (one with a ``base``) is checked run by run."""
+    import yaml
+
     from .scenarios.routes import ScenarioError, build_vehicles
 
+    try:
+        raw = yaml.safe_load(config.read_text())
+    except (OSError, yaml.YAMLError):
+        raw = None  # _load reports it
+    if isinstance(raw, dict) and "base" in raw:
+        from .batch.sweep import SweepError, load_sweep
+
+        try:
+            sweep = load_sweep(config)
+        except SweepError as exc:
+            _fail(str(exc))
+        click.echo(f"{config}: ok (a sweep of {len(sweep.runs)} runs of {sweep.base.name})")
+        return
     cfg, net = _load(config)
     try:
         build_vehicles(cfg, net)
     except ScenarioError as exc:
         _fail(f"{config}: {exc}")
-    chosen = " + SUMO's vehicles selected by controlled" if cfg.controlled else ""
+    chosen = (" + SUMO's vehicles selected by controlled" if cfg.controlled
+              else " + the cav share of the traffic" if cfg.traffic else "")
     click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles{chosen} on {net.name})")
 
 

@@ -188,19 +188,7 @@ class VehiclePlanner:
             as infeasible (iteration limit, inaccurate) is solved once more from cold duals."""
             nonlocal osqp_iters, solver_s
             sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-            at = np.broadcast_to(x_k[None], obs.shape)
-            inside = sd < 0.0
-            if inside.any():
-                # a point of the iterate inside a neighbour's new footprint: there the nearest side
-                # may be the far one, and the row would push the plan through the neighbour; such
-                # rows are linearised at the vehicle's current position, on its own side (sd is
-                # convex, so every linearisation is a safe under-estimate)
-                sd_c, grad_c = signed_distance(np.broadcast_to(x_c, obs.shape), obs, heading,
-                                               half_l, half_w)
-                sd = np.where(inside, sd_c, sd)
-                grad = np.where(inside[..., None], grad_c, grad)
-                at = np.where(inside[..., None], x_c, at)
-            bound = np.einsum("mhd,mhd->mh", grad, at - origin) - (sd - p.r)
+            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y)

@@ -26,7 +26,7 @@ def test_canonical_platoon_converges_without_overlap_and_forms_on_the_middle_lan
     case = cases.platoon(5, centralized=True)
     coord = case.coordinator
     run = rollout(coord, case.states, case.steps)
-    # no pair constraint is active in the platoon: the joint optimum is each vehicle's own, the
+    # no pair constraint binds at the platoon's optimum: it is each vehicle's own, with the
     # published code's first objective
     obj0 = run.rounds[0].results["0"].objective
     assert abs(obj0 - GOLDEN_OBJECTIVE) <= 1e-3 * abs(GOLDEN_OBJECTIVE)

@@ -1,0 +1,284 @@
+"""``sumo_cfs bench sim``: the co-simulation's step time and where it goes, with SUMO in the loop.
+
+Four cases, each a few co-simulations run one after the other in this process (libsumo holds one
+simulation per process) into a temporary folder removed at the end:
+
+1. ``controlled``: N vehicles controlled by CFS-DMPC on the bundled highway, no background traffic;
+   the step time against N (the slope, in ms per step and controlled vehicle, is fitted).
+2. ``background``: 10 controlled vehicles and B SUMO vehicles from a generated route file.
+3. ``sublane``: case 2 again with SUMO's sublane model on (``sim.lateral_resolution``), set beside
+   the off runs of case 2 (the same benchmark run).
+4. ``scale``: ``configs/traffic_highway.yaml`` at 1500 veh/h per lane, penetration 0.2, in this
+   single process: the real-time factor and the time shares.
+
+Per run: ms per step (the wall time of the stepping loop / steps) and its shares in SUMO's
+``simulationStep``, in planning (perception + the coordinator round) and in the bridge (the rest),
+from the run summary's ``time_sumo_s`` / ``time_planning_s`` / ``time_bridge_s``, and the planning
+time per vehicle and replanning. The controlled vehicles start with the planner and sim settings
+of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane, :data:`SPACING` apart on each lane
+(staggered by a third of it between the lanes), so that every neighbour's time-gap footprint is
+clear and they hardly interact. Background vehicles depart at t = 0 ahead of them, evenly spaced
+on the three lanes (see :func:`background_routes` for their departSpeed); SUMO delays a departure
+that has no safe gap, so the vehicles actually present at the end (``bg``) and those still waiting
+to be inserted (``wait``) are counted from SUMO's summary output. Prints the tables, then one line
+of JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..config import ScenarioConfig, load
+from ..scenarios.networks import bundled_net
+from ..sim.cosim import run as cosim
+from .batch import load_avg
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+TRAFFIC = CONFIGS / "traffic_highway.yaml"
+LANES_Y = (-4.0, 0.0, 4.0)  # highway_0/1/2 centrelines
+X0 = 0.0  # first controlled vehicle [m]; the edge starts at x = -100
+SPACING = 40.0  # between controlled vehicles on one lane [m]: 25 m of time gap at 25 m/s + 2 r + l
+SPEED = 25.0  # [m/s]
+LANE_START_X = -100.0
+LANE_END = 3100.0  # lane length [m]
+BG_END_MARGIN = 100.0  # background vehicles are this far before the lane's end at the run's end [m]
+BG_MAX_SPEED = 30.0  # [m/s]
+# on one lane for a departure at 25 m/s behind one at 25 m/s (Krauss, tau 1 s, decel 4.5): a 25 m
+# gap + minGap 2.5 + length 4.5 [m]
+SAFE_SPACING = 32.0
+SUBLANE = 0.8  # sim.lateral_resolution of the sublane case [m]
+N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
+
+FULL = {"n": (10, 50, 100, 200), "b": (0, 100, 200, 400), "steps": 100, "duration": 300.0}
+QUICK = {"n": (4, 8), "b": (0, 20), "steps": 10, "duration": 30.0}
+
+
+def _traffic_yaml() -> dict:
+    return yaml.safe_load(TRAFFIC.read_text())
+
+
+def controlled_vehicles(n: int) -> list[dict]:
+    """``n`` controlled vehicles: lane ``i % 3``, :data:`SPACING` apart on a lane, staggered."""
+    out = []
+    for i in range(n):
+        lane, k = i % 3, i // 3
+        out.append({"id": f"c{i}", "x": X0 + k * SPACING + lane * SPACING / 3, "y": LANES_Y[lane],
+                    "speed": SPEED, "target_lane": lane})
+    return out
+
+
+def scene(n: int, steps: int, lateral_resolution: float | None = None,
+          route_files: tuple[str, ...] = ()) -> ScenarioConfig:
+    """The highway with ``n`` controlled vehicles, planner and sim as in traffic_highway.yaml."""
+    base = _traffic_yaml()
+    sim = {k: v for k, v in base["sim"].items() if k != "duration"}
+    sim["duration"] = steps * sim["T_r"]
+    sim["lateral_resolution"] = lateral_resolution
+    return ScenarioConfig.model_validate({
+        "name": f"bench_n{n}", "network": "highway", "planner": base["planner"], "sim": sim,
+        "vehicles": controlled_vehicles(n), "route_files": list(route_files),
+        "outputs": {"plans": False, "trajectories": "none"}})
+
+
+def background_routes(b: int, path: Path, start_x: float, horizon_s: float) -> tuple[Path, str]:
+    """A route file of ``b`` SUMO cars (4.5 x 1.8 m, maxSpeed 30) departing at t = 0, round-robin
+    over the three lanes, evenly spaced from ``start_x`` to where, at 30 m/s, they are still on the
+    road after ``horizon_s`` seconds (so all of them stay for the whole run); and their
+    departSpeed: 25 m/s where the spacing on a lane leaves a safe gap at that speed, else ``max``
+    (the highest speed SUMO finds safe). They are listed front to back, so each is checked only
+    against the ones ahead, already inserted: SUMO stops trying an edge's remaining departures of a
+    step at the first that fails, and back to front almost none of a dense queue would get in."""
+    root = ET.Element("routes")
+    ET.SubElement(root, "vType", id="bg", vClass="passenger", length="4.5", width="1.8",
+                  maxSpeed=f"{BG_MAX_SPEED:g}")
+    ET.SubElement(root, "route", id="bg_route", edges="highway")
+    per_lane = -(-b // 3)
+    first = start_x - LANE_START_X
+    last = LANE_END - BG_END_MARGIN - BG_MAX_SPEED * horizon_s
+    step = (last - first) / max(per_lane, 1)
+    speed = f"{SPEED:g}" if step >= SAFE_SPACING else "max"
+    cars = sorted(((first + (i // 3 + (i % 3) / 3) * step, i % 3, i) for i in range(b)), reverse=True)
+    for pos, lane, i in cars:
+        ET.SubElement(root, "vehicle", id=f"bg{i}", type="bg", route="bg_route", depart="0",
+                      departLane=str(lane), departPos=f"{pos:.2f}", departSpeed=speed)
+    ET.indent(root)
+    path.write_text(ET.tostring(root, encoding="unicode") + "\n")
+    return path, speed
+
+
+def _summary_cfg(path: Path, output: Path) -> Path:
+    """A .sumocfg that only adds SUMO's summary output (vehicles running / waiting per step)."""
+    path.write_text(f'<configuration>\n    <output>\n        <summary-output value="{output}"/>\n'
+                    f'    </output>\n</configuration>\n')
+    return path
+
+
+def _last_step(summary_xml: Path) -> dict[str, float]:
+    last: dict[str, str] = {}
+    for _, el in ET.iterparse(summary_xml):
+        if el.tag == "step":
+            last = dict(el.attrib)
+        el.clear()
+    return {k: float(last.get(k, 0)) for k in ("running", "waiting", "arrived")}
+
+
+def shares(v: dict, steps: int) -> dict[str, float]:
+    """ms per step of the stepping loop and its SUMO / planning / bridge shares, from a summary."""
+    sumo, plan, bridge = v["time_sumo_s"], v["time_planning_s"], v["time_bridge_s"]
+    loop = sumo + plan + bridge
+    return {"ms_per_step": round(1e3 * loop / steps, 3), "sumo_ms_per_step": round(1e3 * sumo / steps, 3),
+            "sumo_share": round(sumo / loop, 3), "planning_share": round(plan / loop, 3),
+            "bridge_share": round(bridge / loop, 3),
+            "planning_ms_per_vehicle": float(v["planning_ms_mean"]),
+            "round_ms_mean": float(v["round_ms_mean"])}
+
+
+def run_scene(cfg: ScenarioConfig, tmp: Path, tag: str, steps: int,
+              route_files: tuple[Path, ...] = ()) -> dict:
+    """Co-simulate ``cfg`` for ``steps`` steps; the step figures and the vehicles at the end."""
+    summary_xml = tmp / f"{tag}.summary.xml"
+    sumocfg = _summary_cfg(tmp / f"{tag}.sumocfg", summary_xml)
+    v = cosim(cfg, bundled_net("highway"), tmp / tag, steps=steps, route_files=route_files,
+              sumocfg=sumocfg).values
+    last = _last_step(summary_xml)
+    controlled_now = v["vehicles_controlled"] - v["vehicles_arrived"]
+    return {**shares(v, steps), "vehicles_controlled": int(v["vehicles_controlled"]),
+            "vehicles_background": int(last["running"]) - controlled_now,
+            "background_waiting": int(last["waiting"]),
+            "background_arrived": int(last["arrived"]),  # left the road (none expected)
+            "steps": steps, "collisions_sumo": int(v["collisions_sumo"]),
+            "collisions_sumo_controlled": int(v["collisions_sumo_controlled"]),
+            "collisions_own": int(v["collisions_own"]), "fallback_plans": int(v["fallback_plans"])}
+
+
+def _columns(echo: Callable[[str], None], first: str, extra: str = "") -> None:
+    echo(f"{first:<10}{'ctrl':>6}{'bg':>6}{'wait':>6}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
+         f"{'bridge':>8}{'plan ms/veh':>13}{'round ms':>10}{extra}")
+
+
+def _line(echo: Callable[[str], None], key: str, m: dict) -> None:
+    echo(f"{key:<10}{m['vehicles_controlled']:>6d}{m['vehicles_background']:>6d}"
+         f"{m['background_waiting']:>6d}{m['ms_per_step']:>10.2f}{m['sumo_share']:>7.2f}"
+         f"{m['planning_share']:>7.2f}{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
+         f"{m['round_ms_mean']:>10.2f}")
+
+
+def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict:
+    echo(f"1. step time against controlled vehicles N (no background, {steps} steps)")
+    _columns(echo, "N")
+    out = {}
+    for n in sizes:
+        m = run_scene(scene(n, steps), tmp, f"n{n}", steps)
+        out[f"N{n}"] = m
+        _line(echo, f"N{n}", m)
+    ns = np.array(sizes, dtype=float)
+    ms = np.array([m["ms_per_step"] for m in out.values()])
+    slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
+    echo(f"slope: {slope:.3f} ms per step and controlled vehicle")
+    return {"runs": out, "slope_ms_per_vehicle": round(slope, 4)}
+
+
+def background_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo,
+                    lateral_resolution: float | None = None) -> dict:
+    label = "off" if lateral_resolution is None else f"lateral_resolution {lateral_resolution:g}"
+    echo(f"B background vehicles asked, {N_CONTROLLED_BG} controlled, sublane model {label}, {steps} "
+         f"steps (bg: present at the end, wait: not inserted yet)")
+    _columns(echo, "B")
+    start_x = controlled_vehicles(N_CONTROLLED_BG)[-1]["x"] + 2 * SPACING
+    out = {}
+    tag = "off" if lateral_resolution is None else "on"
+    for b in sizes:
+        cfg = scene(N_CONTROLLED_BG, steps, lateral_resolution)
+        routes, speed = (background_routes(b, tmp / f"bg{b}.rou.xml", start_x, cfg.sim.duration)
+                         if b else (None, ""))
+        m = run_scene(cfg, tmp, f"b{b}_{tag}", steps, (routes,) if routes else ())
+        out[f"B{b}"] = {"asked": b, "depart_speed": speed, **m}
+        _line(echo, f"B{b}", m)
+    speeds = ", ".join(f"B{b}: {m['depart_speed']}" for b, m in zip(sizes, out.values(), strict=True) if b)
+    if speeds:
+        echo(f"departSpeed {speeds}")
+    return out
+
+
+def sublane_table(off: dict, on: dict, echo) -> dict:
+    echo(f"the sublane model's cost: lateral_resolution off / {SUBLANE:g}, side by side")
+    echo(f"{'B':<10}{'off ms':>9}{'on ms':>9}{'on/off':>8}{'sumo ms off':>13}{'sumo ms on':>12}"
+         f"{'share off':>11}{'share on':>10}{'bg off':>8}{'bg on':>7}")
+    out = {}
+    for key, a in off.items():
+        b = on[key]
+        ratio = b["ms_per_step"] / a["ms_per_step"]
+        out[key] = {"off_ms_per_step": a["ms_per_step"], "on_ms_per_step": b["ms_per_step"],
+                    "ratio": round(ratio, 3), "sumo_ms_off": a["sumo_ms_per_step"],
+                    "sumo_ms_on": b["sumo_ms_per_step"], "sumo_share_off": a["sumo_share"],
+                    "sumo_share_on": b["sumo_share"], "vehicles_background_off": a["vehicles_background"],
+                    "vehicles_background_on": b["vehicles_background"]}
+        echo(f"{key:<10}{a['ms_per_step']:>9.2f}{b['ms_per_step']:>9.2f}{ratio:>8.2f}"
+             f"{a['sumo_ms_per_step']:>13.2f}{b['sumo_ms_per_step']:>12.2f}"
+             f"{a['sumo_share']:>11.2f}{b['sumo_share']:>10.2f}{a['vehicles_background']:>8d}"
+             f"{b['vehicles_background']:>7d}")
+    return out
+
+
+def scale_case(duration: float, tmp: Path, echo) -> dict:
+    """traffic_highway.yaml at 1500 veh/h per lane, penetration 0.2, ``duration`` seconds."""
+    cfg, net = load(TRAFFIC, {"traffic.demand": 1500, "traffic.penetration": 0.2,
+                              "sim.duration": duration})
+    steps = int(round(duration / cfg.sim.T_r))
+    cpu0 = time.process_time()
+    v = cosim(cfg, net, tmp / "scale").values
+    cpu = time.process_time() - cpu0
+    m = {**shares(v, steps), "real_time_factor": float(v["real_time_factor"]),
+         "sim_time_s": float(v["sim_time_s"]), "wall_s": float(v["wall_s"]),
+         "cores_used": round(cpu / v["wall_s"], 3),  # CPU time of this process / wall
+         "vehicles_controlled": int(v["vehicles_controlled"]),
+         "vehicles_background": int(v["vehicles_background"]), "steps": steps,
+         "collisions_sumo": int(v["collisions_sumo"]),
+         "collisions_sumo_controlled": int(v["collisions_sumo_controlled"]),
+         "collisions_own": int(v["collisions_own"]), "fallback_plans": int(v["fallback_plans"])}
+    echo(f"4. scale: traffic_highway.yaml, 1500 veh/h per lane, penetration 0.2, {duration:g} s, "
+         f"one process")
+    echo(f"{'rtf':>7}{'ctrl':>6}{'bg':>6}{'ms/step':>10}{'sumo':>7}{'plan':>7}{'bridge':>8}"
+         f"{'plan ms/veh':>13}{'round ms':>10}{'cores':>7}")
+    echo(f"{m['real_time_factor']:>6.2f}x{m['vehicles_controlled']:>6d}{m['vehicles_background']:>6d}"
+         f"{m['ms_per_step']:>10.2f}{m['sumo_share']:>7.2f}{m['planning_share']:>7.2f}"
+         f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}{m['round_ms_mean']:>10.2f}"
+         f"{m['cores_used']:>7.2f}")
+    echo("target: real-time factor >= 5x")
+    return m
+
+
+def run(quick: bool = False, echo: Callable[[str], None] = print) -> dict:
+    """Every case; prints the tables as it goes and returns the JSON-able results."""
+    size = QUICK if quick else FULL
+    steps = size["steps"]
+    with tempfile.TemporaryDirectory(prefix="sumo_cfs_bench_sim_") as d:
+        tmp = Path(d)
+        out: dict = {"quick": quick, "load_avg_1min": load_avg()}
+        echo(f"load average before the benchmark: {out['load_avg_1min']} ({os.cpu_count()} CPUs)")
+        out["controlled"] = controlled_case(size["n"], steps, tmp, echo)
+        echo("")
+        echo("2. step time against background vehicles")
+        out["background"] = background_case(size["b"], steps, tmp, echo)
+        echo("")
+        echo(f"3. case 2 again with the sublane model on (lateral_resolution {SUBLANE:g})")
+        on = background_case(size["b"], steps, tmp, echo, lateral_resolution=SUBLANE)
+        echo("")
+        out["sublane"] = {"lateral_resolution": SUBLANE, "runs": on,
+                          "compare": sublane_table(out["background"], on, echo)}
+        echo("")
+        out["scale"] = scale_case(size["duration"], tmp, echo)
+    return out
+
+
+def main(quick: bool = False) -> None:
+    print(json.dumps(run(quick)))

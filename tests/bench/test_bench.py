@@ -1,0 +1,98 @@
+"""``sumo_cfs bench sim`` and ``bench batch`` with --quick: the structure of what they print (the
+table rows, the JSON keys, positive numbers), never timings."""
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from sumo_cfs.cli import main
+
+STEP_KEYS = ("ms_per_step", "sumo_ms_per_step", "sumo_share", "planning_share", "bridge_share",
+             "planning_ms_per_vehicle", "round_ms_mean", "vehicles_controlled",
+             "vehicles_background", "background_waiting", "background_arrived", "steps")
+
+
+def bench(*args: str) -> tuple[list[str], dict]:
+    res = CliRunner().invoke(main, ["bench", *args])
+    assert res.exit_code == 0, res.output + repr(res.exception)
+    lines = res.stdout.strip().splitlines()
+    return lines[:-1], json.loads(lines[-1])
+
+
+def positive(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+
+
+def check_step_figures(m: dict, controlled: int, asked: int = 0) -> None:
+    for key in STEP_KEYS:
+        assert key in m, key
+    for key in ("ms_per_step", "planning_ms_per_vehicle", "round_ms_mean", "steps"):
+        assert positive(m[key]), (key, m[key])
+    shares = [m["sumo_share"], m["planning_share"], m["bridge_share"]]
+    assert all(0 <= s <= 1 for s in shares) and abs(sum(shares) - 1) < 0.01, shares
+    assert m["vehicles_controlled"] == controlled
+    assert m["vehicles_background"] + m["background_waiting"] + m["background_arrived"] == asked
+
+
+def row(lines: list[str], key: str) -> list[str]:
+    hits = [ln.split() for ln in lines if ln.split()[:1] == [key]]
+    assert hits, key
+    return hits[-1]
+
+
+@pytest.fixture(scope="module")
+def sim() -> tuple[list[str], dict]:
+    return bench("sim", "--quick")
+
+
+def test_bench_sim_controlled_and_background_cases(sim):
+    lines, out = sim
+    assert out["quick"] is True
+    runs = out["controlled"]["runs"]
+    assert list(runs) == ["N4", "N8"]
+    for n, m in runs.items():
+        check_step_figures(m, int(n[1:]))
+        assert m["vehicles_background"] == 0
+        assert float(row(lines, n)[4]) == pytest.approx(m["ms_per_step"], abs=0.01)
+    assert math.isfinite(out["controlled"]["slope_ms_per_vehicle"])
+    for case in (out["background"], out["sublane"]["runs"]):
+        assert list(case) == ["B0", "B20"]
+        for b, m in case.items():
+            check_step_figures(m, 10, m["asked"])
+            assert m["asked"] == int(b[1:])
+    assert out["background"]["B20"]["vehicles_background"] > 0
+
+
+def test_bench_sim_sublane_comparison_and_scale(sim):
+    lines, out = sim
+    assert out["sublane"]["lateral_resolution"] == 0.8
+    cmp = out["sublane"]["compare"]
+    assert list(cmp) == ["B0", "B20"]
+    for key, c in cmp.items():
+        for k in ("off_ms_per_step", "on_ms_per_step", "ratio"):
+            assert positive(c[k]), (key, k)
+        assert c["ratio"] == pytest.approx(c["on_ms_per_step"] / c["off_ms_per_step"], rel=0.01)
+        assert c["off_ms_per_step"] == out["background"][key]["ms_per_step"]
+        assert c["on_ms_per_step"] == out["sublane"]["runs"][key]["ms_per_step"]
+    s = out["scale"]
+    for k in ("real_time_factor", "sim_time_s", "wall_s", "ms_per_step", "vehicles_controlled",
+              "vehicles_background", "cores_used"):
+        assert positive(s[k]), (k, s[k])
+    assert s["steps"] == 300  # 30 s of T_r 0.1 with --quick
+    assert any(ln.split()[:1] == [f"{s['real_time_factor']:.2f}x"] for ln in lines)
+
+
+def test_bench_batch_quick_on_one_and_two_workers():
+    lines, out = bench("batch", "--quick")
+    assert out["runs"] == 4 and out["sim_duration_s"] > 0
+    for w in (1, 2):
+        m = out[f"workers_{w}"]
+        assert m["workers"] == w and m["runs"] == 4 and m["ok"] == 4 and m["failed"] == 0
+        assert positive(m["wall_s"]) and positive(m["run_wall_mean_s"])
+        r = row(lines, str(w))
+        assert r[:4] == [str(w), "4", "4", "0"]
+    assert out["ratio"] == pytest.approx(out["workers_2"]["wall_s"] / out["workers_1"]["wall_s"],
+                                         rel=0.01)
+    assert any("2 workers / 1 worker" in ln for ln in lines)
