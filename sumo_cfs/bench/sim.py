@@ -17,11 +17,12 @@ from the run summary's ``time_sumo_s`` / ``time_planning_s`` / ``time_bridge_s``
 time per vehicle and replanning. The controlled vehicles start with the planner and sim settings
 of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane, :data:`SPACING` apart on each lane
 (staggered by a third of it between the lanes), so that every neighbour's time-gap footprint is
-clear and they hardly interact. Background vehicles depart at t = 0 ahead of them, evenly spaced
-on the three lanes (see :func:`background_routes` for their departSpeed); SUMO delays a departure
-that has no safe gap, so the vehicles actually present at the end (``bg``) and those still waiting
-to be inserted (``wait``) are counted from SUMO's summary output. Prints the tables, then one line
-of JSON.
+clear and they hardly interact. In cases 2 and 3 they drive at the front of the road and the
+background vehicles, which depart at t = 0 evenly spaced on the three lanes from the road's start
+to :data:`BG_GAP` behind them (:func:`background_routes`), follow them without catching up within
+the run. SUMO delays a departure that has no safe gap, so the vehicles actually present at the end
+(``bg``), those still waiting to be inserted (``wait``) and those that left the road are counted
+from SUMO's summary output. Prints the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -45,16 +46,18 @@ from .batch import load_avg
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 TRAFFIC = CONFIGS / "traffic_highway.yaml"
 LANES_Y = (-4.0, 0.0, 4.0)  # highway_0/1/2 centrelines
-X0 = 0.0  # first controlled vehicle [m]; the edge starts at x = -100
+X0 = 0.0  # first controlled vehicle of case 1 [m]; the edge runs from x = -100 to 3000
 SPACING = 40.0  # between controlled vehicles on one lane [m]: 25 m of time gap at 25 m/s + 2 r + l
 SPEED = 25.0  # [m/s]
 LANE_START_X = -100.0
-LANE_END = 3100.0  # lane length [m]
-BG_END_MARGIN = 100.0  # background vehicles are this far before the lane's end at the run's end [m]
+ROAD_END_X = 3000.0
+END_MARGIN = 80.0  # the controlled vehicles stay this far before the road's end (released at 30 m)
+BG_FIRST = 10.0  # the rearmost background departure on its lane [m from the lane's start]
+BG_GAP = 150.0  # from the front background vehicle to the rear controlled one [m]
 BG_MAX_SPEED = 30.0  # [m/s]
-# on one lane for a departure at 25 m/s behind one at 25 m/s (Krauss, tau 1 s, decel 4.5): a 25 m
-# gap + minGap 2.5 + length 4.5 [m]
-SAFE_SPACING = 32.0
+# a car (4.5 m, minGap 2.5) departs at speed v behind one at v iff the gap is >= v * tau (Krauss,
+# tau 1 s, equal decelerations): the spacing on a lane must be >= v + 7 m
+CAR_LENGTH_GAP = 7.0
 SUBLANE = 0.8  # sim.lateral_resolution of the sublane case [m]
 N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
 
@@ -66,18 +69,25 @@ def _traffic_yaml() -> dict:
     return yaml.safe_load(TRAFFIC.read_text())
 
 
-def controlled_vehicles(n: int) -> list[dict]:
-    """``n`` controlled vehicles: lane ``i % 3``, :data:`SPACING` apart on a lane, staggered."""
+def controlled_vehicles(n: int, x0: float = X0) -> list[dict]:
+    """``n`` controlled vehicles: lane ``i % 3``, :data:`SPACING` apart on a lane, staggered by a
+    third of it between the lanes, the rearmost at ``x0``."""
     out = []
     for i in range(n):
         lane, k = i % 3, i // 3
-        out.append({"id": f"c{i}", "x": X0 + k * SPACING + lane * SPACING / 3, "y": LANES_Y[lane],
+        out.append({"id": f"c{i}", "x": x0 + k * SPACING + lane * SPACING / 3, "y": LANES_Y[lane],
                     "speed": SPEED, "target_lane": lane})
     return out
 
 
-def scene(n: int, steps: int, lateral_resolution: float | None = None,
-          route_files: tuple[str, ...] = ()) -> ScenarioConfig:
+def front_block_x0(n: int, horizon_s: float) -> float:
+    """The rearmost x of ``n`` controlled vehicles placed as far ahead as they can be and still be
+    on the road, :data:`END_MARGIN` before its end, after ``horizon_s`` seconds at 25 m/s."""
+    length = controlled_vehicles(n)[-1]["x"] - X0
+    return ROAD_END_X - END_MARGIN - SPEED * horizon_s - length
+
+
+def scene(n: int, steps: int, lateral_resolution: float | None = None, x0: float = X0) -> ScenarioConfig:
     """The highway with ``n`` controlled vehicles, planner and sim as in traffic_highway.yaml."""
     base = _traffic_yaml()
     sim = {k: v for k, v in base["sim"].items() if k != "duration"}
@@ -85,31 +95,33 @@ def scene(n: int, steps: int, lateral_resolution: float | None = None,
     sim["lateral_resolution"] = lateral_resolution
     return ScenarioConfig.model_validate({
         "name": f"bench_n{n}", "network": "highway", "planner": base["planner"], "sim": sim,
-        "vehicles": controlled_vehicles(n), "route_files": list(route_files),
+        "vehicles": controlled_vehicles(n, x0),
         "outputs": {"plans": False, "trajectories": "none"}})
 
 
-def background_routes(b: int, path: Path, start_x: float, horizon_s: float) -> tuple[Path, str]:
+def background_routes(b: int, path: Path, end_x: float) -> tuple[Path, float]:
     """A route file of ``b`` SUMO cars (4.5 x 1.8 m, maxSpeed 30) departing at t = 0, round-robin
-    over the three lanes, evenly spaced from ``start_x`` to where, at 30 m/s, they are still on the
-    road after ``horizon_s`` seconds (so all of them stay for the whole run); and their
-    departSpeed: 25 m/s where the spacing on a lane leaves a safe gap at that speed, else ``max``
-    (the highest speed SUMO finds safe). They are listed front to back, so each is checked only
-    against the ones ahead, already inserted: SUMO stops trying an edge's remaining departures of a
-    step at the first that fails, and back to front almost none of a dense queue would get in."""
+    over the three lanes, evenly spaced from the lane's start to ``end_x``; and their departSpeed.
+
+    That is 25 m/s where the spacing on a lane leaves a safe gap at that speed; a denser queue
+    (B = 400 on 2.4 km) departs at 90 % of the speed that its gap allows: traffic that dense cannot
+    drive at 25 m/s, and SUMO would hold back each departure without a safe gap (no teleports, so
+    for good). They are listed front to back, so each one is checked only against the ones ahead,
+    already inserted: SUMO stops trying an edge's remaining departures of a step at the first that
+    fails, and back to front almost none of a dense queue would get in at t = 0.
+    """
     root = ET.Element("routes")
     ET.SubElement(root, "vType", id="bg", vClass="passenger", length="4.5", width="1.8",
                   maxSpeed=f"{BG_MAX_SPEED:g}")
     ET.SubElement(root, "route", id="bg_route", edges="highway")
     per_lane = -(-b // 3)
-    first = start_x - LANE_START_X
-    last = LANE_END - BG_END_MARGIN - BG_MAX_SPEED * horizon_s
-    step = (last - first) / max(per_lane, 1)
-    speed = f"{SPEED:g}" if step >= SAFE_SPACING else "max"
-    cars = sorted(((first + (i // 3 + (i % 3) / 3) * step, i % 3, i) for i in range(b)), reverse=True)
+    step = (end_x - LANE_START_X - BG_FIRST) / max(per_lane, 1)
+    speed = SPEED if step >= SPEED + CAR_LENGTH_GAP else round(0.9 * (step - CAR_LENGTH_GAP), 2)
+    cars = sorted(((BG_FIRST + (i // 3 + (i % 3) / 3) * step, i % 3, i) for i in range(b)),
+                  reverse=True)
     for pos, lane, i in cars:
         ET.SubElement(root, "vehicle", id=f"bg{i}", type="bg", route="bg_route", depart="0",
-                      departLane=str(lane), departPos=f"{pos:.2f}", departSpeed=speed)
+                      departLane=str(lane), departPos=f"{pos:.2f}", departSpeed=f"{speed:g}")
     ET.indent(root)
     path.write_text(ET.tostring(root, encoding="unicode") + "\n")
     return path, speed
@@ -193,19 +205,20 @@ def background_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo,
     echo(f"B background vehicles asked, {N_CONTROLLED_BG} controlled, sublane model {label}, {steps} "
          f"steps (bg: present at the end, wait: not inserted yet)")
     _columns(echo, "B")
-    start_x = controlled_vehicles(N_CONTROLLED_BG)[-1]["x"] + 2 * SPACING
+    x0 = front_block_x0(N_CONTROLLED_BG, steps * _traffic_yaml()["sim"]["T_r"])
     out = {}
     tag = "off" if lateral_resolution is None else "on"
     for b in sizes:
-        cfg = scene(N_CONTROLLED_BG, steps, lateral_resolution)
-        routes, speed = (background_routes(b, tmp / f"bg{b}.rou.xml", start_x, cfg.sim.duration)
-                         if b else (None, ""))
+        cfg = scene(N_CONTROLLED_BG, steps, lateral_resolution, x0)
+        routes, speed = (background_routes(b, tmp / f"bg{b}.rou.xml", x0 - BG_GAP) if b
+                         else (None, None))
         m = run_scene(cfg, tmp, f"b{b}_{tag}", steps, (routes,) if routes else ())
         out[f"B{b}"] = {"asked": b, "depart_speed": speed, **m}
         _line(echo, f"B{b}", m)
-    speeds = ", ".join(f"B{b}: {m['depart_speed']}" for b, m in zip(sizes, out.values(), strict=True) if b)
+    speeds = ", ".join(f"B{b}: {m['depart_speed']:g}" for b, m in zip(sizes, out.values(), strict=True)
+                       if b)
     if speeds:
-        echo(f"departSpeed {speeds}")
+        echo(f"background departSpeed [m/s] {speeds}")
     return out
 
 

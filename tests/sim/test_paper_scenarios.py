@@ -48,12 +48,11 @@ def test_unstructured_all_reach_their_opposite_points(tmp_path):
         assert abs(last.x - gx) < 0.5 and abs(last.y - gy) < 0.5
 
 
-def test_intersection_all_four_cross_and_a_deadlock_is_broken_near_20_tr(tmp_path):
-    """Paper: deadlock resolution is triggered at 20 T_r by vehicles 3 and 4, which then pass the
-    intersection before vehicles 1 and 2. Here one opposite pair triggers near 20 T_r and all four
-    cross on their lane centres without collision; which pair passes first is NOT the paper's (the
-    pair that speeds up yields to the other, whose plan through the junction is already committed;
-    see the README). The passing order is therefore reported, not asserted."""
+def test_intersection_all_four_cross_vehicles_3_and_4_first(tmp_path):
+    """Paper: deadlock resolution is triggered at 20 T_r (by vehicles 3 and 4) and vehicles 3 and 4
+    pass the intersection before vehicles 1 and 2. Here an opposite pair triggers at 20 T_r (it is
+    1 and 2, which then yield: see the README), vehicles 3 and 4 pass first, and all four cross on
+    their lane centres without collision."""
     summary, traj, events = run_config("intersection", tmp_path)
     assert_safe(summary)
     d = detected(events).sort_values("time")
@@ -62,9 +61,12 @@ def test_intersection_all_four_cross_and_a_deadlock_is_broken_near_20_tr(tmp_pat
     assert abs(d.time.min() / 0.1 - 20) <= 3  # paper: 20 T_r
     along = {"1": lambda r: r.y - 25, "2": lambda r: 25 - r.y, "3": lambda r: r.x,
              "4": lambda r: -r.x}
+    passed = {}
     for vid, f in along.items():
         rows = traj[traj.vehicle_id == vid]
         assert (rows.apply(f, axis=1) > 10.0).any(), f"vehicle {vid} never crossed"
+        passed[vid] = rows[rows.apply(f, axis=1) > 0.0].time.min()  # through the junction centre
+    assert max(passed["3"], passed["4"]) < min(passed["1"], passed["2"]), passed
     assert summary["consensus_tr"] != ""
     # lane keeping: each stays on its lane centre
     for vid, col, value in (("1", "x", 2.0), ("2", "x", -2.0), ("3", "y", 23.0), ("4", "y", 27.0)):
