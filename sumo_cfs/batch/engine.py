@@ -7,6 +7,7 @@ The batch folder ``DIR``::
     DIR/runs/<run id>/      each run's results, as ``sumo_cfs run`` writes them (atomically)
     DIR/logs/<run id>.log   the stderr of a run that failed (removed when it later succeeds)
     DIR/summary.csv         one row per run (see :class:`_Summary`), rewritten after every run
+    DIR/summary_median.csv  per sweep point, the median over the seeds (written at the end)
 
 A run is complete iff ``DIR/runs/<run id>/summary.csv`` exists: the run writer renames its partial
 folder into place only at the very end, so a killed worker leaves only ``<run id>.partial/``.
@@ -35,6 +36,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..results.batch_plot import median_table
 from .sweep import Run, Sweep
 from .worker import ERROR_MARK
 
@@ -337,4 +339,6 @@ def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: st
         bar.close()
         if client is not None:  # also when no run was left to submit
             client.close()
+    if ok + skipped:
+        median_table(out)
     return BatchResult(len(sweep.runs), ok, failed, skipped, out / "summary.csv")

@@ -193,3 +193,23 @@ def plot_batch(batch_dir: Path, out: Path | None = None, x: str | None = None,
     plt.close(fig)
     tmp.replace(out)
     return out
+
+
+def median_table(batch_dir: Path) -> Path:
+    """``DIR/summary_median.csv``: per point of the sweep (the swept keys but the seeds), the number
+    of ok runs and the median over the seeds of every numeric summary column."""
+    batch_dir = Path(batch_dir)
+    df = pd.read_csv(batch_dir / "summary.csv")
+    ok = df[df["status"] == "ok"]
+    swept = _swept(batch_dir, df)
+    keys = [k for k in swept if not _is_seed(k)]
+    skip = set(swept) | {"run_id", "status", "error"}
+    metrics = {c: _finite(ok[c]) for c in ok.columns
+               if c not in skip and _numeric(ok[c]) is not None}
+    table = pd.DataFrame({**{k: ok[k] for k in keys}, **metrics})
+    grouped = table.groupby(keys, sort=False, dropna=False) if keys else table.groupby(lambda _: 0)
+    out = grouped.median()
+    out.insert(0, "runs", grouped.size())
+    path = batch_dir / "summary_median.csv"
+    out.reset_index(drop=not keys).to_csv(path, index=False)
+    return path

@@ -39,10 +39,14 @@ def test_local_batch_writes_one_summary_row_per_run(local_batch):
     cfg = (out / "runs" / IDS[3] / "config.yaml").read_text()
     assert "H: 20" in cfg and "seed: 1" in cfg and "duration: 0.5" in cfg
     assert (df.sim_time_s < 1).all()
+    med = pd.read_csv(out / "summary_median.csv")  # one row per H, the median over the seeds
+    assert list(med["planner.H"]) == [15, 20] and list(med.runs) == [2, 2]
+    by_h = df.groupby("planner.H").planning_ms_mean.median()
+    assert list(med.planning_ms_mean) == pytest.approx(list(by_h))
 
 
 def test_distributed_batch_gives_the_same_summary(local_batch, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     sweep = write_sweep(tmp_path / "grid.yaml", grid=GRID, fixed=SHORT, timeout_s=120)
     out = tmp_path / "out"
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
