@@ -243,19 +243,38 @@ def _message(err: dict) -> str:
     return msg.removeprefix("Value error, ")
 
 
-def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
-    """Read and validate ``path``; returns the config and the network file it names."""
-    path = Path(path)
+def read_mapping(path: Path, error: type[Exception] = ConfigError,
+                 what: str = "config") -> tuple[str, dict]:
+    """The YAML file ``path`` as text and as a mapping; any problem raises ``error`` with one line."""
     try:
-        raw = yaml.safe_load(path.read_text())
+        text = path.read_text()
     except FileNotFoundError:
-        raise ConfigError(f"{path}: no such config file") from None
+        raise error(f"{path}: no such {what} file") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        raw = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
-        raise ConfigError(f"{path}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+        raise error(f"{path}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
     if not isinstance(raw, dict):
-        raise ConfigError(f"{path}: expected a mapping of keys at the top level")
+        raise error(f"{path}: expected a mapping of keys at the top level")
+    return text, raw
+
+
+def validation_line(path: Path, exc: ValidationError) -> str:
+    """A pydantic error as one line: the file, the first key at fault, what is expected."""
+    err = exc.errors()[0]
+    more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+    got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
+    return f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}"
+
+
+def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
+    """Read and validate ``path``; returns the config and the network file it names."""
+    path = Path(path)
+    _, raw = read_mapping(path)
     for key, value in (overrides or {}).items():
         node = raw
         *parents, leaf = key.split(".")
@@ -268,10 +287,7 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
     try:
         cfg = ScenarioConfig.model_validate(raw)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
-        raise ConfigError(f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}") from None
+        raise ConfigError(validation_line(path, exc)) from None
     sumocfg, _ = resolve_files(cfg, path)  # checks that every named file exists
     if sumocfg is not None:
         return cfg, _net_of_sumocfg(sumocfg, path)

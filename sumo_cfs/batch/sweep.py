@@ -41,10 +41,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..config import ConfigError, _key, _message, load
+from ..config import ConfigError, load, read_mapping, validation_line
 
 MAX_LABEL = 120
 _DOTTED = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -70,20 +69,18 @@ def _dotted(mapping: dict) -> dict:
     return mapping
 
 
-class QuickSection(_Strict):
-    """What ``--quick`` changes: grid and fixed entries, the explicit runs, the timeout."""
+class _Overrides(_Strict):
+    """Grid, fixed entries and explicit runs, all keyed by dotted config keys."""
 
     grid: dict[str, Values] = {}
     fixed: dict[str, Any] = {}
-    runs: list[dict[str, Any]] | None = None
-    timeout_s: PosFloat | None = None
 
     @field_validator("grid", "fixed")
     @classmethod
     def _keys(cls, mapping: dict) -> dict:
         return _dotted(mapping)
 
-    @field_validator("runs")
+    @field_validator("runs", check_fields=False)
     @classmethod
     def _run_keys(cls, runs: list[dict] | None) -> list[dict] | None:
         for r in runs or []:
@@ -91,27 +88,20 @@ class QuickSection(_Strict):
         return runs
 
 
-class SweepFile(_Strict):
+class QuickSection(_Overrides):
+    """What ``--quick`` changes: grid and fixed entries, the explicit runs, the timeout."""
+
+    runs: list[dict[str, Any]] | None = None
+    timeout_s: PosFloat | None = None
+
+
+class SweepFile(_Overrides):
     """The sweep file as written (see the module docstring)."""
 
     base: str
-    grid: dict[str, Values] = {}
     runs: list[dict[str, Any]] = []
-    fixed: dict[str, Any] = {}
     quick: QuickSection | None = None
     timeout_s: PosFloat | None = 900.0
-
-    @field_validator("grid", "fixed")
-    @classmethod
-    def _keys(cls, mapping: dict) -> dict:
-        return _dotted(mapping)
-
-    @field_validator("runs")
-    @classmethod
-    def _run_keys(cls, runs: list[dict]) -> list[dict]:
-        for r in runs:
-            _dotted(r)
-        return runs
 
 
 @dataclass(frozen=True)
@@ -148,27 +138,11 @@ class Sweep:
 
 
 def _read(path: Path) -> tuple[str, SweepFile]:
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SweepError(f"{path}: no such sweep file") from None
-    except OSError as exc:
-        raise SweepError(f"{path}: cannot read: {exc.strerror}") from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark else ""
-        raise SweepError(f"{path}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
-    if not isinstance(raw, dict):
-        raise SweepError(f"{path}: expected a mapping of keys at the top level")
+    text, raw = read_mapping(path, SweepError, "sweep")
     try:
         return text, SweepFile.model_validate(raw)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
-        raise SweepError(f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}") from None
+        raise SweepError(validation_line(path, exc)) from None
 
 
 def _label(value: Any) -> str:
