@@ -70,6 +70,7 @@ class PlannerConfig(_Strict):
     max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
     time_gap: Annotated[float, Field(ge=0)] = 0.0  # [s], see PlannerParams; 0: the paper's margin
+    ignore_behind: bool = False  # see PlannerParams; off: the paper
     mutual_margin: bool = False
 
     @model_validator(mode="after")

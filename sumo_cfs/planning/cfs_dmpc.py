@@ -122,13 +122,18 @@ class VehiclePlanner:
                          road=self.route.lateral_bounds is not None)
 
     def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
-        """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order."""
+        """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order; with
+        ``ignore_behind``, none whose centre is behind the ego's rear along its reference."""
         if not others:
             return []
         rel = np.array([o.position for o in others]) - x_c
         d = np.hypot(rel[:, 0], rel[:, 1])
-        order = np.argsort(d, kind="stable")
-        near = [others[k] for k in order[: self.p.max_neighbours] if d[k] <= self.p.sensing_radius]
+        seen = d <= self.p.sensing_radius
+        if self.p.ignore_behind:
+            _, tangent = self.route.path.at(self.route.path.project(x_c[None])[0])
+            seen &= rel @ tangent[0] >= -self.p.l
+        order = [k for k in np.argsort(d, kind="stable") if seen[k]]
+        near = [others[k] for k in order[: self.p.max_neighbours]]
         return sorted(near, key=lambda o: o.id)
 
     def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle]) -> PlanResult:

@@ -37,6 +37,8 @@ class PlannerParams:
     update_order      ``sequential`` (Gauss-Seidel) or ``synchronous`` (Jacobi) rounds
     time_gap          each neighbour's footprint reaches back this many seconds of its planned
                       speed, so followers keep a speed-dependent gap, not only r [s]; 0: the paper
+    ignore_behind     leave the neighbours behind the ego's rear (along its reference) out of its
+                      QP: they keep clear of it, it need not flee them; off: the paper
     mutual_margin     also keep each neighbour's centre r away from the ego's own rectangle (a
                       second linearised row per neighbour and step), so the margin holds in both
                       directions instead of only from the ego's circle; off: the paper's QP
@@ -62,6 +64,7 @@ class PlannerParams:
     max_neighbours: int = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
     time_gap: float = 0.0
+    ignore_behind: bool = False
     mutual_margin: bool = False
 
     def __post_init__(self) -> None:

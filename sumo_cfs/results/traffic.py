@@ -6,7 +6,8 @@ Definitions, stated once:
 - throughput: crossings of the measurement cross-sections (line segments) from the warm-up on,
   per hour of measured time [veh/h];
 - stuck: a vehicle slower than :data:`STUCK_SPEED` for more than :data:`STUCK_TIME`;
-- near miss: an SSM conflict whose minimum time-to-collision is below the threshold, one per pair.
+- near miss: an SSM conflict whose minimum time-to-collision is below the threshold, one per pair;
+- time loss: SUMO's, of the background vehicles' trips only (see :func:`tripinfo_means`).
 """
 
 from __future__ import annotations
@@ -89,15 +90,19 @@ class TrafficMeter:
         }
 
 
-def tripinfo_means(path: Path, warmup: float) -> dict:
-    """Mean travel time and time loss [s] of the trips that departed from the warm-up on."""
+def tripinfo_means(path: Path, warmup: float, subjects: set[str]) -> dict:
+    """From SUMO's tripinfo, the trips that departed from the warm-up on: the mean travel time [s]
+    of all, and the mean time loss [s] of the background vehicles' trips. (SUMO's time loss of a
+    controlled vehicle is meaningless: it is measured against the uncapped speed the vehicle gets
+    while it is moved.)"""
     durations, losses = [], []
     if path.is_file():
         for _, el in ET.iterparse(path):
             if el.tag == "tripinfo":
                 if float(el.get("depart", "nan")) >= warmup:
                     durations.append(float(el.get("duration")))
-                    losses.append(float(el.get("timeLoss")))
+                    if el.get("id") not in subjects:
+                        losses.append(float(el.get("timeLoss")))
                 el.clear()
     return {"trips": len(durations),
             "mean_travel_time_s": round(float(np.mean(durations)), 3) if durations else "",

@@ -433,7 +433,7 @@ class _Loop:
                        **self.meter.values(),
                        "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
                                                                      | set(self.background)),
-                       **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup),
+                       **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup, subjects),
                        **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
                           if tr.ssm else {})}
         rms = np.asarray(self.round_ms or [math.nan])

@@ -124,3 +124,26 @@ def test_plan_timestamps():
     run = rollout(case.coordinator, case.states, 3)
     assert [rnd.results["0"].plan.t0 for rnd in run.rounds] == [0.0, 0.1, 0.2]
     assert isinstance(run.rounds[0].results["1"].plan, Plan)
+
+
+def test_time_gap_and_ignore_behind_shape_who_constrains_a_follower():
+    """In one lane: the ego at 20 m/s, a leader 30 m ahead at 10 m/s, a follower 8 m behind. Over
+    the 2 s horizon the paper's margin (r + l = 4.9 m) leaves the ego free; a 1 s time gap (10 m
+    behind the leader's footprint) holds it back; the follower constrains it only without
+    ``ignore_behind``."""
+    def car(vid, x, v):
+        return Obstacle(vid, straight_plan((x, 0.0), 0.0, v, 0.0, 0.1, 20), np.array([x, 0.0]), 0.0)
+
+    def plan_with(**kw):
+        p = PlannerParams(H=20, T_s=0.1, T_r=0.1, **kw)
+        ego = VehiclePlanner("ego", p, lane(0.0), 20.0, car("ego", 0.0, 20.0).plan, 2)
+        others = [car("lead", 30.0, 10.0), car("back", -8.0, 20.0)]
+        return ego.select_neighbours(np.zeros(2), others), ego.replan(0.0, np.zeros(2), 20.0, others)
+
+    near, res = plan_with()
+    assert [o.id for o in near] == ["back", "lead"] and res.status == "solved"
+    assert res.plan.points[-1, 0] > 37.5  # the paper's margin: it keeps going at 20 m/s
+    near, res = plan_with(time_gap=1.0, ignore_behind=True)
+    assert [o.id for o in near] == ["lead"] and res.status == "solved"
+    # the leader's footprint at the horizon's end reaches back to 49 - 1.9 - 10 = 37.1 m
+    assert res.plan.points[-1, 0] <= 37.1 - 3.0 + 1e-3
