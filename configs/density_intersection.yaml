@@ -1,10 +1,10 @@
-# Traffic density at the all-way-stop intersection: demand per approach from free flow to beyond
-# the junction's capacity (about 450 veh/h per approach for SUMO's drivers), penetration of
-# controlled vehicles, CFS-DMPC against SUMO's own drivers, three seeds.
+# Traffic density at the all-way-stop intersection: demand per approach from free flow to the
+# junction's capacity (SUMO's drivers carry about 1800 veh/h in all, 450 per approach: at 600 the
+# queues grow), penetration of controlled vehicles, CFS-DMPC against SUMO's own drivers, three seeds.
 # `sumo_cfs batch configs/density_intersection.yaml --workers 2`; `--quick`: the small variant.
 base: traffic_intersection.yaml
 grid:
-  traffic.demand: [200, 400, 600, 800]   # veh/h per approach
+  traffic.demand: [200, 400, 600]   # veh/h per approach
   traffic.penetration: [0.1, 0.5, 1.0]
   planner.kind: [cfs-dmpc, sumo]
   sim.seed: [0, 1, 2]
