@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -47,8 +47,6 @@ class OrcaAgent:
     v_des: float
     plan: Plan
     v_des_original: float = 0.0
-    replannings: int = 0
-    last_clearance: dict[str, float] = field(default_factory=dict)
 
 
 class OrcaCoordinator:
@@ -106,7 +104,7 @@ class OrcaCoordinator:
         pos = np.array([states[v].position for v in ids] + [o.position for o in ext], dtype=float)
         vel = [states[v].v * np.array([math.cos(states[v].theta), math.sin(states[v].theta)])
                for v in ids]
-        vel += [(o.plan.at(t + p.T_s, 2)[1] - o.plan.at(t, 2)[0]) / p.T_s for o in ext]
+        vel += [velocity_at(o.plan, t) for o in ext]
         vel = np.array(vel, dtype=float).reshape(-1, 2)
         v_max = max(a.v_des for a in self.planners.values())
         orca = OrcaParams(radius=self.radius, time_horizon=self.time_horizon,
@@ -128,7 +126,7 @@ class OrcaCoordinator:
             if n_ok < len(own):
                 v_new = linear_program3(own, 0, n_ok, agent.v_des, v_new)
             plan = self._line(pos[k], v_new, t)
-            agent.plan, agent.replannings = plan, agent.replannings + 1
+            agent.plan = plan
             x_ref = agent.route.path.reference(pos[k], agent.v_des, p.T_s, p.H)
             results[vid] = PlanResult(
                 plan=plan, status="orca", fallback=False, cfs_iterations=0, osqp_iterations=0,
@@ -141,3 +139,9 @@ class OrcaCoordinator:
         consensus = all(a.route.reached(a.plan.points[-p.n:], p.epsilon_2)
                         for a in self.planners.values())
         return RoundResult(t, results, [], consensus)
+
+
+def velocity_at(plan: Plan, t: float) -> np.ndarray:
+    """A plan's velocity [m/s] at time ``t``: its first resampled step."""
+    pts = plan.at(t, 2)
+    return (pts[1] - pts[0]) / plan.T_s
