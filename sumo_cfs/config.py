@@ -206,7 +206,7 @@ class ScenarioConfig(_Strict):
         return {"kind": value} if isinstance(value, str) else value
 
     @model_validator(mode="after")
-    def _unique_ids(self) -> ScenarioConfig:
+    def _consistent(self) -> ScenarioConfig:
         if not self.vehicles and self.controlled is None and self.traffic is None:
             raise ValueError("nothing to control: give vehicles, traffic, or controlled with a "
                              "sumocfg or route_files")

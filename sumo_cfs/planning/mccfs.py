@@ -80,7 +80,6 @@ class CentralizedVehicle:
     v_des: float
     v_des_original: float
     plan: Plan
-    replannings: int = 0
     last_clearance: dict[str, float] = field(default_factory=dict)
 
 
@@ -352,7 +351,6 @@ class CentralizedCoordinator:
                 plan_change=float(np.max(np.abs(plans[k].points[:-1] - prev[k, :-1]))),
                 clearance=clearance[k]))
             v.plan = plans[k]
-            v.replannings += 1
             v.last_clearance = clearance[k]
         consensus = not fell_back and all(
             v.route.reached(v.plan.points[-p.n :], p.epsilon_2)

@@ -355,7 +355,7 @@ class SumoSession:
         self._time = 0.0
         self._lengths: dict[str, float] = {}  # vehicle id -> length [m], cached
         self._widths: dict[str, float] = {}  # vehicle id -> width [m], cached
-        self._type_lengths: dict[str, float] = {}  # controlled vType id -> length
+        self._type_lengths: dict[str, float] = {}  # vType id -> length
         self._added: dict[str, None] = {}  # controlled vehicles inserted by add_controlled (ordered)
         self._parked: set[str] = set()  # off-road vehicles moved back onto their route for removal
         self._taken_over: dict[str, _Previous] = {}  # SUMO vehicles controlled via take_over
@@ -768,6 +768,13 @@ class SumoSession:
         self._type_lengths[type_id] = float(length)
         return type_id
 
+    def _type_length(self, type_id: str) -> float:
+        """A vType's length [m], cached for the types this session defined."""
+        length = self._type_lengths.get(type_id)
+        if length is None:
+            length = self._type_lengths[type_id] = float(self._api.vehicletype.getLength(type_id))
+        return length
+
     def add_controlled(
         self,
         vid: str,
@@ -798,9 +805,7 @@ class SumoSession:
         if not speed >= 0:
             raise ValueError(f"speed must be >= 0, got {speed!r}")
         try:
-            length = self._type_lengths.get(type_id)
-            if length is None:
-                length = float(self._api.vehicletype.getLength(type_id))
+            length = self._type_length(type_id)
             h = 0.5 * length
             xf, yf = x + h * math.cos(theta), y + h * math.sin(theta)
             depart_lane, depart_pos = "best", "base"
@@ -841,7 +846,7 @@ class SumoSession:
         ``v_des`` [m/s] along ``edges`` (see :meth:`request_lane` for a target lane)."""
         self._check_open()
         try:
-            length = float(self._api.vehicletype.getLength(type_id))
+            length = self._type_length(type_id)
             xf, yf = x + 0.5 * length * math.cos(theta), y + 0.5 * length * math.sin(theta)
             edge, pos, index = self._sim.convertRoad(xf, yf)
             if edge != edges[0]:
