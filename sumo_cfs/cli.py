@@ -250,17 +250,17 @@ def reproduce_cmd(out: Path, workers: int, resume: bool, quiet: bool) -> None:
 
 
 @main.command("plot")
-@click.argument("run_dir", type=click.Path(file_okay=False, path_type=Path))
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="PNG to write [default: RUN_DIR/trajectories.png; RUN_DIR/summary.png for a "
-                   "batch folder].")
+@click.argument("run_dir", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Image to write, in the format its suffix names (png, jpg, pdf, svg, ...) "
+                   "[default: RUN_DIR/trajectories.png; RUN_DIR/summary.png for a batch folder].")
 @click.option("--x", "x_key", default=None, metavar="KEY",
               help="Batch folder: the swept key on the x axis [default: a demand key, else the "
                    "first numeric non-seed one].")
 @click.option("--metric", "metrics", multiple=True, metavar="COLUMN",
               help="Batch folder: a summary column to plot; repeatable [default: a standard set].")
 def plot_cmd(run_dir: Path, out: Path | None, x_key: str | None, metrics: tuple[str, ...]) -> None:
-    """Draw a run's trajectories like the paper's figures, or a batch folder's metrics (PNG).
+    """Draw a run's trajectories like the paper's figures, or a batch folder's metrics.
 
     A batch folder (sweep.yaml and summary.csv, from ``sumo_cfs batch``) gets one subplot per
     metric against a swept key: one line per planner (and other swept keys), the median over seeds
@@ -279,6 +279,8 @@ def plot_cmd(run_dir: Path, out: Path | None, x_key: str | None, metrics: tuple[
             click.echo(plot_run(run_dir, out))
     except PlotError as exc:
         _fail(str(exc))
+    except OSError as exc:  # a folder that cannot even be listed, say
+        _fail(f"{exc.filename or run_dir}: {exc.strerror or exc}")
 
 
 if __name__ == "__main__":

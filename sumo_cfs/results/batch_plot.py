@@ -11,7 +11,8 @@ dotted columns of the summary). Only runs with status ``ok`` are drawn.
 - Subplots: one per metric, by default those of :data:`DEFAULT_METRICS` the summary has finite
   values for (``inf``, e.g. the min distance of a run where no two vehicles met, counts as missing).
 
-Written to ``DIR/summary.png`` unless ``out`` is given (through a temporary file, replaced at once).
+Written to ``DIR/summary.png`` unless ``out`` is given, in the format its suffix names (through a
+temporary file, replaced at once).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402 (after choosing the non-interactiv
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .plot import PlotError  # noqa: E402
+from .plot import PlotError, image_format, read_csv, save  # noqa: E402
 
 DEFAULT_METRICS = ("collisions_own", "min_distance", "mean_speed", "throughput_veh_h",
                    "mean_travel_time_s", "time_loss_s", "planning_ms_mean", "real_time_factor")
@@ -92,17 +93,14 @@ def _label(keys: Sequence[str], values: tuple) -> str:
 
 def plot_batch(batch_dir: Path, out: Path | None = None, x: str | None = None,
                metrics: Sequence[str] = ()) -> Path:
-    """Draw the batch folder's metrics against a swept key; returns the PNG's path."""
+    """Draw the batch folder's metrics against a swept key; returns the image's path."""
     batch_dir = Path(batch_dir)
+    out = Path(out) if out else batch_dir / "summary.png"
+    fmt = image_format(out)
     path = batch_dir / "summary.csv"
     if not path.is_file():
         raise PlotError(f"{batch_dir}: no summary.csv, so no batch to plot")
-    try:
-        df = pd.read_csv(path, dtype={"run_id": str, "status": str, "error": str})
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise PlotError(f"{path}: not a readable summary: {exc}") from None
-    if "status" not in df.columns:
-        raise PlotError(f"{path}: no status column, so not a batch summary")
+    df = read_csv(path, ("status",), dtype={"run_id": str, "status": str, "error": str})
     swept = _swept(batch_dir, df)
     ok = df[df.status == "ok"]
     if ok.empty:
@@ -187,12 +185,7 @@ def plot_batch(batch_dir: Path, out: Path | None = None, x: str | None = None,
     note = f"; {dropped} run{'s' if dropped != 1 else ''} not ok left out" if dropped else ""
     fig.suptitle(f"{batch_dir.resolve().name}: {len(ok)} runs, {over}{note}", fontsize=11)
     fig.tight_layout()
-    out = Path(out) if out else batch_dir / "summary.png"
-    tmp = out.with_name(out.name + ".partial.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(out)
-    return out
+    return save(fig, out, fmt)
 
 
 def median_table(batch_dir: Path) -> Path:

@@ -38,13 +38,22 @@ def test_batch_plot_writes_a_png_from_a_summary(tmp_path):
     folder = _batch_folder(tmp_path / "b")
     out = plot_batch(folder)
     assert out == folder / "summary.png" and out.read_bytes()[:8] == PNG
-    assert not list(folder.glob("*.partial.png"))
+    assert not list(folder.glob("*.partial*"))
+    assert plot_batch(folder, tmp_path / "new" / "b.jpg").read_bytes()[:3] == b"\xff\xd8\xff"
+    with pytest.raises(PlotError, match="unknown image format '.pgn'"):
+        plot_batch(folder, tmp_path / "b.pgn")
+    (tmp_path / "file").write_text("")
+    with pytest.raises(PlotError, match="is a file, not a folder"):
+        plot_batch(folder, tmp_path / "file" / "b.png")
     other = plot_batch(folder, tmp_path / "x.png", x="sim.seed", metrics=["mean_speed"])
     assert other.read_bytes()[:8] == PNG
     with pytest.raises(PlotError, match="--x nope: not a swept key"):
         plot_batch(folder, x="nope")
     with pytest.raises(PlotError, match="--metric teleports: not a numeric column"):
         plot_batch(folder, metrics=["teleports"])
+    (folder / "summary.csv").write_bytes(b"\xff\xfe\n")
+    with pytest.raises(PlotError, match="summary.csv: not a readable table"):
+        plot_batch(folder)
 
 
 def test_plot_command_on_a_real_batch_folder(local_batch, tmp_path):
