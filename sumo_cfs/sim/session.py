@@ -33,21 +33,64 @@ from __future__ import annotations
 import contextlib
 import io
 import itertools
-import math
 import os
 import subprocess
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, ClassVar, Literal, NamedTuple, Protocol, runtime_checkable
+from typing import Any, ClassVar
 
 from sumo_cfs.sim.options import SumoOptions, build_command
+from sumo_cfs.sim.sumo_api import (
+    _STATE_VARS,
+    _STEP_VARS,
+    _VAR_ANGLE,
+    _VAR_ARRIVED,
+    _VAR_COLLISIONS,
+    _VAR_DEPARTED,
+    _VAR_LANE_ID,
+    _VAR_LENGTH,
+    _VAR_POSITION,
+    _VAR_SPEED,
+    _VAR_TELEPORT_END,
+    _VAR_TELEPORT_START,
+    _VAR_TIME,
+    _VAR_WIDTH,
+    CONTROLLED_TYPE,
+    LANE_CHANGE_MODE_ALL_OFF,
+    LANE_CHANGE_MODE_DEFAULT,
+    SPEED_MODE_ALL_CHECKS_OFF,
+    SPEED_MODE_DEFAULT,
+    Backend,
+    BackgroundState,
+    Collision,
+    LaneDomain,
+    LibsumoBusyError,
+    RouteDomain,
+    SimulationDomain,
+    SumoAPI,
+    SumoError,
+    Teleports,
+    VehicleDomain,
+    VehicleInfo,
+    VehicleState,
+    VehicleTypeDomain,
+    _centre_state,
+    _Previous,
+    _traci_errors,
+)
+from sumo_cfs.sim.vehicles import VehicleControl
 
 __all__ = [
     "SumoError",
     "LibsumoBusyError",
     "SumoAPI",
+    "SimulationDomain",
+    "VehicleDomain",
+    "RouteDomain",
+    "VehicleTypeDomain",
+    "LaneDomain",
     "SumoSession",
+    "VehicleInfo",
     "VehicleState",
     "BackgroundState",
     "Collision",
@@ -59,277 +102,11 @@ __all__ = [
     "CONTROLLED_TYPE",
 ]
 
-# --- speed mode / lane change mode ---------------------------------------------------------------
-# TraCI docs, "Change Vehicle State", speed mode (0xb3): a bitset, bit0 = regard safe speed,
-# bit1 = regard maximum acceleration, bit2 = regard maximum deceleration, bit3 = regard right of way
-# at intersections (foes approaching), bit4 = brake hard to avoid passing a red light, bit5 =
-# *disregard* right of way within intersections (inverted semantics). "Setting the bit enables the
-# check"; documented examples: default 31 = 0b011111, "most checks off (legacy)" 0, "all checks
-# off" 32 = 0b100000.
-SPEED_MODE_ALL_CHECKS_OFF = 32
-"""Speed mode of controlled vehicles: every check off, including right of way inside junctions."""
-SPEED_MODE_DEFAULT = 31
-"""SUMO's default speed mode (all checks on)."""
-
-# Lane change mode (0xb6): bit1..0 strategic, bit3..2 cooperative, bit5..4 speed gain, bit7..6 keep
-# right (00 = never, 01 = unless in conflict with TraCI, 10 = even if overriding TraCI), bit9..8
-# how TraCI requests respect others (00 = not at all), bit11..10 sublane changes (00 = never).
-# 0 disables every autonomous lane change of SUMO's model; default 1621 = 0b011001010101.
-LANE_CHANGE_MODE_ALL_OFF = 0
-"""Lane change mode of controlled vehicles: SUMO's lane-change model never acts on its own."""
-LANE_CHANGE_MODE_DEFAULT = 1621
-"""SUMO's default lane change mode."""
-
-CONTROLLED_TYPE = "sumo_cfs_controlled"
-"""Default vType id of the controlled vehicles (see :meth:`SumoSession.define_controlled_type`)."""
-
-_UNCAPPED_MAX_SPEED = 1000.0  # m/s
-_UNCAPPED_SPEED_FACTOR = 100.0  # x lane speed limit
-_UNCAPPED_DECEL = 1000.0  # m/s^2: moved vehicles do not brake, SUMO must not warn that they do
-_INVALID_DOUBLE = -1073741824.0  # libsumo/traci INVALID_DOUBLE_VALUE
 _TRACI_CONNECT_TIMEOUT = 60.0  # s, for SUMO to open its TraCI port
 _TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1 s)
 
 
-# --- errors -------------------------------------------------------------------------------------
-class SumoError(Exception):
-    """A SUMO/TraCI error raised inside a :class:`SumoSession` method (the original is ``__cause__``).
-
-    Attributes:
-        vehicle: id of the vehicle the failing call was about, if any.
-        time: simulation time [s] when it failed, if known.
-    """
-
-    def __init__(self, message: str, vehicle: str | None = None, time: float | None = None) -> None:
-        self.vehicle = vehicle
-        self.time = time
-        self.detail = message
-        who = "no vehicle" if vehicle is None else f"vehicle {vehicle!r}"
-        when = "time unknown" if time is None else f"t = {time:g} s"
-        super().__init__(f"{message} [{who}, {when}]")
-
-
-class LibsumoBusyError(RuntimeError):
-    """A second libsumo simulation was requested while one is open in this process."""
-
-
-# --- the API subset the session uses (satisfied by the libsumo module and a traci Connection) ----
-@runtime_checkable
-class SimulationDomain(Protocol):
-    def getTime(self) -> float: ...
-    def getDeltaT(self) -> float: ...
-    def getDepartedIDList(self) -> Sequence[str]: ...
-    def getArrivedIDList(self) -> Sequence[str]: ...
-    def getStartingTeleportIDList(self) -> Sequence[str]: ...
-    def getEndingTeleportIDList(self) -> Sequence[str]: ...
-    def getCollisions(self) -> Sequence[Any]: ...
-    def convertRoad(self, x: float, y: float, isGeo: bool = ..., vClass: str = ..., /) -> Any: ...
-    def subscribe(self, varIDs: Any = ..., /) -> Any: ...
-    def getSubscriptionResults(self) -> Any: ...
-
-
-@runtime_checkable
-class VehicleDomain(Protocol):
-    def getIDList(self) -> Sequence[str]: ...
-    def add(self, vehID: str, routeID: str, *args: Any, **kwargs: Any) -> None: ...
-    def remove(self, vehID: str, reason: int = ..., /) -> None: ...
-    def moveToXY(
-        self, vehID: str, edgeID: str, laneIndex: int, x: float, y: float, angle: float = ...,
-        keepRoute: int = ..., /,
-    ) -> None: ...  # fmt: skip
-    def changeLane(self, vehID: str, laneIndex: int, duration: float, /) -> None: ...
-    def getPosition(self, vehID: str, /) -> tuple[float, float]: ...
-    def getAngle(self, vehID: str, /) -> float: ...
-    def getSpeed(self, vehID: str, /) -> float: ...
-    def getLaneID(self, vehID: str, /) -> str: ...
-    def getRoute(self, vehID: str, /) -> Sequence[str]: ...
-    def getTypeID(self, vehID: str, /) -> str: ...
-    def getLaneIndex(self, vehID: str, /) -> int: ...
-    def getLength(self, vehID: str, /) -> float: ...
-    def getWidth(self, vehID: str, /) -> float: ...
-    def getSpeedMode(self, vehID: str, /) -> int: ...
-    def setSpeedMode(self, vehID: str, speedMode: int, /) -> None: ...
-    def getLaneChangeMode(self, vehID: str, /) -> int: ...
-    def setLaneChangeMode(self, vehID: str, laneChangeMode: int, /) -> None: ...
-    def getMaxSpeed(self, vehID: str, /) -> float: ...
-    def setMaxSpeed(self, vehID: str, speed: float, /) -> None: ...
-    def getSpeedFactor(self, vehID: str, /) -> float: ...
-    def setSpeedFactor(self, vehID: str, factor: float, /) -> None: ...
-    def getDecel(self, vehID: str, /) -> float: ...
-    def setDecel(self, vehID: str, decel: float, /) -> None: ...
-    def getEmergencyDecel(self, vehID: str, /) -> float: ...
-    def setEmergencyDecel(self, vehID: str, decel: float, /) -> None: ...
-    def subscribe(self, objectID: str, varIDs: Any = ..., /) -> Any: ...
-    def getSubscriptionResults(self, objectID: str, /) -> Any: ...
-
-
-@runtime_checkable
-class RouteDomain(Protocol):
-    def add(self, routeID: str, edges: list[str], /) -> None: ...
-    def getIDList(self) -> Sequence[str]: ...
-
-
-@runtime_checkable
-class VehicleTypeDomain(Protocol):
-    def getIDList(self) -> Sequence[str]: ...
-    def copy(self, origTypeID: str, newTypeID: str, /) -> None: ...
-    def getLength(self, typeID: str, /) -> float: ...
-    def setLength(self, typeID: str, length: float, /) -> None: ...
-    def setWidth(self, typeID: str, width: float, /) -> None: ...
-    def setMinGap(self, typeID: str, minGap: float, /) -> None: ...
-    def setMaxSpeed(self, typeID: str, speed: float, /) -> None: ...
-    def setSpeedFactor(self, typeID: str, factor: float, /) -> None: ...
-    def setSpeedDeviation(self, typeID: str, deviation: float, /) -> None: ...
-    def setAccel(self, typeID: str, accel: float, /) -> None: ...
-    def setDecel(self, typeID: str, decel: float, /) -> None: ...
-    def setEmergencyDecel(self, typeID: str, decel: float, /) -> None: ...
-    def setColor(self, typeID: str, color: tuple[int, ...], /) -> None: ...
-
-
-@runtime_checkable
-class LaneDomain(Protocol):
-    def getMaxSpeed(self, laneID: str, /) -> float: ...
-    def getLength(self, laneID: str, /) -> float: ...
-    def getWidth(self, laneID: str, /) -> float: ...
-    def getShape(self, laneID: str, /) -> Sequence[tuple[float, float]]: ...
-
-
-@runtime_checkable
-class SumoAPI(Protocol):
-    """The part of the libsumo / traci API the project uses.
-
-    Satisfied by the ``libsumo`` module itself and by a ``traci.connection.Connection`` (whose
-    domains are per-connection objects). The session exposes the one it drives as
-    :attr:`SumoSession.api`.
-    """
-
-    simulation: SimulationDomain
-    vehicle: VehicleDomain
-    route: RouteDomain
-    vehicletype: VehicleTypeDomain
-    lane: LaneDomain
-
-    def simulationStep(self, step: float = ..., /) -> Any: ...
-    def close(self) -> Any: ...
-
-
-# --- results ------------------------------------------------------------------------------------
-class VehicleInfo(NamedTuple):
-    """What the bridge needs to take a SUMO vehicle over."""
-
-    type_id: str
-    route: tuple[str, ...]  # edge ids
-    lane_index: int
-    lane_speed: float  # speed limit of its lane [m/s] (NaN off the road)
-
-
-class VehicleState(NamedTuple):
-    """A vehicle's state in the planners' convention (centre, heading CCW from +x in rad)."""
-
-    x: float
-    y: float
-    theta: float
-    speed: float
-    """SUMO's reported speed [m/s] (see the module docstring for how it is computed)."""
-    lane_id: str
-    """SUMO lane id, ``''`` when off-road (moved off the network with ``keepRoute=2``)."""
-
-
-class BackgroundState(NamedTuple):
-    """:class:`VehicleState` plus the vehicle's size, for SUMO's own (uncontrolled) vehicles."""
-
-    x: float
-    y: float
-    theta: float
-    speed: float
-    lane_id: str
-    length: float
-    width: float
-
-
-@dataclass(frozen=True)
-class Collision:
-    """A collision as SUMO reported it, once per episode per overlapping pair.
-
-    ``time`` is SUMO's time of the collision, the begin of the step in which it happened: the same
-    value as in ``--collision-output`` and SUMO's warning. The overlapping poses are the ones the
-    getters return after that step, at ``observed_at = time + step length`` (= session time).
-    """
-
-    collider: str
-    victim: str
-    type: str
-    """SUMO's collision type: ``collision`` (rear-end), ``frontal``, ``junction``, ..."""
-    time: float
-    observed_at: float
-    lane: str
-    pos: float
-
-
-@dataclass(frozen=True)
-class Teleports:
-    """Vehicles that started / ended a teleport in the last step; ``len()`` counts the started ones."""
-
-    starting: tuple[str, ...] = ()
-    ending: tuple[str, ...] = ()
-
-    def __len__(self) -> int:
-        return len(self.starting)
-
-
-@dataclass
-class _Previous:
-    """What :meth:`SumoSession.take_over` changed, so that :meth:`SumoSession.release` restores it."""
-
-    speed_mode: int
-    lane_change_mode: int
-    max_speed: float | None
-    speed_factor: float | None
-    decel: float | None = None
-    emergency_decel: float | None = None
-
-
-# traci variable ids for the per-vehicle subscription (traci.constants): position, angle, speed,
-# lane id, length, width.
-_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID = 0x42, 0x43, 0x40, 0x51
-_VAR_LENGTH, _VAR_WIDTH = 0x44, 0x4D
-_STATE_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID, _VAR_LENGTH, _VAR_WIDTH)
-# ... and for the simulation subscription: time, departed, arrived, teleports, collisions.
-_VAR_TIME, _VAR_DEPARTED, _VAR_ARRIVED = 0x66, 0x74, 0x7A
-_VAR_TELEPORT_START, _VAR_TELEPORT_END, _VAR_COLLISIONS = 0x76, 0x78, 0x23
-_STEP_VARS = (_VAR_TIME, _VAR_DEPARTED, _VAR_ARRIVED, _VAR_TELEPORT_START, _VAR_TELEPORT_END, _VAR_COLLISIONS)
-
-Backend = Literal["libsumo", "traci"]
-
-
-def _traci_errors() -> tuple[type[BaseException], ...]:
-    """traci's exception classes, including the original ``TraCIException``.
-
-    Importing libsumo replaces ``traci.exceptions.TraCIException`` by libsumo's class
-    (``libsumo/__init__.py``: ``exceptions.TraCIException = TraCIException``), but traci's
-    connection code keeps raising the original it imported before; some traci helpers look the
-    name up at call time. Both are caught.
-    """
-    import traci.connection
-    import traci.exceptions
-
-    classes = (traci.connection.TraCIException, traci.exceptions.TraCIException,
-               traci.connection.FatalTraCIError, traci.exceptions.FatalTraCIError)  # fmt: skip
-    return tuple(dict.fromkeys(classes))
-
-
-def _centre_state(xf: float, yf: float, angle: float, speed: float, lane: str, length: float) -> VehicleState:
-    # coords.sumo_to_centre (scalar path), inlined: this runs once per vehicle and step.
-    if xf == _INVALID_DOUBLE or angle == _INVALID_DOUBLE:  # added, but not through a step yet
-        return VehicleState(math.nan, math.nan, math.nan, math.nan, lane)
-    theta = math.pi - (math.pi - math.radians(90.0 - angle)) % (2.0 * math.pi)
-    if theta <= -math.pi:
-        theta += 2.0 * math.pi
-    h = 0.5 * length
-    return VehicleState(xf - h * math.cos(theta), yf - h * math.sin(theta), theta, speed, lane)
-
-
-class SumoSession:
+class SumoSession(VehicleControl):
     """One running SUMO simulation; a context manager. Create it with :meth:`start`.
 
     Every libsumo/traci exception raised inside a method is re-raised as :class:`SumoError`
@@ -721,263 +498,3 @@ class SumoSession:
             raise self._error("reading the vehicle state failed", vid, exc) from exc
         return out
 
-    # --- controlled vehicles --------------------------------------------------------------------
-    def define_controlled_type(
-        self,
-        type_id: str = CONTROLLED_TYPE,
-        length: float = 3.8,
-        width: float = 2.0,
-        *,
-        min_gap: float = 0.0,
-        base_type: str = "DEFAULT_VEHTYPE",
-        accel: float | None = None,
-        decel: float | None = None,
-        emergency_decel: float | None = None,
-        color: tuple[int, int, int, int] | None = None,
-    ) -> str:
-        """Create the vType of the controlled vehicles as a copy of ``base_type``; returns its id.
-
-        Defaults: the paper's rectangle (length ``2 l = 3.8`` m, width ``2 w = 2.0`` m),
-        ``minGap`` 0, and a ``maxSpeed`` of 1000 m/s with ``speedFactor`` 100 and ``speedDev`` 0,
-        so that SUMO never caps the reported speed of a moved vehicle (cap = min(maxSpeed,
-        speedFactor x lane speed, speedFactor x desiredMaxSpeed); the passenger class's
-        desiredMaxSpeed is 2778 m/s). ``accel``/``decel``/``emergency_decel`` keep the base
-        type's values unless given: followers use them to judge the controlled vehicle, and a
-        moveToXY step implying a deceleration above ``decel`` makes SUMO warn of emergency braking.
-        """
-        self._check_open()
-        vt = self._api.vehicletype
-        try:
-            vt.copy(base_type, type_id)
-            vt.setLength(type_id, float(length))
-            vt.setWidth(type_id, float(width))
-            vt.setMinGap(type_id, float(min_gap))
-            vt.setMaxSpeed(type_id, _UNCAPPED_MAX_SPEED)
-            vt.setSpeedFactor(type_id, _UNCAPPED_SPEED_FACTOR)
-            vt.setSpeedDeviation(type_id, 0.0)
-            if accel is not None:
-                vt.setAccel(type_id, float(accel))
-            if decel is not None:
-                vt.setDecel(type_id, float(decel))
-            if emergency_decel is not None:
-                vt.setEmergencyDecel(type_id, float(emergency_decel))
-            if color is not None:
-                vt.setColor(type_id, tuple(color))
-        except self._errors as exc:
-            raise self._error(f"defining vType {type_id!r} failed", None, exc) from exc
-        self._type_lengths[type_id] = float(length)
-        return type_id
-
-    def _type_length(self, type_id: str) -> float:
-        """A vType's length [m], cached for the types this session defined."""
-        length = self._type_lengths.get(type_id)
-        if length is None:
-            length = self._type_lengths[type_id] = float(self._api.vehicletype.getLength(type_id))
-        return length
-
-    def add_controlled(
-        self,
-        vid: str,
-        edges: Sequence[str],
-        x: float,
-        y: float,
-        theta: float,
-        speed: float,
-        type_id: str = CONTROLLED_TYPE,
-        lane_index: int | None = None,
-        *,
-        keep_route: int = 2,
-    ) -> None:
-        """Insert a controlled vehicle with its centre at (x, y), heading ``theta``, ``speed``.
-
-        ``edges`` is the vehicle's full route (a route that ends early makes the vehicle vanish
-        at its end). The vehicle is added with ``departSpeed=speed`` (a 0 depart speed for a moving
-        vehicle gives a one-step acceleration spike), ``departLane``/``departPos`` where the front
-        bumper lies (``simulation.convertRoad``) or ``lane_index``, speed mode
-        :data:`SPEED_MODE_ALL_CHECKS_OFF` and lane change mode :data:`LANE_CHANGE_MODE_ALL_OFF`;
-        then ``moveToXY`` inserts it at the pose before the next step. The vType should come from
-        :meth:`define_controlled_type` (else the reported speed may be capped).
-        """
-        self._check_open()
-        edges = list(edges)
-        if not edges:
-            raise ValueError("add_controlled needs the vehicle's route (a non-empty list of edges)")
-        if not speed >= 0:
-            raise ValueError(f"speed must be >= 0, got {speed!r}")
-        try:
-            length = self._type_length(type_id)
-            h = 0.5 * length
-            xf, yf = x + h * math.cos(theta), y + h * math.sin(theta)
-            depart_lane, depart_pos = "best", "base"
-            try:
-                edge, pos, index = self._sim.convertRoad(xf, yf)
-            except self._errors:  # off the network: moveToXY with keepRoute=2 may still place it
-                edge, pos, index = "", 0.0, -1
-            if edge == edges[0]:
-                lane_length = self._api.lane.getLength(f"{edge}_{index}")
-                depart_pos = repr(min(max(float(pos), 0.0), lane_length))
-                depart_lane = str(index)
-            if lane_index is not None:
-                depart_lane = str(int(lane_index))
-            route_id = f"sumo_cfs_route_{vid}_{next(self._route_ids)}"
-            self._api.route.add(route_id, edges)
-            self._vehicle.add(
-                vid, route_id, typeID=type_id, depart="now", departLane=depart_lane,
-                departPos=depart_pos, departSpeed=repr(float(speed)),
-            )  # fmt: skip
-        except self._errors as exc:
-            raise self._error("adding the controlled vehicle failed", vid, exc) from exc
-        try:
-            self._vehicle.setSpeedMode(vid, SPEED_MODE_ALL_CHECKS_OFF)
-            self._vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_ALL_OFF)
-            angle = (90.0 - math.degrees(theta)) % 360.0
-            self._vehicle.moveToXY(vid, "", -1, xf, yf, 0.0 if angle >= 360.0 else angle, keep_route)
-        except self._errors as exc:
-            with contextlib.suppress(*self._errors):
-                self._vehicle.remove(vid)
-            raise self._error("placing the controlled vehicle failed", vid, exc) from exc
-        self._lengths[vid] = length
-        self._added[vid] = None
-
-    def add_driven(self, vid: str, edges: Sequence[str], x: float, y: float, theta: float,
-                   speed: float, v_des: float, type_id: str, lane_index: int | None = None) -> None:
-        """Insert a vehicle that SUMO drives (the ``sumo`` baseline) where a controlled one would
-        start: centre (x, y), heading ``theta``, ``speed``; SUMO's models drive it at up to
-        ``v_des`` [m/s] along ``edges`` (see :meth:`request_lane` for a target lane)."""
-        self._check_open()
-        try:
-            length = self._type_length(type_id)
-            xf, yf = x + 0.5 * length * math.cos(theta), y + 0.5 * length * math.sin(theta)
-            edge, pos, index = self._sim.convertRoad(xf, yf)
-            if edge != edges[0]:
-                raise SumoError(f"its start ({x:.2f}, {y:.2f}) is not on its first edge {edges[0]!r} "
-                                "(SUMO drives vehicles only on lanes)", vid, self._time)
-            route_id = f"sumo_cfs_route_{vid}_{next(self._route_ids)}"
-            self._api.route.add(route_id, list(edges))
-            lane = index if lane_index is None else int(lane_index)
-            self._vehicle.add(vid, route_id, typeID=type_id, depart="now", departLane=str(lane),
-                              departPos=repr(max(float(pos), 0.0)), departSpeed=repr(float(speed)))
-            self._vehicle.setMaxSpeed(vid, float(v_des))
-        except self._errors as exc:
-            raise self._error("adding the SUMO-driven vehicle failed", vid, exc) from exc
-        self._lengths[vid] = length
-
-    def request_lane(self, vid: str, lane: int) -> None:
-        """Ask SUMO's lane-change model to take an inserted vehicle to ``lane`` and keep it there
-        (``changeLane`` for the whole run); SUMO changes when it finds the gap. (Only after the
-        vehicle's first step: SUMO 1.28 crashes on changeLane for a vehicle not yet inserted.)"""
-        self._check_open()
-        try:
-            self._vehicle.changeLane(vid, int(lane), 1e9)
-        except self._errors as exc:
-            raise self._error("changeLane failed", vid, exc) from exc
-
-    def take_over(self, vid: str, uncap_speed: bool = True) -> None:
-        """Hand a SUMO-driven vehicle to the planners (undo with :meth:`release`).
-
-        Sets speed mode :data:`SPEED_MODE_ALL_CHECKS_OFF` (32) and lane change mode
-        :data:`LANE_CHANGE_MODE_ALL_OFF` (0), remembering the previous modes; with ``uncap_speed``
-        also the vehicle's own ``maxSpeed``/``speedFactor`` (as in the controlled vType), so
-        that its reported speed is not capped while it is moved, and its decelerations, so that
-        SUMO does not warn of "emergency braking" it infers from moves it does not make itself.
-        """
-        self._check_open()
-        if vid in self._taken_over or vid in self._added:
-            raise ValueError(f"vehicle {vid!r} is controlled already")
-        v = self._vehicle
-        try:
-            prev = _Previous(v.getSpeedMode(vid), v.getLaneChangeMode(vid), None, None)
-            if uncap_speed:
-                prev.max_speed, prev.speed_factor = v.getMaxSpeed(vid), v.getSpeedFactor(vid)
-                prev.decel, prev.emergency_decel = v.getDecel(vid), v.getEmergencyDecel(vid)
-            self._length(vid)
-            v.setSpeedMode(vid, SPEED_MODE_ALL_CHECKS_OFF)
-            v.setLaneChangeMode(vid, LANE_CHANGE_MODE_ALL_OFF)
-            if uncap_speed:
-                v.setMaxSpeed(vid, _UNCAPPED_MAX_SPEED)
-                v.setSpeedFactor(vid, _UNCAPPED_SPEED_FACTOR)
-                v.setDecel(vid, _UNCAPPED_DECEL)
-                v.setEmergencyDecel(vid, _UNCAPPED_DECEL)
-        except self._errors as exc:
-            raise self._error("take_over failed", vid, exc) from exc
-        self._taken_over[vid] = prev
-
-    def release(self, vid: str) -> None:
-        """Give a vehicle taken over with :meth:`take_over` back to SUMO, restoring its modes."""
-        self._check_open()
-        if vid in self._added:
-            raise ValueError(f"vehicle {vid!r} was inserted by add_controlled; remove() it instead")
-        prev = self._taken_over.pop(vid, None)
-        if prev is None:
-            raise ValueError(f"vehicle {vid!r} was not taken over")
-        v = self._vehicle
-        try:
-            v.setSpeedMode(vid, prev.speed_mode)
-            v.setLaneChangeMode(vid, prev.lane_change_mode)
-            if prev.max_speed is not None:
-                v.setMaxSpeed(vid, prev.max_speed)
-            if prev.speed_factor is not None:
-                v.setSpeedFactor(vid, prev.speed_factor)
-            if prev.decel is not None:
-                v.setDecel(vid, prev.decel)
-                v.setEmergencyDecel(vid, prev.emergency_decel)
-        except self._errors as exc:
-            raise self._error("release failed", vid, exc) from exc
-
-    def describe(self, vid: str) -> VehicleInfo:
-        """A vehicle's type, route, lane index and its lane's speed limit, as of the last step."""
-        self._check_open()
-        v = self._vehicle
-        try:
-            lane = v.getLaneID(vid)
-            return VehicleInfo(v.getTypeID(vid), tuple(v.getRoute(vid)), v.getLaneIndex(vid),
-                               self._api.lane.getMaxSpeed(lane) if lane else math.nan)
-        except self._errors as exc:
-            raise self._error("reading the vehicle failed", vid, exc) from exc
-
-    def controlled(self) -> tuple[str, ...]:
-        """Vehicles currently controlled (added with :meth:`add_controlled` or taken over)."""
-        return (*self._added, *self._taken_over)
-
-    def move(
-        self, vid: str, x: float, y: float, theta: float, edge: str = "", lane: int = -1, keep_route: int = 2
-    ) -> None:
-        """Put the vehicle's centre at (x, y) with heading ``theta`` [rad] during the next step.
-
-        Converts centre -> front bumper and theta -> SUMO angle, then ``vehicle.moveToXY(vid, edge,
-        lane, x_front, y_front, angle, keep_route)``. ``edge``/``lane`` are optional hints that
-        resolve ambiguous positions (junctions, bridges). ``keep_route`` 2 keeps the exact pose
-        (also off-road); 3 maps only onto the route's edges.
-        """
-        if self._closed:
-            raise SumoError("the SUMO session is closed", vid, self._time)
-        try:
-            h = 0.5 * self._length(vid)
-            angle = (90.0 - math.degrees(theta)) % 360.0
-            self._vehicle.moveToXY(
-                vid, edge, lane, x + h * math.cos(theta), y + h * math.sin(theta),
-                0.0 if angle >= 360.0 else angle, keep_route,
-            )  # fmt: skip
-        except self._errors as exc:
-            raise self._error("moveToXY failed", vid, exc) from exc
-
-    def remove(self, vid: str) -> None:
-        """Remove a vehicle from the simulation (an off-road one at the next step).
-
-        SUMO 1.28 crashes (segmentation fault) when a vehicle that is off the road is removed while
-        ``--tripinfo-output`` is on. Such a vehicle is first moved back onto the start of its
-        route's first lane and removed right after the next step; until then it is in no list.
-        """
-        self._check_open()
-        try:
-            if self._vehicle.getLaneID(vid) == "":
-                edge = self._vehicle.getRoute(vid)[0]
-                x, y = self._api.lane.getShape(f"{edge}_0")[0]
-                self._vehicle.moveToXY(vid, edge, 0, x, y, _INVALID_DOUBLE, 1)
-                self._parked.add(vid)
-            else:
-                self._vehicle.remove(vid)
-        except self._errors as exc:
-            raise self._error("removing the vehicle failed", vid, exc) from exc
-        finally:
-            self._forget(vid)
