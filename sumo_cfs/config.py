@@ -101,6 +101,21 @@ class SimConfig(_Strict):
     collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
     perception_radius: Annotated[float, Field(ge=0)] = 60.0
+    # plausibility guard (planning/guard.py) on the taken-over vehicles' new plans; a rejected plan
+    # is replaced by the fallback. guard_configured: also on the configured vehicles' (off: the
+    # paper's plans exceed these limits briefly, and its scenarios run unchecked)
+    guard: bool = True
+    guard_configured: bool = False
+    guard_speed_factor: PosFloat = 1.2  # x max(desired speed, lane limit), at most the vType's
+    guard_accel: PosFloat = 8.0  # [m/s^2] the controller's 5 plus a tolerance
+    guard_decel: PosFloat = 10.0  # [m/s^2] an emergency stop plus a tolerance
+    guard_heading_deg: PosFloat = 30.0  # heading change per T_s [deg]
+    guard_road_margin: Annotated[float, Field(ge=0)] = 0.5  # beyond the route's corridor [m]
+    # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is
+    # re-planned along its lane; after as many again a taken-over one is handed back to SUMO
+    recovery_after: Annotated[int, Field(ge=1)] = 20
+    offroad_distance: PosFloat = 2.0  # off the road: no lane centreline this close [m]
+    offroad_after: PosFloat = 3.0  # a taken-over vehicle off the road this long is handed back [s]
 
 
 class VehicleConfig(_Strict):

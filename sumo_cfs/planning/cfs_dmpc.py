@@ -60,13 +60,14 @@ class PlanResult:
     clearance: dict[str, float] = field(default_factory=dict)
 
 
-def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float) -> Plan:
-    """The previous plan resampled at ``t`` and braked along at ``A_BRAKE`` from speed ``v``."""
+def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
+                  a_brake: float = A_BRAKE) -> Plan:
+    """The previous plan resampled at ``t`` and braked along at ``a_brake`` from speed ``v``."""
     T_s = previous.T_s
     pts = previous.at(t, H)
     pts = pts - pts[0] + x_c
     tau = T_s * np.arange(H)
-    travelled = np.where(tau < v / A_BRAKE, v * tau - 0.5 * A_BRAKE * tau**2, v**2 / (2 * A_BRAKE))
+    travelled = np.where(tau < v / a_brake, v * tau - 0.5 * a_brake * tau**2, v**2 / (2 * a_brake))
     if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
         return Plan(np.repeat(x_c[None], H, axis=0), t, T_s)
     return Plan(Path(pts, extend=True).at(travelled)[0], t, T_s)

@@ -37,6 +37,7 @@ from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
+from .control import Supervision, Supervisor, trip_ids
 from .options import SumoOptions
 from .session import BackgroundState, SumoSession
 
@@ -120,7 +121,7 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop:
+class _Loop(Supervision):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -157,7 +158,12 @@ class _Loop:
         # round), and the rest (the bridge: reading states, tracking, moveToXY, recording) [s]
         self.time_sumo = self.time_planning = self.time_loop = 0.0
         self.teleports = 0
-        self.arrived: list[str] = []
+        self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
+        self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r)
+        self.ever_taken_over: set[str] = set()
+        self.own_max_speed: dict[str, float] = {}  # taken-over vehicles' vType maxSpeed [m/s]
+        self.handed_back: set[str] = set()
+        self.rejected = self.recoveries = 0
         self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
         self._last_pos: dict[str, tuple[float, float]] = {}
         self.t = 0.0
@@ -218,6 +224,8 @@ class _Loop:
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
                            capacity=max(1, len(self.states) - 1))
             self.taken_over.add(vid)
+            self.ever_taken_over.add(vid)
+            self.own_max_speed[vid] = self.sumo.max_speed(vid)
             events.append((self.t, "taken_over", vid, "", f"type={info.type_id}"))
         return events
 
@@ -238,18 +246,19 @@ class _Loop:
             self.w.rows("events", self._advance())
             return True
         t0 = time.perf_counter()
+        previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
         rnd = self.coord.round(t, self.states, self._perceived(t))
         self.time_planning += time.perf_counter() - t0
+        results, hand_back, events = self._supervise(t, rnd.results, previous)
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)
-        events = []
         for e in rnd.deadlock_events:
             self.deadlocks += e.kind == "detected"
             self.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
         plan_rows, stat_rows = [], []
-        self.round_ms.append(sum(r.planning_seconds for r in rnd.results.values()) * 1e3)
-        for vid, res in rnd.results.items():
+        self.round_ms.append(sum(r.planning_seconds for r in results.values()) * 1e3)
+        for vid, res in results.items():
             self.total_cost += res.objective
             self.plan_ms.append(res.planning_seconds * 1e3)
             if res.fallback:
@@ -266,7 +275,10 @@ class _Loop:
         self.w.rows("planner", stat_rows)
         self.w.rows("plans", plan_rows)
         nxt = {}
-        for vid, res in rnd.results.items():
+        for vid, res in results.items():
+            if vid in hand_back:
+                events += self._hand_back(vid, hand_back[vid])
+                continue
             st = self.states[vid]
             if self.tracking == "ideal":
                 nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
@@ -409,16 +421,24 @@ class _Loop:
         events = []
         for vid in done:
             if vid in self.taken_over:
-                self.sumo.release(vid)
+                lane = self.sumo.release(vid, speed=self.states[vid].v)
                 self.taken_over.discard(vid)
-                events.append((self.t, "released", vid, "", ""))
+                events.append((self.t, "released", vid, "", f"lane={lane}"))
             else:
                 self.sumo.remove(vid)
                 events.append((self.t, "arrived", vid, "", ""))
             self.coord.remove(vid)
+            self.supervisor.forget(vid)
             del self.states[vid]
             self.arrived.append(vid)
         return events
+
+    def _arrivals(self) -> int:
+        """Inserted vehicles removed at their goal, plus taken-over ones with a trip in SUMO's
+        tripinfo.xml (a vehicle handed back off the road would vanish without one)."""
+        trips = trip_ids(self.w.tmp / "tripinfo.xml")
+        return (sum(1 for v in self.arrived if v not in self.ever_taken_over)
+                + len(self.ever_taken_over & trips))
 
     def summary(self, wall: float) -> RunSummary:
         cfg, ms = self.cfg, np.asarray(self.plan_ms or [math.nan])
@@ -447,7 +467,9 @@ class _Loop:
             "update_order": cfg.planner.update_order,
             "tracking": cfg.sim.tracking,
             "vehicles_controlled": self.n_controlled,
-            "vehicles_arrived": len(self.arrived),
+            "vehicles_arrived": self._arrivals(),
+            "vehicles_handed_back": len(self.handed_back),
+            "vehicles_without_trip": len(self.ever_taken_over - trip_ids(self.w.tmp / "tripinfo.xml")),
             "collisions_sumo": len(self.collided_sumo),
             "collisions_sumo_controlled": sumo_ctrl,
             "collisions_own": len(self.collided_own),
@@ -465,6 +487,8 @@ class _Loop:
             "deadlocks_detected": self.deadlocks,
             "deadlocks_resolved": self.deadlocks_resolved,
             "fallback_plans": self.fallbacks,
+            "plans_rejected": self.rejected,
+            "recoveries": self.recoveries,
             "teleports": self.teleports,
             "total_cost": round(self.total_cost, 4) if planned else "",
             "planning_ms_mean": round(float(np.mean(ms)), 4) if planned else "",

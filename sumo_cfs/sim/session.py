@@ -136,6 +136,8 @@ class SumoSession(VehicleControl):
         self._added: dict[str, None] = {}  # controlled vehicles inserted by add_controlled (ordered)
         self._parked: set[str] = set()  # off-road vehicles moved back onto their route for removal
         self._taken_over: dict[str, _Previous] = {}  # SUMO vehicles controlled via take_over
+        # released vehicles placed on a lane in the coming step: (take-over route, speed or None)
+        self._handing_back: dict[str, tuple[tuple[str, ...], float | None]] = {}
         self._subscribed: set[str] = set()  # traci: vehicles with a state subscription
         self._route_ids = itertools.count()
         self._departed: tuple[str, ...] = ()
@@ -353,6 +355,8 @@ class SumoSession(VehicleControl):
         self._teleports = Teleports(tuple(tp_start), tuple(tp_end))
         for vid in self._arrived:
             self._forget(vid)
+            self._handing_back.pop(vid, None)
+        self._finish_hand_backs()
         # a parked vehicle's jump back onto the road is no collision
         self._update_collisions([c for c in raw if not {c.collider, c.victim} & self._parked], begin)
         for vid in sorted(self._parked):

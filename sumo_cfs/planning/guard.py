@@ -1,0 +1,69 @@
+"""The plausibility guard: a new plan is checked before a vehicle follows it.
+
+OSQP can report ``solved`` for a plan no car can drive (a 113 m jump in one step after 6885
+iterations was seen), and the QP itself bounds neither speed nor acceleration. A plan is rejected
+(the bridge then uses the fallback plan, :func:`~sumo_cfs.planning.cfs_dmpc.fallback_plan`) when
+it holds a non-finite number, or its next step
+
+* from the vehicle's position now to the plan's point ``T_s`` later needs a speed above
+  ``max_speed``, or turns more than ``max_heading_change`` from the vehicle's heading now;
+* accelerates by more than ``max_accel`` or brakes by more than ``max_decel``: the plan's own
+  change of speed from its first segment to its second. Not against the vehicle's speed now: the
+  paper's QP has no velocity state (only ``x^1 = x^c + s``), so every plan starts at the speed it
+  prefers and the tracking controller takes it up at its own 5 m/s^2;
+* or (when the route has a corridor) any plan point lies more than ``road_margin`` outside it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import Array
+from .reference import Route
+
+MIN_STEP = 0.1  # [m] a shorter next step has no usable direction: its heading is not checked
+
+
+@dataclass(frozen=True)
+class GuardLimits:
+    """What a plan's next step may ask of a vehicle."""
+
+    max_speed: float  # [m/s]
+    max_accel: float  # [m/s^2]
+    max_decel: float  # [m/s^2], positive
+    max_heading_change: float  # [rad] per T_s
+    road_margin: float  # [m] beyond the route's corridor
+
+
+def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
+               limits: GuardLimits, route: Route | None = None) -> str | None:
+    """Why the plan ``points`` (H, 2), made at the vehicle's centre ``x_c`` [m] and heading
+    ``theta`` [rad], is implausible (e.g. ``"speed 560.0 m/s"``), or None."""
+    pts = np.asarray(points, dtype=float)
+    if not np.all(np.isfinite(pts)):
+        return "non-finite plan"
+    step = pts[1] - np.asarray(x_c, dtype=float)
+    dist = math.hypot(step[0], step[1])
+    speed = dist / T_s
+    if speed > limits.max_speed:
+        return f"speed {speed:.1f} m/s"
+    seg = np.diff(pts[:3], axis=0)
+    a = (math.hypot(*seg[1]) - math.hypot(*seg[0])) / T_s**2 if len(seg) == 2 else 0.0
+    if a > limits.max_accel:
+        return f"acceleration {a:.1f} m/s^2"
+    if -a > limits.max_decel:
+        return f"deceleration {-a:.1f} m/s^2"
+    if dist >= MIN_STEP:
+        turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2 * math.pi))
+        if turn > limits.max_heading_change:
+            return f"heading change {math.degrees(turn):.0f} deg"
+    if route is not None and route.lateral_bounds is not None:
+        lo, hi = route.lateral_bounds
+        offsets = route.path.project(pts)[1]
+        outside = max(lo - float(offsets.min()), float(offsets.max()) - hi)
+        if outside > limits.road_margin:
+            return f"off road {outside:.1f} m"
+    return None

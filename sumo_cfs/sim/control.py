@@ -1,0 +1,230 @@
+"""Per-vehicle supervision in the bridge: the plausibility guard, recovery and hand-back decisions.
+
+* **Guard.** Every new plan of a guarded vehicle is checked
+  (:func:`~sumo_cfs.planning.guard.check_plan`); a rejected one is replaced by the fallback plan
+  and recorded as ``rejected: <why>``.
+* **Recovery.** A vehicle whose replanning falls back (or is rejected) ``recovery_after`` times in
+  a row is re-planned from its current state along its lane: a fresh planner (previous plan a
+  straight plan along the lane centreline from its projection, no duals, its original desired
+  speed). If it falls back as many times again without a plan in between, or it is off every
+  lane when it should recover, a taken-over vehicle is handed back to SUMO on a lane of its
+  route; a configured one is recovered again (SUMO has no driver for it).
+* **Off the road.** A taken-over vehicle with no lane centreline within ``offroad_distance`` for
+  more than ``offroad_after`` seconds is handed back.
+
+:class:`Supervisor` decides (no SUMO calls); :class:`Supervision` is the part of the bridge's
+loop (:mod:`sumo_cfs.sim.cosim`) that acts on its decisions.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..config import ControlSelector, ScenarioConfig, SimConfig
+from ..planning.cfs_dmpc import A_BRAKE, PlanResult, fallback_plan
+from ..planning.coordinator import RoundPlanner
+from ..planning.guard import GuardLimits, check_plan
+from ..planning.params import PlannerParams
+from ..planning.plans import Plan
+from ..planning.reference import Path as RefPath
+from ..planning.reference import Route
+from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
+from ..vehicle.model import VehicleState
+from .session import SumoError, SumoSession
+
+RECOVER, HAND_BACK = "recover", "hand_back"
+
+
+@dataclass
+class _Health:
+    falling: int = 0  # consecutive fallback or rejected replannings
+    recovered: bool = False  # recovered since its last accepted plan
+    off_since: float | None = None  # off the road since this time [s]
+
+
+def lane_plan(path: RefPath, state: VehicleState, t: float, T_s: float, H: int) -> Plan:
+    """A straight plan along ``path`` from the projection of the vehicle, at its speed."""
+    s0 = path.project(np.array([[state.x, state.y]]))[0][0]
+    return Plan(path.at(s0 + state.v * T_s * np.arange(H))[0], t, T_s)
+
+
+def trip_ids(tripinfo: Path) -> set[str]:
+    """The ids of the vehicles with a trip in SUMO's ``tripinfo.xml`` (none if it is missing)."""
+    if not tripinfo.is_file():
+        return set()
+    return {el.get("id", "") for _, el in ET.iterparse(tripinfo) if el.tag == "tripinfo"}
+
+
+class Supervisor:
+    """Guard, recovery and hand-back decisions for the controlled vehicles of one run."""
+
+    def __init__(self, sim: SimConfig, net_file: Path, T_s: float, T_r: float) -> None:
+        self.sim, self.net_file, self.T_s, self.T_r = sim, net_file, T_s, T_r
+        self._health: dict[str, _Health] = {}
+
+    def limits(self, v_des: float, lane_speed: float, own_max_speed: float) -> GuardLimits:
+        """The guard's limits for a vehicle with desired speed ``v_des`` now (raised while it
+        breaks a deadlock) on a lane with limit ``lane_speed`` (NaN off the road) and vType
+        ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed))."""
+        s = self.sim
+        lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
+        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, s.guard_decel,
+                           math.radians(s.guard_heading_deg), s.guard_road_margin)
+
+    def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
+              limits: GuardLimits, route: Route) -> PlanResult:
+        """``res``, or the fallback plan in its place when its new plan is implausible."""
+        if res.fallback:
+            return res
+        why = check_plan(res.plan.points, self.T_s, state.position, state.theta, limits, route)
+        if why is None:
+            return res
+        # a plan rejected for braking too hard is replaced by braking as hard as is plausible
+        brake = limits.max_decel if why.startswith("deceleration") else A_BRAKE
+        plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, brake)
+        return replace(res, plan=plan, status=f"rejected: {why}", fallback=True, clearance={})
+
+    def after_replanning(self, vid: str, fell_back: bool) -> str | None:
+        """Count a replanning; ``RECOVER`` or ``HAND_BACK`` when the vehicle has fallen back
+        ``recovery_after`` times in a row (``HAND_BACK`` if it has recovered since its last plan)."""
+        h = self._health.setdefault(vid, _Health())
+        if not fell_back:
+            h.falling, h.recovered = 0, False
+            return None
+        h.falling += 1
+        if h.falling < self.sim.recovery_after:
+            return None
+        h.falling = 0
+        if h.recovered:
+            return HAND_BACK
+        h.recovered = True
+        return RECOVER
+
+    def off_road_too_long(self, vid: str, t: float, state: VehicleState, lane_id: str) -> bool:
+        """Track whether the vehicle is off the road; True once it has been for ``offroad_after``."""
+        h = self._health.setdefault(vid, _Health())
+        if not self.is_off_road(state, lane_id):
+            h.off_since = None
+            return False
+        if h.off_since is None:
+            h.off_since = t
+        return t - h.off_since > self.sim.offroad_after - 1e-9
+
+    def is_off_road(self, state: VehicleState, lane_id: str) -> bool:
+        """No lane centreline within ``offroad_distance`` of the centre (SUMO's lane first)."""
+        if lane_id:
+            return False
+        return self.nearest_lane(state) is None
+
+    def nearest_lane(self, state: VehicleState):
+        """The sumolib lane nearest to the vehicle's centre within ``offroad_distance``, or None."""
+        lanes = read_net(self.net_file).getNeighboringLanes(state.x, state.y, self.sim.offroad_distance,
+                                                             includeJunctions=True)
+        return min(lanes, key=lambda ld: (ld[1], ld[0].getID()))[0] if lanes else None
+
+    def forget(self, vid: str) -> None:
+        self._health.pop(vid, None)
+
+
+class Supervision:
+    """The loop's guard, recovery and hand-back actions (a mixin of the co-simulation loop)."""
+
+    cfg: ScenarioConfig
+    net_file: Path
+    p: PlannerParams
+    t: float
+    sumo: SumoSession
+    coord: RoundPlanner
+    spec: dict[str, ControlledSpec]
+    states: dict[str, VehicleState]
+    commands: dict[str, tuple[float, float]]
+    selector: ControlSelector | None
+    taken_over: set[str]
+    own_max_speed: dict[str, float]
+    handed_back: set[str]
+    arrived: list[str]
+    supervisor: Supervisor
+    rejected: int
+    recoveries: int
+
+    def _supervise(self, t: float, results: dict, previous: dict) -> tuple[dict, dict, list]:
+        """The guard on each new plan, then recovery and hand-back decisions (sim/control.py).
+
+        Returns the results (rejected plans replaced by their fallback), the vehicles to hand back
+        with the reason, and the events."""
+        sim, sup, events, hand_back = self.cfg.sim, self.supervisor, [], {}
+        net = read_net(self.net_file)
+        for vid, res in results.items():
+            st, pl = self.states[vid], self.coord.planners[vid]
+            taken = vid in self.taken_over
+            lane = self.sumo.lane_id(vid) if taken else ""
+            if sim.guard and (taken or sim.guard_configured):
+                lane_speed = net.getLane(lane).getSpeed() if lane else math.nan
+                limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
+                checked = sup.check(res, previous[vid], t, st, limits, pl.route)
+                if checked is not res:
+                    pl.plan = checked.plan  # broadcast the fallback, not the rejected plan
+                    self.rejected += 1
+                    events.append((t, "plan_rejected", vid, "", checked.status))
+                    results[vid] = res = checked
+            action = sup.after_replanning(vid, res.fallback)
+            if taken and sup.off_road_too_long(vid, t, st, lane):
+                hand_back[vid] = f"off the road for {sim.offroad_after:g} s"
+            elif action == HAND_BACK and taken:
+                hand_back[vid] = f"{2 * sim.recovery_after} fallbacks"
+            elif action is not None:
+                why = self._recover(vid, t, lane)
+                if why is None:
+                    events.append((t, "recovered", vid, "", f"after {sim.recovery_after} fallbacks"))
+                else:
+                    hand_back[vid] = why
+        return results, hand_back, events
+
+    def _recover(self, vid: str, t: float, lane: str) -> str | None:
+        """Re-plan ``vid`` from its current state along its lane: a fresh planner whose previous
+        plan runs along the lane centreline. A taken-over vehicle gets a new reference from its
+        lane along its take-over route; returns why it must be handed back instead, if it must."""
+        st, spec = self.states[vid], self.spec[vid]
+        if vid in self.taken_over:
+            near = read_net(self.net_file).getLane(lane) if lane else self.supervisor.nearest_lane(st)
+            if near is None:
+                return "off every lane"
+            index = spec.target_lane if near.getEdge().isSpecial() else near.getIndex()
+            sel = self.selector
+            try:
+                spec = take_over_spec(vid, st, list(spec.edges), index, spec.v_des, self.cfg,
+                                      self.net_file, sel)
+            except ScenarioError as exc:
+                return f"no lane to recover on: {exc}"
+            self.spec[vid] = spec
+        p = self.p
+        self.coord.remove(vid)
+        self.coord.add(vid, spec.route, spec.v_des, st, t,
+                       initial_plan=lane_plan(spec.route.path, st, t, p.T_s, p.H),
+                       capacity=max(1, len(self.states) - 1))
+        self.recoveries += 1
+        return None
+
+    def _hand_back(self, vid: str, why: str) -> list[tuple]:
+        """Give a taken-over vehicle back to SUMO on a lane of its route (or, if no lane of its
+        route continues it, remove it)."""
+        st = self.states[vid]
+        try:
+            lane = self.sumo.release(vid, speed=st.v)
+            event = (self.t, "handed_back", vid, "", f"{why}; lane={lane}")
+        except SumoError as exc:
+            self.sumo.remove(vid)
+            event = (self.t, "removed", vid, "", f"{why}; {exc.detail}")
+        self.taken_over.discard(vid)
+        self.handed_back.add(vid)
+        self.coord.remove(vid)
+        self.supervisor.forget(vid)
+        self.commands.pop(vid, None)
+        self.arrived.append(vid)
+        return [event]
+
