@@ -263,7 +263,8 @@ class _Loop(Supervision):
             self.plan_ms.append(res.planning_seconds * 1e3)
             if res.fallback:
                 self.fallbacks += 1
-                events.append((t, "fallback", vid, "", res.status))
+                if not res.status.startswith("rejected"):  # those are plan_rejected events
+                    events.append((t, "fallback", vid, "", res.status))
             pl = self.coord.planners[vid]
             state = "resolving" if pl.v_des != pl.v_des_original else "normal"
             stat_rows.append((t, vid, res.status, int(res.fallback), res.cfs_iterations,

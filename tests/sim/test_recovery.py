@@ -1,0 +1,131 @@
+"""Recovery and hand-back through real SUMO, on a motorway on-ramp built here with netconvert from
+plain XML (SUMO's default 3.2 m lanes): the acceleration lane ``acc_0`` ends at x = 396 with no
+onward connection, as in issue 9, where a vehicle 1.5 m past its end fell back at every
+replanning for 255 s. Here such a vehicle must recover or be handed back to SUMO on a lane within
+``2 * recovery_after`` replannings, and get a trip in tripinfo.xml."""
+
+import subprocess
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from sumo_cfs.config import load, resolve_files
+from sumo_cfs.results.writer import RunWriter
+from sumo_cfs.scenarios.networks import sumo_binary
+from sumo_cfs.sim.control import trip_ids
+from sumo_cfs.sim.cosim import _Loop
+from sumo_cfs.sim.options import SumoOptions
+from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.vehicle.model import VehicleState
+
+NODES = """<nodes>
+  <node id="A" x="0" y="0"/> <node id="R" x="100" y="-40"/>
+  <node id="B" x="200" y="0" type="priority"/> <node id="C" x="400" y="0" type="priority"/>
+  <node id="D" x="700" y="0"/>
+</nodes>"""
+EDGES = """<edges>
+  <edge id="main" from="A" to="B" numLanes="2" speed="33.33" priority="3"/>
+  <edge id="ramp" from="R" to="B" numLanes="1" speed="22.22" priority="1"/>
+  <edge id="acc" from="B" to="C" numLanes="3" speed="33.33" priority="3"/>
+  <edge id="out" from="C" to="D" numLanes="2" speed="33.33" priority="3"/>
+</edges>"""
+CONNECTIONS = """<connections>
+  <connection from="main" to="acc" fromLane="0" toLane="1"/>
+  <connection from="main" to="acc" fromLane="1" toLane="2"/>
+  <connection from="ramp" to="acc" fromLane="0" toLane="0"/>
+  <connection from="acc" to="out" fromLane="1" toLane="0"/>
+  <connection from="acc" to="out" fromLane="2" toLane="1"/>
+</connections>"""
+DEMAND = """<routes>
+  <vType id="av" length="4.5" width="1.8" maxSpeed="30"/>
+  <route id="r" edges="ramp acc out"/>
+  <vehicle id="av0" type="av" route="r" depart="0" departSpeed="10"/>
+</routes>"""
+PAST_THE_END = VehicleState(397.5, -8.0, 0.0, 0.0)  # standing, centre 1.5 m past acc_0's end
+
+
+def on_ramp(tmp_path: Path, sim: dict) -> Path:
+    for name, text in (("ramp.nod.xml", NODES), ("ramp.edg.xml", EDGES), ("ramp.con.xml", CONNECTIONS),
+                       ("ramp.rou.xml", DEMAND)):
+        (tmp_path / name).write_text(text)
+    subprocess.run([sumo_binary("netconvert"), "-n", "ramp.nod.xml", "-e", "ramp.edg.xml",
+                    "-x", "ramp.con.xml", "--offset.disable-normalization", "true",
+                    "--no-turnarounds", "true", "-o", "ramp.net.xml"],
+                   cwd=tmp_path, check=True, capture_output=True)
+    cfg = {"network": "ramp.net.xml", "route_files": ["ramp.rou.xml"],
+           "controlled": {"id_prefix": "av"}, "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
+           "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 60.0, **sim}}
+    path = tmp_path / "ramp.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> dict:
+    """``sumo_cfs run``'s loop, with av0 put at ``state`` at step ``place_at``."""
+    cfg, net = load(config)
+    _, routes = resolve_files(cfg, config)
+    p = cfg.planner.params(cfg.sim.T_r)
+    with RunWriter(out, plans=False) as w:
+        opts = SumoOptions(net_file=net, route_files=routes, step_length=cfg.sim.T_r, seed=0,
+                           collision_output=w.tmp / "sumo_collisions.xml",
+                           tripinfo_output=w.tmp / "tripinfo.xml")
+        with SumoSession.start(opts) as sumo:
+            loop = _Loop(cfg, net, [], sumo, w, p)
+            loop.start()
+            for k in range(int(cfg.sim.duration / cfg.sim.T_r)):
+                if k == place_at:
+                    assert "av0" in loop.states
+                    loop.states["av0"] = state
+                    sumo.move("av0", state.x, state.y, state.theta)
+                loop.step(k)
+            sumo.close()
+            summary = loop.summary(1.0).values
+        w.commit(summary)
+    return summary
+
+
+def test_a_vehicle_past_the_end_of_an_acceleration_lane_is_handed_back_on_a_lane(tmp_path):
+    config = on_ramp(tmp_path, {"recovery_after": 10})
+    out = tmp_path / "out"
+    summary = run_placed(config, out, 5, PAST_THE_END)
+    events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
+    av0 = events[events.vehicle_id == "av0"].set_index("kind")
+    placed = 0.6  # placed during step 5, replanned from t = 0.6 s on
+    # it falls back (or its plans are rejected) from there, recovers after 10 and is handed back
+    # after 10 more, within 2 * recovery_after replannings
+    assert "recovered" in av0.index and "handed_back" in av0.index
+    assert av0.loc["handed_back", "time"] - placed <= 2 * 10 * 0.1 + 0.15
+    lane = av0.loc["handed_back", "detail"].split("lane=")[1]
+    assert lane in ("acc_1", "out_0")  # a lane of its route that continues it, not acc_0
+    # SUMO keeps it, drives it to the end of its route and records its trip
+    assert "av0" in trip_ids(out / "tripinfo.xml")
+    assert summary["vehicles_handed_back"] == 1 and summary["vehicles_without_trip"] == 0
+    assert summary["vehicles_arrived"] == 1
+
+
+def test_without_recovery_it_stays_stuck_and_never_gets_a_trip(tmp_path):
+    """The same placement with recovery pushed past the run: no trip (the issue's failure)."""
+    config = on_ramp(tmp_path, {"recovery_after": 10000, "offroad_after": 1000.0, "duration": 20.0})
+    out = tmp_path / "out"
+    summary = run_placed(config, out, 5, PAST_THE_END)
+    assert summary["vehicles_handed_back"] == 0 and summary["vehicles_without_trip"] == 1
+    planner = pd.read_csv(out / "planner.csv", dtype={"vehicle_id": str})
+    late = planner[(planner.vehicle_id == "av0") & (planner.time > 1.0)]
+    assert late.fallback.all()
+
+
+def test_a_vehicle_off_the_road_is_handed_back_after_offroad_after(tmp_path):
+    """12 m beside the acceleration lane, with recovery out of reach: the off-road rule hands it
+    back after 1 s, on acc_1 (acc_0 does not continue its route), and it gets its trip."""
+    config = on_ramp(tmp_path, {"recovery_after": 10000, "offroad_after": 1.0, "duration": 40.0})
+    out = tmp_path / "out"
+    summary = run_placed(config, out, 5, VehicleState(300.0, -20.0, 0.0, 0.0))
+    events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
+    back = events[(events.vehicle_id == "av0") & (events.kind == "handed_back")]
+    assert len(back) == 1 and back.detail.iloc[0] == "off the road for 1 s; lane=acc_1"
+    assert back.time.iloc[0] <= 0.6 + 1.0 + 0.15
+    traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
+    after = traj[(traj.vehicle_id == "av0") & (traj.time > back.time.iloc[0])]
+    assert after.lane_id.notna().all() and (after.lane_id != "").all()
+    assert "av0" in trip_ids(out / "tripinfo.xml") and summary["vehicles_without_trip"] == 0
