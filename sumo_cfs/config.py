@@ -98,6 +98,14 @@ class SimConfig(_Strict):
     road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
     lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
     deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
+    # a lane change on a route is max(lane_change_min, v lane_change_time) long [m, s]
+    lane_change_time: PosFloat = 3.0
+    lane_change_min: PosFloat = 15.0
+    # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
+    # over from SUMO, off for ``vehicles:``
+    speed_profile: bool | None = None
+    a_lat_max: PosFloat = 3.0  # lateral acceleration bound of the speed profile [m/s^2]
+    decel_comfort: PosFloat = 2.0  # the profile ramps down to slower sections at this [m/s^2]
     collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
     perception_radius: Annotated[float, Field(ge=0)] = 60.0

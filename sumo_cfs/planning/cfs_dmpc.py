@@ -282,8 +282,8 @@ class VehiclePlanner:
         """Corridor rows linearised at the current iterate's projection on the path."""
         if self.route.lateral_bounds is None:
             return None, None, None
-        lo, hi = self.route.lateral_bounds
         s, _ = self.route.path.project(x_k)
+        lo, hi = self.route.bounds_at(s)
         foot, tangent = self.route.path.at(s)
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         c = np.einsum("hd,hd->h", normal, foot - origin)

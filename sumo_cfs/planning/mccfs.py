@@ -481,7 +481,7 @@ class CentralizedCoordinator:
                     - (sd_m - p.r)
         road = None
         if len(qp.road):
-            normals, cs, bounds = [], [], []
+            normals, cs, los, his = [], [], [], []
             routes = [v.route for v in self.planners.values()]  # in the QP's vehicle order
             for k in qp.road:
                 route = routes[k]
@@ -490,9 +490,11 @@ class CentralizedCoordinator:
                 normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
                 normals.append(normal)
                 cs.append(np.einsum("hd,hd->h", normal, foot - origin))
-                bounds.append(route.lateral_bounds)
-            c, lohi = np.stack(cs), np.array(bounds)
-            road = (np.stack(normals), c + lohi[:, :1], c + lohi[:, 1:])
+                lo, hi = route.bounds_at(s)
+                los.append(np.broadcast_to(lo, s.shape))
+                his.append(np.broadcast_to(hi, s.shape))
+            c = np.stack(cs)
+            road = (np.stack(normals), c + np.stack(los), c + np.stack(his))
         return _Rows(g, bound, ext_grad, ext_bound, road)
 
     def _clearance(self, vids: list[str], x: Array, rows: _Rows, linked: Array,

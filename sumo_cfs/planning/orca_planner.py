@@ -81,13 +81,13 @@ class OrcaCoordinator:
         """``v_des`` towards the reference point ``lookahead`` ahead; landing on a free-space goal."""
         path = agent.route.path
         s0 = float(path.project(x_c[None])[0][0])
-        target = path.at(np.array(s0 + agent.v_des * self.lookahead))[0]
+        speed = path.speed_at(s0, agent.v_des)  # v_des, capped by the route's speed profile
+        target = path.at(np.array(s0 + speed * self.lookahead))[0]
         to = target - x_c
         dist = float(np.hypot(*to))
         if dist < 1e-9:
             return np.zeros(2)
-        speed = agent.v_des
-        if not path.extend and path.length - s0 <= agent.v_des * self.lookahead:
+        if not path.extend and path.length - s0 <= speed * self.lookahead:
             speed = min(speed, dist / self.p.T_r)  # the last steps land exactly on the goal
         elif not path.extend:
             c, s = math.cos(BIAS_ANGLE), math.sin(BIAS_ANGLE)

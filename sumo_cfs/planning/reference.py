@@ -2,7 +2,8 @@
 
 A :class:`Path` is a polyline (a lane centreline, a chain of them through a junction, or a straight
 line to a goal in free space). The reference trajectory ``x_ref`` samples it at ``H`` points spaced
-``v_des T_s`` in arc length, starting from the projection of the vehicle's current position.
+``v_des T_s`` in arc length, starting from the projection of the vehicle's current position; with a
+speed profile (:func:`speed_profile`) the spacing is ``min(v_des, v(s)) T_s``, integrated forward.
 A :class:`Route` adds what the planner needs besides the path: the road corridor (linear QP rows)
 and the deadlock measure of eq. (Eq_Deadlock).
 """
@@ -36,6 +37,8 @@ class Path:
         self._along_hi = self._seg_len.copy()
         if extend:
             self._along_lo[0], self._along_hi[-1] = -np.inf, np.inf
+        self.profile: tuple[Array, Array] | None = None  # (s grid, v) [m, m/s]; None: v_des only
+        self._clock: dict[float, Array] = {}  # per desired speed: time to reach each grid s [s]
 
     def project(self, points: Array) -> tuple[Array, Array]:
         """Arc length ``s`` of the nearest path point and signed lateral offset (left positive).
@@ -72,9 +75,69 @@ class Path:
         return self.points[k] + (s - self.s[k])[..., None] * tangent, tangent
 
     def reference(self, x_c: Array, v_des: float, T_s: float, H: int) -> Array:
-        """``x_ref`` (H, 2): H points spaced ``v_des T_s`` from the projection of ``x_c``."""
+        """``x_ref`` (H, 2): H points spaced ``v_des T_s`` from the projection of ``x_c``; with a
+        speed profile, the points reached at ``h T_s`` driving at ``min(v_des, v(s))``."""
         s0, _ = self.project(x_c)
-        return self.at(s0[0] + v_des * T_s * np.arange(H))[0]
+        if self.profile is None or v_des <= 0:
+            return self.at(s0[0] + v_des * T_s * np.arange(H))[0]
+        grid, v = self.profile
+        clock = self._clock.get(v_des)
+        if clock is None:  # once per route and desired speed (it changes on deadlock events only)
+            if len(self._clock) > 16:
+                self._clock.clear()
+            u = np.minimum(v, v_des)
+            clock = np.concatenate([[0.0], np.cumsum(2 * np.diff(grid) / (u[1:] + u[:-1]))])
+            self._clock[v_des] = clock
+        u0, u1 = min(v[0], v_des), min(v[-1], v_des)
+        s_0 = float(s0[0])
+        t0 = s_0 / u0 if s_0 < grid[0] else (
+            clock[-1] + (s_0 - grid[-1]) / u1 if s_0 > grid[-1] else np.interp(s_0, grid, clock))
+        t = t0 + T_s * np.arange(H)
+        s = np.interp(t, clock, grid)
+        s = np.where(t < 0, t * u0, np.where(t > clock[-1], grid[-1] + (t - clock[-1]) * u1, s))
+        return self.at(s)[0]
+
+    def speed_at(self, s: float, v_des: float) -> float:
+        """``v_des`` capped by the speed profile at arc length ``s`` (``v_des`` without one)."""
+        if self.profile is None:
+            return v_des
+        return min(v_des, float(np.interp(s, *self.profile)))
+
+
+CORNER = 5.0  # a polyline vertex's heading change is spread over up to this on either side [m]
+
+
+def heading_along(path: Path, s: Array) -> Array:
+    """The path's heading [rad, unwrapped] at ``s`` as the smooth curve its vertices sample: each
+    segment's heading holds on its middle and blends linearly into the next across the vertex,
+    over half of each segment but at most ``CORNER`` into it."""
+    theta = np.unwrap(np.arctan2(path._tangent[:, 1], path._tangent[:, 0]))
+    c = np.minimum(path._seg_len / 2, CORNER)
+    knots = np.stack([path.s[:-1] + c, path.s[1:] - c], axis=1).ravel()
+    return np.interp(s, knots, np.repeat(theta, 2))
+
+
+def speed_profile(path: Path, seg_limits: Array, a_lat_max: float, decel: float,
+                  ds: float = 1.0, window: float = 5.0) -> tuple[Array, Array]:
+    """The desired-speed cap along ``path`` on a grid of ``ds`` [m]: ``min(lane limit,
+    sqrt(a_lat_max / kappa))``, ramped down before every slower section at ``decel`` [m/s^2].
+
+    ``seg_limits`` (one per path segment) are the lanes' speed limits [m/s]. ``kappa`` is the
+    mean curvature over ``window`` [m] of :func:`heading_along`. Backward pass: ``v(s) <=
+    sqrt(v(s')^2 + 2 decel (s' - s))``, so a vehicle at the profile's speed reaches a lower limit
+    braking at ``decel``.
+    """
+    n = max(int(np.ceil(path.length / ds)), 1)
+    grid = np.linspace(0.0, path.length, n + 1)
+    seg = np.minimum(np.searchsorted(path.s, grid, side="right") - 1, len(seg_limits) - 1)
+    limit = np.asarray(seg_limits, dtype=float)[seg]
+    limit[1:] = np.minimum(limit[1:], limit[:-1])  # a grid point within the cells on both sides
+    kappa = np.abs(heading_along(path, grid + window / 2)
+                   - heading_along(path, grid - window / 2)) / window
+    v = np.minimum(limit, np.sqrt(a_lat_max / np.maximum(kappa, 1e-9)))
+    # v(s)^2 <= min over s' >= s of (v(s')^2 + 2 decel s') - 2 decel s: a reversed running minimum
+    reach = np.minimum.accumulate((v**2 + 2 * decel * grid)[::-1])[::-1]
+    return grid, np.sqrt(np.maximum(reach - 2 * decel * grid, 0.0))
 
 
 @dataclass(frozen=True)
@@ -83,14 +146,25 @@ class Route:
 
     ``lateral_bounds`` (lo, hi) [m], offsets from the path (left positive) that the plan's points
     must keep, as linear QP rows; ``(0, 0)`` is the intersection scenario's "do not deviate from the
-    lane centreline", ``None`` leaves the plan free. ``deadlock_point``: the intersection variant of
-    eq. (Eq_Deadlock), which measures the distance to the point where the outgoing lane leaves the
-    junction instead of the distance to the reference path.
+    lane centreline", ``None`` leaves the plan free. ``bounds_profile`` (s, lo, hi), where the
+    corridor changes along the route (lanes changed, edges of other widths), overrides them
+    (``lateral_bounds`` then holds those at the start). ``deadlock_point``: the intersection variant
+    of eq. (Eq_Deadlock), which measures the distance to the point where the outgoing lane leaves
+    the junction instead of the distance to the reference path.
     """
 
     path: Path
     lateral_bounds: tuple[float, float] | None = None
     deadlock_point: tuple[float, float] | None = None
+    bounds_profile: tuple[Array, Array, Array] | None = None
+
+    def bounds_at(self, s: Array) -> tuple[Array | float, Array | float]:
+        """The corridor (lo, hi) at arc lengths ``s``: scalars when it is constant."""
+        if self.bounds_profile is None:
+            assert self.lateral_bounds is not None
+            return self.lateral_bounds
+        grid, lo, hi = self.bounds_profile
+        return np.interp(s, grid, lo), np.interp(s, grid, hi)
 
     def deadlock_distances(self, points: Array) -> Array:
         """``d(x^{-n}, x_ref)`` of eq. (Eq_Deadlock): signed (left positive) lateral offsets, or

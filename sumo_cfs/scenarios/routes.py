@@ -1,8 +1,9 @@
 """From a network and a vehicle's config to the planner's reference route and SUMO's edge route.
 
 Uses sumolib only (network geometry); nothing here runs SUMO. A vehicle's reference path is the
-chain of lane centrelines along its SUMO route on its target lane index, through the junctions'
-internal lanes; in free space it is the straight line to its goal.
+chain of lane centrelines along its SUMO route on the lanes that connect (:mod:`.lanes`: its target
+lane where that connects, smooth lane changes where it must), through the junctions' internal
+lanes; in free space it is the straight line to its goal.
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ import sumolib
 
 from ..config import ControlSelector, ScenarioConfig, VehicleConfig
 from ..planning.reference import Path as RefPath
-from ..planning.reference import Route
+from ..planning.reference import Route, speed_profile
 from ..vehicle.model import VehicleState
+from . import lanes
 
 
 class ScenarioError(Exception):
@@ -64,63 +66,70 @@ def _straight_on(edge) -> list:
         seen.add(edge.getID())
 
 
-def _lane_chain(net: sumolib.net.Net, edges: list, index: int) -> tuple[np.ndarray, list]:
-    """Centreline points along ``edges`` on lane ``index`` (clipped per edge), via internal lanes."""
-    pts: list[tuple[float, float]] = []
-    lanes = [e.getLane(min(index, e.getLaneNumber() - 1)) for e in edges]
-    exits = []
-    for k, lane in enumerate(lanes):
-        if k:
-            conns = [c for c in lanes[k - 1].getOutgoing() if c.getToLane() == lane] or \
-                [c for c in lanes[k - 1].getEdge().getConnections(lane.getEdge())]
-            if not conns:
-                raise ScenarioError(f"edges {edges[k - 1].getID()} and {edges[k].getID()} are not "
-                                    "connected")
-            via = conns[0].getViaLaneID()
-            while via:
-                vlane = net.getLane(via)
-                pts += vlane.getShape()
-                nxt = vlane.getOutgoing()
-                via = nxt[0].getViaLaneID() if nxt else ""
-            exits.append(lane.getShape()[0])
-        pts += lane.getShape()
-    return np.array(pts, dtype=float), exits
-
-
-def lane_route(net: sumolib.net.Net, edges: list, target: int, cfg: ScenarioConfig) -> Route:
-    """The planner's reference along SUMO ``edges`` on lane index ``target``, with the corridor
-    (road edges, or the lane centre with ``lane_keeping``) and the junction-exit deadlock point."""
+def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | None,
+               cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0) -> Route:
+    """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
+    connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
+    or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
+    the speed profile (lane limits, curvature, braking ahead) capping ``v_des``."""
     sim, w = cfg.sim, cfg.planner.w
-    pts, exits = _lane_chain(net, edges, target)
-    bounds = None
+
+    def change_length(lane) -> float:
+        v = min(v_des, lane.getSpeed()) if profile else v_des
+        return max(sim.lane_change_min, v * sim.lane_change_time)
+
+    try:
+        plan = lanes.lane_sequence(edges, start, preferred)
+    except lanes.NotConnected as exc:
+        raise ScenarioError(str(exc)) from None
+    geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start)
+    path = RefPath(np.array(geo.points, dtype=float), extend=True)
+    if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
+        raise AssertionError("lane geometry and path vertices differ")
+    if profile:
+        path.profile = speed_profile(path, np.array(geo.speed[1:]), sim.a_lat_max,
+                                     sim.decel_comfort)
+    bounds, varying = None, None
     if sim.lane_keeping:
         bounds = (0.0, 0.0)
     elif sim.road_bounds:
-        e0 = edges[0]
-        right = sum(e0.getLane(k).getWidth() for k in range(target))
-        left = sum(e0.getLane(k).getWidth() for k in range(target + 1, e0.getLaneNumber()))
-        half = e0.getLane(target).getWidth() / 2
-        bounds = (-(right + half) + w, left + half - w)
-    point = tuple(exits[0]) if sim.deadlock_at_junction_exit and exits else None
-    return Route(RefPath(pts, extend=True), lateral_bounds=bounds, deadlock_point=point)
+        lo, hi = np.array(geo.lo), np.array(geo.hi)
+        bounds = (geo.lo[0], geo.hi[0])
+        if np.any(lo != lo[0]) or np.any(hi != hi[0]):
+            varying = (np.array(geo.bound_s), lo, hi)
+    point = tuple(geo.exits[0]) if sim.deadlock_at_junction_exit and geo.exits else None
+    return Route(path, lateral_bounds=bounds, deadlock_point=point, bounds_profile=varying)
 
 
 def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
                    lane_speed: float, cfg: ScenarioConfig, net_file: Path,
                    sel: ControlSelector) -> ControlledSpec:
     """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
-    on ``sel.target_lane`` (default: the lane it is on) at ``sel.v_des`` (default: its lane's
-    speed limit)."""
+    and lane, on the lanes that connect, preferring ``sel.target_lane`` where that connects, at
+    ``sel.v_des``. Default desired speed: with the speed profile (``sim.speed_profile``, on unless
+    set false) the fastest lane limit on the route, which the profile caps lane by lane; without
+    it, its departure lane's speed limit."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
     start = _nearest_lane(net, state.x, state.y)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
-    target = lane_index if sel.target_lane is None else sel.target_lane
-    target = min(max(target, 0), chain[0].getLaneNumber() - 1)
-    v_des = sel.v_des or lane_speed
-    return ControlledSpec(vid, state, v_des, lane_route(net, chain, target, cfg),
-                          tuple(e.getID() for e in chain), lane_index, target)
+    profile = cfg.sim.speed_profile is not False
+    index = min(max(lane_index, 0), chain[0].getLaneNumber() - 1)
+    if sel.v_des:
+        v_des = sel.v_des
+    elif profile:
+        v_des = max(ln.getSpeed() for e in chain for ln in e.getLanes())
+    else:
+        v_des = lane_speed
+    lane = chain[0].getLane(index)
+    s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
+                    .project(np.array([[state.x, state.y]]))[0][0])
+    route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start)
+    target = index if sel.target_lane is None else min(sel.target_lane,
+                                                        chain[0].getLaneNumber() - 1)
+    return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
+                          target)
 
 
 def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
@@ -156,7 +165,10 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         if target >= edges[0].getLaneNumber():
             raise ScenarioError(f"vehicle {v.id}: target_lane {target}: edge "
                                 f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
-        route = lane_route(net, edges, target, cfg)
+        shape = np.asarray(edges[0].getLane(target).getShape(), dtype=float)
+        s_start = float(RefPath(shape, extend=True).project(start[None])[0][0])
+        route = lane_route(net, edges, target, target, cfg, v_des, cfg.sim.speed_profile is True,
+                           s_start)
     if v.heading_deg is not None:
         theta = math.radians(v.heading_deg)
     else:

@@ -1,0 +1,220 @@
+"""The lanes a vehicle drives along its SUMO edge route, and the reference polyline through them.
+
+SUMO's "best lanes" idea, read from the network's connections (sumolib only, nothing runs SUMO):
+on every edge the vehicle keeps its lane while a connection leads from it to the route's next edge,
+else it changes, one lane at a time, to the nearest lane that has one; a preferred lane (a
+``target_lane``) is taken wherever it connects. Of a lane's connections to the next edge the one
+landing on a lane that itself connects onward is taken. Between edges the path follows the
+connection's internal (via) lanes. A lane change is a cosine blend of the lateral offset between
+the two lanes' centrelines (zero slope at both ends), sampled every metre; it starts where the
+vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
+end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
+what is left of it: never a step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..planning.reference import Path as RefPath
+
+END_MARGIN = 5.0  # a lane change completes this far before its lane ends, where there is room [m]
+SAMPLE = 1.0  # spacing of the points of a lane change [m]
+
+
+class NotConnected(Exception):
+    """Two consecutive edges of a route with no connection between them."""
+
+
+@dataclass
+class LaneGeometry:
+    """The reference polyline along a lane sequence, with per-point data.
+
+    ``speed`` is the speed limit of the segment ending at each point. ``lo``/``hi`` are the road's
+    right and left edges as offsets from the path (left positive) at arc lengths ``bound_s``: per
+    piece, so where pieces meet an arc length appears twice (the corridor changes there, not
+    across the next segment). ``exits``: the first point of every edge after the first. ``pieces`` (kind, lane id, start, end) in arc
+    length: ``lane`` on a lane's centreline, ``change`` a lane change from that lane, ``internal``
+    a junction's internal lane.
+    """
+
+    points: list[tuple[float, float]] = field(default_factory=list)
+    lo: list[float] = field(default_factory=list)
+    hi: list[float] = field(default_factory=list)
+    speed: list[float] = field(default_factory=list)
+    bound_s: list[float] = field(default_factory=list)
+    exits: list[tuple[float, float]] = field(default_factory=list)
+    pieces: list[tuple[str, str, float, float]] = field(default_factory=list)
+    _s: list[float] = field(default_factory=lambda: [0.0])
+
+    def add(self, pts, lo, hi, speed) -> None:
+        """Append points (each a new vertex unless it repeats the last one) with their data."""
+        for k, p in enumerate(pts):
+            p = (float(p[0]), float(p[1]))
+            new = True
+            if self.points:
+                d = math.hypot(p[0] - self.points[-1][0], p[1] - self.points[-1][1])
+                new = d > 1e-9
+                if new:
+                    self._s.append(self._s[-1] + d)
+            if new:
+                self.points.append(p)
+                self.speed.append(speed)
+            self.bound_s.append(self._s[-1])
+            self.lo.append(lo[k] if isinstance(lo, list) else lo)
+            self.hi.append(hi[k] if isinstance(hi, list) else hi)
+
+    @property
+    def s(self) -> float:
+        return self._s[-1]
+
+    def piece(self, kind: str, lane: str, start: float) -> None:
+        self.pieces.append((kind, lane, start, self.s))
+
+
+def _allowed(lane, vclass: str) -> bool:
+    return lane.allows(vclass)
+
+
+def _onward(edge, nxt, vclass: str) -> set[int]:
+    """Indices of ``edge``'s lanes from which a connection leads to ``nxt`` (all with no ``nxt``)."""
+    lanes = [ln for ln in edge.getLanes() if _allowed(ln, vclass)] or edge.getLanes()
+    if nxt is None:
+        return {ln.getIndex() for ln in lanes}
+    return {ln.getIndex() for ln in lanes
+            if any(c.getTo() == nxt and _allowed(c.getToLane(), vclass) for c in ln.getOutgoing())}
+
+
+def lane_sequence(edges: list, start: int, preferred: int | None,
+                  vclass: str = "passenger") -> list[tuple[list[int], object | None]]:
+    """Per edge: the lane indices driven on it in order, and the connection taken to the next."""
+    onward = [_onward(e, edges[k + 1] if k + 1 < len(edges) else None, vclass)
+              for k, e in enumerate(edges)]
+    out = []
+    cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
+    for k, e in enumerate(edges):
+        good = onward[k]
+        if not good:
+            raise NotConnected(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
+        if preferred is not None and preferred in good:
+            want = preferred
+        elif cur in good:
+            want = cur
+        else:
+            want = min(good, key=lambda i: (abs(i - cur), abs(i - preferred) if preferred is not None
+                                            else 0, i))
+        step = 1 if want > cur else -1
+        seq = list(range(cur, want, step)) + [want]
+        conn = None
+        if k + 1 < len(edges):
+            nxt, ahead = edges[k + 1], onward[k + 1]
+            cands = [c for c in e.getLane(want).getOutgoing()
+                     if c.getTo() == nxt and _allowed(c.getToLane(), vclass)]
+            conn = min(enumerate(cands), key=lambda jc: (
+                jc[1].getToLane().getIndex() not in ahead,
+                abs(jc[1].getToLane().getIndex() - preferred) if preferred is not None else 0,
+                jc[0]))[1]
+            cur = conn.getToLane().getIndex()
+        out.append((seq, conn))
+    return out
+
+
+def _bounds(edge, index: int, w: float) -> tuple[float, float]:
+    """The road's edges as offsets from lane ``index``'s centre, less the half-width ``w``."""
+    right = sum(edge.getLane(k).getWidth() for k in range(index))
+    left = sum(edge.getLane(k).getWidth() for k in range(index + 1, edge.getLaneNumber()))
+    half = edge.getLane(index).getWidth() / 2
+    return -(right + half) + w, left + half - w
+
+
+def _lengths(nominal: list[float], room: float, minimum: float) -> list[float]:
+    """Lane-change lengths fitted into ``room`` [m]: scaled down together, none below ``minimum``,
+    and below it (sharing the whole room) only where the room is shorter than all at ``minimum``."""
+    if sum(nominal) <= room:
+        return nominal
+    if minimum * len(nominal) >= room:
+        return [max(room, 1e-3) / len(nominal)] * len(nominal)
+    lo, hi = 0.0, 1.0  # the common scale, by bisection: sum(max(minimum, n c)) = room
+    for _ in range(60):
+        c = (lo + hi) / 2
+        lo, hi = (c, hi) if sum(max(minimum, n * c) for n in nominal) <= room else (lo, c)
+    return [max(minimum, n * lo) for n in nominal]
+
+
+def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: float,
+          change_length: Callable[[object], float], minimum: float,
+          s_start: float = 0.0) -> LaneGeometry:
+    """The reference along ``plan`` (from :func:`lane_sequence`) with its per-point data.
+
+    ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
+    ``s_start`` is the vehicle's arc length on the first edge (changes there start from it).
+    """
+    g = LaneGeometry()
+    for k, (edge, (seq, conn)) in enumerate(zip(edges, plan, strict=True)):
+        lanes = [edge.getLane(i) for i in seq]
+        bounds = [_bounds(edge, i, w) for i in seq]
+        if k:
+            g.exits.append(lanes[0].getShape()[0])
+        start = g.s
+        if len(lanes) == 1:
+            g.add(lanes[0].getShape(), *bounds[0], lanes[0].getSpeed())
+            g.piece("lane", lanes[0].getID(), start)
+        else:
+            _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0)
+        if conn is not None:
+            _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),
+                                                        w))
+    return g
+
+
+def _changes(g: LaneGeometry, lanes: list, bounds: list, change_length: Callable[[object], float],
+             minimum: float, s_in: float) -> None:
+    """One edge's lanes with the changes between them, from arc length ``s_in`` on its first."""
+    shapes = [RefPath(np.asarray(ln.getShape(), dtype=float), extend=False) for ln in lanes]
+    f = min(max(s_in / shapes[0].length, 0.0), 1.0)  # position as a fraction of the edge
+    room = (1.0 - f) * shapes[0].length
+    room -= min(END_MARGIN, 0.2 * room)
+    nominal = [change_length(ln) for ln in lanes[:-1]]
+    lengths = _lengths(nominal, room, minimum)
+    first = shapes[0]
+    keep = first.s < f * first.length
+    start = g.s
+    g.add(first.points[keep], *bounds[0], lanes[0].getSpeed())
+    g.add(first.at(np.array([f * first.length]))[0], *bounds[0], lanes[0].getSpeed())
+    g.piece("lane", lanes[0].getID(), start)
+    for j, length in enumerate(lengths):
+        a, b = shapes[j], shapes[j + 1]
+        df = length / a.length
+        n = max(int(math.ceil(length / SAMPLE)), 2)
+        fs = np.linspace(f, min(f + df, 1.0), n + 1)
+        beta = 0.5 - 0.5 * np.cos(math.pi * (fs - fs[0]) / max(fs[-1] - fs[0], 1e-12))
+        pa, pb = a.at(fs * a.length)[0], b.at(fs * b.length)[0]
+        pts = pa + beta[:, None] * (pb - pa)
+        lo = list((1 - beta) * bounds[j][0] + beta * bounds[j + 1][0])
+        hi = list((1 - beta) * bounds[j][1] + beta * bounds[j + 1][1])
+        start = g.s
+        g.add(pts, lo, hi, min(lanes[j].getSpeed(), lanes[j + 1].getSpeed()))
+        g.piece("change", lanes[j].getID(), start)
+        f = fs[-1]
+    last = shapes[-1]
+    start = g.s
+    g.add(last.points[last.s > f * last.length], *bounds[-1], lanes[-1].getSpeed())
+    g.piece("lane", lanes[-1].getID(), start)
+
+
+def _junction(g: LaneGeometry, net, conn, b_from: tuple[float, float],
+              b_to: tuple[float, float]) -> None:
+    """The connection's internal lanes; the corridor there spans both ends' corridors."""
+    lo, hi = min(b_from[0], b_to[0]), max(b_from[1], b_to[1])
+    via = conn.getViaLaneID()
+    while via:
+        vlane = net.getLane(via)
+        start = g.s
+        g.add(vlane.getShape(), lo, hi, vlane.getSpeed())
+        g.piece("internal", via, start)
+        nxt = vlane.getOutgoing()
+        via = nxt[0].getViaLaneID() if nxt else ""

@@ -1,0 +1,196 @@
+"""Routes that follow the network's lanes, on networks built by SUMO's tools: the lanes that
+connect, smooth lane changes (never a step), merges off an acceleration lane before it ends, the
+corridor along the lane actually driven, and the speed profile along the route."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sumo_cfs.config import ScenarioConfig
+from sumo_cfs.planning.reference import Path as RefPath
+from sumo_cfs.scenarios import lanes
+from sumo_cfs.scenarios.routes import lane_route, read_net
+
+pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
+
+CFG = ScenarioConfig.model_validate({"controlled": {"id_prefix": "x"}})
+CHANGE_DEG_PER_M = 10.0  # a lane change's heading change per metre at most (L >= 15 m: 4 deg/m)
+
+
+def routes_of(net, n: int) -> list[list]:
+    """Every route of ``n`` edges without turnarounds or repeated edges."""
+    out = []
+    for e in net.getEdges():
+        if e.isSpecial():
+            continue
+        stack = [[e]]
+        while stack:
+            r = stack.pop()
+            if len(r) == n:
+                out.append(r)
+                continue
+            for nxt, conns in r[-1].getOutgoing().items():
+                if nxt not in r and not any(c.getDirection() in "tT" for c in conns):
+                    stack.append([*r, nxt])
+    return out
+
+
+def heading_per_metre(points: np.ndarray) -> np.ndarray:
+    """|heading change| [deg] between consecutive 1 m steps along a polyline."""
+    path = RefPath(points, extend=False)
+    pts = path.at(np.arange(0.0, path.length, 1.0))[0]
+    d = np.diff(pts, axis=0)
+    return np.degrees(np.abs(np.diff(np.unwrap(np.arctan2(d[:, 1], d[:, 0])))))
+
+
+def check_no_step(net, edges: list, start: int) -> lanes.LaneGeometry:
+    """The reference along ``edges`` from lane ``start``: on each lane or internal lane it lies on
+    that lane's centreline; lane changes are dense, gentle and end on the next lane."""
+    plan = lanes.lane_sequence(edges, start, None)
+    geo = lanes.build(net, edges, plan, 1.0, lambda lane: max(15.0, 3 * lane.getSpeed()), 15.0)
+    pts = np.array(geo.points)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    assert geo.pieces[0][2] == 0.0 and geo.pieces[-1][3] == pytest.approx(s[-1])
+    for (kind, lane_id, a, b), nxt in zip(geo.pieces, [*geo.pieces[1:], None], strict=True):
+        assert nxt is None or nxt[2] == b  # the pieces abut
+        inside = pts[(s >= a - 1e-9) & (s <= b + 1e-9)]
+        lane = RefPath(np.asarray(net.getLane(lane_id).getShape()), extend=False)
+        if kind != "change":  # on the lane driven: on its centreline
+            assert np.abs(lane.project(inside)[1]).max() < 1e-6, (kind, lane_id)
+            continue
+        assert np.hypot(*np.diff(inside, axis=0).T).max() <= 1.5
+        assert heading_per_metre(inside).max() <= CHANGE_DEG_PER_M
+        target = RefPath(np.asarray(net.getLane(nxt[1]).getShape()), extend=False)
+        assert abs(target.project(inside[-1:])[1][0]) < 1e-6  # it ends on the next lane
+        offset = np.abs(lane.project(inside)[1])
+        assert offset[0] < 1e-6 and np.all(np.diff(offset) > -1e-6)  # a monotone blend
+    return geo
+
+
+@pytest.mark.parametrize("name", ["grid", "grid_tls", "rand", "motorway"])
+def test_every_short_route_follows_connected_lanes_without_a_step(foreign_nets, name):
+    net = read_net(foreign_nets[name])
+    checked = changes = 0
+    for n in (2, 3, 4):
+        for edges in routes_of(net, n)[:: 1 if name != "rand" else 7]:
+            for start in range(edges[0].getLaneNumber()):
+                geo = check_no_step(net, edges, start)
+                checked += 1
+                changes += sum(p[0] == "change" for p in geo.pieces)
+    # turns, the acceleration lane and the lane drop need lane changes on these networks
+    assert (checked, changes) >= ((17, 7) if name == "motorway" else (50, 10))
+
+
+def test_a_left_turn_changes_lanes_before_the_junction(foreign_nets):
+    """On netgenerate's grid only the left lane turns left: from the right lane the reference
+    changes to it on the approach, and the old 3.2 m sideways step at the stop line is gone."""
+    net = read_net(foreign_nets["grid"])
+    edges = [net.getEdge("A1B1"), net.getEdge("B1B2")]
+    geo = check_no_step(net, edges, 0)
+    kinds = [(k, lane) for k, lane, _, _ in geo.pieces]
+    assert kinds[:3] == [("lane", "A1B1_0"), ("change", "A1B1_0"), ("lane", "A1B1_1")]
+    assert kinds[3][0] == "internal" and kinds[-1] == ("lane", "B1B2_1")
+    assert heading_per_metre(np.array(geo.points)).max() < 30.0  # the turn's own vertices
+
+
+def test_an_acceleration_lane_merge_finishes_before_the_lane_ends(foreign_nets):
+    net = read_net(foreign_nets["motorway"])
+    edges = [net.getEdge(e) for e in ("ramp", "main2", "main3")]
+    geo = check_no_step(net, edges, 0)
+    change = [p for p in geo.pieces if p[0] == "change"]
+    assert [p[1] for p in change] == ["main2_0"]
+    accel = net.getLane("main2_0")
+    start = next(p[2] for p in geo.pieces if p[1] == "main2_0")
+    assert change[0][3] - start <= accel.getLength() - lanes.END_MARGIN + 1e-6
+    # ... on a lane that continues: the next pieces are main2_1, a junction, main3_0
+    after = [p[1] for p in geo.pieces[geo.pieces.index(change[0]) + 1:]]
+    assert after[0] == "main2_1" and after[-1] == "main3_0"
+
+
+def test_a_short_edge_compresses_the_change_but_never_below_the_minimum(foreign_nets):
+    """At 33 m/s the nominal change is 100 m; with 250 m of acceleration lane it fits. Asked for
+    300 m it is compressed into the lane's room, and with the edge too short for the minimum,
+    into the whole room, which still leaves a gentle blend on the 264 m lane."""
+    net = read_net(foreign_nets["motorway"])
+    edges = [net.getEdge(e) for e in ("main2", "main3")]
+    plan = lanes.lane_sequence(edges, 0, None)
+    for nominal, expect in ((100.0, 100.0), (300.0, 264.0 - lanes.END_MARGIN)):
+        geo = lanes.build(net, edges, plan, 1.0, lambda lane, n=nominal: n, 15.0)
+        (_, _, a, b), = [p for p in geo.pieces if p[0] == "change"]
+        assert b - a == pytest.approx(expect, abs=1.0)
+    assert lanes._lengths([40.0, 40.0], 50.0, 15.0) == pytest.approx([25.0, 25.0], abs=1e-6)
+    assert lanes._lengths([40.0, 20.0], 50.0, 15.0) == pytest.approx([33.33, 16.67], abs=0.01)
+    assert lanes._lengths([40.0, 40.0], 20.0, 15.0) == [10.0, 10.0]  # the whole room, shared
+
+
+def test_a_lane_drop_keeps_the_lane_that_continues(foreign_nets):
+    net = read_net(foreign_nets["motorway"])
+    edges = [net.getEdge(e) for e in ("main3", "main4")]
+    (keep, _), _ = lanes.lane_sequence(edges, 0, None)
+    assert keep == [0]  # the continuing lane: no change
+    (drop, conn), _ = lanes.lane_sequence(edges, 1, None)
+    assert drop == [1, 0] and conn.getToLane().getID() == "main4_0"
+    check_no_step(net, edges, 1)
+
+
+def test_a_preferred_lane_is_taken_where_it_connects(foreign_nets):
+    net = read_net(foreign_nets["motorway"])
+    edges = [net.getEdge(e) for e in ("main1", "main2", "main3", "main4")]
+    seq = [s for s, _ in lanes.lane_sequence(edges, 0, 1)]
+    # main1: change to lane 1; main2: lane 2 comes next (no change needed, 1 is not the
+    # continuation but connects); the drop forces lane 0 on main3
+    assert seq[0] == [0, 1] and seq[1] == [2, 1] and seq[2] == [0] and seq[3] == [0]
+
+
+def test_the_corridor_follows_the_lane_driven(foreign_nets):
+    """Road bounds along a route that changes lanes and edges: at each point the corridor spans
+    the road of the edge it is on, around the lane actually driven."""
+    net = read_net(foreign_nets["motorway"])
+    edges = [net.getEdge(e) for e in ("ramp", "main2", "main3")]
+    route = lane_route(net, edges, 0, None, CFG, 30.0, True)
+    w = CFG.planner.w
+    assert route.bounds_profile is not None
+    path = route.path
+    s = np.array([100.0, 240.0 + 120.0, path.length - 100.0])  # on the ramp, main2, main3
+    pts, tangent = path.at(s)
+    lo, hi = route.bounds_at(s)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    right, left = pts + normal * (lo - w)[:, None], pts + normal * (hi + w)[:, None]
+    for k, edge in enumerate(("ramp", "main2", "main3")):
+        e = net.getEdge(edge)
+        lanes_y = [ln.getShape()[0][1] for ln in e.getLanes()]
+        half = e.getLane(0).getWidth() / 2
+        if edge != "ramp":  # straight, along x: the corridor is the road's edges
+            assert right[k][1] == pytest.approx(min(lanes_y) - half, abs=1e-6)
+            assert left[k][1] == pytest.approx(max(lanes_y) + half, abs=1e-6)
+        else:  # one lane: its own edges
+            assert hi[k] - lo[k] + 2 * w == pytest.approx(2 * half)
+
+
+def test_the_speed_profile_respects_lane_limits_and_the_curvature_cap(foreign_nets):
+    net = read_net(foreign_nets["grid"])
+    edges = [net.getEdge("A1B1"), net.getEdge("B1B2")]
+    route = lane_route(net, edges, 1, None, CFG, 20.0, True)
+    grid, v = route.path.profile
+    limit = max(ln.getSpeed() for e in edges for ln in e.getLanes())
+    assert v.max() <= limit + 1e-9 and v[0] == pytest.approx(limit)  # 13.89 on the edges
+    turn = net.getLane(lanes.lane_sequence(edges, 1, None)[0][1].getViaLaneID())
+    shape = np.asarray(turn.getShape())
+    s_turn = route.path.project(shape)[0]
+    mid = float(np.mean(s_turn[[0, -1]]))
+    kappa = (math.pi / 2) / turn.getLength()  # a quarter circle's mean curvature
+    v_mid = float(np.interp(mid, grid, v))
+    assert v_mid <= 1.1 * math.sqrt(CFG.sim.a_lat_max / kappa) < turn.getSpeed()
+    # the ramp down to it needs at most the comfortable deceleration
+    dv2 = np.diff(v**2) / np.diff(grid)
+    assert dv2.min() >= -2 * CFG.sim.decel_comfort - 1e-6
+    # a slower lane ahead (the motorway's lane drop to 27.78 m/s) is reached at that speed
+    mnet = read_net(foreign_nets["motorway"])
+    medges = [mnet.getEdge(e) for e in ("main3", "main4")]
+    mroute = lane_route(mnet, medges, 0, None, CFG, 40.0, True)
+    grid, v = mroute.path.profile
+    s4 = mroute.path.project(np.asarray(mnet.getLane("main4_0").getShape()[:1]))[0][0]
+    assert np.all(v[grid >= s4 + 1] <= 27.78 + 1e-9) and v[0] == pytest.approx(33.33)
