@@ -26,7 +26,7 @@ END_MARGIN = 5.0  # a lane change completes this far before its lane ends, where
 SAMPLE = 1.0  # spacing of the points of a lane change [m]
 
 
-class NotConnected(Exception):
+class NotConnectedError(Exception):
     """Two consecutive edges of a route with no connection between them."""
 
 
@@ -37,9 +37,9 @@ class LaneGeometry:
     ``speed`` is the speed limit of the segment ending at each point. ``lo``/``hi`` are the road's
     right and left edges as offsets from the path (left positive) at arc lengths ``bound_s``: per
     piece, so where pieces meet an arc length appears twice (the corridor changes there, not
-    across the next segment). ``exits``: the first point of every edge after the first. ``pieces`` (kind, lane id, start, end) in arc
-    length: ``lane`` on a lane's centreline, ``change`` a lane change from that lane, ``internal``
-    a junction's internal lane.
+    across the next segment). ``exits``: the first point of every edge after the first.
+    ``pieces`` (kind, lane id, start, end) in arc length: ``lane`` on a lane's centreline,
+    ``change`` a lane change from that lane, ``internal`` a junction's internal lane.
     """
 
     points: list[tuple[float, float]] = field(default_factory=list)
@@ -99,7 +99,7 @@ def lane_sequence(edges: list, start: int, preferred: int | None,
     for k, e in enumerate(edges):
         good = onward[k]
         if not good:
-            raise NotConnected(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
+            raise NotConnectedError(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
         if preferred is not None and preferred in good:
             want = preferred
         elif cur in good:

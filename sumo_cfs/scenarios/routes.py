@@ -80,7 +80,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
 
     try:
         plan = lanes.lane_sequence(edges, start, preferred)
-    except lanes.NotConnected as exc:
+    except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
     geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start)
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
