@@ -61,9 +61,9 @@ def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
         if turn > limits.max_heading_change:
             return f"heading change {math.degrees(turn):.0f} deg"
     if route is not None and route.lateral_bounds is not None:
-        lo, hi = route.lateral_bounds
-        offsets = route.path.project(pts)[1]
-        outside = max(lo - float(offsets.min()), float(offsets.max()) - hi)
+        along, offsets = route.path.project(pts)
+        lo, hi = route.bounds_at(along)
+        outside = float(np.max(np.maximum(lo - offsets, offsets - hi)))
         if outside > limits.road_margin:
             return f"off road {outside:.1f} m"
     return None
