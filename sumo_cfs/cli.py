@@ -73,17 +73,30 @@ def _fail(message: str) -> None:
     raise SystemExit(2)
 
 
-def _load(config: Path, overrides: dict | None = None):
+def _load(config: Path, overrides: dict | None = None, steps: int | None = None):
+    """The config, its network and its configured vehicles, after every check that needs no SUMO
+    (:func:`sumo_cfs.scenarios.checks.check_scenario`); bad input exits with one line."""
     from .config import ConfigError, load
+    from .scenarios.checks import check_scenario
+    from .scenarios.routes import ScenarioError
 
     try:
-        return load(config, overrides or None)
+        cfg, net = load(config, overrides or None)
+        specs = check_scenario(cfg, config, net)
     except ConfigError as exc:
         _fail(str(exc))
+    except ScenarioError as exc:
+        _fail(f"{config}: {exc}")
+    total = int(round(cfg.sim.duration / cfg.sim.T_r))
+    if steps is not None and steps > total:
+        _fail(f"{config}: --steps {steps}: more than the {total} steps of sim.duration "
+              f"({cfg.sim.duration:g} s at T_r = {cfg.sim.T_r:g} s)")
+    return cfg, net, specs
 
 
 def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
-    """``--set KEY=VALUE`` (the value read as YAML) and ``--seed`` (applied last) as overrides."""
+    """``--set KEY=VALUE`` (the value read as YAML) and ``--seed`` (applied last) as overrides,
+    validated with the config (``sim.seed`` included)."""
     import yaml
 
     out: dict = {}
@@ -103,17 +116,17 @@ def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
 @main.command("validate")
 @click.argument("config", type=click.Path(path_type=Path))
 def validate(config: Path) -> None:
-    """Check CONFIG (keys, types, ranges, files) and the vehicles' placement on the network; a
-    sweep file (one with a ``base``) is checked run by run."""
-    import yaml
-
-    from .scenarios.routes import ScenarioError, build_vehicles
+    """Check CONFIG without starting SUMO: keys, types and ranges, files, the network and the
+    demand files (well-formed, their edges on the network, something for ``controlled`` to
+    select), the vehicles' placement and that their initial footprints are apart. A sweep file
+    (one with a ``base``) is checked run by run."""
+    from .config import ConfigError, read_mapping
 
     try:
-        raw = yaml.safe_load(config.read_text())
-    except (OSError, yaml.YAMLError):
-        raw = None  # _load reports it
-    if isinstance(raw, dict) and "base" in raw:
+        _, raw = read_mapping(config)
+    except ConfigError as exc:
+        _fail(str(exc))
+    if "base" in raw:
         from .batch.sweep import SweepError, load_sweep
 
         try:
@@ -122,14 +135,10 @@ def validate(config: Path) -> None:
             _fail(str(exc))
         click.echo(f"{config}: ok (a sweep of {len(sweep.runs)} runs of {sweep.base.name})")
         return
-    cfg, net = _load(config)
-    try:
-        build_vehicles(cfg, net)
-    except ScenarioError as exc:
-        _fail(f"{config}: {exc}")
+    cfg, net, specs = _load(config)
     chosen = (" + SUMO's vehicles selected by controlled" if cfg.controlled
               else " + the cav share of the traffic" if cfg.traffic else "")
-    click.echo(f"{config}: ok ({len(cfg.vehicles)} controlled vehicles{chosen} on {net.name})")
+    click.echo(f"{config}: ok ({len(specs)} controlled vehicles{chosen} on {net.name})")
 
 
 @main.command("run")
@@ -137,8 +146,9 @@ def validate(config: Path) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Output folder [default: results/<config name>/].")
 @click.option("--gui", is_flag=True, help="Watch in sumo-gui (through TraCI).")
-@click.option("--seed", type=click.IntRange(0), default=None, help="Override sim.seed.")
-@click.option("--steps", type=click.IntRange(1), default=None, help="Run this many steps only.")
+@click.option("--seed", type=int, default=None, help="Override sim.seed (0 to 2^31 - 1).")
+@click.option("--steps", type=click.IntRange(1), default=None,
+              help="Run this many steps only (at most those of sim.duration).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Override a dotted config key (the value is YAML), e.g. --set sim.duration=20; "
                    "repeatable.")
@@ -154,7 +164,7 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
     from .sim.cosim import run
     from .sim.session import SumoError
 
-    cfg, net = _load(config, _overrides(sets, seed))
+    cfg, net, _ = _load(config, _overrides(sets, seed), steps)
     out = out or Path("results") / (cfg.name or config.stem)
     bar = tqdm(total=steps or int(round(cfg.sim.duration / cfg.sim.T_r)), unit="step",
                disable=quiet or not sys.stderr.isatty(), desc=cfg.name, leave=False)

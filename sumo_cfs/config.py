@@ -1,14 +1,15 @@
 """Run configuration: YAML parsed and validated once, at the edge, into typed objects.
 
 Every error names the file and the key and says what is expected; ``ConfigError`` carries that one
-line, and the CLI prints it and exits with status 2.
+line, and the CLI prints it and exits with status 2. Every number must be finite and within a
+physical range (the constrained types below; the README's config table lists them).
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -20,25 +21,50 @@ class ConfigError(Exception):
     """A configuration problem, as one line naming the file and the key."""
 
 
+class AtKeyError(ValueError):
+    """A cross-field check's failure, naming the key (relative to the model) that it is about."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(message)
+        self.key = key
+
+
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-PosFloat = Annotated[float, Field(gt=0)]
+def _range(lo: float, hi: float, *, open_lo: bool = True) -> Any:
+    """A finite float in (lo, hi] (or [lo, hi] with ``open_lo=False``)."""
+    lower = {"gt": lo} if open_lo else {"ge": lo}
+    return Annotated[float, Field(**lower, le=hi, allow_inf_nan=False)]
+
+
+MAX_STEPS = 10_000_000  # duration / T_r at most: a run must end
+MAX_SEED = 2**31 - 1  # SUMO's --seed is a signed 32-bit int
+MIN_STEP = 0.001  # SUMO's smallest step length and its time resolution [s]
+
+PosFloat = _range(0, 1e6)  # a positive weight or tolerance
+Weight = _range(0, 1e6, open_lo=False)
+Speed = _range(0, 100)  # [m/s]: 360 km/h
+Length = _range(0, 50)  # a vehicle's dimension or a margin [m]
+Radius = _range(0, 10_000)  # a search radius [m]
+Seconds = _range(0, 3600)  # a time constant [s]
+Coord = _range(-1e6, 1e6, open_lo=False)  # a position [m]
+Share = _range(0, 1, open_lo=False)
 
 
 class MccfsConfig(_Strict):
     """The centralized baseline's CFS loop, iterated to convergence at every replanning."""
 
-    tol: PosFloat = 1e-3  # stop when no plan point moves more than this [m]
+    tol: _range(0, 10) = 1e-3  # stop when no plan point moves more than this [m]
     max_iter: Annotated[int, Field(ge=1, le=1000)] = 50  # CFS iterations per replanning at most
 
 
 class OrcaConfig(_Strict):
     """The RVO baseline (ORCA); its discs keep centres ``r + sqrt(l^2 + w^2)`` apart."""
 
-    time_horizon: PosFloat = 2.0  # tau: velocities collision-free for this long [s]
-    lookahead: PosFloat = 1.0  # preferred velocity aims this far ahead on the reference [s]
+    time_horizon: _range(0, 60) = 2.0  # tau: velocities collision-free for this long [s]
+    lookahead: _range(0, 60) = 1.0  # preferred velocity aims this far ahead on the reference [s]
 
 
 class PlannerConfig(_Strict):
@@ -52,31 +78,31 @@ class PlannerConfig(_Strict):
     mccfs: MccfsConfig = MccfsConfig()
     orca: OrcaConfig = OrcaConfig()
     H: Annotated[int, Field(ge=3, le=200)] = 20
-    T_s: PosFloat = 0.1
+    T_s: Annotated[float, Field(ge=MIN_STEP, le=2.0, allow_inf_nan=False)] = 0.1
     c_o: PosFloat = 2.0
-    c_a: Annotated[float, Field(ge=0)] = 11.0
+    c_a: Weight = 11.0
     c_s: PosFloat = 50.0
-    r: PosFloat = 3.0
-    l: PosFloat = 1.9
-    w: PosFloat = 1.0
+    r: _range(0, 20) = 3.0
+    l: _range(0, 25) = 1.9
+    w: _range(0, 5) = 1.0
     n: Annotated[int, Field(ge=1)] = 5
-    epsilon_1: Annotated[float, Field(ge=0)] = 0.01
-    epsilon_2: Annotated[float, Field(ge=0)] = 0.2
-    deadlock_gain: Annotated[float, Field(ge=0)] = 0.5
-    deadlock_margin: Annotated[float, Field(ge=0)] = 3.0
+    epsilon_1: _range(0, 100, open_lo=False) = 0.01
+    epsilon_2: _range(0, 100, open_lo=False) = 0.2
+    deadlock_gain: _range(0, 10, open_lo=False) = 0.5
+    deadlock_margin: _range(0, 100, open_lo=False) = 3.0
     max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
-    cfs_tol: PosFloat = 1e-3
-    sensing_radius: PosFloat | None = None
+    cfs_tol: _range(0, 10) = 1e-3
+    sensing_radius: Radius | None = None
     max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
     update_order: Literal["sequential", "synchronous"] = "sequential"
-    time_gap: Annotated[float, Field(ge=0)] = 0.0  # [s], see PlannerParams; 0: the paper's margin
+    time_gap: _range(0, 10, open_lo=False) = 0.0  # [s], see PlannerParams; 0: the paper's margin
     ignore_behind: bool = False  # see PlannerParams; off: the paper
     mutual_margin: bool = False
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
         if self.n > self.H:
-            raise ValueError(f"n = {self.n} must not exceed the horizon H = {self.H}")
+            raise AtKeyError("n", f"n = {self.n} must not exceed the horizon H = {self.H}")
         return self
 
     def params(self, T_r: float) -> PlannerParams:
@@ -88,38 +114,55 @@ class PlannerConfig(_Strict):
 class SimConfig(_Strict):
     """Simulation settings. Times in seconds."""
 
-    duration: PosFloat = 10.0
-    T_r: PosFloat = 0.1  # replanning period = SUMO's step length
-    seed: Annotated[int, Field(ge=0)] = 0
+    duration: _range(0, 1e6) = 10.0
+    T_r: Annotated[float, Field(ge=MIN_STEP, le=10.0, allow_inf_nan=False)] = 0.1  # = SUMO's step
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     tracking: Literal["ideal", "controller"] = "ideal"
     controller: Literal["pursuit", "path"] = "pursuit"  # which low-level tracking controller
-    wheelbase: PosFloat = 2.7  # [m], bicycle model under the tracking controller
-    lateral_resolution: PosFloat | None = None  # SUMO's sublane model; None = off
+    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7  # [m], bicycle model
+    lateral_resolution: Annotated[float, Field(ge=0.01, le=10, allow_inf_nan=False)] | None = None
+    # (SUMO's sublane model; None = off)
     road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
     lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
     deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
-    collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
+    collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
-    perception_radius: Annotated[float, Field(ge=0)] = 60.0
+    perception_radius: _range(0, 10_000, open_lo=False) = 60.0
+
+    @field_validator("T_r")
+    @classmethod
+    def _whole_ms(cls, T_r: float) -> float:
+        if abs(T_r / MIN_STEP - round(T_r / MIN_STEP)) > 1e-6:
+            raise ValueError(f"must be a multiple of {MIN_STEP} s (SUMO's time resolution)")
+        return T_r
+
+    @model_validator(mode="after")
+    def _steps(self) -> SimConfig:
+        if self.duration < self.T_r:
+            raise AtKeyError("duration", f"{self.duration:g} s is shorter than one step T_r = {self.T_r:g} s")
+        if self.duration / self.T_r > MAX_STEPS:
+            raise AtKeyError("duration", f"{self.duration:g} s at T_r = {self.T_r:g} s is "
+                        f"{self.duration / self.T_r:.3g} steps, more than {MAX_STEPS:.0e}")
+        return self
 
 
 class VehicleConfig(_Strict):
     """A controlled vehicle of a bundled scenario. Positions are the vehicle's centre [m]."""
 
     id: str
-    x: float
-    y: float
-    speed: Annotated[float, Field(ge=0)] = 10.0  # initial speed [m/s]
-    v_des: PosFloat | None = None  # desired speed [m/s]; default: the initial speed
-    heading_deg: float | None = None  # [deg, counter-clockwise from +x]; default: along its path
+    x: Coord
+    y: Coord
+    speed: _range(0, 100, open_lo=False) = 10.0  # initial speed [m/s]
+    v_des: Speed | None = None  # desired speed [m/s]; default: the initial speed
+    heading_deg: _range(-360, 360, open_lo=False) | None = None  # [deg, ccw from +x]; default: along its path
     target_lane: Annotated[int, Field(ge=0)] | None = None  # SUMO lane index to drive on
     route: list[str] | None = None  # SUMO edges; default: the edge it starts on
-    goal: tuple[float, float] | None = None  # free space: drive straight to this point
+    goal: tuple[Coord, Coord] | None = None  # free space: drive straight to this point
 
     @model_validator(mode="after")
     def _one_reference(self) -> VehicleConfig:
         if self.goal is not None and (self.target_lane is not None or self.route is not None):
-            raise ValueError("give either goal (free space) or target_lane/route, not both")
+            raise AtKeyError("goal", "give either goal (free space) or target_lane/route, not both")
         return self
 
 
@@ -130,7 +173,7 @@ class ControlSelector(_Strict):
     id_prefix: str | None = None  # by id prefix
     ids: list[str] = []  # a listed set of ids
     target_lane: Annotated[int, Field(ge=0)] | None = None  # lane index; default: its own lane
-    v_des: PosFloat | None = None  # desired speed [m/s]; default: its lane's speed limit
+    v_des: Speed | None = None  # desired speed [m/s]; default: its lane's speed limit
 
     @model_validator(mode="after")
     def _selects_something(self) -> ControlSelector:
@@ -147,15 +190,15 @@ class VTypeSpec(_Strict):
     """One vType of the background mix (SUMO's vType attributes, SI units)."""
 
     id: str
-    share: Annotated[float, Field(gt=0)]  # relative share of the background departures
+    share: _range(0, 1e6)  # relative share of the background departures
     vClass: str = "passenger"
-    length: PosFloat = 4.5  # [m]
-    width: PosFloat = 1.8  # [m]
-    max_speed: PosFloat = 33.33  # [m/s]
-    accel: PosFloat = 2.6  # [m/s^2]
-    decel: PosFloat = 4.5  # [m/s^2]
-    sigma: Annotated[float, Field(ge=0, le=1)] = 0.5  # Krauss driver imperfection
-    speed_dev: Annotated[float, Field(ge=0)] = 0.1  # spread of the desired speed factor
+    length: Length = 4.5  # [m]
+    width: _range(0, 10) = 1.8  # [m]
+    max_speed: Speed = 33.33  # [m/s]
+    accel: _range(0, 50) = 2.6  # [m/s^2]
+    decel: _range(0, 50) = 4.5  # [m/s^2]
+    sigma: Share = 0.5  # Krauss driver imperfection
+    speed_dev: Share = 0.1  # spread of the desired speed factor
 
 
 class TrafficConfig(_Strict):
@@ -167,16 +210,22 @@ class TrafficConfig(_Strict):
     decide, so a seed gives the same departures for every planner.
     """
 
-    demand: PosFloat
-    penetration: Annotated[float, Field(ge=0, le=1)] = 0.2
-    warmup: Annotated[float, Field(ge=0)] = 0.0  # metrics count from this time on [s]
-    v_des: PosFloat = 30.0  # the controlled vehicles' desired speed [m/s]
+    demand: _range(0, 10_000)  # [veh/h]
+    penetration: Share = 0.2
+    warmup: _range(0, 1e6, open_lo=False) = 0.0  # metrics count from this time on [s]
+    v_des: Speed = 30.0  # the controlled vehicles' desired speed [m/s]
     mix: list[VTypeSpec] = [VTypeSpec(id="car", share=0.9),
                             VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
                                       max_speed=25.0, accel=1.3, decel=4.0)]
-    turning: tuple[float, float, float] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
+    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
     ssm: bool = True  # SUMO's SSM device on every vehicle, for near misses
-    ttc_threshold: PosFloat = 1.5  # a near miss: time-to-collision below this [s]
+    ttc_threshold: _range(0, 60) = 1.5  # a near miss: time-to-collision below this [s]
+
+    @model_validator(mode="after")
+    def _some_turn(self) -> TrafficConfig:
+        if sum(self.turning) <= 0:
+            raise AtKeyError("turning", "the right, straight and left shares must not all be 0")
+        return self
 
 
 class OutputConfig(_Strict):
@@ -210,27 +259,32 @@ class ScenarioConfig(_Strict):
         if not self.vehicles and self.controlled is None and self.traffic is None:
             raise ValueError("nothing to control: give vehicles, traffic, or controlled with a "
                              "sumocfg or route_files")
+        if self.controlled is not None and not self.sumocfg and not self.route_files:
+            raise AtKeyError("controlled", "selects vehicles of your own scenario's demand, but there is "
+                        "no sumocfg or route_files")
         if self.traffic is not None:
             if self.network not in ("highway", "intersection") or self.sumocfg:
-                raise ValueError("traffic: flows are built for the bundled highway and intersection "
-                                 "networks; on your own scenario give its route files and controlled")
+                raise AtKeyError("traffic", "flows are built for the bundled highway and intersection "
+                            "networks; on your own scenario give its route files and controlled")
             if self.controlled is not None:
-                raise ValueError("give traffic (whose cav vehicles are controlled) or controlled, not both")
+                raise AtKeyError("controlled", "give traffic (whose cav vehicles are controlled) or "
+                            "controlled, not both")
         if self.planner.kind == "sumo":
             free = [i for i, v in enumerate(self.vehicles) if v.goal is not None]
             if free:
-                raise ValueError(f"planner sumo: SUMO drives vehicles on lanes only, but "
-                                 f"vehicles[{free[0]}] has a goal in free space")
+                raise AtKeyError(f"vehicles.{free[0]}.goal", "planner sumo: SUMO drives vehicles on "
+                            "lanes only, not to a goal in free space")
         ids = [v.id for v in self.vehicles]
         dup = sorted({i for i in ids if ids.count(i) > 1})
         if dup:
-            raise ValueError(f"vehicle ids must be unique, repeated: {', '.join(dup)}")
+            raise AtKeyError("vehicles", f"vehicle ids must be unique, repeated: {', '.join(dup)}")
         return self
 
 
 def _key(loc: tuple) -> str:
     out = ""
     for part in loc:
+        part = int(part) if isinstance(part, str) and part.isdigit() else part
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
     return out or "(top level)"
 
@@ -244,46 +298,128 @@ def _message(err: dict) -> str:
     return msg.removeprefix("Value error, ")
 
 
+def _shown(value: object, limit: int = 60) -> str:
+    """``value`` for an error line: a scalar's repr, abbreviated; nothing for a mapping or list."""
+    if isinstance(value, dict | list | tuple):
+        return ""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+class _DuplicateKey(yaml.MarkedYAMLError):
+    """A mapping that repeats a key (PyYAML's safe loader keeps the last one silently)."""
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """The safe loader, refusing a repeated key in any mapping."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                first = seen.get(key)
+            except TypeError:
+                continue  # an unhashable key: the safe loader reports it
+            if first is not None:
+                raise _DuplicateKey(problem=f"{key}: duplicate key (first on line {first + 1})",
+                                    problem_mark=key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep)
 def read_mapping(path: Path, error: type[Exception] = ConfigError,
                  what: str = "config") -> tuple[str, dict]:
-    """The YAML file ``path`` as text and as a mapping; any problem raises ``error`` with one line."""
+    """The YAML file ``path`` as text and as a mapping; any problem raises ``error`` with one line.
+
+    A key repeated in any mapping is an error (plain YAML loaders keep the last one silently)."""
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise error(f"{path}: no such {what} file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not a {what} file") from None
     except OSError as exc:
         raise error(f"{path}: cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        line = exc.object[:exc.start].count(b"\n") + 1
+        raise error(f"{path} (line {line}): not UTF-8 text (byte 0x{exc.object[exc.start]:02x})") \
+            from None
     try:
-        raw = yaml.safe_load(text)
+        raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
-        raise error(f"{path}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+        problem = getattr(exc, "problem", None) or exc
+        kind = "" if isinstance(exc, _DuplicateKey) else "not valid YAML: "
+        raise error(f"{path}{where}: {kind}{problem}") from None
     if not isinstance(raw, dict):
         raise error(f"{path}: expected a mapping of keys at the top level")
     return text, raw
 
 
 def validation_line(path: Path, exc: ValidationError) -> str:
-    """A pydantic error as one line: the file, the first key at fault, what is expected."""
+    """A pydantic error as one line: the file, the first key at fault, what is expected, and the
+    offending value when it is a short scalar."""
     err = exc.errors()[0]
     more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-    got = "" if err["type"] in ("missing", "extra_forbidden") else f", got {err['input']!r}"
-    return f"{path}: {_key(err['loc'])}: {_message(err)}{got}{more}"
+    loc = tuple(err["loc"])
+    cause = (err.get("ctx") or {}).get("error")
+    if isinstance(cause, AtKeyError):
+        loc += tuple(cause.key.split("."))
+    shown = "" if err["type"] in ("missing", "extra_forbidden") or isinstance(cause, AtKeyError) \
+        else _shown(err["input"])
+    got = f", got {shown}" if shown else ""
+    return f"{path}: {_key(loc)}: {_message(err)}{got}{more}"
+
+
+def _index(node: list, part: str, where: str) -> int:
+    if not part.isdigit():
+        raise ValueError(f"{where} is a list: give an index, e.g. {where}.0")
+    if int(part) >= len(node):
+        raise ValueError(f"{where} has {len(node)} entries, index {part} is out of range")
+    return int(part)
+
+
+def apply_override(raw: dict, key: str, value: object) -> None:
+    """Set the dotted ``key`` (``sim.duration``, ``vehicles.0.x``) of the raw config to ``value``.
+
+    Missing mappings on the way are created; a list is entered by an index within its range; a
+    path through a plain value raises :class:`ConfigError` (without the file) naming the key."""
+    parts = key.split(".")
+    node: Any = raw
+    try:
+        for depth, part in enumerate(parts):
+            where = ".".join(parts[:depth])
+            if isinstance(node, list):
+                idx: int | str = _index(node, part, where)
+            elif isinstance(node, dict):
+                idx = part
+                if part == "planner" and isinstance(node.get(part), str) and depth < len(parts) - 1:
+                    node[part] = {"kind": node[part]}  # the ``planner: NAME`` shorthand
+            else:
+                raise ValueError(f"{where} is a value ({_shown(node) or type(node).__name__}), "
+                                 "not a mapping")
+            if depth == len(parts) - 1:
+                node[idx] = value
+            elif isinstance(node, dict) and part not in node:
+                node = node[part] = {}
+            else:
+                node = node[idx]
+    except ValueError as exc:
+        raise ConfigError(f"{key}: {exc}") from None
 
 
 def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
-    """Read and validate ``path``; returns the config and the network file it names."""
+    """Read and validate ``path`` with the dotted ``overrides`` applied (see
+    :func:`apply_override`); returns the config and the network file it names."""
     path = Path(path)
     _, raw = read_mapping(path)
     for key, value in (overrides or {}).items():
-        node = raw
-        *parents, leaf = key.split(".")
-        for part in parents:
-            if isinstance(node.get(part), str) and part == "planner":
-                node[part] = {"kind": node[part]}  # the ``planner: NAME`` shorthand
-            node = node.setdefault(part, {})
-        node[leaf] = value
+        try:
+            apply_override(raw, key, value)
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from None
     raw.setdefault("name", path.stem)
     try:
         cfg = ScenarioConfig.model_validate(raw)

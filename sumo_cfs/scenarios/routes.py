@@ -40,7 +40,18 @@ class ControlledSpec:
 
 @lru_cache(maxsize=8)
 def read_net(net_file: Path) -> sumolib.net.Net:
-    return sumolib.net.readNet(str(net_file), withInternal=True)
+    """The network ``net_file`` (cached); one that sumolib cannot read raises :class:`ScenarioError`."""
+    try:
+        return sumolib.net.readNet(str(net_file), withInternal=True)
+    except Exception as exc:  # noqa: BLE001 - sumolib's SAX handler raises anything (KeyError, ...)
+        reason = str(exc).removeprefix(f"{net_file}:") or type(exc).__name__
+        raise ScenarioError(f"{net_file} is not a valid SUMO network: {type(exc).__name__}: "
+                            f"{_short(reason)}") from None
+
+
+def _short(text: str, limit: int = 80) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0):

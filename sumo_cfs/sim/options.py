@@ -34,14 +34,20 @@ completely. With a user's ``.sumocfg`` (``-c``) the options given here override 
 
 from __future__ import annotations
 
+import itertools
 import os
-from collections.abc import Iterable
+import sys
+import tempfile
+import threading
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from sumo_cfs.scenarios.networks import sumo_binary
 
-__all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS"]
+__all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS", "first_error_line", "stderr_captured",
+           "StderrRelay"]
 
 
 def _path(value: Path | str | None) -> Path | None:
@@ -203,3 +209,75 @@ def build_command(opts: SumoOptions) -> list[str]:
         argv += ["--start", "true", "--quit-on-end", "true"]
     argv += list(opts.extra_args)
     return argv
+
+
+# --- SUMO's output at start: its first error as one line ------------------------------------------
+def first_error_line(output: str, fallback: str) -> str:
+    """SUMO's first ``Error:`` line with its indented continuation lines, as one line."""
+    lines = output.splitlines()
+    for k, line in enumerate(lines):
+        if line.startswith("Error:"):
+            parts = [line.removeprefix("Error:").strip()]
+            parts += [c.strip() for c in itertools.takewhile(lambda c: c[:1].isspace(), lines[k + 1:])]
+            return " ".join(p for p in parts if p)
+    return fallback
+
+
+def stderr_captured(call: Callable[[], object], errors: tuple[type[BaseException], ...]) -> tuple[
+        BaseException | None, str]:
+    """Run ``call()`` with file descriptor 2 (where libsumo's SUMO prints) sent to a temporary file;
+    returns its exception among ``errors`` (or None) and what SUMO printed. On success the output
+    (warnings while loading) is passed on to stderr as SUMO printed it."""
+    with tempfile.TemporaryFile() as log:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        os.dup2(log.fileno(), 2)
+        failure: BaseException | None = None
+        try:
+            call()
+        except errors as exc:
+            failure = exc
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        log.seek(0)
+        output = log.read().decode(errors="replace")
+    if failure is None and output:
+        sys.stderr.write(output)
+        sys.stderr.flush()
+    return failure, output
+
+
+class StderrRelay:
+    """A child SUMO's stderr, held back until it has started (its start errors become one line of
+    ours), then passed on to our stderr line by line."""
+
+    def __init__(self, pipe: Any) -> None:
+        self._held: list[str] = []
+        self._passing = False
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._pump, args=(pipe,), daemon=True)
+        self._thread.start()
+
+    def _pump(self, pipe: Any) -> None:
+        for raw in iter(pipe.readline, b""):
+            line = raw.decode(errors="replace")
+            with self._lock:
+                if self._passing:
+                    sys.stderr.write(line)
+                    sys.stderr.flush()
+                else:
+                    self._held.append(line)
+
+    def release(self) -> None:
+        """Pass on what SUMO printed so far, and everything after."""
+        with self._lock:
+            self._passing = True
+            sys.stderr.write("".join(self._held))
+            self._held.clear()
+
+    def held(self, timeout: float = 2.0) -> str:
+        """Everything SUMO printed (once it exited: to its end)."""
+        self._thread.join(timeout)
+        with self._lock:
+            return "".join(self._held)

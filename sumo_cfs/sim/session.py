@@ -41,7 +41,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Literal, NamedTuple, Protocol, runtime_checkable
 
-from sumo_cfs.sim.options import SumoOptions, build_command
+from sumo_cfs.sim.options import (
+    StderrRelay,
+    SumoOptions,
+    build_command,
+    first_error_line,
+    stderr_captured,
+)
 
 __all__ = [
     "SumoError",
@@ -100,13 +106,24 @@ class SumoError(Exception):
         time: simulation time [s] when it failed, if known.
     """
 
-    def __init__(self, message: str, vehicle: str | None = None, time: float | None = None) -> None:
+    def __init__(self, message: str, vehicle: str | None = None, time: float | None = None,
+                 detail: str | None = None) -> None:
         self.vehicle = vehicle
         self.time = time
-        self.detail = message
+        self.detail = detail or message
+        """Everything known: for a failed start, the SUMO command and SUMO's whole output."""
+        if vehicle is None and time is None:  # a start error: SUMO's reason alone
+            super().__init__(message)
+            return
         who = "no vehicle" if vehicle is None else f"vehicle {vehicle!r}"
         when = "time unknown" if time is None else f"t = {time:g} s"
         super().__init__(f"{message} [{who}, {when}]")
+
+
+def _start_error(what: str, exc: BaseException, output: str, command: list[str]) -> SumoError:
+    reason = first_error_line(output, str(exc).strip() or type(exc).__name__)
+    detail = f"{what}: {exc}\ncommand: {' '.join(command)}\nSUMO's output:\n{output}"
+    return SumoError(f"{what}: {reason}", detail=detail)
 
 
 class LibsumoBusyError(RuntimeError):
@@ -426,15 +443,11 @@ class SumoSession:
             )
         errors = (libsumo.TraCIException, libsumo.FatalTraCIError, *_traci_errors())
         command = build_command(opts)
-        try:
-            libsumo.start(command)
-        except errors as exc:
+        failure, output = stderr_captured(lambda: libsumo.start(command), errors)
+        if failure is not None:
             with contextlib.suppress(*errors):  # a failed load can leave libsumo "loaded"
                 libsumo.close()
-            raise SumoError(
-                f"libsumo could not start SUMO ({exc}; SUMO's reason is printed above): "
-                f"{' '.join(command)}"
-            ) from exc
+            raise _start_error("SUMO could not start", failure, output, command) from failure
         session = cls(libsumo, "libsumo", command, errors)
         cls._libsumo_owner = session
         session._time = libsumo.simulation.getTime()
@@ -488,11 +501,13 @@ class SumoSession:
 
                 env["SUMO_HOME"] = sumo.SUMO_HOME
         port = getFreeSocketPort()
-        proc = subprocess.Popen([*command, "--remote-port", str(port)], env=env)
+        proc = subprocess.Popen([*command, "--remote-port", str(port)], env=env,
+                                stderr=subprocess.PIPE)
+        relay = StderrRelay(proc.stderr)
         chatter = io.StringIO()  # traci prints "Retrying in ..." lines while SUMO loads
         try:
             with contextlib.redirect_stdout(chatter):
-                return traci.connect(
+                conn = traci.connect(
                     port=port, numRetries=int(_TRACI_CONNECT_TIMEOUT / _TRACI_CONNECT_POLL),
                     host="localhost", proc=proc, waitBetweenRetries=_TRACI_CONNECT_POLL, label=label,
                 )  # fmt: skip
@@ -500,10 +515,10 @@ class SumoSession:
             if proc.poll() is None:
                 proc.kill()
             proc.wait()
-            raise SumoError(
-                f"could not start SUMO for TraCI (exit code {proc.returncode}; SUMO's reason is "
-                f"printed above): {exc}: {' '.join(command)}"
-            ) from exc
+            raise _start_error(f"SUMO could not start for TraCI (exit code {proc.returncode})",
+                               exc, relay.held(), command) from exc
+        relay.release()
+        return conn
 
     def close(self) -> None:
         """End the simulation (SUMO writes its outputs); safe to call again."""
