@@ -402,9 +402,9 @@ def apply_override(raw: dict, key: str, value: object) -> None:
                                  "not a mapping")
             if depth == len(parts) - 1:
                 node[idx] = value
-            elif isinstance(node, dict) and part not in node:
-                node = node[part] = {}
             else:
+                if isinstance(node, dict) and part not in node:
+                    node[part] = {}
                 node = node[idx]
     except ValueError as exc:
         raise ConfigError(f"{key}: {exc}") from None

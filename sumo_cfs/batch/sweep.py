@@ -255,10 +255,6 @@ def load_sweep(path: str | Path, quick: bool = False, validate: bool = True) -> 
             except ConfigError as exc:
                 where = _attribute(str(exc), origin) or f"run {rid}"
                 raise SweepError(f"{path}: {where}: {exc}") from None
-            except (AttributeError, TypeError):  # a dotted key through a list or a plain value
-                raise SweepError(f"{path}: run {rid}: cannot apply the overrides "
-                                 f"{', '.join(overrides)} to {base}: a dotted key goes through "
-                                 f"something that is not a mapping") from None
             config = cfg.model_dump(mode="json")
         values = {k: _lookup(config, k, own.get(k)) for k in swept}
         runs.append(Run(i, rid, overrides, values, config))

@@ -82,7 +82,8 @@ BAD = {
     "nothing to sweep": ({"fixed": SHORT}, "nothing to sweep", ""),
     "missing base": ({"base": "nope.yaml", "grid": {"sim.seed": [0]}}, "base: no such config file",
                      ""),
-    "through a list": ({"grid": {"vehicles.x": [0]}}, "cannot apply the overrides", ""),
+    "through a list": ({"grid": {"vehicles.x": [0]}}, "grid.vehicles.x: ",
+                       "vehicles.x: vehicles is a list: give an index, e.g. vehicles.0"),
 }
 
 
