@@ -39,7 +39,13 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, ClassVar
 
-from sumo_cfs.sim.options import SumoOptions, build_command
+from sumo_cfs.sim.options import (
+    StderrRelay,
+    SumoOptions,
+    build_command,
+    first_error_line,
+    stderr_captured,
+)
 from sumo_cfs.sim.sumo_api import (
     _STATE_VARS,
     _STEP_VARS,
@@ -104,6 +110,13 @@ __all__ = [
 
 _TRACI_CONNECT_TIMEOUT = 60.0  # s, for SUMO to open its TraCI port
 _TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1 s)
+
+
+def _start_error(what: str, exc: BaseException, output: str, command: list[str]) -> SumoError:
+    """SUMO's first error line as the message; the command and SUMO's whole output as detail."""
+    reason = first_error_line(output, str(exc).strip() or type(exc).__name__)
+    detail = f"{what}: {exc}\ncommand: {' '.join(command)}\nSUMO's output:\n{output}"
+    return SumoError(f"{what}: {reason}", detail=detail)
 
 
 class SumoSession(VehicleControl):
@@ -205,15 +218,11 @@ class SumoSession(VehicleControl):
             )
         errors = (libsumo.TraCIException, libsumo.FatalTraCIError, *_traci_errors())
         command = build_command(opts)
-        try:
-            libsumo.start(command)
-        except errors as exc:
+        failure, output = stderr_captured(lambda: libsumo.start(command), errors)
+        if failure is not None:
             with contextlib.suppress(*errors):  # a failed load can leave libsumo "loaded"
                 libsumo.close()
-            raise SumoError(
-                f"libsumo could not start SUMO ({exc}; SUMO's reason is printed above): "
-                f"{' '.join(command)}"
-            ) from exc
+            raise _start_error("SUMO could not start", failure, output, command) from failure
         session = cls(libsumo, "libsumo", command, errors)
         cls._libsumo_owner = session
         session._time = libsumo.simulation.getTime()
@@ -267,11 +276,13 @@ class SumoSession(VehicleControl):
 
                 env["SUMO_HOME"] = sumo.SUMO_HOME
         port = getFreeSocketPort()
-        proc = subprocess.Popen([*command, "--remote-port", str(port)], env=env)
+        proc = subprocess.Popen([*command, "--remote-port", str(port)], env=env,
+                                stderr=subprocess.PIPE)
+        relay = StderrRelay(proc.stderr)
         chatter = io.StringIO()  # traci prints "Retrying in ..." lines while SUMO loads
         try:
             with contextlib.redirect_stdout(chatter):
-                return traci.connect(
+                conn = traci.connect(
                     port=port, numRetries=int(_TRACI_CONNECT_TIMEOUT / _TRACI_CONNECT_POLL),
                     host="localhost", proc=proc, waitBetweenRetries=_TRACI_CONNECT_POLL, label=label,
                 )  # fmt: skip
@@ -279,10 +290,10 @@ class SumoSession(VehicleControl):
             if proc.poll() is None:
                 proc.kill()
             proc.wait()
-            raise SumoError(
-                f"could not start SUMO for TraCI (exit code {proc.returncode}; SUMO's reason is "
-                f"printed above): {exc}: {' '.join(command)}"
-            ) from exc
+            raise _start_error(f"SUMO could not start for TraCI (exit code {proc.returncode})",
+                               exc, relay.held(), command) from exc
+        relay.release()
+        return conn
 
     def close(self) -> None:
         """End the simulation (SUMO writes its outputs); safe to call again."""

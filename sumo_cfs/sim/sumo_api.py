@@ -48,10 +48,15 @@ class SumoError(Exception):
         time: simulation time [s] when it failed, if known.
     """
 
-    def __init__(self, message: str, vehicle: str | None = None, time: float | None = None) -> None:
+    def __init__(self, message: str, vehicle: str | None = None, time: float | None = None,
+                 detail: str | None = None) -> None:
         self.vehicle = vehicle
         self.time = time
-        self.detail = message
+        self.detail = detail or message
+        """Everything known: for a failed start, the SUMO command and SUMO's whole output."""
+        if vehicle is None and time is None:  # a start error: SUMO's reason alone
+            super().__init__(message)
+            return
         who = "no vehicle" if vehicle is None else f"vehicle {vehicle!r}"
         when = "time unknown" if time is None else f"t = {time:g} s"
         super().__init__(f"{message} [{who}, {when}]")
