@@ -16,7 +16,7 @@ from sumo_cfs.scenarios.routes import lane_route, read_net
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-CFG = ScenarioConfig.model_validate({"controlled": {"id_prefix": "x"}})
+CFG = ScenarioConfig.model_validate({"controlled": {"id_prefix": "x"}, "route_files": ["x.rou.xml"]})
 CHANGE_DEG_PER_M = 10.0  # a lane change's heading change per metre at most (L >= 15 m: 4 deg/m)
 
 
