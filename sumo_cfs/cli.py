@@ -51,6 +51,29 @@ def bench_batch(runs: int | None, quick: bool) -> None:
     run(runs or (4 if quick else 40), quick)
 
 
+@bench.command("networks")
+@click.option("--quick", is_flag=True, help="Short runs (15 s unless --duration says otherwise).")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Simulated seconds per run  [default: 120, 15 with --quick].")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("results/bench_networks"), show_default=True,
+              help="Folder for the scenarios, the runs and the tables (an earlier bench's runs of "
+                   "the same sweep are kept).")
+def bench_networks(quick: bool, duration: float | None, out: Path) -> None:
+    """Five SUMO networks the project did not design, penetration 0.2 / 0.5, cfs-dmpc vs sumo.
+
+    Prints issue 9's criteria per network, penetration and planner (collisions, teleports,
+    stopped vehicles, hand-backs, trips, speed and time loss against the sumo baseline), then one
+    line of JSON; the table also goes to OUT/bench_networks.csv."""
+    from .batch.engine import BatchError
+    from .bench.networks import main as run
+
+    try:
+        run(out, duration, quick)
+    except BatchError as exc:
+        _fail(str(exc))
+
+
 @main.group()
 def networks() -> None:
     """The bundled SUMO networks."""

@@ -3,8 +3,10 @@ step), and travel times and near misses from SUMO's own outputs (tripinfo, SSM d
 
 Definitions, stated once:
 - mean speed: over every vehicle and step from the warm-up on [m/s];
-- throughput: crossings of the measurement cross-sections (line segments) from the warm-up on,
-  per hour of measured time [veh/h];
+- throughput: crossings of the measurement cross-sections (line segments) on a bundled network,
+  or on a user's network entries into the counted edges (a vehicle whose lane moves onto one of
+  them from another edge; one departing there is not counted), from the warm-up on, per hour of
+  measured time [veh/h];
 - stuck: a vehicle slower than :data:`STUCK_SPEED` for more than :data:`STUCK_TIME`;
 - near miss: an SSM conflict whose minimum time-to-collision is below the threshold, one per pair;
 - time loss: SUMO's, of the background vehicles' trips only (see :func:`tripinfo_means`).
@@ -28,8 +30,10 @@ class TrafficMeter:
     """Accumulates the per-step traffic metrics of all vehicles."""
 
     def __init__(self, sections: list[tuple[tuple[float, float], tuple[float, float]]],
-                 warmup: float, T_r: float) -> None:
+                 warmup: float, T_r: float, count_edges: frozenset[str] = frozenset()) -> None:
         self.sections = [(np.asarray(p, float), np.asarray(q, float)) for p, q in sections]
+        self.count_edges = count_edges
+        self._edge: dict[str, str] = {}  # vehicle -> the last edge it was seen on
         self.warmup, self.T_r = warmup, T_r
         self._side: list[dict[str, float]] = [{} for _ in self.sections]
         self._slow_since: dict[str, float] = {}
@@ -74,6 +78,20 @@ class TrafficMeter:
             else:
                 self._slow_since.pop(vid, None)
 
+    def update_edges(self, t: float, ids: list[str], lanes: list[str]) -> None:
+        """Count entries into :attr:`count_edges` from the vehicles' lanes at ``t``."""
+        if not self.count_edges:
+            return
+        measured = t >= self.warmup - 1e-9
+        for vid, lane in zip(ids, lanes, strict=True):
+            if not lane or lane.startswith(":"):
+                continue  # off the road or inside a junction: the last edge stands
+            edge = lane.rsplit("_", 1)[0]
+            before = self._edge.get(vid)
+            if measured and before is not None and before != edge and edge in self.count_edges:
+                self.crossings += 1
+            self._edge[vid] = edge
+
     def stuck_now(self, t: float, present: set[str]) -> int:
         """Vehicles still present and stuck at the end."""
         return sum(1 for v, since in self._slow_since.items() if v in present and t - since > STUCK_TIME)
@@ -85,7 +103,7 @@ class TrafficMeter:
             "mean_speed_controlled": round(self.ctrl_speed_sum / self.ctrl_speed_count, 4)
             if self.ctrl_speed_count else "",
             "throughput_veh_h": round(self.crossings * 3600.0 / span, 2)
-            if self.sections and span > 0 else "",
+            if (self.sections or self.count_edges) and span > 0 else "",
             "vehicles_stuck": len(self.stuck),
         }
 
@@ -122,6 +140,12 @@ def near_misses(path: Path, threshold: float, subjects: set[str]) -> dict:
                 el.clear()
     return {"near_misses": len(pairs),
             "near_misses_controlled": sum(1 for a, b in pairs if a in subjects or b in subjects)}
+
+
+def exit_edges(net) -> frozenset[str]:
+    """A network's exits: the (non-internal) edges with no outgoing connection."""
+    return frozenset(e.getID() for e in net.getEdges(withInternal=False)
+                     if not e.getOutgoing())
 
 
 def sections_for(network: str, net) -> list[tuple[tuple[float, float], tuple[float, float]]]:

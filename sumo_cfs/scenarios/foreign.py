@@ -41,7 +41,7 @@ from pathlib import Path
 
 from .networks import sumo_binary
 
-__all__ = ["NAMES", "CAV", "build", "build_net", "write_demand"]
+__all__ = ["NAMES", "CAV", "SIZES", "build", "build_net", "write_demand", "write_sumocfg"]
 
 CAV = "cav"  # the vType of the vehicles to control
 TRUCK_SHARE = 0.15  # of all departures
@@ -51,6 +51,8 @@ VTYPES = (  # SUMO's defaults but for vClass and the truck's length
     {"id": CAV, "vClass": "passenger"},
     {"id": "truck", "vClass": "truck", "length": repr(TRUCK_LENGTH)},
 )
+# length x width [m] of each vType: SUMO's defaults for the passenger and truck classes, and 12 m
+SIZES = {"car": (5.0, 1.8), CAV: (5.0, 1.8), "truck": (TRUCK_LENGTH, 2.4)}
 DEPART = 'departLane="best" departSpeed="max"'
 NET_SEED = 7  # netgenerate --rand
 

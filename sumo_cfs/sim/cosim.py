@@ -13,6 +13,7 @@ from displacement); SUMO is the world they are written into.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,14 +31,14 @@ from ..planning.params import PlannerParams
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
-from ..results.traffic import TrafficMeter, near_misses, sections_for, tripinfo_means
+from ..results.traffic import TrafficMeter, exit_edges, near_misses, sections_for, tripinfo_means
 from ..results.writer import RunWriter
-from ..scenarios.routes import ControlledSpec, build_vehicles, read_net, take_over_spec
+from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
-from .options import SumoOptions
+from .options import SumoOptions, sumocfg_step_length
 from .session import BackgroundState, SumoSession
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
@@ -59,8 +60,12 @@ class RunSummary:
                    if v["planner"] != "sumo" else ", driven by SUMO")
         return (f"{v['scenario']} [{v['planner']}]: {v['vehicles_controlled']} controlled, "
                 f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
-                f"min distance {v['min_distance']:.2f} m (r = {v['r']}){planned}, "
+                f"min distance {_metres(v['min_distance'])} (r = {v['r']}){planned}, "
                 f"wall {v['wall_s']:.1f} s ({v['real_time_factor']:.1f}x real time)")
+
+
+def _metres(value: float | str) -> str:
+    return "n/a" if value == "" else f"{value:.2f} m"
 
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
@@ -95,7 +100,8 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
         with SumoSession.start(opts, backend=backend) as sumo:
             writer.text("sumo_command.txt", " ".join(sumo.command) + "\n")
             writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
-            loop = _Loop(cfg, net_file, specs, sumo, writer, p)
+            loop = _Loop(cfg, net_file, specs, sumo, writer, p,
+                         sumocfg_step=sumocfg_step_length(sumocfg) if sumocfg else None)
             loop.start()
             t_loop = time.perf_counter()
             for k in range(n_steps):
@@ -122,8 +128,9 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
 
 class _Loop:
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
-                 sumo: SumoSession, writer: RunWriter, p) -> None:
+                 sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
+        self.sumocfg_step = sumocfg_step  # the user's sumocfg's step length, replaced by T_r
         self.n_controlled = len(specs)
         self.taken_over: set[str] = set()
         self.sumo_drives = cfg.planner.kind == "sumo"
@@ -132,7 +139,8 @@ class _Loop:
         self.background: dict[str, BackgroundState] = {}
         self._lanes: dict[str, RefPath] = {}
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
-                                  else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r)
+                                  else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
+                                  self._count_edges() if cfg.controlled else frozenset())
         self.seen_background: set[str] = set()
         self.coord = make_planner(cfg, p)
         # ORCA's agents are holonomic: they move exactly along their new velocity
@@ -162,6 +170,25 @@ class _Loop:
         self._last_pos: dict[str, tuple[float, float]] = {}
         self.t = 0.0
 
+    def _count_edges(self) -> frozenset[str]:
+        """A user's scenario: the edges whose entries are its throughput (``sim.count_edges``, or
+        else the network's exits)."""
+        net = read_net(self.net_file)
+        named = self.cfg.sim.count_edges
+        missing = [e for e in named if not net.hasEdge(e)]
+        if missing:
+            raise ScenarioError(f"sim.count_edges: no edge {missing[0]!r} in {self.net_file.name}")
+        return frozenset(named) if named else exit_edges(net)
+
+    def _step_length_note(self) -> list[tuple]:
+        """The user's sumocfg's own step length, replaced by ``T_r``: a warning and an event."""
+        own, T_r = self.sumocfg_step, self.p.T_r
+        if own is None or math.isclose(own, T_r):
+            return []
+        note = f"the sumocfg's step-length {own:g} s is replaced by sim.T_r = {T_r:g} s"
+        print(f"sumo_cfs: warning: {note}", file=sys.stderr)
+        return [(self.t, "step_length_replaced", "", "", note)]
+
     def start(self) -> None:
         """Insert the controlled vehicles at their start poses; their first step places them."""
         s = self.cfg.planner
@@ -190,7 +217,8 @@ class _Loop:
                 self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
                                capacity=len(specs) - 1)
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
-        events = [(self.t, kind, s.id, "", "") for s in specs] + self._take_over_departed()
+        events = (self._step_length_note() + [(self.t, kind, s.id, "", "") for s in specs]
+                  + self._take_over_departed())
         self._record()
         self.w.rows("events", events)
 
@@ -313,7 +341,7 @@ class _Loop:
     def _record(self) -> list[tuple]:
         """Trajectories of every vehicle at the current time, and the own footprint check."""
         t, s = self.t, self.cfg.planner
-        rows, ids, centres, theta, hl, hw, ctrl = [], [], [], [], [], [], []
+        rows, ids, centres, theta, hl, hw, ctrl, lanes = [], [], [], [], [], [], [], []
         others = {v: o for v, o in self.sumo.background_states().items() if v not in self.states}
         self.background = others
         self.seen_background.update(others)
@@ -326,9 +354,9 @@ class _Loop:
                                                                                      st.y - prev[1])
             self._last_pos[vid] = (st.x, st.y)
             a, delta = self.commands.get(vid, ("", "") if self.sumo_drives else (0.0, 0.0))
+            lanes.append(self.sumo.lane_id(vid))
             if keep != "none":
-                rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, self.sumo.lane_id(vid), a,
-                             delta))
+                rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, lanes[-1], a, delta))
             speeds.append(st.v)
             ids.append(vid)
             centres.append((st.x, st.y))
@@ -340,6 +368,7 @@ class _Loop:
             if keep == "all":
                 rows.append((t, vid, 0, o.x, o.y, o.speed, o.theta, o.lane_id, "", ""))
             speeds.append(o.speed)
+            lanes.append(o.lane_id)
             ids.append(vid)
             centres.append((o.x, o.y))
             theta.append(o.theta)
@@ -352,6 +381,7 @@ class _Loop:
         fp = Footprints(ids, np.array(centres, dtype=float), np.array(theta), np.array(hl),
                         np.array(hw), np.array(ctrl))
         self.meter.update(t, ids, fp.centres, np.array(speeds, dtype=float), fp.controlled)
+        self.meter.update_edges(t, ids, lanes)
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
         events = [(t, "collision_own", a, b, "footprints overlap")
@@ -436,6 +466,15 @@ class _Loop:
                        **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup, subjects),
                        **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
                           if tr.ssm else {})}
+        elif cfg.controlled is not None:  # a user's scenario: the same metrics, no warm-up
+            traffic = {"vehicles_background": len(self.seen_background - subjects),
+                       **self.meter.values(),
+                       "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
+                                                                     | set(self.background)),
+                       **tripinfo_means(self.w.tmp / "tripinfo.xml", 0.0, subjects),
+                       "count_edges": " ".join(sorted(self.meter.count_edges)),
+                       "sumocfg_step_length_s": "" if self.sumocfg_step is None
+                       else self.sumocfg_step}
         rms = np.asarray(self.round_ms or [math.nan])
         planned = not self.sumo_drives
         consensus = consensus_rounds(self.consensus) if self.consensus else None
@@ -453,7 +492,8 @@ class _Loop:
             "collisions_own": len(self.collided_own),
             "collisions_own_cc": own_cc,
             "collisions_own_cb": len(self.collided_own) - own_cc,
-            "min_distance": round(self.min_distance, 4),
+            # blank where there was never a pair of controlled vehicles
+            "min_distance": round(self.min_distance, 4) if math.isfinite(self.min_distance) else "",
             "r": cfg.planner.r,
             "consensus_tr": "" if consensus is None else consensus[1] - consensus[0],
             "consensus_at_s": "" if consensus is None or not self.round_times

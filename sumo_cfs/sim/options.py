@@ -28,20 +28,26 @@ options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO docu
     (eclipse-sumo/sumo#7719, #15487).
 
 ``--begin``, ``--step-length`` and ``--seed`` are always written out, so the argv documents the run
-completely. With a user's ``.sumocfg`` (``-c``) the options given here override the file's values.
+completely. With a user's ``.sumocfg`` (``-c``) the options given here override the file's values:
+its ``time/step-length`` is replaced by ``T_r`` (:func:`sumocfg_step_length` reads it, so that the
+run can warn) and its begin by ``begin``. File lists are the exception: SUMO's ``--route-files``
+and ``--additional-files`` on the command line *replace* the configuration's lists, so
+:func:`build_command` passes the configuration's own files (read from its ``input`` section,
+relative to the ``.sumocfg``) first and the extra ones after them: extra files add to the scenario.
 ``--remote-port`` is added by the session when it runs SUMO as a TraCI server.
 """
 
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from sumo_cfs.scenarios.networks import sumo_binary
 
-__all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS"]
+__all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS", "sumocfg_files", "sumocfg_step_length"]
 
 
 def _path(value: Path | str | None) -> Path | None:
@@ -62,8 +68,8 @@ class SumoOptions:
         net_file: the ``.net.xml`` (``-n``); may be omitted when ``sumocfg`` names one.
         route_files: route/demand files (``-r``), e.g. the background traffic.
         additional_files: additional files (``-a``): vTypes, detectors, ...
-        sumocfg: a user's own ``.sumocfg`` (``-c``) instead of, or under, the files above (files
-            given here as well override the configuration's).
+        sumocfg: a user's own ``.sumocfg`` (``-c``) instead of, or under, the files above (route
+            and additional files given here are added to the configuration's; see the module).
         step_length: SUMO's step [s]; the planners' replanning period ``T_r``.
         seed: SUMO's random seed (``--seed``).
         lateral_resolution: ``--lateral-resolution`` [m]; ``None`` keeps the sublane model off
@@ -171,6 +177,31 @@ def _file(p: Path) -> str:
     return os.path.abspath(p)
 
 
+def _sumocfg_value(sumocfg: Path, section: str, option: str) -> str | None:
+    """An option's ``value`` in a ``.sumocfg`` (``<section><option value=.../>``), if set."""
+    node = ET.parse(sumocfg).find(f"./{section}/{option}")
+    return None if node is None else node.get("value")
+
+
+def sumocfg_files(sumocfg: Path, option: str) -> tuple[Path, ...]:
+    """The files a ``.sumocfg`` lists under ``input/<option>`` (``route-files``,
+    ``additional-files``), as absolute paths (SUMO resolves them relative to the configuration)."""
+    value = _sumocfg_value(sumocfg, "input", option) or ""
+    names = [n for n in value.replace(" ", ",").split(",") if n]
+    return tuple(Path(os.path.abspath(Path(sumocfg).parent / n)) for n in names)
+
+
+def sumocfg_step_length(sumocfg: Path) -> float | None:
+    """A ``.sumocfg``'s ``time/step-length`` [s], if it sets one (the run replaces it by ``T_r``)."""
+    value = _sumocfg_value(sumocfg, "time", "step-length")
+    return None if value is None else float(value)
+
+
+def _file_list(opts: SumoOptions, option: str, extra: tuple[Path, ...]) -> str:
+    own = sumocfg_files(opts.sumocfg, option) if opts.sumocfg is not None and extra else ()
+    return ",".join([*(str(p) for p in own), *(_file(p) for p in extra)])
+
+
 def build_command(opts: SumoOptions) -> list[str]:
     """The complete SUMO argv for ``opts`` (binary first); see the module docstring."""
     argv = [sumo_binary("sumo-gui" if opts.gui else "sumo")]
@@ -179,9 +210,9 @@ def build_command(opts: SumoOptions) -> list[str]:
     if opts.net_file is not None:
         argv += ["-n", _file(opts.net_file)]
     if opts.route_files:
-        argv += ["-r", ",".join(_file(p) for p in opts.route_files)]
+        argv += ["-r", _file_list(opts, "route-files", opts.route_files)]
     if opts.additional_files:
-        argv += ["-a", ",".join(_file(p) for p in opts.additional_files)]
+        argv += ["-a", _file_list(opts, "additional-files", opts.additional_files)]
     argv += [
         "--begin", _num(opts.begin),
         "--step-length", _num(opts.step_length),

@@ -1,0 +1,277 @@
+"""``sumo_cfs bench networks``: the plug-in on five SUMO networks it did not design (issue 9).
+
+The scenarios of :mod:`sumo_cfs.scenarios.foreign` (grid with traffic lights, spider, random,
+motorway with on-ramp and lane drop, roundabout; randomTrips demand with 12 m trucks) at
+penetrations 0.2 and 0.5 (the seeded ``cav`` vehicles), each run under ``cfs-dmpc`` and under
+``sumo`` (SUMO's drivers on the same vehicles, same seed), through the normal run path: a
+generated config with ``sumocfg`` + ``controlled: {vtypes: [cav]}`` and the planner and sim keys
+of ``configs/traffic_highway.yaml`` (the README's traffic settings), run by the batch engine on
+two workers, each run its own process. Everything goes to ``OUT/``: ``scenarios/``, ``base.yaml``
+and ``sweep.yaml``, ``batch/`` (the runs), ``bench_networks.csv`` (the table) and
+``collisions_sumo.csv`` (every SUMO-reported collision involving a controlled vehicle, with the
+footprint distance at that time).
+
+Per network, penetration and planner, the issue's "done means" criteria, measured, not asserted:
+controlled vehicles departed / handed back / with a trip in ``tripinfo.xml``; collisions involving a
+controlled vehicle by the own footprint check and as SUMO reports them, with the smallest footprint
+distance over SUMO's (from ``trajectories.csv`` at the reported time; the vehicles' vType sizes,
+negative = penetration depth); teleports; red-light entries (``n/a``: signals are not read yet);
+controlled vehicles stopped for more than 30 s; the controlled mean speed and the background
+vehicles' time loss, each with its ratio to the ``sumo`` run of the same network and penetration.
+Prints the table, the collision list, then one line of JSON.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from ..batch.engine import OK, run_batch
+from ..batch.sweep import load_sweep
+from ..planning.geometry import signed_distance, unit
+from ..results.traffic import STUCK_SPEED, STUCK_TIME
+from ..scenarios import foreign
+
+TRAFFIC = Path(__file__).resolve().parents[2] / "configs" / "traffic_highway.yaml"
+PENETRATIONS = (0.2, 0.5)
+PLANNERS = ("cfs-dmpc", "sumo")
+DURATION = 120.0  # [s]
+QUICK_DURATION = 15.0
+WORKERS = 2
+SEED = 0
+SIM_KEYS = ("T_r", "tracking", "lane_keeping", "road_bounds")  # of traffic_highway.yaml
+COLUMNS = ("network", "penetration", "planner", "status", "departed", "handed_back", "trips",
+           "collisions_own", "collisions_sumo", "sumo_min_distance_m", "teleports",
+           "red_light_entries", "stopped_30s", "mean_speed_controlled", "speed_ratio",
+           "time_loss_background_s", "time_loss_ratio", "real_time_factor")
+RED_LIGHT = "n/a"  # until the plug-in reads traffic signals
+
+
+def scenario_name(network: str, penetration: float) -> str:
+    return f"{network}_p{round(penetration * 100):02d}"
+
+
+def prepare(out: Path, duration: float,
+            networks: tuple[str, ...] = foreign.NAMES) -> tuple[Path, list[dict]]:
+    """Build the scenarios, the base config and the sweep file into ``out``: the sweep's path and
+    per run (in the sweep's order) its network, penetration, planner and sumocfg."""
+    runs, meta = [], []
+    for net_name in networks:
+        folder = out / "scenarios" / net_name
+        net = foreign.build_net(net_name, folder)
+        for pen in PENETRATIONS:
+            name = scenario_name(net_name, pen)
+            routes, _ = foreign.write_demand(net_name, net, folder / f"{name}.rou.xml", pen,
+                                             end=duration, seed=SEED)
+            cfg = foreign.write_sumocfg(folder / f"{name}.sumocfg", net, [routes])
+            for planner in PLANNERS:
+                runs.append({"name": f"{name}_{planner}", "sumocfg": str(cfg.relative_to(out)),
+                             "planner.kind": planner})
+                meta.append({"network": net_name, "penetration": pen, "planner": planner,
+                             "sumocfg": cfg})
+    traffic = yaml.safe_load(TRAFFIC.read_text())
+    base = {"sumocfg": runs[0]["sumocfg"], "controlled": {"vtypes": [foreign.CAV]},
+            "planner": traffic["planner"],
+            "sim": {**{k: traffic["sim"][k] for k in SIM_KEYS}, "duration": duration, "seed": SEED},
+            "outputs": {"plans": False, "trajectories": "all"}}
+    (out / "base.yaml").write_text(yaml.safe_dump(base, sort_keys=False))
+    sweep = {"base": "base.yaml", "runs": runs, "timeout_s": 3600}
+    path = out / "sweep.yaml"
+    path.write_text(yaml.safe_dump(sweep, sort_keys=False))
+    return path, meta
+
+
+def footprint_distance(a: tuple, b: tuple) -> float:
+    """Distance [m] between two oriented rectangles ``(x, y, theta, length, width)``; negative:
+    they overlap, by this penetration depth (the smallest along the separating axes)."""
+    (x1, y1, t1, l1, w1), (x2, y2, t2, l2, w2) = a, b
+    c1, c2 = np.array([x1, y1]), np.array([x2, y2])
+    axes = [unit(t1), unit(t1 + math.pi / 2), unit(t2), unit(t2 + math.pi / 2)]
+    gaps = []
+    for ax in axes:
+        r1 = l1 / 2 * abs(ax @ unit(t1)) + w1 / 2 * abs(ax @ unit(t1 + math.pi / 2))
+        r2 = l2 / 2 * abs(ax @ unit(t2)) + w2 / 2 * abs(ax @ unit(t2 + math.pi / 2))
+        gaps.append(abs((c2 - c1) @ ax) - r1 - r2)
+    if max(gaps) < 0:
+        return float(max(gaps))
+
+    def corners(c, t, length, width):
+        u, v = unit(t) * length / 2, unit(t + math.pi / 2) * width / 2
+        return np.array([c + u + v, c + u - v, c - u + v, c - u - v])
+
+    d1, _ = signed_distance(corners(c1, t1, l1, w1), c2, unit(t2), l2 / 2, w2 / 2, with_grad=False)
+    d2, _ = signed_distance(corners(c2, t2, l2, w2), c1, unit(t1), l1 / 2, w1 / 2, with_grad=False)
+    return float(max(0.0, min(d1.min(), d2.min())))
+
+
+def _vtypes(sumocfg: Path) -> dict[str, str]:
+    """Vehicle id -> vType id in a scenario's demand."""
+    routes = sumocfg.with_suffix(".rou.xml")
+    return {v.get("id"): v.get("type") for v in ET.parse(routes).getroot().iter("vehicle")}
+
+
+def _stopped(traj: pd.DataFrame) -> int:
+    """Controlled vehicles slower than STUCK_SPEED for more than STUCK_TIME at a stretch."""
+    n = 0
+    for _, rows in traj.groupby("vehicle_id"):
+        slow = rows.speed.to_numpy() < STUCK_SPEED
+        t = rows.time.to_numpy()
+        since = None
+        for k in range(len(t)):
+            since = (since if since is not None else t[k]) if slow[k] else None
+            if since is not None and t[k] - since > STUCK_TIME:
+                n += 1
+                break
+    return n
+
+
+def _num(value) -> float | None:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict]]:
+    """One run's criteria and its SUMO-reported collisions involving a controlled vehicle."""
+    summary = pd.read_csv(run_dir / "summary.csv").iloc[0]
+    events = pd.read_csv(run_dir / "events.csv", dtype={"vehicle_id": str, "other_id": str},
+                         keep_default_na=False)
+    traj = pd.read_csv(run_dir / "trajectories.csv", dtype={"vehicle_id": str},
+                       usecols=["time", "vehicle_id", "controlled", "x", "y", "speed", "heading"])
+    ctrl = set(events.vehicle_id[events.kind.isin(["taken_over", "driven_by_sumo"])])
+    trips = {el.get("id") for el in ET.parse(run_dir / "tripinfo.xml").getroot().iter("tripinfo")}
+    types = _vtypes(sumocfg)
+    traj["t"] = traj.time.round(6)
+    at = traj.set_index(["t", "vehicle_id"])
+    listed = []
+    for _, e in events[events.kind == "collision_sumo"].iterrows():
+        a, b = e.vehicle_id, e.other_id
+        if a not in ctrl and b not in ctrl:
+            continue
+        dist = None
+        key = round(float(e.time), 6)
+        if (key, a) in at.index and (key, b) in at.index:
+            ra, rb = at.loc[(key, a)], at.loc[(key, b)]
+            fa = (ra.x, ra.y, ra.heading, *foreign.SIZES[types[a]])
+            fb = (rb.x, rb.y, rb.heading, *foreign.SIZES[types[b]])
+            dist = round(footprint_distance(fa, fb), 3)
+        listed.append({"time": float(e.time), "collider": a, "victim": b, "type": e.detail,
+                       "footprint_distance_m": dist})
+    dists = [c["footprint_distance_m"] for c in listed if c["footprint_distance_m"] is not None]
+    planned = summary.planner != "sumo"
+    row = {"departed": len(ctrl),
+           "handed_back": int((events.kind == "released").sum()) if planned else "",
+           "trips": len(ctrl & trips),
+           "collisions_own": int(summary.collisions_own),
+           "collisions_sumo": len(listed),
+           "sumo_min_distance_m": min(dists) if dists else "",
+           "teleports": int(summary.teleports),
+           "red_light_entries": RED_LIGHT,
+           "stopped_30s": _stopped(traj[traj.controlled == 1]),
+           "mean_speed_controlled": _num(summary.get("mean_speed_controlled")),
+           "time_loss_background_s": _num(summary.get("time_loss_s")),
+           "real_time_factor": _num(summary.get("real_time_factor"))}
+    return row, listed
+
+
+def _ratio(x: float | None, base: float | None) -> float | str:
+    return round(x / base, 3) if x is not None and base else ""
+
+
+def _cell(value) -> str:
+    if value is None or value == "":
+        return "-"
+    return f"{value:.2f}" if isinstance(value, float) else str(value)
+
+
+HEADER = (("network", 11), ("pen", 5), ("planner", 9), ("dep", 4), ("back", 5), ("trips", 6),
+          ("own", 5), ("sumo", 5), ("min d", 7), ("tele", 5), ("red", 4), ("stop", 5),
+          ("v ctrl", 7), ("v/base", 7), ("loss bg", 8), ("/base", 6), ("rtf", 6))
+_KEYS = ("network", "penetration", "planner", "departed", "handed_back", "trips", "collisions_own",
+         "collisions_sumo", "sumo_min_distance_m", "teleports", "red_light_entries", "stopped_30s",
+         "mean_speed_controlled", "speed_ratio", "time_loss_background_s", "time_loss_ratio",
+         "real_time_factor")
+
+
+def format_row(row: dict) -> str:
+    if row["status"] != OK:
+        return f"{row['network']:<11}{row['penetration']:<5}{row['planner']:<9}{row['status']}"
+    return "".join(f"{_cell(row[k]):<{w}}" if i < 3 else f"{_cell(row[k]):>{w}}"
+                   for i, ((_, w), k) in enumerate(zip(HEADER, _KEYS, strict=True)))
+
+
+def run(out: Path, duration: float, quick: bool = False,
+        echo: Callable[[str], None] = print) -> dict:
+    """Build, run and measure everything into ``out``; prints as it goes, returns the JSON."""
+    out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    sweep_path, meta = prepare(out, duration)
+    sweep = load_sweep(sweep_path)
+    batch = out / "batch"
+    run_batch(sweep, batch, workers=WORKERS, resume=True, progress=False)
+    with open(batch / "summary.csv", newline="") as f:
+        status = {r["run_id"]: r["status"] for r in csv.DictReader(f)}
+    rows, collisions = [], []
+    for r, m in zip(sweep.runs, meta, strict=True):
+        row = {k: m[k] for k in ("network", "penetration", "planner")}
+        row["status"] = status[r.id]
+        if row["status"] == OK:
+            measured, listed = measure(batch / "runs" / r.id, m["sumocfg"])
+            row.update(measured)
+            collisions += [{**{k: m[k] for k in ("network", "penetration", "planner")}, **c}
+                           for c in listed]
+        rows.append(row)
+    base = {(r["network"], r["penetration"]): r for r in rows
+            if r["planner"] == "sumo" and r["status"] == OK}
+    for r in rows:
+        b = base.get((r["network"], r["penetration"]), {})
+        r["speed_ratio"] = _ratio(r.get("mean_speed_controlled"), b.get("mean_speed_controlled"))
+        r["time_loss_ratio"] = _ratio(r.get("time_loss_background_s"), b.get("time_loss_background_s"))
+    _write_csv(out / "bench_networks.csv", COLUMNS, rows)
+    _write_csv(out / "collisions_sumo.csv", ("network", "penetration", "planner", "time", "collider",
+                                             "victim", "type", "footprint_distance_m"), collisions)
+    echo(f"bench networks: {len(foreign.NAMES)} networks x penetration {PENETRATIONS} x "
+         f"{PLANNERS}, {duration:g} s each, seed {SEED}, {WORKERS} workers; runs in {batch}")
+    echo("".join(f"{h:<{w}}" if i < 3 else f"{h:>{w}}" for i, (h, w) in enumerate(HEADER)))
+    for r in rows:
+        echo(format_row(r))
+    echo("dep / back / trips: controlled vehicles departed / handed back (cfs-dmpc) / with a trip "
+         "in tripinfo.xml; own / sumo: collisions involving a controlled vehicle, own footprint "
+         "check / SUMO-reported; min d: smallest footprint distance at a SUMO-reported one [m]; "
+         "tele: teleports; red: red-light entries (n/a: traffic signals are not read yet); stop: "
+         "controlled vehicles stopped > 30 s; v ctrl: their mean speed [m/s]; loss bg: background "
+         "time loss [s]; /base: ratio to the sumo run (same network, penetration, seed); rtf: "
+         "real-time factor")
+    echo(f"SUMO-reported collisions involving a controlled vehicle: {len(collisions)} "
+         f"(all in {out / 'collisions_sumo.csv'})")
+    for c in collisions[:20]:
+        echo(f"  {c['network']} p{c['penetration']} {c['planner']} t={c['time']:.1f} s "
+             f"{c['collider']} / {c['victim']} ({c['type']}): footprint distance "
+             f"{_cell(c['footprint_distance_m'])} m")
+    if len(collisions) > 20:
+        echo(f"  ... and {len(collisions) - 20} more")
+    return {"duration_s": duration, "quick": quick, "seed": SEED, "networks": list(foreign.NAMES),
+            "red_light_entries": "n/a: traffic signals are not read yet", "rows": rows,
+            "collisions_sumo": collisions}
+
+
+def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict]) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(columns), extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+
+
+def main(out: Path, duration: float | None, quick: bool) -> None:
+    dur = duration if duration is not None else (QUICK_DURATION if quick else DURATION)
+    print(json.dumps(run(out, dur, quick)))
