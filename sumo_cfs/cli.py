@@ -59,7 +59,10 @@ def bench_batch(runs: int | None, quick: bool) -> None:
               default=Path("results/bench_networks"), show_default=True,
               help="Folder for the scenarios, the runs and the tables (an earlier bench's runs of "
                    "the same sweep are kept).")
-def bench_networks(quick: bool, duration: float | None, out: Path) -> None:
+@click.option("--network", "names", multiple=True,
+              type=click.Choice(["grid", "spider", "random", "motorway", "roundabout"]),
+              help="Only this network; repeatable  [default: all five].")
+def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...]) -> None:
     """Five SUMO networks the project did not design, penetration 0.2 / 0.5, cfs-dmpc vs sumo.
 
     Prints issue 9's criteria per network, penetration and planner (collisions, teleports,
@@ -69,7 +72,7 @@ def bench_networks(quick: bool, duration: float | None, out: Path) -> None:
     from .bench.networks import main as run
 
     try:
-        run(out, duration, quick)
+        run(out, duration, quick, names)
     except BatchError as exc:
         _fail(str(exc))
 

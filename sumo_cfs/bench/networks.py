@@ -211,11 +211,11 @@ def format_row(row: dict) -> str:
 
 
 def run(out: Path, duration: float, quick: bool = False,
-        echo: Callable[[str], None] = print) -> dict:
-    """Build, run and measure everything into ``out``; prints as it goes, returns the JSON."""
+        networks: tuple[str, ...] = foreign.NAMES, echo: Callable[[str], None] = print) -> dict:
+    """Build, run and measure ``networks`` into ``out``; prints as it goes, returns the JSON."""
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    sweep_path, meta = prepare(out, duration)
+    sweep_path, meta = prepare(out, duration, networks)
     sweep = load_sweep(sweep_path)
     batch = out / "batch"
     run_batch(sweep, batch, workers=WORKERS, resume=True, progress=False)
@@ -240,7 +240,7 @@ def run(out: Path, duration: float, quick: bool = False,
     _write_csv(out / "bench_networks.csv", COLUMNS, rows)
     _write_csv(out / "collisions_sumo.csv", ("network", "penetration", "planner", "time", "collider",
                                              "victim", "type", "footprint_distance_m"), collisions)
-    echo(f"bench networks: {len(foreign.NAMES)} networks x penetration {PENETRATIONS} x "
+    echo(f"bench networks: {len(networks)} networks x penetration {PENETRATIONS} x "
          f"{PLANNERS}, {duration:g} s each, seed {SEED}, {WORKERS} workers; runs in {batch}")
     echo("".join(f"{h:<{w}}" if i < 3 else f"{h:>{w}}" for i, (h, w) in enumerate(HEADER)))
     for r in rows:
@@ -260,7 +260,7 @@ def run(out: Path, duration: float, quick: bool = False,
              f"{_cell(c['footprint_distance_m'])} m")
     if len(collisions) > 20:
         echo(f"  ... and {len(collisions) - 20} more")
-    return {"duration_s": duration, "quick": quick, "seed": SEED, "networks": list(foreign.NAMES),
+    return {"duration_s": duration, "quick": quick, "seed": SEED, "networks": list(networks),
             "red_light_entries": "n/a: traffic signals are not read yet", "rows": rows,
             "collisions_sumo": collisions}
 
@@ -272,6 +272,7 @@ def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict]) -> None:
         w.writerows(rows)
 
 
-def main(out: Path, duration: float | None, quick: bool) -> None:
+def main(out: Path, duration: float | None, quick: bool,
+         networks: tuple[str, ...] = foreign.NAMES) -> None:
     dur = duration if duration is not None else (QUICK_DURATION if quick else DURATION)
-    print(json.dumps(run(out, dur, quick)))
+    print(json.dumps(run(out, dur, quick, networks or foreign.NAMES)))

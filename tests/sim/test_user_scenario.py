@@ -3,14 +3,18 @@ of one vType are taken over when they depart, follow their SUMO route, and are h
 its end; SUMO's other vehicles stay SUMO's. (SUMO's car drives the opposite lane: perceiving SUMO's traffic
 as obstacles is the mixed-traffic feature, not this one.)"""
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pandas as pd
+import pytest
 import yaml
 
 from sumo_cfs.config import load, resolve_files
+from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.networks import bundled_net
-from sumo_cfs.sim.cosim import run
+from sumo_cfs.scenarios.routes import ScenarioError
+from sumo_cfs.sim.cosim import RunSummary, run
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>
@@ -70,3 +74,83 @@ def test_a_user_scenario_config_with_a_missing_sumocfg_fails_on_load(tmp_path):
         assert type(exc).__name__ == "ConfigError" and "sumocfg: no such file" in str(exc)
     else:
         raise AssertionError("a missing sumocfg must fail")
+
+
+EXTRA = """<routes>
+    <vType id="extra" vClass="passenger"/>
+    <vehicle id="extra0" type="extra" depart="1" departSpeed="max">
+        <route edges="inE ringEN ringNW outW"/>
+    </vehicle>
+</routes>
+"""
+
+
+def foreign_config(tmp_path: Path, planner: str, sim: dict, **keys) -> Path:
+    """A user config on the foreign roundabout (randomTrips demand, 50 % cav), README settings."""
+    sumocfg = foreign.build("roundabout", tmp_path, penetration=0.5, end=60.0)
+    cfg = {"sumocfg": sumocfg.name, "planner": {"kind": planner, "H": 20, "T_s": 0.1, "r": 2.5,
+                                                "time_gap": 1.0, "sensing_radius": 60},
+           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
+                   "road_bounds": False, **sim},
+           "controlled": {"vtypes": [foreign.CAV]}, "outputs": {"plans": False}, **keys}
+    path = tmp_path / f"user_{planner}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def run_config(path: Path, out: Path) -> dict:
+    cfg, net = load(path)
+    sumocfg, routes = resolve_files(cfg, path)
+    return run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
+
+
+def test_route_files_add_to_the_sumocfgs_own_and_min_distance_is_blank_without_a_pair(tmp_path):
+    (tmp_path / "extra.rou.xml").write_text(EXTRA)
+    path = foreign_config(tmp_path, "sumo", {"duration": 60.0}, route_files=["extra.rou.xml"],
+                          controlled={"ids": ["extra0"]})
+    out = tmp_path / "out"
+    s = run_config(path, out)
+    trips = {el.get("id") for el in ET.parse(out / "tripinfo.xml").getroot().iter("tripinfo")}
+    assert "extra0" in trips  # the extra file's vehicle
+    assert {"c0", "c1"} <= trips  # and the sumocfg's own demand, not replaced by it
+    command = (out / "sumo_command.txt").read_text().split()
+    files = command[command.index("-r") + 1].split(",")
+    assert [Path(f).name for f in files] == ["roundabout.rou.xml", "extra.rou.xml"]
+    # one controlled vehicle: never a pair, so no minimum distance (blank, not inf)
+    assert s["vehicles_controlled"] == 1 and s["min_distance"] == ""
+    assert "min distance n/a" in RunSummary(s).line()
+    summary = pd.read_csv(out / "summary.csv").iloc[0]
+    assert pd.isna(summary.min_distance)
+
+
+def test_a_user_scenario_summary_has_the_traffic_metrics_and_warns_of_its_step_length(tmp_path,
+                                                                                     capfd):
+    path = foreign_config(tmp_path, "cfs-dmpc", {"duration": 60.0})
+    sumocfg = tmp_path / "roundabout.sumocfg"
+    foreign.write_sumocfg(sumocfg, tmp_path / "roundabout.net.xml", [tmp_path / "roundabout.rou.xml"],
+                          step_length=0.5)
+    out = tmp_path / "out"
+    s = run_config(path, out)
+    assert "the sumocfg's step-length 0.5 s is replaced by sim.T_r = 0.1 s" in capfd.readouterr().err
+    assert s["sumocfg_step_length_s"] == 0.5
+    events = pd.read_csv(out / "events.csv")
+    assert (events.kind == "step_length_replaced").sum() == 1
+    assert s["vehicles_controlled"] >= 3 and s["vehicles_background"] >= 3
+    summary = pd.read_csv(out / "summary.csv").iloc[0]
+    for key in ("mean_speed", "mean_speed_controlled", "throughput_veh_h", "mean_travel_time_s",
+                "time_loss_s", "vehicles_stuck", "vehicles_stuck_at_end", "trips"):
+        assert pd.notna(summary[key]), key
+    assert 0 < summary.mean_speed_controlled < 20 and summary.throughput_veh_h > 0
+    # the throughput counts entries into the exits: the four outgoing arms
+    assert summary.count_edges == "outE outN outS outW"
+    arrived = sum(1 for _ in ET.parse(out / "tripinfo.xml").getroot().iter("tripinfo"))
+    assert summary.trips == arrived and summary.mean_travel_time_s > 10
+
+
+def test_count_edges_names_the_throughput_edges_and_a_wrong_one_is_refused(tmp_path):
+    path = foreign_config(tmp_path, "sumo", {"duration": 40.0, "count_edges": ["inN"]})
+    s = run_config(path, tmp_path / "out")
+    assert s["count_edges"] == "inN" and s["throughput_veh_h"] == 0  # no one enters an entry arm
+    bad = foreign_config(tmp_path, "sumo", {"duration": 5.0, "count_edges": ["nowhere"]})
+    with pytest.raises(ScenarioError, match="sim.count_edges: no edge 'nowhere'"):
+        run_config(bad, tmp_path / "bad")

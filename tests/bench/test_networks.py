@@ -1,0 +1,56 @@
+"""``sumo_cfs bench networks --quick``: every row of the table, the baseline ratio columns, the CSV
+and the JSON agree; the footprint distance it lists SUMO's collisions with."""
+
+import csv
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from sumo_cfs.bench.networks import COLUMNS, PENETRATIONS, PLANNERS, footprint_distance
+from sumo_cfs.cli import main
+from sumo_cfs.scenarios import foreign
+
+
+def test_footprint_distance():
+    car = (5.0, 1.8)
+    assert footprint_distance((0, 0, 0, *car), (10, 0, 0, *car)) == pytest.approx(5.0)
+    assert footprint_distance((0, 0, 0, *car), (0, 3.2, 0, *car)) == pytest.approx(1.4)  # next lane
+    assert footprint_distance((0, 0, 0, *car), (4, 0, 0, *car)) == pytest.approx(-1.0)  # overlap
+    # a 12 m truck crossing at 90 deg, its corner nearest the car's front corner
+    d = footprint_distance((0, 0, 0, *car), (2.5 + 1.2 + 1.0, 6.0 + 0.9 + 1.0, math.pi / 2, 12.0, 2.4))
+    assert d == pytest.approx(math.hypot(1.0, 1.0))
+
+
+def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path):
+    out = tmp_path / "bench"
+    res = CliRunner().invoke(main, ["bench", "networks", "--quick", "--duration", "10",
+                                    "--network", "motorway", "--out", str(out)])
+    assert res.exit_code == 0, res.output + repr(res.exception)
+    lines = res.stdout.strip().splitlines()
+    data = json.loads(lines[-1])
+    assert data["quick"] is True and data["duration_s"] == 10.0 and data["networks"] == ["motorway"]
+    table = [ln.split() for ln in lines if ln.startswith("motorway ")]
+    expected = [(f"{p:.2f}", k) for p in PENETRATIONS for k in PLANNERS]
+    assert [(t[1], t[2]) for t in table] == expected
+    with open(out / "bench_networks.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert tuple(rows[0]) == COLUMNS and len(rows) == len(data["rows"]) == 4
+    for row, js in zip(rows, data["rows"], strict=True):
+        assert row["status"] == "ok" and row["red_light_entries"] == "n/a"
+        assert int(row["departed"]) == js["departed"] >= 1
+        assert row["speed_ratio"] != "" and float(row["speed_ratio"]) > 0
+        if row["planner"] == "sumo":
+            assert float(row["speed_ratio"]) == 1.0 and row["handed_back"] == ""
+        else:
+            assert int(row["handed_back"]) >= 0
+    sumo = {r["penetration"]: int(r["departed"]) for r in rows if r["planner"] == "sumo"}
+    assert sumo["0.5"] > sumo["0.2"]  # the larger cav share of the same departures
+    assert (out / "collisions_sumo.csv").is_file()
+    assert "red-light entries (n/a: traffic signals are not read yet)" in res.stdout
+
+
+def test_the_cli_knows_every_foreign_network():
+    opt = next(p for p in main.commands["bench"].commands["networks"].params if p.name == "names")
+    assert tuple(opt.type.choices) == foreign.NAMES
