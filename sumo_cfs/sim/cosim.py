@@ -182,10 +182,9 @@ class _Loop:
 
     def _step_length_note(self) -> list[tuple]:
         """The user's sumocfg's own step length, replaced by ``T_r``: a warning and an event."""
-        own, T_r = self.sumocfg_step, self.p.T_r
-        if own is None or math.isclose(own, T_r):
+        if self.sumocfg_step is None or math.isclose(self.sumocfg_step, self.p.T_r):
             return []
-        note = f"the sumocfg's step-length {own:g} s is replaced by sim.T_r = {T_r:g} s"
+        note = f"the sumocfg's step-length {self.sumocfg_step:g} s is replaced by sim.T_r = {self.p.T_r:g} s"
         print(f"sumo_cfs: warning: {note}", file=sys.stderr)
         return [(self.t, "step_length_replaced", "", "", note)]
 
@@ -455,26 +454,22 @@ class _Loop:
         subjects = set(self.spec)
         sumo_ctrl = sum(1 for a, b in self.collided_sumo if a in subjects or b in subjects)
         own_cc = sum(1 for a, b in self.collided_own if b in subjects)
-        traffic = {}
-        if cfg.traffic is not None:
-            tr = cfg.traffic
-            traffic = {"demand": tr.demand, "penetration": tr.penetration,
-                       "vehicles_background": len(self.seen_background - subjects),
-                       **self.meter.values(),
-                       "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
-                                                                     | set(self.background)),
-                       **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup, subjects),
-                       **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
-                          if tr.ssm else {})}
-        elif cfg.controlled is not None:  # a user's scenario: the same metrics, no warm-up
+        traffic, tr = {}, cfg.traffic
+        if tr is not None or cfg.controlled is not None:  # bundled traffic, or a user's scenario
             traffic = {"vehicles_background": len(self.seen_background - subjects),
                        **self.meter.values(),
                        "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
                                                                      | set(self.background)),
-                       **tripinfo_means(self.w.tmp / "tripinfo.xml", 0.0, subjects),
-                       "count_edges": " ".join(sorted(self.meter.count_edges)),
-                       "sumocfg_step_length_s": "" if self.sumocfg_step is None
-                       else self.sumocfg_step}
+                       **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup if tr else 0.0,
+                                        subjects)}
+        if tr is not None:
+            traffic = {"demand": tr.demand, "penetration": tr.penetration, **traffic,
+                       **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
+                          if tr.ssm else {})}
+        elif cfg.controlled is not None:
+            traffic |= {"count_edges": " ".join(sorted(self.meter.count_edges)),
+                        "sumocfg_step_length_s": "" if self.sumocfg_step is None
+                        else self.sumocfg_step}
         rms = np.asarray(self.round_ms or [math.nan])
         planned = not self.sumo_drives
         consensus = consensus_rounds(self.consensus) if self.consensus else None
