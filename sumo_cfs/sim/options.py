@@ -178,8 +178,12 @@ def _file(p: Path) -> str:
 
 
 def _sumocfg_value(sumocfg: Path, section: str, option: str) -> str | None:
-    """An option's ``value`` in a ``.sumocfg`` (``<section><option value=.../>``), if set."""
-    node = ET.parse(sumocfg).find(f"./{section}/{option}")
+    """An option's ``value`` in a ``.sumocfg`` (``<section><option value=.../>``), if set; None
+    also for a file that is missing or not XML (SUMO reports that itself when it starts)."""
+    try:
+        node = ET.parse(sumocfg).find(f"./{section}/{option}")
+    except (OSError, ET.ParseError):
+        return None
     return None if node is None else node.get("value")
 
 

@@ -15,6 +15,7 @@ from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import ScenarioError
 from sumo_cfs.sim.cosim import RunSummary, run
+from sumo_cfs.sim.options import SumoOptions, build_command, sumocfg_step_length
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>
@@ -154,3 +155,21 @@ def test_count_edges_names_the_throughput_edges_and_a_wrong_one_is_refused(tmp_p
     bad = foreign_config(tmp_path, "sumo", {"duration": 5.0, "count_edges": ["nowhere"]})
     with pytest.raises(ScenarioError, match="sim.count_edges: no edge 'nowhere'"):
         run_config(bad, tmp_path / "bad")
+
+
+def test_the_command_passes_the_sumocfgs_own_files_before_the_extra_ones(tmp_path):
+    (tmp_path / "s.sumocfg").write_text(
+        '<configuration><input><net-file value="n.net.xml"/>'
+        '<route-files value="a.rou.xml b.rou.xml"/><additional-files value="t.add.xml"/></input>'
+        '<time><step-length value="1"/></time></configuration>')
+    cfg = tmp_path / "s.sumocfg"
+    argv = build_command(SumoOptions(sumocfg=cfg, route_files=[tmp_path / "x" / "e.rou.xml"],
+                                     additional_files=["f.add.xml"], step_length=0.1, seed=0))
+    r, a = argv[argv.index("-r") + 1].split(","), argv[argv.index("-a") + 1].split(",")
+    assert r == [str(tmp_path / "a.rou.xml"), str(tmp_path / "b.rou.xml"),
+                 str(tmp_path / "x" / "e.rou.xml")]
+    assert a == [str(tmp_path / "t.add.xml"), str(Path("f.add.xml").resolve())]
+    assert sumocfg_step_length(cfg) == 1.0
+    # without extra files the sumocfg's own lists stand untouched
+    argv = build_command(SumoOptions(sumocfg=cfg, step_length=0.1, seed=0))
+    assert "-r" not in argv and "-a" not in argv
