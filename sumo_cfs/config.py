@@ -136,6 +136,8 @@ class SimConfig(_Strict):
     collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0
+    # a user's scenario: throughput counts vehicles entering these edges (default: the exits)
+    count_edges: list[str] = []
     # plausibility guard (planning/guard.py) on the taken-over vehicles' new plans; a rejected plan
     # is replaced by the fallback. guard_configured: also on the configured vehicles' (off: the
     # paper's plans exceed these limits briefly, and its scenarios run unchecked)

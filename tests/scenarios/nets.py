@@ -1,0 +1,63 @@
+"""Networks for the lane-sequence tests, built with SUMO's own tools and default lane widths
+(through :mod:`sumo_cfs.scenarios.foreign`): netgenerate grids and a random network, and a small
+motorway whose edges the tests name (an on-ramp whose acceleration lane ends, a lane drop)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sumo_cfs.scenarios import foreign
+
+
+def grid(out: Path, number: int = 3, length: float = 100.0, lanes: int = 2,
+         tls: bool = False) -> Path:
+    """A ``number`` x ``number`` grid of ``length`` m edges with ``lanes`` lanes per direction
+    (netgenerate's defaults otherwise: 3.2 m lanes, 13.89 m/s), with traffic lights if ``tls``."""
+    net = Path(out) / f"grid{number}x{lanes}{'_tls' if tls else ''}.net.xml"
+    return foreign.netgenerate(net, "--grid", "--grid.number", str(number), "--grid.length",
+                               str(length), "-L", str(lanes), "--tls.guess", str(tls).lower(),
+                               "--seed", "0")
+
+
+def random_net(out: Path, seed: int = 1, iterations: int = 40, lanes: int = 2) -> Path:
+    """netgenerate's random network (``--rand``) with ``lanes`` lanes per edge."""
+    return foreign.netgenerate(Path(out) / f"rand{seed}.net.xml", "--rand", "--rand.iterations",
+                               str(iterations), "--seed", str(seed), "-L", str(lanes))
+
+
+MOTORWAY_NODES = """<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="R" x="250" y="-80"/>
+  <node id="B" x="500" y="0" type="priority"/>
+  <node id="C" x="750" y="0" type="priority"/>
+  <node id="D" x="1250" y="0" type="priority"/>
+  <node id="E" x="1600" y="0"/>
+</nodes>
+"""
+
+MOTORWAY_EDGES = """<edges>
+  <edge id="main1" from="A" to="B" numLanes="2" speed="33.33" priority="3"/>
+  <edge id="ramp" from="R" to="B" numLanes="1" speed="22.22" priority="1"/>
+  <edge id="main2" from="B" to="C" numLanes="3" speed="33.33" priority="3"/>
+  <edge id="main3" from="C" to="D" numLanes="2" speed="33.33" priority="3"/>
+  <edge id="main4" from="D" to="E" numLanes="1" speed="27.78" priority="3"/>
+</edges>
+"""
+
+MOTORWAY_CONNECTIONS = """<connections>
+  <connection from="main1" to="main2" fromLane="0" toLane="1"/>
+  <connection from="main1" to="main2" fromLane="1" toLane="2"/>
+  <connection from="ramp" to="main2" fromLane="0" toLane="0"/>
+  <connection from="main2" to="main3" fromLane="1" toLane="0"/>
+  <connection from="main2" to="main3" fromLane="2" toLane="1"/>
+  <connection from="main3" to="main4" fromLane="0" toLane="0"/>
+</connections>
+"""
+
+
+def motorway(out: Path) -> Path:
+    """A motorway with an on-ramp: ``main1`` (2 lanes) and ``ramp`` (1 lane) join into ``main2``
+    (3 lanes, 250 m; lane 0 is the acceleration lane, which ends: no connection onward), then
+    ``main3`` (2 lanes, 500 m) and a lane drop into ``main4`` (1 lane: only lane 0 continues)."""
+    return foreign.netconvert(Path(out) / "motorway.net.xml", MOTORWAY_NODES, MOTORWAY_EDGES,
+                              MOTORWAY_CONNECTIONS, "--offset.disable-normalization", "true")
