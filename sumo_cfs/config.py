@@ -72,17 +72,35 @@ class PlannerConfig(_Strict):
     time_gap: Annotated[float, Field(ge=0)] = 0.0  # [s], see PlannerParams; 0: the paper's margin
     ignore_behind: bool = False  # see PlannerParams; off: the paper
     mutual_margin: bool = False
+    # collision rows: paper (centre circle r vs rectangles), rectangles (own rectangle vs the
+    # others', gap >= margin), auto (rectangles for vehicles taken over from a user's scenario
+    # under cfs-dmpc, paper for the rest)
+    geometry: Literal["paper", "rectangles", "auto"] = "auto"
+    margin: PosFloat = 0.4  # [m], the gap between rectangles under rectangles
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
         if self.n > self.H:
             raise ValueError(f"n = {self.n} must not exceed the horizon H = {self.H}")
+        if self.geometry == "rectangles" and self.kind in ("mccfs", "orca"):
+            raise ValueError(f"geometry rectangles is built for cfs-dmpc only, not {self.kind}")
+        if self.geometry == "rectangles" and self.mutual_margin:
+            raise ValueError("mutual_margin applies to geometry paper only (the rectangles' gap is "
+                             "the same from both vehicles)")
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca"})
+        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry"})
         radius = math.inf if self.sensing_radius is None else self.sensing_radius
-        return PlannerParams(T_r=T_r, sensing_radius=radius, **fields)
+        return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
+                             **fields)
+
+    def geometry_for(self, user_vehicle: bool) -> Literal["paper", "rectangles"]:
+        """The collision geometry of a vehicle; ``user_vehicle``: taken over from a user's own
+        scenario (``controlled:``), whose SUMO lanes are 3.2 m wide by default."""
+        if self.geometry != "auto":
+            return self.geometry
+        return "rectangles" if user_vehicle and self.kind == "cfs-dmpc" else "paper"
 
 
 class SimConfig(_Strict):
@@ -115,6 +133,8 @@ class VehicleConfig(_Strict):
     target_lane: Annotated[int, Field(ge=0)] | None = None  # SUMO lane index to drive on
     route: list[str] | None = None  # SUMO edges; default: the edge it starts on
     goal: tuple[float, float] | None = None  # free space: drive straight to this point
+    length: PosFloat | None = None  # [m]; default: the planner's 2 l
+    width: PosFloat | None = None  # [m]; default: the planner's 2 w
 
     @model_validator(mode="after")
     def _one_reference(self) -> VehicleConfig:

@@ -2,7 +2,21 @@
 
 Each replanning resamples the neighbours' broadcast plans at the current time, convexifies the
 collision constraints around the previous plan (eq. (8), the convex feasible set), solves the QP and
-broadcasts the result. One CFS iteration per replanning by default, as in the paper: each iterate
+broadcasts the result. Collision rows, per neighbour and step, in one of two geometries:
+
+- ``paper`` (eq. (8)): ``sd(x^h, O_j^h) >= r``, the ego's centre circle of radius ``r`` outside the
+  neighbour's rectangle ``O_j^h``;
+- ``rectangles``: ``gap(R_i^h(x^h), O_j^h) >= margin``, the ego's own rectangle ``R_i^h`` (its own
+  half sizes, centred at ``x^h``, headed along its previous plan and held there for the replanning)
+  and the neighbour's rectangle at least ``margin`` apart along a separating axis
+  (:func:`~sumo_cfs.planning.geometry.separation`). The gap is convex in ``x^h`` at fixed headings,
+  so its linearisation is a lower bound and each iterate stays feasible, as with eq. (8); a positive
+  margin makes overlapping footprints impossible at the planned headings, and the gap is the same
+  seen from either vehicle. A car keeping the centre of a 3.2 m lane has 1.4 m to a 1.8 m wide car
+  (1.05 m to a 2.5 m wide truck) keeping the next lane, so neither constrains the other, where the
+  paper's ``r = 3`` (or 2.5) from the centre is violated by 0.7 (0.2) m.
+
+One CFS iteration per replanning by default, as in the paper: each iterate
 satisfies the original non-convex constraints, so stopping early is safe. A QP that OSQP does not
 report ``solved`` never reaches the vehicle: the previous plan, shifted and braked along, is used
 instead and the status is recorded.
@@ -15,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import Array, directions_along, signed_distance, unit
+from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
 from .qp import QPSolution, VehicleQP
@@ -84,9 +98,16 @@ class VehiclePlanner:
     """The planner of one vehicle; it keeps its previous plan, duals and desired speed."""
 
     def __init__(self, vid: str, params: PlannerParams, route: Route, v_des: float,
-                 initial_plan: Plan, capacity: int) -> None:
+                 initial_plan: Plan, capacity: int, size: tuple[float, float] | None = None,
+                 geometry: str | None = None) -> None:
         self.id = vid
         self.p = params
+        # its own half-length and half-width [m] (default: the planner's l, w) and row geometry
+        self.l, self.w = size or (params.l, params.w)
+        self.geometry = geometry or params.geometry
+        if self.geometry not in ("paper", "rectangles"):
+            raise ValueError(f"unknown geometry {self.geometry!r}")
+        self._mutual = params.mutual_margin and self.geometry == "paper"
         self.route = route
         self.v_des_original = v_des
         self.v_des = v_des
@@ -117,7 +138,7 @@ class VehiclePlanner:
 
     def _build_qp(self) -> VehicleQP:
         p = self.p
-        slots = self._capacity * (2 if p.mutual_margin else 1)
+        slots = self._capacity * (2 if self._mutual else 1)
         return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, slots,
                          road=self.route.lateral_bounds is not None)
 
@@ -131,13 +152,16 @@ class VehiclePlanner:
         seen = d <= self.p.sensing_radius
         if self.p.ignore_behind:
             _, tangent = self.route.path.at(self.route.path.project(x_c[None])[0])
-            seen &= rel @ tangent[0] >= -self.p.l
+            seen &= rel @ tangent[0] >= -self.l
         order = [k for k in np.argsort(d, kind="stable") if seen[k]]
         near = [others[k] for k in order[: self.p.max_neighbours]]
         return sorted(near, key=lambda o: o.id)
 
-    def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle]) -> PlanResult:
-        """Plan from ``x_c`` [m] at time ``t`` [s] against the ``others``' plans."""
+    def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle],
+               theta: float | None = None) -> PlanResult:
+        """Plan from ``x_c`` [m] at time ``t`` [s] against the ``others``' plans; ``theta`` [rad],
+        the current heading, heads the own rectangle where the previous plan does not move (default:
+        along the reference)."""
         start = time.perf_counter()
         p, H = self.p, self.p.H
         x_c = np.asarray(x_c, dtype=float)
@@ -170,16 +194,21 @@ class VehiclePlanner:
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         x_prev = x_k
-        if p.mutual_margin:
-            # the reverse rows: the ego's own rectangle (its heading along its previous plan) kept
-            # r away from each neighbour's centre, i.e. the ego's point outside a rectangle of the
-            # ego's orientation centred on the neighbour
-            ref_dir = x_ref[-1] - x_ref[0]
-            own = directions_along(x_k[None], unit([np.arctan2(ref_dir[1], ref_dir[0])]))
+        # the ego's own heading along its previous plan, held for this replanning; where that
+        # plan stands still, its current heading (the reverse rows of mutual_margin: its reference's)
+        ref_dir = x_ref[-1] - x_ref[0]
+        ref_theta = float(np.arctan2(ref_dir[1], ref_dir[0]))
+        own = directions_along(x_k[None], unit([ref_theta if theta is None or self._mutual
+                                                 else theta]))
+        if self._mutual:
+            # the reverse rows: the ego's own rectangle kept r away from each neighbour's centre,
+            # i.e. the ego's point outside a rectangle of the ego's orientation centred on the
+            # neighbour
             obs = np.concatenate([obs, obs])
             heading = np.concatenate([heading, np.broadcast_to(own, heading.shape)])
-            half_l = np.concatenate([np.broadcast_to(half_l, (cap, H)), np.full((cap, H), p.l)])
-            half_w = np.concatenate([half_w, np.full((cap, 1), p.w)])
+            half_l = np.concatenate([np.broadcast_to(half_l, (cap, H)),
+                                     np.full((cap, H), self.l)])
+            half_w = np.concatenate([half_w, np.full((cap, 1), self.w)])
             active = np.concatenate([active, active])
         ids = tuple(o.id for o in neigh)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
@@ -192,8 +221,13 @@ class VehiclePlanner:
             """Eq. (8) around ``x_k``, then the QP; with ``retry`` a failure OSQP does not certify
             as infeasible (iteration limit, inaccurate) is solved once more from cold duals."""
             nonlocal osqp_iters, solver_s
-            sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
+            if self.geometry == "rectangles":
+                sd, grad = separation(x_k[None], own, self.l, self.w, obs, heading, half_l, half_w)
+                threshold = p.margin
+            else:
+                sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
+                threshold = p.r
+            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y)
@@ -243,7 +277,7 @@ class VehiclePlanner:
             # phi linearised at the last iterate: the QP's own rows, and (sd being convex) a lower
             # bound on the true clearance of the new plan
             phi_lin = np.einsum("mhd,hd->mh", grad, plan.points - origin) - bound
-            if p.mutual_margin:
+            if self._mutual:
                 phi_lin = np.minimum(phi_lin[:cap], phi_lin[cap:])
             phi_lin = phi_lin[:M]
             clearance = dict(zip(ids, phi_lin.min(axis=1).tolist(), strict=True))

@@ -62,12 +62,15 @@ class RoundResult:
 class RoundPlanner(Protocol):
     """What the simulation loop needs of a planner: CFS-DMPC's :class:`Coordinator`, the
     centralized MCCFS and ORCA all satisfy it. ``planners`` maps each vehicle to an object with its
-    ``plan``, ``route``, ``v_des`` and ``v_des_original``."""
+    ``plan``, ``route``, ``v_des`` and ``v_des_original``. ``add``'s ``size`` is the vehicle's
+    half-length and half-width (default: the planner's ``l``, ``w``), ``geometry`` its collision
+    rows (default: the parameters'; only CFS-DMPC has ``rectangles``)."""
 
     planners: dict
 
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
-            initial_plan: Plan | None = None, capacity: int | None = None) -> None: ...
+            initial_plan: Plan | None = None, capacity: int | None = None,
+            size: tuple[float, float] | None = None, geometry: str | None = None) -> None: ...
 
     def remove(self, vid: str) -> None: ...
 
@@ -84,12 +87,15 @@ class Coordinator:
         self._rank_keys: dict[str, Candidate] = {}
 
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
-            initial_plan: Plan | None = None, capacity: int | None = None) -> None:
-        """Take a vehicle under control; its first broadcast is a straight constant-speed plan."""
+            initial_plan: Plan | None = None, capacity: int | None = None,
+            size: tuple[float, float] | None = None, geometry: str | None = None) -> None:
+        """Take a vehicle under control; its first broadcast is a straight constant-speed plan.
+        ``size``: its half-length and half-width [m] (default: the planner's ``l``, ``w``), in its
+        own rows and as the others' obstacle; ``geometry``: its rows (default: the parameters')."""
         p = self.p
         plan = initial_plan or straight_plan(state.position, state.theta, state.v, t, p.T_s, p.H)
         cap = capacity if capacity is not None else max(1, len(self.planners))
-        self.planners[vid] = VehiclePlanner(vid, p, route, v_des, plan, cap)
+        self.planners[vid] = VehiclePlanner(vid, p, route, v_des, plan, cap, size, geometry)
         pos = np.asarray(state.position, dtype=float)
         s, offset = route.path.project(pos[None])
         self._rank_keys[vid] = Candidate(vid, pos, route.path.at(s)[1][0], float(offset[0]),
@@ -119,7 +125,7 @@ class Coordinator:
             planner = self.planners[vid]
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
-            res = planner.replan(t, st.position, st.v, others)
+            res = planner.replan(t, st.position, st.v, others, st.theta)
             results[vid] = res
             if self.p.update_order == "sequential":
                 snapshot[vid] = self._as_obstacle(vid, states)
@@ -132,8 +138,8 @@ class Coordinator:
         return RoundResult(t, results, events, consensus)
 
     def _as_obstacle(self, vid: str, states: dict[str, VehicleState]) -> Obstacle:
-        st = states[vid]
-        return Obstacle(vid, self.planners[vid].plan, st.position, st.theta)
+        st, pl = states[vid], self.planners[vid]
+        return Obstacle(vid, pl.plan, st.position, st.theta, pl.l, pl.w)
 
     def _deadlocks(self, t: float, states: dict[str, VehicleState]) -> list[DeadlockEvent]:
         """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks."""

@@ -1,8 +1,9 @@
-"""Signed distance from points to oriented rectangles, and its (sub)gradient.
+"""Signed distance from points to oriented rectangles, the separating-axis gap between two
+rectangles, and their (sub)gradients.
 
 A rectangle is its centre ``c``, heading ``theta`` [rad, counter-clockwise from +x], half-length
-``l`` along the heading and half-width ``w`` across it. The distance is negative inside. All
-functions broadcast over leading axes, so one call covers a horizon x neighbours grid.
+``l`` along the heading and half-width ``w`` across it. Distances are negative inside (overlap).
+All functions broadcast over leading axes, so one call covers a horizon x neighbours grid.
 """
 
 from __future__ import annotations
@@ -47,6 +48,44 @@ def signed_distance(
     gv = sv * np.where(is_out, ov * inv, ~along_u)
     grad = np.stack([cos * gu - sin * gv, sin * gu + cos * gv], axis=-1)
     return sd, grad
+
+
+def separation(
+    c1: Array, u1: Array, l1: float | Array, w1: float | Array,
+    c2: Array, u2: Array, l2: float | Array, w2: float | Array,
+) -> tuple[Array, Array]:
+    """Separating-axis gap ``g`` [m] between rectangle 1 and rectangle 2, and its gradient w.r.t.
+    ``c1`` with both headings held fixed.
+
+    ``c*`` are centres and ``u*`` unit headings (..., 2); ``l*``/``w*`` half sizes, broadcast
+    against the leading axes. ``g`` is the largest gap between the two rectangles' projections on
+    the four axes (both headings and their normals): positive exactly when they are disjoint (the
+    separating-axis theorem for rectangles), never more than their Euclidean distance, negative
+    (minus the smallest push-out along an axis) when they overlap. With the headings fixed it is a
+    maximum of functions ``|a . (c1 - c2)| - const``, so it is convex in ``c1`` (and in ``c2``,
+    and symmetric: rectangle 2 sees the same gap), and its linearisation ``g(c^k) + grad . (c1 -
+    c^k)`` is a lower bound: a CFS row on it keeps every iterate feasible. The gradient is the
+    unit axis of the largest gap, signed from 2 towards 1 (+ on a tie at 0); the first axis wins
+    a tie between axes.
+    """
+    b1 = np.stack([-u1[..., 1], u1[..., 0]], axis=-1)
+    b2 = np.stack([-u2[..., 1], u2[..., 0]], axis=-1)
+    shape = np.broadcast_shapes(c1.shape, c2.shape, u1.shape, u2.shape)
+    axes = np.stack([np.broadcast_to(a, shape) for a in (u1, b1, u2, b2)], axis=-2)  # (..., 4, 2)
+    d = (c1 - c2)[..., None, :]
+    along = np.sum(axes * d, axis=-1)  # (..., 4)
+
+    def extent(u: Array, b: Array, l: float | Array, w: float | Array) -> Array:
+        pu = np.abs(np.sum(axes * u[..., None, :], axis=-1))
+        pb = np.abs(np.sum(axes * b[..., None, :], axis=-1))
+        return np.asarray(l)[..., None] * pu + np.asarray(w)[..., None] * pb
+
+    gaps = np.abs(along) - extent(u1, b1, l1, w1) - extent(u2, b2, l2, w2)
+    k = np.argmax(gaps, axis=-1)[..., None]
+    gap = np.take_along_axis(gaps, k, axis=-1)[..., 0]
+    sign = np.where(np.take_along_axis(along, k, axis=-1) >= 0.0, 1.0, -1.0)
+    grad = sign * np.take_along_axis(axes, k[..., None], axis=-2)[..., 0, :]
+    return gap, grad
 
 
 def unit(theta: Array) -> Array:

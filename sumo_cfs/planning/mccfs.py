@@ -9,8 +9,8 @@ the objective ``sum_i J_i`` of :mod:`~sumo_cfs.planning.qp` (``c_o`` deviation f
     g . x_i^h >= g . x_i^k - (sd - r)                     (non-communicating obstacles, ego only)
     lo_h <= n_h . x_i^h <= hi_h                           (road corridor, as the distributed QP)
 
-``phi_ij = sd - r`` is the signed distance from ``x_i^h`` to the rectangle (half sizes ``l``,
-``w``) of ``j`` centred at ``x_j^h``. The rectangle moves with ``x_j``, so with its heading held
+``phi_ij = sd - r`` is the signed distance from ``x_i^h`` to the rectangle of ``j`` (its own half
+sizes, default the planner's ``l``, ``w``) centred at ``x_j^h``. The rectangle moves with ``x_j``, so with its heading held
 fixed ``d phi / d x_i = g`` and ``d phi / d x_j = -g``: the row is linearized in both vehicles at
 the iterate ``x^k``. It is the distributed planner's constraint family (the ego's circle of radius
 ``r`` outside the other's rectangle), in both directions, so the two are compared like for like.
@@ -80,6 +80,8 @@ class CentralizedVehicle:
     v_des: float
     v_des_original: float
     plan: Plan
+    l: float  # half-length [m]
+    w: float  # half-width [m]
     last_clearance: dict[str, float] = field(default_factory=dict)
 
 
@@ -233,12 +235,18 @@ class CentralizedCoordinator:
     # -- the Coordinator interface ------------------------------------------------------------
 
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
-            initial_plan: Plan | None = None, capacity: int | None = None) -> None:
+            initial_plan: Plan | None = None, capacity: int | None = None,
+            size: tuple[float, float] | None = None, geometry: str | None = None) -> None:
         """Take a vehicle under control; its first plan is a straight constant-speed one.
-        (``capacity`` is accepted for the interface: the joint QP always has every pair.)"""
+        ``size``: its half-length and half-width (default: the planner's ``l``, ``w``). (``capacity``
+        is accepted for the interface: the joint QP always has every pair. Only the paper's
+        geometry is built here.)"""
         p = self.p
+        if (geometry or p.geometry) != "paper":
+            raise ValueError("MCCFS has the paper's collision geometry only")
         plan = initial_plan or straight_plan(state.position, state.theta, state.v, t, p.T_s, p.H)
-        self.planners[vid] = CentralizedVehicle(vid, route, v_des, v_des, plan)
+        l, w = size or (p.l, p.w)
+        self.planners[vid] = CentralizedVehicle(vid, route, v_des, v_des, plan, l, w)
 
     def remove(self, vid: str) -> None:
         self.planners.pop(vid, None)
@@ -449,7 +457,8 @@ class CentralizedCoordinator:
         centre offsets from the plan points (N, H, 2) and half-lengths (N, H)."""
         heading = directions_along(plans, unit(theta))
         back, reach = self._time_gap(plans, heading)
-        return heading, back, self.p.l + reach / 2
+        half_l = np.array([v.l for v in self.planners.values()])[:, None]
+        return heading, back, half_l + reach / 2
 
     def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
                    ext: _Externals) -> _Rows:
@@ -459,8 +468,10 @@ class CentralizedCoordinator:
         I, J = qp.I, qp.J
         N, H, S = len(x_k), p.H, qp.S
         heading, back, half_l = fp
+        half_w = np.array([v.w for v in self.planners.values()])  # in the QP's vehicle order
         # the rectangle of j translates with x_j (its heading and offset held): d phi / d x_j = -g
-        sd, g = signed_distance(x_k[I], x_k[J] - back[J], heading[J], half_l[J], p.w)
+        sd, g = signed_distance(x_k[I], x_k[J] - back[J], heading[J], half_l[J],
+                                half_w[J][:, None])
         bound = np.einsum("phd,phd->ph", g, x_k[I] - x_k[J]) - (sd - p.r)  # frame-free
         ext_grad = np.zeros((N, S, H, 2))
         ext_grad[..., 0] = 1.0  # placeholder of unused slots (their rows have infinite bounds)
@@ -474,7 +485,9 @@ class CentralizedCoordinator:
             ext_grad[:, :M] = g_e
             ext_bound[:, :M] = np.einsum("nmhd,nmhd->nmh", g_e, ego - origin) - (sd_e - p.r)
             if p.mutual_margin:  # the ego's own rectangle kept r away from each obstacle's centre
-                sd_m, g_m = signed_distance(ext.obs[e], ego, heading[:, None], p.l, p.w)
+                own_l = np.array([v.l for v in self.planners.values()])[:, None, None]
+                sd_m, g_m = signed_distance(ext.obs[e], ego, heading[:, None], own_l,
+                                            half_w[:, None, None])
                 c = self._capacity
                 ext_grad[:, c : c + M] = -g_m
                 ext_bound[:, c : c + M] = np.einsum("nmhd,nmhd->nmh", -g_m, ego - origin) \

@@ -309,14 +309,17 @@ def orca_line(
 
 
 def agent_orca_lines(
-    positions: ArrayLike, velocities: ArrayLike, params: OrcaParams, dt: float
+    positions: ArrayLike, velocities: ArrayLike, params: OrcaParams, dt: float,
+    radii: ArrayLike | None = None,
 ) -> list[list[OrcaLine]]:
-    """Per agent, its ORCA half-planes, one per neighbour (nearest neighbour first)."""
+    """Per agent, its ORCA half-planes, one per neighbour (nearest neighbour first). ``radii``
+    (N,): each agent's own disc radius [m] (default: ``params.radius`` for all)."""
     pos = np.asarray(positions, dtype=float).reshape(-1, 2)
     vel = np.asarray(velocities, dtype=float).reshape(-1, 2)
     if pos.shape != vel.shape:
         raise ValueError("positions and velocities must both be (N, 2)")
-    combined_radius = 2.0 * params.radius
+    rad = (np.full(len(pos), params.radius) if radii is None
+           else np.asarray(radii, dtype=float).reshape(-1)).tolist()
     pos_l, vel_l = pos.tolist(), vel.tolist()
     out: list[list[OrcaLine]] = []
     for i, nbrs in enumerate(neighbours(pos, params)):
@@ -329,7 +332,7 @@ def agent_orca_lines(
                     (pos_l[j][0] - pa[0], pos_l[j][1] - pa[1]),
                     (va[0] - vel_l[j][0], va[1] - vel_l[j][1]),
                     (va[0], va[1]),
-                    combined_radius,
+                    rad[i] + rad[j],
                     params.time_horizon,
                     dt,
                 )

@@ -12,8 +12,10 @@ holonomic update. Choices, stated once:
   deadlocks (on a lane the bias would hold the vehicle off the centreline);
 - safety: CFS-DMPC keeps each vehicle's circle of radius ``r`` out of the others' rectangles;
   ORCA works on discs, so the rectangle is replaced by its circumscribed disc (radius
-  ``sqrt(l^2 + w^2)``) and two agents' centres keep ``r + sqrt(l^2 + w^2)`` apart: every disc has
-  half that radius, and discs apart means footprints apart;
+  ``R = sqrt(l^2 + w^2)``) and two agents' centres keep ``r + R`` apart: every disc has half that
+  radius, and discs apart means footprints apart. With each vehicle's own size (and the obstacles'
+  own sizes) an agent's disc is ``max(R_i, (r + R_i) / 2)``, the same for the planner's rectangle
+  and never smaller than the circumscribed disc of a long vehicle;
 - the speed limit of the velocity disc is each agent's desired speed.
 
 Non-communicating obstacles (``external``) are ORCA agents that keep their current velocity: the
@@ -47,6 +49,7 @@ class OrcaAgent:
     v_des: float
     plan: Plan
     v_des_original: float = 0.0
+    radius: float = 0.0  # its disc [m]
 
 
 class OrcaCoordinator:
@@ -57,14 +60,21 @@ class OrcaCoordinator:
         self.p = params
         self.time_horizon = time_horizon  # ORCA's tau [s]
         self.lookahead = lookahead  # [s]
-        self.radius = (params.r + math.hypot(params.l, params.w)) / 2  # [m]
         self.planners: dict[str, OrcaAgent] = {}
 
+    def disc(self, l: float | None, w: float | None) -> float:
+        """The disc radius [m] of a vehicle of half sizes ``l``, ``w`` (default: the planner's)."""
+        R = math.hypot(self.p.l if l is None else l, self.p.w if w is None else w)
+        return max(R, (self.p.r + R) / 2)
+
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
-            initial_plan: Plan | None = None, capacity: int | None = None) -> None:
+            initial_plan: Plan | None = None, capacity: int | None = None,
+            size: tuple[float, float] | None = None, geometry: str | None = None) -> None:
+        if (geometry or self.p.geometry) != "paper":
+            raise ValueError("ORCA has the paper's collision geometry (discs) only")
         self.planners[vid] = OrcaAgent(route, v_des, initial_plan or self._line(
             state.position, state.v * np.array([math.cos(state.theta), math.sin(state.theta)]), t),
-            v_des_original=v_des)
+            v_des_original=v_des, radius=self.disc(*(size or (None, None))))
 
     def remove(self, vid: str) -> None:
         self.planners.pop(vid, None)
@@ -107,11 +117,13 @@ class OrcaCoordinator:
         vel += [velocity_at(o.plan, t) for o in ext]
         vel = np.array(vel, dtype=float).reshape(-1, 2)
         v_max = max(a.v_des for a in self.planners.values())
-        orca = OrcaParams(radius=self.radius, time_horizon=self.time_horizon,
+        radii = [self.planners[v].radius for v in ids] + [self.disc(o.l, o.w) for o in ext]
+        big = max(radii)  # the neighbour range covers the largest discs
+        orca = OrcaParams(radius=big, time_horizon=self.time_horizon,
                           neighbour_dist=min(p.sensing_radius,
-                                             2 * v_max * self.time_horizon + 2 * self.radius),
+                                             2 * v_max * self.time_horizon + 2 * big),
                           max_neighbours=p.max_neighbours, max_speed=v_max)
-        lines = agent_orca_lines(pos, vel, orca, p.T_r)
+        lines = agent_orca_lines(pos, vel, orca, p.T_r, radii)
         near = neighbours(pos, orca)  # the order agent_orca_lines gives each agent's lines in
         names = ids + [o.id for o in ext]
         results: dict[str, PlanResult] = {}

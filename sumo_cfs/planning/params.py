@@ -41,7 +41,14 @@ class PlannerParams:
                       QP: they keep clear of it, it need not flee them; off: the paper
     mutual_margin     also keep each neighbour's centre r away from the ego's own rectangle (a
                       second linearised row per neighbour and step), so the margin holds in both
-                      directions instead of only from the ego's circle; off: the paper's QP
+                      directions instead of only from the ego's circle; off: the paper's QP.
+                      Geometry ``paper`` only (``rectangles`` is symmetric already)
+    geometry          the collision rows of a vehicle whose planner is not told otherwise:
+                      ``paper`` (the ego's centre circle of radius r outside the others'
+                      rectangles) or ``rectangles`` (the ego's own rectangle, headed along its
+                      previous plan, at least ``margin`` from the others' by the separating-axis
+                      gap, :func:`~sumo_cfs.planning.geometry.separation`)
+    margin            the gap kept between rectangles under ``rectangles`` [m]
     """
 
     H: int = 20
@@ -66,6 +73,8 @@ class PlannerParams:
     time_gap: float = 0.0
     ignore_behind: bool = False
     mutual_margin: bool = False
+    geometry: Literal["paper", "rectangles"] = "paper"
+    margin: float = 0.4
 
     def __post_init__(self) -> None:
         checks = {
@@ -87,6 +96,8 @@ class PlannerParams:
             "sensing_radius": self.sensing_radius > 0,
             "max_neighbours": self.max_neighbours >= 1,
             "update_order": self.update_order in ("sequential", "synchronous"),
+            "geometry": self.geometry in ("paper", "rectangles"),
+            "margin": self.margin > 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:

@@ -140,6 +140,7 @@ class _Loop:
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
         self.states: dict[str, VehicleState] = {}
         self.spec = {s.id: s for s in specs}
+        self.size: dict[str, tuple[float, float]] = {}  # half-length, half-width per subject [m]
         self.commands: dict[str, tuple[float, float]] = {}
         self.collided_sumo: set[tuple[str, str]] = set()
         self.collided_own: set[tuple[str, str]] = set()
@@ -163,23 +164,30 @@ class _Loop:
         self.t = 0.0
 
     def start(self) -> None:
-        """Insert the controlled vehicles at their start poses; their first step places them."""
+        """Insert the controlled vehicles at their start poses; their first step places them.
+        Each has its configured length and width (default: the planner's ``2 l`` x ``2 w``), as a
+        vType per size, in its rows, as the others' obstacle and in the own footprint check."""
         s = self.cfg.planner
-        # SUMO does not drive these vehicles: decelerations it infers from our moves (a lateral move
-        # lowers its longitudinal speed) are not braking, so they must not raise warnings
-        self.sumo.define_controlled_type(CONTROLLED_TYPE, length=2 * s.l, width=2 * s.w,
-                                         decel=1000.0, emergency_decel=1000.0)
+        base = DRIVEN_TYPE if self.sumo_drives else CONTROLLED_TYPE
+        types: dict[tuple[float, float], str] = {}
         specs = list(self.spec.values())
-        if self.sumo_drives:
-            self.sumo.define_controlled_type(DRIVEN_TYPE, length=2 * s.l, width=2 * s.w)
-        for spec in specs:
+        for spec, v in zip(specs, self.cfg.vehicles, strict=True):
+            size = (v.length or 2 * s.l, v.width or 2 * s.w)
+            if size not in types:
+                name = base if not types else f"{base}_{size[0]:g}x{size[1]:g}"
+                # SUMO does not drive controlled vehicles: decelerations it infers from our moves
+                # (a lateral move lowers its longitudinal speed) are not braking, so no warnings
+                brake = {} if self.sumo_drives else dict(decel=1000.0, emergency_decel=1000.0)
+                types[size] = self.sumo.define_controlled_type(name, length=size[0],
+                                                               width=size[1], **brake)
+            self.size[spec.id] = (size[0] / 2, size[1] / 2)
             st = spec.state
             if self.sumo_drives:
                 self.sumo.add_driven(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                     spec.v_des, DRIVEN_TYPE, spec.lane_index)
+                                     spec.v_des, types[size], spec.lane_index)
             else:
                 self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                         CONTROLLED_TYPE, lane_index=spec.lane_index)
+                                         types[size], lane_index=spec.lane_index)
         self.sumo.step()
         self.t = self.sumo.time
         for spec in specs:
@@ -188,7 +196,7 @@ class _Loop:
                 self.sumo.request_lane(spec.id, spec.target_lane)
             else:
                 self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
-                               capacity=len(specs) - 1)
+                               capacity=len(specs) - 1, size=self.size[spec.id])
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
         events = [(self.t, kind, s.id, "", "") for s in specs] + self._take_over_departed()
         self._record()
@@ -210,13 +218,15 @@ class _Loop:
                                   self.cfg, self.net_file, sel)
             self.spec[vid] = spec
             self.states[vid] = state
+            self.size[vid] = (info.length / 2, info.width / 2)  # its own vType, kept in SUMO
             self.n_controlled += 1
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
             self.sumo.take_over(vid)
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
-                           capacity=max(1, len(self.states) - 1))
+                           capacity=max(1, len(self.states) - 1), size=self.size[vid],
+                           geometry=self.cfg.planner.geometry_for(self.cfg.controlled is not None))
             self.taken_over.add(vid)
             events.append((self.t, "taken_over", vid, "", f"type={info.type_id}"))
         return events
@@ -312,7 +322,7 @@ class _Loop:
 
     def _record(self) -> list[tuple]:
         """Trajectories of every vehicle at the current time, and the own footprint check."""
-        t, s = self.t, self.cfg.planner
+        t = self.t
         rows, ids, centres, theta, hl, hw, ctrl = [], [], [], [], [], [], []
         others = {v: o for v, o in self.sumo.background_states().items() if v not in self.states}
         self.background = others
@@ -333,8 +343,8 @@ class _Loop:
             ids.append(vid)
             centres.append((st.x, st.y))
             theta.append(st.theta)
-            hl.append(s.l)
-            hw.append(s.w)
+            hl.append(self.size[vid][0])
+            hw.append(self.size[vid][1])
             ctrl.append(True)
         for vid, o in others.items():
             if keep == "all":

@@ -221,6 +221,8 @@ class VehicleInfo(NamedTuple):
     route: tuple[str, ...]  # edge ids
     lane_index: int
     lane_speed: float  # speed limit of its lane [m/s] (NaN off the road)
+    length: float  # its vType's length [m]
+    width: float  # its vType's width [m]
 
 
 class VehicleState(NamedTuple):
@@ -925,13 +927,15 @@ class SumoSession:
             raise self._error("release failed", vid, exc) from exc
 
     def describe(self, vid: str) -> VehicleInfo:
-        """A vehicle's type, route, lane index and its lane's speed limit, as of the last step."""
+        """A vehicle's type, route, lane index, its lane's speed limit and its size, as of the last
+        step."""
         self._check_open()
         v = self._vehicle
         try:
             lane = v.getLaneID(vid)
             return VehicleInfo(v.getTypeID(vid), tuple(v.getRoute(vid)), v.getLaneIndex(vid),
-                               self._api.lane.getMaxSpeed(lane) if lane else math.nan)
+                               self._api.lane.getMaxSpeed(lane) if lane else math.nan,
+                               self._length(vid), float(v.getWidth(vid)))
         except self._errors as exc:
             raise self._error("reading the vehicle failed", vid, exc) from exc
 
