@@ -10,10 +10,11 @@ the objective ``sum_i J_i`` of :mod:`~sumo_cfs.planning.qp` (``c_o`` deviation f
     lo_h <= n_h . x_i^h <= hi_h                           (road corridor, as the distributed QP)
 
 ``phi_ij = sd - r`` is the signed distance from ``x_i^h`` to the rectangle of ``j`` (its own half
-sizes, default the planner's ``l``, ``w``) centred at ``x_j^h``. The rectangle moves with ``x_j``, so with its heading held
-fixed ``d phi / d x_i = g`` and ``d phi / d x_j = -g``: the row is linearized in both vehicles at
-the iterate ``x^k``. It is the distributed planner's constraint family (the ego's circle of radius
-``r`` outside the other's rectangle), in both directions, so the two are compared like for like.
+sizes, default the planner's ``l``, ``w``) centred at ``x_j^h``. The rectangle moves with ``x_j``,
+so with its heading held fixed ``d phi / d x_i = g`` and ``d phi / d x_j = -g``: the row is
+linearized in both vehicles at the iterate ``x^k``. It is the distributed planner's constraint
+family (the ego's circle of radius ``r`` outside the other's rectangle), in both directions, so the
+two are compared like for like.
 Pairs farther apart than ``sensing_radius`` (centre to centre, now) keep their rows with infinite
 bounds, so the structure stays fixed. ``time_gap`` lengthens the rectangles backwards as in the
 distributed planner; ``mutual_margin`` only adds the reverse rows for the obstacles, the pairs

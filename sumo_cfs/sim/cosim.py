@@ -224,11 +224,13 @@ class _Loop:
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
             self.sumo.take_over(vid)
+            geometry = self.cfg.planner.geometry_for(self.cfg.controlled is not None)
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
                            capacity=max(1, len(self.states) - 1), size=self.size[vid],
-                           geometry=self.cfg.planner.geometry_for(self.cfg.controlled is not None))
+                           geometry=geometry)
             self.taken_over.add(vid)
-            events.append((self.t, "taken_over", vid, "", f"type={info.type_id}"))
+            events.append((self.t, "taken_over", vid, "", f"type={info.type_id} size="
+                           f"{info.length:g}x{info.width:g} geometry={geometry}"))
         return events
 
     def step(self, k: int) -> bool:

@@ -67,6 +67,7 @@ def test_traffic_flows_take_over_the_cav_share_and_report_traffic_metrics(tmp_pa
         assert key in s
     events = pd.read_csv(out / "events.csv")
     taken = events[events.kind == "taken_over"]
-    assert (taken.detail == "type=cav").all() and len(taken) == s["vehicles_controlled"]
+    assert (taken.detail == "type=cav size=3.8x2 geometry=paper").all()
+    assert len(taken) == s["vehicles_controlled"]
     demand = (out / "demand.rou.xml").read_text()
     assert 'vehsPerHour="1500.0"' in demand and 'id="cav"' in demand
