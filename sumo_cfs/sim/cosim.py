@@ -199,8 +199,7 @@ class _Loop:
                                capacity=len(specs) - 1, size=self.size[spec.id])
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
         events = [(self.t, kind, s.id, "", "") for s in specs] + self._take_over_departed()
-        self._record()
-        self.w.rows("events", events)
+        self.w.rows("events", events + self._record())
 
     def _take_over_departed(self) -> list[tuple]:
         """Take over the selected vehicles of a user's scenario that departed in the last step."""
