@@ -68,24 +68,25 @@ def separation(
     unit axis of the largest gap, signed from 2 towards 1 (+ on a tie at 0); the first axis wins
     a tie between axes.
     """
-    b1 = np.stack([-u1[..., 1], u1[..., 0]], axis=-1)
-    b2 = np.stack([-u2[..., 1], u2[..., 0]], axis=-1)
-    shape = np.broadcast_shapes(c1.shape, c2.shape, u1.shape, u2.shape)
-    axes = np.stack([np.broadcast_to(a, shape) for a in (u1, b1, u2, b2)], axis=-2)  # (..., 4, 2)
-    d = (c1 - c2)[..., None, :]
-    along = np.sum(axes * d, axis=-1)  # (..., 4)
-
-    def extent(u: Array, b: Array, l: float | Array, w: float | Array) -> Array:
-        pu = np.abs(np.sum(axes * u[..., None, :], axis=-1))
-        pb = np.abs(np.sum(axes * b[..., None, :], axis=-1))
-        return np.asarray(l)[..., None] * pu + np.asarray(w)[..., None] * pb
-
-    gaps = np.abs(along) - extent(u1, b1, l1, w1) - extent(u2, b2, l2, w2)
-    k = np.argmax(gaps, axis=-1)[..., None]
-    gap = np.take_along_axis(gaps, k, axis=-1)[..., 0]
-    sign = np.where(np.take_along_axis(along, k, axis=-1) >= 0.0, 1.0, -1.0)
-    grad = sign * np.take_along_axis(axes, k[..., None], axis=-2)[..., 0, :]
-    return gap, grad
+    dx, dy = c1[..., 0] - c2[..., 0], c1[..., 1] - c2[..., 1]
+    ux1, uy1, ux2, uy2 = u1[..., 0], u1[..., 1], u2[..., 0], u2[..., 1]
+    c = np.abs(ux1 * ux2 + uy1 * uy2)  # |u1 . u2| = |b1 . b2|
+    s = np.abs(ux1 * uy2 - uy1 * ux2)  # |u1 . b2| = |b1 . u2|
+    # projections of c1 - c2 on u1, b1, u2, b2 (b = u turned left), and the gaps along them
+    along = (dx * ux1 + dy * uy1, dy * ux1 - dx * uy1, dx * ux2 + dy * uy2, dy * ux2 - dx * uy2)
+    gaps = (np.abs(along[0]) - l1 - l2 * c - w2 * s, np.abs(along[1]) - w1 - l2 * s - w2 * c,
+            np.abs(along[2]) - l2 - l1 * c - w1 * s, np.abs(along[3]) - w2 - l1 * s - w1 * c)
+    axes = ((ux1, uy1), (-uy1, ux1), (ux2, uy2), (-uy2, ux2))
+    sign = np.where(along[0] >= 0.0, 1.0, -1.0)
+    gap, gx, gy = gaps[0], sign * ux1, sign * uy1
+    for k in (1, 2, 3):
+        better = gaps[k] > gap
+        sign = np.where(along[k] >= 0.0, 1.0, -1.0)
+        gap = np.where(better, gaps[k], gap)
+        gx = np.where(better, sign * axes[k][0], gx)
+        gy = np.where(better, sign * axes[k][1], gy)
+    shape = np.broadcast_shapes(np.shape(gap), np.shape(gx), np.shape(gy))
+    return np.broadcast_to(gap, shape), np.stack(np.broadcast_arrays(gx, gy), axis=-1)
 
 
 def unit(theta: Array) -> Array:

@@ -125,3 +125,19 @@ def test_configured_vehicles_have_their_own_length_and_width_in_sumo_and_the_pla
         assert abs(st.x - 30.0) < 1e-6 and abs(st.y) < 1e-6
         loop.step(0)
         assert loop.coord.planners["small"].geometry == "paper"
+
+
+def test_the_rectangles_geometry_is_refused_where_it_is_not_built(tmp_path):
+    from sumo_cfs.config import ConfigError
+
+    for planner, key in (({"kind": "mccfs", "geometry": "rectangles"}, "cfs-dmpc only"),
+                         ({"geometry": "rectangles", "mutual_margin": True}, "mutual_margin")):
+        path = tmp_path / "bad.yaml"
+        path.write_text(yaml.safe_dump({"planner": planner,
+                                        "vehicles": [{"id": "a", "x": 0.0, "y": 0.0}]}))
+        try:
+            load(path)
+        except ConfigError as exc:
+            assert str(exc).startswith(f"{path}: planner: ") and key in str(exc)
+        else:
+            raise AssertionError(f"{planner} must be refused")
