@@ -1,8 +1,9 @@
-"""Signed distance from points to oriented rectangles, and its (sub)gradient.
+"""Signed distance from points to oriented rectangles, the separating-axis gap between two
+rectangles, and their (sub)gradients.
 
 A rectangle is its centre ``c``, heading ``theta`` [rad, counter-clockwise from +x], half-length
-``l`` along the heading and half-width ``w`` across it. The distance is negative inside. All
-functions broadcast over leading axes, so one call covers a horizon x neighbours grid.
+``l`` along the heading and half-width ``w`` across it. Distances are negative inside (overlap).
+All functions broadcast over leading axes, so one call covers a horizon x neighbours grid.
 """
 
 from __future__ import annotations
@@ -47,6 +48,45 @@ def signed_distance(
     gv = sv * np.where(is_out, ov * inv, ~along_u)
     grad = np.stack([cos * gu - sin * gv, sin * gu + cos * gv], axis=-1)
     return sd, grad
+
+
+def separation(
+    c1: Array, u1: Array, l1: float | Array, w1: float | Array,
+    c2: Array, u2: Array, l2: float | Array, w2: float | Array,
+) -> tuple[Array, Array]:
+    """Separating-axis gap ``g`` [m] between rectangle 1 and rectangle 2, and its gradient w.r.t.
+    ``c1`` with both headings held fixed.
+
+    ``c*`` are centres and ``u*`` unit headings (..., 2); ``l*``/``w*`` half sizes, broadcast
+    against the leading axes. ``g`` is the largest gap between the two rectangles' projections on
+    the four axes (both headings and their normals): positive exactly when they are disjoint (the
+    separating-axis theorem for rectangles), never more than their Euclidean distance, negative
+    (minus the smallest push-out along an axis) when they overlap. With the headings fixed it is a
+    maximum of functions ``|a . (c1 - c2)| - const``, so it is convex in ``c1`` (and in ``c2``,
+    and symmetric: rectangle 2 sees the same gap), and its linearisation ``g(c^k) + grad . (c1 -
+    c^k)`` is a lower bound: a CFS row on it keeps every iterate feasible. The gradient is the
+    unit axis of the largest gap, signed from 2 towards 1 (+ on a tie at 0); the first axis wins
+    a tie between axes.
+    """
+    dx, dy = c1[..., 0] - c2[..., 0], c1[..., 1] - c2[..., 1]
+    ux1, uy1, ux2, uy2 = u1[..., 0], u1[..., 1], u2[..., 0], u2[..., 1]
+    c = np.abs(ux1 * ux2 + uy1 * uy2)  # |u1 . u2| = |b1 . b2|
+    s = np.abs(ux1 * uy2 - uy1 * ux2)  # |u1 . b2| = |b1 . u2|
+    # projections of c1 - c2 on u1, b1, u2, b2 (b = u turned left), and the gaps along them
+    along = (dx * ux1 + dy * uy1, dy * ux1 - dx * uy1, dx * ux2 + dy * uy2, dy * ux2 - dx * uy2)
+    gaps = (np.abs(along[0]) - l1 - l2 * c - w2 * s, np.abs(along[1]) - w1 - l2 * s - w2 * c,
+            np.abs(along[2]) - l2 - l1 * c - w1 * s, np.abs(along[3]) - w2 - l1 * s - w1 * c)
+    axes = ((ux1, uy1), (-uy1, ux1), (ux2, uy2), (-uy2, ux2))
+    sign = np.where(along[0] >= 0.0, 1.0, -1.0)
+    gap, gx, gy = gaps[0], sign * ux1, sign * uy1
+    for k in (1, 2, 3):
+        better = gaps[k] > gap
+        sign = np.where(along[k] >= 0.0, 1.0, -1.0)
+        gap = np.where(better, gaps[k], gap)
+        gx = np.where(better, sign * axes[k][0], gx)
+        gy = np.where(better, sign * axes[k][1], gy)
+    shape = np.broadcast_shapes(np.shape(gap), np.shape(gx), np.shape(gy))
+    return np.broadcast_to(gap, shape), np.stack(np.broadcast_arrays(gx, gy), axis=-1)
 
 
 def unit(theta: Array) -> Array:

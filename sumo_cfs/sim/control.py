@@ -146,6 +146,7 @@ class Supervision:
     selector: ControlSelector | None
     taken_over: set[str]
     own_max_speed: dict[str, float]
+    size: dict[str, tuple[float, float]]  # half-length, half-width [m]
     handed_back: set[str]
     arrived: list[str]
     supervisor: Supervisor
@@ -204,9 +205,12 @@ class Supervision:
             self.spec[vid] = spec
         p = self.p
         self.coord.remove(vid)
+        geometry = (self.cfg.planner.geometry_for(self.cfg.controlled is not None)
+                    if vid in self.taken_over else None)  # as when it was added
         self.coord.add(vid, spec.route, spec.v_des, st, t,
                        initial_plan=lane_plan(spec.route.path, st, t, p.T_s, p.H),
-                       capacity=max(1, len(self.states) - 1))
+                       capacity=max(1, len(self.states) - 1), size=self.size[vid],
+                       geometry=geometry)
         self.recoveries += 1
         return None
 

@@ -185,6 +185,8 @@ class VehicleInfo(NamedTuple):
     route: tuple[str, ...]  # edge ids
     lane_index: int
     lane_speed: float  # speed limit of its lane [m/s] (NaN off the road)
+    length: float  # its vType's length [m]
+    width: float  # its vType's width [m]
 
 
 class VehicleState(NamedTuple):

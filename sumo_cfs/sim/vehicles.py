@@ -328,13 +328,15 @@ class VehicleControl:
         self._handing_back.clear()
 
     def describe(self, vid: str) -> VehicleInfo:
-        """A vehicle's type, route, lane index and its lane's speed limit, as of the last step."""
+        """A vehicle's type, route, lane index, its lane's speed limit and its size, as of the last
+        step."""
         self._check_open()
         v = self._vehicle
         try:
             lane = v.getLaneID(vid)
             return VehicleInfo(v.getTypeID(vid), tuple(v.getRoute(vid)), v.getLaneIndex(vid),
-                               self._api.lane.getMaxSpeed(lane) if lane else math.nan)
+                               self._api.lane.getMaxSpeed(lane) if lane else math.nan,
+                               self._length(vid), float(v.getWidth(vid)))
         except self._errors as exc:
             raise self._error("reading the vehicle failed", vid, exc) from exc
 
