@@ -134,8 +134,9 @@ def validate(config: Path) -> None:
 
 @main.command("run")
 @click.argument("config", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Output folder [default: results/<config name>/].")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Output folder [default: results/<config name>/]; replaced only if it is empty "
+                   "or an earlier run's.")
 @click.option("--gui", is_flag=True, help="Watch in sumo-gui (through TraCI).")
 @click.option("--seed", type=click.IntRange(0), default=None, help="Override sim.seed.")
 @click.option("--steps", type=click.IntRange(1), default=None, help="Run this many steps only.")
@@ -145,18 +146,53 @@ def validate(config: Path) -> None:
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int | None,
             sets: tuple[str, ...], quiet: bool) -> None:
-    """Co-simulate CONFIG in SUMO with the controlled vehicles planned by CFS-DMPC."""
+    """Co-simulate CONFIG in SUMO with the controlled vehicles planned by CFS-DMPC.
+
+    Ctrl-C (SIGINT) or SIGTERM stops the run at once: nothing is written (an earlier result in
+    the output folder stays as it was), exit status 130 or 143.
+    """
+    from .interrupt import Interrupted, stop_on_signals
+
+    with stop_on_signals():
+        target: list[Path] = []  # the output folder, once known
+        try:
+            _run(config, out, gui, seed, steps, sets, quiet, target)
+        except Interrupted as exc:
+            name = "SIGINT" if exc.signum == 2 else "SIGTERM"
+            if exc.written:
+                said = f"after the run ended; results complete in {target[0]}/"
+            else:
+                when = "before the run started" if exc.t is None else f"at t = {exc.t:.2f} s"
+                said = f"{when}; nothing written" + (f" to {target[0]}" if target else "")
+            click.echo(f"sumo_cfs: interrupted ({name}) {said}", err=True)
+            raise SystemExit(exc.exit_status) from None
+
+
+def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int | None,
+         sets: tuple[str, ...], quiet: bool, target: list[Path]) -> None:
+    """The run command's work; appends the output folder to ``target`` once it is known."""
     import sys
 
     from tqdm import tqdm
 
+    from .results.writer import OutputError, check_out
     from .scenarios.routes import ScenarioError
     from .sim.cosim import run
     from .sim.session import SumoError
 
     cfg, net = _load(config, _overrides(sets, seed))
-    out = out or Path("results") / (cfg.name or config.stem)
-    bar = tqdm(total=steps or int(round(cfg.sim.duration / cfg.sim.T_r)), unit="step",
+    out = out if out is not None else Path("results") / (cfg.name or config.stem)
+    target.append(out)
+    try:
+        check_out(out)
+    except OutputError as exc:
+        _fail(str(exc))
+    total = int(round(cfg.sim.duration / cfg.sim.T_r))
+    if steps is not None and steps > total:
+        click.echo(f"sumo_cfs: --steps {steps} capped at {total}, the steps in sim.duration = "
+                   f"{cfg.sim.duration:g} s", err=True)
+        steps = total
+    bar = tqdm(total=steps or total, unit="step",
                disable=quiet or not sys.stderr.isatty(), desc=cfg.name, leave=False)
 
     def progress(done: int, total: int) -> None:
@@ -172,6 +208,9 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
         _fail(f"{config}: {exc}")
     except SumoError as exc:
         _fail(f"{config}: SUMO: {exc}")
+    except OutputError as exc:
+        click.echo(f"sumo_cfs: error: {exc}", err=True)
+        raise SystemExit(1 if exc.during_run else 2) from None
     finally:
         bar.close()
     click.echo(summary.line())

@@ -205,6 +205,15 @@ class ScenarioConfig(_Strict):
         """``planner: mccfs`` is short for ``planner: {kind: mccfs}``."""
         return {"kind": value} if isinstance(value, str) else value
 
+    @field_validator("name")
+    @classmethod
+    def _plain_name(cls, value: str | None) -> str | None:
+        """The default output folder is ``results/<name>``: the name must not lead out of it."""
+        if value is not None and (value.strip() in ("", ".", "..") or any(c in value for c in "/\\\0")):
+            raise ValueError("must be a plain folder name (it becomes results/<name>): no '/', "
+                             "'\\', '..' or absolute path")
+        return value
+
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioConfig:
         if not self.vehicles and self.controlled is None and self.traffic is None:

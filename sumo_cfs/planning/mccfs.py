@@ -61,6 +61,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from ..interrupt import check_solver
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, fallback_plan, objective, straight_plan
 from .coordinator import RoundResult
@@ -207,6 +208,7 @@ class _Structure:
         self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
         self.solver.warm_start(x=warm_z, y=np.zeros(self.m) if warm_y is None else warm_y)
         res = self.solver.solve(raise_error=False)
+        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
         return res, time.perf_counter() - t
 
 

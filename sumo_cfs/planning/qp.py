@@ -26,6 +26,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from ..interrupt import check_solver
 from .geometry import Array
 
 # OSQP settings, chosen deliberately:
@@ -155,6 +156,7 @@ class VehicleQP:
             self.solver.warm_start(x=warm_z, y=warm_y)
         res = self.solver.solve(raise_error=False)
         elapsed = time.perf_counter() - t
+        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
         z = np.asarray(res.x)
         return QPSolution(
             status=res.info.status,

@@ -1,17 +1,30 @@
-"""A run's output folder, written so that an interrupted run never leaves files that look complete.
+"""A run's output folder, written so that an interrupted run never leaves files that look complete,
+and so that no folder but an earlier run's is ever replaced.
 
-Everything goes to ``<out>.partial/`` first; :meth:`RunWriter.commit` renames it to ``<out>/`` in
-one step (replacing an older result), so ``<out>/summary.csv`` exists only for a finished run. A
-failed run removes its partial folder and leaves an older complete result untouched.
+Everything goes to ``<out>.partial/`` first; :meth:`RunWriter.commit` renames it to ``<out>/``
+(replacing an older result), so ``<out>/summary.csv`` exists only for a finished run. A failed or
+interrupted run removes its partial folder and leaves an older complete result untouched.
+
+Every folder the writer makes carries the marker file :data:`MARKER`. ``<out>`` (and a left-over
+``<out>.partial``) may be replaced only if it is absent, empty, or carries the marker: any other
+folder is the user's, and :func:`check_out` refuses it. Nothing else next to ``<out>`` is touched.
+An I/O failure is an :class:`OutputError`, one line naming the path.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import os
 import shutil
+import uuid
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from types import TracebackType
+
+from ..interrupt import deferred
+
+MARKER = ".sumo_cfs_run"  # in every run folder the writer makes: it may be replaced by a new run
 
 TABLES: dict[str, tuple[str, ...]] = {
     "trajectories": ("time", "vehicle_id", "controlled", "x", "y", "speed", "heading", "lane_id",
@@ -24,60 +37,156 @@ TABLES: dict[str, tuple[str, ...]] = {
 }
 
 
+class OutputError(Exception):
+    """The output cannot be written: one line naming the path. ``during_run``: it failed after the
+    run started (exit status 1), not before (2)."""
+
+    def __init__(self, message: str, during_run: bool = False) -> None:
+        super().__init__(message)
+        self.during_run = during_run
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or type(exc).__name__
+
+
+def _replaceable(folder: Path) -> bool:
+    """Absent, an empty folder, or one this writer made (it carries the marker)."""
+    if not folder.exists() and not folder.is_symlink():
+        return True
+    if folder.is_symlink() or not folder.is_dir():
+        return False
+    return (folder / MARKER).is_file() or not any(folder.iterdir())
+
+
+def check_out(out: Path) -> None:
+    """Refuse an output folder that a run may not write to or replace (:class:`OutputError`)."""
+    shown = str(out) or '""'
+    absolute = Path(os.path.abspath(out)) if str(out) else None
+    if absolute is None or absolute.name in ("", ".", "..") or absolute == Path.cwd() or \
+            absolute in Path.cwd().parents:
+        raise OutputError(f"--out {shown}: give a folder for the run's files, not the current "
+                          "folder, one above it or the root")
+    for name in (absolute.name, absolute.name + ".partial"):
+        if len(os.fsencode(name)) > 255:
+            raise OutputError(f"{out}: the folder name is longer than 255 bytes")
+    partial = out.with_name(out.name + ".partial") if out.name else out
+    try:
+        for folder in (out, partial):
+            if not _replaceable(folder):
+                what = ("is a symbolic link" if folder.is_symlink() else "is not a folder"
+                        if not folder.is_dir() else "is not empty and not an earlier run's folder "
+                        f"(no {MARKER} in it)")
+                raise OutputError(f"{folder}: {what}; refusing to replace it, give another --out")
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot read: {_reason(exc)}") from None
+
+
 class RunWriter:
     """CSV tables streamed into a partial folder, committed by one rename."""
 
     def __init__(self, out: Path, plans: bool = True) -> None:
-        self.out = Path(out)
+        check_out(Path(out))
+        self.out = Path(os.path.abspath(out))
+        self.shown = Path(out)  # as the user gave it, for messages
         self.tmp = self.out.with_name(self.out.name + ".partial")
-        if self.tmp.exists():
-            shutil.rmtree(self.tmp)
-        self.tmp.mkdir(parents=True)
         self.committed = False
         self._files = {}
         self._writers = {}
-        for name, header in TABLES.items():
-            if name == "plans" and not plans:
-                continue
-            f = open(self.tmp / f"{name}.csv", "w", newline="")  # noqa: SIM115 (closed in close)
-            self._files[name] = f
-            self._writers[name] = csv.writer(f)
-            self._writers[name].writerow(header)
+        try:
+            if self.tmp.exists():
+                shutil.rmtree(self.tmp)  # a left-over of an earlier run (check_out said so)
+            self.tmp.mkdir(parents=True)
+        except OSError as exc:
+            raise OutputError(f"{self.shown}: cannot create the output folder: "
+                              f"{_reason(exc)}") from None
+        try:
+            (self.tmp / MARKER).write_text("a sumo_cfs run folder: a new run may replace it\n")
+            for name, header in TABLES.items():
+                if name == "plans" and not plans:
+                    continue
+                f = open(self.tmp / f"{name}.csv", "w", newline="")  # noqa: SIM115 (closed in close)
+                self._files[name] = f
+                self._writers[name] = csv.writer(f)
+                self._writers[name].writerow(header)
+        except OSError as exc:
+            self.abort()
+            raise OutputError(f"{self.tmp}: cannot write: {_reason(exc)}") from None
+
+    def _failed(self, path: Path, exc: OSError) -> OutputError:
+        return OutputError(f"{path}: cannot write: {_reason(exc)}; nothing written to "
+                           f"{self.shown}", during_run=True)
 
     def rows(self, table: str, rows: Iterable[Sequence]) -> None:
         if table in self._writers:
-            self._writers[table].writerows(rows)
+            try:
+                self._writers[table].writerows(rows)
+            except OSError as exc:
+                raise self._failed(self.tmp / f"{table}.csv", exc) from None
 
     def text(self, name: str, content: str) -> None:
-        (self.tmp / name).write_text(content)
+        try:
+            (self.tmp / name).write_text(content)
+        except OSError as exc:
+            raise self._failed(self.tmp / name, exc) from None
 
     def commit(self, summary: dict) -> Path:
-        """Write ``summary.csv`` and move the folder into place."""
+        """Write ``summary.csv`` and move the folder into place (signals wait until it is done)."""
         self._close()
-        with open(self.tmp / "summary.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(summary))
-            w.writeheader()
-            w.writerow(summary)
-        if self.out.exists():
-            old = self.out.with_name(self.out.name + ".old")
-            if old.exists():
-                shutil.rmtree(old)
-            self.out.rename(old)
-            self.tmp.rename(self.out)
-            shutil.rmtree(old)
-        else:
-            self.tmp.rename(self.out)
-        self.committed = True
+        try:
+            with open(self.tmp / "summary.csv", "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(summary))
+                w.writeheader()
+                w.writerow(summary)
+        except OSError as exc:
+            raise self._failed(self.tmp / "summary.csv", exc) from None
+        if not _replaceable(self.out):  # it changed during the run
+            raise OutputError(f"{self.out}: appeared during the run and is not an earlier run's "
+                              "folder; refusing to replace it", during_run=True)
+        with deferred():
+            try:
+                self._swap()
+            except OSError as exc:
+                raise OutputError(f"{self.out}: cannot move the results into place: "
+                                  f"{_reason(exc)}", during_run=True) from None
+            self.committed = True
         return self.out
 
+    def _swap(self) -> None:
+        """``tmp`` -> ``out``; an earlier run in ``out`` goes aside under a unique hidden name
+        first, then is removed."""
+        if not self.out.exists():
+            self.tmp.rename(self.out)
+            return
+        old = self.out.with_name(f".{self.out.name}.old-{uuid.uuid4().hex}")
+        if old.exists():  # cannot happen (a random name); never replace anything there
+            raise FileExistsError(17, "the temporary name exists", str(old))
+        self.out.rename(old)
+        try:
+            self.tmp.rename(self.out)
+        except OSError:
+            old.rename(self.out)  # put the earlier result back
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+
     def _close(self) -> None:
-        for f in self._files.values():
-            f.close()
+        """Close (flush) every table; the first failure is raised after all are closed."""
+        failed = None
+        for name, f in self._files.items():
+            try:
+                f.close()
+            except OSError as exc:
+                failed = failed or self._failed(self.tmp / f"{name}.csv", exc)
         self._files.clear()
+        if failed is not None:
+            raise failed
 
     def abort(self) -> None:
-        self._close()
-        shutil.rmtree(self.tmp, ignore_errors=True)
+        """Remove the partial folder (signals wait until it is gone)."""
+        with deferred():
+            with contextlib.suppress(OutputError):  # a full disk: the files go anyway
+                self._close()
+            shutil.rmtree(self.tmp, ignore_errors=True)
 
     def __enter__(self) -> RunWriter:
         return self

@@ -13,6 +13,7 @@ from displacement); SUMO is the world they are written into.
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -22,6 +23,7 @@ import numpy as np
 import yaml
 
 from ..config import ScenarioConfig
+from ..interrupt import Interrupted
 from ..planning.cfs_dmpc import Obstacle
 from ..planning.coordinator import Coordinator, RoundPlanner
 from ..planning.mccfs import CentralizedCoordinator
@@ -54,20 +56,32 @@ class RunSummary:
 
     def line(self) -> str:
         v = self.values
-        consensus = v["consensus_tr"] if v["consensus_tr"] != "" else "never"
-        planned = (f", consensus in {consensus} T_r, planning {v['planning_ms_mean']:.2f} ms mean"
+        planned = (f", {self._consensus()}, planning {v['planning_ms_mean']:.2f} ms mean"
                    if v["planner"] != "sumo" else ", driven by SUMO")
         return (f"{v['scenario']} [{v['planner']}]: {v['vehicles_controlled']} controlled, "
                 f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
                 f"min distance {v['min_distance']:.2f} m (r = {v['r']}){planned}, "
-                f"wall {v['wall_s']:.1f} s ({v['real_time_factor']:.1f}x real time)")
+                f"wall {v['wall_s']:.1f} s ({self._speed()})")
+
+    def _consensus(self) -> str:
+        tr = self.values["consensus_tr"]
+        return "no consensus" if tr == "" else f"consensus in {tr} T_r"
+
+    def _speed(self) -> str:
+        """The real-time factor in words: 2.7x faster, or 2.5x slower, than real time."""
+        f = self.values["real_time_factor"]
+        if f == "" or f <= 0:
+            return "real-time factor unknown"
+        return (f"{f:.1f}x faster than real time" if f >= 1
+                else f"{1 / f:.1f}x slower than real time")
 
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
         backend: str = "libsumo", gui: bool = False,
         progress: Callable[[int, int], None] | None = None, sumocfg: Path | None = None,
         route_files: tuple[Path, ...] = ()) -> RunSummary:
-    """Run ``cfg`` for ``steps`` steps (default: its duration) and write the results to ``out``.
+    """Run ``cfg`` for ``steps`` steps (default and at most: its duration) and write the results
+    to ``out``, covering [0, steps T_r].
 
     ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
     vehicles selected by ``cfg.controlled`` are taken over when they depart.
@@ -76,37 +90,48 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     sim = cfg.sim
     T_r = sim.T_r
     p = cfg.planner.params(T_r)
-    n_steps = steps if steps is not None else int(round(sim.duration / T_r))
+    total = int(round(sim.duration / T_r))
+    n_steps = total if steps is None else min(steps, total)
     specs = build_vehicles(cfg, net_file)
-    with RunWriter(out, plans=cfg.outputs.plans) as writer:
-        extra: tuple[str, ...] = ()
-        if cfg.traffic is not None:
-            demand = write_demand(cfg, net_file, writer.tmp / "demand.rou.xml", n_steps * T_r)
-            route_files = (*route_files, demand)
-            if cfg.traffic.ssm:
-                extra = ("--device.ssm.file", str(writer.tmp / "ssm.xml"), "--device.ssm.measures",
-                         "TTC", "--device.ssm.thresholds", repr(cfg.traffic.ttc_threshold),
-                         "--device.ssm.trajectories", "false")
-        opts = SumoOptions(net_file=net_file, sumocfg=sumocfg, route_files=route_files,
-                           step_length=T_r, seed=sim.seed,
-                           lateral_resolution=sim.lateral_resolution, gui=gui,
-                           collision_output=writer.tmp / "sumo_collisions.xml",
-                           tripinfo_output=writer.tmp / "tripinfo.xml", extra_args=extra)
-        with SumoSession.start(opts, backend=backend) as sumo:
-            writer.text("sumo_command.txt", " ".join(sumo.command) + "\n")
-            writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
-            loop = _Loop(cfg, net_file, specs, sumo, writer, p)
-            loop.start()
-            t_loop = time.perf_counter()
-            for k in range(n_steps):
-                if not loop.step(k) and loop.selector is None:
-                    break
-                if progress:
-                    progress(k + 1, n_steps)
-            loop.time_loop = time.perf_counter() - t_loop
-            sumo.close()  # flushes SUMO's outputs (tripinfo, SSM), which the summary reads
-            summary = loop.summary(time.perf_counter() - wall0)
-        writer.commit(summary.values)
+    loop: _Loop | None = None
+    try:
+        with RunWriter(out, plans=cfg.outputs.plans) as writer:
+            extra: tuple[str, ...] = ()
+            if cfg.traffic is not None:
+                demand = write_demand(cfg, net_file, writer.tmp / "demand.rou.xml", n_steps * T_r)
+                route_files = (*route_files, demand)
+                if cfg.traffic.ssm:
+                    extra = ("--device.ssm.file", str(writer.tmp / "ssm.xml"),
+                             "--device.ssm.measures", "TTC", "--device.ssm.thresholds",
+                             repr(cfg.traffic.ttc_threshold), "--device.ssm.trajectories", "false")
+            opts = SumoOptions(net_file=net_file, sumocfg=sumocfg, route_files=route_files,
+                               step_length=T_r, seed=sim.seed,
+                               lateral_resolution=sim.lateral_resolution, gui=gui,
+                               collision_output=writer.tmp / "sumo_collisions.xml",
+                               tripinfo_output=writer.tmp / "tripinfo.xml", extra_args=extra)
+            with SumoSession.start(opts, backend=backend) as sumo:
+                # the paths as they will be once the run is complete, not the partial folder's
+                command = " ".join(sumo.command).replace(f"{writer.tmp}{os.sep}",
+                                                         f"{writer.out}{os.sep}")
+                writer.text("sumo_command.txt", command + "\n")
+                writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"),
+                                                          sort_keys=False))
+                loop = _Loop(cfg, net_file, specs, sumo, writer, p)
+                loop.start()
+                t_loop = time.perf_counter()
+                for k in range(n_steps):
+                    if not loop.step(k) and loop.selector is None:
+                        break
+                    if progress:
+                        progress(k + 1, n_steps)
+                loop.time_loop = time.perf_counter() - t_loop
+                sumo.close()  # flushes SUMO's outputs (tripinfo, SSM), which the summary reads
+                summary = loop.summary(time.perf_counter() - wall0)
+            writer.commit(summary.values)
+    except Interrupted as exc:
+        exc.t = None if loop is None else loop.t
+        exc.written = loop is not None and loop.w.committed  # it came during the final rename
+        raise
     return summary
 
 
@@ -162,6 +187,12 @@ class _Loop:
         self._last_pos: dict[str, tuple[float, float]] = {}
         self.t = 0.0
 
+    def _clock(self) -> float:
+        """The run's time: SUMO's time at the begin of the step just made, as SUMO's own outputs
+        (tripinfo, collisions, FCD) stamp a step. The vehicles inserted before the first step are
+        at t = 0, and a run of D / T_r steps ends at t = D. (SUMO refuses a negative --begin.)"""
+        return round(self.sumo.time - self.p.T_r, 6)
+
     def start(self) -> None:
         """Insert the controlled vehicles at their start poses; their first step places them."""
         s = self.cfg.planner
@@ -181,7 +212,7 @@ class _Loop:
                 self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
                                          CONTROLLED_TYPE, lane_index=spec.lane_index)
         self.sumo.step()
-        self.t = self.sumo.time
+        self.t = self._clock()
         for spec in specs:
             self.states[spec.id] = spec.state
             if self.sumo_drives:
@@ -230,7 +261,7 @@ class _Loop:
             t0 = time.perf_counter()
             self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
             self.time_sumo += time.perf_counter() - t0
-            self.t = self.sumo.time
+            self.t = self._clock()
             events = self._take_over_departed() + self._record()
             self.w.rows("events", events)
             return False
@@ -286,7 +317,7 @@ class _Loop:
         t0 = time.perf_counter()
         self.sumo.step()
         self.time_sumo += time.perf_counter() - t0
-        self.t = self.sumo.time
+        self.t = self._clock()
         if self.sumo_drives:
             gone = set(self.sumo.arrived())
             for vid in [v for v in self.states if v in gone]:

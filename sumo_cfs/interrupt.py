@@ -1,0 +1,107 @@
+"""SIGINT and SIGTERM as one exception, :class:`Interrupted`, that stops a run wherever it is.
+
+Why not Python's default handling: SIGTERM kills the process without any clean-up (a ``.partial``
+folder stays behind), and OSQP's C code installs its own SIGINT handler for the duration of every
+solve, so a Ctrl-C that lands inside a solve only makes OSQP return the status ``interrupted``
+and Python never sees it. :func:`check_solver` turns that status back into the interrupt, and
+:func:`stop_on_signals` makes both signals raise :class:`Interrupted` (the first one; later ones
+are ignored while the clean-up runs). :func:`deferred` holds signals during a step that must not be
+cut in half (renaming a finished run into place, removing a partial one).
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived: the run stops, and the process exits with ``128 + signum``.
+
+    ``t`` is the simulation time when it stopped, if a run set it; ``written`` is true when it
+    came while a finished run's results were being moved into place (they are complete).
+    """
+
+    def __init__(self, signum: int, t: float | None = None) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+        self.t = t
+        self.written = False
+
+    @property
+    def exit_status(self) -> int:
+        return 128 + self.signum
+
+
+class _State:
+    active = False  # stop_on_signals is installed
+    deferring = 0  # depth of deferred() sections
+    held: int | None = None  # a signal that arrived while deferring
+    raised = False  # Interrupted was raised once: later signals are ignored (clean-up runs)
+
+
+def _handler(signum: int, frame: FrameType | None) -> None:
+    if _State.deferring:
+        _State.held = _State.held or signum
+    elif not _State.raised:
+        _State.raised = True
+        raise Interrupted(signum)
+
+
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """SIGINT and SIGTERM raise :class:`Interrupted` inside the block (main thread only; nested
+    uses are no-ops); the previous handlers return afterwards."""
+    if _State.active or not _main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    _State.active, _State.raised, _State.held = True, False, None
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+        _State.active = False
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then deliver the first that came: as
+    :class:`Interrupted` under :func:`stop_on_signals`, else to the handler in place before."""
+    if not _main_thread():
+        yield
+        return
+    previous = None if _State.active else {s: signal.signal(s, _handler) for s in SIGNALS}
+    _State.deferring += 1
+    try:
+        yield
+    finally:
+        _State.deferring -= 1
+        held = _State.held if not _State.deferring else None
+        if held is not None:
+            _State.held = None
+        if previous is not None:
+            for s, h in previous.items():
+                signal.signal(s, h)
+            if held is not None:
+                signal.raise_signal(held)
+        elif held is not None and not _State.raised:
+            _State.raised = True
+            raise Interrupted(held)
+
+
+def check_solver(status: str) -> None:
+    """Raise :class:`Interrupted` (SIGINT) if OSQP reports that a SIGINT cut its solve short."""
+    if status == "interrupted":
+        _State.raised = _State.active
+        raise Interrupted(signal.SIGINT)
