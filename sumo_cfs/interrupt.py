@@ -2,18 +2,20 @@
 
 Why not Python's default handling: SIGTERM kills the process without any clean-up (a ``.partial``
 folder stays behind), and OSQP's C code installs its own SIGINT handler for the duration of every
-solve, so a Ctrl-C that lands inside a solve only makes OSQP return the status ``interrupted``
-and Python never sees it. :func:`check_solver` turns that status back into the interrupt, and
-:func:`stop_on_signals` makes both signals raise :class:`Interrupted` (the first one; later ones
-are ignored while the clean-up runs). :func:`deferred` holds signals during a step that must not be
+solve, so a Ctrl-C that lands inside a solve only sets OSQP's flag (and the status ``interrupted``
+if OSQP checks it in time), and Python never sees it. :func:`check_solver` turns that flag back
+into the interrupt after every solve, and :func:`stop_on_signals` makes both signals raise
+:class:`Interrupted` (the first one; later ones are ignored while the clean-up runs). :func:`deferred` holds signals during a step that must not be
 cut in half (renaming a finished run into place, removing a partial one).
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType
 
@@ -100,8 +102,28 @@ def deferred() -> Iterator[None]:
             raise Interrupted(held)
 
 
+@functools.cache
+def _osqp_caught() -> Callable[[], int] | None:
+    """OSQP's own flag, set by its SIGINT handler during a solve and cleared when the next solve
+    starts; None if this OSQP build does not export it."""
+    try:
+        from osqp import ext_builtin
+
+        flag = ctypes.CDLL(ext_builtin.__file__).osqp_is_interrupted
+    except (ImportError, OSError, AttributeError):
+        return None
+    flag.restype, flag.argtypes = ctypes.c_int, []
+    return flag
+
+
 def check_solver(status: str) -> None:
-    """Raise :class:`Interrupted` (SIGINT) if OSQP reports that a SIGINT cut its solve short."""
-    if status == "interrupted":
+    """Raise :class:`Interrupted` (SIGINT) if a SIGINT came during the OSQP solve just made.
+
+    OSQP reports ``interrupted`` only if the signal came before its last convergence check; one
+    that came later (while polishing, say) is visible only in OSQP's flag, which is read too.
+    Nothing is raised where SIGINT is ignored (a background process)."""
+    flag = _osqp_caught()
+    if (status == "interrupted" or (flag is not None and flag())) and \
+            signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         _State.raised = _State.active
         raise Interrupted(signal.SIGINT)
