@@ -5,8 +5,9 @@ folder stays behind), and OSQP's C code installs its own SIGINT handler for the 
 solve, so a Ctrl-C that lands inside a solve only sets OSQP's flag (and the status ``interrupted``
 if OSQP checks it in time), and Python never sees it. :func:`check_solver` turns that flag back
 into the interrupt after every solve, and :func:`stop_on_signals` makes both signals raise
-:class:`Interrupted` (the first one; later ones are ignored while the clean-up runs). :func:`deferred` holds signals during a step that must not be
-cut in half (renaming a finished run into place, removing a partial one).
+:class:`Interrupted` (the first one; later ones are ignored while the clean-up runs).
+:func:`deferred` holds signals during a step that must not be cut in half (renaming a finished
+run into place, removing a partial one).
 """
 
 from __future__ import annotations

@@ -67,9 +67,9 @@ def check_out(out: Path) -> None:
             absolute in Path.cwd().parents:
         raise OutputError(f"--out {shown}: give a folder for the run's files, not the current "
                           "folder, one above it or the root")
-    for name in (absolute.name, absolute.name + ".partial"):
+    for name in (*absolute.parts, absolute.name + ".partial"):
         if len(os.fsencode(name)) > 255:
-            raise OutputError(f"{out}: the folder name is longer than 255 bytes")
+            raise OutputError(f"{out}: a folder name in it is longer than 255 bytes")
     partial = out.with_name(out.name + ".partial") if out.name else out
     try:
         for folder in (out, partial):
