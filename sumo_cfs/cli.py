@@ -158,13 +158,12 @@ def run_cmd(config: Path, out: Path | None, gui: bool, seed: int | None, steps: 
         try:
             _run(config, out, gui, seed, steps, sets, quiet, target)
         except Interrupted as exc:
-            name = "SIGINT" if exc.signum == 2 else "SIGTERM"
             if exc.written:
                 said = f"after the run ended; results complete in {target[0]}/"
             else:
                 when = "before the run started" if exc.t is None else f"at t = {exc.t:.2f} s"
                 said = f"{when}; nothing written" + (f" to {target[0]}" if target else "")
-            click.echo(f"sumo_cfs: interrupted ({name}) {said}", err=True)
+            click.echo(f"sumo_cfs: interrupted ({exc.name}) {said}", err=True)
             raise SystemExit(exc.exit_status) from None
 
 

@@ -37,6 +37,10 @@ class Interrupted(KeyboardInterrupt):
         self.written = False
 
     @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name
+
+    @property
     def exit_status(self) -> int:
         return 128 + self.signum
 

@@ -33,7 +33,7 @@ from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, near_misses, sections_for, tripinfo_means
-from ..results.writer import RunWriter
+from ..results.writer import OutputError, RunWriter
 from ..scenarios.routes import ControlledSpec, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
@@ -98,7 +98,11 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
         with RunWriter(out, plans=cfg.outputs.plans) as writer:
             extra: tuple[str, ...] = ()
             if cfg.traffic is not None:
-                demand = write_demand(cfg, net_file, writer.tmp / "demand.rou.xml", n_steps * T_r)
+                demand = writer.tmp / "demand.rou.xml"
+                try:
+                    write_demand(cfg, net_file, demand, n_steps * T_r)
+                except OSError as exc:
+                    raise OutputError(f"{demand}: cannot write: {exc.strerror}") from None
                 route_files = (*route_files, demand)
                 if cfg.traffic.ssm:
                     extra = ("--device.ssm.file", str(writer.tmp / "ssm.xml"),

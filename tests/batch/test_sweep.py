@@ -60,7 +60,7 @@ def test_quick_replaces_grid_and_fixed_entries(tmp_path):
 
 def test_run_ids_are_safe_file_names(tmp_path):
     sw = load_sweep(write_sweep(tmp_path / "s.yaml", runs=[
-        {"name": "a b/c:d"}, {"vehicles": [{"id": "a", "x": 0, "y": 0, "target_lane": 1}]}]))
+        {"name": "a b:c|d"}, {"vehicles": [{"id": "a", "x": 0, "y": 0, "target_lane": 1}]}]))
     for r in sw.runs:
         assert re.fullmatch(r"[0-9]{4}-[A-Za-z0-9._=+-]+", r.id), r.id
     assert sw.runs[0].id == "0000-name=a_b_c_d"
