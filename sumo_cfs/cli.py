@@ -196,9 +196,10 @@ def batch_cmd(sweep: Path, workers: int | None, scheduler: str | None, resume: b
     """Run every run of the SWEEP file, each in its own process, into one batch folder.
 
     Results in DIR/runs/<run id>/, one row per run in DIR/summary.csv. Exit status 0 if every run
-    is ok, 1 if some failed or timed out (the summary is still written), 2 for bad input.
+    is ok, 1 if some failed or timed out (the summary is still written), 2 for bad input (a folder
+    another batch is running in too), 130 / 143 after SIGINT / SIGTERM.
     """
-    from .batch.engine import BatchError, run_batch
+    from .batch.engine import BatchError, BatchTerminated, run_batch
     from .batch.sweep import SweepError, load_sweep
 
     if workers is not None and scheduler is not None:
@@ -213,10 +214,11 @@ def batch_cmd(sweep: Path, workers: int | None, scheduler: str | None, resume: b
                            progress=not quiet)
     except BatchError as exc:
         _fail(str(exc))
-    except KeyboardInterrupt:
-        click.echo(f"sumo_cfs: interrupted; summary so far in {out}/summary.csv; pass --resume to "
+    except (KeyboardInterrupt, BatchTerminated) as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, BatchTerminated) else "interrupted"
+        click.echo(f"sumo_cfs: {what}; summary so far in {out}/summary.csv; pass --resume to "
                    "complete the batch", err=True)
-        raise SystemExit(130) from None
+        raise SystemExit(143 if isinstance(exc, BatchTerminated) else 130) from None
     click.echo(result.line())
     if result.failed:
         raise SystemExit(1)

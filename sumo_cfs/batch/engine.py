@@ -19,18 +19,32 @@ concurrent run, default ``os.cpu_count()``) and a dask ``distributed`` cluster (
 execute; with a cluster its workers must see the same file system paths (a shared folder) and have
 this package installed. Worker processes get one BLAS/OpenMP thread each unless the environment
 says otherwise, so N concurrent runs use N cores.
+
+Dying together. A worker is killed by the kernel when the process that started it dies, SIGKILL
+included (:func:`~sumo_cfs.batch.worker.die_with_parent`), and it stays in the batch's process
+group, so a terminal's Ctrl-C or ``kill -- -PGID`` reaches it directly. A batch that gets SIGINT
+(KeyboardInterrupt) or SIGTERM (:class:`BatchTerminated`) stops submitting, terminates its running
+workers (SIGTERM, SIGKILL after :data:`STOP_GRACE_S`), removes their partial folders and rewrites
+the summary: complete runs ok, the interrupted ones pending. (A dask cluster's tasks are only
+cancelled: a running one ends on its own.)
+
+One batch per folder: the live batch holds ``DIR/.lock`` (``flock``); a second batch on the folder,
+``--resume`` included, is refused. The kernel drops the lock when its holder dies, so a killed
+batch leaves no stale lock.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import fcntl
 import json
 import os
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -38,16 +52,26 @@ from pathlib import Path
 
 from ..results.batch_plot import median_table
 from .sweep import Run, Sweep
-from .worker import ERROR_MARK
+from .worker import ERROR_MARK, PARENT_ENV
 
 OK, FAILED, TIMEOUT, PENDING = "ok", "failed", "timeout", "pending"
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 CONNECT_TIMEOUT_S = 10
 KEEP_STDERR = 20_000  # characters of a failed run's stderr kept for its log
+STOP_GRACE_S = 5.0  # an interrupted batch's workers: SIGTERM, then SIGKILL after this
+LOCK = ".lock"
 
 
 class BatchError(Exception):
     """Bad input for a batch (a used output folder, an unreachable scheduler): one line."""
+
+
+class BatchTerminated(SystemExit):
+    """The batch got SIGTERM and has stopped (summary rewritten). A ``SystemExit`` with status 143,
+    so that a caller that does not catch it ends as SIGTERM would, without a traceback."""
+
+    def __init__(self) -> None:
+        super().__init__(128 + signal.SIGTERM)
 
 
 @dataclass(frozen=True)
@@ -61,12 +85,6 @@ class BatchResult:
     def line(self) -> str:
         return (f"{self.total} runs: ok {self.ok}, failed {self.failed}, skipped (resumed) "
                 f"{self.skipped}; summary {self.summary}")
-
-
-def _text(data: str | bytes | None) -> str:
-    if data is None:
-        return ""
-    return data.decode(errors="replace") if isinstance(data, bytes) else data
 
 
 def _reason(stderr: str) -> str:
@@ -83,32 +101,96 @@ def _read_row(path: Path) -> dict:
         return next(csv.DictReader(f), {})
 
 
-def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | None) -> dict:
+def _complete_row(run_dir: Path) -> dict | None:
+    """The summary row of a complete run folder, None if it is not complete."""
+    try:
+        return _read_row(run_dir / "summary.csv")
+    except (FileNotFoundError, NotADirectoryError):
+        return None
+
+
+class WorkerProcs:
+    """The live worker processes of one local batch, so that an interrupted batch can end them."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._live: set[subprocess.Popen] = set()
+        self._stopped = False
+
+    def start(self, cmd: list[str], env: dict) -> subprocess.Popen | None:
+        """A started worker, or None once :meth:`stop` was called (the batch is stopping)."""
+        with self._lock:
+            if self._stopped:
+                return None
+            proc = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            self._live.add(proc)
+            return proc
+
+    def forget(self, proc: subprocess.Popen) -> None:
+        with self._lock:
+            self._live.discard(proc)
+
+    def stop(self, grace_s: float = STOP_GRACE_S) -> None:
+        """Start no more workers; SIGTERM the live ones, SIGKILL those left after ``grace_s``."""
+        with self._lock:
+            self._stopped = True
+            live = list(self._live)
+        for proc in live:
+            proc.terminate()
+        deadline = time.monotonic() + grace_s
+        for proc in live:
+            try:
+                proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | None,
+             procs: WorkerProcs | None = None) -> dict:
     """Run one simulation in a new process and wait for it; never raises for a failed run.
 
-    Returns ``status`` (ok / failed / timeout), ``error`` (one line), ``row`` (the run's summary
-    row, for an ok run), ``stderr`` (its tail, for a failed run), ``returncode`` and ``wall_s``.
+    Returns ``status`` (ok / failed / timeout; pending if ``procs`` is stopped, nothing run),
+    ``error`` (one line), ``row`` (the run's summary row, for an ok run), ``stderr`` (its tail, for
+    a failed run), ``returncode`` and ``wall_s``. A complete run folder is ok whatever the worker
+    did (it may have lost a race with another process that completed it). ``procs``: the local
+    batch's registry; a dask worker runs this without one.
     """
     cmd = [sys.executable, "-m", "sumo_cfs.batch.worker", base, out_dir, overrides_json]
     env = dict(os.environ)
     for var in THREAD_VARS:
         env.setdefault(var, "1")
+    env[PARENT_ENV] = str(os.getpid())
+    procs = procs or WorkerProcs()
     t0 = time.perf_counter()
+    proc = procs.start(cmd, env)
+    if proc is None:
+        return {"status": PENDING, "error": "", "row": None, "stderr": "", "returncode": None,
+                "wall_s": ""}
+    timed_out = False
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, env=env,
-                              stdin=subprocess.DEVNULL)
-    except subprocess.TimeoutExpired as exc:
-        shutil.rmtree(out_dir + ".partial", ignore_errors=True)
-        stderr = _text(exc.stderr)
-        return {"status": TIMEOUT, "error": f"timed out after {timeout_s:g} s", "row": None,
-                "stderr": stderr[-KEEP_STDERR:], "returncode": None,
-                "wall_s": round(time.perf_counter() - t0, 3)}
+        try:
+            _, stderr = proc.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            timed_out = True
+            proc.kill()
+            _, stderr = proc.communicate()
+        except BaseException:
+            proc.kill()
+            proc.wait()
+            raise
+    finally:
+        procs.forget(proc)
     wall = round(time.perf_counter() - t0, 3)
-    summary = Path(out_dir) / "summary.csv"
-    if proc.returncode == 0 and summary.is_file():
-        return {"status": OK, "error": "", "row": _read_row(summary), "stderr": "",
-                "returncode": 0, "wall_s": wall}
-    last = _reason(proc.stderr)
+    row = _complete_row(Path(out_dir))
+    if row is not None:
+        return {"status": OK, "error": "", "row": row, "stderr": "", "returncode": proc.returncode,
+                "wall_s": wall}
+    if timed_out:
+        shutil.rmtree(out_dir + ".partial", ignore_errors=True)
+        return {"status": TIMEOUT, "error": f"timed out after {timeout_s:g} s", "row": None,
+                "stderr": stderr[-KEEP_STDERR:], "returncode": None, "wall_s": wall}
+    last = _reason(stderr)
     if proc.returncode < 0:
         try:
             name = signal.Signals(-proc.returncode).name
@@ -119,7 +201,7 @@ def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | No
         error = "the worker ended without writing summary.csv"
     else:
         error = last or f"exit status {proc.returncode}"
-    return {"status": FAILED, "error": error, "row": None, "stderr": proc.stderr[-KEEP_STDERR:],
+    return {"status": FAILED, "error": error, "row": None, "stderr": stderr[-KEEP_STDERR:],
             "returncode": proc.returncode, "wall_s": wall}
 
 
@@ -137,14 +219,16 @@ def _local(jobs: Jobs, workers: int) -> Iterator[tuple[Run, dict]]:
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sumo_cfs-batch")
+    procs = WorkerProcs()
     try:
-        futures = {pool.submit(run_task, *args): run for run, args in jobs}
+        futures = {pool.submit(run_task, *args, procs): run for run, args in jobs}
         for f in as_completed(futures):
             try:
                 yield futures[f], f.result()
             except Exception as exc:  # noqa: BLE001 (a run's failure is recorded, the batch goes on)
                 yield futures[f], _failure(exc)
-    finally:
+    finally:  # on an interrupt too: end the running workers before waiting for their threads
+        procs.stop()
         pool.shutdown(wait=True, cancel_futures=True)
 
 
@@ -242,40 +326,104 @@ def complete(out: Path, run: Run) -> bool:
     return (out / "runs" / run.id / "summary.csv").is_file()
 
 
-def _prepare(sweep: Sweep, out: Path, resume: bool) -> None:
-    """Check that ``out`` is free (or, with ``resume``, holds this very sweep); clear stale
-    partial run folders; write sweep.yaml and batch.json."""
+def _check(sweep: Sweep, out: Path, resume: bool) -> None:
+    """:class:`BatchError` unless ``out`` is free, or holds this very sweep's batch and ``resume``."""
     if out.exists() and not out.is_dir():
         raise BatchError(f"{out}: exists and is not a folder")
-    manifest = _manifest(sweep)
     mpath = out / "batch.json"
-    used = mpath.is_file() or (out / "summary.csv").is_file() or (out / "sweep.yaml").is_file()
-    if used:
-        try:
-            old = json.loads(mpath.read_text()) if mpath.is_file() else None
-        except (OSError, json.JSONDecodeError):
-            old = None
-        if old is None:
-            raise BatchError(f"{out}: already holds other results (summary.csv or sweep.yaml); "
-                             f"pass another --out")
-        if not _same_runs(old, manifest):
-            raise BatchError(f"{out}: holds the batch of a different sweep (its runs or their "
-                             f"configs differ from {sweep.path}'s); pass another --out")
-        if not resume:
-            done = sum(complete(out, r) for r in sweep.runs)
-            raise BatchError(f"{out}: already holds this sweep's batch ({done} of "
-                             f"{len(sweep.runs)} runs complete); pass --resume to complete it, or "
-                             f"another --out")
+    if not (mpath.is_file() or (out / "summary.csv").is_file() or (out / "sweep.yaml").is_file()):
+        return
+    try:
+        old = json.loads(mpath.read_text()) if mpath.is_file() else None
+    except (OSError, json.JSONDecodeError):
+        old = None
+    if old is None:
+        raise BatchError(f"{out}: already holds other results (summary.csv or sweep.yaml); "
+                         f"pass another --out")
+    if not _same_runs(old, _manifest(sweep)):
+        raise BatchError(f"{out}: holds the batch of a different sweep (its runs or their "
+                         f"configs differ from {sweep.path}'s); pass another --out")
+    if not resume:
+        done = sum(complete(out, r) for r in sweep.runs)
+        raise BatchError(f"{out}: already holds this sweep's batch ({done} of "
+                         f"{len(sweep.runs)} runs complete); pass --resume to complete it, or "
+                         f"another --out")
+
+
+def _lock(out: Path) -> int:
+    """Hold ``out/.lock`` (exclusive ``flock``) for this batch; its descriptor, or
+    :class:`BatchError` if another live batch holds it. The file is never removed: a batch that
+    removed it would let the next two lock two different files."""
+    path = out / LOCK
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise BatchError(f"{path}: cannot create the batch's lock file: {exc.strerror}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
+        os.close(fd)
+        if isinstance(exc, BlockingIOError):
+            raise BatchError(f"{out}: another batch is running in this folder"
+                             + (f" (pid {holder})" if holder.isdigit() else "")
+                             + "; wait for it to end, or pass another --out") from None
+        raise BatchError(f"{path}: cannot lock: {exc.strerror}") from None
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    return fd
+
+
+def _prepare(sweep: Sweep, out: Path, resume: bool) -> int:
+    """Check ``out`` (:func:`_check`), lock it (:func:`_lock`), clear stale partial run folders,
+    write sweep.yaml and batch.json; returns the lock's descriptor (closing it unlocks)."""
+    _check(sweep, out, resume=True)  # a foreign folder: refused before anything is written in it
     runs = out / "runs"
     try:
-        runs.mkdir(parents=True, exist_ok=True)
-        (out / "logs").mkdir(exist_ok=True)
+        out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise BatchError(f"{out}: cannot create the batch folder: {exc.strerror}") from None
-    for stale in [*runs.glob("*.partial"), *runs.glob("*.old")]:
+    fd = _lock(out)
+    try:
+        _check(sweep, out, resume)  # again, locked: another batch may have ended in between
+        try:
+            runs.mkdir(exist_ok=True)
+            (out / "logs").mkdir(exist_ok=True)
+        except OSError as exc:
+            raise BatchError(f"{out}: cannot create the batch folder: {exc.strerror}") from None
+        _clear_partials(out)
+        _write_atomic(out / "batch.json", json.dumps(_manifest(sweep), indent=1) + "\n")  # marks it
+        _write_atomic(out / "sweep.yaml", sweep.text)
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def _clear_partials(out: Path) -> None:
+    for stale in [*(out / "runs").glob("*.partial"), *(out / "runs").glob("*.old")]:
         shutil.rmtree(stale, ignore_errors=True)
-    _write_atomic(mpath, json.dumps(manifest, indent=1) + "\n")  # first: it marks the folder
-    _write_atomic(out / "sweep.yaml", sweep.text)
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """In the main thread, SIGTERM raises :class:`BatchTerminated` (once: a second one while the
+    batch stops is ignored, so the stop is not cut short)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[int] = []
+
+    def handler(signum: int, frame) -> None:
+        if not got:
+            got.append(signum)
+            raise BatchTerminated
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old if old is not None else signal.SIG_DFL)
 
 
 def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: str | None = None,
@@ -286,25 +434,37 @@ def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: st
     ``workers``: concurrent runs on the local pool (default ``os.cpu_count()``); ``scheduler``: a
     dask scheduler's address instead. ``resume``: skip complete runs of the same sweep in ``out``.
     ``progress``: a tqdm bar on stderr if it is a terminal; ``on_done(run, outcome)`` is called
-    after each run (the outcome as :func:`run_task` returns it). Raises :class:`BatchError` for bad input
-    (nothing has run then); KeyboardInterrupt leaves a valid summary (unfinished runs pending).
+    after each run (the outcome as :func:`run_task` returns it). Raises :class:`BatchError` for bad
+    input (nothing has run then), including a folder another batch is running in. KeyboardInterrupt
+    and :class:`BatchTerminated` (SIGTERM) leave a valid summary: complete runs ok, unfinished
+    ones pending.
     """
-    from tqdm import tqdm
-
     out = Path(out).resolve()
     client = connect(scheduler) if scheduler else None
     try:
-        _prepare(sweep, out, resume)
-    except BaseException:
+        lock = _prepare(sweep, out, resume)
+        try:
+            with _sigterm_raises():
+                return _execute(sweep, out, workers, client, resume, progress, on_done)
+        finally:
+            os.close(lock)
+    finally:
         if client is not None:
             client.close()
-        raise
+
+
+def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool, progress: bool,
+             on_done: Callable[[Run, dict], None] | None) -> BatchResult:
+    """The body of :func:`run_batch`, in a prepared and locked ``out``."""
+    from tqdm import tqdm
+
     summary = _Summary(out / "summary.csv", sweep)
     skipped = 0
     todo = []
     for run in sweep.runs:
-        if resume and complete(out, run):
-            summary.set(run, OK, "", _read_row(out / "runs" / run.id / "summary.csv"))
+        row = _complete_row(out / "runs" / run.id) if resume else None
+        if row is not None:
+            summary.set(run, OK, "", row)
             skipped += 1
         else:
             todo.append(run)
@@ -320,7 +480,7 @@ def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: st
     ok = failed = 0
     try:
         bar.set_postfix(failed=0)
-        with contextlib.closing(results):
+        with contextlib.closing(results):  # closing stops the local workers still running
             for run, res in results:
                 summary.set(run, res["status"], res["error"], res["row"])
                 summary.write()
@@ -335,10 +495,17 @@ def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: st
                 bar.set_postfix(failed=failed)
                 if on_done:
                     on_done(run, res)
+    except (KeyboardInterrupt, BatchTerminated):
+        for run in todo:  # a run that completed as the batch stopped is ok, not pending
+            row = _complete_row(out / "runs" / run.id)
+            if row is not None:
+                summary.set(run, OK, "", row)
+        if client is None:  # the local workers are gone; a cluster's may still write theirs
+            _clear_partials(out)
+        summary.write()
+        raise
     finally:
         bar.close()
-        if client is not None:  # also when no run was left to submit
-            client.close()
     if ok + skipped:
         median_table(out)
     return BatchResult(len(sweep.runs), ok, failed, skipped, out / "summary.csv")
