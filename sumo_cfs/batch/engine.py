@@ -60,6 +60,7 @@ CONNECT_TIMEOUT_S = 10
 KEEP_STDERR = 20_000  # characters of a failed run's stderr kept for its log
 STOP_GRACE_S = 5.0  # an interrupted batch's workers: SIGTERM, then SIGKILL after this
 LOCK = ".lock"
+WAKE_S = 0.1  # the local pool's main thread: longest wait between looks at pending signals
 
 
 class BatchError(Exception):
@@ -216,17 +217,23 @@ Jobs = list[tuple[Run, tuple]]
 
 
 def _local(jobs: Jobs, workers: int) -> Iterator[tuple[Run, dict]]:
-    from concurrent.futures import ThreadPoolExecutor, as_completed
+    """Outcomes as runs end. The main thread waits in slices of :data:`WAKE_S`: CPython runs a
+    signal's handler in the main thread, and a signal the kernel gave another thread (any thread
+    may get a process's signal) would otherwise wait until the next run ends."""
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sumo_cfs-batch")
     procs = WorkerProcs()
     try:
         futures = {pool.submit(run_task, *args, procs): run for run, args in jobs}
-        for f in as_completed(futures):
-            try:
-                yield futures[f], f.result()
-            except Exception as exc:  # noqa: BLE001 (a run's failure is recorded, the batch goes on)
-                yield futures[f], _failure(exc)
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)
+            for f in sorted(done, key=lambda f: futures[f].id):
+                try:
+                    yield futures[f], f.result()
+                except Exception as exc:  # noqa: BLE001 (a run's failure is recorded, the batch goes on)
+                    yield futures[f], _failure(exc)
     finally:  # on an interrupt too: end the running workers before waiting for their threads
         procs.stop()
         pool.shutdown(wait=True, cancel_futures=True)
