@@ -20,17 +20,13 @@ execute; with a cluster its workers must see the same file system paths (a share
 this package installed. Worker processes get one BLAS/OpenMP thread each unless the environment
 says otherwise, so N concurrent runs use N cores.
 
-Dying together. A worker is killed by the kernel when the process that started it dies, SIGKILL
-included (:func:`~sumo_cfs.batch.worker.die_with_parent`), and it stays in the batch's process
-group, so a terminal's Ctrl-C or ``kill -- -PGID`` reaches it directly. A batch that gets SIGINT
-(KeyboardInterrupt) or SIGTERM (:class:`BatchTerminated`) stops submitting, terminates its running
-workers (SIGTERM, SIGKILL after :data:`STOP_GRACE_S`), removes their partial folders and rewrites
-the summary: complete runs ok, the interrupted ones pending. (A dask cluster's tasks are only
-cancelled: a running one ends on its own.)
-
-One batch per folder: the live batch holds ``DIR/.lock`` (``flock``); a second batch on the folder,
-``--resume`` included, is refused. The kernel drops the lock when its holder dies, so a killed
-batch leaves no stale lock.
+Dying together. The kernel kills a worker when the process that started it dies, SIGKILL included
+(:func:`~sumo_cfs.batch.worker.die_with_parent`); workers stay in the batch's process group, so a
+terminal's Ctrl-C reaches them too. On SIGINT or SIGTERM (:class:`BatchTerminated`) the batch stops
+submitting, terminates its workers (SIGKILL after :data:`STOP_GRACE_S`), removes their partial
+folders and rewrites the summary: complete runs ok, the rest pending (a dask cluster's tasks are
+only cancelled). The live batch holds ``DIR/.lock`` (``flock``, dropped by the kernel when its
+holder dies), so a second batch on the folder, ``--resume`` included, is refused.
 """
 
 from __future__ import annotations
@@ -170,17 +166,15 @@ def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | No
                 "wall_s": ""}
     timed_out = False
     try:
-        try:
-            _, stderr = proc.communicate(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            timed_out = True
-            proc.kill()
-            _, stderr = proc.communicate()
-        except BaseException:
+        _, stderr = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        timed_out = True
+        proc.kill()
+        _, stderr = proc.communicate()
+    finally:
+        if proc.returncode is None:  # an error in the wait itself: leave no worker behind
             proc.kill()
             proc.wait()
-            raise
-    finally:
         procs.forget(proc)
     wall = round(time.perf_counter() - t0, 3)
     row = _complete_row(Path(out_dir))
@@ -358,9 +352,8 @@ def _check(sweep: Sweep, out: Path, resume: bool) -> None:
 
 
 def _lock(out: Path) -> int:
-    """Hold ``out/.lock`` (exclusive ``flock``) for this batch; its descriptor, or
-    :class:`BatchError` if another live batch holds it. The file is never removed: a batch that
-    removed it would let the next two lock two different files."""
+    """Lock ``out/.lock`` (``flock``) and return its descriptor; :class:`BatchError` if another
+    batch holds it. Never removed: that would let the next two batches lock two different files."""
     path = out / LOCK
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
@@ -369,13 +362,13 @@ def _lock(out: Path) -> int:
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError as exc:
-        holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
+        pid = os.pread(fd, 32, 0).decode(errors="replace").strip()
         os.close(fd)
-        if isinstance(exc, BlockingIOError):
-            raise BatchError(f"{out}: another batch is running in this folder"
-                             + (f" (pid {holder})" if holder.isdigit() else "")
-                             + "; wait for it to end, or pass another --out") from None
-        raise BatchError(f"{path}: cannot lock: {exc.strerror}") from None
+        if not isinstance(exc, BlockingIOError):
+            raise BatchError(f"{path}: cannot lock: {exc.strerror}") from None
+        raise BatchError(f"{out}: another batch is running in this folder"
+                         f"{f' (pid {pid})' if pid.isdigit() else ''}; wait for it to end, or "
+                         f"pass another --out") from None
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
     return fd
