@@ -25,7 +25,7 @@ DEMAND = """<routes>
     <vehicle id="av_truck" type="truck" route="r" depart="0" departLane="0" departPos="40"
              departSpeed="3"/>
     <vehicle id="av_car" type="car" route="r" depart="0" departLane="0" departPos="22"
-             departSpeed="14" insertionChecks="none"/>
+             departSpeed="8" insertionChecks="none"/>
     <vehicle id="bg_truck" type="truck" route="r" depart="0" departLane="1" departPos="30"
              departSpeed="10"/>
 </routes>
@@ -72,9 +72,12 @@ def test_taken_over_vehicles_keep_their_sizes_and_lanes(tmp_path):
     (xc, yc, tc), (xt, yt, tt) = pose("av_car"), pose("av_truck")
     gap, _ = separation(np.stack([xc, yc], 1), unit(tc), 2.25, 0.9,
                         np.stack([xt, yt], 1), unit(tt), 6.0, 1.25)
-    # the car, inserted 6 m behind the truck's true rear at 14 m/s against 3, kept clear of it
+    # the car, inserted 6 m behind the truck's true rear at 8 m/s against 3 (a stop within a
+    # car's braking: at 14 m/s it would need 10 m/s^2, which the guard refuses), kept clear of it
     assert gap.min() > 0.3
-    assert s["fallback_plans"] <= 1  # the truck's first plan, against the car's straight one
+    # the truck's first plan, against the car's straight one, falls back; the car's first plan
+    # (its start slack pulls the first point) is the guard's one rejection
+    assert s["fallback_plans"] - s["plans_rejected"] <= 1 and s["plans_rejected"] <= 1
     # SUMO's truck in the next 3.2 m lane did not push the car off its lane centre (y = -4.8)
     lane_y = float(traj[(traj.vehicle_id == "bg_truck")].y.iloc[0]) - 3.2
     assert np.abs(yc - lane_y).max() < 0.05
