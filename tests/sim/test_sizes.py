@@ -141,6 +141,6 @@ def test_the_rectangles_geometry_is_refused_where_it_is_not_built(tmp_path):
         try:
             load(path)
         except ConfigError as exc:
-            assert str(exc).startswith(f"{path}: planner: ") and key in str(exc)
+            assert str(exc).startswith(f"{path}: planner.") and key in str(exc)
         else:
             raise AssertionError(f"{planner} must be refused")
