@@ -20,6 +20,7 @@ from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
 from .qp import QPSolution, VehicleQP
 from .reference import Path, Route
+from .stopline import StopLine, cap_reference
 
 A_BRAKE = 5.0  # deceleration along the previous plan in a fallback [m/s^2], the controller's limit
 
@@ -60,16 +61,42 @@ class PlanResult:
     clearance: dict[str, float] = field(default_factory=dict)
 
 
-def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float) -> Plan:
-    """The previous plan resampled at ``t`` and braked along at ``A_BRAKE`` from speed ``v``."""
+def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
+                  stop: StopLine | None = None) -> Plan:
+    """The previous plan resampled at ``t`` and braked along at ``A_BRAKE`` from speed ``v``.
+
+    With a ``stop`` line, it brakes to the line, not through it: where the path meets the stop
+    row within the braking distance, the deceleration is raised to ``v^2 / (2 d)`` and the plan
+    ends on the row.
+    """
     T_s = previous.T_s
     pts = previous.at(t, H)
     pts = pts - pts[0] + x_c
-    tau = T_s * np.arange(H)
-    travelled = np.where(tau < v / A_BRAKE, v * tau - 0.5 * A_BRAKE * tau**2, v**2 / (2 * A_BRAKE))
     if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
         return Plan(np.repeat(x_c[None], H, axis=0), t, T_s)
-    return Plan(Path(pts, extend=True).at(travelled)[0], t, T_s)
+    path = Path(pts, extend=True)
+    a, reach = A_BRAKE, np.inf
+    if stop is not None:
+        reach = _distance_to_row(path, stop.bound(x_c), stop.normal, v**2 / (2 * A_BRAKE))
+        if reach < np.inf:
+            a = max(A_BRAKE, v**2 / (2 * max(reach, 1e-6)))
+    tau = T_s * np.arange(H)
+    travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
+    return Plan(path.at(np.minimum(travelled, reach))[0], t, T_s)
+
+
+def _distance_to_row(path: Path, bound: float, normal: Array, within: float) -> float:
+    """Arc length along ``path`` where ``normal . x`` first reaches ``bound`` (inf if not within
+    ``within`` [m] of the start)."""
+    s = np.linspace(0.0, within, 64)
+    g = path.at(s)[0] @ normal - bound
+    past = np.flatnonzero(g >= 0)
+    if not len(past):
+        return np.inf
+    k = past[0]
+    if k == 0:
+        return 0.0
+    return float(s[k - 1] + (s[k] - s[k - 1]) * -g[k - 1] / (g[k] - g[k - 1]))
 
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
@@ -92,6 +119,7 @@ class VehiclePlanner:
         self.v_des = v_des
         self.plan = initial_plan
         self._capacity = max(1, min(capacity, params.max_neighbours))
+        self._stop_rows = False  # the QP gets stop-line rows the first time a stop line comes
         self._qp = self._build_qp()
         self._slots: tuple[str, ...] = ()
         self._y: Array | None = None
@@ -119,7 +147,7 @@ class VehiclePlanner:
         p = self.p
         slots = self._capacity * (2 if p.mutual_margin else 1)
         return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, slots,
-                         road=self.route.lateral_bounds is not None)
+                         road=self.route.lateral_bounds is not None, stop=self._stop_rows)
 
     def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
         """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order; with
@@ -136,11 +164,16 @@ class VehiclePlanner:
         near = [others[k] for k in order[: self.p.max_neighbours]]
         return sorted(near, key=lambda o: o.id)
 
-    def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle]) -> PlanResult:
-        """Plan from ``x_c`` [m] at time ``t`` [s] against the ``others``' plans."""
+    def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle],
+               stop: StopLine | None = None) -> PlanResult:
+        """Plan from ``x_c`` [m] at time ``t`` [s] against the ``others``' plans; with a ``stop``
+        line, the plan stays behind it (``stopline.py``: its row, reference cap and fallback)."""
         start = time.perf_counter()
         p, H = self.p, self.p.H
         x_c = np.asarray(x_c, dtype=float)
+        if stop is not None and not self._stop_rows:  # built once, inactive (inf) from then on
+            self._stop_rows = True
+            self._qp, self._y = self._build_qp(), None
         neigh = self.select_neighbours(x_c, others)
         if len(neigh) > self._capacity:
             self._capacity = min(p.max_neighbours, max(len(neigh), 2 * self._capacity))
@@ -148,6 +181,10 @@ class VehiclePlanner:
         M = len(neigh)
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
+        stop_row = None
+        if stop is not None:  # applied last: the stop-line profile only ever lowers the speed
+            x_ref = cap_reference(x_ref, stop, p.T_s)
+            stop_row = (stop.normal, stop.bound(x_c) - float(stop.normal @ x_c))
         # neighbours at the ego's plan times, with their headings and footprints (unused slots
         # keep a harmless placeholder: their rows have infinite bounds)
         obs, heading, half_l, half_w, active = self._buffers()
@@ -196,12 +233,12 @@ class VehiclePlanner:
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - p.r)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                 warm_x=x_k - origin, warm_y=warm_y)
+                                 warm_x=x_k - origin, warm_y=warm_y, stop=stop_row)
             if retry and sol.status != "solved" and "infeasible" not in sol.status:
                 osqp_iters += sol.iterations
                 solver_s += sol.solve_seconds
                 sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                     warm_x=x_k - origin, warm_y=None)
+                                     warm_x=x_k - origin, warm_y=None, stop=stop_row)
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
             return sol, grad, bound
@@ -233,7 +270,7 @@ class VehiclePlanner:
             fell_back = False
             status = "solved"
         else:
-            plan = fallback_plan(self.plan, t, H, x_c, v)
+            plan = fallback_plan(self.plan, t, H, x_c, v, stop)
             self._y, self._slots = None, ()
             s = np.zeros(2)
             status, fell_back = f"fallback: {status}", True
@@ -275,7 +312,9 @@ class VehiclePlanner:
         col = y[q.row_collision : q.row_road].reshape(cap, H).T
         y[q.row_collision : q.row_road] = shift_rows(col, k).T.ravel()
         if q.road:
-            y[q.row_road :] = shift_rows(y[q.row_road :], k)
+            y[q.row_road : q.row_stop] = shift_rows(y[q.row_road : q.row_stop], k)
+        if q.stop:
+            y[q.row_stop :] = shift_rows(y[q.row_stop :], k)
         return y
 
     def _road_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:

@@ -39,6 +39,7 @@ from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
 from .params import PlannerParams
 from .plans import Plan
 from .reference import Route
+from .stopline import StopLine
 
 
 @dataclass(frozen=True)
@@ -105,11 +106,13 @@ class Coordinator:
         return {vid: pl.plan for vid, pl in self.planners.items()}
 
     def round(self, t: float, states: dict[str, VehicleState],
-              external: list[Obstacle] | None = None) -> RoundResult:
+              external: list[Obstacle] | None = None,
+              stops: dict[str, StopLine] | None = None) -> RoundResult:
         """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
 
         ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
-        plans); they enter each QP exactly like a neighbour's broadcast plan.
+        plans); they enter each QP exactly like a neighbour's broadcast plan. ``stops``: the
+        vehicles that must stay behind a stop line (a red light) this round.
         """
         events = self._deadlocks(t, states)
         external = external or []
@@ -119,7 +122,7 @@ class Coordinator:
             planner = self.planners[vid]
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
-            res = planner.replan(t, st.position, st.v, others)
+            res = planner.replan(t, st.position, st.v, others, stop=(stops or {}).get(vid))
             results[vid] = res
             if self.p.update_order == "sequential":
                 snapshot[vid] = self._as_obstacle(vid, states)

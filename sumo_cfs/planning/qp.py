@@ -11,6 +11,8 @@ with ``A`` the raw second difference ``x^{h+1} - 2 x^h + x^{h-1}`` over h = 2..H
     x^1 - s = x^c                                   (2 rows, the start constraint)
     grad(phi)^T x^h >= grad(phi)^T x^h(k) - phi     (one per neighbour slot and step: eq. (8))
     lo_h <= n_h^T x^h <= hi_h                        (one per step, optional road corridor)
+    n^T x^h <= b_stop                                (one per step, optional stop line, see
+                                                     ``stopline.py``; +inf bound while inactive)
 
 The sparsity pattern is fixed by H and the neighbour capacity; unused neighbour slots keep a
 placeholder coefficient and infinite bounds. Each replanning only updates ``q``, ``l``, ``u`` and
@@ -67,8 +69,9 @@ class QPSolution:
 class VehicleQP:
     """One vehicle's QP: fixed structure, numbers updated each replanning."""
 
-    def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool):
-        self.H, self.capacity, self.road = H, capacity, road
+    def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool,
+                 stop: bool = False):
+        self.H, self.capacity, self.road, self.stop = H, capacity, road, stop
         nx = 2 * H
         A2 = second_difference(H)
         P = sp.block_diag(
@@ -76,10 +79,11 @@ class VehicleQP:
         )
         self.P = sp.triu(P, format="csc")
         self.c_o = c_o
-        # rows: 2 start, capacity * H collision (slot-major), H road
+        # rows: 2 start, capacity * H collision (slot-major), H road, H stop line
         self.row_collision = 2
         self.row_road = 2 + capacity * H
-        self.m = self.row_road + (H if road else 0)
+        self.row_stop = self.row_road + (H if road else 0)
+        self.m = self.row_stop + (H if stop else 0)
         rows, cols = [0, 1, 0, 1], [0, 1, nx, nx + 1]
         h = np.arange(H)
         for j in range(capacity):
@@ -88,6 +92,10 @@ class VehicleQP:
             cols += list(2 * h) + list(2 * h + 1)
         if road:
             r = self.row_road + h
+            rows += list(r) + list(r)
+            cols += list(2 * h) + list(2 * h + 1)
+        if stop:
+            r = self.row_stop + h
             rows += list(r) + list(r)
             cols += list(2 * h) + list(2 * h + 1)
         nnz = len(rows)
@@ -114,6 +122,7 @@ class VehicleQP:
         n_col = capacity * H * 2
         self._col_slice = slice(4, 4 + n_col)
         self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
+        self._stop_slice = slice(self._road_slice.stop, self._road_slice.stop + (2 * H if stop else 0))
 
     def solve(
         self,
@@ -126,12 +135,15 @@ class VehicleQP:
         road_hi: Array | None,
         warm_x: Array,
         warm_y: Array | None,
+        stop: tuple[Array, float] | None = None,
     ) -> QPSolution:
         """Solve with the given numbers, all in the local frame.
 
         ``grad`` (capacity, H, 2) and ``bound`` (capacity, H) give the rows ``grad . x^h >= bound``
         of the used slots ``active`` (capacity,) bool; ``road_*`` (H, 2) / (H,) the corridor rows;
-        ``warm_x`` (H, 2) and ``warm_y`` (m,) or None the warm start.
+        ``warm_x`` (H, 2) and ``warm_y`` (m,) or None the warm start; ``stop`` (normal (2,),
+        bound) the stop-line rows ``normal . x^h <= bound`` (only if built with ``stop``; None:
+        inactive, infinite bounds).
         """
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
@@ -142,8 +154,14 @@ class VehicleQP:
         self.l[self.row_collision : self.row_road] = lo
         if self.road:
             self._values[self._road_slice] = np.concatenate([road_normal[:, 0], road_normal[:, 1]])
-            self.l[self.row_road :] = road_lo
-            self.u[self.row_road :] = road_hi
+            self.l[self.row_road : self.row_stop] = road_lo
+            self.u[self.row_road : self.row_stop] = road_hi
+        if self.stop:
+            normal, b = (np.array([1.0, 0.0]), np.inf) if stop is None else stop
+            self._values[self._stop_slice] = np.repeat(np.asarray(normal, dtype=float), H)
+            self.u[self.row_stop :] = b
+        elif stop is not None:
+            raise ValueError("this QP was built without stop-line rows")
         Ax = np.empty_like(self._values)
         Ax[self._perm] = self._values
         warm_z = np.concatenate([warm_x.ravel(), warm_x[0]])  # s = x^1 - x^c, x^c = 0
