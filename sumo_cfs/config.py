@@ -101,6 +101,8 @@ class SimConfig(_Strict):
     collision_radius: PosFloat = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
     perception_radius: Annotated[float, Field(ge=0)] = 60.0
+    # controlled vehicles keep behind the stop line at red (and stoppable yellow) signals
+    traffic_lights: bool = True
 
 
 class VehicleConfig(_Strict):

@@ -39,6 +39,7 @@ from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
 from .options import SumoOptions
 from .session import BackgroundState, SumoSession
+from .signals import SignalReader
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
@@ -135,6 +136,11 @@ class _Loop:
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r)
         self.seen_background: set[str] = set()
         self.coord = make_planner(cfg, p)
+        # signals: read (and red-light entries counted) wherever the network has any; obeyed by
+        # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
+        self.signals = SignalReader(sumo.api, p.H * p.T_s) \
+            if read_net(net_file).getTrafficLights() else None
+        self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
@@ -234,15 +240,18 @@ class _Loop:
             events = self._take_over_departed() + self._record()
             self.w.rows("events", events)
             return False
+        stops, events = self.signals.read(t, self.states) if self.signals else ({}, [])
         if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
-            self.w.rows("events", self._advance())
+            self.w.rows("events", events + self._advance())
             return True
         t0 = time.perf_counter()
-        rnd = self.coord.round(t, self.states, self._perceived(t))
+        if self.obey_signals and stops:
+            rnd = self.coord.round(t, self.states, self._perceived(t), stops=stops)
+        else:
+            rnd = self.coord.round(t, self.states, self._perceived(t))
         self.time_planning += time.perf_counter() - t0
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)
-        events = []
         for e in rnd.deadlock_events:
             self.deadlocks += e.kind == "detected"
             self.deadlocks_resolved += e.kind == "restored"
@@ -295,6 +304,8 @@ class _Loop:
                 events.append((self.t, "arrived", vid, "", ""))
             now = self.sumo.states([v for v in self.states])
             self.states = {v: VehicleState(st.x, st.y, st.theta, st.speed) for v, st in now.items()}
+        if self.signals:
+            events += self.signals.crossings(self.t, list(self.states))
         tp = self.sumo.teleports()
         self.teleports += len(tp)
         events += [(self.t, "teleport_start", v, "", "") for v in tp.starting]
@@ -466,6 +477,7 @@ class _Loop:
             "deadlocks_resolved": self.deadlocks_resolved,
             "fallback_plans": self.fallbacks,
             "teleports": self.teleports,
+            "red_light_entries": self.signals.red_light_entries if self.signals else 0,
             "total_cost": round(self.total_cost, 4) if planned else "",
             "planning_ms_mean": round(float(np.mean(ms)), 4) if planned else "",
             "planning_ms_p95": round(float(np.percentile(ms, 95)), 4) if planned else "",
