@@ -62,8 +62,8 @@ class PlanResult:
 
 
 def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
-                  stop: StopLine | None = None) -> Plan:
-    """The previous plan resampled at ``t`` and braked along at ``A_BRAKE`` from speed ``v``.
+                  a_brake: float = A_BRAKE, stop: StopLine | None = None) -> Plan:
+    """The previous plan resampled at ``t`` and braked along at ``a_brake`` from speed ``v``.
 
     With a ``stop`` line, it brakes to the line, not through it: where the path meets the stop
     row within the braking distance, the deceleration is raised to ``v^2 / (2 d)`` and the plan
@@ -75,11 +75,11 @@ def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
     if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
         return Plan(np.repeat(x_c[None], H, axis=0), t, T_s)
     path = Path(pts, extend=True)
-    a, reach = A_BRAKE, np.inf
+    a, reach = a_brake, np.inf
     if stop is not None:
-        reach = _distance_to_row(path, stop.bound(x_c), stop.normal, v**2 / (2 * A_BRAKE))
+        reach = _distance_to_row(path, stop.bound(x_c), stop.normal, v**2 / (2 * a_brake))
         if reach < np.inf:
-            a = max(A_BRAKE, v**2 / (2 * max(reach, 1e-6)))
+            a = max(a_brake, v**2 / (2 * max(reach, 1e-6)))
     tau = T_s * np.arange(H)
     travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
     return Plan(path.at(np.minimum(travelled, reach))[0], t, T_s)
@@ -270,7 +270,7 @@ class VehiclePlanner:
             fell_back = False
             status = "solved"
         else:
-            plan = fallback_plan(self.plan, t, H, x_c, v, stop)
+            plan = fallback_plan(self.plan, t, H, x_c, v, stop=stop)
             self._y, self._slots = None, ()
             s = np.zeros(2)
             status, fell_back = f"fallback: {status}", True

@@ -78,7 +78,7 @@ def test_the_fallback_brakes_to_the_line_not_through_it(v):
     prev = Plan(np.stack([np.linspace(0.0, 19 * v * 0.1, 20), np.zeros(20)], axis=1), 0.0, 0.1)
     line = StopLine(np.array([8.0, 0.0]), np.array([1.0, 0.0]))
     plain = fallback_plan(prev, 0.0, 20, np.zeros(2), v)
-    held = fallback_plan(prev, 0.0, 20, np.zeros(2), v, line)
+    held = fallback_plan(prev, 0.0, 20, np.zeros(2), v, stop=line)
     assert held.points[:, 0].max() <= 7.5 + 1e-6
     if v**2 / (2 * A_BRAKE) > 7.5:
         assert plain.points[:, 0].max() > 7.5  # without the line it would have braked through
