@@ -156,6 +156,8 @@ class SimConfig(_Strict):
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0
     # a user's scenario: throughput counts vehicles entering these edges (default: the exits)
     count_edges: list[str] = []
+    # controlled vehicles keep behind the stop line at red (and stoppable yellow) signals
+    traffic_lights: bool = True
     # plausibility guard (planning/guard.py) on the taken-over vehicles' new plans; a rejected plan
     # is replaced by the fallback. guard_configured: also on the configured vehicles' (off: the
     # paper's plans exceed these limits briefly, and its scenarios run unchecked)

@@ -33,6 +33,7 @@ from ..planning.params import PlannerParams
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route
+from ..planning.stopline import StopLine
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
 from .session import SumoError, SumoSession
@@ -77,8 +78,9 @@ class Supervisor:
                            math.radians(s.guard_heading_deg), s.guard_road_margin)
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
-              limits: GuardLimits, route: Route) -> PlanResult:
-        """``res``, or the fallback plan in its place when its new plan is implausible."""
+              limits: GuardLimits, route: Route, stop: StopLine | None = None) -> PlanResult:
+        """``res``, or the fallback plan in its place when its new plan is implausible (braking
+        to an active ``stop`` line rather than through it)."""
         if res.fallback:
             return res
         why = check_plan(res.plan.points, self.T_s, state.position, state.theta, limits, route)
@@ -86,7 +88,8 @@ class Supervisor:
             return res
         # a plan rejected for braking too hard is replaced by braking as hard as is plausible
         brake = limits.max_decel if why.startswith("deceleration") else A_BRAKE
-        plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, brake)
+        plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, brake,
+                            stop=stop)
         return replace(res, plan=plan, status=f"rejected: {why}", fallback=True, clearance={})
 
     def after_replanning(self, vid: str, fell_back: bool) -> str | None:
@@ -153,7 +156,8 @@ class Supervision:
     rejected: int
     recoveries: int
 
-    def _supervise(self, t: float, results: dict, previous: dict) -> tuple[dict, dict, list]:
+    def _supervise(self, t: float, results: dict, previous: dict,
+                   stops: dict | None = None) -> tuple[dict, dict, list]:
         """The guard on each new plan, then recovery and hand-back decisions (sim/control.py).
 
         Returns the results (rejected plans replaced by their fallback), the vehicles to hand back
@@ -167,7 +171,8 @@ class Supervision:
             if sim.guard and (taken or sim.guard_configured):
                 lane_speed = net.getLane(lane).getSpeed() if lane else math.nan
                 limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
-                checked = sup.check(res, previous[vid], t, st, limits, pl.route)
+                checked = sup.check(res, previous[vid], t, st, limits, pl.route,
+                                    (stops or {}).get(vid))
                 if checked is not res:
                     pl.plan = checked.plan  # broadcast the fallback, not the rejected plan
                     self.rejected += 1
