@@ -166,7 +166,6 @@ class SimConfig(_Strict):
     # x max(desired speed, lane limit), at most the vType's
     guard_speed_factor: _range(1, 100, open_lo=False) = 1.2
     guard_accel: _range(0, 100) = 8.0  # [m/s^2] the controller's 5 plus a tolerance
-    guard_decel: _range(0, 100) = 10.0  # [m/s^2] an emergency stop plus a tolerance
     guard_heading_deg: _range(0, 180) = 30.0  # heading change per T_s [deg]
     guard_road_margin: _range(0, 100, open_lo=False) = 0.5  # beyond the route's corridor [m]
     # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is

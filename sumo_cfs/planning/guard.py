@@ -7,11 +7,21 @@ it holds a non-finite number, or its next step
 
 * from the vehicle's position now to the plan's point ``T_s`` later needs a speed above
   ``max_speed``, or turns more than ``max_heading_change`` from the vehicle's heading now;
-* accelerates by more than ``max_accel`` or brakes by more than ``max_decel``: the plan's own
-  change of speed from its first segment to its second. Not against the vehicle's speed now: the
-  paper's QP has no velocity state (only ``x^1 = x^c + s``), so every plan starts at the speed it
-  prefers and the tracking controller takes it up at its own 5 m/s^2;
-* or (when the route has a corridor) any plan point lies more than ``road_margin`` outside it.
+* accelerates by more than ``max_accel``: the plan's own change of speed from its first segment
+  to its second. Not against the vehicle's speed now: the paper's QP has no velocity state (only
+  ``x^1 = x^c + s``), so every plan starts at the speed it prefers and the tracking controller
+  takes it up at its own 5 m/s^2;
+* or (when the route has a corridor) one of the first ``road_points`` plan points, the part the
+  vehicle drives before it replans, lies more than ``road_margin`` outside it. Not the whole
+  horizon: the corridor rows are linearised at the previous plan's projection, so a vehicle
+  standing before a tight turn plans its far points along the incoming lane's extension (1.6 m
+  off a netgenerate grid's right turn), which the next replanning re-linearises once it moves;
+  rejecting those plans held it there for good.
+
+Braking is never a reason: a plan that brakes harder than a car can is still the plan that stops
+where the vehicle must (the tracking controller brakes it at its own limit), while the fallback
+would continue the previous plan and brake less. Rejecting such plans caused collisions (a
+follower released into a junction queue; a car closing on a truck), which keeping them avoided.
 """
 
 from __future__ import annotations
@@ -33,9 +43,9 @@ class GuardLimits:
 
     max_speed: float  # [m/s]
     max_accel: float  # [m/s^2]
-    max_decel: float  # [m/s^2], positive
     max_heading_change: float  # [rad] per T_s
     road_margin: float  # [m] beyond the route's corridor
+    road_points: int = 3  # the first plan points checked against the corridor
 
 
 def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
@@ -54,14 +64,12 @@ def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
     a = (math.hypot(*seg[1]) - math.hypot(*seg[0])) / T_s**2 if len(seg) == 2 else 0.0
     if a > limits.max_accel:
         return f"acceleration {a:.1f} m/s^2"
-    if -a > limits.max_decel:
-        return f"deceleration {-a:.1f} m/s^2"
     if dist >= MIN_STEP:
         turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2 * math.pi))
         if turn > limits.max_heading_change:
             return f"heading change {math.degrees(turn):.0f} deg"
     if route is not None and route.lateral_bounds is not None:
-        along, offsets = route.path.project(pts)
+        along, offsets = route.path.project(pts[: limits.road_points])
         lo, hi = route.bounds_at(along)
         outside = float(np.max(np.maximum(lo - offsets, offsets - hi)))
         if outside > limits.road_margin:

@@ -74,8 +74,9 @@ class Supervisor:
         ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed))."""
         s = self.sim
         lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
-        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, s.guard_decel,
-                           math.radians(s.guard_heading_deg), s.guard_road_margin)
+        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel,
+                           math.radians(s.guard_heading_deg), s.guard_road_margin,
+                           road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9))
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
               limits: GuardLimits, route: Route, stop: StopLine | None = None) -> PlanResult:
@@ -86,10 +87,8 @@ class Supervisor:
         why = check_plan(res.plan.points, self.T_s, state.position, state.theta, limits, route)
         if why is None:
             return res
-        # a plan rejected for braking too hard is replaced by braking as hard as is plausible
-        brake = limits.max_decel if why.startswith("deceleration") else A_BRAKE
-        plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, brake,
-                            stop=stop)
+        plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, A_BRAKE,
+                             stop=stop)
         return replace(res, plan=plan, status=f"rejected: {why}", fallback=True, clearance={})
 
     def after_replanning(self, vid: str, fell_back: bool) -> str | None:

@@ -1,6 +1,7 @@
 """The plausibility guard alone: each rule, plans of ordinary driving, and the paper's plans."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from sumo_cfs.planning.rollout import rollout
 from sumo_cfs.vehicle.model import VehicleState
 
 T_S = 0.1
-LIMITS = GuardLimits(max_speed=24.0, max_accel=8.0, max_decel=10.0,
+LIMITS = GuardLimits(max_speed=24.0, max_accel=8.0,
                      max_heading_change=math.radians(30.0), road_margin=0.5)
 
 
@@ -41,8 +42,8 @@ def test_the_speed_limit(v, ok):
 
 
 @pytest.mark.parametrize("a, why", [(7.0, None), (12.0, "acceleration 12.0 m/s^2"),
-                                    (-9.0, None), (-14.0, "deceleration 14.0 m/s^2")])
-def test_the_plans_own_acceleration_and_deceleration(a, why):
+                                    (-9.0, None), (-30.0, None)])
+def test_the_plans_own_acceleration_and_never_its_braking(a, why):
     assert check_plan(straight(15.0, a), T_S, np.zeros(2), 0.0, LIMITS) == why
 
 
@@ -74,9 +75,18 @@ def test_a_non_finite_plan_is_rejected(bad):
 def test_points_off_the_corridor_are_rejected_only_where_the_route_has_one():
     pts = straight(10.0)
     pts[10:, 1] = 2.2  # 1.2 m beyond a corridor of +-1 m
-    assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS, lane(0.0, (-1.0, 1.0))) == "off road 1.2 m"
-    assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS, lane(0.0, (-1.0, 2.0))) is None
-    assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS, lane(0.0)) is None
+    whole = replace(LIMITS, road_points=len(pts))
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, whole, lane(0.0, (-1.0, 1.0))) == "off road 1.2 m"
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, whole, lane(0.0, (-1.0, 2.0))) is None
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, whole, lane(0.0)) is None
+
+
+def test_only_the_points_driven_before_the_next_replanning_are_held_to_the_corridor():
+    """The far points of a plan linearised at a standing vehicle's projection run along the
+    incoming lane past a turn; the next replanning re-linearises them."""
+    pts = straight(10.0)
+    pts[LIMITS.road_points:, 1] = 2.2
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS, lane(0.0, (-1.0, 1.0))) is None
 
 
 def test_a_vehicle_keeping_its_lane_is_never_rejected():
@@ -98,7 +108,7 @@ def test_the_paper_crossing_asks_more_than_a_car_can_so_configured_vehicles_are_
     vehicles by default (``sim.guard_configured``)."""
     case = crossing()
     run = rollout(case.coordinator, case.states, case.steps)
-    limits = GuardLimits(1.2 * 10.0, 8.0, 10.0, math.radians(30.0), 0.5)
+    limits = GuardLimits(1.2 * 10.0, 8.0, math.radians(30.0), 0.5)
     why = [check_plan(r.results[v].plan.points, T_S, s[v].position, s[v].theta, limits)
            for r, s in zip(run.rounds, run.states, strict=False) for v in r.results]
     assert sum(w is not None and w.startswith("speed") for w in why) >= 5

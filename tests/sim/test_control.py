@@ -40,15 +40,14 @@ def test_a_rejected_plan_is_replaced_by_braking_along_the_previous_one_and_says_
     assert np.all(np.diff(steps) <= 1e-9) and steps[0] < 1.0  # braking, from where it is
 
 
-def test_a_plan_braking_too_hard_falls_back_to_braking_at_the_guards_limit():
+def test_a_plan_braking_harder_than_a_car_can_is_kept():
+    """It still stops where the vehicle must; the fallback would brake less along the old plan."""
     sup = supervisor()
     previous = straight_plan(np.zeros(2), 0.0, 10.0, -0.1, 0.1, 20)
     steps = np.r_[0.0, 1.0, np.full(18, 0.7)]  # 10 m/s, then 7 m/s: -30 m/s^2
     hard = np.stack([np.cumsum(steps), np.zeros(20)], axis=1)
-    out = sup.check(result(hard), previous, 0.0, STATE, sup.limits(10.0, 13.89, 30.0), ROUTE)
-    assert out.status.startswith("rejected: deceleration")
-    speeds = np.hypot(*np.diff(out.plan.points, axis=0).T) / 0.1
-    assert math.isclose(speeds[0] - speeds[1], 10.0 * 0.1, abs_tol=1e-6)  # 10 m/s^2, not 5
+    res = result(hard)
+    assert sup.check(res, previous, 0.0, STATE, sup.limits(10.0, 13.89, 30.0), ROUTE) is res
 
 
 def test_the_speed_limit_follows_the_desired_speed_and_the_lane_within_the_vtype():

@@ -4,6 +4,7 @@ onward connection, as in issue 9, where a vehicle 1.5 m past its end fell back a
 replanning for 255 s. Here such a vehicle must recover or be handed back to SUMO on a lane within
 ``2 * recovery_after`` replannings, and get a trip in tripinfo.xml."""
 
+import math
 import subprocess
 from pathlib import Path
 
@@ -42,7 +43,10 @@ DEMAND = """<routes>
   <route id="r" edges="ramp acc out"/>
   <vehicle id="av0" type="av" route="r" depart="0" departSpeed="10"/>
 </routes>"""
-PAST_THE_END = VehicleState(397.5, -8.0, 0.0, 0.0)  # standing, centre 1.5 m past acc_0's end
+# standing, centre 1.5 m past acc_0's end, turned against its route: every plan along the route
+# needs a heading change no car makes in one step (a vehicle merely standing past the end now
+# plans its own way onto acc_1 along its lane-true reference)
+PAST_THE_END = VehicleState(397.5, -8.0, math.pi, 0.0)
 
 
 def on_ramp(tmp_path: Path, sim: dict) -> Path:
@@ -85,23 +89,25 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
     return summary
 
 
-def test_a_vehicle_past_the_end_of_an_acceleration_lane_is_handed_back_on_a_lane(tmp_path):
+def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a_lane(tmp_path):
     config = on_ramp(tmp_path, {"recovery_after": 10})
     out = tmp_path / "out"
     summary = run_placed(config, out, 5, PAST_THE_END)
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
-    av0 = events[events.vehicle_id == "av0"].set_index("kind")
+    av0 = events[events.vehicle_id == "av0"]
     placed = 0.6  # placed during step 5, replanned from t = 0.6 s on
-    # it falls back (or its plans are rejected) from there, recovers after 10 and is handed back
-    # after 10 more, within 2 * recovery_after replannings
-    assert "recovered" in av0.index and "handed_back" in av0.index
-    assert av0.loc["handed_back", "time"] - placed <= 2 * 10 * 0.1 + 0.15
-    lane = av0.loc["handed_back", "detail"].split("lane=")[1]
-    assert lane in ("acc_1", "out_0")  # a lane of its route that continues it, not acc_0
+    # its plans are rejected from there; it recovers after 10 (re-planned along its lane) ...
+    recovered = av0[av0.kind == "recovered"]
+    assert len(recovered) >= 1 and recovered.time.iloc[0] - placed <= 10 * 0.1 + 0.15
+    # ... and leaves control on a lane of its route that continues it, not acc_0: released near
+    # its route's end, or handed back if the recovery had failed too
+    left = av0[av0.kind.isin(["released", "handed_back"])]
+    assert len(left) == 1
+    lane = left.detail.iloc[0].split("lane=")[1]
+    assert lane in ("acc_1", "out_0")
     # SUMO keeps it, drives it to the end of its route and records its trip
     assert "av0" in trip_ids(out / "tripinfo.xml")
-    assert summary["vehicles_handed_back"] == 1 and summary["vehicles_without_trip"] == 0
-    assert summary["vehicles_arrived"] == 1
+    assert summary["vehicles_without_trip"] == 0 and summary["vehicles_arrived"] == 1
 
 
 def test_without_recovery_it_stays_stuck_and_never_gets_a_trip(tmp_path):
