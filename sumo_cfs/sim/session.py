@@ -39,6 +39,8 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numpy as np
+
 from sumo_cfs.sim.options import (
     StderrRelay,
     SumoOptions,
@@ -54,13 +56,11 @@ from sumo_cfs.sim.sumo_api import (
     _VAR_COLLISIONS,
     _VAR_DEPARTED,
     _VAR_LANE_ID,
-    _VAR_LENGTH,
     _VAR_POSITION,
     _VAR_SPEED,
     _VAR_TELEPORT_END,
     _VAR_TELEPORT_START,
     _VAR_TIME,
-    _VAR_WIDTH,
     CONTROLLED_TYPE,
     LANE_CHANGE_MODE_ALL_OFF,
     LANE_CHANGE_MODE_DEFAULT,
@@ -76,10 +76,12 @@ from sumo_cfs.sim.sumo_api import (
     SumoAPI,
     SumoError,
     Teleports,
+    Traffic,
     VehicleDomain,
     VehicleInfo,
     VehicleState,
     VehicleTypeDomain,
+    _centre_columns,
     _centre_state,
     _Previous,
     _traci_errors,
@@ -99,6 +101,7 @@ __all__ = [
     "VehicleInfo",
     "VehicleState",
     "BackgroundState",
+    "Traffic",
     "Collision",
     "Teleports",
     "SPEED_MODE_ALL_CHECKS_OFF",
@@ -151,7 +154,9 @@ class SumoSession(VehicleControl):
         self._taken_over: dict[str, _Previous] = {}  # SUMO vehicles controlled via take_over
         # released vehicles placed on a lane in the coming step: (take-over route, speed or None)
         self._handing_back: dict[str, tuple[tuple[str, ...], float | None]] = {}
-        self._subscribed: set[str] = set()  # traci: vehicles with a state subscription
+        self._subscribed: set[str] = set()  # vehicles with a state subscription
+        self._results: dict[str, dict[int, Any]] = {}  # their values at the last step
+        self._gone: set[str] = set()  # removed since the last step (their results are stale)
         self._route_ids = itertools.count()
         self._departed: tuple[str, ...] = ()
         self._arrived: tuple[str, ...] = ()
@@ -226,6 +231,7 @@ class SumoSession(VehicleControl):
         session = cls(libsumo, "libsumo", command, errors)
         cls._libsumo_owner = session
         session._time = libsumo.simulation.getTime()
+        session._refresh(libsumo.vehicle.getIDList())
         return session
 
     @classmethod
@@ -256,6 +262,7 @@ class SumoSession(VehicleControl):
         try:
             conn.simulation.subscribe(list(_STEP_VARS))
             session._time = conn.simulation.getTime()
+            session._refresh(conn.vehicle.getIDList())
         except errors as exc:
             session.close()
             raise SumoError(f"TraCI setup failed: {exc}") from exc
@@ -370,13 +377,21 @@ class SumoSession(VehicleControl):
         self._finish_hand_backs()
         # a parked vehicle's jump back onto the road is no collision
         self._update_collisions([c for c in raw if not {c.collider, c.victim} & self._parked], begin)
-        for vid in sorted(self._parked):
-            try:
+        try:
+            for vid in sorted(self._parked):
                 self._vehicle.remove(vid)
-            except self._errors as exc:
-                raise self._error("removing the vehicle failed", vid, exc) from exc
-        self._parked.clear()
+            # the parked ones stay in the fetched results until the next step
+            self._gone, self._parked = self._parked, set()
+            self._refresh(self._departed)
+        except self._errors as exc:
+            raise self._error("reading the vehicles after the step failed", None, exc) from exc
         return self._time
+
+    def _unsubscribe(self, vid: str) -> None:
+        """Before a removal: a removed vehicle's subscription makes libsumo's next step fail."""
+        if vid in self._subscribed:
+            self._vehicle.unsubscribe(vid)
+            self._subscribed.discard(vid)
 
     def _forget(self, vid: str) -> None:
         self._lengths.pop(vid, None)
@@ -436,13 +451,25 @@ class SumoSession(VehicleControl):
         self._new_collisions = []
 
     # --- reading --------------------------------------------------------------------------------
+    def _refresh(self, new: Iterable[str]) -> None:
+        """Subscribe the ``new`` vehicles (position, angle, speed, lane) and fetch every vehicle's
+        values in one call: after a step, those that departed in it (or at the start, those that
+        are there). Under libsumo that call costs what four getters per vehicle cost; under TraCI
+        it saves a round trip per vehicle."""
+        v = self._vehicle
+        for vid in new:
+            if vid not in self._subscribed:
+                v.subscribe(vid, list(_STATE_VARS))
+                self._subscribed.add(vid)
+        res = v.getAllSubscriptionResults()
+        # libsumo lists them sorted by id, as getIDList does; traci in its arrival order
+        self._results = res if self._backend == "libsumo" else dict(sorted(res.items()))
+
     def vehicle_ids(self) -> tuple[str, ...]:
-        """All vehicles in the network (inserted, not yet arrived)."""
+        """All vehicles in the network (inserted, not yet arrived), as of the last step."""
         self._check_open()
-        try:
-            return tuple(v for v in self._vehicle.getIDList() if v not in self._parked)
-        except self._errors as exc:
-            raise self._error("vehicle.getIDList failed", None, exc) from exc
+        gone = self._gone
+        return tuple(v for v in self._results if v not in gone)
 
     def _length(self, vid: str) -> float:
         length = self._lengths.get(vid)
@@ -450,66 +477,71 @@ class SumoSession(VehicleControl):
             length = self._lengths[vid] = float(self._vehicle.getLength(vid))
         return length
 
+    def _width(self, vid: str) -> float:
+        width = self._widths.get(vid)
+        if width is None:
+            width = self._widths[vid] = float(self._vehicle.getWidth(vid))
+        return width
+
     def states(self, ids: Iterable[str] | None = None) -> dict[str, VehicleState]:
         """``{id: VehicleState(x_centre, y_centre, theta, speed, lane_id)}`` (default: every vehicle).
 
-        libsumo: plain getters (fastest there). traci: a variable subscription per vehicle, made on
-        the first request; later reads cost no round trip (values are those of the last step).
-        Lengths (for the front-bumper -> centre shift) are read once per vehicle and cached.
-        A vehicle added but not yet through a :meth:`step` has no position: its state is NaN.
+        From the step's subscription results (:meth:`_refresh`); a vehicle without any (added
+        but not yet through a :meth:`step`: its state is NaN; unknown: :class:`SumoError`) is read
+        with getters. Lengths (for the front-bumper -> centre shift) are read once and cached.
         """
-        return self._read(self.vehicle_ids() if ids is None else ids, False)
-
-    def background_states(self) -> dict[str, BackgroundState]:
-        """States and sizes of every vehicle that is not controlled (SUMO's own traffic)."""
-        controlled = self._added.keys() | self._taken_over.keys()
-        return self._read([v for v in self.vehicle_ids() if v not in controlled], True)
-
-    def lane_id(self, vid: str) -> str:
-        """SUMO's lane of the vehicle (``''`` off-road), as of the last step."""
         self._check_open()
-        try:
-            if vid in self._subscribed:
-                r = self._vehicle.getSubscriptionResults(vid)
-                if r:
-                    return r[_VAR_LANE_ID]
-            return self._vehicle.getLaneID(vid)
-        except self._errors as exc:
-            raise self._error("vehicle.getLaneID failed", vid, exc) from exc
-
-    def _read(self, ids: Iterable[str], dims: bool) -> Any:
-        self._check_open()
-        out: dict[str, Any] = {}
+        res, out = self._results, {}
         vid: str | None = None
-        v = self._vehicle
         try:
-            if self._backend == "traci":
-                for vid in ids:
-                    if vid not in self._subscribed:
-                        v.subscribe(vid, list(_STATE_VARS))
-                        self._subscribed.add(vid)
-                    r = v.getSubscriptionResults(vid)
-                    if not r:
-                        raise SumoError("no subscription results: the vehicle has left", vid, self._time)
-                    xf, yf = r[_VAR_POSITION]
-                    st = _centre_state(xf, yf, r[_VAR_ANGLE], r[_VAR_SPEED], r[_VAR_LANE_ID], r[_VAR_LENGTH])
-                    out[vid] = BackgroundState(*st, r[_VAR_LENGTH], r[_VAR_WIDTH]) if dims else st
-            else:
-                lengths, widths = self._lengths, self._widths
-                for vid in ids:
+            for vid in self.vehicle_ids() if ids is None else ids:
+                r = res.get(vid)
+                if r is None or vid in self._gone:
+                    v = self._vehicle
                     xf, yf = v.getPosition(vid)
-                    length = lengths.get(vid)
-                    if length is None:
-                        length = lengths[vid] = float(v.getLength(vid))
-                    st = _centre_state(xf, yf, v.getAngle(vid), v.getSpeed(vid), v.getLaneID(vid), length)
-                    if dims:
-                        width = widths.get(vid)
-                        if width is None:
-                            width = widths[vid] = float(v.getWidth(vid))
-                        out[vid] = BackgroundState(*st, length, width)
-                    else:
-                        out[vid] = st
+                    out[vid] = _centre_state(xf, yf, v.getAngle(vid), v.getSpeed(vid),
+                                             v.getLaneID(vid), self._length(vid))
+                else:
+                    xf, yf = r[_VAR_POSITION]
+                    out[vid] = _centre_state(xf, yf, r[_VAR_ANGLE], r[_VAR_SPEED], r[_VAR_LANE_ID],
+                                             self._length(vid))
         except self._errors as exc:
             raise self._error("reading the vehicle state failed", vid, exc) from exc
         return out
 
+    def background(self) -> Traffic:
+        """Every vehicle that is not controlled (SUMO's own traffic), as columns, in one pass over
+        the step's subscription results; sizes are read once per vehicle and cached."""
+        self._check_open()
+        controlled, gone, res = self._added.keys() | self._taken_over.keys(), self._gone, self._results
+        ids = [v for v in res if v not in controlled and v not in gone]
+        rows = [res[v] for v in ids]
+        vid: str | None = None
+        try:
+            length = np.array([self._length(vid) for vid in ids], dtype=float)
+            width = np.array([self._width(vid) for vid in ids], dtype=float)
+        except self._errors as exc:
+            raise self._error("reading the vehicle's size failed", vid, exc) from exc
+        front = np.array([r[_VAR_POSITION] for r in rows], dtype=float).reshape(-1, 2)
+        angle = np.array([r[_VAR_ANGLE] for r in rows], dtype=float)
+        speed = np.array([r[_VAR_SPEED] for r in rows], dtype=float)
+        x, y, theta = _centre_columns(front, angle, length)
+        return Traffic(ids, x, y, theta, speed, [r[_VAR_LANE_ID] for r in rows], length, width)
+
+    def background_states(self) -> dict[str, BackgroundState]:
+        """States and sizes of every vehicle that is not controlled (SUMO's own traffic)."""
+        b = self.background()
+        return {vid: BackgroundState(*row) for vid, *row in
+                zip(b.ids, b.x.tolist(), b.y.tolist(), b.theta.tolist(), b.speed.tolist(), b.lanes,
+                    b.length.tolist(), b.width.tolist(), strict=True)}
+
+    def lane_id(self, vid: str) -> str:
+        """SUMO's lane of the vehicle (``''`` off-road), as of the last step."""
+        self._check_open()
+        r = self._results.get(vid)
+        if r is not None and vid not in self._gone:
+            return r[_VAR_LANE_ID]
+        try:
+            return self._vehicle.getLaneID(vid)
+        except self._errors as exc:
+            raise self._error("vehicle.getLaneID failed", vid, exc) from exc

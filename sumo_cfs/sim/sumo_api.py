@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, Protocol, runtime_checkable
 
+import numpy as np
+
 # --- speed mode / lane change mode ---------------------------------------------------------------
 # TraCI docs, "Change Vehicle State", speed mode (0xb3): a bitset, bit0 = regard safe speed,
 # bit1 = regard maximum acceleration, bit2 = regard maximum deceleration, bit3 = regard right of way
@@ -213,6 +215,19 @@ class BackgroundState(NamedTuple):
     width: float
 
 
+class Traffic(NamedTuple):
+    """SUMO's own vehicles at one step, as columns (the fields of :class:`BackgroundState`)."""
+
+    ids: list[str]
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    speed: np.ndarray
+    lanes: list[str]
+    length: np.ndarray
+    width: np.ndarray
+
+
 @dataclass(frozen=True)
 class Collision:
     """A collision as SUMO reported it, once per episode per overlapping pair.
@@ -257,10 +272,9 @@ class _Previous:
 
 
 # traci variable ids for the per-vehicle subscription (traci.constants): position, angle, speed,
-# lane id, length, width.
+# lane id. Sizes are read once per vehicle: subscribing them too makes the per-step fetch slower.
 _VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID = 0x42, 0x43, 0x40, 0x51
-_VAR_LENGTH, _VAR_WIDTH = 0x44, 0x4D
-_STATE_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID, _VAR_LENGTH, _VAR_WIDTH)
+_STATE_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID)
 # ... and for the simulation subscription: time, departed, arrived, teleports, collisions.
 _VAR_TIME, _VAR_DEPARTED, _VAR_ARRIVED = 0x66, 0x74, 0x7A
 _VAR_TELEPORT_START, _VAR_TELEPORT_END, _VAR_COLLISIONS = 0x76, 0x78, 0x23
@@ -295,3 +309,17 @@ def _centre_state(xf: float, yf: float, angle: float, speed: float, lane: str, l
     h = 0.5 * length
     return VehicleState(xf - h * math.cos(theta), yf - h * math.sin(theta), theta, speed, lane)
 
+
+
+def _centre_columns(front: np.ndarray, angle: np.ndarray, length: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_centre_state` on columns: front bumpers (N, 2) and SUMO angles [deg] -> centre x,
+    y and heading; the same operations, so the same values (NaN for a vehicle not placed yet)."""
+    theta = np.pi - np.remainder(np.pi - np.radians(90.0 - angle), 2.0 * np.pi)
+    theta[theta <= -np.pi] += 2.0 * np.pi
+    h = 0.5 * length
+    x, y = front[:, 0] - h * np.cos(theta), front[:, 1] - h * np.sin(theta)
+    bad = (front[:, 0] == _INVALID_DOUBLE) | (angle == _INVALID_DOUBLE)
+    if bad.any():
+        x[bad] = y[bad] = theta[bad] = np.nan
+    return x, y, theta

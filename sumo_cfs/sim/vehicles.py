@@ -38,6 +38,7 @@ class VehicleControl:
     _type_lengths: dict[str, float]
     _added: dict[str, None]
     _parked: set[str]
+    _gone: set[str]
     _taken_over: dict[str, _Previous]
     _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
     _route_ids: itertools.count
@@ -47,6 +48,7 @@ class VehicleControl:
         def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
         def _length(self, vid: str) -> float: ...
         def _forget(self, vid: str) -> None: ...
+        def _unsubscribe(self, vid: str) -> None: ...
 
     def define_controlled_type(
         self,
@@ -375,6 +377,7 @@ class VehicleControl:
         """
         self._check_open()
         try:
+            self._unsubscribe(vid)
             if self._vehicle.getLaneID(vid) == "":
                 edge = self._vehicle.getRoute(vid)[0]
                 x, y = self._api.lane.getShape(f"{edge}_0")[0]
@@ -382,6 +385,7 @@ class VehicleControl:
                 self._parked.add(vid)
             else:
                 self._vehicle.remove(vid)
+            self._gone.add(vid)
         except self._errors as exc:
             raise self._error("removing the vehicle failed", vid, exc) from exc
         finally:
