@@ -2,9 +2,10 @@
 
 SUMO misses overlaps between vehicles in adjacent lanes and off the road, so the co-simulation also
 tests every controlled vehicle against every vehicle within a radius with an exact oriented-rectangle
-overlap test, and tracks the smallest circle-to-rectangle distance between controlled vehicles
-(each planner keeps only its own circle out of the others' rectangles, so the reverse distance can
-dip below ``r`` while no footprints overlap: it is reported, not hidden).
+overlap test (the pairs from a KD-tree, the tests vectorised), and tracks the smallest
+circle-to-rectangle distance between controlled vehicles (each planner keeps only its own circle
+out of the others' rectangles, so the reverse distance can dip below ``r`` while no footprints
+overlap: it is reported, not hidden).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..planning.geometry import Array, rectangles_overlap, signed_distance, unit
 
@@ -29,34 +31,53 @@ class Footprints:
 
 
 def overlaps(fp: Footprints, radius: float) -> list[tuple[str, str]]:
-    """Pairs (controlled, other) whose footprints overlap, each controlled pair once."""
-    ctrl = np.flatnonzero(fp.controlled)
-    if len(ctrl) == 0 or len(fp.ids) < 2:
+    """Pairs (controlled, other) whose footprints overlap, each controlled pair once, ordered by
+    the controlled vehicle's then the other's index: the pairs within ``radius`` from one KD-tree
+    query, then one separating-axis test over all of them."""
+    ctrl = fp.controlled
+    if not ctrl.any() or len(fp.ids) < 2:
         return []
-    out = []
-    for i in ctrl:
-        d = np.hypot(*(fp.centres - fp.centres[i]).T)
-        near = np.flatnonzero((d <= radius) & (np.arange(len(fp.ids)) != i))
-        near = near[~fp.controlled[near] | (near > i)]  # a controlled pair only once
-        if len(near) == 0:
-            continue
-        hit = rectangles_overlap(fp.centres[i], fp.theta[i], fp.centres[near], fp.theta[near],
-                                 fp.half_length[i], fp.half_width[i], fp.half_length[near],
-                                 fp.half_width[near])
-        out += [(fp.ids[i], fp.ids[j]) for j in near[hit]]
-    return out
+    pairs = cKDTree(fp.centres).query_pairs(radius, output_type="ndarray")  # i < j
+    first = ctrl[pairs[:, 0]]
+    pairs = pairs[first | ctrl[pairs[:, 1]]]
+    # (controlled, other): the lower index first when both are controlled
+    a = np.where(ctrl[pairs[:, 0]], pairs[:, 0], pairs[:, 1])
+    b = np.where(ctrl[pairs[:, 0]], pairs[:, 1], pairs[:, 0])
+    order = np.lexsort((b, a))
+    a, b = a[order], b[order]
+    hit = rectangles_overlap(fp.centres[a], fp.theta[a], fp.centres[b], fp.theta[b],
+                             fp.half_length[a], fp.half_width[a], fp.half_length[b],
+                             fp.half_width[b])
+    return [(fp.ids[i], fp.ids[j]) for i, j in zip(a[hit].tolist(), b[hit].tolist(), strict=True)]
 
 
 def min_circle_to_rectangle(fp: Footprints) -> float:
-    """Smallest distance [m] from a controlled vehicle's centre to another controlled rectangle."""
+    """Smallest distance [m] from a controlled vehicle's centre to another controlled rectangle.
+
+    Exact, without all N^2 pairs: the nearest few centres bound it from above (``best``); a
+    rectangle whose centre is farther than ``best`` + its half diagonal is farther than ``best``,
+    so the pairs within that of each other (one KD-tree query) hold the minimum."""
     ctrl = np.flatnonzero(fp.controlled)
     if len(ctrl) < 2:
         return float("inf")
     c, th = fp.centres[ctrl], fp.theta[ctrl]
-    sd, _ = signed_distance(c[:, None], c[None], unit(th)[None], fp.half_length[ctrl][None],
-                            fp.half_width[ctrl][None], with_grad=False)
-    np.fill_diagonal(sd, np.inf)
-    return float(sd.min())
+    hl, hw = fp.half_length[ctrl], fp.half_width[ctrl]
+    tree = cKDTree(c)
+    _, near = tree.query(c, k=min(len(c), 5))
+    a, b = np.repeat(np.arange(len(c)), near.shape[1]), near.ravel()
+    a, b = a[a != b], b[a != b]
+    best = float(_circle_to_rectangle(c, th, hl, hw, a, b).min())
+    reach = best + float(np.hypot(hl, hw).max()) + 1e-6
+    pairs = tree.query_pairs(reach, output_type="ndarray")
+    a = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    b = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    return min(best, float(_circle_to_rectangle(c, th, hl, hw, a, b).min(initial=np.inf)))
+
+
+def _circle_to_rectangle(c: Array, th: Array, hl: Array, hw: Array, a: Array, b: Array) -> Array:
+    """Signed distance from centre ``a[k]`` to rectangle ``b[k]``, per pair (a != b)."""
+    sd, _ = signed_distance(c[a], c[b], unit(th[b]), hl[b], hw[b], with_grad=False)
+    return sd
 
 
 def consensus_rounds(reached: list[bool]) -> tuple[int, int] | None:

@@ -22,8 +22,11 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from types import TracebackType
 
+import numpy as np
+
 from ..interrupt import deferred
 
+CHUNK_ROWS = 50_000  # rows given as columns are buffered and written this many at a time
 MARKER = ".sumo_cfs_run"  # in every run folder the writer makes: it may be replaced by a new run
 
 TABLES: dict[str, tuple[str, ...]] = {
@@ -93,6 +96,8 @@ class RunWriter:
         self.committed = False
         self._files = {}
         self._writers = {}
+        self._chunks: dict[str, list[Sequence[Sequence]]] = {}  # columns not written yet
+        self._buffered: dict[str, int] = {}
         try:
             if self.tmp.exists():
                 shutil.rmtree(self.tmp)  # a left-over of an earlier run (check_out said so)
@@ -123,6 +128,26 @@ class RunWriter:
                 self._writers[table].writerows(rows)
             except OSError as exc:
                 raise self._failed(self.tmp / f"{table}.csv", exc) from None
+
+    def columns(self, table: str, cols: Sequence[Sequence]) -> None:
+        """Rows given as columns of equal length (numpy arrays or lists), buffered and written
+        :data:`CHUNK_ROWS` rows at a time: the same bytes as :meth:`rows` with their rows (a
+        numpy float becomes the Python float it holds, which the csv module writes alike)."""
+        if table not in self._writers or not len(cols[0]):
+            return
+        self._chunks.setdefault(table, []).append(cols)
+        self._buffered[table] = self._buffered.get(table, 0) + len(cols[0])
+        if self._buffered[table] >= CHUNK_ROWS:
+            self._flush(table)
+
+    def _flush(self, table: str) -> None:
+        chunks, self._buffered[table] = self._chunks.pop(table, []), 0
+        try:
+            for cols in chunks:
+                self._writers[table].writerows(zip(*(c.tolist() if isinstance(c, np.ndarray) else c
+                                                     for c in cols), strict=True))
+        except OSError as exc:
+            raise self._failed(self.tmp / f"{table}.csv", exc) from None
 
     def text(self, name: str, content: str) -> None:
         try:
@@ -172,6 +197,11 @@ class RunWriter:
     def _close(self) -> None:
         """Close (flush) every table; the first failure is raised after all are closed."""
         failed = None
+        for table in list(self._chunks):
+            try:
+                self._flush(table)
+            except OutputError as exc:
+                failed = failed or exc
         for name, f in self._files.items():
             try:
                 f.close()
@@ -184,6 +214,7 @@ class RunWriter:
     def abort(self) -> None:
         """Remove the partial folder (signals wait until it is gone)."""
         with deferred():
+            self._chunks.clear()  # never written: the folder goes
             with contextlib.suppress(OutputError):  # a full disk: the files go anyway
                 self._close()
             shutil.rmtree(self.tmp, ignore_errors=True)

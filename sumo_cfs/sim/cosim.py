@@ -12,6 +12,7 @@ from displacement); SUMO is the world they are written into.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import sys
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from scipy.spatial import cKDTree
 
 from ..config import ScenarioConfig
 from ..interrupt import Interrupted
@@ -42,12 +44,14 @@ from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
 from .control import Supervision, Supervisor, trip_ids
 from .options import SumoOptions, sumocfg_step_length
-from .session import BackgroundState, SumoSession
+from .session import SumoSession, Traffic
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
 GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
 END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
+_NONE = np.zeros(0)
+EMPTY_TRAFFIC = Traffic([], _NONE, _NONE, _NONE, _NONE, [], _NONE, _NONE)
 
 
 @dataclass
@@ -166,7 +170,7 @@ class _Loop(Supervision):
         self.sumo_drives = cfg.planner.kind == "sumo"
         # departures to take over: a user scenario's selection, or the traffic's cav vehicles
         self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
-        self.background: dict[str, BackgroundState] = {}
+        self.background = EMPTY_TRAFFIC
         self._lanes: dict[str, RefPath] = {}
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
@@ -192,8 +196,9 @@ class _Loop(Supervision):
         self.fallbacks = 0
         self.deadlocks = 0
         self.deadlocks_resolved = 0
-        # wall time of the stepping loop: in SUMO's simulationStep, in planning (perception and the
-        # round), and the rest (the bridge: reading states, tracking, moveToXY, recording) [s]
+        # wall time of the stepping loop: in SUMO's simulationStep, in planning (the coordinator's
+        # round), and the rest (the bridge: reading states, perception, tracking, moveToXY,
+        # recording) [s]
         self.time_sumo = self.time_planning = self.time_loop = 0.0
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
@@ -318,9 +323,10 @@ class _Loop(Supervision):
         if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
             self.w.rows("events", self._advance())
             return True
+        obstacles = self._perceived(t)  # the bridge's: it reads SUMO's vehicles
         t0 = time.perf_counter()
         previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
-        rnd = self.coord.round(t, self.states, self._perceived(t))
+        rnd = self.coord.round(t, self.states, obstacles)
         self.time_planning += time.perf_counter() - t0
         results, hand_back, events = self._supervise(t, rnd.results, previous)
         self.consensus.append(rnd.consensus)
@@ -397,49 +403,53 @@ class _Loop(Supervision):
         return events
 
     def _record(self) -> list[tuple]:
-        """Trajectories of every vehicle at the current time, and the own footprint check."""
-        t = self.t
-        rows, ids, centres, theta, hl, hw, ctrl, lanes = [], [], [], [], [], [], [], []
-        others = {v: o for v, o in self.sumo.background_states().items() if v not in self.states}
-        self.background = others
-        self.seen_background.update(others)
-        keep = self.cfg.outputs.trajectories
-        speeds = []
-        for vid, st in self.states.items():
+        """Trajectories of every vehicle at the current time, and the own footprint check: one
+        pass over the states, as columns (the controlled vehicles first, then SUMO's)."""
+        t, states = self.t, self.states
+        bg = self.sumo.background()
+        if states.keys() & set(bg.ids):  # the vehicles SUMO drives for us (planner: sumo)
+            keep = np.array([v not in states for v in bg.ids], dtype=bool)
+            bg = Traffic([v for v, k in zip(bg.ids, keep, strict=True) if k],
+                         *(c[keep] for c in bg[1:5]), [ln for ln, k in zip(bg.lanes, keep, strict=True) if k],
+                         bg.length[keep], bg.width[keep])
+        self.background = bg
+        self.seen_background.update(bg.ids)
+        ids = list(states)
+        sts = list(states.values())
+        x = np.array([st.x for st in sts], dtype=float)
+        y = np.array([st.y for st in sts], dtype=float)
+        for vid, st in zip(ids, sts, strict=True):
             prev = self._last_pos.get(vid)
             if prev is not None:
                 self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(st.x - prev[0],
                                                                                      st.y - prev[1])
             self._last_pos[vid] = (st.x, st.y)
-            a, delta = self.commands.get(vid, ("", "") if self.sumo_drives else (0.0, 0.0))
-            lanes.append(self.sumo.lane_id(vid))
-            if keep != "none":
-                rows.append((t, vid, 1, st.x, st.y, st.v, st.theta, lanes[-1], a, delta))
-            speeds.append(st.v)
-            ids.append(vid)
-            centres.append((st.x, st.y))
-            theta.append(st.theta)
-            hl.append(self.size[vid][0])
-            hw.append(self.size[vid][1])
-            ctrl.append(True)
-        for vid, o in others.items():
-            if keep == "all":
-                rows.append((t, vid, 0, o.x, o.y, o.speed, o.theta, o.lane_id, "", ""))
-            speeds.append(o.speed)
-            lanes.append(o.lane_id)
-            ids.append(vid)
-            centres.append((o.x, o.y))
-            theta.append(o.theta)
-            hl.append(o.length / 2)
-            hw.append(o.width / 2)
-            ctrl.append(False)
-        self.w.rows("trajectories", rows)
-        if not ids:
+        lanes = [self.sumo.lane_id(vid) for vid in ids]
+        speed = np.array([st.v for st in sts], dtype=float)
+        theta = np.array([st.theta for st in sts], dtype=float)
+        keep = self.cfg.outputs.trajectories
+        if keep != "none" and ids:
+            none = ("", "") if self.sumo_drives else (0.0, 0.0)
+            commands = [self.commands.get(vid, none) for vid in ids]
+            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids),
+                                            [st.x for st in sts], [st.y for st in sts],
+                                            [st.v for st in sts], [st.theta for st in sts], lanes,
+                                            [c[0] for c in commands], [c[1] for c in commands]))
+        n_bg = len(bg.ids)
+        if keep == "all" and n_bg:
+            self.w.columns("trajectories", ([t] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
+                                            bg.theta, bg.lanes, [""] * n_bg, [""] * n_bg))
+        all_ids = ids + bg.ids
+        if not all_ids:
             return []
-        fp = Footprints(ids, np.array(centres, dtype=float), np.array(theta), np.array(hl),
-                        np.array(hw), np.array(ctrl))
-        self.meter.update(t, ids, fp.centres, np.array(speeds, dtype=float), fp.controlled)
-        self.meter.update_edges(t, ids, lanes)
+        size = [self.size[vid] for vid in ids]
+        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, bg.x]), np.concatenate([y, bg.y])]),
+                        np.concatenate([theta, bg.theta]),
+                        np.concatenate([[h[0] for h in size], bg.length / 2]),
+                        np.concatenate([[h[1] for h in size], bg.width / 2]),
+                        np.arange(len(all_ids)) < len(ids))
+        self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
+        self.meter.update_edges(t, all_ids, lanes + bg.lanes)
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
         events = [(t, "collision_own", a, b, "footprints overlap")
@@ -462,27 +472,35 @@ class _Loop(Supervision):
         """SUMO's vehicles within the perception radius of a controlled one, as obstacles that do
         not communicate: each predicted at its current speed along its lane's centreline (from its
         own position, keeping its lateral offset; straight on past the lane's end or off the road).
+        One KD-tree query finds them for all controlled vehicles; the predictions are made per
+        lane, all of its obstacles at once.
         """
-        if not self.background or self.cfg.sim.perception_radius <= 0:
+        bg, radius = self.background, self.cfg.sim.perception_radius
+        if not bg.ids or radius <= 0 or not self.states:
             return []
         p = self.p
-        ids = list(self.background)
-        pos = np.array([(b.x, b.y) for b in self.background.values()])
+        pos = np.column_stack([bg.x, bg.y])
         ego = np.array([st.position for st in self.states.values()])
-        near = np.hypot(pos[:, None, 0] - ego[None, :, 0], pos[:, None, 1] - ego[None, :, 1]).min(axis=1)
+        hits = cKDTree(pos).query_ball_point(ego, radius, return_sorted=False)
+        near = np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp))
         tau = p.T_s * np.arange(p.H)
-        out = []
-        for k in np.flatnonzero(near <= self.cfg.sim.perception_radius):
-            b = self.background[ids[k]]
-            path = self._lane_path(b.lane_id)
+        by_lane: dict[str, list[int]] = {}
+        for k in near.tolist():
+            by_lane.setdefault(bg.lanes[k], []).append(k)
+        pts: dict[int, np.ndarray] = {}
+        for lane, ks in by_lane.items():
+            path = self._lane_path(lane)
             if path is None:
-                pts = pos[k] + np.outer(b.speed * tau, (math.cos(b.theta), math.sin(b.theta)))
-            else:
-                s0 = path.project(pos[k][None])[0][0]
-                pts = path.at(s0 + b.speed * tau)[0]
-                pts = pts - pts[0] + pos[k]
-            out.append(Obstacle(ids[k], Plan(pts, t, p.T_s), pos[k], b.theta, b.length / 2, b.width / 2))
-        return out
+                for k in ks:
+                    th = float(bg.theta[k])
+                    pts[k] = pos[k] + np.outer(float(bg.speed[k]) * tau, (math.cos(th), math.sin(th)))
+                continue
+            s0 = path.project(pos[ks])[0]
+            ahead = path.at(s0[:, None] + bg.speed[ks][:, None] * tau[None, :])[0]
+            ahead = ahead - ahead[:, :1] + pos[ks][:, None]
+            pts.update(zip(ks, ahead, strict=True))
+        return [Obstacle(bg.ids[k], Plan(pts[k], t, p.T_s), pos[k], float(bg.theta[k]),
+                         float(bg.length[k]) / 2, float(bg.width[k]) / 2) for k in near.tolist()]
 
     def _release_finished(self) -> list[tuple]:
         """Vehicles at their goal or near their route's end leave control: inserted ones are
@@ -526,7 +544,7 @@ class _Loop(Supervision):
             traffic = {"vehicles_background": len(self.seen_background - subjects),
                        **self.meter.values(),
                        "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
-                                                                     | set(self.background)),
+                                                                     | set(self.background.ids)),
                        **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup if tr else 0.0,
                                         subjects)}
         if tr is not None:
