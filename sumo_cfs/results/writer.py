@@ -129,6 +129,10 @@ class RunWriter:
             except OSError as exc:
                 raise self._failed(self.tmp / f"{table}.csv", exc) from None
 
+    def writes(self, table: str) -> bool:
+        """Whether ``table`` is written (``plans`` may be off)."""
+        return table in self._writers
+
     def columns(self, table: str, cols: Sequence[Sequence]) -> None:
         """Rows given as columns of equal length (numpy arrays or lists), buffered and written
         :data:`CHUNK_ROWS` rows at a time: the same bytes as :meth:`rows` with their rows (a

@@ -12,7 +12,6 @@ from displacement); SUMO is the world they are written into.
 
 from __future__ import annotations
 
-import itertools
 import math
 import os
 import sys
@@ -23,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from scipy.spatial import cKDTree
 
 from ..config import ScenarioConfig
 from ..interrupt import Interrupted
@@ -32,7 +30,6 @@ from ..planning.coordinator import Coordinator, RoundPlanner
 from ..planning.mccfs import CentralizedCoordinator
 from ..planning.orca_planner import OrcaCoordinator
 from ..planning.params import PlannerParams
-from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, exit_edges, near_misses, sections_for, tripinfo_means
@@ -44,6 +41,7 @@ from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
 from .control import Supervision, Supervisor, trip_ids
 from .options import SumoOptions, sumocfg_step_length
+from .perception import perceive
 from .session import SumoSession, Traffic
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
@@ -335,7 +333,7 @@ class _Loop(Supervision):
             self.deadlocks += e.kind == "detected"
             self.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
-        plan_rows, stat_rows = [], []
+        stat_rows = []
         self.round_ms.append(sum(r.planning_seconds for r in results.values()) * 1e3)
         for vid, res in results.items():
             self.total_cost += res.objective
@@ -351,9 +349,11 @@ class _Loop(Supervision):
                               round(res.solver_seconds * 1e3, 4), res.active_constraints,
                               len(res.neighbours), round(res.plan_change, 4), state, pl.v_des,
                               res.objective))
-            plan_rows += [(t, vid, h, x, y) for h, (x, y) in enumerate(res.plan.points, 1)]
+            if self.w.writes("plans"):
+                pts = res.plan.points
+                self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
+                                         pts[:, 0], pts[:, 1]))
         self.w.rows("planner", stat_rows)
-        self.w.rows("plans", plan_rows)
         nxt = {}
         for vid, res in results.items():
             if vid in hand_back:
@@ -469,38 +469,10 @@ class _Loop(Supervision):
         return path
 
     def _perceived(self, t: float) -> list[Obstacle]:
-        """SUMO's vehicles within the perception radius of a controlled one, as obstacles that do
-        not communicate: each predicted at its current speed along its lane's centreline (from its
-        own position, keeping its lateral offset; straight on past the lane's end or off the road).
-        One KD-tree query finds them for all controlled vehicles; the predictions are made per
-        lane, all of its obstacles at once.
-        """
-        bg, radius = self.background, self.cfg.sim.perception_radius
-        if not bg.ids or radius <= 0 or not self.states:
-            return []
-        p = self.p
-        pos = np.column_stack([bg.x, bg.y])
-        ego = np.array([st.position for st in self.states.values()])
-        hits = cKDTree(pos).query_ball_point(ego, radius, return_sorted=False)
-        near = np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp))
-        tau = p.T_s * np.arange(p.H)
-        by_lane: dict[str, list[int]] = {}
-        for k in near.tolist():
-            by_lane.setdefault(bg.lanes[k], []).append(k)
-        pts: dict[int, np.ndarray] = {}
-        for lane, ks in by_lane.items():
-            path = self._lane_path(lane)
-            if path is None:
-                for k in ks:
-                    th = float(bg.theta[k])
-                    pts[k] = pos[k] + np.outer(float(bg.speed[k]) * tau, (math.cos(th), math.sin(th)))
-                continue
-            s0 = path.project(pos[ks])[0]
-            ahead = path.at(s0[:, None] + bg.speed[ks][:, None] * tau[None, :])[0]
-            ahead = ahead - ahead[:, :1] + pos[ks][:, None]
-            pts.update(zip(ks, ahead, strict=True))
-        return [Obstacle(bg.ids[k], Plan(pts[k], t, p.T_s), pos[k], float(bg.theta[k]),
-                         float(bg.length[k]) / 2, float(bg.width[k]) / 2) for k in near.tolist()]
+        """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""
+        ego = np.array([st.position for st in self.states.values()]).reshape(-1, 2)
+        return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
+                        self.p.T_s, self.p.H)
 
     def _release_finished(self) -> list[tuple]:
         """Vehicles at their goal or near their route's end leave control: inserted ones are
