@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -60,6 +62,22 @@ BG_MAX_SPEED = 30.0  # [m/s]
 CAR_LENGTH_GAP = 7.0
 SUBLANE = 0.8  # sim.lateral_resolution of the sublane case [m]
 N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
+
+BASELINE = "d4be2f0"  # the last commit with the per-vehicle bridge (issue 11's "today")
+REPO = Path(__file__).resolve().parents[2]
+_BASELINE_SCRIPT = """
+import json, sys, tempfile
+from pathlib import Path
+from sumo_cfs.bench.sim import scene
+from sumo_cfs.scenarios.networks import bundled_net
+from sumo_cfs.sim.cosim import run
+sizes, steps, out = json.loads(sys.argv[1]), int(sys.argv[2]), {}
+with tempfile.TemporaryDirectory() as d:
+    for n in sizes:
+        v = run(scene(n, steps), bundled_net("highway"), Path(d) / str(n), steps=steps).values
+        out[n] = 1e6 * v["time_bridge_s"] / steps / n
+print(json.dumps(out))
+"""
 
 FULL = {"n": (10, 50, 100, 200), "b": (0, 100, 200, 400), "steps": 100, "duration": 300.0}
 QUICK = {"n": (4, 8), "b": (0, 20), "steps": 10, "duration": 30.0}
@@ -150,6 +168,8 @@ def shares(v: dict, steps: int) -> dict[str, float]:
     return {"ms_per_step": round(1e3 * loop / steps, 3), "sumo_ms_per_step": round(1e3 * sumo / steps, 3),
             "sumo_share": round(sumo / loop, 3), "planning_share": round(plan / loop, 3),
             "bridge_share": round(bridge / loop, 3),
+            # everything outside planning and SUMO's simulationStep, per controlled vehicle
+            "bridge_us_per_vehicle": round(1e6 * bridge / steps / max(int(v["vehicles_controlled"]), 1), 2),
             "planning_ms_per_vehicle": float(v["planning_ms_mean"]),
             "round_ms_mean": float(v["round_ms_mean"])}
 
@@ -174,14 +194,14 @@ def run_scene(cfg: ScenarioConfig, tmp: Path, tag: str, steps: int,
 
 def _columns(echo: Callable[[str], None], first: str, extra: str = "") -> None:
     echo(f"{first:<10}{'ctrl':>6}{'bg':>6}{'wait':>6}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
-         f"{'bridge':>8}{'plan ms/veh':>13}{'round ms':>10}{extra}")
+         f"{'bridge':>8}{'plan ms/veh':>13}{'round ms':>10}{'bridge us/veh':>15}{extra}")
 
 
 def _line(echo: Callable[[str], None], key: str, m: dict) -> None:
     echo(f"{key:<10}{m['vehicles_controlled']:>6d}{m['vehicles_background']:>6d}"
          f"{m['background_waiting']:>6d}{m['ms_per_step']:>10.2f}{m['sumo_share']:>7.2f}"
          f"{m['planning_share']:>7.2f}{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
-         f"{m['round_ms_mean']:>10.2f}")
+         f"{m['round_ms_mean']:>10.2f}{m['bridge_us_per_vehicle']:>15.1f}")
 
 
 def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict:
@@ -196,7 +216,36 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
     ms = np.array([m["ms_per_step"] for m in out.values()])
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
     echo(f"slope: {slope:.3f} ms per step and controlled vehicle")
-    return {"runs": out, "slope_ms_per_vehicle": round(slope, 4)}
+    return {"runs": out, "slope_ms_per_vehicle": round(slope, 4),
+            "baseline": baseline_bridge(sizes, steps, tmp, out, echo)}
+
+
+def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo) -> dict | None:
+    """Case 1's bridge time per controlled vehicle with the code of :data:`BASELINE` (a
+    ``git archive`` of it, run in a subprocess right after this code's runs), and the ratio."""
+    src = tmp / "baseline"
+    src.mkdir()
+    try:
+        tar = subprocess.run(["git", "-C", str(REPO), "archive", BASELINE], capture_output=True,
+                             check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(src)], input=tar, check=True)
+        res = subprocess.run([sys.executable, "-c", _BASELINE_SCRIPT, json.dumps(list(sizes)),
+                              str(steps)], capture_output=True, text=True, check=True,
+                             env={**os.environ, "PYTHONPATH": str(src)}, cwd=src)
+    except (OSError, subprocess.CalledProcessError) as exc:
+        echo(f"bridge against {BASELINE}: not measured ({exc})")
+        return None
+    old = json.loads(res.stdout.strip().splitlines()[-1])
+    echo(f"bridge per controlled vehicle and step, this code against {BASELINE} (the per-vehicle "
+         "bridge), same machine, same run")
+    echo(f"{'N':<10}{'now us':>9}{'before us':>11}{'ratio':>8}")
+    out = {}
+    for n in sizes:
+        a, b = now[f"N{n}"]["bridge_us_per_vehicle"], old[str(n)]
+        out[f"N{n}"] = {"now_us": a, "before_us": round(b, 2), "speedup": round(b / a, 2)}
+        echo(f"{'N' + str(n):<10}{a:>9.1f}{b:>11.1f}{b / a:>8.2f}x")
+    echo("target: at most 15 us per controlled vehicle and step")
+    return out
 
 
 def background_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo,
