@@ -37,7 +37,8 @@ def overlaps(fp: Footprints, radius: float) -> list[tuple[str, str]]:
     ctrl = fp.controlled
     if not ctrl.any() or len(fp.ids) < 2:
         return []
-    pairs = cKDTree(fp.centres).query_pairs(radius, output_type="ndarray")  # i < j
+    placed = np.flatnonzero(np.isfinite(fp.centres).all(axis=1))  # not yet placed: no pairs
+    pairs = placed[cKDTree(fp.centres[placed]).query_pairs(radius, output_type="ndarray")]  # i < j
     first = ctrl[pairs[:, 0]]
     pairs = pairs[first | ctrl[pairs[:, 1]]]
     # (controlled, other): the lower index first when both are controlled
@@ -61,6 +62,8 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
     if len(ctrl) < 2:
         return float("inf")
     c, th = fp.centres[ctrl], fp.theta[ctrl]
+    if not np.isfinite(c).all():  # one not placed yet: no figure for this instant
+        return float("nan")
     hl, hw = fp.half_length[ctrl], fp.half_width[ctrl]
     tree = cKDTree(c)
     _, near = tree.query(c, k=min(len(c), 5))

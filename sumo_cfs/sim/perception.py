@@ -29,8 +29,10 @@ def perceive(bg: Traffic, ego: np.ndarray, radius: float, lane_path: Callable[[s
     if not bg.ids or radius <= 0 or not len(ego):
         return []
     pos = np.column_stack([bg.x, bg.y])
-    hits = cKDTree(pos).query_ball_point(ego, radius, return_sorted=False)
-    near = np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp)).tolist()
+    placed = np.flatnonzero(np.isfinite(pos).all(axis=1))  # NaN: not placed yet, never near
+    ego = ego[np.isfinite(ego).all(axis=1)]
+    hits = cKDTree(pos[placed]).query_ball_point(ego, radius, return_sorted=False)
+    near = placed[np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp))].tolist()
     tau = T_s * np.arange(H)
     by_lane: dict[str, list[int]] = {}
     for k in near:
