@@ -243,7 +243,7 @@ def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, ec
     for n in sizes:
         a, b = now[f"N{n}"]["bridge_us_per_vehicle"], old[str(n)]
         out[f"N{n}"] = {"now_us": a, "before_us": round(b, 2), "speedup": round(b / a, 2)}
-        echo(f"{'N' + str(n):<10}{a:>9.1f}{b:>11.1f}{b / a:>8.2f}x")
+        echo(f"{'N=' + str(n):<10}{a:>9.1f}{b:>11.1f}{b / a:>8.2f}x")
     echo("target: at most 15 us per controlled vehicle and step")
     return out
 

@@ -57,6 +57,12 @@ def test_bench_sim_controlled_and_background_cases(sim):
         assert m["vehicles_background"] == 0
         assert float(row(lines, n)[4]) == pytest.approx(m["ms_per_step"], abs=0.01)
     assert math.isfinite(out["controlled"]["slope_ms_per_vehicle"])
+    base = out["controlled"]["baseline"]  # None outside a git checkout
+    if base is not None:
+        assert list(base) == ["N4", "N8"]
+        for n, b in base.items():
+            assert b["now_us"] == runs[n]["bridge_us_per_vehicle"] and positive(b["before_us"])
+            assert float(row(lines, "N=" + n[1:])[1]) == pytest.approx(b["now_us"], abs=0.1)
     for case in (out["background"], out["sublane"]["runs"]):
         assert list(case) == ["B0", "B20"]
         for b, m in case.items():
