@@ -1,6 +1,6 @@
 # The paper's platoon formation: four vehicles from the outer lanes form a platoon on Lane 1 (y = 0).
 network: highway
-planner: {H: 20, T_s: 0.1}
+planner: {H: 20, T_s: 0.1, accel_bound: true}
 sim: {T_r: 0.02, tracking: controller, duration: 4.0}
 vehicles:
   - {id: "1", x: 0, y: -4, speed: 20, target_lane: 1}

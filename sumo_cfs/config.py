@@ -67,6 +67,10 @@ class OrcaConfig(_Strict):
     lookahead: _range(0, 60) = 1.0  # preferred velocity aims this far ahead on the reference [s]
 
 
+UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear")
+RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
+
+
 class PlannerConfig(_Strict):
     """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`).
 
@@ -103,6 +107,15 @@ class PlannerConfig(_Strict):
     # under cfs-dmpc, paper for the rest)
     geometry: Literal["paper", "rectangles", "auto"] = "auto"
     margin: _range(0, 10) = 0.4  # [m], the gap between rectangles under rectangles
+    # extensions (cfs-dmpc only; see PlannerParams). Unset: on for vehicles taken over from SUMO
+    # (traffic: and controlled: scenarios), off for configured vehicles: (the paper's method)
+    accel_bound: bool | None = None  # softened along-track acceleration rows
+    a_max: _range(0, 50) = 5.0  # [m/s^2], their bound
+    accel_weight: _range(0, 1e6) = 10.0  # slack penalty per (m/s^2)^2 and step
+    accel_start: bool = False  # the first step too, against the measured velocity
+    restore_decel: _range(0, 50, open_lo=False) | None = None  # [m/s^2]; 0: at once; unset: 3 / 0
+    fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
+    a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
@@ -116,10 +129,21 @@ class PlannerConfig(_Strict):
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry"})
+        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry",
+                                          *UNSET_EXTENSIONS})
         radius = math.inf if self.sensing_radius is None else self.sensing_radius
+        ext = self.with_extensions(False)
         return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
-                             **fields)
+                             **{k: getattr(ext, k) for k in UNSET_EXTENSIONS}, **fields)
+
+    def with_extensions(self, taken_over: bool) -> PlannerConfig:
+        """The extensions left unset (``None``) resolved: on (``restore_decel`` 3 m/s^2) when the
+        scenario's vehicles are taken over from SUMO, off for configured ``vehicles:``."""
+        on = taken_over and self.kind == "cfs-dmpc"
+        defaults = {"accel_bound": on, "restore_decel": RESTORE_DECEL if on else 0.0,
+                    "fallback_keep_clear": on}
+        return self.model_copy(update={k: v for k, v in defaults.items()
+                                       if getattr(self, k) is None})
 
     def geometry_for(self, user_vehicle: bool) -> Literal["paper", "rectangles"]:
         """The collision geometry of a vehicle; ``user_vehicle``: taken over from a user's own
@@ -310,6 +334,13 @@ class ScenarioConfig(_Strict):
             raise ValueError("must be a plain folder name (it becomes results/<name>): no '/', "
                              "'\\', '..' or absolute path")
         return value
+
+    @model_validator(mode="after")
+    def _extensions(self) -> ScenarioConfig:
+        """Resolve the planner extensions left unset (see ``PlannerConfig.with_extensions``)."""
+        taken_over = self.controlled is not None or self.traffic is not None
+        object.__setattr__(self, "planner", self.planner.with_extensions(taken_over))
+        return self
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioConfig:

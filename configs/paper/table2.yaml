@@ -3,7 +3,8 @@
 # planner at T_r = T_s = 0.02 s for 60 T_r with and without the tracking controller. The "w/"
 # columns come from Table I's runs. Run by `sumo_cfs reproduce` (a sweep file).
 base: ../platoon.yaml
-fixed: {planner.H: 20, outputs.plans: false}
+fixed: {planner.accel_bound: false, planner.restore_decel: 0.0, planner.fallback_keep_clear: false,
+        planner.H: 20, outputs.plans: false}
 runs:
   - {name: platoon-N2-ideal, planner.kind: mccfs, planner.T_s: 0.1, sim.T_r: 0.1, sim.tracking: ideal, sim.duration: 3.0, vehicles: &N2 [{id: "1", x: 0, y: -4, speed: 20, target_lane: 1}, {id: "2", x: 6, y: 4, speed: 20, target_lane: 1}]}
   - {name: platoon-N2-ideal, planner.kind: cfs-dmpc, planner.T_s: 0.1, sim.T_r: 0.1, sim.tracking: ideal, sim.duration: 3.0, vehicles: *N2}

@@ -2,7 +2,8 @@
 # the 20 m circle, each to its opposite point at 10 m/s, ideal tracking (no vehicle dynamics),
 # H = 10, T_r = T_s = 0.1 s. Run by `sumo_cfs reproduce` (a sweep file).
 base: ../unstructured.yaml
-fixed: {sim.duration: 20.0}
+fixed: {planner.accel_bound: false, planner.restore_decel: 0.0, planner.fallback_keep_clear: false,
+        sim.duration: 20.0}
 runs:
   - {name: circle-N2, planner.kind: orca, vehicles: &N2 [
       {id: "1", x: 20.0, y: 0.0, speed: 10, goal: [-20.0, 0.0]},

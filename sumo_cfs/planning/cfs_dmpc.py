@@ -32,7 +32,7 @@ import numpy as np
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
-from .qp import QPSolution, VehicleQP
+from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
@@ -97,6 +97,41 @@ def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
     tau = T_s * np.arange(H)
     travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
     return Plan(path.at(np.minimum(travelled, reach))[0], t, T_s)
+
+
+def keep_clear_decel(path: Path, v: float, T_s: float, H: int, ahead: Array, half_l: Array,
+                     half_w: Array, own_l: float, own_w: float, a_min: float, a_max: float,
+                     gap: float = 0.5) -> float:
+    """The smallest deceleration in [``a_min``, ``a_max``] [m/s^2] that keeps a vehicle braking
+    along ``path`` from speed ``v`` behind the neighbours' predicted centres ``ahead`` (M, H, 2)
+    with half sizes ``half_l``/``half_w`` (M, H) or (M, 1): at every step where a neighbour is
+    on the path (lateral offset below the two half-widths plus ``gap``) and ahead of the start,
+    the ego's centre stays ``own_l + half_l + gap`` behind it along the path. ``a_max`` if no
+    deceleration up to it does."""
+    if not len(ahead):
+        return a_min
+    s, off = path.project(ahead.reshape(-1, 2))
+    s, off = s.reshape(ahead.shape[:2]), off.reshape(ahead.shape[:2])
+    hl, hw = np.broadcast_to(half_l, s.shape), np.broadcast_to(half_w, s.shape)
+    on_path = (np.abs(off) < own_w + hw + gap) & (s[:, :1] > 0.0)
+    if not on_path.any():
+        return a_min
+    room = np.where(on_path, s - own_l - hl - gap, np.inf).min(axis=0)  # (H,) along-path room
+    tau = T_s * np.arange(H)
+
+    def fits(a: float) -> bool:
+        travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
+        return bool(np.all(travelled <= np.maximum(room, 0.0) + 1e-9))
+
+    if fits(a_min):
+        return a_min
+    if not fits(a_max):
+        return a_max
+    lo, hi = a_min, a_max
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+    return hi
 
 
 def _distance_to_row(path: Path, bound: float, normal: Array, within: float) -> float:
@@ -167,8 +202,11 @@ class VehiclePlanner:
     def _build_qp(self) -> VehicleQP:
         p = self.p
         slots = self._capacity * (2 if self._mutual else 1)
+        accel = AccelRows(p.a_max, p.accel_weight, p.T_s, p.accel_start) if p.accel_bound \
+            else None
         return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, slots,
-                         road=self.route.lateral_bounds is not None, stop=self._stop_rows)
+                         road=self.route.lateral_bounds is not None, stop=self._stop_rows,
+                         accel=accel)
 
     def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
         """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order; with
@@ -246,6 +284,7 @@ class VehiclePlanner:
                                      np.full((cap, H), self.l)])
             half_w = np.concatenate([half_w, np.full((cap, 1), self.w)])
             active = np.concatenate([active, active])
+        accel_rows = self._accel_rows(x_ref, v, theta if theta is not None else ref_theta)
         ids = tuple(o.id for o in neigh)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
@@ -266,12 +305,14 @@ class VehiclePlanner:
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                 warm_x=x_k - origin, warm_y=warm_y, stop=stop_row)
+                                 warm_x=x_k - origin, warm_y=warm_y, stop=stop_row,
+                                 accel=accel_rows)
             if retry and sol.status != "solved" and "infeasible" not in sol.status:
                 osqp_iters += sol.iterations
                 solver_s += sol.solve_seconds
                 sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                     warm_x=x_k - origin, warm_y=None, stop=stop_row)
+                                     warm_x=x_k - origin, warm_y=None, stop=stop_row,
+                                     accel=accel_rows)
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
             return sol, grad, bound
@@ -303,7 +344,11 @@ class VehiclePlanner:
             fell_back = False
             status = "solved"
         else:
-            plan = fallback_plan(self.plan, t, H, x_c, v, stop=stop)
+            brake = A_BRAKE
+            if p.fallback_keep_clear and M:
+                brake = self._keep_clear(t, x_c, v, obs[:M], half_l[:M], half_w[:M])
+                status = f"{status} (brake {brake:.2f} m/s2)"
+            plan = fallback_plan(self.plan, t, H, x_c, v, brake, stop=stop)
             self._y, self._slots = None, ()
             s = np.zeros(2)
             status, fell_back = f"fallback: {status}", True
@@ -334,6 +379,19 @@ class VehiclePlanner:
             clearance=clearance,
         )
 
+    def _keep_clear(self, t: float, x_c: Array, v: float, ahead: Array, half_l: Array,
+                    half_w: Array) -> float:
+        """The fallback's deceleration under ``fallback_keep_clear``: enough to stay behind the
+        neighbours' predicted footprints along the previous plan, between the controller's 5 and
+        ``a_emergency`` m/s^2."""
+        p = self.p
+        pts = self.plan.at(t, p.H)
+        pts = pts - pts[0] + x_c
+        if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
+            return A_BRAKE
+        return keep_clear_decel(Path(pts, extend=True), v, p.T_s, p.H, ahead, half_l, half_w,
+                                self.l, self.w, A_BRAKE, max(A_BRAKE, p.a_emergency))
+
     def _shifted_duals(self, t: float) -> Array | None:
         """The last duals moved forward by the steps elapsed since they were computed."""
         if self._y is None:
@@ -347,8 +405,20 @@ class VehiclePlanner:
         if q.road:
             y[q.row_road : q.row_stop] = shift_rows(y[q.row_road : q.row_stop], k)
         if q.stop:
-            y[q.row_stop :] = shift_rows(y[q.row_stop :], k)
+            y[q.row_stop : q.row_accel] = shift_rows(y[q.row_stop : q.row_accel], k)
+        if q.accel:
+            y[q.row_accel :] = shift_rows(y[q.row_accel :], k)
         return y
+
+    def _accel_rows(self, x_ref: Array, v: float, theta: float) -> tuple[Array, float] | None:
+        """The acceleration rows' numbers (``accel_bound``): the reference's unit tangent at each
+        plan step, and ``t_1 . (x^c - x^0) = v T_s t_1 . u_theta`` for the start row."""
+        if not self.p.accel_bound:
+            return None
+        path = self.route.path
+        tangents = path.at(path.project(x_ref)[0])[1]
+        u = np.array([np.cos(theta), np.sin(theta)])
+        return tangents, float(v * self.p.T_s * tangents[0] @ u)
 
     def _road_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
         """Corridor rows linearised at the current iterate's projection on the path."""

@@ -19,7 +19,7 @@ Update orders:
 **Consensus** (the paper: "all vehicles plan trajectories to reach their reference trajectories
 without inter-vehicle collision") holds in a round when every plan's last ``n`` points reach the
 reference (|mean d| < epsilon_2; at a junction: past its exit), no plan is a fallback and no
-planned collision row is violated. The consensus time
+planned collision row is violated (beyond :data:`CLEARANCE_TOL`). The consensus time
 (:func:`~sumo_cfs.results.metrics.consensus_rounds`) counts the rounds from the first round without
 consensus to the next one with it.
 
@@ -40,6 +40,11 @@ from .params import PlannerParams
 from .plans import Plan
 from .reference import Route
 from .stopline import StopLine
+
+
+# a linearised collision row counts as violated beyond this [m]: OSQP's accuracy (eps 1e-4) when
+# polishing fails, which the acceleration rows make happen now and then (by 0.2-1.6 mm)
+CLEARANCE_TOL = 2e-3
 
 
 @dataclass(frozen=True)
@@ -86,6 +91,7 @@ class Coordinator:
         self.p = params
         self.planners: dict[str, VehiclePlanner] = {}  # in sweep (priority) order
         self._rank_keys: dict[str, Candidate] = {}
+        self._ramping: set[str] = set()  # restoring their speed gradually (``restore_decel``)
 
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
             initial_plan: Plan | None = None, capacity: int | None = None,
@@ -107,6 +113,7 @@ class Coordinator:
     def remove(self, vid: str) -> None:
         self.planners.pop(vid, None)
         self._rank_keys.pop(vid, None)
+        self._ramping.discard(vid)
 
     def plans(self) -> dict[str, Plan]:
         return {vid: pl.plan for vid, pl in self.planners.items()}
@@ -136,7 +143,7 @@ class Coordinator:
         consensus = all(
             pl.route.reached(pl.plan.points[-self.p.n :], self.p.epsilon_2)
             and not results[v].fallback
-            and min(results[v].clearance.values(), default=0.0) >= -1e-6
+            and min(results[v].clearance.values(), default=0.0) >= -CLEARANCE_TOL
             for v, pl in self.planners.items()
         )
         return RoundResult(t, results, events, consensus)
@@ -146,12 +153,23 @@ class Coordinator:
         return Obstacle(vid, pl.plan, st.position, st.theta, pl.l, pl.w)
 
     def _deadlocks(self, t: float, states: dict[str, VehicleState]) -> list[DeadlockEvent]:
-        """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks."""
+        """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks.
+
+        With ``restore_decel`` > 0 (an extension) a restored speed is not taken at once: the
+        desired speed drops to the vehicle's measured speed (if lower) and then ramps down to the
+        original at ``restore_decel`` per second, so a vehicle that sped up to break a deadlock
+        does not brake at the controller's limit in front of the others that sped up behind it.
+        """
         p = self.p
         events: list[DeadlockEvent] = []
         cands: list[Candidate] = []
         for vid, pl in self.planners.items():
             if pl.replannings == 0:  # the initial straight plan would pass the test trivially
+                continue
+            if vid in self._ramping:
+                pl.v_des = max(pl.v_des_original, pl.v_des - p.restore_decel * p.T_r)
+                if pl.v_des == pl.v_des_original:
+                    self._ramping.discard(vid)
                 continue
             end = pl.plan.points[-p.n :]
             d = pl.route.deadlock_distances(end)
@@ -160,8 +178,14 @@ class Coordinator:
                 on_ref = abs(pl.route.deadlock_distances(x_c)[0]) < p.epsilon_2 \
                     if pl.route.deadlock_point is None else True
                 if on_ref and pl.route.reached(end, p.epsilon_2):
-                    pl.v_des = pl.v_des_original
-                    events.append(DeadlockEvent(vid, "restored", pl.v_des, float(np.mean(d))))
+                    if p.restore_decel > 0:
+                        pl.v_des = max(pl.v_des_original, min(pl.v_des, states[vid].v))
+                        if pl.v_des > pl.v_des_original:
+                            self._ramping.add(vid)
+                    else:
+                        pl.v_des = pl.v_des_original
+                    events.append(DeadlockEvent(vid, "restored", pl.v_des_original,
+                                                float(np.mean(d))))
                 continue
             if is_deadlocked(d, p.epsilon_1, p.epsilon_2):
                 pos = np.asarray(states[vid].position, dtype=float)

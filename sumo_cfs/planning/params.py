@@ -49,6 +49,20 @@ class PlannerParams:
                       previous plan, at least ``margin`` from the others' by the separating-axis
                       gap, :func:`~sumo_cfs.planning.geometry.separation`)
     margin            the gap kept between rectangles under ``rectangles`` [m]
+    accel_bound       an extension: softened rows ``|t_h . (x^{h+1} - 2 x^h + x^{h-1})| / T_s^2
+                      <= a_max`` on the plan's along-track acceleration (``t_h`` the reference's
+                      unit tangent at step h), so a plan asks no more than the low-level
+                      controller can do; off: the paper's QP
+    a_max             the bound [m/s^2] (the controller's 5)
+    accel_weight      the rows' slack penalty per (m/s^2)^2 of excess at one step
+    restore_decel     an extension: a vehicle done breaking a deadlock ramps its desired speed
+                      down to the original at this rate instead of at once [m/s^2]; 0: the paper
+    fallback_keep_clear  an extension: a fallback brakes hard enough (from 5 up to
+                      ``a_emergency`` m/s^2) to stay behind the neighbours' predicted footprints
+                      along its path, instead of at 5 m/s^2 whatever they do; off: the 5 m/s^2
+    a_emergency       the fallback's largest deceleration [m/s^2]
+    accel_start       also bound the first step against the measured velocity (a virtual point
+                      ``x^0 = x^c - v T_s u_theta`` behind the start)
     """
 
     H: int = 20
@@ -75,6 +89,13 @@ class PlannerParams:
     mutual_margin: bool = False
     geometry: Literal["paper", "rectangles"] = "paper"
     margin: float = 0.4
+    accel_bound: bool = False
+    a_max: float = 5.0
+    accel_weight: float = 10.0
+    accel_start: bool = False
+    restore_decel: float = 0.0
+    fallback_keep_clear: bool = False
+    a_emergency: float = 8.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -98,6 +119,10 @@ class PlannerParams:
             "update_order": self.update_order in ("sequential", "synchronous"),
             "geometry": self.geometry in ("paper", "rectangles"),
             "margin": self.margin > 0,
+            "a_max": self.a_max > 0,
+            "accel_weight": self.accel_weight > 0,
+            "restore_decel": self.restore_decel >= 0,
+            "a_emergency": self.a_emergency > 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:

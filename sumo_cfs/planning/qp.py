@@ -13,6 +13,15 @@ with ``A`` the raw second difference ``x^{h+1} - 2 x^h + x^{h-1}`` over h = 2..H
     lo_h <= n_h^T x^h <= hi_h                        (one per step, optional road corridor)
     n^T x^h <= b_stop                                (one per step, optional stop line, see
                                                      ``stopline.py``; +inf bound while inactive)
+    |t_h^T (x^{h+1} - 2 x^h + x^{h-1}) + e_h| <= a T_s^2
+                                                    (optional, softened along-track acceleration
+                                                     bound, one per step h = 2..H-1, and h = 1
+                                                     with x^0 = x^c - v T_s u_theta)
+
+With the acceleration rows the variables grow by one slack ``e_h`` per row, penalised by
+``w_a / T_s^4 e_h^2`` (``w_a`` per (m/s^2)^2 of excess acceleration at one step). The rows are
+in metres (the second difference itself, not divided by ``T_s^2``), so their coefficients are
+``t_h``, ``-2 t_h``, ``t_h`` and 1, all O(1), and OSQP's equilibration has little to undo.
 
 The sparsity pattern is fixed by H and the neighbour capacity; unused neighbour slots keep a
 placeholder coefficient and infinite bounds. Each replanning only updates ``q``, ``l``, ``u`` and
@@ -71,20 +80,27 @@ class VehicleQP:
     """One vehicle's QP: fixed structure, numbers updated each replanning."""
 
     def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool,
-                 stop: bool = False):
+                 stop: bool = False, accel: AccelRows | None = None):
         self.H, self.capacity, self.road, self.stop = H, capacity, road, stop
+        self.accel = accel
         nx = 2 * H
+        # acceleration rows, centred at plan index i (0-based): 1..H-2, and 0 with ``start``
+        self._acc_centres = np.arange(0 if accel and accel.start else 1, H - 1) if accel \
+            else np.arange(0)
+        na = len(self._acc_centres)
         A2 = second_difference(H)
-        P = sp.block_diag(
-            [c_o * sp.identity(nx) + c_a * (A2.T @ A2), 2.0 * c_s * sp.identity(2)], format="csc"
-        )
+        blocks = [c_o * sp.identity(nx) + c_a * (A2.T @ A2), 2.0 * c_s * sp.identity(2)]
+        if accel:
+            blocks.append(2.0 * accel.weight / accel.T_s**4 * sp.identity(na))
+        P = sp.block_diag(blocks, format="csc")
         self.P = sp.triu(P, format="csc")
         self.c_o = c_o
         # rows: 2 start, capacity * H collision (slot-major), H road, H stop line
         self.row_collision = 2
         self.row_road = 2 + capacity * H
         self.row_stop = self.row_road + (H if road else 0)
-        self.m = self.row_stop + (H if stop else 0)
+        self.row_accel = self.row_stop + (H if stop else 0)
+        self.m = self.row_accel + na
         rows, cols = [0, 1, 0, 1], [0, 1, nx, nx + 1]
         h = np.arange(H)
         for j in range(capacity):
@@ -99,9 +115,14 @@ class VehicleQP:
             r = self.row_stop + h
             rows += list(r) + list(r)
             cols += list(2 * h) + list(2 * h + 1)
+        n_before_accel = len(rows)
+        for k, i in enumerate(self._acc_centres):  # x^{i-1} (if any), x^i, x^{i+1}, e_k
+            pts = [j for j in (i - 1, i, i + 1) if j >= 0]
+            rows += [self.row_accel + k] * (2 * len(pts) + 1)
+            cols += [c for j in pts for c in (2 * j, 2 * j + 1)] + [nx + 2 + k]
         nnz = len(rows)
         ids = sp.csc_matrix(
-            (np.arange(1, nnz + 1, dtype=float), (rows, cols)), shape=(self.m, nx + 2)
+            (np.arange(1, nnz + 1, dtype=float), (rows, cols)), shape=(self.m, nx + 2 + na)
         )
         # position in CSC data of each entry in the order listed above
         self._perm = np.empty(nnz, dtype=int)
@@ -115,7 +136,7 @@ class VehicleQP:
         self.l = np.full(self.m, -np.inf)
         self.u = np.full(self.m, np.inf)
         self.l[:2] = self.u[:2] = 0.0  # x^1 - s = x^c = 0 in the local frame
-        self.q = np.zeros(nx + 2)
+        self.q = np.zeros(nx + 2 + na)
         self.solver = osqp.OSQP()
         # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies.
         self.solver.setup(self.P.copy(), self.q.copy(), self._A.copy(), self.l.copy(),
@@ -124,6 +145,7 @@ class VehicleQP:
         self._col_slice = slice(4, 4 + n_col)
         self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
         self._stop_slice = slice(self._road_slice.stop, self._road_slice.stop + (2 * H if stop else 0))
+        self._accel_slice = slice(n_before_accel, nnz)
 
     def solve(
         self,
@@ -137,6 +159,7 @@ class VehicleQP:
         warm_x: Array,
         warm_y: Array | None,
         stop: tuple[Array, float] | None = None,
+        accel: tuple[Array, float] | None = None,
     ) -> QPSolution:
         """Solve with the given numbers, all in the local frame.
 
@@ -144,7 +167,9 @@ class VehicleQP:
         of the used slots ``active`` (capacity,) bool; ``road_*`` (H, 2) / (H,) the corridor rows;
         ``warm_x`` (H, 2) and ``warm_y`` (m,) or None the warm start; ``stop`` (normal (2,),
         bound) the stop-line rows ``normal . x^h <= bound`` (only if built with ``stop``; None:
-        inactive, infinite bounds).
+        inactive, infinite bounds); ``accel`` (tangents (H, 2), start offset) the acceleration
+        rows' unit reference tangents and ``t_1 . (x^c - x^0)`` of the virtual point behind the
+        start (only if built with ``accel``; required then).
         """
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
@@ -163,9 +188,16 @@ class VehicleQP:
             self.u[self.row_stop :] = b
         elif stop is not None:
             raise ValueError("this QP was built without stop-line rows")
+        if self.accel:
+            if accel is None:
+                raise ValueError("this QP was built with acceleration rows: give their tangents")
+            self._accel_rows(*accel)
+        elif accel is not None:
+            raise ValueError("this QP was built without acceleration rows")
         Ax = np.empty_like(self._values)
         Ax[self._perm] = self._values
-        warm_z = np.concatenate([warm_x.ravel(), warm_x[0]])  # s = x^1 - x^c, x^c = 0
+        warm_z = np.concatenate([warm_x.ravel(), warm_x[0], np.zeros(len(self._acc_centres))])
+        # s = x^1 - x^c, x^c = 0
         t = time.perf_counter()
         self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
         if warm_y is None:
@@ -179,8 +211,48 @@ class VehicleQP:
         return QPSolution(
             status=res.info.status,
             x=z[: 2 * H].reshape(H, 2),
-            s=z[2 * H :],
+            s=z[2 * H : 2 * H + 2],
             y=np.asarray(res.y),
             iterations=int(res.info.iter),
             solve_seconds=elapsed,
         )
+
+    def _accel_rows(self, tangents: Array, start_offset: float) -> None:
+        """Fill the acceleration rows: coefficients ``t_i, -2 t_i, t_i, 1`` and bounds
+        ``+-a T_s^2`` (the start row's shifted by the virtual point's ``start_offset``)."""
+        acc = self.accel
+        assert acc is not None
+        vals = []
+        for i in self._acc_centres:
+            t = tangents[i]
+            w = ([] if i == 0 else [t]) + [-2.0 * t, t]
+            vals.append(np.concatenate([*w, [1.0]]))
+        self._values[self._accel_slice] = np.concatenate(vals)
+        lim = acc.a_max * acc.T_s**2
+        self.l[self.row_accel :] = -lim
+        self.u[self.row_accel :] = lim
+        if acc.start:
+            self.l[self.row_accel] += start_offset
+            self.u[self.row_accel] += start_offset
+
+    def accel_excess(self, x: Array, tangents: Array, start_offset: float) -> Array:
+        """Along-track acceleration beyond ``a_max`` of plan ``x`` (H, 2), local frame, per row
+        [m/s^2] (0 where within the bound): what the slacks paid for."""
+        acc = self.accel
+        assert acc is not None
+        xe = np.concatenate([[-start_offset * tangents[0]], x])  # x^0 on the tangent line
+        i = self._acc_centres + 1
+        d2 = np.einsum("hd,hd->h", xe[i + 1] - 2 * xe[i] + xe[i - 1], tangents[i - 1])
+        return np.maximum(np.abs(d2) / acc.T_s**2 - acc.a_max, 0.0)
+
+
+@dataclass(frozen=True)
+class AccelRows:
+    """The softened along-track acceleration rows: bound ``a_max`` [m/s^2], slack weight
+    ``weight`` [per (m/s^2)^2 and step], plan step ``T_s`` [s], and whether the first step ties to
+    the measured speed (``start``)."""
+
+    a_max: float
+    weight: float
+    T_s: float
+    start: bool = False
