@@ -41,7 +41,6 @@ from .plans import Plan
 from .reference import Route
 from .stopline import StopLine
 
-
 # a linearised collision row counts as violated beyond this [m]: OSQP's accuracy (eps 1e-4) when
 # polishing fails, which the acceleration rows make happen now and then (by 0.2-1.6 mm)
 CLEARANCE_TOL = 2e-3

@@ -235,16 +235,6 @@ class VehicleQP:
             self.l[self.row_accel] += start_offset
             self.u[self.row_accel] += start_offset
 
-    def accel_excess(self, x: Array, tangents: Array, start_offset: float) -> Array:
-        """Along-track acceleration beyond ``a_max`` of plan ``x`` (H, 2), local frame, per row
-        [m/s^2] (0 where within the bound): what the slacks paid for."""
-        acc = self.accel
-        assert acc is not None
-        xe = np.concatenate([[-start_offset * tangents[0]], x])  # x^0 on the tangent line
-        i = self._acc_centres + 1
-        d2 = np.einsum("hd,hd->h", xe[i + 1] - 2 * xe[i] + xe[i - 1], tangents[i - 1])
-        return np.maximum(np.abs(d2) / acc.T_s**2 - acc.a_max, 0.0)
-
 
 @dataclass(frozen=True)
 class AccelRows:
