@@ -67,6 +67,15 @@ class OrcaConfig(_Strict):
     lookahead: _range(0, 60) = 1.0  # preferred velocity aims this far ahead on the reference [s]
 
 
+class JunctionConfig(_Strict):
+    """The junction protocol (``planning/junction.py``): tickets, planning order, holds at the
+    junction entry. ``protocol``: on or off; unset, on for ``traffic:`` runs and user scenarios
+    (``controlled:``), off for configured ``vehicles:`` (the paper's scenarios)."""
+
+    protocol: bool | None = None
+    ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
+
+
 class PlannerConfig(_Strict):
     """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`).
 
@@ -77,6 +86,7 @@ class PlannerConfig(_Strict):
     kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
     mccfs: MccfsConfig = MccfsConfig()
     orca: OrcaConfig = OrcaConfig()
+    junction: JunctionConfig = JunctionConfig()
     H: Annotated[int, Field(ge=3, le=200)] = 20
     T_s: Annotated[float, Field(ge=MIN_STEP, le=2.0, allow_inf_nan=False)] = 0.1
     c_o: PosFloat = 2.0
@@ -116,7 +126,8 @@ class PlannerConfig(_Strict):
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry"})
+        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry",
+                                             "junction"})
         radius = math.inf if self.sensing_radius is None else self.sensing_radius
         return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
                              **fields)
@@ -295,6 +306,12 @@ class ScenarioConfig(_Strict):
     controlled: ControlSelector | None = None
     traffic: TrafficConfig | None = None
     outputs: OutputConfig = OutputConfig()
+
+    def junction_protocol(self) -> bool:
+        """Whether the junction protocol runs: ``planner.junction.protocol``, or by default on
+        for traffic runs and user scenarios, off for configured vehicles (the paper's runs)."""
+        on = self.planner.junction.protocol
+        return on if on is not None else (self.traffic is not None or self.controlled is not None)
 
     @field_validator("planner", mode="before")
     @classmethod

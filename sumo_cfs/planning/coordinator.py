@@ -23,6 +23,11 @@ planned collision row is violated. The consensus time
 (:func:`~sumo_cfs.results.metrics.consensus_rounds`) counts the rounds from the first round without
 consensus to the next one with it.
 
+**Junction tickets** (the junction protocol, ``planning/junction.py``): the vehicles holding a
+ticket plan in ticket order, earlier tickets first, in the places of the sequential order that
+they occupy; the others keep theirs. A vehicle the protocol holds at its entry waits by design:
+the deadlock rule does not raise its desired speed.
+
 This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.
 """
 
@@ -36,6 +41,7 @@ import numpy as np
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner, straight_plan
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
+from .junction import order_by_tickets
 from .params import PlannerParams
 from .plans import Plan
 from .reference import Route
@@ -113,18 +119,22 @@ class Coordinator:
 
     def round(self, t: float, states: dict[str, VehicleState],
               external: list[Obstacle] | None = None,
-              stops: dict[str, StopLine] | None = None) -> RoundResult:
+              stops: dict[str, StopLine] | None = None, tickets: dict[str, int] | None = None,
+              held: frozenset[str] = frozenset()) -> RoundResult:
         """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
 
         ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
         plans); they enter each QP exactly like a neighbour's broadcast plan. ``stops``: the
-        vehicles that must stay behind a stop line (a red light) this round.
+        vehicles that must stay behind a stop line (a red light, a junction hold) this round;
+        ``tickets``: the junction protocol's tickets (planning order); ``held``: the vehicles it
+        holds (no deadlock speed-up for them).
         """
-        events = self._deadlocks(t, states)
+        events = self._deadlocks(t, states, held)
         external = external or []
         snapshot = {vid: self._as_obstacle(vid, states) for vid in self.planners}
         results: dict[str, PlanResult] = {}
-        for vid in self.sweep_order():
+        order = self.sweep_order()
+        for vid in order_by_tickets(order, tickets) if tickets else order:
             planner = self.planners[vid]
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
@@ -145,8 +155,10 @@ class Coordinator:
         st, pl = states[vid], self.planners[vid]
         return Obstacle(vid, pl.plan, st.position, st.theta, pl.l, pl.w)
 
-    def _deadlocks(self, t: float, states: dict[str, VehicleState]) -> list[DeadlockEvent]:
-        """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks."""
+    def _deadlocks(self, t: float, states: dict[str, VehicleState],
+                   held: frozenset[str] = frozenset()) -> list[DeadlockEvent]:
+        """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks
+        (not for the ``held`` vehicles, which wait at a junction by design)."""
         p = self.p
         events: list[DeadlockEvent] = []
         cands: list[Candidate] = []
@@ -163,7 +175,7 @@ class Coordinator:
                     pl.v_des = pl.v_des_original
                     events.append(DeadlockEvent(vid, "restored", pl.v_des, float(np.mean(d))))
                 continue
-            if is_deadlocked(d, p.epsilon_1, p.epsilon_2):
+            if vid not in held and is_deadlocked(d, p.epsilon_1, p.epsilon_2):
                 pos = np.asarray(states[vid].position, dtype=float)
                 s, _ = pl.route.path.project(pos[None])
                 _, tangent = pl.route.path.at(s)

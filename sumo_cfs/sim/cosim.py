@@ -35,12 +35,14 @@ from ..planning.reference import Path as RefPath
 from ..results.metrics import Footprints, consensus_rounds, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, exit_edges, near_misses, sections_for, tripinfo_means
 from ..results.writer import OutputError, RunWriter
+from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState, bicycle_step
 from ..vehicle.tracking import ideal_tracking
 from .control import Supervision, Supervisor, trip_ids
+from .junctions import JunctionReader, nearer
 from .options import SumoOptions, sumocfg_step_length
 from .session import BackgroundState, SumoSession
 from .signals import SignalReader
@@ -179,6 +181,10 @@ class _Loop(Supervision):
         self.signals = SignalReader(sumo.api, p.H * p.T_s) \
             if read_net(net_file).getTrafficLights() else None
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
+        # the junction protocol among the CFS-DMPC planners (planning/junction.py)
+        self.junctions = JunctionReader(sumo.api, movements(net_file),
+                                        cfg.planner.junction.ticket_distance) \
+            if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
@@ -270,6 +276,8 @@ class _Loop(Supervision):
             else:
                 self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
                                capacity=len(specs) - 1, size=self.size[spec.id])
+                if self.junctions:
+                    self.junctions.add(spec.id, list(spec.edges), spec.route.path)
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
         events = (self._step_length_note() + [(self.t, kind, s.id, "", "") for s in specs]
                   + self._take_over_departed())
@@ -301,6 +309,8 @@ class _Loop(Supervision):
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
                            capacity=max(1, len(self.states) - 1), size=self.size[vid],
                            geometry=geometry)
+            if self.junctions:
+                self.junctions.add(vid, list(spec.edges), spec.route.path)
             self.taken_over.add(vid)
             self.ever_taken_over.add(vid)
             self.own_max_speed[vid] = self.sumo.max_speed(vid)
@@ -327,13 +337,24 @@ class _Loop(Supervision):
             return True
         t0 = time.perf_counter()
         previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
-        if self.obey_signals and stops:
+        if not self.obey_signals:
+            stops = {}
+        if self.junctions:
+            held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
+                                                                  for v in self.states},
+                                                 self.background)
+            events += protocol
+            stops = nearer(stops, held, self.states)
+            rnd = self.coord.round(t, self.states, self._perceived(t), stops=stops,
+                                   tickets=self.junctions.order(),
+                                   held=frozenset(self.junctions.held))
+        elif stops:
             rnd = self.coord.round(t, self.states, self._perceived(t), stops=stops)
         else:
             rnd = self.coord.round(t, self.states, self._perceived(t))
         self.time_planning += time.perf_counter() - t0
         results, hand_back, supervised = self._supervise(t, rnd.results, previous,
-                                                         stops if self.obey_signals else None)
+                                                         stops or None)
         events += supervised
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)

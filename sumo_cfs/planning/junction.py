@@ -1,0 +1,195 @@
+"""A junction protocol among the vehicles that plan: tickets, conflicts, and who must wait.
+
+Pure logic (no SUMO): ``scenarios/conflicts.py`` reads the movements and their foes from the
+network, ``sim/junctions.py`` says each step where every vehicle is, and this module decides.
+
+- A **movement** is one connection through a junction: its internal lanes' centreline, the
+  junction entry (the end of its incoming lane) and the unit normal there. Two movements
+  **conflict** when the junction's ``<request foes=...>`` row says so (SUMO's own right-of-way
+  data: crossing and merging paths). The **conflict zone** of a movement against a foe is the
+  stretch of its centreline within half the sum of both lanes' widths of the foe's centreline
+  (a merge's zone runs to the movement's end).
+- A controlled vehicle draws a **ticket** (a number, first come first served; vehicles drawing in
+  the same step by distance, then id) when its front bumper comes within ``ticket_distance`` of its
+  movement's entry; it keeps it until its rear has left the movement.
+- A controlled vehicle that has not entered is **held** (a stop line at its entry) while a
+  conflicting vehicle with precedence has not cleared its conflict zone (its rear past the zone's
+  end). Among controlled vehicles precedence is the earlier ticket, so the vehicle with the
+  earliest ticket is never held by another controlled one and no cycle of waits can form.
+  SUMO's drivers have precedence as SUMO's own junction model gives it to them, mirrored here so
+  that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
+  inside; one approaching on a link with right of way over the controlled one's; at an all-way
+  stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
+  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving).
+- A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
+  red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .geometry import Array
+from .stopline import StopLine, can_stop
+
+STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
+AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
+
+
+@dataclass(eq=False)
+class Movement:
+    """One connection through a junction (see the module doc). ``key``: its first internal lane."""
+
+    key: str
+    junction: str
+    incoming: str  # incoming lane id
+    outgoing: str  # outgoing lane id
+    lanes: tuple[str, ...]  # its internal lanes in order
+    path: Array  # (N, 2) centreline through the junction [m]
+    normal: Array  # unit direction of travel at the entry (the incoming lane's last segment)
+    width: float  # lane width [m]
+    foes: frozenset[str] = frozenset()
+    yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
+    zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
+
+    @property
+    def entry(self) -> Array:
+        return self.path[0]
+
+    @property
+    def length(self) -> float:
+        return float(np.sum(np.hypot(*np.diff(self.path, axis=0).T)))
+
+
+def conflict_zone(a: Array, b: Array, half_widths: float, step: float = 0.25) -> tuple[float, float] | None:
+    """The arc-length range along polyline ``a`` (N, 2) whose points are within ``half_widths`` of
+    polyline ``b`` (M, 2), sampled every ``step`` [m]; None if they never come that close."""
+    seg = np.diff(a, axis=0)
+    lengths = np.hypot(*seg.T)
+    s_pts = np.concatenate([[0.0], np.cumsum(lengths)])
+    s = np.linspace(0.0, s_pts[-1], max(2, int(np.ceil(s_pts[-1] / step)) + 1))
+    pts = np.column_stack([np.interp(s, s_pts, a[:, 0]), np.interp(s, s_pts, a[:, 1])])
+    near = _distance_to_polyline(pts, b) <= half_widths
+    if not near.any():
+        return None
+    idx = np.flatnonzero(near)
+    return float(s[idx[0]]), float(s[idx[-1]])
+
+
+def _distance_to_polyline(pts: Array, poly: Array) -> Array:
+    """Distance of each point (K, 2) to the polyline (M, 2)."""
+    p0, p1 = poly[:-1], poly[1:]
+    d = p1 - p0
+    l2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-12)
+    rel = pts[:, None, :] - p0[None]
+    u = np.clip(np.einsum("kij,ij->ki", rel, d) / l2, 0.0, 1.0)
+    closest = p0[None] + u[..., None] * d[None]
+    return np.min(np.hypot(*(pts[:, None, :] - closest).transpose(2, 0, 1)), axis=1)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A vehicle on its way through a movement, as the protocol sees it this step.
+
+    ``d``: its front bumper's distance to the entry along its path [m] (<= 0: it has entered);
+    ``s_rear``: its rear's progress along the movement from the entry [m]; ``v`` [m/s];
+    ``waiting``: SUMO's waiting time [s]; ``controlled``: planned by us; ``open``: (SUMO's)
+    its link is not red."""
+
+    vid: str
+    movement: str
+    d: float
+    s_rear: float
+    v: float
+    waiting: float = 0.0
+    controlled: bool = True
+    open: bool = True
+
+
+class Tickets:
+    """First-come-first-served tickets for the controlled vehicles (see the module doc)."""
+
+    def __init__(self, distance: float) -> None:
+        self.distance = distance
+        self.held_by: dict[str, tuple[int, str]] = {}  # vid -> (ticket, movement)
+        self._next = 0
+
+    def update(self, claims: list[Claim], movements: dict[str, Movement]) -> None:
+        """Draw tickets for controlled vehicles that came within range; drop those whose rear has
+        left their movement, that left the protocol, or whose movement changed (a new junction
+        draws anew)."""
+        mine = {c.vid: c for c in claims if c.controlled}
+        for vid, (_, move) in list(self.held_by.items()):
+            c = mine.get(vid)
+            if c is None or c.movement != move or c.s_rear > movements[move].length:
+                del self.held_by[vid]
+        new = sorted((c for c in mine.values() if c.vid not in self.held_by
+                      and c.d <= self.distance and c.s_rear <= movements[c.movement].length),
+                     key=lambda c: (c.d, c.vid))
+        for c in new:
+            self.held_by[c.vid] = (self._next, c.movement)
+            self._next += 1
+
+    def of(self, vid: str) -> int | None:
+        held = self.held_by.get(vid)
+        return None if held is None else held[0]
+
+
+def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
+    """Whether ``o``'s rear is past the end of its conflict zone against movement ``foe``."""
+    zone = movements[o.movement].zones.get(foe)
+    return zone is None or o.s_rear > zone[1]
+
+
+def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
+    """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict)."""
+    if o.controlled:
+        to, tc = tickets.of(o.vid), tickets.of(c.vid)
+        return to is not None and (tc is None or to < tc)
+    if o.d <= 0.0:  # SUMO's vehicle is inside
+        return True
+    if not o.open or o.d > tickets.distance:
+        return False
+    mine, theirs = movements[c.movement], movements[o.movement]
+    if o.movement in mine.yields_to and c.movement not in theirs.yields_to:
+        return True  # its link has right of way over ours: SUMO's driver will not yield
+    if c.movement in theirs.yields_to and o.movement not in mine.yields_to:
+        return False  # ours has right of way: SUMO's driver yields to our registered approach
+    # mutual (all-way stop): SUMO lets the longer wait go, and ignores a foe still moving
+    return o.v < STANDING and o.d < AT_LINE and o.waiting > c.waiting
+
+
+def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
+          a_brake: float) -> dict[str, str]:
+    """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
+    waits for}."""
+    out: dict[str, str] = {}
+    for c in claims:
+        if not c.controlled or c.d <= 0.0 or tickets.of(c.vid) is None \
+                or not can_stop(c.v, c.d, a_brake):
+            continue
+        mine = movements[c.movement]
+        for o in claims:
+            if o.vid == c.vid or o.movement not in mine.foes:
+                continue
+            if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
+                out[c.vid] = o.vid
+                break
+    return out
+
+
+def stop_line(m: Movement, half_length: float) -> StopLine:
+    """The stop line of a held vehicle: its centre stops half its length before the entry."""
+    return StopLine(m.entry - half_length * m.normal, m.normal)
+
+
+def order_by_tickets(order: list[str], tickets: dict[str, int]) -> list[str]:
+    """``order`` with the ticket holders, in the places they occupy, sorted by ticket; the
+    others keep their places."""
+    slots = [i for i, v in enumerate(order) if v in tickets]
+    out = list(order)
+    for i, v in zip(slots, sorted((order[i] for i in slots), key=tickets.__getitem__), strict=True):
+        out[i] = v
+    return out

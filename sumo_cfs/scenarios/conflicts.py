@@ -1,0 +1,82 @@
+"""The network's junction movements and their conflicts, read once with sumolib.
+
+For every connection from a normal lane through a junction's internal lanes (the chain of ``via``
+lanes, two where netconvert built an internal junction for a left turn) a
+:class:`~sumo_cfs.planning.junction.Movement`: the internal lanes' joined centreline, the entry
+(the incoming lane's end) and the normal along the incoming lane's last segment. Which movements
+conflict is SUMO's own right-of-way data, the junction's ``<request index=i foes=...>`` rows
+(sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows
+(``Node.forbids``); geometry only places the conflict zone along each movement (the stretch of
+its centreline within half the sum of both lane widths of the foe's centreline). Dead-end and
+internal junctions have no movements of their own.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import sumolib
+
+from ..planning.junction import Movement, conflict_zone
+from .routes import read_net
+
+
+def _chain(net: sumolib.net.Net, conn) -> list[str]:
+    """The internal lanes a connection drives through, in order."""
+    lanes: list[str] = []
+    via = conn.getViaLaneID()
+    while via:
+        lanes.append(via)
+        nxt = [c for c in net.getLane(via).getOutgoing()
+               if c.getToLane().getID() == conn.getToLane().getID()]
+        via = nxt[0].getViaLaneID() if nxt else ""
+    return lanes
+
+
+def _movement(net: sumolib.net.Net, node, conn) -> Movement | None:
+    lanes = _chain(net, conn)
+    if not lanes:
+        return None
+    pts: list[tuple[float, float]] = []
+    for lid in lanes:
+        shape = [tuple(p[:2]) for p in net.getLane(lid).getShape()]
+        pts += shape if not pts else shape[1:] if np.allclose(pts[-1], shape[0]) else shape
+    path = np.asarray(pts, dtype=float)
+    inc = np.asarray(conn.getFromLane().getShape(), dtype=float)[:, :2]
+    seg = inc[-1] - inc[-2]
+    if len(path) < 2 or not np.hypot(*seg) > 0:
+        return None
+    return Movement(lanes[0], node.getID(), conn.getFromLane().getID(), conn.getToLane().getID(),
+                    tuple(lanes), path, seg / np.hypot(*seg), float(net.getLane(lanes[0]).getWidth()))
+
+
+def movements(net_file: Path) -> dict[str, Movement]:
+    """Every movement of the network ``net_file``, keyed by its first internal lane, with its
+    foes, the foes it yields to and the conflict zone against each foe."""
+    net = read_net(net_file)
+    out: dict[str, Movement] = {}
+    for node in net.getNodes():
+        if node.getType() in ("dead_end", "internal"):
+            continue
+        conns = [c for c in node.getConnections() if c.getFrom().getFunction() != "internal"
+                 and c.getJunctionIndex() >= 0]
+        made = [(c, _movement(net, node, c)) for c in conns]
+        made = [(c, m) for c, m in made if m is not None]
+        for c, m in made:
+            i = c.getJunctionIndex()
+            foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, d.getJunctionIndex())]
+            m.foes = frozenset(f.key for _, f in foes)
+            m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
+            for _, f in foes:
+                zone = conflict_zone(m.path, f.path, 0.5 * (m.width + f.width))
+                # foes by SUMO's rows that never come that close (e.g. a wide junction) keep a
+                # zone over the whole movement: SUMO's data decides, not our geometry
+                m.zones[f.key] = zone if zone is not None else (0.0, m.length)
+            out[m.key] = m
+    return out
+
+
+def lane_index(moves: dict[str, Movement]) -> dict[str, Movement]:
+    """Each internal lane's movement."""
+    return {lane: m for m in moves.values() for lane in m.lanes}

@@ -1,0 +1,181 @@
+"""The junction protocol in the co-simulation: where every vehicle is, per step, and its stop lines.
+
+Each step before the planning round (:meth:`JunctionReader.read`):
+- a **controlled** vehicle's movements are fixed at take-over from its SUMO route (for each pair
+  of consecutive edges the movement between them whose centreline lies nearest the vehicle's
+  reference) and placed along its reference path; its claim is on the first movement its rear has
+  not left, with its SUMO waiting time (``vehicle.getWaitingTime``);
+- a **SUMO** vehicle's movement comes from SUMO: on an internal lane, that lane's movement (kept
+  after it leaves, until its rear has left the movement); on an incoming lane within the ticket
+  distance of its end, the next link of its route (``vehicle.getNextLinks``: the via lane and the
+  link's state; a red link is no claim), its front's distance to the line from
+  ``vehicle.getLanePosition`` and its waiting time.
+Then :mod:`sumo_cfs.planning.junction` draws the tickets and decides who is held; a held vehicle
+gets a stop line at its entry (``cosim`` combines it with a signal's: the nearer one wins). A
+ticket holder that has not entered and follows a SUMO vehicle (``vehicle.getLeader``) whose rear
+is before the entry also gets a line behind it, where that leader can stop at the earliest (its
+rear plus its braking distance at ``A_BRAKE``, less ``QUEUE_GAP``), as behind a queue at a signal:
+SUMO's drivers stop at an all-way stop's line, and a 1 s plan that predicts them at constant speed
+sees the queue too late to stop behind it at the controller's limit (measured: rear-end
+collisions at 10 m/s, 20-30 m before the entry).
+
+What SUMO's drivers see of a vehicle moved with ``moveToXY`` (measured on the bundled all-way
+stop, ``tests/sim/test_junction_protocol.py``): it registers as approaching its next link
+(``vehicle.getJunctionFoes`` lists it, with its waiting time) and SUMO's drivers yield to it while
+it stands at its line having waited longer than they have; but SUMO's all-way stop ignores a foe
+that has waited less (a moving one has waited 0 s), so a SUMO driver that has stopped at its line
+drives off in front of an approaching controlled vehicle, and once on its internal lane it does not
+yield to a controlled vehicle entering after it. Hence the rules in ``planning/junction.py``: the
+controlled vehicles mirror SUMO's order rather than expect SUMO to follow theirs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..planning.cfs_dmpc import A_BRAKE
+from ..planning.junction import Claim, Movement, Tickets, holds, stop_line
+from ..planning.reference import Path as RefPath
+from ..planning.stopline import StopLine
+from .signals import QUEUE_GAP
+from .sumo_api import BackgroundState
+
+RED = frozenset("rRu")
+
+
+@dataclass(frozen=True)
+class Placed:
+    """A controlled vehicle's movement placed along its reference: the entry's arc length."""
+
+    movement: Movement
+    s_entry: float
+
+
+class JunctionReader:
+    """The protocol's bridge to SUMO. ``api``: the libsumo module or a traci connection;
+    ``moves``: the network's movements (``scenarios/conflicts.py``)."""
+
+    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float) -> None:
+        self.api, self.moves = api, moves
+        self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
+        self.by_pair: dict[tuple[str, str], list[Movement]] = {}
+        for m in moves.values():
+            self.by_pair.setdefault((m.incoming.rsplit("_", 1)[0], m.outgoing.rsplit("_", 1)[0]),
+                                    []).append(m)
+        self.incoming = {m.incoming for m in moves.values()}
+        self.tickets = Tickets(ticket_distance)
+        self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
+        self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
+        self._lane_len: dict[str, float] = {}
+        self._paths = {k: RefPath(m.path) for k, m in moves.items()}
+        self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
+
+    def add(self, vid: str, edges: list[str], path: RefPath) -> None:
+        """Place a controlled vehicle's movements along its reference ``path``."""
+        placed = []
+        for a, b in zip(edges, edges[1:], strict=False):
+            cands = self.by_pair.get((a, b))
+            if not cands:
+                continue
+            m = min(cands, key=lambda m: float(np.mean(np.abs(path.project(m.path)[1]))))
+            placed.append(Placed(m, float(path.project(m.entry[None])[0][0])))
+        self._placed[vid] = (path, placed)
+
+    def _controlled(self, vid: str, st: Any, half_length: float) -> Claim | None:
+        path, placed = self._placed[vid]
+        s_c = float(path.project(np.array([[st.x, st.y]]))[0][0])
+        for p in placed:
+            s_rear = s_c - half_length - p.s_entry
+            if s_rear <= p.movement.length:
+                return Claim(vid, p.movement.key, p.s_entry - (s_c + half_length), s_rear,
+                             max(float(st.v), 0.0), float(self.api.vehicle.getWaitingTime(vid)))
+        return None
+
+    def _lane_length(self, lane: str) -> float:
+        if lane not in self._lane_len:
+            self._lane_len[lane] = float(self.api.lane.getLength(lane))
+        return self._lane_len[lane]
+
+    def _background(self, vid: str, b: BackgroundState) -> Claim | None:
+        m = self.by_lane.get(b.lane_id)
+        if m is not None:
+            self._inside[vid] = m
+        m = m or self._inside.get(vid)
+        rear = np.array([b.x, b.y]) - 0.5 * b.length * np.array([np.cos(b.theta), np.sin(b.theta)])
+        if m is not None:  # inside, or its rear still in the movement
+            s_rear = float(self._paths[m.key].project(rear[None])[0][0])
+            if s_rear > m.length:
+                del self._inside[vid]
+                return None
+            return Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False)
+        if b.lane_id not in self.incoming:
+            return None
+        d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
+        if d > self.tickets.distance:
+            return None
+        links = self.api.vehicle.getNextLinks(vid)
+        if not links or links[0][4] not in self.by_lane:
+            return None
+        m = self.by_lane[links[0][4]]
+        return Claim(vid, m.key, d, -d - b.length, b.speed,
+                     float(self.api.vehicle.getWaitingTime(vid)), controlled=False,
+                     open=links[0][5] not in RED)
+
+    def read(self, now: float, states: dict[str, Any], half_lengths: dict[str, float],
+             background: dict[str, BackgroundState]) -> tuple[dict[str, StopLine], list[tuple]]:
+        """Before a round at time ``now``: the protocol's stop lines for the controlled vehicles
+        ``states`` ({id: state with x, y, v}), and a ``junction_hold`` event whenever a vehicle
+        starts waiting for another; tickets and ``held`` are updated."""
+        for vid in [v for v in self._placed if v not in states]:  # left control
+            del self._placed[vid]
+        claims = [c for vid, st in states.items() if vid in self._placed
+                  and (c := self._controlled(vid, st, half_lengths[vid])) is not None]
+        claims += [c for vid, b in background.items()
+                   if (c := self._background(vid, b)) is not None]
+        for vid in [v for v in self._inside if v not in background]:
+            del self._inside[vid]
+        self.tickets.update(claims, self.moves)
+        before, self.held = self.held, holds(claims, self.moves, self.tickets, A_BRAKE)
+        events = [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
+                  for vid, other in self.held.items() if before.get(vid) != other]
+        lines = {}
+        for c in claims:
+            if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
+                continue
+            m = self.moves[c.movement]
+            ahead = self._queue(c, background)
+            if ahead < c.d:  # a line behind the queue: the entry's, moved back
+                lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - ahead)
+            elif c.vid in self.held:
+                lines[c.vid] = stop_line(m, half_lengths[c.vid])
+        return lines, events
+
+    def _queue(self, c: Claim, background: dict[str, BackgroundState]) -> float:
+        """How far the front of ``c`` may go behind a SUMO leader before the entry [m]."""
+        lead = self.api.vehicle.getLeader(c.vid, c.d)
+        if not lead or not lead[0] or lead[0] not in background:
+            return c.d
+        rear = float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
+        if rear >= c.d:
+            return c.d
+        v_lead = background[lead[0]].speed
+        queue_end = rear + v_lead * v_lead / (2 * A_BRAKE) - QUEUE_GAP
+        return min(c.d, max(queue_end, c.v * c.v / (2 * A_BRAKE)))
+
+    def order(self) -> dict[str, int]:
+        """The controlled vehicles' tickets."""
+        return {vid: t for vid, (t, _) in self.tickets.held_by.items()}
+
+
+def nearer(a: dict[str, StopLine], b: dict[str, StopLine], states: dict[str, Any]) -> dict[str, StopLine]:
+    """Per vehicle, the stop line of ``a`` or ``b`` that its centre (``states``: x, y) reaches
+    first: a red light before the junction's entry, or the entry before a light further on."""
+    out = dict(a)
+    for vid, line in b.items():
+        centre = np.array([states[vid].x, states[vid].y])
+        if vid not in out or line.distance(centre) < out[vid].distance(centre):
+            out[vid] = line
+    return out
