@@ -8,7 +8,9 @@ conflict is SUMO's own right-of-way data, the junction's ``<request index=i foes
 (sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows
 (``Node.forbids``); geometry only places the conflict zone along each movement (the stretch of
 its centreline within half the sum of both lane widths of the foe's centreline). Dead-end and
-internal junctions have no movements of their own.
+internal junctions have no movements of their own, and signalised ones are left to the signals
+(``sim/signals.py``): there SUMO's foes include movements that the phases keep apart, and a
+ticket held at red would hold a conflicting movement on green.
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ def movements(net_file: Path) -> dict[str, Movement]:
     net = read_net(net_file)
     out: dict[str, Movement] = {}
     for node in net.getNodes():
-        if node.getType() in ("dead_end", "internal"):
+        if node.getType() in ("dead_end", "internal") or node.getType().startswith("traffic_light"):
             continue
         conns = [c for c in node.getConnections() if c.getFrom().getFunction() != "internal"
                  and c.getJunctionIndex() >= 0]

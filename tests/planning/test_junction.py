@@ -1,0 +1,131 @@
+"""The junction protocol's pure logic: conflicts from the network (the bundled all-way stop and a
+netgenerate priority grid), tickets, holds, and the planning order by ticket."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from sumo_cfs.planning.junction import (
+    Claim,
+    Movement,
+    Tickets,
+    conflict_zone,
+    holds,
+    order_by_tickets,
+    stop_line,
+)
+from sumo_cfs.scenarios.conflicts import movements
+from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
+
+NET = BUNDLED_NETWORKS_DIR / "intersection" / "intersection.net.xml"
+S_STRAIGHT, E_STRAIGHT, S_RIGHT, N_STRAIGHT = ":C_7_0", ":C_4_0", ":C_6_0", ":C_1_0"
+
+
+@pytest.fixture(scope="module")
+def moves() -> dict[str, Movement]:
+    return movements(NET)
+
+
+def test_bundled_conflicts_are_sumo_foes(moves):
+    """Crossing straights conflict, opposite straights do not, a right turn only with the paths
+    that merge into its exit; every foe is mutual (all-way stop) with a zone inside the path."""
+    assert len(moves) == 12
+    s = moves[S_STRAIGHT]
+    assert s.incoming == "S2C_0" and s.outgoing == "C2N_0" and np.allclose(s.entry, (2, 17))
+    assert E_STRAIGHT in s.foes and N_STRAIGHT not in s.foes
+    assert moves[S_RIGHT].foes == {":C_10_0", ":C_2_0"}  # W straight and N left also end in C2E
+    for m in moves.values():
+        assert m.yields_to == m.foes  # all-way stop: every foe is mutual
+        for f in m.foes:
+            assert m.key in moves[f].foes
+            lo, hi = m.zones[f]
+            assert 0.0 <= lo < hi <= m.length + 1e-9
+    # two straights cross at the middle: S straight's zone is around (2, 27), 10 m in, +-2 m
+    assert s.zones[E_STRAIGHT] == pytest.approx((6.0, 14.0), abs=0.3)
+    # a merge's zone runs to the end of the movement
+    assert moves[S_RIGHT].zones[":C_10_0"][1] == pytest.approx(moves[S_RIGHT].length)
+
+
+def test_grid_priorities_and_internal_junction(tmp_path):
+    """A netgenerate grid (priority junctions): a left turn from the major road runs through two
+    internal lanes (an internal junction), the minor road yields to the major one, not back."""
+    net = tmp_path / "grid.net.xml"
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
+                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    moves = {k: m for k, m in movements(net).items() if m.junction == "B1"}
+    by = {(m.incoming, m.outgoing): m for m in moves.values()}
+    left = by[("B2B1_0", "B1C1_0")]
+    assert len(left.lanes) == 2
+    minor = by[("A1B1_0", "B1C1_0")]  # west-east straight crosses the north-south major road
+    major = by[("B2B1_0", "B1B0_0")]
+    assert major.key in minor.foes and major.key in minor.yields_to
+    assert minor.key not in major.yields_to
+    assert by[("B0B1_0", "B1B2_0")].key in left.yields_to  # a left turn yields to oncoming
+
+
+def test_conflict_zone_geometry():
+    a = np.array([[0.0, -10.0], [0.0, 10.0]])
+    b = np.array([[-10.0, 0.0], [10.0, 0.0]])
+    assert conflict_zone(a, b, 2.0) == pytest.approx((8.0, 12.0), abs=0.3)
+    assert conflict_zone(a, b + [0.0, 50.0], 2.0) is None
+
+
+def _claim(vid, move, d, v=5.0, **kw):
+    return Claim(vid, move, d, -d - 4.0 if d > 0 else kw.pop("s_rear"), v, **kw)
+
+
+def test_tickets_first_come_ties_by_distance_then_id(moves):
+    t = Tickets(30.0)
+    t.update([_claim("b", S_STRAIGHT, 20.0), _claim("a", E_STRAIGHT, 20.0),
+              _claim("c", N_STRAIGHT, 10.0), _claim("far", S_RIGHT, 31.0)], moves)
+    assert [t.of(v) for v in "cab"] == [0, 1, 2] and t.of("far") is None
+    # fixed: a nearer newcomer draws a later ticket; leaving the movement returns it
+    t.update([_claim("far", S_RIGHT, 1.0), _claim("c", N_STRAIGHT, -1.0, s_rear=17.0),
+              _claim("a", E_STRAIGHT, 5.0), _claim("b", S_STRAIGHT, 5.0)], moves)
+    assert t.of("far") == 3 and t.of("c") is None and t.of("a") == 1
+    t.update([_claim("a", E_STRAIGHT, 5.0)], moves)  # the others left the protocol
+    assert t.of("b") is None and t.of("a") == 1
+
+
+def test_holds_earlier_ticket_until_cleared(moves):
+    """The later ticket waits while the earlier one (crossing) has not cleared its zone; a
+    vehicle that cannot stop, or is inside, is never held; non-conflicting paths never wait."""
+    t = Tickets(30.0)
+    first, second = _claim("a", S_STRAIGHT, 10.0), _claim("b", E_STRAIGHT, 12.0)
+    t.update([first, second], moves)
+    assert holds([first, second], moves, t, 5.0) == {"b": "a"}
+    inside = Claim("a", S_STRAIGHT, -5.0, 10.0, 5.0)  # rear 10 m in: zone (6, 14) not cleared
+    assert holds([inside, second], moves, t, 5.0) == {"b": "a"}
+    cleared = Claim("a", S_STRAIGHT, -12.0, 14.5, 5.0)
+    assert holds([cleared, second], moves, t, 5.0) == {}
+    fast = _claim("b", E_STRAIGHT, 12.0, v=12.0)  # needs 14.4 m at 5 m/s^2
+    assert holds([first, fast], moves, t, 5.0) == {}
+    opposite = _claim("b", N_STRAIGHT, 12.0)
+    assert holds([first, opposite], moves, t, 5.0) == {}
+
+
+def test_holds_sumo_vehicles_as_sumo_orders_them(moves):
+    """A SUMO vehicle inside holds; at the all-way stop one standing at its line holds only if it
+    waited longer (SUMO's rule), one still moving, or at red, never does."""
+    t = Tickets(30.0)
+    me = Claim("c", S_STRAIGHT, 3.0, -7.0, 0.0, waiting=4.0)
+    t.update([me], moves)
+    inside = Claim("s", E_STRAIGHT, -1.0, 1.0, 2.0, controlled=False)
+    assert holds([me, inside], moves, t, 5.0) == {"c": "s"}
+    longer = Claim("s", E_STRAIGHT, 0.5, -5.0, 0.0, waiting=6.0, controlled=False)
+    assert holds([me, longer], moves, t, 5.0) == {"c": "s"}
+    shorter = Claim("s", E_STRAIGHT, 0.5, -5.0, 0.0, waiting=2.0, controlled=False)
+    moving = Claim("s", E_STRAIGHT, 10.0, -15.0, 8.0, controlled=False)
+    red = Claim("s", E_STRAIGHT, 0.5, -5.0, 0.0, waiting=6.0, controlled=False, open=False)
+    for other in (shorter, moving, red):
+        assert holds([me, other], moves, t, 5.0) == {}
+
+
+def test_stop_line_and_order(moves):
+    line = stop_line(moves[S_STRAIGHT], 1.9)
+    assert np.allclose(line.point, (2.0, 15.1)) and np.allclose(line.normal, (0.0, 1.0))
+    assert order_by_tickets(["x", "b", "y", "a"], {"a": 0, "b": 3}) == ["x", "a", "y", "b"]
+    assert order_by_tickets(["x", "y"], {}) == ["x", "y"]
+
+

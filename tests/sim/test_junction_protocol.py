@@ -1,0 +1,60 @@
+"""The junction protocol in the co-simulation, on the bundled all-way stop with SUMO's traffic.
+
+Also what it rests on, measured: SUMO's driver waits for a controlled vehicle (moved with
+``moveToXY``) standing at its line that has waited longer, and the protocol holds a controlled
+vehicle for a SUMO one that stands at its line having waited longer."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from sumo_cfs.config import load
+from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
+from sumo_cfs.sim.cosim import run
+from sumo_cfs.sim.options import SumoOptions
+from sumo_cfs.sim.session import SumoSession
+
+NET = BUNDLED_NETWORKS_DIR / "intersection" / "intersection.net.xml"
+
+
+def test_sumo_driver_waits_for_a_standing_controlled_vehicle_that_waited_longer():
+    with SumoSession.start(SumoOptions(net_file=NET, step_length=0.1, seed=0)) as s:
+        api = s.api
+        t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
+                                     emergency_decel=1000.0)
+        api.route.add("r_sumo", ["E2C", "C2W"])
+        api.vehicle.add("sumo", "r_sumo", departPos="150", departSpeed="10", depart="now")
+        s.add_controlled("ctl", ["S2C", "C2N"], 2.0, 14.6, math.pi / 2, 0.0, t)  # at its line
+        s.step()
+        for _ in range(200):  # 20 s
+            s.move("ctl", 2.0, 14.6, math.pi / 2)
+            s.step()
+        assert api.vehicle.getLaneID("sumo") == "E2C_0"  # it stopped at its line and waits
+        assert api.vehicle.getSpeed("sumo") < 0.1
+        assert api.vehicle.getWaitingTime("ctl") > api.vehicle.getWaitingTime("sumo") > 5.0
+
+
+@pytest.mark.xfail(strict=True, reason="not yet: 2 vehicles stuck at 60 s and rear-end overlaps "
+                   "on the approaches (see the junction branch's report)")
+def test_protocol_crossing_traffic_unstuck_and_collision_free(tmp_path):
+    """300 veh/h per approach, half of them controlled: conflicting paths cross under the
+    protocol, nothing is stuck at the end, no footprints overlap."""
+    cfg, net = load("configs/traffic_intersection.yaml", {
+        "traffic": {"demand": 300, "penetration": 0.5, "warmup": 20.0},
+        "sim": {"duration": 60.0}})
+    assert cfg.junction_protocol()
+    summary = run(cfg, net, tmp_path / "out").values
+    ev = pd.read_csv(tmp_path / "out" / "events.csv")
+    holds = ev[ev.kind == "junction_hold"]
+    assert len(holds) > 0  # vehicles waited for conflicting ones ...
+    tr = pd.read_csv(tmp_path / "out" / "trajectories.csv")
+    crossed = set(tr[tr.lane_id.astype(str).str.startswith(":C_")].vehicle_id)
+    assert crossed & set(holds.vehicle_id) and crossed & set(holds.other_id)  # ... and crossed
+    assert summary["vehicles_stuck_at_end"] == 0
+    assert summary["collisions_own"] == 0
+
+
+def test_paper_intersection_keeps_the_protocol_off():
+    cfg, _ = load("configs/intersection.yaml")
+    assert not cfg.junction_protocol()
