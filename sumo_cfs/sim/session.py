@@ -530,10 +530,7 @@ class SumoSession(VehicleControl):
 
     def background_states(self) -> dict[str, BackgroundState]:
         """States and sizes of every vehicle that is not controlled (SUMO's own traffic)."""
-        b = self.background()
-        return {vid: BackgroundState(*row) for vid, *row in
-                zip(b.ids, b.x.tolist(), b.y.tolist(), b.theta.tolist(), b.speed.tolist(), b.lanes,
-                    b.length.tolist(), b.width.tolist(), strict=True)}
+        return self.background().states()
 
     def lane_id(self, vid: str) -> str:
         """SUMO's lane of the vehicle (``''`` off-road), as of the last step."""

@@ -227,6 +227,13 @@ class Traffic(NamedTuple):
     length: np.ndarray
     width: np.ndarray
 
+    def states(self) -> dict[str, BackgroundState]:
+        """The same vehicles as ``{id: BackgroundState}``."""
+        return {vid: BackgroundState(*row) for vid, *row in
+                zip(self.ids, self.x.tolist(), self.y.tolist(), self.theta.tolist(),
+                    self.speed.tolist(), self.lanes, self.length.tolist(), self.width.tolist(),
+                    strict=True)}
+
 
 @dataclass(frozen=True)
 class Collision:
