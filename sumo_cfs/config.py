@@ -117,8 +117,9 @@ class PlannerConfig(_Strict):
     # under cfs-dmpc, paper for the rest)
     geometry: Literal["paper", "rectangles", "auto"] = "auto"
     margin: _range(0, 10) = 0.4  # [m], the gap between rectangles under rectangles
-    # extensions (cfs-dmpc only; see PlannerParams). Unset: on for vehicles taken over from SUMO
-    # (traffic: and controlled: scenarios), off for configured vehicles: (the paper's method)
+    # extensions (cfs-dmpc only; see PlannerParams). Unset: restore_decel and fallback_keep_clear
+    # on for vehicles taken over from SUMO (traffic: and controlled: scenarios), everything off for
+    # configured vehicles: (the paper's method); accel_bound only where a config turns it on
     accel_bound: bool | None = None  # softened along-track acceleration rows
     a_max: _range(0, 50) = 5.0  # [m/s^2], their bound
     accel_weight: _range(0, 1e6) = 10.0  # slack penalty per (m/s^2)^2 and step
@@ -147,10 +148,12 @@ class PlannerConfig(_Strict):
                              **{k: getattr(ext, k) for k in UNSET_EXTENSIONS}, **fields)
 
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
-        """The extensions left unset (``None``) resolved: on (``restore_decel`` 3 m/s^2) when the
-        scenario's vehicles are taken over from SUMO, off for configured ``vehicles:``."""
+        """The extensions left unset (``None``) resolved: ``restore_decel`` (3 m/s^2) and
+        ``fallback_keep_clear`` on when the scenario's vehicles are taken over from SUMO, off for
+        configured ``vehicles:``; ``accel_bound`` off (on a signalised netgenerate grid it turned a
+        queue's stop into a rear-end at the stop line, 1 own collision against 0 without it)."""
         on = taken_over and self.kind == "cfs-dmpc"
-        defaults = {"accel_bound": on, "restore_decel": RESTORE_DECEL if on else 0.0,
+        defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
                     "fallback_keep_clear": on}
         return self.model_copy(update={k: v for k, v in defaults.items()
                                        if getattr(self, k) is None})

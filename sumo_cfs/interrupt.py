@@ -5,7 +5,8 @@ folder stays behind), and OSQP's C code installs its own SIGINT handler for the 
 solve, so a Ctrl-C that lands inside a solve only sets OSQP's flag (and the status ``interrupted``
 if OSQP checks it in time), and Python never sees it. :func:`check_solver` turns that flag back
 into the interrupt after every solve, and :func:`stop_on_signals` makes both signals raise
-:class:`Interrupted` (the first one; later ones are ignored while the clean-up runs).
+:class:`Interrupted` (the first one; later ones are ignored while the clean-up runs), and
+:func:`checkpoint`, once a step, raises it again if it was swallowed on the way.
 :func:`deferred` holds signals during a step that must not be cut in half (renaming a finished
 run into place, removing a partial one).
 """
@@ -50,14 +51,26 @@ class _State:
     deferring = 0  # depth of deferred() sections
     held: int | None = None  # a signal that arrived while deferring
     raised = False  # Interrupted was raised once: later signals are ignored (clean-up runs)
+    caught: int | None = None  # the signal the handler raised for, until checkpoint() sees it
 
 
 def _handler(signum: int, frame: FrameType | None) -> None:
     if _State.deferring:
         _State.held = _State.held or signum
     elif not _State.raised:
-        _State.raised = True
+        _State.raised, _State.caught = True, signum
         raise Interrupted(signum)
+
+
+def checkpoint() -> None:
+    """Raise :class:`Interrupted` again if a signal's came and was swallowed.
+
+    Python runs a signal handler between any two bytecodes, also inside a finaliser (``__del__``
+    of a SWIG or OSQP object, a weakref callback), where an exception is printed as "ignored" and
+    lost; the run then went on to its end (1 in about 50 signals under load). The stepping loop
+    calls this once a step: an interrupt that reached it this way stops the run there."""
+    if _State.caught is not None and _State.active:
+        raise Interrupted(_State.caught)
 
 
 def _main_thread() -> bool:
@@ -72,7 +85,7 @@ def stop_on_signals() -> Iterator[None]:
         yield
         return
     previous = {s: signal.signal(s, _handler) for s in SIGNALS}
-    _State.active, _State.raised, _State.held = True, False, None
+    _State.active, _State.raised, _State.held, _State.caught = True, False, None, None
     try:
         yield
     finally:
@@ -103,7 +116,7 @@ def deferred() -> Iterator[None]:
             if held is not None:
                 signal.raise_signal(held)
         elif held is not None and not _State.raised:
-            _State.raised = True
+            _State.raised, _State.caught = True, held
             raise Interrupted(held)
 
 
@@ -131,4 +144,5 @@ def check_solver(status: str) -> None:
     if (status == "interrupted" or (flag is not None and flag())) and \
             signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         _State.raised = _State.active
+        _State.caught = signal.SIGINT if _State.active else None
         raise Interrupted(signal.SIGINT)

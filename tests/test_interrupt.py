@@ -6,7 +6,7 @@ import signal
 import pytest
 from osqp import ext_builtin
 
-from sumo_cfs.interrupt import Interrupted, check_solver, deferred, stop_on_signals
+from sumo_cfs.interrupt import Interrupted, check_solver, checkpoint, deferred, stop_on_signals
 
 OSQP = ctypes.CDLL(ext_builtin.__file__)
 
@@ -51,3 +51,21 @@ def test_a_signal_in_a_deferred_section_arrives_at_its_end():
         signal.raise_signal(signal.SIGINT)
         done.append(3)
     assert done == [1, 3] and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_an_interrupt_swallowed_in_a_finaliser_is_raised_again_at_the_next_checkpoint():
+    """A handler that runs inside ``__del__`` raises there, where Python prints the exception as
+    ignored and goes on; the stepping loop's checkpoint raises it again."""
+
+    class Finalised:
+        def __del__(self) -> None:
+            signal.raise_signal(signal.SIGTERM)  # the handler runs here, inside the finaliser
+
+    with stop_on_signals():
+        checkpoint()  # nothing pending
+        Finalised()  # collected at once: its Interrupted is swallowed
+        with pytest.raises(Interrupted) as info:
+            checkpoint()
+    assert info.value.signum == signal.SIGTERM
+    with stop_on_signals():
+        checkpoint()  # a new run starts clean

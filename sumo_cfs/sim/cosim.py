@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 
 from ..config import ScenarioConfig
-from ..interrupt import Interrupted
+from ..interrupt import Interrupted, checkpoint
 from ..planning.cfs_dmpc import Obstacle
 from ..planning.coordinator import Coordinator, RoundPlanner
 from ..planning.mccfs import CentralizedCoordinator
@@ -136,6 +136,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
                 loop.start()
                 t_loop = time.perf_counter()
                 for k in range(n_steps):
+                    checkpoint()
                     if not loop.step(k) and loop.selector is None:
                         break
                     if progress:
