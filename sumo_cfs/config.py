@@ -483,7 +483,7 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
         raise ConfigError(validation_line(path, exc)) from None
     sumocfg, _ = resolve_files(cfg, path)  # checks that every named file exists
     if sumocfg is not None:
-        return cfg, _net_of_sumocfg(sumocfg, path)
+        return cfg, net_of_sumocfg(sumocfg, path)
     return cfg, resolve_network(cfg.network, path)
 
 
@@ -502,7 +502,7 @@ def resolve_files(cfg: ScenarioConfig, config_path: Path) -> tuple[Path | None, 
                           for i, f in enumerate(cfg.route_files))
 
 
-def _net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
+def net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
     """The network a .sumocfg names (its input/net-file), which sumolib reads for geometry."""
     import xml.etree.ElementTree as ET
 

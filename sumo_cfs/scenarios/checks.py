@@ -16,8 +16,19 @@ from pathlib import Path
 
 import numpy as np
 import sumolib
+from pydantic import ValidationError
 
-from ..config import ControlSelector, ScenarioConfig
+from ..config import (
+    ConfigError,
+    ControlSelector,
+    ScenarioConfig,
+    apply_override,
+    load,
+    net_of_sumocfg,
+    resolve_files,
+    resolve_network,
+    validation_line,
+)
 from ..planning.geometry import rectangles_overlap
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
 
@@ -182,3 +193,47 @@ def check_scenario(cfg: ScenarioConfig, config_path: Path, net_file: Path) -> li
         if cfg.controlled is not None:
             check_selector(cfg.controlled, demand, net)
     return specs
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A config ready to run: validated and checked (:func:`prepare`)."""
+
+    cfg: ScenarioConfig
+    source: Path  # the config file (a ScenarioConfig: ``<name>`` in the current folder)
+    net_file: Path
+    specs: list[ControlledSpec]
+    sumocfg: Path | None
+    route_files: tuple[Path, ...]
+
+
+def prepare(config: str | Path | ScenarioConfig, overrides: dict | None = None) -> Scenario:
+    """A config file (with dotted ``overrides``, as ``--set`` applies them) or a
+    :class:`ScenarioConfig` (its files relative to the current folder), with every check of
+    ``sumo_cfs validate``; bad input raises ConfigError or ScenarioError, one line naming the
+    file and the key."""
+    if isinstance(config, ScenarioConfig):
+        source = Path(f"<{config.name or 'config'}>")
+        if overrides:
+            raw = config.model_dump(mode="json")
+            for key, value in overrides.items():
+                try:
+                    apply_override(raw, key, value)
+                except ConfigError as exc:
+                    raise ConfigError(f"{source}: {exc}") from None
+            try:
+                config = ScenarioConfig.model_validate(raw)
+            except ValidationError as exc:
+                raise ConfigError(validation_line(source, exc)) from None
+        cfg = config
+        sumocfg, _ = resolve_files(cfg, source)
+        net = net_of_sumocfg(sumocfg, source) if sumocfg else resolve_network(cfg.network, source)
+    else:
+        source = Path(config)
+        cfg, net = load(source, overrides)
+    try:
+        specs = check_scenario(cfg, source, net)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
+    sumocfg, route_files = resolve_files(cfg, source)
+    return Scenario(cfg, source, net, specs, sumocfg, route_files)

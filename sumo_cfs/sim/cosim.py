@@ -16,7 +16,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -98,7 +98,6 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
-    p = cfg.planner.params(T_r)
     total = int(round(sim.duration / T_r))
     n_steps = total if steps is None else min(steps, total)
     specs = build_vehicles(cfg, net_file)
@@ -126,26 +125,50 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
                 # the paths as they will be once the run is complete, not the partial folder's
                 command = " ".join(sumo.command).replace(f"{writer.tmp}{os.sep}",
                                                          f"{writer.out}{os.sep}")
-                writer.text("sumo_command.txt", command + "\n")
-                writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"),
-                                                          sort_keys=False))
-                loop = _Loop(cfg, net_file, specs, sumo, writer, p,
-                             sumocfg_step=sumocfg_step_length(sumocfg) if sumocfg else None)
+                loop = open_loop(cfg, net_file, specs, sumo, writer, command,
+                                 sumocfg_step_length(sumocfg) if sumocfg else None)
                 loop.start()
-                t_loop = time.perf_counter()
-                for k in range(n_steps):
-                    if not loop.step(k) and loop.selector is None:
-                        break
-                    if progress:
-                        progress(k + 1, n_steps)
-                loop.time_loop = time.perf_counter() - t_loop
-                sumo.close()  # flushes SUMO's outputs (tripinfo, SSM), which the summary reads
-                summary = loop.summary(time.perf_counter() - wall0)
-            writer.commit(summary.values)
+                drive(loop, range(n_steps), progress and (lambda k: progress(k, n_steps)))
+                summary = finish(loop, wall0)
     except Interrupted as exc:
         exc.t = None if loop is None else loop.t
         exc.written = loop is not None and loop.w.committed  # it came during the final rename
         raise
+    return summary
+
+
+def open_loop(cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
+              sumo: SumoSession, writer: RunWriter, command: str,
+              sumocfg_step: float | None = None) -> _Loop:
+    """The loop of a run on ``sumo``, its SUMO command and config written into the run folder;
+    :meth:`_Loop.start` comes next (it inserts the configured vehicles and steps SUMO once)."""
+    writer.text("sumo_command.txt", command + "\n")
+    writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
+    return _Loop(cfg, net_file, specs, sumo, writer, cfg.planner.params(cfg.sim.T_r),
+                 sumocfg_step=sumocfg_step)
+
+
+def drive(loop: _Loop, steps: Iterable[int], progress: Callable[[int], None] | None = None) -> None:
+    """Step ``loop`` once per ``k`` in ``steps``, until they end or no controlled vehicle is
+    left (and none can come: no ``controlled:`` or traffic selection); ``progress(k + 1)`` after
+    each."""
+    t_loop = time.perf_counter()
+    try:
+        for k in steps:
+            if not loop.step(k) and loop.selector is None:
+                break
+            if progress:
+                progress(k + 1)
+    finally:
+        loop.time_loop = time.perf_counter() - t_loop
+
+
+def finish(loop: _Loop, wall0: float) -> RunSummary:
+    """Close the session (an own SUMO then flushes its outputs, tripinfo and SSM, which the
+    summary reads), write ``summary.csv`` and move the run folder into place."""
+    loop.sumo.close()
+    summary = loop.summary(time.perf_counter() - wall0)
+    loop.w.commit(summary.values)
     return summary
 
 

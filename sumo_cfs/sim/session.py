@@ -33,9 +33,10 @@ from __future__ import annotations
 import contextlib
 import io
 import itertools
+import math
 import os
 import subprocess
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -136,13 +137,16 @@ class SumoSession(VehicleControl):
         self, api: SumoAPI, backend: Backend, command: list[str] | None,
         errors: tuple[type[BaseException], ...],
     ) -> None:  # fmt: skip
-        """Internal: use :meth:`start`."""
+        """Internal: use :meth:`start` or :meth:`attach`."""
         self._api = api
         self._backend: Backend = backend
         self.command: list[str] | None = command
         """The SUMO argv this session started (``None`` when it connected to a running SUMO)."""
         self._errors = errors
         self._closed = False
+        self._owned = True  # close() ends the simulation; not for an attached one (the user's)
+        self._advance: Callable[[], object] = api.simulationStep  # what step() advances SUMO with
+        self._delta: float | None = None  # attached: SUMO's step length, each step checked
         self._vehicle = api.vehicle
         self._sim = api.simulation
         self._time = 0.0
@@ -302,9 +306,67 @@ class SumoSession(VehicleControl):
         relay.release()
         return conn
 
+    @classmethod
+    def attach(cls, api: Any, backend: Backend | None = None,
+               advance: Callable[[], object] | None = None) -> SumoSession:
+        """A session on a SUMO that someone else started and owns: the ``libsumo`` module (loaded)
+        or a traci connection (the ``traci`` module itself, or ``traci.getConnection()``).
+
+        ``backend`` is read from ``api`` unless given. ``advance`` is what :meth:`step` calls in
+        place of ``simulationStep()``: a caller that steps SUMO itself passes a function that
+        returns once it has (:class:`sumo_cfs.sim.bridge.Bridge`). :meth:`step` then checks that
+        SUMO moved on by exactly one step. :meth:`close` leaves the simulation running (it is the
+        owner's to close). The session subscribes, on the same connection, every vehicle's
+        position, angle, speed and lane, and under TraCI the simulation's time, departures,
+        arrivals, teleports and collisions."""
+        if backend is None:
+            backend = "libsumo" if getattr(api, "__name__", "") == "libsumo" else "traci"
+        if backend == "libsumo":
+            import libsumo
+
+            owner = cls._libsumo_owner
+            if owner is not None and not owner._closed:
+                raise LibsumoBusyError("a SumoSession is already open on libsumo in this process")
+            if not libsumo.simulation.isLoaded():
+                raise SumoError("libsumo runs no simulation: call libsumo.start([...]) first")
+            errors: tuple[type[BaseException], ...] = (
+                libsumo.TraCIException, libsumo.FatalTraCIError, *_traci_errors())
+        elif backend == "traci":
+            errors = (*_traci_errors(), ConnectionError)
+        else:
+            raise ValueError(f"backend must be 'libsumo' or 'traci', got {backend!r}")
+        session = cls(api, backend, None, errors)
+        session._owned = False
+        if advance is not None:
+            session._advance = advance
+        try:
+            if backend == "traci":
+                api.simulation.subscribe(list(_STEP_VARS))
+            session._delta = float(api.simulation.getDeltaT())
+            session._time = api.simulation.getTime()
+            session._refresh(api.vehicle.getIDList())
+        except errors as exc:
+            raise SumoError(f"reading the running simulation failed: {exc}") from exc
+        if backend == "libsumo":
+            cls._libsumo_owner = session
+        return session
+
+    @property
+    def step_length(self) -> float:
+        """SUMO's step length [s] (``simulation.getDeltaT()``)."""
+        if self._delta is None:
+            self._delta = float(self._sim.getDeltaT())
+        return self._delta
+
     def close(self) -> None:
-        """End the simulation (SUMO writes its outputs); safe to call again."""
+        """End the simulation (SUMO writes its outputs); safe to call again. An attached session
+        only lets go of the simulation, which runs on."""
         if self._closed:
+            return
+        if not self._owned:
+            self._closed = True
+            if SumoSession._libsumo_owner is self:
+                SumoSession._libsumo_owner = None
             return
         if self._parked:  # finish their removal: SUMO 1.28 crashes at the next load otherwise
             with contextlib.suppress(SumoError):
@@ -355,7 +417,7 @@ class SumoSession(VehicleControl):
         self._check_open()
         begin = self._time
         try:
-            self._api.simulationStep()
+            self._advance()
             if self._backend == "traci":
                 r = self._sim.getSubscriptionResults()
                 self._time = r[_VAR_TIME]
@@ -369,6 +431,11 @@ class SumoSession(VehicleControl):
                 raw = sim.getCollisions()
         except self._errors as exc:
             raise self._error("simulationStep failed", None, exc) from exc
+        if not self._owned and not math.isclose(self._time - begin, self.step_length,
+                                                abs_tol=1e-9):
+            raise SumoError(f"expected one simulationStep() of {self.step_length:g} s since the "
+                            f"last step, but SUMO's time went from {begin:g} s to "
+                            f"{self._time:g} s", time=self._time)
         self._departed, self._arrived = tuple(departed), tuple(arrived)
         self._teleports = Teleports(tuple(tp_start), tuple(tp_end))
         for vid in self._arrived:
