@@ -126,7 +126,8 @@ class Bridge:
 
     The bridge subscribes, on your connection, to every vehicle's position, angle, speed and
     lane, and under TraCI to the simulation's time, departures, arrivals, teleports and
-    collisions. After :meth:`close` the simulation is yours again; vehicles still under control
+    collisions; SUMO adds these variables to a subscription of yours to the same object, which
+    keeps its own. After :meth:`close` the simulation is yours again; vehicles still under control
     stay as they are (taken-over ones keep SUMO's checks off).
     """
 

@@ -318,7 +318,8 @@ class SumoSession(VehicleControl):
         SUMO moved on by exactly one step. :meth:`close` leaves the simulation running (it is the
         owner's to close). The session subscribes, on the same connection, every vehicle's
         position, angle, speed and lane, and under TraCI the simulation's time, departures,
-        arrivals, teleports and collisions."""
+        arrivals, teleports and collisions (SUMO adds the variables to an existing subscription
+        of the same object, so the owner's own subscriptions keep theirs)."""
         if backend is None:
             backend = "libsumo" if getattr(api, "__name__", "") == "libsumo" else "traci"
         if backend == "libsumo":
