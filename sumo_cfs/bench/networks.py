@@ -15,7 +15,7 @@ Per network, penetration and planner, the issue's "done means" criteria, measure
 controlled vehicles departed / handed back / with a trip in ``tripinfo.xml``; collisions involving a
 controlled vehicle by the own footprint check and as SUMO reports them, with the smallest footprint
 distance over SUMO's (from ``trajectories.csv`` at the reported time; the vehicles' vType sizes,
-negative = penetration depth); teleports; red-light entries (``n/a``: signals are not read yet);
+negative = penetration depth); teleports; red-light entries (``red_light_entries``);
 controlled vehicles stopped for more than 30 s; the controlled mean speed and the background
 vehicles' time loss, each with its ratio to the ``sumo`` run of the same network and penetration.
 Prints the table, the collision list, then one line of JSON.
@@ -52,7 +52,6 @@ COLUMNS = ("network", "penetration", "planner", "status", "departed", "handed_ba
            "collisions_own", "collisions_sumo", "sumo_min_distance_m", "teleports",
            "red_light_entries", "stopped_30s", "mean_speed_controlled", "speed_ratio",
            "time_loss_background_s", "time_loss_ratio", "real_time_factor")
-RED_LIGHT = "n/a"  # until the plug-in reads traffic signals
 
 
 def scenario_name(network: str, penetration: float) -> str:
@@ -170,13 +169,13 @@ def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict]]:
     dists = [c["footprint_distance_m"] for c in listed if c["footprint_distance_m"] is not None]
     planned = summary.planner != "sumo"
     row = {"departed": len(ctrl),
-           "handed_back": int((events.kind == "released").sum()) if planned else "",
+           "handed_back": int(events.kind.isin(["released", "handed_back"]).sum()) if planned else "",
            "trips": len(ctrl & trips),
            "collisions_own": int(summary.collisions_own),
            "collisions_sumo": len(listed),
            "sumo_min_distance_m": min(dists) if dists else "",
            "teleports": int(summary.teleports),
-           "red_light_entries": RED_LIGHT,
+           "red_light_entries": int(summary.get("red_light_entries", 0)),
            "stopped_30s": _stopped(traj[traj.controlled == 1]),
            "mean_speed_controlled": _num(summary.get("mean_speed_controlled")),
            "time_loss_background_s": _num(summary.get("time_loss_s")),
@@ -248,7 +247,7 @@ def run(out: Path, duration: float, quick: bool = False,
     echo("dep / back / trips: controlled vehicles departed / handed back (cfs-dmpc) / with a trip "
          "in tripinfo.xml; own / sumo: collisions involving a controlled vehicle, own footprint "
          "check / SUMO-reported; min d: smallest footprint distance at a SUMO-reported one [m]; "
-         "tele: teleports; red: red-light entries (n/a: traffic signals are not read yet); stop: "
+         "tele: teleports; red: red-light entries; stop: "
          "controlled vehicles stopped > 30 s; v ctrl: their mean speed [m/s]; loss bg: background "
          "time loss [s]; /base: ratio to the sumo run (same network, penetration, seed); rtf: "
          "real-time factor")
@@ -261,7 +260,7 @@ def run(out: Path, duration: float, quick: bool = False,
     if len(collisions) > 20:
         echo(f"  ... and {len(collisions) - 20} more")
     return {"duration_s": duration, "quick": quick, "seed": SEED, "networks": list(networks),
-            "red_light_entries": "n/a: traffic signals are not read yet", "rows": rows,
+            "rows": rows,
             "collisions_sumo": collisions}
 
 

@@ -38,7 +38,7 @@ def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path
         rows = list(csv.DictReader(f))
     assert tuple(rows[0]) == COLUMNS and len(rows) == len(data["rows"]) == 4
     for row, js in zip(rows, data["rows"], strict=True):
-        assert row["status"] == "ok" and row["red_light_entries"] == "n/a"
+        assert row["status"] == "ok" and int(row["red_light_entries"]) >= 0
         assert int(row["departed"]) == js["departed"] >= 1
         assert row["speed_ratio"] != "" and float(row["speed_ratio"]) > 0
         if row["planner"] == "sumo":
@@ -48,7 +48,7 @@ def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path
     sumo = {r["penetration"]: int(r["departed"]) for r in rows if r["planner"] == "sumo"}
     assert sumo["0.5"] > sumo["0.2"]  # the larger cav share of the same departures
     assert (out / "collisions_sumo.csv").is_file()
-    assert "red-light entries (n/a: traffic signals are not read yet)" in res.stdout
+    assert "red: red-light entries;" in res.stdout
 
 
 def test_the_cli_knows_every_foreign_network():
