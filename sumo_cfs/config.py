@@ -183,6 +183,9 @@ class SimConfig(_Strict):
     # a lane change on a route is max(lane_change_min, v lane_change_time) long [m, s]
     lane_change_time: Seconds = 3.0
     lane_change_min: _range(0, 1000) = 15.0
+    # a lane ending in a lane drop (zipper) is left as the vehicle enters its edge, not merged at
+    # its end; None: on for vehicles taken over from SUMO, off for ``vehicles:``
+    avoid_lane_drops: bool | None = None
     # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
     # over from SUMO, off for ``vehicles:``
     speed_profile: bool | None = None

@@ -10,6 +10,13 @@ the two lanes' centrelines (zero slope at both ends), sampled every metre; it st
 vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
 end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
 what is left of it: never a step.
+
+With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane
+that another lane of the edge continues into more directly: a zipper) does not count as leading
+onward where another lane does, so the vehicle changes off it as it enters the edge instead of
+merging inside the zipper junction (measured on the motorway of ``scenarios/foreign.py``: the
+controlled vehicles that kept the dropping lane slowed and stopped inside the junction, and the
+main line's vehicles, at 33 m/s, ran into them).
 """
 
 from __future__ import annotations
@@ -89,11 +96,40 @@ def _onward(edge, nxt, vclass: str) -> set[int]:
             if any(c.getTo() == nxt and _allowed(c.getToLane(), vclass) for c in ln.getOutgoing())}
 
 
-def lane_sequence(edges: list, start: int, preferred: int | None,
-                  vclass: str = "passenger") -> list[tuple[list[int], object | None]]:
-    """Per edge: the lane indices driven on it in order, and the connection taken to the next."""
+def _drops(edge, nxt, vclass: str) -> set[int]:
+    """Indices of ``edge``'s lanes whose every connection to ``nxt`` is a lane drop: into a lane
+    that another of ``edge``'s lanes also connects to, from an end nearer that lane's start."""
+    into: dict[str, list] = {}
+    for ln in edge.getLanes():
+        for c in ln.getOutgoing():
+            if c.getTo() == nxt and _allowed(c.getToLane(), vclass):
+                into.setdefault(c.getToLane().getID(), []).append(c)
+
+    def gap(c) -> float:
+        (x0, y0), (x1, y1) = c.getFromLane().getShape()[-1], c.getToLane().getShape()[0]
+        return math.hypot(x1 - x0, y1 - y0)
+
+    def drop(c) -> bool:
+        rivals = [o for o in into[c.getToLane().getID()] if o.getFromLane() != c.getFromLane()]
+        return bool(rivals) and gap(c) > min(gap(o) for o in rivals) + 0.1
+
+    out = set()
+    for ln in edge.getLanes():
+        conns = [c for c in ln.getOutgoing() if c.getTo() == nxt and _allowed(c.getToLane(), vclass)]
+        if conns and all(drop(c) for c in conns):
+            out.add(ln.getIndex())
+    return out
+
+
+def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = "passenger",
+                  avoid_drops: bool = False) -> list[tuple[list[int], object | None]]:
+    """Per edge: the lane indices driven on it in order, and the connection taken to the next;
+    with ``avoid_drops`` a lane ending in a lane drop counts as onward only if no other lane is."""
     onward = [_onward(e, edges[k + 1] if k + 1 < len(edges) else None, vclass)
               for k, e in enumerate(edges)]
+    if avoid_drops:
+        for k in range(len(edges) - 1):
+            onward[k] = (onward[k] - _drops(edges[k], edges[k + 1], vclass)) or onward[k]
     out = []
     cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
     for k, e in enumerate(edges):

@@ -78,11 +78,13 @@ def _straight_on(edge) -> list:
 
 
 def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | None,
-               cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0) -> Route:
+               cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
+               avoid_drops: bool = False) -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
     connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
     or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
-    the speed profile (lane limits, curvature, braking ahead) capping ``v_des``."""
+    the speed profile (lane limits, curvature, braking ahead) capping ``v_des``; ``avoid_drops``:
+    off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`)."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -90,7 +92,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
         return max(sim.lane_change_min, v * sim.lane_change_time)
 
     try:
-        plan = lanes.lane_sequence(edges, start, preferred)
+        plan = lanes.lane_sequence(edges, start, preferred, avoid_drops=avoid_drops)
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
     geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start)
@@ -136,7 +138,8 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     lane = chain[0].getLane(index)
     s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
                     .project(np.array([[state.x, state.y]]))[0][0])
-    route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start)
+    route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start,
+                       cfg.sim.avoid_lane_drops is not False)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
@@ -179,7 +182,7 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         shape = np.asarray(edges[0].getLane(target).getShape(), dtype=float)
         s_start = float(RefPath(shape, extend=True).project(start[None])[0][0])
         route = lane_route(net, edges, target, target, cfg, v_des, cfg.sim.speed_profile is True,
-                           s_start)
+                           s_start, cfg.sim.avoid_lane_drops is True)
     if v.heading_deg is not None:
         theta = math.radians(v.heading_deg)
     else:

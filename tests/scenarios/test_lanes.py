@@ -194,3 +194,27 @@ def test_the_speed_profile_respects_lane_limits_and_the_curvature_cap(foreign_ne
     grid, v = mroute.path.profile
     s4 = mroute.path.project(np.asarray(mnet.getLane("main4_0").getShape()[:1]))[0][0]
     assert np.all(v[grid >= s4 + 1] <= 27.78 + 1e-9) and v[0] == pytest.approx(33.33)
+
+
+def test_avoid_drops_leaves_a_zipper_lane_drop_as_the_vehicle_enters_its_edge(tmp_path):
+    """On the bench's motorway (``scenarios/foreign.py``) ``main_mid`` lanes 0 and 1 both lead into
+    ``main_out_0`` at a zipper; lane 1 continues straight. From the ramp the reference kept lane 0
+    into the zipper; with ``avoid_drops`` it changes to lane 1 from the start of ``main_mid``."""
+    from sumo_cfs.scenarios import foreign
+
+    net = read_net(foreign.build_net("motorway", tmp_path))
+    edges = [net.getEdge(e) for e in ("ramp", "accel", "main_mid", "main_out")]
+    assert lanes._drops(edges[2], edges[3], "passenger") == {0}
+    assert lanes._drops(edges[1], edges[2], "passenger") == set()  # one lane into each
+    kept = lanes.lane_sequence(edges, 0, None)
+    assert kept[2][0] == [0] and kept[2][1].getFromLane().getID() == "main_mid_0"
+    plan = lanes.lane_sequence(edges, 0, None, avoid_drops=True)
+    assert plan[2][0] == [0, 1] and plan[2][1].getFromLane().getID() == "main_mid_1"
+    geo = lanes.build(net, edges, plan, 0.9, lambda lane: 100.0, 15.0)
+    change = next(p for p in geo.pieces if p[0] == "change" and p[1] == "main_mid_0")
+    mid = next(p for p in geo.pieces if p[1] == "main_mid_0")
+    assert change[2] == pytest.approx(mid[2]) and change[3] - change[2] == pytest.approx(100.0, abs=1)
+    assert all(not p[1].startswith(":drop_0_0") for p in geo.pieces)
+    # the lanes already off the drop keep theirs
+    main = [net.getEdge(e) for e in ("main_in", "accel", "main_mid", "main_out")]
+    assert [s for s, _ in lanes.lane_sequence(main, 1, None, avoid_drops=True)] == [[1], [2], [1], [0]]
