@@ -1,7 +1,8 @@
 """``sumo_cfs bench sim``: the co-simulation's step time and where it goes, with SUMO in the loop.
 
 Four cases, each a few co-simulations run one after the other in this process (libsumo holds one
-simulation per process) into a temporary folder removed at the end:
+simulation per process) into a temporary folder removed at the end, and without ``--quick`` a
+fifth, the large grid of :mod:`sumo_cfs.bench.grid` (one process per size):
 
 1. ``controlled``: N vehicles controlled by CFS-DMPC on the bundled highway, no background traffic;
    the step time against N (the slope, in ms per step and controlled vehicle, is fitted).
@@ -14,16 +15,16 @@ simulation per process) into a temporary folder removed at the end:
 Per run: ms per step (the wall time of the stepping loop / steps) and its shares in SUMO's
 ``simulationStep``, in planning (perception + the coordinator round) and in the bridge (the rest),
 from the run summary's ``time_sumo_s`` / ``time_planning_s`` / ``time_bridge_s``, and the planning
-time per vehicle and replanning. The controlled vehicles start with the planner and sim settings
-of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane, :data:`SPACING` apart on each lane
-(staggered by a third of it between the lanes), so that every neighbour's time-gap footprint is
-clear and they hardly interact. In cases 2 and 3 they drive at the front of the road and the
-background vehicles, which depart at t = 0 evenly spaced on the three lanes from the road's start
-to :data:`BG_GAP` behind them (:func:`background_routes`), follow them without catching up within
-the run. SUMO delays a departure that has no safe gap, so the vehicles actually present at the end
-(``bg``), those still waiting to be inserted (``wait``) and those that left the road are counted
-from SUMO's summary output. Prints the tables, then one line of JSON.
-"""
+time per vehicle and replanning. Case 1's bridge time is set beside that of the code of
+:data:`BASELINES` (each a ``git archive`` run in a subprocess). The controlled vehicles start with
+the planner and sim settings of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane,
+:data:`SPACING` apart on each lane (staggered by a third of it between the lanes), so that every
+neighbour's time-gap footprint is clear and they hardly interact. In cases 2 and 3 they drive at
+the front of the road and the background vehicles, which depart at t = 0 evenly spaced on the three
+lanes from the road's start to :data:`BG_GAP` behind them (:func:`background_routes`), follow them
+without catching up within the run. SUMO delays a departure that has no safe gap, so the vehicles
+actually present at the end (``bg``), those still waiting to be inserted (``wait``) and those that
+left the road are counted from SUMO's summary output. Prints the tables, then one line of JSON. """
 
 from __future__ import annotations
 
@@ -44,6 +45,7 @@ from ..config import ScenarioConfig, load
 from ..scenarios.networks import bundled_net
 from ..sim.cosim import run as cosim
 from .batch import load_avg
+from .grid import grid_case
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 TRAFFIC = CONFIGS / "traffic_highway.yaml"
@@ -63,7 +65,10 @@ CAR_LENGTH_GAP = 7.0
 SUBLANE = 0.8  # sim.lateral_resolution of the sublane case [m]
 N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
 
-BASELINE = "d4be2f0"  # the last commit with the per-vehicle bridge (issue 11's "today")
+# the code case 1's bridge is compared with, in that order: the first bridge speed-up (states by
+# subscription, KD-tree perception, chunked writing) and the last commit before it, with the
+# per-vehicle bridge (issue 11's "today", the merge-base of that speed-up)
+BASELINES = (("integ2", "76cf7da"), ("before", "d4be2f0"))
 REPO = Path(__file__).resolve().parents[2]
 _BASELINE_SCRIPT = """
 import json, sys, tempfile
@@ -220,30 +225,44 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
             "baseline": baseline_bridge(sizes, steps, tmp, out, echo)}
 
 
-def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo) -> dict | None:
-    """Case 1's bridge time per controlled vehicle with the code of :data:`BASELINE` (a
-    ``git archive`` of it, run in a subprocess right after this code's runs), and the ratio."""
-    src = tmp / "baseline"
+def _bridge_at(commit: str, sizes: tuple[int, ...], steps: int, tmp: Path) -> dict[str, float]:
+    """Case 1's bridge us per controlled vehicle with the code of ``commit`` (a ``git archive``
+    of it, run in a subprocess)."""
+    src = tmp / f"code_{commit}"
     src.mkdir()
-    try:
-        tar = subprocess.run(["git", "-C", str(REPO), "archive", BASELINE], capture_output=True,
-                             check=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(src)], input=tar, check=True)
-        res = subprocess.run([sys.executable, "-c", _BASELINE_SCRIPT, json.dumps(list(sizes)),
-                              str(steps)], capture_output=True, text=True, check=True,
-                             env={**os.environ, "PYTHONPATH": str(src)}, cwd=src)
-    except (OSError, subprocess.CalledProcessError) as exc:
-        echo(f"bridge against {BASELINE}: not measured ({exc})")
+    tar = subprocess.run(["git", "-C", str(REPO), "archive", commit], capture_output=True,
+                         check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(src)], input=tar, check=True)
+    res = subprocess.run([sys.executable, "-c", _BASELINE_SCRIPT, json.dumps(list(sizes)),
+                          str(steps)], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONPATH": str(src)}, cwd=src)
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo) -> dict | None:
+    """Case 1's bridge time per controlled vehicle with the code of each of :data:`BASELINES`
+    (run right after this code's runs, same machine), and the ratios to this code's."""
+    old = {}
+    for name, commit in BASELINES:
+        try:
+            old[name] = _bridge_at(commit, sizes, steps, tmp)
+        except (OSError, subprocess.CalledProcessError) as exc:
+            echo(f"bridge against {name} ({commit}): not measured ({exc})")
+    if not old:
         return None
-    old = json.loads(res.stdout.strip().splitlines()[-1])
-    echo(f"bridge per controlled vehicle and step, this code against {BASELINE} (the per-vehicle "
-         "bridge), same machine, same run")
-    echo(f"{'N':<10}{'now us':>9}{'before us':>11}{'ratio':>8}")
+    echo("bridge per controlled vehicle and step [us], this code against "
+         + ", ".join(f"{n} ({c})" for n, c in BASELINES if n in old) + ", same machine, same run")
+    echo(f"{'N':<10}{'now':>9}" + "".join(f"{n:>10}{'ratio':>8}" for n in old))
     out = {}
     for n in sizes:
-        a, b = now[f"N{n}"]["bridge_us_per_vehicle"], old[str(n)]
-        out[f"N{n}"] = {"now_us": a, "before_us": round(b, 2), "speedup": round(b / a, 2)}
-        echo(f"{'N=' + str(n):<10}{a:>9.1f}{b:>11.1f}{b / a:>8.2f}x")
+        a = now[f"N{n}"]["bridge_us_per_vehicle"]
+        row = {"now_us": a}
+        line = f"{'N=' + str(n):<10}{a:>9.1f}"
+        for name, b in old.items():
+            row[f"{name}_us"], row[f"{name}_speedup"] = round(b[str(n)], 2), round(b[str(n)] / a, 2)
+            line += f"{b[str(n)]:>10.1f}{b[str(n)] / a:>7.2f}x"
+        out[f"N{n}"] = row
+        echo(line)
     echo("target: at most 15 us per controlled vehicle and step")
     return out
 
@@ -339,6 +358,9 @@ def run(quick: bool = False, echo: Callable[[str], None] = print) -> dict:
                           "compare": sublane_table(out["background"], on, echo)}
         echo("")
         out["scale"] = scale_case(size["duration"], tmp, echo)
+        if not quick:
+            echo("")
+            out["grid"] = grid_case(echo)
     return out
 
 

@@ -38,7 +38,9 @@ def overlaps(fp: Footprints, radius: float) -> list[tuple[str, str]]:
     if not ctrl.any() or len(fp.ids) < 2:
         return []
     placed = np.flatnonzero(np.isfinite(fp.centres).all(axis=1))  # not yet placed: no pairs
-    pairs = placed[cKDTree(fp.centres[placed]).query_pairs(radius, output_type="ndarray")]  # i < j
+    # rectangles farther apart than their half diagonals together cannot overlap
+    reach = min(radius, 2 * float(np.hypot(fp.half_length, fp.half_width).max()) + 1e-6)
+    pairs = placed[cKDTree(fp.centres[placed]).query_pairs(reach, output_type="ndarray")]  # i < j
     first = ctrl[pairs[:, 0]]
     pairs = pairs[first | ctrl[pairs[:, 1]]]
     # (controlled, other): the lower index first when both are controlled

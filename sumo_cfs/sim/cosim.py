@@ -13,6 +13,7 @@ from displacement); SUMO is the world they are written into.
 from __future__ import annotations
 
 import math
+import operator
 import os
 import sys
 import time
@@ -37,9 +38,11 @@ from ..results.writer import OutputError, RunWriter
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
-from ..vehicle.model import VehicleState, bicycle_step
+from ..vehicle.model import VehicleState, bicycle_steps
+from ..vehicle.pursuit import PursuitController
 from ..vehicle.tracking import ideal_tracking
 from .control import Supervision, Supervisor, trip_ids
+from .ends import EndWatch
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
 from .session import SumoSession, Traffic
@@ -204,6 +207,7 @@ class _Loop(Supervision):
         # round), and the rest (the bridge: reading states, perception, tracking, moveToXY,
         # recording) [s]
         self.time_sumo = self.time_planning = self.time_loop = 0.0
+        self.time_move = 0.0  # of the bridge's: in moveToXY, one call per vehicle [s]
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
         self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r)
@@ -213,6 +217,8 @@ class _Loop(Supervision):
         self.rejected = self.recoveries = 0
         self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
         self._last_pos: dict[str, tuple[float, float]] = {}
+        self.ends = EndWatch()
+        self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
 
     def _count_edges(self) -> frozenset[str]:
@@ -313,7 +319,7 @@ class _Loop(Supervision):
 
     def step(self, k: int) -> bool:
         """One T_r; returns False when no controlled vehicle is left."""
-        p, t = self.p, self.t
+        t = self.t
         if not self.states:
             if self.selector is None:
                 return False
@@ -345,44 +351,80 @@ class _Loop(Supervision):
             self.deadlocks += e.kind == "detected"
             self.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
-        stat_rows = []
-        self.round_ms.append(sum(r.planning_seconds for r in results.values()) * 1e3)
-        for vid, res in results.items():
-            self.total_cost += res.objective
-            self.plan_ms.append(res.planning_seconds * 1e3)
-            if res.fallback:
-                self.fallbacks += 1
-                if not res.status.startswith("rejected"):  # those are plan_rejected events
-                    events.append((t, "fallback", vid, "", res.status))
-            pl = self.coord.planners[vid]
-            state = "resolving" if pl.v_des != pl.v_des_original else "normal"
-            stat_rows.append((t, vid, res.status, int(res.fallback), res.cfs_iterations,
-                              res.osqp_iterations, round(res.planning_seconds * 1e3, 4),
-                              round(res.solver_seconds * 1e3, 4), res.active_constraints,
-                              len(res.neighbours), round(res.plan_change, 4), state, pl.v_des,
-                              res.objective))
-            if self.w.writes("plans"):
-                pts = res.plan.points
-                self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
-                                         pts[:, 0], pts[:, 1]))
-        self.w.rows("planner", stat_rows)
-        nxt = {}
-        for vid, res in results.items():
-            if vid in hand_back:
-                events += self._hand_back(vid, hand_back[vid])
-                continue
-            st = self.states[vid]
-            if self.tracking == "ideal":
-                nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
-                self.commands[vid] = ((nxt[vid].v - st.v) / p.T_r, 0.0)
-            else:
-                a, delta = self.controller.control(st, res.plan.points, res.plan.t0, t, p.T_s)
-                nxt[vid] = bicycle_step(st, a, delta, p.T_r, self.cfg.sim.wheelbase)
-                self.commands[vid] = (a, delta)
-            self.sumo.move(vid, nxt[vid].x, nxt[vid].y, nxt[vid].theta)
-        self.states = nxt
+        events += self._planner_stats(t, results)
+        events += self._track(t, results, hand_back)
         self.w.rows("events", events + self._advance())
         return True
+
+    def _planner_stats(self, t: float, results: dict) -> list[tuple]:
+        """The round's rows of planner.csv (and plans.csv), as columns; the run's totals."""
+        res = list(results.values())
+        if not res:
+            return []
+        ids = list(results)
+        secs = [r.planning_seconds for r in res]
+        self.round_ms.append(sum(secs) * 1e3)
+        ms = [q * 1e3 for q in secs]
+        self.plan_ms += ms
+        objective = [r.objective for r in res]
+        for q in objective:  # one at a time, as the totals always were
+            self.total_cost += q
+        fallback = [int(r.fallback) for r in res]
+        self.fallbacks += sum(fallback)
+        # those rejected are plan_rejected events
+        events = [(t, "fallback", vid, "", r.status) for vid, r in zip(ids, res, strict=True)
+                  if r.fallback and not r.status.startswith("rejected")]
+        planners = [self.coord.planners[vid] for vid in ids]
+        self.w.columns("planner", (
+            [t] * len(ids), ids, [r.status for r in res], fallback, [r.cfs_iterations for r in res],
+            [r.osqp_iterations for r in res], [round(q, 4) for q in ms],
+            [round(r.solver_seconds * 1e3, 4) for r in res], [r.active_constraints for r in res],
+            [len(r.neighbours) for r in res], [round(r.plan_change, 4) for r in res],
+            ["resolving" if pl.v_des != pl.v_des_original else "normal" for pl in planners],
+            [pl.v_des for pl in planners], objective))
+        if self.w.writes("plans"):
+            for vid, r in zip(ids, res, strict=True):
+                pts = r.plan.points
+                self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
+                                         pts[:, 0], pts[:, 1]))
+        return events
+
+    def _track(self, t: float, results: dict, hand_back: dict[str, str]) -> list[tuple]:
+        """Hand back those that go back to SUMO; move the others one ``T_r`` along their new
+        plans (ideal tracking, or the low-level controller on the bicycle model, all vehicles in
+        one pass under the default pursuit controller) and write their poses into SUMO."""
+        p, events = self.p, []
+        for vid in hand_back:
+            events += self._hand_back(vid, hand_back[vid])
+        ids = [vid for vid in results if vid not in hand_back]
+        res = [results[vid] for vid in ids]
+        sts = [self.states[vid] for vid in ids]
+        if self.tracking == "ideal":
+            nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta)
+                   for r, st in zip(res, sts, strict=True)]
+            self.commands.update((vid, ((n.v - st.v) / p.T_r, 0.0))
+                                 for vid, n, st in zip(ids, nxt, sts, strict=True))
+            self.states = dict(zip(ids, nxt, strict=True))
+            cols = tuple(np.array([(n.x, n.y, n.theta, n.v) for n in nxt], dtype=float)
+                         .reshape(-1, 4).T)
+        else:
+            x, y, th, v = np.array([(st.x, st.y, st.theta, st.v) for st in sts],
+                                   dtype=float).reshape(-1, 4).T
+            plans = [r.plan.points for r in res]
+            t0 = np.array([r.plan.t0 for r in res], dtype=float)
+            if isinstance(self.controller, PursuitController):
+                a, delta = self.controller.control_all(x, y, th, v, plans, t0, t, p.T_s)
+            else:
+                a, delta = np.array([self.controller.control(st, pl, q, t, p.T_s) for st, pl, q
+                                     in zip(sts, plans, t0.tolist(), strict=True)]).reshape(-1, 2).T
+            cols = bicycle_steps(x, y, th, v, a, delta, p.T_r, self.cfg.sim.wheelbase)
+            self.commands.update(zip(ids, zip(a.tolist(), delta.tolist(), strict=True), strict=True))
+            self.states = dict(zip(ids, map(VehicleState, *(c.tolist() for c in cols)), strict=True))
+        self._columns = (ids, list(self.states.values()), *cols)  # for _state_columns
+        t1 = time.perf_counter()
+        self.sumo.move_all(ids, *cols[:3])
+        self.time_move += time.perf_counter() - t1
+        return events
 
     def _advance(self) -> list[tuple]:
         """Step SUMO; record teleports, collisions, trajectories; release, take over."""
@@ -428,27 +470,22 @@ class _Loop(Supervision):
                          bg.length[keep], bg.width[keep])
         self.background = bg
         self.seen_background.update(bg.ids)
-        ids = list(states)
-        sts = list(states.values())
-        x = np.array([st.x for st in sts], dtype=float)
-        y = np.array([st.y for st in sts], dtype=float)
-        for vid, st in zip(ids, sts, strict=True):
-            prev = self._last_pos.get(vid)
-            if prev is not None:
-                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(st.x - prev[0],
-                                                                                     st.y - prev[1])
-            self._last_pos[vid] = (st.x, st.y)
-        lanes = [self.sumo.lane_id(vid) for vid in ids]
-        speed = np.array([st.v for st in sts], dtype=float)
-        theta = np.array([st.theta for st in sts], dtype=float)
+        ids, x, y, theta, speed = self._state_columns()
+        prev = [self._last_pos.get(vid) for vid in ids]
+        xs, ys = x.tolist(), y.tolist()
+        for vid, q, xi, yi in zip(ids, prev, xs, ys, strict=True):
+            if q is not None:
+                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(xi - q[0],
+                                                                                     yi - q[1])
+        self._last_pos.update(zip(ids, zip(xs, ys, strict=True), strict=True))
+        lanes = self.sumo.lane_ids(ids)
         keep = self.cfg.outputs.trajectories
         if keep != "none" and ids:
             none = ("", "") if self.sumo_drives else (0.0, 0.0)
             commands = [self.commands.get(vid, none) for vid in ids]
-            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids),
-                                            [st.x for st in sts], [st.y for st in sts],
-                                            [st.v for st in sts], [st.theta for st in sts], lanes,
-                                            [c[0] for c in commands], [c[1] for c in commands]))
+            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids), x, y, speed,
+                                            theta, lanes, [c[0] for c in commands],
+                                            [c[1] for c in commands]))
         n_bg = len(bg.ids)
         if keep == "all" and n_bg:
             self.w.columns("trajectories", ([t] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
@@ -472,6 +509,17 @@ class _Loop(Supervision):
         self.overlapping = now
         return events
 
+    def _state_columns(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The controlled vehicles' ids and x, y, theta, v columns: those the tracking made while
+        the states are still the ones it made (the same objects), or else read from the states."""
+        ids, sts = list(self.states), list(self.states.values())
+        c = self._columns
+        if c is not None and c[0] == ids and all(map(operator.is_, c[1], sts)):
+            return ids, *c[2:]
+        cols = np.array([(st.x, st.y, st.theta, st.v) for st in sts], dtype=float).reshape(-1, 4).T
+        self._columns = (ids, sts, *cols)
+        return ids, *cols
+
     def _lane_path(self, lane_id: str) -> RefPath | None:
         """A lane's centreline (cached), or None off the road."""
         if not lane_id:
@@ -484,20 +532,18 @@ class _Loop(Supervision):
 
     def _perceived(self, t: float) -> list[Obstacle]:
         """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""
-        ego = np.array([st.position for st in self.states.values()]).reshape(-1, 2)
+        _, x, y, _, _ = self._state_columns()
+        ego = np.column_stack([x, y])
         return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
                         self.p.T_s, self.p.H)
 
     def _release_finished(self) -> list[tuple]:
         """Vehicles at their goal or near their route's end leave control: inserted ones are
         removed, taken-over ones are handed back to SUMO, which drives them to their arrival."""
-        done = []
-        for vid, st in self.states.items():
-            route = self.spec[vid].route
-            s, _ = route.path.project(np.array([[st.x, st.y]]))
-            if (not route.path.extend and route.path.length - s[0] < GOAL_TOLERANCE) or \
-                    (route.path.extend and route.path.length - s[0] < END_MARGIN):
-                done.append(vid)
+        ids, x, y, _, _ = self._state_columns()
+        paths = [self.spec[vid].route.path for vid in ids]
+        done = self.ends.done(ids, x, y, paths,
+                              [END_MARGIN if q.extend else GOAL_TOLERANCE for q in paths])
         events = []
         for vid in done:
             if vid in self.taken_over:

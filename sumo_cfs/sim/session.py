@@ -535,6 +535,12 @@ class SumoSession(VehicleControl):
                 zip(b.ids, b.x.tolist(), b.y.tolist(), b.theta.tolist(), b.speed.tolist(), b.lanes,
                     b.length.tolist(), b.width.tolist(), strict=True)}
 
+    def lane_ids(self, ids: Iterable[str]) -> list[str]:
+        """:meth:`lane_id` of each of ``ids``."""
+        res, gone = self._results, self._gone
+        return [r[_VAR_LANE_ID] if (r := res.get(vid)) is not None and vid not in gone
+                else self.lane_id(vid) for vid in ids]
+
     def lane_id(self, vid: str) -> str:
         """SUMO's lane of the vehicle (``''`` off-road), as of the last step."""
         self._check_open()

@@ -359,12 +359,30 @@ class VehicleControl:
         if self._closed:
             raise SumoError("the SUMO session is closed", vid, self._time)
         try:
-            h = 0.5 * self._length(vid)
-            angle = (90.0 - math.degrees(theta)) % 360.0
-            self._vehicle.moveToXY(
-                vid, edge, lane, x + h * math.cos(theta), y + h * math.sin(theta),
-                0.0 if angle >= 360.0 else angle, keep_route,
-            )  # fmt: skip
+            self._move(vid, x, y, theta, edge, lane, keep_route)
+        except self._errors as exc:
+            raise self._error("moveToXY failed", vid, exc) from exc
+
+    def _move(self, vid: str, x: float, y: float, theta: float, edge: str = "", lane: int = -1,
+              keep_route: int = 2) -> None:
+        h = 0.5 * self._length(vid)
+        angle = (90.0 - math.degrees(theta)) % 360.0
+        self._vehicle.moveToXY(vid, edge, lane, x + h * math.cos(theta), y + h * math.sin(theta),
+                               0.0 if angle >= 360.0 else angle, keep_route)
+
+    def move_all(self, ids: Sequence[str], x: Any, y: Any, theta: Any) -> None:
+        """:meth:`move` for every vehicle of ``ids`` (columns ``x, y, theta``), without hints: one
+        ``moveToXY`` each, as libsumo has no call for many."""
+        if self._closed:
+            raise SumoError("the SUMO session is closed", None, self._time)
+        vid, move, length, cos, sin, degrees = (None, self._vehicle.moveToXY, self._length,
+                                                math.cos, math.sin, math.degrees)
+        try:  # as _move does, inline
+            for vid, xc, yc, th in zip(ids, x.tolist(), y.tolist(), theta.tolist(), strict=True):
+                h = 0.5 * length(vid)
+                angle = (90.0 - degrees(th)) % 360.0
+                move(vid, "", -1, xc + h * cos(th), yc + h * sin(th),
+                     0.0 if angle >= 360.0 else angle, 2)
         except self._errors as exc:
             raise self._error("moveToXY failed", vid, exc) from exc
 

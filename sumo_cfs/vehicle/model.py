@@ -6,11 +6,13 @@ Units throughout: metres, seconds, radians; angles counter-clockwise from +x.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
-__all__ = ["VehicleState", "bicycle_step"]
+__all__ = ["VehicleState", "bicycle_step", "bicycle_steps"]
 
 
 @dataclass(frozen=True)
@@ -28,16 +30,40 @@ class VehicleState:
         return np.array([self.x, self.y])
 
 
-def _sinc(u: float) -> float:
+def each(f: Callable[..., float], *cols: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``f`` (a ``math`` function) on every element: numpy's own tan, arctan, arctan2 and hypot
+    differ from libm's in the last bit on some machines, so the columns take ``math``'s, and a
+    batch gives bit for bit what one vehicle at a time gives."""
+    return np.fromiter(map(f, *(c.tolist() for c in cols)), dtype=float, count=len(cols[0]))
+
+
+def clip(u: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
+    """``min(max(u, lo), hi)`` element by element, with Python's rules for ties and NaN."""
+    u = np.where(lo > u, lo, u)
+    return np.where(hi < u, hi, u)
+
+
+def _sinc(u: NDArray[np.float64]) -> NDArray[np.float64]:
     """sin(u)/u, evaluated without 0/0 and without cancellation near u = 0."""
-    if abs(u) < 1e-4:
-        u2 = u * u
-        return 1.0 - u2 / 6.0 + u2 * u2 / 120.0  # truncation error < 1e-21
-    return math.sin(u) / u
+    u2 = u * u
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.abs(u) < 1e-4, 1.0 - u2 / 6.0 + u2 * u2 / 120.0,  # error < 1e-21
+                        each(math.sin, u) / u)
 
 
 def bicycle_step(state: VehicleState, a: float, delta: float, T_r: float, L: float) -> VehicleState:
-    """Advance the kinematic bicycle by ``T_r`` [s] with ``a`` [m/s^2] and ``delta`` held constant.
+    """:func:`bicycle_steps` for one vehicle."""
+    x, y, theta, v = bicycle_steps(np.array([state.x]), np.array([state.y]),
+                                   np.array([state.theta]), np.array([state.v]), np.array([a]),
+                                   np.array([delta]), T_r, L)
+    return VehicleState(float(x[0]), float(y[0]), float(theta[0]), float(v[0]))
+
+
+def bicycle_steps(x: NDArray[np.float64], y: NDArray[np.float64], theta: NDArray[np.float64],
+                  v: NDArray[np.float64], a: NDArray[np.float64], delta: NDArray[np.float64],
+                  T_r: float, L: float) -> tuple[NDArray[np.float64], ...]:
+    """Advance kinematic bicycles (columns, one element per vehicle) by ``T_r`` [s] with ``a``
+    [m/s^2] and ``delta`` held constant; returns the new ``(x, y, theta, v)``.
 
     Closed-form update of the paper: distance ``L_r = v T_r + a T_r^2 / 2`` travelled along an
     arc of curvature ``kappa = tan(delta) / L`` (``L`` = wheelbase [m]).  The paper writes
@@ -55,31 +81,28 @@ def bicycle_step(state: VehicleState, a: float, delta: float, T_r: float, L: flo
     it stops at ``t_stop = -v / a``, i.e. ``L_r = v^2 / (2 |a|)`` and ``v1 = 0``.  A negative
     input speed is treated as 0.  The returned heading is wrapped to [-pi, pi].
 
-    Raises ``ValueError`` for ``T_r < 0``, ``L <= 0`` or ``|delta| >= pi/2``.
+    Raises ``ValueError`` for ``T_r < 0``, ``L <= 0`` or any ``|delta| >= pi/2``.
     """
     if T_r < 0.0:
         raise ValueError(f"T_r must be >= 0, got {T_r}")
     if L <= 0.0:
         raise ValueError(f"wheelbase L must be > 0, got {L}")
-    if not abs(delta) < 0.5 * math.pi:
-        raise ValueError(f"|delta| must be < pi/2, got {delta}")
+    bad = ~(np.abs(delta) < 0.5 * math.pi)
+    if bad.any():
+        raise ValueError(f"|delta| must be < pi/2, got {delta[bad][0]}")
 
-    v0 = max(state.v, 0.0)
+    v0 = np.where(v < 0.0, 0.0, v)
     v1 = v0 + a * T_r
-    if v1 < 0.0:  # stops inside the step (a < 0 here)
-        L_r = -v0 * v0 / (2.0 * a) if v0 > 0.0 else 0.0
-        v1 = 0.0
-    else:
-        L_r = v0 * T_r + 0.5 * a * T_r * T_r
-    L_r = max(L_r, 0.0)
+    stops = v1 < 0.0  # stops inside the step (a < 0 there)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        L_stop = np.where(v0 > 0.0, -v0 * v0 / (2.0 * a), 0.0)
+    L_r = np.where(stops, L_stop, v0 * T_r + 0.5 * a * T_r * T_r)
+    v1 = np.where(stops, 0.0, v1)
+    L_r = np.where(L_r < 0.0, 0.0, L_r)
 
-    kappa = math.tan(delta) / L
+    kappa = each(math.tan, delta) / L
     phi = kappa * L_r
-    mid = state.theta + 0.5 * phi
+    mid = theta + 0.5 * phi
     chord = L_r * _sinc(0.5 * phi)
-    return VehicleState(
-        x=state.x + chord * math.cos(mid),
-        y=state.y + chord * math.sin(mid),
-        theta=math.remainder(state.theta + phi, 2.0 * math.pi),
-        v=v1,
-    )
+    return (x + chord * each(math.cos, mid), y + chord * each(math.sin, mid),
+            each(math.remainder, theta + phi, np.full(len(phi), 2.0 * math.pi)), v1)

@@ -19,12 +19,13 @@ footprints to overlap in the merge and the overtake.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
-from sumo_cfs.vehicle.model import VehicleState
+from sumo_cfs.vehicle.model import VehicleState, clip, each
 from sumo_cfs.vehicle.tracking import TrackingLimits
 
 __all__ = ["PursuitController"]
@@ -44,20 +45,33 @@ class PursuitController:
 
     def control(self, state: VehicleState, plan: ArrayLike, plan_t0: float, t: float,
                 T_s: float) -> tuple[float, float]:
-        """Return ``(a, delta)`` [m/s^2, rad] to follow ``plan`` (H, 2) from ``state`` at ``t``."""
-        p = np.asarray(plan, dtype=float)
-        tau = (t - plan_t0 + self.lookahead) / T_s
-        k = min(max(int(math.floor(tau)), 0), len(p) - 2)
-        target = p[k] + (tau - k) * (p[k + 1] - p[k])
-        dx, dy = target[0] - state.x, target[1] - state.y
-        D = math.hypot(dx, dy)
-        lim = self.limits
-        if D < 1e-9:
-            a = -state.v / self.lookahead  # stay: stop here
-            return min(max(a, lim.a_min), lim.a_max), 0.0
-        alpha = math.remainder(math.atan2(dy, dx) - state.theta, math.tau)
-        delta = math.atan(self.wheelbase * 2.0 * math.sin(alpha) / D)
-        la = self.lookahead
-        a = 2.0 * (D * math.cos(alpha) - state.v * la) / la**2
-        return (min(max(a, lim.a_min), lim.a_max),
-                min(max(delta, -lim.delta_max), lim.delta_max))
+        """Return ``(a, delta)`` [m/s^2, rad] to follow ``plan`` (H, 2) from ``state`` at ``t``
+        (:meth:`control_all` for one vehicle)."""
+        a, delta = self.control_all(np.array([state.x]), np.array([state.y]),
+                                    np.array([state.theta]), np.array([state.v]),
+                                    [np.asarray(plan, dtype=float)], np.array([plan_t0]), t, T_s)
+        return float(a[0]), float(delta[0])
+
+    def control_all(self, x: NDArray[np.float64], y: NDArray[np.float64],
+                    theta: NDArray[np.float64], v: NDArray[np.float64],
+                    plans: Sequence[NDArray[np.float64]], plan_t0: NDArray[np.float64], t: float,
+                    T_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(a, delta)`` columns for vehicles in columns ``x, y, theta, v`` following ``plans``
+        (each (H, 2), first point at ``plan_t0``) at time ``t``: one pass over all of them."""
+        la, lim = self.lookahead, self.limits
+        tau = (t - plan_t0 + la) / T_s
+        size = np.array([len(p) for p in plans])
+        k = np.minimum(np.maximum(np.floor(tau), 0), size - 2).astype(int)
+        pts = np.concatenate(plans) if len(plans) else np.zeros((0, 2))
+        row = np.cumsum(size) - size + k  # p[k] of every plan in the stacked points
+        target = pts[row] + (tau - k)[:, None] * (pts[row + 1] - pts[row])
+        dx, dy = target[:, 0] - x, target[:, 1] - y
+        D = each(math.hypot, dx, dy)
+        alpha = each(math.remainder, each(math.atan2, dy, dx) - theta, np.full(len(D), math.tau))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            delta = each(math.atan, self.wheelbase * 2.0 * each(math.sin, alpha) / D)
+        a = 2.0 * (D * each(math.cos, alpha) - v * la) / la**2
+        here = D < 1e-9  # stay: stop here, wheels straight
+        a = np.where(here, -v / la, a)
+        delta = np.where(here, 0.0, clip(delta, -lim.delta_max, lim.delta_max))
+        return clip(a, lim.a_min, lim.a_max), delta

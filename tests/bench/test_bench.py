@@ -3,10 +3,12 @@ table rows, the JSON keys, positive numbers), never timings."""
 
 import json
 import math
+import xml.etree.ElementTree as ET
 
 import pytest
 from click.testing import CliRunner
 
+from sumo_cfs.bench import grid
 from sumo_cfs.cli import main
 
 STEP_KEYS = ("ms_per_step", "sumo_ms_per_step", "sumo_share", "planning_share", "bridge_share",
@@ -61,8 +63,14 @@ def test_bench_sim_controlled_and_background_cases(sim):
     if base is not None:
         assert list(base) == ["N4", "N8"]
         for n, b in base.items():
-            assert b["now_us"] == runs[n]["bridge_us_per_vehicle"] and positive(b["before_us"])
-            assert float(row(lines, "N=" + n[1:])[1]) == pytest.approx(b["now_us"], abs=0.1)
+            assert b["now_us"] == runs[n]["bridge_us_per_vehicle"]
+            assert positive(b["integ2_us"]) and positive(b["before_us"])
+            assert b["before_speedup"] == pytest.approx(b["before_us"] / b["now_us"], rel=0.01)
+            cells = row(lines, "N=" + n[1:])
+            assert float(cells[1]) == pytest.approx(b["now_us"], abs=0.1)
+            assert float(cells[2]) == pytest.approx(b["integ2_us"], abs=0.1)
+            assert float(cells[4]) == pytest.approx(b["before_us"], abs=0.1)
+    assert "grid" not in out  # the large case is not in --quick
     for case in (out["background"], out["sublane"]["runs"]):
         assert list(case) == ["B0", "B20"]
         for b, m in case.items():
@@ -102,3 +110,16 @@ def test_bench_batch_quick_on_one_and_two_workers():
     assert out["ratio"] == pytest.approx(out["workers_2"]["wall_s"] / out["workers_1"]["wall_s"],
                                          rel=0.01)
     assert any("2 workers / 1 worker" in ln for ln in lines)
+
+
+def test_grid_case_builds_the_demand_and_measures_a_small_size(tmp_path):
+    """The large case's network and demand (every third vehicle a cav, all departing at t = 0),
+    and its measurement at a small size: the vehicles are in after the warm-up."""
+    net, demand = grid.build(tmp_path, 6, 12)
+    vehicles = ET.parse(demand).getroot().findall("vehicle")
+    assert len(vehicles) == 18 and {v.get("depart") for v in vehicles} == {"0"}
+    assert sum(v.get("type") == "cav" for v in vehicles) == 6
+    m = grid.measure(6, 12, 2)
+    assert m["controlled"] == 6 and m["background"] == 12 and m["steps"] == 2
+    assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"])
+    assert m["sumo_share"] + m["planning_share"] + m["bridge_share"] == pytest.approx(1, abs=0.01)

@@ -1,0 +1,150 @@
+"""``bench sim``'s large case: 1000 controlled and 2000 SUMO vehicles on a 10 x 10 grid.
+
+The network is ``netgenerate --grid --grid.number 10 --grid.length 200 -L 2`` (SUMO's default lane
+widths, priority junctions, no turnarounds), built into a temporary folder. Demand: ``randomTrips.py``
+(seeded, routed, trips of at least :data:`MIN_TRIP` m), every vehicle departing at t = 0 at a free
+random position of its first edge (``departPos="random_free"``), so that all are on the grid after
+the first step or few, without a warm-up of departures; every third one has the vType ``cav``,
+which ``controlled: {vtypes: [cav]}`` takes over when it departs. Planner and sim keys as in
+``configs/traffic_highway.yaml`` (with the whole road open: ``lane_keeping`` needs lanes that
+continue, a grid's junctions turn). Each size runs in its own process (one co-simulation, one core),
+so that its peak memory (``ru_maxrss``) is its own: 250 + 500, 500 + 1000 for the growth, then
+1000 + 2000 for :data:`STEPS` measured steps after the vehicles are in.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from pathlib import Path
+
+import yaml
+
+from ..config import ScenarioConfig
+from ..results.writer import RunWriter
+from ..scenarios import foreign
+from ..scenarios.routes import build_vehicles
+from ..sim.cosim import _Loop
+from ..sim.options import SumoOptions
+from ..sim.session import SumoSession
+
+GRID = ("--grid", "--grid.number", "10", "--grid.length", "200", "-L", "2")
+MIN_TRIP = 1500.0  # [m]: no trip ends within the run (released 30 m before its end)
+STEPS = 100  # measured
+WARMUP = 5  # steps before the measured ones: the last insertions
+SIZES = ((250, 500), (500, 1000), (1000, 2000))  # controlled, background
+TRAFFIC = Path(__file__).resolve().parents[2] / "configs" / "traffic_highway.yaml"
+
+
+def build(folder: Path, controlled: int, background: int, seed: int = 1) -> tuple[Path, Path]:
+    """The grid network and the demand of ``controlled`` + ``background`` vehicles in ``folder``."""
+    net = foreign.netgenerate(folder / "grid.net.xml", *GRID)
+    n = controlled + background
+    trips = folder / "grid.rou.xml"
+    subprocess.run([sys.executable, str(foreign._sumo_home() / "tools" / "randomTrips.py"),
+                    "-n", str(net), "-o", str(folder / "grid.trips.xml"), "-r", str(trips),
+                    "--seed", str(seed), "-b", "0", "-e", str(n), "-p", "1",
+                    "--min-distance", repr(MIN_TRIP), "--validate"],
+                   check=True, capture_output=True)
+    root = ET.Element("routes")
+    ET.SubElement(root, "vType", id="cav", vClass="passenger")
+    ET.SubElement(root, "vType", id="bg", vClass="passenger")
+    vehicles = ET.parse(trips).getroot().findall("vehicle")[:n]
+    for i, v in enumerate(vehicles):
+        v.attrib.update(depart="0", departPos="random_free", departLane="random",
+                        type="cav" if i % 3 == 0 and i // 3 < controlled else "bg")
+        root.append(v)
+    ET.indent(root)
+    demand = folder / "demand.rou.xml"
+    ET.ElementTree(root).write(demand, encoding="UTF-8")
+    return net, demand
+
+
+def scene(net: Path, demand: Path, steps: int) -> ScenarioConfig:
+    base = yaml.safe_load(TRAFFIC.read_text())
+    sim = {**{k: v for k, v in base["sim"].items() if k != "duration"},
+           "duration": steps * base["sim"]["T_r"], "lane_keeping": False}
+    return ScenarioConfig.model_validate({
+        "name": "bench_grid", "network": str(net), "planner": base["planner"], "sim": sim,
+        "route_files": [str(demand)], "controlled": {"vtypes": ["cav"]},
+        "outputs": {"plans": False, "trajectories": "none"}})
+
+
+def measure(controlled: int, background: int, steps: int) -> dict:
+    """One size in this process: build, warm up, measure ``steps`` steps. The loop of
+    :func:`sumo_cfs.sim.cosim.run`, without its outputs beyond the tables, so that the SUMO /
+    planning / bridge split is read at the start and the end of the measured steps."""
+    with tempfile.TemporaryDirectory(prefix="sumo_cfs_bench_grid_") as d:
+        folder = Path(d)
+        t0 = time.perf_counter()
+        net, demand = build(folder, controlled, background)
+        built = time.perf_counter() - t0
+        cfg = scene(net, demand, WARMUP + steps)
+        T_r = cfg.sim.T_r
+        with RunWriter(folder / "run", plans=False) as writer:
+            opts = SumoOptions(net_file=net, route_files=(demand,), step_length=T_r,
+                               seed=cfg.sim.seed, tripinfo_output=writer.tmp / "tripinfo.xml")
+            with SumoSession.start(opts) as sumo:
+                loop = _Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
+                             cfg.planner.params(T_r))
+                loop.start()
+                for k in range(WARMUP):
+                    loop.step(k)
+                t1 = time.perf_counter()
+                before = (loop.time_sumo, loop.time_planning, loop.time_move)
+                for k in range(WARMUP, WARMUP + steps):
+                    loop.step(k)
+                wall = time.perf_counter() - t1
+                sumo_s, plan_s, move_s = (loop.time_sumo - before[0], loop.time_planning - before[1],
+                                          loop.time_move - before[2])
+                n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
+                own = len(loop.collided_own)
+        start = t1 - t0 - built
+    bridge = wall - sumo_s - plan_s
+    return {"controlled": n_ctrl, "background": n_bg, "steps": steps, "build_s": round(built, 2),
+            "start_s": round(start, 2), "ms_per_step": round(1e3 * wall / steps, 1),
+            "real_time_factor": round(steps * T_r / wall, 4),
+            "sumo_share": round(sumo_s / wall, 3), "planning_share": round(plan_s / wall, 3),
+            "bridge_share": round(bridge / wall, 3),
+            "bridge_us_per_vehicle": round(1e6 * bridge / steps / max(n_ctrl, 1), 1),
+            "move_us_per_vehicle": round(1e6 * move_s / steps / max(n_ctrl, 1), 1),
+            "planning_ms_per_vehicle": round(1e3 * plan_s / steps / max(n_ctrl, 1), 3),
+            "collisions_own": own,
+            "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
+
+
+def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> list[dict]:
+    """Every size in its own process, the largest measured over ``steps`` steps."""
+    echo(f"5. large grid: netgenerate {' '.join(GRID)}, randomTrips demand departing at t = 0, "
+         f"{WARMUP} warm-up steps, then the measured ones; one process per size")
+    echo(f"{'ctrl':>6}{'bg':>6}{'steps':>6}{'rtf':>8}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
+         f"{'bridge':>8}{'plan ms/veh':>13}{'bridge us/veh':>15}{'of it moveToXY':>16}"
+         f"{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
+    out = []
+    for i, (c, b) in enumerate(sizes):
+        n = steps if i == len(sizes) - 1 else max(steps // 5, 1)
+        res = subprocess.run([sys.executable, "-m", "sumo_cfs.bench.grid", str(c), str(b), str(n)],
+                             capture_output=True, text=True)
+        if res.returncode:
+            echo(f"{c:>6}{b:>6}: failed: {res.stderr.strip().splitlines()[-1:]}")
+            continue
+        m = json.loads(res.stdout.strip().splitlines()[-1])
+        out.append(m)
+        echo(f"{m['controlled']:>6}{m['background']:>6}{m['steps']:>6}{m['real_time_factor']:>7.3f}x"
+             f"{m['ms_per_step']:>10.1f}{m['sumo_share']:>7.2f}{m['planning_share']:>7.2f}"
+             f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
+             f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
+             f"{m['collisions_own']:>10d}")
+    echo("far from real time: planning dominates (issue 11's batched rounds and solver are "
+         "separate work); target: at least 1x")
+    return out
+
+
+if __name__ == "__main__":
+    print(json.dumps(measure(*(int(a) for a in sys.argv[1:4]))))
