@@ -24,7 +24,8 @@ the front of the road and the background vehicles, which depart at t = 0 evenly 
 lanes from the road's start to :data:`BG_GAP` behind them (:func:`background_routes`), follow them
 without catching up within the run. SUMO delays a departure that has no safe gap, so the vehicles
 actually present at the end (``bg``), those still waiting to be inserted (``wait``) and those that
-left the road are counted from SUMO's summary output. Prints the tables, then one line of JSON. """
+left the road are counted from SUMO's summary output. Prints the tables, then one line of JSON.
+"""
 
 from __future__ import annotations
 

@@ -17,6 +17,8 @@ from scipy.spatial import cKDTree
 
 from ..planning.geometry import Array, rectangles_overlap, signed_distance, unit
 
+NEAR = 12.0  # [m] beyond two half diagonals: the first, cheap search for the smallest distance
+
 
 @dataclass(frozen=True)
 class Footprints:
@@ -57,9 +59,10 @@ def overlaps(fp: Footprints, radius: float) -> list[tuple[str, str]]:
 def min_circle_to_rectangle(fp: Footprints) -> float:
     """Smallest distance [m] from a controlled vehicle's centre to another controlled rectangle.
 
-    Exact, without all N^2 pairs: the nearest few centres bound it from above (``best``); a
-    rectangle whose centre is farther than ``best`` + its half diagonal is farther than ``best``,
-    so the pairs within that of each other (one KD-tree query) hold the minimum."""
+    Exact, without all N^2 pairs: a rectangle whose centre is farther than ``best`` + its half
+    diagonal is farther than ``best``, so the pairs within that of each other (a KD-tree query)
+    hold the minimum, for any upper bound ``best``: the closest of the pairs within a few metres,
+    or else of the nearest few centres of each."""
     ctrl = np.flatnonzero(fp.controlled)
     if len(ctrl) < 2:
         return float("inf")
@@ -68,11 +71,22 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
         return float("nan")
     hl, hw = fp.half_length[ctrl], fp.half_width[ctrl]
     tree = cKDTree(c)
+    # a pair farther apart than ``radius`` is farther than radius - the largest half diagonal: when
+    # a pair within it is closer than that, those pairs hold the minimum (dense traffic, cheap)
+    diag = float(np.hypot(hl, hw).max())
+    radius = 2 * diag + NEAR
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    if len(pairs):
+        a = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        b = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        best = float(_circle_to_rectangle(c, th, hl, hw, a, b).min())
+        if best < radius - diag - 1e-6:
+            return best
     _, near = tree.query(c, k=min(len(c), 5))
     a, b = np.repeat(np.arange(len(c)), near.shape[1]), near.ravel()
     a, b = a[a != b], b[a != b]
     best = float(_circle_to_rectangle(c, th, hl, hw, a, b).min())
-    reach = best + float(np.hypot(hl, hw).max()) + 1e-6
+    reach = best + diag + 1e-6
     pairs = tree.query_pairs(reach, output_type="ndarray")
     a = np.concatenate([pairs[:, 0], pairs[:, 1]])
     b = np.concatenate([pairs[:, 1], pairs[:, 0]])

@@ -2,6 +2,7 @@
 minimum, bit for bit)."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -72,4 +73,16 @@ def test_a_dense_scene_has_overlaps_to_compare():
                     rng.random(n) < 0.5)
     pairs = overlaps(fp, 30.0)
     assert len(pairs) > 5 and pairs == overlaps_per_pair(fp, 30.0)
+    assert min_circle_to_rectangle(fp) == min_all_pairs(fp)
+
+
+@pytest.mark.parametrize("spread", [30.0, 3000.0])
+def test_min_distance_near_and_far_apart(spread):
+    """Both searches of the smallest distance: pairs within a few metres (dense), and the nearest
+    centres where no pair is that close (sparse)."""
+    rng = np.random.default_rng(1)
+    n = 60
+    fp = Footprints([f"v{k}" for k in range(n)], rng.uniform(-spread, spread, (n, 2)),
+                    rng.uniform(-np.pi, np.pi, n), rng.uniform(1, 6, n), rng.uniform(0.5, 1.5, n),
+                    np.ones(n, dtype=bool))
     assert min_circle_to_rectangle(fp) == min_all_pairs(fp)
