@@ -94,7 +94,7 @@ class Supervisor:
     def after_replanning(self, vid: str, fell_back: bool) -> str | None:
         """Count a replanning; ``RECOVER`` or ``HAND_BACK`` when the vehicle has fallen back
         ``recovery_after`` times in a row (``HAND_BACK`` if it has recovered since its last plan)."""
-        h = self._health.setdefault(vid, _Health())
+        h = self._health.get(vid) or self._health.setdefault(vid, _Health())
         if not fell_back:
             h.falling, h.recovered = 0, False
             return None
@@ -109,7 +109,7 @@ class Supervisor:
 
     def off_road_too_long(self, vid: str, t: float, state: VehicleState, lane_id: str) -> bool:
         """Track whether the vehicle is off the road; True once it has been for ``offroad_after``."""
-        h = self._health.setdefault(vid, _Health())
+        h = self._health.get(vid) or self._health.setdefault(vid, _Health())
         if not self.is_off_road(state, lane_id):
             h.off_since = None
             return False
