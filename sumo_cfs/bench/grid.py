@@ -8,7 +8,8 @@ the first step or few, without a warm-up of departures; every third one has the 
 which ``controlled: {vtypes: [cav]}`` takes over when it departs. Planner and sim keys as in
 ``configs/traffic_highway.yaml`` (with the whole road open: ``lane_keeping`` needs lanes that
 continue, a grid's junctions turn). Each size runs in its own process (one co-simulation, one core),
-so that its peak memory (``ru_maxrss``) is its own: 250 + 500, 500 + 1000 for the growth, then
+so that its memory is its own (resident at the end of the measured steps, and the peak
+``ru_maxrss``): 250 + 500, 500 + 1000 for the growth, then
 1000 + 2000 for :data:`STEPS` measured steps after the vehicles are in.
 """
 
@@ -76,6 +77,16 @@ def scene(net: Path, demand: Path, steps: int) -> ScenarioConfig:
         "outputs": {"plans": False, "trajectories": "none"}})
 
 
+def _rss_mb() -> float:
+    """This process's resident memory now [MB] (Linux; NaN elsewhere): with SUMO's, which
+    ``ru_maxrss`` (the peak) hides behind the start's transient peak at small sizes."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+    return round(pages * resource.getpagesize() / 2**20, 1)
+
+
 def measure(controlled: int, background: int, steps: int) -> dict:
     """One size in this process: build, warm up, measure ``steps`` steps. The loop of
     :func:`sumo_cfs.sim.cosim.run`, without its outputs beyond the tables, so that the SUMO /
@@ -104,6 +115,7 @@ def measure(controlled: int, background: int, steps: int) -> dict:
                 sumo_s, plan_s, move_s = (loop.time_sumo - before[0], loop.time_planning - before[1],
                                           loop.time_move - before[2])
                 n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
+                rss = _rss_mb()
                 own = len(loop.collided_own)
         start = t1 - t0 - built
     bridge = wall - sumo_s - plan_s
@@ -116,7 +128,7 @@ def measure(controlled: int, background: int, steps: int) -> dict:
             "move_us_per_vehicle": round(1e6 * move_s / steps / max(n_ctrl, 1), 1),
             "planning_ms_per_vehicle": round(1e3 * plan_s / steps / max(n_ctrl, 1), 3),
             "collisions_own": own,
-            "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
+            "rss_mb": rss, "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
 
 
 def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> list[dict]:
@@ -125,7 +137,7 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
          f"{WARMUP} warm-up steps, then the measured ones; one process per size")
     echo(f"{'ctrl':>6}{'bg':>6}{'steps':>6}{'rtf':>8}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
          f"{'bridge':>8}{'plan ms/veh':>13}{'bridge us/veh':>15}{'of it moveToXY':>16}"
-         f"{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
+         f"{'rss MB':>8}{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
     out = []
     for i, (c, b) in enumerate(sizes):
         n = steps if i == len(sizes) - 1 else max(steps // 5, 1)
@@ -139,7 +151,7 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
         echo(f"{m['controlled']:>6}{m['background']:>6}{m['steps']:>6}{m['real_time_factor']:>7.3f}x"
              f"{m['ms_per_step']:>10.1f}{m['sumo_share']:>7.2f}{m['planning_share']:>7.2f}"
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
-             f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
+             f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
              f"{m['collisions_own']:>10d}")
     echo("far from real time: planning dominates (issue 11's batched rounds and solver are "
          "separate work); target: at least 1x")

@@ -121,5 +121,5 @@ def test_grid_case_builds_the_demand_and_measures_a_small_size(tmp_path):
     assert sum(v.get("type") == "cav" for v in vehicles) == 6
     m = grid.measure(6, 12, 2)
     assert m["controlled"] == 6 and m["background"] == 12 and m["steps"] == 2
-    assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"])
+    assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"]) and positive(m["rss_mb"])
     assert m["sumo_share"] + m["planning_share"] + m["bridge_share"] == pytest.approx(1, abs=0.01)

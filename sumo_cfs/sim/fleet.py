@@ -1,0 +1,158 @@
+"""The controlled vehicles' per-step work in the bridge, all vehicles in one pass where it can be:
+the planner rows, the tracking step and ``moveToXY``, the states as columns, the release at the
+route's end (a mixin of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`)."""
+
+from __future__ import annotations
+
+import operator
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..config import ScenarioConfig
+from ..planning.coordinator import RoundPlanner
+from ..planning.params import PlannerParams
+from ..results.writer import RunWriter
+from ..scenarios.routes import ControlledSpec
+from ..vehicle.model import VehicleState, bicycle_steps
+from ..vehicle.pursuit import PursuitController
+from ..vehicle.tracking import TrackingController, ideal_tracking
+from .control import Supervisor
+from .ends import EndWatch
+from .session import SumoSession
+
+GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
+END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
+
+
+class Fleet:
+    """Per-step work on the controlled vehicles (a mixin of the co-simulation loop)."""
+
+    cfg: ScenarioConfig
+    p: PlannerParams
+    t: float
+    sumo: SumoSession
+    w: RunWriter
+    coord: RoundPlanner
+    spec: dict[str, ControlledSpec]
+    states: dict[str, VehicleState]
+    commands: dict[str, tuple[float, float]]
+    controller: PursuitController | TrackingController
+    tracking: str
+    supervisor: Supervisor
+    taken_over: set[str]
+    arrived: list[str]
+    ends: EndWatch
+    _columns: tuple | None
+    total_cost: float
+    plan_ms: list[float]
+    round_ms: list[float]
+    fallbacks: int
+    time_move: float
+
+    if TYPE_CHECKING:  # provided by the loop's Supervision
+        def _hand_back(self, vid: str, why: str) -> list[tuple]: ...
+
+    def _planner_stats(self, t: float, results: dict) -> list[tuple]:
+        """The round's rows of planner.csv (and plans.csv), as columns; the run's totals."""
+        res = list(results.values())
+        if not res:
+            return []
+        ids = list(results)
+        secs = [r.planning_seconds for r in res]
+        self.round_ms.append(sum(secs) * 1e3)
+        ms = [q * 1e3 for q in secs]
+        self.plan_ms += ms
+        objective = [r.objective for r in res]
+        for q in objective:  # one at a time, as the totals always were
+            self.total_cost += q
+        fallback = [int(r.fallback) for r in res]
+        self.fallbacks += sum(fallback)
+        # those rejected are plan_rejected events
+        events = [(t, "fallback", vid, "", r.status) for vid, r in zip(ids, res, strict=True)
+                  if r.fallback and not r.status.startswith("rejected")]
+        planners = [self.coord.planners[vid] for vid in ids]
+        self.w.columns("planner", (
+            [t] * len(ids), ids, [r.status for r in res], fallback, [r.cfs_iterations for r in res],
+            [r.osqp_iterations for r in res], [round(q, 4) for q in ms],
+            [round(r.solver_seconds * 1e3, 4) for r in res], [r.active_constraints for r in res],
+            [len(r.neighbours) for r in res], [round(r.plan_change, 4) for r in res],
+            ["resolving" if pl.v_des != pl.v_des_original else "normal" for pl in planners],
+            [pl.v_des for pl in planners], objective))
+        if self.w.writes("plans"):
+            for vid, r in zip(ids, res, strict=True):
+                pts = r.plan.points
+                self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
+                                         pts[:, 0], pts[:, 1]))
+        return events
+
+    def _track(self, t: float, results: dict, hand_back: dict[str, str]) -> list[tuple]:
+        """Hand back those that go back to SUMO; move the others one ``T_r`` along their new
+        plans (ideal tracking, or the low-level controller on the bicycle model, all vehicles in
+        one pass under the default pursuit controller) and write their poses into SUMO."""
+        p, events = self.p, []
+        for vid in hand_back:
+            events += self._hand_back(vid, hand_back[vid])
+        ids = [vid for vid in results if vid not in hand_back]
+        res = [results[vid] for vid in ids]
+        sts = [self.states[vid] for vid in ids]
+        if self.tracking == "ideal":
+            nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta)
+                   for r, st in zip(res, sts, strict=True)]
+            self.commands.update((vid, ((n.v - st.v) / p.T_r, 0.0))
+                                 for vid, n, st in zip(ids, nxt, sts, strict=True))
+            self.states = dict(zip(ids, nxt, strict=True))
+            cols = tuple(np.array([(n.x, n.y, n.theta, n.v) for n in nxt], dtype=float)
+                         .reshape(-1, 4).T)
+        else:
+            x, y, th, v = np.array([(st.x, st.y, st.theta, st.v) for st in sts],
+                                   dtype=float).reshape(-1, 4).T
+            plans = [r.plan.points for r in res]
+            t0 = np.array([r.plan.t0 for r in res], dtype=float)
+            if isinstance(self.controller, PursuitController):
+                a, delta = self.controller.control_all(x, y, th, v, plans, t0, t, p.T_s)
+            else:
+                a, delta = np.array([self.controller.control(st, pl, q, t, p.T_s) for st, pl, q
+                                     in zip(sts, plans, t0.tolist(), strict=True)]).reshape(-1, 2).T
+            cols = bicycle_steps(x, y, th, v, a, delta, p.T_r, self.cfg.sim.wheelbase)
+            self.commands.update(zip(ids, zip(a.tolist(), delta.tolist(), strict=True), strict=True))
+            self.states = dict(zip(ids, map(VehicleState, *(c.tolist() for c in cols)), strict=True))
+        self._columns = (ids, list(self.states.values()), *cols)  # for _state_columns
+        t1 = time.perf_counter()
+        self.sumo.move_all(ids, *cols[:3])
+        self.time_move += time.perf_counter() - t1
+        return events
+
+    def _state_columns(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The controlled vehicles' ids and x, y, theta, v columns: those the tracking made while
+        the states are still the ones it made (the same objects), or else read from the states."""
+        ids, sts = list(self.states), list(self.states.values())
+        c = self._columns
+        if c is not None and c[0] == ids and all(map(operator.is_, c[1], sts)):
+            return ids, *c[2:]
+        cols = np.array([(st.x, st.y, st.theta, st.v) for st in sts], dtype=float).reshape(-1, 4).T
+        self._columns = (ids, sts, *cols)
+        return ids, *cols
+
+    def _release_finished(self) -> list[tuple]:
+        """Vehicles at their goal or near their route's end leave control: inserted ones are
+        removed, taken-over ones are handed back to SUMO, which drives them to their arrival."""
+        ids, x, y, _, _ = self._state_columns()
+        paths = [self.spec[vid].route.path for vid in ids]
+        done = self.ends.done(ids, x, y, paths,
+                              [END_MARGIN if q.extend else GOAL_TOLERANCE for q in paths])
+        events = []
+        for vid in done:
+            if vid in self.taken_over:
+                lane = self.sumo.release(vid, speed=self.states[vid].v)
+                self.taken_over.discard(vid)
+                events.append((self.t, "released", vid, "", f"lane={lane}"))
+            else:
+                self.sumo.remove(vid)
+                events.append((self.t, "arrived", vid, "", ""))
+            self.coord.remove(vid)
+            self.supervisor.forget(vid)
+            del self.states[vid]
+            self.arrived.append(vid)
+        return events
