@@ -107,6 +107,7 @@ def measure(controlled: int, background: int, steps: int) -> dict:
                 loop.start()
                 for k in range(WARMUP):
                     loop.step(k)
+                n0 = (len(loop.states), len(loop.background.ids))
                 t1 = time.perf_counter()
                 before = (loop.time_sumo, loop.time_planning, loop.time_move)
                 for k in range(WARMUP, WARMUP + steps):
@@ -116,10 +117,11 @@ def measure(controlled: int, background: int, steps: int) -> dict:
                                           loop.time_move - before[2])
                 n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
                 rss = _rss_mb()
-                own = len(loop.collided_own)
+                own, handed_back = len(loop.collided_own), len(loop.handed_back)
         start = t1 - t0 - built
     bridge = wall - sumo_s - plan_s
-    return {"controlled": n_ctrl, "background": n_bg, "steps": steps, "build_s": round(built, 2),
+    return {"controlled_at_start": n0[0], "background_at_start": n0[1], "controlled": n_ctrl,
+            "background": n_bg, "handed_back": handed_back, "steps": steps, "build_s": round(built, 2),
             "start_s": round(start, 2), "ms_per_step": round(1e3 * wall / steps, 1),
             "real_time_factor": round(steps * T_r / wall, 4),
             "sumo_share": round(sumo_s / wall, 3), "planning_share": round(plan_s / wall, 3),
@@ -135,7 +137,8 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
     """Every size in its own process, the largest measured over ``steps`` steps."""
     echo(f"5. large grid: netgenerate {' '.join(GRID)}, randomTrips demand departing at t = 0, "
          f"{WARMUP} warm-up steps, then the measured ones; one process per size")
-    echo(f"{'ctrl':>6}{'bg':>6}{'steps':>6}{'rtf':>8}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
+    echo("ctrl / bg: at the start of the measured steps (at the end); handed back to SUMO so far")
+    echo(f"{'ctrl':>12}{'bg':>12}{'back':>6}{'steps':>6}{'rtf':>8}{'ms/step':>10}{'sumo':>7}{'plan':>7}"
          f"{'bridge':>8}{'plan ms/veh':>13}{'bridge us/veh':>15}{'of it moveToXY':>16}"
          f"{'rss MB':>8}{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
     out = []
@@ -148,7 +151,9 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
             continue
         m = json.loads(res.stdout.strip().splitlines()[-1])
         out.append(m)
-        echo(f"{m['controlled']:>6}{m['background']:>6}{m['steps']:>6}{m['real_time_factor']:>7.3f}x"
+        ctrl = f"{m['controlled_at_start']} ({m['controlled']})"
+        bg = f"{m['background_at_start']} ({m['background']})"
+        echo(f"{ctrl:>12}{bg:>12}{m['handed_back']:>6}{m['steps']:>6}{m['real_time_factor']:>7.3f}x"
              f"{m['ms_per_step']:>10.1f}{m['sumo_share']:>7.2f}{m['planning_share']:>7.2f}"
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
              f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"

@@ -120,6 +120,7 @@ def test_grid_case_builds_the_demand_and_measures_a_small_size(tmp_path):
     assert len(vehicles) == 18 and {v.get("depart") for v in vehicles} == {"0"}
     assert sum(v.get("type") == "cav" for v in vehicles) == 6
     m = grid.measure(6, 12, 2)
-    assert m["controlled"] == 6 and m["background"] == 12 and m["steps"] == 2
+    assert (m["controlled_at_start"], m["background_at_start"], m["steps"]) == (6, 12, 2)
+    assert m["controlled"] + m["handed_back"] == 6 and m["background"] >= 12
     assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"]) and positive(m["rss_mb"])
     assert m["sumo_share"] + m["planning_share"] + m["bridge_share"] == pytest.approx(1, abs=0.01)
