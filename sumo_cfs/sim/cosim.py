@@ -38,9 +38,10 @@ from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
-from ..vehicle.model import VehicleState, bicycle_step
-from ..vehicle.tracking import ideal_tracking
+from ..vehicle.model import VehicleState
 from .control import Supervision, Supervisor, trip_ids
+from .ends import EndWatch
+from .fleet import Fleet
 from .junctions import JunctionReader, nearer
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
@@ -49,8 +50,6 @@ from .signals import SignalReader
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
-GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
-END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
 _NONE = np.zeros(0)
 EMPTY_TRAFFIC = Traffic([], _NONE, _NONE, _NONE, _NONE, [], _NONE, _NONE)
 
@@ -185,7 +184,7 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop(Supervision):
+class _Loop(Supervision, Fleet):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -234,6 +233,7 @@ class _Loop(Supervision):
         # round), and the rest (the bridge: reading states, perception, tracking, moveToXY,
         # recording) [s]
         self.time_sumo = self.time_planning = self.time_loop = 0.0
+        self.time_move = 0.0  # of the bridge's: in moveToXY, one call per vehicle [s]
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
         self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r)
@@ -243,6 +243,8 @@ class _Loop(Supervision):
         self.rejected = self.recoveries = 0
         self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
         self._last_pos: dict[str, tuple[float, float]] = {}
+        self.ends = EndWatch()
+        self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
 
     def _count_edges(self) -> frozenset[str]:
@@ -347,7 +349,7 @@ class _Loop(Supervision):
 
     def step(self, k: int) -> bool:
         """One T_r; returns False when no controlled vehicle is left."""
-        p, t = self.p, self.t
+        t = self.t
         if not self.states:
             if self.selector is None:
                 return False
@@ -390,42 +392,8 @@ class _Loop(Supervision):
             self.deadlocks += e.kind == "detected"
             self.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
-        stat_rows = []
-        self.round_ms.append(sum(r.planning_seconds for r in results.values()) * 1e3)
-        for vid, res in results.items():
-            self.total_cost += res.objective
-            self.plan_ms.append(res.planning_seconds * 1e3)
-            if res.fallback:
-                self.fallbacks += 1
-                if not res.status.startswith("rejected"):  # those are plan_rejected events
-                    events.append((t, "fallback", vid, "", res.status))
-            pl = self.coord.planners[vid]
-            state = "resolving" if pl.v_des != pl.v_des_original else "normal"
-            stat_rows.append((t, vid, res.status, int(res.fallback), res.cfs_iterations,
-                              res.osqp_iterations, round(res.planning_seconds * 1e3, 4),
-                              round(res.solver_seconds * 1e3, 4), res.active_constraints,
-                              len(res.neighbours), round(res.plan_change, 4), state, pl.v_des,
-                              res.objective))
-            if self.w.writes("plans"):
-                pts = res.plan.points
-                self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
-                                         pts[:, 0], pts[:, 1]))
-        self.w.rows("planner", stat_rows)
-        nxt = {}
-        for vid, res in results.items():
-            if vid in hand_back:
-                events += self._hand_back(vid, hand_back[vid])
-                continue
-            st = self.states[vid]
-            if self.tracking == "ideal":
-                nxt[vid] = ideal_tracking(res.plan.points, res.plan.t0, t + p.T_r, p.T_s, st.theta)
-                self.commands[vid] = ((nxt[vid].v - st.v) / p.T_r, 0.0)
-            else:
-                a, delta = self.controller.control(st, res.plan.points, res.plan.t0, t, p.T_s)
-                nxt[vid] = bicycle_step(st, a, delta, p.T_r, self.cfg.sim.wheelbase)
-                self.commands[vid] = (a, delta)
-            self.sumo.move(vid, nxt[vid].x, nxt[vid].y, nxt[vid].theta)
-        self.states = nxt
+        events += self._planner_stats(t, results)
+        events += self._track(t, results, hand_back)
         self.w.rows("events", events + self._advance())
         return True
 
@@ -473,27 +441,22 @@ class _Loop(Supervision):
                          bg.length[keep], bg.width[keep])
         self.background = bg
         self.seen_background.update(bg.ids)
-        ids = list(states)
-        sts = list(states.values())
-        x = np.array([st.x for st in sts], dtype=float)
-        y = np.array([st.y for st in sts], dtype=float)
-        for vid, st in zip(ids, sts, strict=True):
-            prev = self._last_pos.get(vid)
-            if prev is not None:
-                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(st.x - prev[0],
-                                                                                     st.y - prev[1])
-            self._last_pos[vid] = (st.x, st.y)
-        lanes = [self.sumo.lane_id(vid) for vid in ids]
-        speed = np.array([st.v for st in sts], dtype=float)
-        theta = np.array([st.theta for st in sts], dtype=float)
+        ids, x, y, theta, speed = self._state_columns()
+        prev = [self._last_pos.get(vid) for vid in ids]
+        xs, ys = x.tolist(), y.tolist()
+        for vid, q, xi, yi in zip(ids, prev, xs, ys, strict=True):
+            if q is not None:
+                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(xi - q[0],
+                                                                                     yi - q[1])
+        self._last_pos.update(zip(ids, zip(xs, ys, strict=True), strict=True))
+        lanes = self.sumo.lane_ids(ids)
         keep = self.cfg.outputs.trajectories
         if keep != "none" and ids:
             none = ("", "") if self.sumo_drives else (0.0, 0.0)
             commands = [self.commands.get(vid, none) for vid in ids]
-            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids),
-                                            [st.x for st in sts], [st.y for st in sts],
-                                            [st.v for st in sts], [st.theta for st in sts], lanes,
-                                            [c[0] for c in commands], [c[1] for c in commands]))
+            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids), x, y, speed,
+                                            theta, lanes, [c[0] for c in commands],
+                                            [c[1] for c in commands]))
         n_bg = len(bg.ids)
         if keep == "all" and n_bg:
             self.w.columns("trajectories", ([t] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
@@ -529,34 +492,10 @@ class _Loop(Supervision):
 
     def _perceived(self, t: float) -> list[Obstacle]:
         """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""
-        ego = np.array([st.position for st in self.states.values()]).reshape(-1, 2)
+        _, x, y, _, _ = self._state_columns()
+        ego = np.column_stack([x, y])
         return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
                         self.p.T_s, self.p.H)
-
-    def _release_finished(self) -> list[tuple]:
-        """Vehicles at their goal or near their route's end leave control: inserted ones are
-        removed, taken-over ones are handed back to SUMO, which drives them to their arrival."""
-        done = []
-        for vid, st in self.states.items():
-            route = self.spec[vid].route
-            s, _ = route.path.project(np.array([[st.x, st.y]]))
-            if (not route.path.extend and route.path.length - s[0] < GOAL_TOLERANCE) or \
-                    (route.path.extend and route.path.length - s[0] < END_MARGIN):
-                done.append(vid)
-        events = []
-        for vid in done:
-            if vid in self.taken_over:
-                lane = self.sumo.release(vid, speed=self.states[vid].v)
-                self.taken_over.discard(vid)
-                events.append((self.t, "released", vid, "", f"lane={lane}"))
-            else:
-                self.sumo.remove(vid)
-                events.append((self.t, "arrived", vid, "", ""))
-            self.coord.remove(vid)
-            self.supervisor.forget(vid)
-            del self.states[vid]
-            self.arrived.append(vid)
-        return events
 
     def _arrivals(self) -> int:
         """Inserted vehicles removed at their goal, plus taken-over ones with a trip in SUMO's

@@ -600,6 +600,12 @@ class SumoSession(VehicleControl):
         """States and sizes of every vehicle that is not controlled (SUMO's own traffic)."""
         return self.background().states()
 
+    def lane_ids(self, ids: Iterable[str]) -> list[str]:
+        """:meth:`lane_id` of each of ``ids``."""
+        res, gone = self._results, self._gone
+        return [r[_VAR_LANE_ID] if (r := res.get(vid)) is not None and vid not in gone
+                else self.lane_id(vid) for vid in ids]
+
     def lane_id(self, vid: str) -> str:
         """SUMO's lane of the vehicle (``''`` off-road), as of the last step."""
         self._check_open()
