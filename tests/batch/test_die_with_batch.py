@@ -66,9 +66,10 @@ def _running(proc: subprocess.Popen, out: Path, n: int) -> dict[int, str]:
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
 def test_killing_the_batch_ends_its_workers_and_resume_completes(tmp_path, sig):
-    # runs of about 1.5 s of simulation: an orphan would complete its run well within WAIT_S
+    # runs of a few seconds of wall time: in flight when the batch is killed, and an orphan would
+    # still complete its run well within WAIT_S
     sweep = write_sweep(tmp_path / "s.yaml", grid={"sim.seed": [0, 1, 2]},
-                        fixed={"sim.duration": 3.0})
+                        fixed={"sim.duration": 8.0})
     out = tmp_path.resolve() / "out"
     proc = _start(sweep, out, workers=2)
     try:
@@ -105,8 +106,9 @@ def test_killing_the_batch_ends_its_workers_and_resume_completes(tmp_path, sig):
 
 
 def test_a_second_batch_on_a_live_folder_is_refused(tmp_path):
-    # a run of about 15 s, ended by the SIGTERM at the end (it cannot end before the checks)
-    sweep = write_sweep(tmp_path / "s.yaml", grid={"sim.seed": [0]}, fixed={"sim.duration": 30.0})
+    # a run far longer than the checks, ended by the SIGTERM at the end (the planner got faster:
+    # a 30 s run once ended before the second batch started, and that one then found it complete)
+    sweep = write_sweep(tmp_path / "s.yaml", grid={"sim.seed": [0]}, fixed={"sim.duration": 600.0})
     out = tmp_path.resolve() / "out"
     proc = _start(sweep, out, workers=1)
     try:
