@@ -206,7 +206,9 @@ class SimConfig(_Strict):
     # x max(desired speed, lane limit), at most the vType's
     guard_speed_factor: _range(1, 100, open_lo=False) = 1.2
     guard_accel: _range(0, 100) = 8.0  # [m/s^2] the controller's 5 plus a tolerance
-    guard_heading_deg: _range(0, 180) = 30.0  # heading change per T_s [deg]
+    # heading change per T_s [deg]: 30 held vehicles still in tight junction turns (a netgenerate
+    # spider), where a car lagging its path plans back to it 36-73 deg off its heading
+    guard_heading_deg: _range(0, 180) = 90.0
     guard_road_margin: _range(0, 100, open_lo=False) = 0.5  # beyond the route's corridor [m]
     # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is
     # re-planned along its lane; after as many again a taken-over one is handed back to SUMO

@@ -60,7 +60,7 @@ class PursuitController:
         (each (H, 2), first point at ``plan_t0``) at time ``t``: one pass over all of them."""
         la, lim = self.lookahead, self.limits
         tau = (t - plan_t0 + la) / T_s
-        size = np.array([len(p) for p in plans])
+        size = np.array([len(p) for p in plans], dtype=int)  # int also with no vehicle left
         k = np.minimum(np.maximum(np.floor(tau), 0), size - 2).astype(int)
         pts = np.concatenate(plans) if len(plans) else np.zeros((0, 2))
         row = np.cumsum(size) - size + k  # p[k] of every plan in the stacked points

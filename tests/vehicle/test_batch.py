@@ -108,3 +108,12 @@ def test_one_bad_steering_angle_is_refused():
     ones = np.ones(3)
     with pytest.raises(ValueError, match="delta"):
         bicycle_steps(ones, ones, ones, ones, ones, np.array([0.1, math.pi / 2, 0.2]), T_R, L)
+
+
+def test_no_vehicle_left_to_track_gives_empty_columns():
+    """A step in which every controlled vehicle was handed back (a netgenerate spider run crashed
+    on the empty float index before this)."""
+    empty = np.zeros(0)
+    a, delta = PursuitController(wheelbase=2.7).control_all(empty, empty, empty, empty, [], empty,
+                                                            1.0, 0.1)
+    assert a.shape == delta.shape == (0,)
