@@ -104,6 +104,7 @@ def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra:
     _netconvert(nodes, edges, connections, extra)(Path(out))
     return Path(out)
 
+
 MOTORWAY_NODES = """<nodes>
     <node id="in" x="0" y="0"/>
     <node id="ramp_in" x="150" y="-60"/>

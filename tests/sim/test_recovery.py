@@ -5,7 +5,6 @@ replanning for 255 s. Here such a vehicle must recover or be handed back to SUMO
 ``2 * recovery_after`` replannings, and get a trip in tripinfo.xml."""
 
 import math
-import subprocess
 from pathlib import Path
 
 import pandas as pd
@@ -13,7 +12,7 @@ import yaml
 
 from sumo_cfs.config import load, resolve_files
 from sumo_cfs.results.writer import RunWriter
-from sumo_cfs.scenarios.networks import sumo_binary
+from sumo_cfs.scenarios import foreign
 from sumo_cfs.sim.control import trip_ids
 from sumo_cfs.sim.cosim import _Loop
 from sumo_cfs.sim.options import SumoOptions
@@ -50,13 +49,9 @@ PAST_THE_END = VehicleState(397.5, -8.0, math.pi, 0.0)
 
 
 def on_ramp(tmp_path: Path, sim: dict) -> Path:
-    for name, text in (("ramp.nod.xml", NODES), ("ramp.edg.xml", EDGES), ("ramp.con.xml", CONNECTIONS),
-                       ("ramp.rou.xml", DEMAND)):
-        (tmp_path / name).write_text(text)
-    subprocess.run([sumo_binary("netconvert"), "-n", "ramp.nod.xml", "-e", "ramp.edg.xml",
-                    "-x", "ramp.con.xml", "--offset.disable-normalization", "true",
-                    "--no-turnarounds", "true", "-o", "ramp.net.xml"],
-                   cwd=tmp_path, check=True, capture_output=True)
+    (tmp_path / "ramp.rou.xml").write_text(DEMAND)
+    foreign.netconvert(tmp_path / "ramp.net.xml", NODES, EDGES, CONNECTIONS,
+                       "--offset.disable-normalization", "true")
     cfg = {"network": "ramp.net.xml", "route_files": ["ramp.rou.xml"],
            "controlled": {"id_prefix": "av"}, "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 60.0, **sim}}
