@@ -59,17 +59,16 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import osqp
 import scipy.sparse as sp
 
-from ..interrupt import check_solver
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, fallback_plan, objective, straight_plan
 from .coordinator import RoundResult
 from .geometry import Array, directions_along, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
-from .qp import OSQP_SETTINGS, second_difference
+from .qp import second_difference
+from .solvers import SolverResult, make_solver
 from .reference import Route
 
 
@@ -178,10 +177,7 @@ class _Structure:
         self.l = np.full(self.m, -np.inf)
         self.u = np.full(self.m, np.inf)
         self.q = np.zeros(self.n)
-        self.solver = osqp.OSQP()
-        # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies
-        self.solver.setup(P.copy(), self.q.copy(), A.copy(), self.l.copy(), self.u.copy(),
-                          **OSQP_SETTINGS)
+        self.solver = make_solver(p.solver, P, A, self.q, self.l, self.u)
 
     def set_rows(self, rows: _Rows, x_c: Array, x_ref: Array, in_range: Array,
                  ext_active: Array) -> None:
@@ -203,15 +199,12 @@ class _Structure:
             self.values[self._sl_road] = normal.ravel()
             self.l[self.row_road :], self.u[self.row_road :] = lo.ravel(), hi.ravel()
 
-    def solve(self, warm_z: Array, warm_y: Array | None) -> tuple[object, float]:
-        """OSQP's result and the wall time of update + solve [s]."""
+    def solve(self, warm_z: Array, warm_y: Array | None) -> tuple[SolverResult, float]:
+        """The solver's result and the wall time of update + solve [s]."""
         Ax = np.empty_like(self.values)
         Ax[self.perm] = self.values
         t = time.perf_counter()
-        self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
-        self.solver.warm_start(x=warm_z, y=np.zeros(self.m) if warm_y is None else warm_y)
-        res = self.solver.solve(raise_error=False)
-        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
+        res = self.solver.solve(self.q, self.l, self.u, Ax, warm_z, warm_y)
         return res, time.perf_counter() - t
 
 
@@ -304,11 +297,11 @@ class CentralizedCoordinator:
             warm_z = np.concatenate([(x_k - origin).reshape(N, 2 * H), x_k[:, 0] - x_c],
                                     axis=1).ravel()
             res, secs = qp.solve(warm_z, warm_y)
-            if retry and res.info.status != "solved" and "infeasible" not in res.info.status:
-                osqp_iters += int(res.info.iter)
+            if retry and res.status != "solved" and "infeasible" not in res.status:
+                osqp_iters += res.iterations
                 solver_s += secs
                 res, secs = qp.solve(warm_z, None)
-            osqp_iters += int(res.info.iter)
+            osqp_iters += res.iterations
             solver_s += secs
             return res, rows
 
@@ -318,19 +311,19 @@ class CentralizedCoordinator:
         for it in range(1, self.max_iter + 1):
             cfs_iters = it
             res, rows = solve_at(x_k, y_k, retry=True)
-            status = res.info.status
+            status = res.status
             if status != "solved" and solved is None and not restarted:
                 # the convex feasible set around the shifted plans is empty: linearize once more
                 # around every vehicle standing still where it is
                 restarted = True
                 x_k = np.repeat(x_c[:, None], H, axis=1)
                 res, rows = solve_at(x_k, None, retry=False)
-                status = res.info.status
+                status = res.status
             if status != "solved":
                 break  # a failure after a solved iterate keeps that (feasible) iterate
-            z = np.asarray(res.x).reshape(N, qp.nb)
+            z = res.x.reshape(N, qp.nb)
             x_new = z[:, : 2 * H].reshape(N, H, 2) + origin
-            solved = (z[:, 2 * H :].copy(), np.asarray(res.y).copy(), rows)
+            solved = (z[:, 2 * H :].copy(), res.y.copy(), rows)
             moved = float(np.max(np.abs(x_new - x_k)))
             x_k, y_k = x_new, solved[1]
             if moved < self.tol:

@@ -63,6 +63,7 @@ class PlannerParams:
     a_emergency       the fallback's largest deceleration [m/s^2]
     accel_start       also bound the first step against the measured velocity (a virtual point
                       ``x^0 = x^c - v T_s u_theta`` behind the start)
+    solver            the QP solver, ``osqp`` or ``daqp`` (:mod:`~sumo_cfs.planning.solvers`)
     """
 
     H: int = 20
@@ -96,6 +97,7 @@ class PlannerParams:
     restore_decel: float = 0.0
     fallback_keep_clear: bool = False
     a_emergency: float = 8.0
+    solver: Literal["osqp", "daqp"] = "osqp"
 
     def __post_init__(self) -> None:
         checks = {
@@ -123,6 +125,7 @@ class PlannerParams:
             "accel_weight": self.accel_weight > 0,
             "restore_decel": self.restore_decel >= 0,
             "a_emergency": self.a_emergency > 0,
+            "solver": self.solver in ("osqp", "daqp"),
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:

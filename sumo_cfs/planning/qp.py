@@ -25,7 +25,7 @@ in metres (the second difference itself, not divided by ``T_s^2``), so their coe
 
 The sparsity pattern is fixed by H and the neighbour capacity; unused neighbour slots keep a
 placeholder coefficient and infinite bounds. Each replanning only updates ``q``, ``l``, ``u`` and
-``Ax``.
+``Ax``, solved by the ``planner.solver`` of :mod:`~sumo_cfs.planning.solvers` (OSQP or DAQP).
 """
 
 from __future__ import annotations
@@ -34,29 +34,10 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import osqp
 import scipy.sparse as sp
 
-from ..interrupt import check_solver
 from .geometry import Array
-
-# OSQP settings, chosen deliberately:
-# - eps 1e-4 with polishing: polishing recovers the exact active-set solution, so the linearised
-#   collision rows hold to ~1e-9 m instead of OSQP's ~1e-3 residual, for ~20 us per solve, cheaper
-#   than tightening eps further;
-# - check_termination 5: the default 25 rounds iteration counts up to multiples of 25, wasting
-#   iterations on these small warm-started problems;
-# - max_iter 4000 (the default) bounds a bad solve; any status but "solved" triggers the fallback.
-OSQP_SETTINGS = dict(
-    eps_abs=1e-4,
-    eps_rel=1e-4,
-    polishing=True,
-    check_termination=5,
-    max_iter=4000,
-    warm_starting=True,
-    verbose=False,
-)
-
+from .solvers import make_solver
 
 def second_difference(H: int) -> sp.csc_matrix:
     """``A``: (2(H-2), 2H) raw second differences of a stacked 2-D trajectory."""
@@ -66,7 +47,7 @@ def second_difference(H: int) -> sp.csc_matrix:
 
 @dataclass(frozen=True)
 class QPSolution:
-    """What one OSQP call returned, in the QP's local frame."""
+    """What one solve returned, in the QP's local frame."""
 
     status: str
     x: Array  # (H, 2) plan, local frame
@@ -80,7 +61,7 @@ class VehicleQP:
     """One vehicle's QP: fixed structure, numbers updated each replanning."""
 
     def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool,
-                 stop: bool = False, accel: AccelRows | None = None):
+                 stop: bool = False, accel: AccelRows | None = None, solver: str = "osqp"):
         self.H, self.capacity, self.road, self.stop = H, capacity, road, stop
         self.accel = accel
         nx = 2 * H
@@ -137,10 +118,8 @@ class VehicleQP:
         self.u = np.full(self.m, np.inf)
         self.l[:2] = self.u[:2] = 0.0  # x^1 - s = x^c = 0 in the local frame
         self.q = np.zeros(nx + 2 + na)
-        self.solver = osqp.OSQP()
-        # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies.
-        self.solver.setup(self.P.copy(), self.q.copy(), self._A.copy(), self.l.copy(),
-                          self.u.copy(), **OSQP_SETTINGS)
+        # ``planner.solver`` (solvers.py)
+        self.solver = make_solver(solver, self.P, self._A, self.q, self.l, self.u)
         n_col = capacity * H * 2
         self._col_slice = slice(4, 4 + n_col)
         self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
@@ -199,21 +178,15 @@ class VehicleQP:
         warm_z = np.concatenate([warm_x.ravel(), warm_x[0], np.zeros(len(self._acc_centres))])
         # s = x^1 - x^c, x^c = 0
         t = time.perf_counter()
-        self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
-        if warm_y is None:
-            self.solver.warm_start(x=warm_z, y=np.zeros(self.m))
-        else:
-            self.solver.warm_start(x=warm_z, y=warm_y)
-        res = self.solver.solve(raise_error=False)
+        res = self.solver.solve(self.q, self.l, self.u, Ax, warm_z, warm_y)
         elapsed = time.perf_counter() - t
-        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
-        z = np.asarray(res.x)
+        z = res.x
         return QPSolution(
-            status=res.info.status,
+            status=res.status,
             x=z[: 2 * H].reshape(H, 2),
             s=z[2 * H : 2 * H + 2],
-            y=np.asarray(res.y),
-            iterations=int(res.info.iter),
+            y=res.y,
+            iterations=res.iterations,
             solve_seconds=elapsed,
         )
 

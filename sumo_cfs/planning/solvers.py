@@ -1,0 +1,161 @@
+"""The QP solvers behind ``planner.solver``: one interface, set up once, numbers updated per solve.
+
+Both planners' QPs have the form ``min 1/2 z' P z + q' z  s.t.  l <= A z <= u`` with a sparsity
+structure fixed at set-up (``P`` upper triangular CSC, ``A`` CSC); each solve gives new ``q``,
+``l``, ``u`` and the values ``Ax`` of ``A`` in its CSC data order, a warm start and returns the
+solution, the duals and the status. Rows with ``l == u`` are equalities, infinite bounds mean no
+bound. The slacks of the QPs (the start slack ``s``, the acceleration rows' ``e``) are ordinary
+variables of ``z`` with their own weights in ``P``, so every solver sees the identical problem.
+
+- ``osqp`` (ADMM, sparse): warm-started from the previous primal and duals; polishing recovers the
+  exact active-set solution, except where it fails (nearly parallel rows, as the centralized
+  planner's pair rows), which then hold only to OSQP's tolerance (~1e-4 to 1e-3 m).
+- ``daqp`` (dual active-set, dense; Arnstrom, Bemporad, Axehill 2022): exact to its primal
+  tolerance (1e-6 m) on every solve, warm-started from the previous active set (the rows whose
+  warm duals are nonzero). Dense ``P`` and ``A``: right for the distributed planner's QP (about
+  44 variables and 60-200 rows), slow for the centralized one's (all vehicles' pairs).
+
+Duals follow OSQP's sign convention for both (negative: the lower bound is active, positive: the
+upper), so the planners shift and reuse them the same way. A SIGINT during an OSQP solve is caught
+by OSQP's own handler and raised again by :func:`~sumo_cfs.interrupt.check_solver`; DAQP installs
+no handler, so Python's runs as soon as its solve returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+import daqp
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from ..interrupt import check_solver
+from .geometry import Array
+
+SolverName = Literal["osqp", "daqp"]
+SOLVERS: tuple[str, ...] = ("osqp", "daqp")
+
+# OSQP settings, chosen deliberately:
+# - eps 1e-4 with polishing: polishing recovers the exact active-set solution, so the linearised
+#   collision rows hold to ~1e-9 m instead of OSQP's ~1e-3 residual, for ~20 us per solve, cheaper
+#   than tightening eps further;
+# - check_termination 5: the default 25 rounds iteration counts up to multiples of 25, wasting
+#   iterations on these small warm-started problems;
+# - max_iter 4000 (the default) bounds a bad solve; any status but "solved" triggers the fallback.
+OSQP_SETTINGS = dict(
+    eps_abs=1e-4,
+    eps_rel=1e-4,
+    polishing=True,
+    check_termination=5,
+    max_iter=4000,
+    warm_starting=True,
+    verbose=False,
+)
+
+# DAQP: its defaults (primal tolerance 1e-6, exact active-set steps) except the iteration limit,
+# 1000 instead of 10000: a warm-started solve here takes 0-30 active-set changes, a cold one of
+# the distributed QP at most ~2 per row, and a limit keeps a cycling solve bounded like OSQP's.
+DAQP_SETTINGS = dict(iter_limit=1000)
+
+# DAQP's constraint flags (its include/constants.h): active, active at the lower bound, immutable
+_ACTIVE, _LOWER, _EQUALITY = 1, 2, 5
+_DAQP_STATUS = {1: "solved", 2: "solved", -1: "primal infeasible", -2: "cycling",
+                -3: "dual infeasible", -4: "maximum iterations reached", -5: "non convex",
+                -6: "overdetermined initial active set", -7: "time limit reached"}
+
+
+@dataclass(frozen=True)
+class SolverResult:
+    """One solve: status (``solved`` on success), primal ``x`` (n,), duals ``y`` (m,), iterations."""
+
+    status: str
+    x: Array
+    y: Array
+    iterations: int
+
+
+class QPSolver(Protocol):
+    """A QP of fixed structure; :meth:`solve` takes this solve's numbers."""
+
+    def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
+              warm_y: Array | None) -> SolverResult: ...
+
+
+def make_solver(name: str, P: sp.csc_matrix, A: sp.csc_matrix, q: Array, l: Array,
+                u: Array) -> QPSolver:
+    """The solver ``name`` set up for objective ``P`` (upper triangle, CSC) and rows of ``A``'s
+    sparsity (CSC), with initial numbers ``q``, ``l``, ``u`` (each solve gives its own; OSQP
+    picks its per-row step sizes from the first bounds)."""
+    if name == "osqp":
+        return OsqpSolver(P, A, q, l, u)
+    if name == "daqp":
+        return DaqpSolver(P, A)
+    raise ValueError(f"unknown solver {name!r} (one of {', '.join(SOLVERS)})")
+
+
+class OsqpSolver:
+    """OSQP on the sparse structure, warm-started from the previous primal and duals."""
+
+    def __init__(self, P: sp.csc_matrix, A: sp.csc_matrix, q: Array, l: Array, u: Array) -> None:
+        self.m = A.shape[0]
+        self._osqp = osqp.OSQP()
+        # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies
+        self._osqp.setup(P.copy(), q.copy(), A.copy(), l.copy(), u.copy(), **OSQP_SETTINGS)
+
+    def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
+              warm_y: Array | None) -> SolverResult:
+        self._osqp.update(q=q, l=l, u=u, Ax=Ax)
+        self._osqp.warm_start(x=warm_x, y=np.zeros(self.m) if warm_y is None else warm_y)
+        res = self._osqp.solve(raise_error=False)
+        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
+        return SolverResult(res.info.status, np.asarray(res.x), np.asarray(res.y),
+                            int(res.info.iter))
+
+
+class DaqpSolver:
+    """DAQP on the problem in the variables ``w = R z`` (``P = R'R``): objective ``1/2 w'w +
+    (R^-T q)' w``, rows ``A R^-1 w``. DAQP works on that form anyway; handing it an identity
+    Hessian lets it skip its own dense triangular product per update (~100 us at 182 x 42, against
+    ~10 us for the sparse ``A`` times ``R^-1`` here). Warm-started from the warm duals' active
+    set."""
+
+    def __init__(self, P: sp.csc_matrix, A: sp.csc_matrix) -> None:
+        Pu = sp.triu(P).toarray()
+        H = Pu + Pu.T - np.diag(np.diag(Pu))
+        self._Rinv = np.linalg.inv(np.linalg.cholesky(H).T)  # upper triangular, P = R'R
+        self._A = sp.csc_matrix((A.data.copy(), A.indices.copy(), A.indptr.copy()), shape=A.shape)
+        self.m, n = A.shape
+        self._model = daqp.Model()
+        self._model.settings = DAQP_SETTINGS
+        self._identity: Array | None = np.eye(n)  # the Hessian, until set up
+
+    def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
+              warm_y: Array | None) -> SolverResult:
+        self._A.data[:] = Ax
+        M = np.ascontiguousarray(self._A @ self._Rinv)
+        f = self._Rinv.T @ q
+        equality = l == u
+        cold = np.where(equality, _EQUALITY, 0).astype(np.int32)
+        sense = cold
+        if warm_y is not None:
+            sense = cold.copy()
+            sense[(warm_y > 0) & np.isfinite(u) & ~equality] = _ACTIVE
+            sense[(warm_y < 0) & np.isfinite(l) & ~equality] = _ACTIVE | _LOWER
+        w, iters, flag, lam = self._run(f, M, l, u, sense)
+        if flag == -6 and warm_y is not None:  # the warm active set is overdetermined: cold
+            w, more, flag, lam = self._run(f, M, l, u, cold)
+            iters += more
+        status = _DAQP_STATUS.get(flag, f"daqp exit flag {flag}")
+        return SolverResult(status, self._Rinv @ w, lam, iters)
+
+    def _run(self, f: Array, M: Array, l: Array, u: Array,
+             sense: Array) -> tuple[Array, int, int, Array]:
+        if self._identity is not None:
+            self._model.setup(self._identity, f, M, u, l, sense)
+            self._identity = None
+        else:
+            self._model.update(f=f, A=M, bupper=u, blower=l, sense=sense)
+        w, _, flag, info = self._model.solve()
+        return np.asarray(w), int(info["iterations"]), int(flag), np.asarray(info["lam"])
