@@ -21,11 +21,14 @@ def bench() -> None:
 @bench.command("planner")
 @click.option("--repeats", default=3, show_default=True, type=click.IntRange(1, 100),
               help="Runs of each case, pooled.")
-def bench_planner(repeats: int) -> None:
-    """Per-vehicle replanning time of CFS-DMPC without SUMO."""
+@click.option("--solver", "solvers", multiple=True, type=click.Choice(["osqp", "daqp"]),
+              help="QP solver to measure (repeatable)  [default: osqp and daqp, side by side].")
+@click.option("--quick", is_flag=True, help="One case of each kind (tests and smoke runs).")
+def bench_planner(repeats: int, solvers: tuple[str, ...], quick: bool) -> None:
+    """Per-vehicle replanning time of CFS-DMPC (and MCCFS) without SUMO, per QP solver."""
     from .bench.planner import main as run
 
-    run(repeats)
+    run(repeats, tuple(dict.fromkeys(solvers)) or ("osqp", "daqp"), quick)
 
 
 @bench.command("sim")

@@ -1,12 +1,13 @@
 """SIGINT and SIGTERM stop a real run every time: during OSQP's solves (whose own SIGINT handler
-would swallow the signal), in SUMO, anywhere; nothing is left, an earlier result stays as it was.
+would swallow the signal), during DAQP's (which has none), in SUMO, anywhere; nothing is left, an
+earlier result stays as it was.
 
-50 signals go to in-process runs (no start-up cost per signal; half of them with the centralized
-planner, whose QPs are larger) and 8 to ``sumo_cfs run`` processes (exit status, the
-one line on stderr). Each is sent at a random moment 0.02-0.6 s into the run's stepping loop; about
-one SIGINT in six lands inside an OSQP solve (some after OSQP's last check of its flag, where the
-status still says ``solved``), so a swallowed one would fail the test almost surely; the flag
-itself is tested deterministically in ``tests/test_interrupt.py``.
+50 signals go to in-process runs on OSQP and 16 on DAQP (no start-up cost per signal; half of
+them with the centralized planner, whose QPs are larger) and 8 to ``sumo_cfs run`` processes (exit
+status, the one line on stderr). Each is sent at a random moment 0.02-0.6 s into the run's stepping
+loop; about one SIGINT in six lands inside an OSQP solve (some after OSQP's last check of its flag,
+where the status still says ``solved``), so a swallowed one would fail the test almost surely; the
+flag itself is tested deterministically in ``tests/test_interrupt.py``.
 """
 
 import os
@@ -44,11 +45,13 @@ def earlier_result(tmp_path: Path) -> tuple[Path, dict[str, bytes]]:
     return out, snapshot(out)
 
 
-def test_fifty_signals_in_process_stop_every_run_and_leave_nothing(tmp_path):
+@pytest.mark.parametrize("solver, signals", [("osqp", 50), ("daqp", 16)])
+def test_signals_in_process_stop_every_run_and_leave_nothing(tmp_path, solver, signals):
     out, before = earlier_result(tmp_path)
-    configs = [load(MERGE, {**LONG, "planner.kind": kind}) for kind in ("cfs-dmpc", "mccfs")]
+    configs = [load(MERGE, {**LONG, "planner.kind": kind, "planner.solver": solver})
+               for kind in ("cfs-dmpc", "mccfs")]
     rng = random.Random(12)
-    for i in range(50):
+    for i in range(signals):
         sig = SIGNALS[i % 2]
         cfg, net = configs[(i // 2) % 2]
         delay = rng.uniform(0.02, 0.6)

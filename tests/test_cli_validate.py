@@ -36,6 +36,7 @@ def write(path: Path, cfg: dict) -> Path:
 @pytest.mark.parametrize("sets, expected", [
     (["planner.r=.inf"], "planner.r: Input should be a finite number"),
     (["planner.r=1e6"], "planner.r: Input should be less than or equal to 20"),
+    (["planner.solver=cvxopt"], "planner.solver: Input should be 'osqp' or 'daqp'"),
     (["planner.T_s=1e9"], "planner.T_s:"),
     (["vehicles.0.v_des=.inf"], "vehicles[0].v_des:"),
     (["sim.wheelbase=1e-9"], "sim.wheelbase:"),

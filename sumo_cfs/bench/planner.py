@@ -8,7 +8,11 @@ replanning round: the sum of the vehicles' planning times in that round. MCCFS (
 groups, the same cases) plans all vehicles in one QP and gives each vehicle the round's time
 divided by N, so its round time is the joint computation's wall time; the distributed figure is
 what one processor running every vehicle's planner in turn would take. A last table sets the two
-round times side by side. It prints the tables, then one line of JSON.
+round times side by side. Every case runs once per solver (``planner.solver``, default both
+``osqp`` and ``daqp``), and a last table sets the solvers side by side: replanning and solve time,
+their ratio, fallbacks and the worst violation of a linearised collision row at the returned plans
+(``-min clearance``: OSQP's inexact solves leave up to ~1e-3 m, an exact solve ~1e-9). It prints
+the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -22,28 +26,38 @@ from ..planning.geometry import rectangles_overlap
 from ..planning.rollout import Rollout, rollout
 from . import cases
 
-Make = Callable[[], cases.Case]
+Make = Callable[..., cases.Case]  # keyword arguments: planner parameters (the solver)
 
 
 def _platoon(centralized: bool) -> list[tuple[str, Make]]:
-    return [(f"N{n}", lambda n=n: cases.platoon(n, centralized=centralized)) for n in (2, 3, 4, 5)]
+    return [(f"N{n}", lambda n=n, **kw: cases.platoon(n, centralized=centralized, **kw))
+            for n in (2, 3, 4, 5)]
 
 
 def _interacting(centralized: bool) -> list[tuple[str, Make]]:
     c = centralized
     return [
-        ("crossing_N2", lambda: cases.crossing(centralized=c)),
-        ("merge_N4", lambda: cases.merge(centralized=c)),
-        *[(f"circle_N{n}", lambda n=n: cases.circle_swap(n, centralized=c)) for n in (8, 10, 20)],
+        ("crossing_N2", lambda **kw: cases.crossing(centralized=c, **kw)),
+        ("merge_N4", lambda **kw: cases.merge(centralized=c, **kw)),
+        *[(f"circle_N{n}", lambda n=n, **kw: cases.circle_swap(n, centralized=c, **kw))
+          for n in (8, 10, 20)],
     ]
 
 
 CASES: dict[str, list[tuple[str, Make]]] = {
     "platoon": _platoon(False),
+    "platoon_large": [(f"N{n}", lambda n=n, **kw: cases.platoon(n, **kw)) for n in (10, 20, 50)],
     "interacting": _interacting(False),
-    "scaling": [(f"N{n}", lambda n=n: cases.traffic(n)) for n in (10, 20, 50, 100)],
+    "scaling": [(f"N{n}", lambda n=n, **kw: cases.traffic(n, **kw)) for n in (10, 20, 50, 100)],
     "mccfs_platoon": _platoon(True),
     "mccfs_interacting": _interacting(True),
+}
+# ``--quick``: one case of each kind, for smoke runs and tests
+QUICK: dict[str, list[tuple[str, Make]]] = {
+    "platoon": [CASES["platoon"][3]],
+    "interacting": [CASES["interacting"][0]],
+    "mccfs_platoon": [CASES["mccfs_platoon"][3]],
+    "mccfs_interacting": [CASES["mccfs_interacting"][0]],
 }
 # distributed group -> the centralized group of the same cases
 COMPARED = {"platoon": "mccfs_platoon", "interacting": "mccfs_interacting"}
@@ -64,11 +78,12 @@ def overlap_count(run: Rollout, l: float, w: float) -> int:
     return n
 
 
-def measure(make: Make, repeats: int) -> dict[str, float]:
-    """Run a case ``repeats`` times from scratch and pool its timings."""
+def measure(make: Make, repeats: int, solver: str = "osqp") -> dict[str, float]:
+    """Run a case ``repeats`` times from scratch with ``solver`` and pool its timings."""
     plan_s, solver_s, iters, cfs, totals, not_solved, infeasible, overlaps = [], [], [], [], [], 0, 0, 0
+    violation = 0.0
     for _ in range(repeats):
-        case = make()
+        case = make(solver=solver)
         run = rollout(case.coordinator, case.states, case.steps, tracking=case.tracking)
         overlaps += overlap_count(run, case.coordinator.p.l, case.coordinator.p.w)
         for rnd in run.rounds:
@@ -80,6 +95,7 @@ def measure(make: Make, repeats: int) -> dict[str, float]:
                 cfs.append(res.cfs_iterations)
                 not_solved += res.fallback
                 infeasible += res.fallback and "infeasible" in res.status
+                violation = max(violation, -min(res.clearance.values(), default=0.0))
     ms = 1e3 * np.asarray(plan_s)
     return {
         "median_ms": round(float(np.median(ms)), 4),
@@ -93,7 +109,8 @@ def measure(make: Make, repeats: int) -> dict[str, float]:
         "total_mean_ms": round(float(np.mean(totals)) * 1e3, 4),
         "total_max_ms": round(float(np.max(totals)) * 1e3, 4),
         "not_solved": int(not_solved),
-        "infeasible": int(infeasible),  # of not_solved: certified (primal) infeasible by OSQP
+        "infeasible": int(infeasible),  # of not_solved: certified (primal) infeasible
+        "row_violation_max_m": float(f"{violation:.3g}"),  # worst linearised collision row [m]
         "overlaps": int(overlaps),
         "replannings": len(plan_s),
     }
@@ -104,6 +121,8 @@ def compare(out: dict[str, dict[str, dict]]) -> dict[str, dict[str, dict]]:
     (how many times longer MCCFS takes for a round)."""
     res: dict[str, dict[str, dict]] = {}
     for dist, cent in COMPARED.items():
+        if dist not in out or cent not in out:
+            continue
         res[dist] = {}
         for key, d in out[dist].items():
             c = out[cent][key]
@@ -118,25 +137,7 @@ def compare(out: dict[str, dict[str, dict]]) -> dict[str, dict[str, dict]]:
     return res
 
 
-def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict[str, dict]]:
-    """Measure every case; print the tables as it goes and return the JSON-able results."""
-    out: dict[str, dict[str, dict]] = {}
-    echo(f"{'case':<30}{'median':>9}{'p95':>9}{'max':>9}{'osqp':>9}{'ratio':>7}{'iters':>7}"
-         f"{'cfs':>5}{'round':>10}{'failed':>8}{'infeas':>8}{'overlap':>8}")
-    echo(f"{'':<30}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'':>5}{'ms':>10}")
-    for group, entries in CASES.items():
-        out[group] = {}
-        for key, make in entries:
-            m = measure(make, repeats)
-            out[group][key] = m
-            ratio = m["median_ms"] / m["solver_median_ms"]
-            echo(f"{group + ' ' + key:<30}{m['median_ms']:>9.3f}{m['p95_ms']:>9.3f}"
-                 f"{m['max_ms']:>9.3f}{m['solver_median_ms']:>9.3f}{ratio:>7.2f}"
-                 f"{m['iterations_median']:>7.0f}{m['cfs_iterations_median']:>5.0f}"
-                 f"{m['total_median_ms']:>10.3f}{m['not_solved']:>8d}{m['infeasible']:>8d}"
-                 f"{m['overlaps']:>8d}")
-    cmp = compare(out)
-    echo("")
+def _print_compare(cmp: dict[str, dict[str, dict]], echo: Callable[[str], None]) -> None:
     echo("round time (all vehicles): distributed CFS-DMPC vs centralized MCCFS, same run")
     echo(f"{'':<30}{'--------------- median ---------------':>38}"
          f"{'---------------- mean ----------------':>40}")
@@ -148,9 +149,62 @@ def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict
                  f"{c['centralized_median_ms']:>12.3f}{c['ratio_median']:>14.2f}"
                  f"{c['distributed_mean_ms']:>14.3f}{c['centralized_mean_ms']:>12.3f}"
                  f"{c['ratio_mean']:>14.2f}")
-    out["centralized_vs_distributed"] = cmp
+
+
+def _print_solvers(by: dict[str, dict[str, dict]], solvers: tuple[str, ...],
+                   echo: Callable[[str], None]) -> None:
+    """Per case, each solver's median replanning and solve time, their ratio, fallbacks and worst
+    row violation, and the first solver's replanning time over each other's (the speed-up)."""
+    echo("solvers side by side, same run: median replanning ms / solve ms / ratio / fallbacks / "
+         "worst row violation m" + (f"; speed-up = {solvers[0]} / other" if len(solvers) > 1
+                                     else ""))
+    head = "".join(f"{name + ' plan':>11}{'solve':>8}{'ratio':>7}{'fail':>6}{'viol':>10}"
+                   for name in solvers)
+    echo(f"{'case':<30}{head}" + "".join(f"{'x ' + n:>10}" for n in solvers[1:]))
+    first = by[solvers[0]]
+    for group, entries in first.items():
+        for key in entries:
+            ms = [by[name][group][key] for name in solvers]
+            cols = "".join(f"{m['median_ms']:>11.3f}{m['solver_median_ms']:>8.3f}"
+                           f"{m['median_ms'] / m['solver_median_ms']:>7.2f}{m['not_solved']:>6d}"
+                           f"{m['row_violation_max_m']:>10.1e}" for m in ms)
+            speed = "".join(f"{ms[0]['median_ms'] / m['median_ms']:>10.2f}" for m in ms[1:])
+            echo(f"{group + ' ' + key:<30}{cols}{speed}")
+
+
+def run(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bool = False,
+        echo: Callable[[str], None] = print) -> dict[str, dict]:
+    """Measure every case with every solver; print the tables as it goes and return the
+    JSON-able results: per solver its groups (and ``centralized_vs_distributed``)."""
+    out: dict[str, dict] = {}
+    groups = QUICK if quick else CASES
+    echo(f"{'case':<30}{'solver':>7}{'median':>9}{'p95':>9}{'max':>9}{'solve':>9}{'ratio':>7}"
+         f"{'iters':>7}{'cfs':>5}{'round':>10}{'failed':>8}{'infeas':>8}{'overlap':>8}")
+    echo(f"{'':<30}{'':>7}{'ms':>9}{'ms':>9}{'ms':>9}{'ms':>9}{'':>7}{'':>7}{'':>5}{'ms':>10}")
+    by: dict[str, dict[str, dict]] = {name: {} for name in solvers}
+    for group, entries in groups.items():
+        for name in solvers:
+            by[name][group] = {}
+        for key, make in entries:
+            for name in solvers:
+                m = measure(make, repeats, name)
+                by[name][group][key] = m
+                ratio = m["median_ms"] / m["solver_median_ms"]
+                echo(f"{group + ' ' + key:<30}{name:>7}{m['median_ms']:>9.3f}{m['p95_ms']:>9.3f}"
+                     f"{m['max_ms']:>9.3f}{m['solver_median_ms']:>9.3f}{ratio:>7.2f}"
+                     f"{m['iterations_median']:>7.0f}{m['cfs_iterations_median']:>5.0f}"
+                     f"{m['total_median_ms']:>10.3f}{m['not_solved']:>8d}{m['infeasible']:>8d}"
+                     f"{m['overlaps']:>8d}")
+    for name in solvers:
+        cmp = compare(by[name])
+        echo("")
+        echo(f"solver {name}:")
+        _print_compare(cmp, echo)
+        out[name] = {**by[name], "centralized_vs_distributed": cmp}
+    echo("")
+    _print_solvers(by, solvers, echo)
     return out
 
 
-def main(repeats: int = 3) -> None:
-    print(json.dumps(run(repeats)))
+def main(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bool = False) -> None:
+    print(json.dumps(run(repeats, solvers, quick)))

@@ -68,8 +68,8 @@ from .geometry import Array, directions_along, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
 from .qp import second_difference
-from .solvers import SolverResult, make_solver
 from .reference import Route
+from .solvers import SolverResult, make_solver
 
 
 @dataclass

@@ -39,6 +39,7 @@ import scipy.sparse as sp
 from .geometry import Array
 from .solvers import make_solver
 
+
 def second_difference(H: int) -> sp.csc_matrix:
     """``A``: (2(H-2), 2H) raw second differences of a stacked 2-D trajectory."""
     D = sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(H - 2, H))

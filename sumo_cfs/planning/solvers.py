@@ -54,16 +54,18 @@ OSQP_SETTINGS = dict(
     verbose=False,
 )
 
-# DAQP: its defaults (primal tolerance 1e-6, exact active-set steps) except the iteration limit,
-# 1000 instead of 10000: a warm-started solve here takes 0-30 active-set changes, a cold one of
-# the distributed QP at most ~2 per row, and a limit keeps a cycling solve bounded like OSQP's.
-DAQP_SETTINGS = dict(iter_limit=1000)
+# DAQP settings, chosen deliberately:
+# - primal_tol 1e-9 (default 1e-6): with 1e-6 the centralized planner's nearly parallel pair rows
+#   ended up to 9.6e-7 m violated; at 1e-9 every row holds to 1e-9 m, as OSQP's successful polish;
+# - iter_limit 1000 (default 10000): a warm-started solve here takes 0-50 active-set changes, and
+#   the limit bounds a bad solve as OSQP's max_iter does (its status triggers the fallback).
+DAQP_SETTINGS = dict(iter_limit=1000, primal_tol=1e-9)
 
 # DAQP's constraint flags (its include/constants.h): active, active at the lower bound, immutable
 _ACTIVE, _LOWER, _EQUALITY = 1, 2, 5
-_DAQP_STATUS = {1: "solved", 2: "solved", -1: "primal infeasible", -2: "cycling",
-                -3: "dual infeasible", -4: "maximum iterations reached", -5: "non convex",
-                -6: "overdetermined initial active set", -7: "time limit reached"}
+_DAQP_STATUS = {1: "solved", -1: "primal infeasible", -2: "cycling", -3: "dual infeasible",
+                -4: "maximum iterations reached", -5: "non convex",
+                -6: "overdetermined equality rows"}
 
 
 @dataclass(frozen=True)
@@ -137,25 +139,17 @@ class DaqpSolver:
         M = np.ascontiguousarray(self._A @ self._Rinv)
         f = self._Rinv.T @ q
         equality = l == u
-        cold = np.where(equality, _EQUALITY, 0).astype(np.int32)
-        sense = cold
+        sense = np.where(equality, _EQUALITY, 0).astype(np.int32)
         if warm_y is not None:
-            sense = cold.copy()
+            # the warm active set; rows DAQP cannot activate together (dependent) it drops itself
             sense[(warm_y > 0) & np.isfinite(u) & ~equality] = _ACTIVE
             sense[(warm_y < 0) & np.isfinite(l) & ~equality] = _ACTIVE | _LOWER
-        w, iters, flag, lam = self._run(f, M, l, u, sense)
-        if flag == -6 and warm_y is not None:  # the warm active set is overdetermined: cold
-            w, more, flag, lam = self._run(f, M, l, u, cold)
-            iters += more
-        status = _DAQP_STATUS.get(flag, f"daqp exit flag {flag}")
-        return SolverResult(status, self._Rinv @ w, lam, iters)
-
-    def _run(self, f: Array, M: Array, l: Array, u: Array,
-             sense: Array) -> tuple[Array, int, int, Array]:
         if self._identity is not None:
             self._model.setup(self._identity, f, M, u, l, sense)
             self._identity = None
         else:
             self._model.update(f=f, A=M, bupper=u, blower=l, sense=sense)
         w, _, flag, info = self._model.solve()
-        return np.asarray(w), int(info["iterations"]), int(flag), np.asarray(info["lam"])
+        status = _DAQP_STATUS.get(int(flag), f"daqp exit flag {flag}")
+        return SolverResult(status, self._Rinv @ np.asarray(w), np.asarray(info["lam"]),
+                            int(info["iterations"]))
