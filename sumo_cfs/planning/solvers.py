@@ -11,9 +11,10 @@ variables of ``z`` with their own weights in ``P``, so every solver sees the ide
   exact active-set solution, except where it fails (nearly parallel rows, as the centralized
   planner's pair rows), which then hold only to OSQP's tolerance (~1e-4 to 1e-3 m).
 - ``daqp`` (dual active-set, dense; Arnstrom, Bemporad, Axehill 2022): exact to its primal
-  tolerance (1e-6 m) on every solve, warm-started from the previous active set (the rows whose
-  warm duals are nonzero). Dense ``P`` and ``A``: right for the distributed planner's QP (about
-  44 variables and 60-200 rows), slow for the centralized one's (all vehicles' pairs).
+  tolerance (1e-9 m here) on every solve, warm-started from the previous active set (the rows
+  whose warm duals are nonzero). Dense rows: right for the distributed planner's QP (about 44
+  variables and 60-200 rows), slower than OSQP on the centralized one's (all vehicles' pairs)
+  from N = 4.
 
 Duals follow OSQP's sign convention for both (negative: the lower bound is active, positive: the
 upper), so the planners shift and reuse them the same way. A SIGINT during an OSQP solve is caught
@@ -24,7 +25,7 @@ no handler, so Python's runs as soon as its solve returns.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Protocol
 
 import daqp
 import numpy as np
@@ -34,7 +35,6 @@ import scipy.sparse as sp
 from ..interrupt import check_solver
 from .geometry import Array
 
-SolverName = Literal["osqp", "daqp"]
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
 
 # OSQP settings, chosen deliberately:
@@ -121,14 +121,14 @@ class DaqpSolver:
     (R^-T q)' w``, rows ``A R^-1 w``. DAQP works on that form anyway; handing it an identity
     Hessian lets it skip its own dense triangular product per update (~100 us at 182 x 42, against
     ~10 us for the sparse ``A`` times ``R^-1`` here). Warm-started from the warm duals' active
-    set."""
+    set; the warm primal is not used (a dual method starts from an active set)."""
 
     def __init__(self, P: sp.csc_matrix, A: sp.csc_matrix) -> None:
         Pu = sp.triu(P).toarray()
         H = Pu + Pu.T - np.diag(np.diag(Pu))
         self._Rinv = np.linalg.inv(np.linalg.cholesky(H).T)  # upper triangular, P = R'R
         self._A = sp.csc_matrix((A.data.copy(), A.indices.copy(), A.indptr.copy()), shape=A.shape)
-        self.m, n = A.shape
+        n = A.shape[1]
         self._model = daqp.Model()
         self._model.settings = DAQP_SETTINGS
         self._identity: Array | None = np.eye(n)  # the Hessian, until set up
