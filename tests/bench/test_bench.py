@@ -124,3 +124,21 @@ def test_grid_case_builds_the_demand_and_measures_a_small_size(tmp_path):
     assert m["controlled"] + m["handed_back"] == 6 and m["background"] >= 12
     assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"]) and positive(m["rss_mb"])
     assert m["sumo_share"] + m["planning_share"] + m["bridge_share"] == pytest.approx(1, abs=0.01)
+
+
+def test_bench_planner_quick_sets_the_solvers_side_by_side():
+    lines, out = bench("planner", "--quick", "--repeats", "1")
+    assert set(out) == {"osqp", "daqp"}
+    for name in ("osqp", "daqp"):
+        m = out[name]["platoon"]["N5"]
+        assert m["not_solved"] == 0 and m["overlaps"] == 0 and m["replannings"] == 150
+        assert positive(m["median_ms"]) and positive(m["solver_median_ms"])
+        assert set(out[name]["centralized_vs_distributed"]) == {"platoon", "interacting"}
+    # the exact solver holds the crossing's active rows to 1e-9 m
+    assert out["daqp"]["interacting"]["crossing_N2"]["row_violation_max_m"] < 1e-9
+    side = lines[lines.index(next(ln for ln in lines if ln.startswith("solvers side by side"))):]
+    cells = row(side, "platoon")
+    assert cells[1] == "N5" and float(cells[2]) == pytest.approx(out["osqp"]["platoon"]["N5"]
+                                                                 ["median_ms"], abs=1e-3)
+    assert float(cells[-1]) == pytest.approx(out["osqp"]["platoon"]["N5"]["median_ms"]
+                                             / out["daqp"]["platoon"]["N5"]["median_ms"], abs=0.01)
