@@ -74,6 +74,8 @@ class JunctionConfig(_Strict):
 
     protocol: bool | None = None
     ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
+    # tickets on a major movement (yielding to no foe: a ring, a priority road) go first
+    right_of_way: bool = True
 
 
 UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear")

@@ -15,7 +15,10 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
 - A controlled vehicle that has not entered is **held** (a stop line at its entry) while a
   conflicting vehicle with precedence has not cleared its conflict zone (its rear past the zone's
   end). Among controlled vehicles precedence is the earlier ticket, so the vehicle with the
-  earliest ticket is never held by another controlled one and no cycle of waits can form.
+  earliest ticket is never held by another controlled one and no cycle of waits can form. With
+  ``right_of_way`` a ticket on a **major** movement (one that yields to none of its foes: a
+  roundabout's ring, a priority road) goes before every ticket on a minor one, then ticket order
+  (a total order, so still no cycle); one that has entered goes before any that has not.
   SUMO's drivers have precedence as SUMO's own junction model gives it to them, mirrored here so
   that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
@@ -111,9 +114,10 @@ class Claim:
 class Tickets:
     """First-come-first-served tickets for the controlled vehicles (see the module doc)."""
 
-    def __init__(self, distance: float) -> None:
-        self.distance = distance
+    def __init__(self, distance: float, right_of_way: bool = False) -> None:
+        self.distance, self.right_of_way = distance, right_of_way
         self.held_by: dict[str, tuple[int, str]] = {}  # vid -> (ticket, movement)
+        self._minor: dict[str, bool] = {}  # vid -> its ticket's movement yields to a foe
         self._next = 0
 
     def update(self, claims: list[Claim], movements: dict[str, Movement]) -> None:
@@ -125,16 +129,27 @@ class Tickets:
             c = mine.get(vid)
             if c is None or c.movement != move or c.s_rear > movements[move].length:
                 del self.held_by[vid]
+                del self._minor[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
                       and c.d <= self.distance and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
             self.held_by[c.vid] = (self._next, c.movement)
+            self._minor[c.vid] = bool(movements[c.movement].yields_to)
             self._next += 1
 
     def of(self, vid: str) -> int | None:
         held = self.held_by.get(vid)
         return None if held is None else held[0]
+
+    def rank(self, vid: str) -> tuple[bool, int]:
+        """The precedence of a ticket holder, smaller first: its ticket, after every major
+        movement's ticket with ``right_of_way``."""
+        return (self.right_of_way and self._minor[vid], self.held_by[vid][0])
+
+    def ranks(self) -> dict[str, int]:
+        """Every holder's place in precedence order (the planning order)."""
+        return {vid: k for k, vid in enumerate(sorted(self.held_by, key=self.rank))}
 
 
 def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
@@ -146,8 +161,13 @@ def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
 def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
     """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict)."""
     if o.controlled:
-        to, tc = tickets.of(o.vid), tickets.of(c.vid)
-        return to is not None and (tc is None or to < tc)
+        if tickets.of(o.vid) is None:
+            return False
+        if tickets.of(c.vid) is None:
+            return True
+        if tickets.right_of_way and o.d <= 0.0:
+            return True  # it has entered
+        return tickets.rank(o.vid) < tickets.rank(c.vid)
     if o.d <= 0.0:  # SUMO's vehicle is inside
         return True
     if not o.open or o.d > tickets.distance:

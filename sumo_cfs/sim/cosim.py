@@ -208,7 +208,8 @@ class _Loop(Supervision, Fleet):
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
         self.junctions = JunctionReader(sumo.api, movements(net_file),
-                                        cfg.planner.junction.ticket_distance) \
+                                        cfg.planner.junction.ticket_distance,
+                                        cfg.planner.junction.right_of_way) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking

@@ -58,7 +58,8 @@ class JunctionReader:
     """The protocol's bridge to SUMO. ``api``: the libsumo module or a traci connection;
     ``moves``: the network's movements (``scenarios/conflicts.py``)."""
 
-    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float) -> None:
+    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
+                 right_of_way: bool = False) -> None:
         self.api, self.moves = api, moves
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
@@ -66,7 +67,7 @@ class JunctionReader:
             self.by_pair.setdefault((m.incoming.rsplit("_", 1)[0], m.outgoing.rsplit("_", 1)[0]),
                                     []).append(m)
         self.incoming = {m.incoming for m in moves.values()}
-        self.tickets = Tickets(ticket_distance)
+        self.tickets = Tickets(ticket_distance, right_of_way)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
         self._lane_len: dict[str, float] = {}
@@ -99,7 +100,13 @@ class JunctionReader:
             self._lane_len[lane] = float(self.api.lane.getLength(lane))
         return self._lane_len[lane]
 
-    def _background(self, vid: str, b: BackgroundState) -> Claim | None:
+    def _background(self, vid: str, b: BackgroundState) -> list[Claim]:
+        """A SUMO vehicle's claims: the movement it is in (or whose end its rear has not left),
+        and the next one it approaches on an incoming lane. Both at once: on a short edge
+        between junctions (a roundabout's ring) a vehicle whose rear is still in one movement
+        already approaches the next, and a claim on the first only hid it from the second's
+        foes (measured: a controlled vehicle entered a ring in front of a truck on it)."""
+        claims = []
         m = self.by_lane.get(b.lane_id)
         if m is not None:
             self._inside[vid] = m
@@ -109,20 +116,21 @@ class JunctionReader:
             s_rear = float(self._paths[m.key].project(rear[None])[0][0])
             if s_rear > m.length:
                 del self._inside[vid]
-                return None
-            return Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False)
+            else:
+                claims.append(Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False))
         if b.lane_id not in self.incoming:
-            return None
+            return claims
         d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
         if d > self.tickets.distance:
-            return None
+            return claims
         links = self.api.vehicle.getNextLinks(vid)
         if not links or links[0][4] not in self.by_lane:
-            return None
+            return claims
         m = self.by_lane[links[0][4]]
-        return Claim(vid, m.key, d, -d - b.length, b.speed,
-                     float(self.api.vehicle.getWaitingTime(vid)), controlled=False,
-                     open=links[0][5] not in RED)
+        claims.append(Claim(vid, m.key, d, -d - b.length, b.speed,
+                            float(self.api.vehicle.getWaitingTime(vid)), controlled=False,
+                            open=links[0][5] not in RED))
+        return claims
 
     def read(self, now: float, states: dict[str, Any], half_lengths: dict[str, float],
              background: dict[str, BackgroundState]) -> tuple[dict[str, StopLine], list[tuple]]:
@@ -133,8 +141,7 @@ class JunctionReader:
             del self._placed[vid]
         claims = [c for vid, st in states.items() if vid in self._placed
                   and (c := self._controlled(vid, st, half_lengths[vid])) is not None]
-        claims += [c for vid, b in background.items()
-                   if (c := self._background(vid, b)) is not None]
+        claims += [c for vid, b in background.items() for c in self._background(vid, b)]
         for vid in [v for v in self._inside if v not in background]:
             del self._inside[vid]
         self.tickets.update(claims, self.moves)
@@ -166,8 +173,8 @@ class JunctionReader:
         return min(c.d, max(queue_end, c.v * c.v / (2 * A_BRAKE)))
 
     def order(self) -> dict[str, int]:
-        """The controlled vehicles' tickets."""
-        return {vid: t for vid, (t, _) in self.tickets.held_by.items()}
+        """The controlled vehicles' planning order: their tickets' precedence."""
+        return self.tickets.ranks()
 
 
 def nearer(a: dict[str, StopLine], b: dict[str, StopLine], states: dict[str, Any]) -> dict[str, StopLine]:
