@@ -12,13 +12,21 @@ and ``sweep.yaml``, ``batch/`` (the runs), ``bench_networks.csv`` (the table) an
 footprint distance at that time).
 
 Per network, penetration and planner, the issue's "done means" criteria, measured, not asserted:
-controlled vehicles departed / handed back / with a trip in ``tripinfo.xml``; collisions involving a
-controlled vehicle by the own footprint check and as SUMO reports them, with the smallest footprint
-distance over SUMO's (from ``trajectories.csv`` at the reported time; the vehicles' vType sizes,
-negative = penetration depth); teleports; red-light entries (``red_light_entries``);
-controlled vehicles stopped for more than 30 s; the controlled mean speed and the background
-vehicles' time loss, each with its ratio to the ``sumo`` run of the same network and penetration.
-Prints the table, the collision list, then one line of JSON.
+controlled vehicles departed; of them those **in time** (SUMO's own driver of the same vehicle,
+in the ``sumo`` run of the same network and penetration, arrived :data:`IN_TIME_SLACK` of its
+travel time before the run's end: room to be that much slower and still arrive), and of
+those the ones handed back on a lane (cfs-dmpc) and with a trip in ``tripinfo.xml``; collisions
+involving a controlled vehicle by the own footprint check and as SUMO reports them, with the
+smallest footprint distance over SUMO's (from ``trajectories.csv`` at the reported time; the
+vehicles' vType sizes, negative = penetration depth); teleports; red-light entries
+(``red_light_entries``); controlled vehicles stopped for more than 30 s other than at a red light
+or in a queue behind one, and those that waited that long at one (``sim/stops.py``); the
+controlled mean speed and the background vehicles' time loss, each with its ratio to the ``sumo``
+run. The time loss is the mean over the **matched** background vehicles, those with a trip in
+both runs (the runs' own trip sets differ: a background vehicle delayed past the run's end has no
+trip, which would flatter the slower run); ``bg late`` counts the background vehicles with a trip
+in the ``sumo`` run but none in this one. Prints the table, the collision list, then one line of
+JSON.
 """
 
 from __future__ import annotations
@@ -37,7 +45,6 @@ import yaml
 from ..batch.engine import OK, run_batch
 from ..batch.sweep import load_sweep
 from ..planning.geometry import signed_distance, unit
-from ..results.traffic import STUCK_SPEED, STUCK_TIME
 from ..scenarios import foreign
 
 TRAFFIC = Path(__file__).resolve().parents[2] / "configs" / "traffic_highway.yaml"
@@ -47,11 +54,14 @@ DURATION = 120.0  # [s]
 QUICK_DURATION = 15.0
 WORKERS = 2
 SEED = 0
+IN_TIME_SLACK = 0.15  # of SUMO's driver's travel time left before the run's end ("in time"): the
+# speed criterion's 15 %
 SIM_KEYS = ("T_r", "tracking", "lane_keeping", "road_bounds")  # of traffic_highway.yaml
-COLUMNS = ("network", "penetration", "planner", "status", "departed", "handed_back", "trips",
-           "collisions_own", "collisions_sumo", "sumo_min_distance_m", "teleports",
-           "red_light_entries", "stopped_30s", "mean_speed_controlled", "speed_ratio",
-           "time_loss_background_s", "time_loss_ratio", "real_time_factor")
+COLUMNS = ("network", "penetration", "planner", "status", "departed", "in_time", "handed_back",
+           "trips", "collisions_own", "collisions_sumo", "sumo_min_distance_m", "teleports",
+           "red_light_entries", "stopped_30s", "stopped_30s_signal", "mean_speed_controlled",
+           "speed_ratio", "time_loss_background_s", "time_loss_ratio", "background_matched",
+           "background_late", "real_time_factor")
 
 
 def scenario_name(network: str, penetration: float) -> str:
@@ -117,21 +127,6 @@ def _vtypes(sumocfg: Path) -> dict[str, str]:
     return {v.get("id"): v.get("type") for v in ET.parse(routes).getroot().iter("vehicle")}
 
 
-def _stopped(traj: pd.DataFrame) -> int:
-    """Controlled vehicles slower than STUCK_SPEED for more than STUCK_TIME at a stretch."""
-    n = 0
-    for _, rows in traj.groupby("vehicle_id"):
-        slow = rows.speed.to_numpy() < STUCK_SPEED
-        t = rows.time.to_numpy()
-        since = None
-        for k in range(len(t)):
-            since = (since if since is not None else t[k]) if slow[k] else None
-            if since is not None and t[k] - since > STUCK_TIME:
-                n += 1
-                break
-    return n
-
-
 def _num(value) -> float | None:
     try:
         x = float(value)
@@ -140,15 +135,27 @@ def _num(value) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict]]:
-    """One run's criteria and its SUMO-reported collisions involving a controlled vehicle."""
+def _trips(path: Path) -> dict[str, tuple[float, float]]:
+    """Vehicle id -> (time loss, arrival + IN_TIME_SLACK x travel time) [s] of every trip in a
+    tripinfo.xml."""
+    return {el.get("id"): (float(el.get("timeLoss")),
+                           float(el.get("arrival")) + IN_TIME_SLACK * float(el.get("duration")))
+            for el in ET.parse(path).getroot().iter("tripinfo")}
+
+
+def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict], dict]:
+    """One run's criteria, its SUMO-reported collisions involving a controlled vehicle, and the
+    sets that :func:`compare` matches against the baseline run: ``controlled`` (departed),
+    ``back`` (handed back on a lane), ``trips`` (see :func:`_trips`)."""
     summary = pd.read_csv(run_dir / "summary.csv").iloc[0]
     events = pd.read_csv(run_dir / "events.csv", dtype={"vehicle_id": str, "other_id": str},
                          keep_default_na=False)
     traj = pd.read_csv(run_dir / "trajectories.csv", dtype={"vehicle_id": str},
                        usecols=["time", "vehicle_id", "controlled", "x", "y", "speed", "heading"])
     ctrl = set(events.vehicle_id[events.kind.isin(["taken_over", "driven_by_sumo"])])
-    trips = {el.get("id") for el in ET.parse(run_dir / "tripinfo.xml").getroot().iter("tripinfo")}
+    trips = _trips(run_dir / "tripinfo.xml")
+    back = set(events.vehicle_id[events.kind.isin(["released", "handed_back"])
+                                 & events.detail.str.contains(r"lane=[^\s;]", regex=True)])
     types = _vtypes(sumocfg)
     traj["t"] = traj.time.round(6)
     at = traj.set_index(["t", "vehicle_id"])
@@ -169,18 +176,33 @@ def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict]]:
     dists = [c["footprint_distance_m"] for c in listed if c["footprint_distance_m"] is not None]
     planned = summary.planner != "sumo"
     row = {"departed": len(ctrl),
-           "handed_back": int(events.kind.isin(["released", "handed_back"]).sum()) if planned else "",
-           "trips": len(ctrl & trips),
            "collisions_own": int(summary.collisions_own),
            "collisions_sumo": len(listed),
            "sumo_min_distance_m": min(dists) if dists else "",
            "teleports": int(summary.teleports),
            "red_light_entries": int(summary.get("red_light_entries", 0)),
-           "stopped_30s": _stopped(traj[traj.controlled == 1]),
+           "stopped_30s": int(summary.stopped_30s),
+           "stopped_30s_signal": int(summary.stopped_30s_signal),
            "mean_speed_controlled": _num(summary.get("mean_speed_controlled")),
-           "time_loss_background_s": _num(summary.get("time_loss_s")),
            "real_time_factor": _num(summary.get("real_time_factor"))}
-    return row, listed
+    return row, listed, {"controlled": ctrl, "back": back if planned else None, "trips": trips}
+
+
+def compare(row: dict, sets: dict, base: dict, duration: float) -> None:
+    """Fill ``row``'s columns that need the baseline run's ``base`` sets: the controlled vehicles
+    in time and of them handed back / with a trip; the matched background time loss."""
+    in_time = {v for v in sets["controlled"] if v in base["trips"]
+               and base["trips"][v][1] <= duration}
+    row["in_time"] = len(in_time)
+    row["handed_back"] = len(in_time & sets["back"]) if sets["back"] is not None else ""
+    row["trips"] = len(in_time & set(sets["trips"]))
+    everyone = base["controlled"] | sets["controlled"]
+    matched = [v for v in sets["trips"] if v in base["trips"] and v not in everyone]
+    row["background_matched"] = len(matched)
+    row["background_late"] = sum(1 for v in base["trips"] if v not in everyone
+                                 and v not in sets["trips"])
+    for key, trips in (("time_loss_background_s", sets["trips"]), ("_base_loss", base["trips"])):
+        row[key] = round(float(np.mean([trips[v][0] for v in matched])), 3) if matched else None
 
 
 def _ratio(x: float | None, base: float | None) -> float | str:
@@ -193,13 +215,15 @@ def _cell(value) -> str:
     return f"{value:.2f}" if isinstance(value, float) else str(value)
 
 
-HEADER = (("network", 11), ("pen", 5), ("planner", 9), ("dep", 4), ("back", 5), ("trips", 6),
-          ("own", 5), ("sumo", 5), ("min d", 7), ("tele", 5), ("red", 4), ("stop", 5),
-          ("v ctrl", 7), ("v/base", 7), ("loss bg", 8), ("/base", 6), ("rtf", 6))
-_KEYS = ("network", "penetration", "planner", "departed", "handed_back", "trips", "collisions_own",
-         "collisions_sumo", "sumo_min_distance_m", "teleports", "red_light_entries", "stopped_30s",
-         "mean_speed_controlled", "speed_ratio", "time_loss_background_s", "time_loss_ratio",
-         "real_time_factor")
+HEADER = (("network", 11), ("pen", 5), ("planner", 9), ("dep", 4), ("in t", 5), ("back", 5),
+          ("trips", 6), ("own", 5), ("sumo", 5), ("min d", 7), ("tele", 5), ("red", 4),
+          ("stop", 5), ("sig", 4), ("v ctrl", 7), ("v/base", 7), ("loss bg", 8), ("/base", 6),
+          ("bg n", 5), ("late", 5), ("rtf", 7))
+_KEYS = ("network", "penetration", "planner", "departed", "in_time", "handed_back", "trips",
+         "collisions_own", "collisions_sumo", "sumo_min_distance_m", "teleports",
+         "red_light_entries", "stopped_30s", "stopped_30s_signal", "mean_speed_controlled",
+         "speed_ratio", "time_loss_background_s", "time_loss_ratio", "background_matched",
+         "background_late", "real_time_factor")
 
 
 def format_row(row: dict) -> str:
@@ -220,22 +244,26 @@ def run(out: Path, duration: float, quick: bool = False,
     run_batch(sweep, batch, workers=WORKERS, resume=True, progress=False)
     with open(batch / "summary.csv", newline="") as f:
         status = {r["run_id"]: r["status"] for r in csv.DictReader(f)}
-    rows, collisions = [], []
+    rows, collisions, sets = [], [], []
     for r, m in zip(sweep.runs, meta, strict=True):
         row = {k: m[k] for k in ("network", "penetration", "planner")}
         row["status"] = status[r.id]
+        got = None
         if row["status"] == OK:
-            measured, listed = measure(batch / "runs" / r.id, m["sumocfg"])
+            measured, listed, got = measure(batch / "runs" / r.id, m["sumocfg"])
             row.update(measured)
             collisions += [{**{k: m[k] for k in ("network", "penetration", "planner")}, **c}
                            for c in listed]
         rows.append(row)
-    base = {(r["network"], r["penetration"]): r for r in rows
-            if r["planner"] == "sumo" and r["status"] == OK}
-    for r in rows:
-        b = base.get((r["network"], r["penetration"]), {})
+        sets.append(got)
+    key = {(r["network"], r["penetration"]): (r, s) for r, s in zip(rows, sets, strict=True)
+           if r["planner"] == "sumo" and s is not None}
+    for r, got in zip(rows, sets, strict=True):
+        b, base_sets = key.get((r["network"], r["penetration"]), ({}, None))
+        if got is not None and base_sets is not None:
+            compare(r, got, base_sets, duration)
         r["speed_ratio"] = _ratio(r.get("mean_speed_controlled"), b.get("mean_speed_controlled"))
-        r["time_loss_ratio"] = _ratio(r.get("time_loss_background_s"), b.get("time_loss_background_s"))
+        r["time_loss_ratio"] = _ratio(r.get("time_loss_background_s"), r.pop("_base_loss", None))
     _write_csv(out / "bench_networks.csv", COLUMNS, rows)
     _write_csv(out / "collisions_sumo.csv", ("network", "penetration", "planner", "time", "collider",
                                              "victim", "type", "footprint_distance_m"), collisions)
@@ -244,13 +272,17 @@ def run(out: Path, duration: float, quick: bool = False,
     echo("".join(f"{h:<{w}}" if i < 3 else f"{h:>{w}}" for i, (h, w) in enumerate(HEADER)))
     for r in rows:
         echo(format_row(r))
-    echo("dep / back / trips: controlled vehicles departed / handed back (cfs-dmpc) / with a trip "
-         "in tripinfo.xml; own / sumo: collisions involving a controlled vehicle, own footprint "
-         "check / SUMO-reported; min d: smallest footprint distance at a SUMO-reported one [m]; "
-         "tele: teleports; red: red-light entries; stop: "
-         "controlled vehicles stopped > 30 s; v ctrl: their mean speed [m/s]; loss bg: background "
-         "time loss [s]; /base: ratio to the sumo run (same network, penetration, seed); rtf: "
-         "real-time factor")
+    echo("dep: controlled vehicles departed; in t: of them in time (SUMO's driver of the same "
+         f"vehicle arrived in the sumo run, {IN_TIME_SLACK:.0%} of its travel time to spare); "
+         "back / trips: of those, handed back on a lane (cfs-dmpc) / with a trip in tripinfo.xml; "
+         "own / sumo: collisions involving a controlled "
+         "vehicle, own footprint check / SUMO-reported; min d: smallest footprint distance at a "
+         "SUMO-reported one [m]; tele: teleports; red: red-light entries; stop: controlled "
+         "vehicles stopped > 30 s, not at a red light or in a queue behind one; sig: stopped "
+         "> 30 s there; v ctrl: their mean speed [m/s]; loss bg: mean time loss [s] of the bg n "
+         "background vehicles with a trip in this and the sumo run; /base: ratios to the sumo "
+         "run (same network, penetration, seed; time loss over the same vehicles); late: "
+         "background vehicles with a trip in the sumo run only; rtf: real-time factor")
     echo(f"SUMO-reported collisions involving a controlled vehicle: {len(collisions)} "
          f"(all in {out / 'collisions_sumo.csv'})")
     for c in collisions[:20]:

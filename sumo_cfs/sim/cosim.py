@@ -47,6 +47,7 @@ from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
 from .session import SumoSession, Traffic
 from .signals import SignalReader
+from .stops import StopMeter
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
@@ -200,6 +201,7 @@ class _Loop(Supervision, Fleet):
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
                                   self._count_edges() if cfg.controlled else frozenset())
         self.seen_background: set[str] = set()
+        self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
@@ -428,18 +430,15 @@ class _Loop(Supervision, Fleet):
         if not self.sumo_drives:
             events += self._release_finished()
         events += self._take_over_departed()  # recorded from the next step on
+        # not their own obstacle in the next round (their first plan was infeasible against it)
+        self.background = self.background.without(self.states)
         return events
 
     def _record(self) -> list[tuple]:
         """Trajectories of every vehicle at the current time, and the own footprint check: one
         pass over the states, as columns (the controlled vehicles first, then SUMO's)."""
         t, states = self.t, self.states
-        bg = self.sumo.background()
-        if states.keys() & set(bg.ids):  # the vehicles SUMO drives for us (planner: sumo)
-            keep = np.array([v not in states for v in bg.ids], dtype=bool)
-            bg = Traffic([v for v, k in zip(bg.ids, keep, strict=True) if k],
-                         *(c[keep] for c in bg[1:5]), [ln for ln, k in zip(bg.lanes, keep, strict=True) if k],
-                         bg.length[keep], bg.width[keep])
+        bg = self.sumo.background().without(states)  # without the ones SUMO drives for us
         self.background = bg
         self.seen_background.update(bg.ids)
         ids, x, y, theta, speed = self._state_columns()
@@ -473,6 +472,7 @@ class _Loop(Supervision, Fleet):
                         np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)
+        self.stops.update(t, ids, speed.tolist())
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
         events = [(t, "collision_own", a, b, "footprints overlap")
@@ -513,7 +513,7 @@ class _Loop(Supervision, Fleet):
         traffic, tr = {}, cfg.traffic
         if tr is not None or cfg.controlled is not None:  # bundled traffic, or a user's scenario
             traffic = {"vehicles_background": len(self.seen_background - subjects),
-                       **self.meter.values(),
+                       **self.meter.values(), **self.stops.values(),
                        "vehicles_stuck_at_end": self.meter.stuck_now(self.t, set(self.states)
                                                                      | set(self.background.ids)),
                        **tripinfo_means(self.w.tmp / "tripinfo.xml", tr.warmup if tr else 0.0,

@@ -5,7 +5,7 @@ result types. Shared by :mod:`sumo_cfs.sim.session` (life cycle, stepping, readi
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Container, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, Protocol, runtime_checkable
 
@@ -226,6 +226,16 @@ class Traffic(NamedTuple):
     lanes: list[str]
     length: np.ndarray
     width: np.ndarray
+
+    def without(self, drop: Container[str]) -> Traffic:
+        """The same step without the vehicles in ``drop``."""
+        keep = np.array([v not in drop for v in self.ids], dtype=bool)
+        if keep.all():
+            return self
+        return Traffic([v for v, k in zip(self.ids, keep, strict=True) if k],
+                       *(c[keep] for c in self[1:5]),
+                       [ln for ln, k in zip(self.lanes, keep, strict=True) if k],
+                       self.length[keep], self.width[keep])
 
     def states(self) -> dict[str, BackgroundState]:
         """The same vehicles as ``{id: BackgroundState}``."""

@@ -1,0 +1,88 @@
+"""Long stops of the controlled vehicles, waits at a red light (or in a queue behind one) apart.
+
+Issue 9's criterion: no controlled vehicle stopped more than :data:`STUCK_TIME` except at a red
+light or in a queue behind one. Each step, every controlled vehicle slower than
+:data:`STUCK_SPEED` is classified from SUMO's own data:
+
+- **at a signal**: its next traffic light (``vehicle.getNextTLS``, which works for moved vehicles
+  on a lane) shows red, red-yellow or yellow for its link and its front bumper is within
+  :data:`AT_LINE` of the stop line;
+- **in a queue behind one**: its leader on the lane (``vehicle.getLeader``, within
+  :data:`QUEUE_GAP_MAX` bumper to bumper) is itself slow and at a signal or in such a queue
+  (followed up the queue, SUMO's vehicles too);
+- otherwise its stop counts. A stretch of counted stop (reset whenever it moves or waits for a
+  signal) longer than :data:`STUCK_TIME` makes it ``stopped_30s``; one whose stop of that length
+  was (partly) a signal wait is ``stopped_30s_signal``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..results.traffic import STUCK_SPEED, STUCK_TIME
+
+AT_LINE = 10.0  # [m] a stopped front bumper this close to a red line waits for it
+QUEUE_GAP_MAX = 10.0  # [m] bumper-to-bumper gap to a queued leader
+SLOW = 2.0  # [m/s] a leader this slow is part of a queue
+STOP_STATES = frozenset("rRuyY")
+MAX_QUEUE = 60  # vehicles followed up a queue at most
+
+
+class StopMeter:
+    """Accumulates the stops of the controlled vehicles (see the module doc). ``api``: the
+    libsumo module or a traci connection."""
+
+    def __init__(self, api: Any) -> None:
+        self.api = api
+        self._since: dict[str, float] = {}  # counted stop stretch began
+        self._slow_since: dict[str, float] = {}  # any stop stretch began
+        self.stopped: set[str] = set()
+        self.stopped_signal: set[str] = set()
+
+    def _at_signal(self, vid: str) -> bool:
+        tls = self.api.vehicle.getNextTLS(vid)
+        return bool(tls) and tls[0][3] in STOP_STATES and float(tls[0][2]) <= AT_LINE
+
+    def _waits(self, vid: str, memo: dict[str, bool]) -> bool:
+        """Whether ``vid`` waits for a signal, at its line or in the queue behind it."""
+        chain = []
+        out = False
+        while vid not in memo and len(chain) < MAX_QUEUE:
+            chain.append(vid)
+            if self._at_signal(vid):
+                out = True
+                break
+            lead = self.api.vehicle.getLeader(vid, QUEUE_GAP_MAX)
+            if not lead or not lead[0] or float(lead[1]) > QUEUE_GAP_MAX \
+                    or float(self.api.vehicle.getSpeed(lead[0])) > SLOW:
+                break
+            vid = lead[0]
+        else:
+            out = memo.get(vid, False)
+        for v in chain:
+            memo[v] = out
+        return out
+
+    def update(self, t: float, ids: list[str], speeds: list[float]) -> None:
+        """After a step at time ``t``: the controlled vehicles ``ids`` and their speeds."""
+        memo: dict[str, bool] = {}
+        present = set(ids)
+        for vid, v in zip(ids, speeds, strict=True):
+            if v >= STUCK_SPEED:
+                self._since.pop(vid, None)
+                self._slow_since.pop(vid, None)
+                continue
+            slow = self._slow_since.setdefault(vid, t)
+            if self._waits(vid, memo):
+                self._since.pop(vid, None)
+                if t - slow > STUCK_TIME:
+                    self.stopped_signal.add(vid)
+                continue
+            if t - self._since.setdefault(vid, t) > STUCK_TIME:
+                self.stopped.add(vid)
+        for d in (self._since, self._slow_since):
+            for vid in [v for v in d if v not in present]:
+                del d[vid]
+
+    def values(self) -> dict:
+        return {"stopped_30s": len(self.stopped), "stopped_30s_signal": len(self.stopped_signal)}
