@@ -78,6 +78,7 @@ class JunctionConfig(_Strict):
     right_of_way: bool = True
 
 
+A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 
@@ -191,7 +192,11 @@ class SimConfig(_Strict):
     # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
     # over from SUMO, off for ``vehicles:``
     speed_profile: bool | None = None
-    a_lat_max: _range(0, 50) = 3.0  # lateral acceleration bound of the speed profile [m/s^2]
+    # lateral acceleration bound of the speed profile [m/s^2]; None: for vehicles taken over in a
+    # user's scenario the network's own turn-speed bound (its limitTurnSpeed, netconvert's
+    # junctions.limit-turn-speed, 5.5 by default: what SUMO's drivers' turn speeds come from),
+    # else A_LAT_MAX
+    a_lat_max: _range(0, 50) | None = None
     decel_comfort: _range(0, 50) = 2.0  # the profile ramps down to slower sections at this [m/s^2]
     collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
@@ -233,6 +238,13 @@ class SimConfig(_Strict):
             raise AtKeyError("duration", f"{self.duration:g} s at T_r = {self.T_r:g} s is "
                         f"{self.duration / self.T_r:.3g} steps, more than {MAX_STEPS:.0e}")
         return self
+
+    def lateral_accel(self, network: float | None = None) -> float:
+        """The speed profile's lateral acceleration bound: ``a_lat_max``, else ``network`` (the
+        network's turn-speed bound, given for a user's scenario), else :data:`A_LAT_MAX`."""
+        if self.a_lat_max is not None:
+            return self.a_lat_max
+        return network if network is not None and network > 0 else A_LAT_MAX
 
 
 class VehicleConfig(_Strict):

@@ -9,6 +9,7 @@ lanes; in free space it is the straight line to its goal.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -77,14 +78,25 @@ def _straight_on(edge) -> list:
         seen.add(edge.getID())
 
 
+@lru_cache(maxsize=16)
+def turn_speed_limit(net_file: Path) -> float | None:
+    """The lateral acceleration [m/s^2] a network's turn speeds were built with (the root's
+    ``limitTurnSpeed``, netconvert's ``junctions.limit-turn-speed``), None if it records none."""
+    with open(net_file, encoding="utf-8", errors="replace") as f:
+        head = f.read(1 << 16)  # the root follows the header comment (the options used)
+    m = re.search(r'<net\b[^>]*\blimitTurnSpeed="([-0-9.eE+]+)"', head)
+    return float(m.group(1)) if m else None
+
+
 def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | None,
                cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
-               avoid_drops: bool = False) -> Route:
+               avoid_drops: bool = False, turn_limit: float | None = None) -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
     connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
     or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
     the speed profile (lane limits, curvature, braking ahead) capping ``v_des``; ``avoid_drops``:
-    off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`)."""
+    off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`); ``turn_limit``:
+    the network's turn-speed bound, the profile's lateral one unless ``sim.a_lat_max`` is set."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -100,7 +112,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")
     if profile:
-        path.profile = speed_profile(path, np.array(geo.speed[1:]), sim.a_lat_max,
+        path.profile = speed_profile(path, np.array(geo.speed[1:]), sim.lateral_accel(turn_limit),
                                      sim.decel_comfort)
     bounds, varying = None, None
     if sim.lane_keeping:
@@ -139,7 +151,8 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
                     .project(np.array([[state.x, state.y]]))[0][0])
     route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start,
-                       cfg.sim.avoid_lane_drops is not False)
+                       cfg.sim.avoid_lane_drops is not False,
+                       turn_speed_limit(net_file) if cfg.controlled is not None else None)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,

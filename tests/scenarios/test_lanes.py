@@ -183,7 +183,7 @@ def test_the_speed_profile_respects_lane_limits_and_the_curvature_cap(foreign_ne
     mid = float(np.mean(s_turn[[0, -1]]))
     kappa = (math.pi / 2) / turn.getLength()  # a quarter circle's mean curvature
     v_mid = float(np.interp(mid, grid, v))
-    assert v_mid <= 1.1 * math.sqrt(CFG.sim.a_lat_max / kappa) < turn.getSpeed()
+    assert v_mid <= 1.1 * math.sqrt(CFG.sim.lateral_accel() / kappa) < turn.getSpeed()
     # the ramp down to it needs at most the comfortable deceleration
     dv2 = np.diff(v**2) / np.diff(grid)
     assert dv2.min() >= -2 * CFG.sim.decel_comfort - 1e-6
