@@ -8,7 +8,7 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from sumo_cfs.bench.networks import COLUMNS, PENETRATIONS, PLANNERS, footprint_distance
+from sumo_cfs.bench.networks import COLUMNS, PENETRATIONS, PLANNERS, compare, footprint_distance
 from sumo_cfs.cli import main
 from sumo_cfs.scenarios import foreign
 
@@ -21,6 +21,22 @@ def test_footprint_distance():
     # a 12 m truck crossing at 90 deg, its corner nearest the car's front corner
     d = footprint_distance((0, 0, 0, *car), (2.5 + 1.2 + 1.0, 6.0 + 0.9 + 1.0, math.pi / 2, 12.0, 2.4))
     assert d == pytest.approx(math.hypot(1.0, 1.0))
+
+
+def test_compare_counts_vehicles_in_time_and_matches_the_background():
+    """In time: SUMO's driver arrived with the slack to spare (arrival + 0.15 x travel time, as
+    ``_trips`` stores it, within the run); the time loss is over the background vehicles with a
+    trip in both runs; the ones only the baseline finished are late."""
+    base = {"controlled": {"a", "b", "c"}, "back": None,
+            "trips": {"a": (1.0, 100.0), "b": (1.0, 119.0), "c": (1.0, 121.0),
+                      "x": (2.0, 50.0), "y": (4.0, 60.0), "z": (3.0, 90.0)}}
+    run = {"controlled": {"a", "b", "c"}, "back": {"a", "c"},
+           "trips": {"a": (9.0, 110.0), "c": (9.0, 125.0), "x": (3.0, 50.0), "y": (7.0, 60.0)}}
+    row: dict = {}
+    compare(row, run, base, 120.0)
+    assert (row["in_time"], row["handed_back"], row["trips"]) == (2, 1, 1)  # a, b; a; a
+    assert row["background_matched"] == 2 and row["background_late"] == 1  # x, y; z
+    assert row["time_loss_background_s"] == 5.0 and row["_base_loss"] == 3.0
 
 
 def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path):
@@ -40,6 +56,8 @@ def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path
     for row, js in zip(rows, data["rows"], strict=True):
         assert row["status"] == "ok" and int(row["red_light_entries"]) >= 0
         assert int(row["departed"]) == js["departed"] >= 1
+        assert int(row["stopped_30s"]) == int(row["stopped_30s_signal"]) == 0  # 10 s
+        assert 0 <= int(row["trips"]) <= int(row["in_time"]) <= int(row["departed"])
         assert row["speed_ratio"] != "" and float(row["speed_ratio"]) > 0
         if row["planner"] == "sumo":
             assert float(row["speed_ratio"]) == 1.0 and row["handed_back"] == ""

@@ -64,6 +64,31 @@ def test_grid_priorities_and_internal_junction(tmp_path):
     assert by[("B0B1_0", "B1B2_0")].key in left.yields_to  # a left turn yields to oncoming
 
 
+def test_right_of_way_among_controlled_vehicles(tmp_path):
+    """On a netgenerate grid's priority junction a minor-road vehicle with the earlier ticket waits
+    for a major-road one (right_of_way), which never waits for it and plans first; by tickets
+    only (off) it is the other way round; a minor one that has entered holds the major one."""
+    net = tmp_path / "grid.net.xml"
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
+                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    moves = movements(net)
+    by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
+    minor = _claim("m", by[("A1B1_0", "B1C1_0")], 10.0)
+    major = _claim("M", by[("B2B1_0", "B1B0_0")], 25.0)
+    for right_of_way, held, order in ((True, {"m": "M"}, {"M": 0, "m": 1}),
+                                      (False, {"M": "m"}, {"m": 0, "M": 1})):
+        t = Tickets(30.0, right_of_way)
+        t.update([minor], moves)
+        t.update([minor, major], moves)  # the minor vehicle drew first
+        assert t.of("m") < t.of("M")
+        assert holds([minor, major], moves, t, 5.0) == held and t.ranks() == order
+    inside = Claim("m", minor.movement, -2.0, -3.0, 5.0)
+    assert holds([inside, major], moves, t, 5.0) == {"M": "m"}
+    t = Tickets(30.0, True)
+    t.update([minor, major], moves)
+    assert holds([inside, major], moves, t, 5.0) == {"M": "m"}
+
+
 def test_conflict_zone_geometry():
     a = np.array([[0.0, -10.0], [0.0, 10.0]])
     b = np.array([[-10.0, 0.0], [10.0, 0.0]])
