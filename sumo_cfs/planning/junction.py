@@ -56,6 +56,7 @@ class Movement:
     foes: frozenset[str] = frozenset()
     yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
     zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
+    signalised: bool = False  # at a traffic light: only yielding while open counts (see precedes)
 
     @property
     def entry(self) -> Array:
@@ -159,7 +160,18 @@ def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
 
 
 def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
-    """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict)."""
+    """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict).
+    At a signalised junction only a vehicle inside, or one whose open link has right of way over
+    ``c``'s (a permissive left turn yields to oncoming traffic on green), goes first; a red link,
+    or ``c``'s own red, is the signal's business."""
+    mine, theirs = movements[c.movement], movements[o.movement]
+    if mine.signalised:
+        if not c.open or not o.open:
+            return False
+        if o.d <= 0.0:
+            return True
+        return o.d <= tickets.distance and o.movement in mine.yields_to \
+            and c.movement not in theirs.yields_to
     if o.controlled:
         if tickets.of(o.vid) is None:
             return False
@@ -172,7 +184,6 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return True
     if not o.open or o.d > tickets.distance:
         return False
-    mine, theirs = movements[c.movement], movements[o.movement]
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:
         return True  # its link has right of way over ours: SUMO's driver will not yield
     if c.movement in theirs.yields_to and o.movement not in mine.yields_to:

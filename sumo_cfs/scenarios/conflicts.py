@@ -8,9 +8,10 @@ conflict is SUMO's own right-of-way data, the junction's ``<request index=i foes
 (sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows
 (``Node.forbids``); geometry only places the conflict zone along each movement (the stretch of
 its centreline within half the sum of both lane widths of the foe's centreline). Dead-end and
-internal junctions have no movements of their own, and signalised ones are left to the signals
-(``sim/signals.py``): there SUMO's foes include movements that the phases keep apart, and a
-ticket held at red would hold a conflicting movement on green.
+internal junctions have no movements of their own. A signalised junction's movements are marked
+``signalised``: the phases keep most of SUMO's foes there apart, so the protocol only makes a
+movement that yields while its link is open (a permissive left turn on minor green ``g``) wait
+for its open foes (``planning/junction.py``).
 """
 
 from __future__ import annotations
@@ -59,8 +60,9 @@ def movements(net_file: Path) -> dict[str, Movement]:
     net = read_net(net_file)
     out: dict[str, Movement] = {}
     for node in net.getNodes():
-        if node.getType() in ("dead_end", "internal") or node.getType().startswith("traffic_light"):
+        if node.getType() in ("dead_end", "internal"):
             continue
+        signalised = node.getType().startswith("traffic_light")
         conns = [c for c in node.getConnections() if c.getFrom().getFunction() != "internal"
                  and c.getJunctionIndex() >= 0]
         made = [(c, _movement(net, node, c)) for c in conns]
@@ -70,6 +72,7 @@ def movements(net_file: Path) -> dict[str, Movement]:
             foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, d.getJunctionIndex())]
             m.foes = frozenset(f.key for _, f in foes)
             m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
+            m.signalised = signalised
             for _, f in foes:
                 zone = conflict_zone(m.path, f.path, 0.5 * (m.width + f.width))
                 # foes by SUMO's rows that never come that close (e.g. a wide junction) keep a

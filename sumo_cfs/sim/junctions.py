@@ -91,9 +91,17 @@ class JunctionReader:
         for p in placed:
             s_rear = s_c - half_length - p.s_entry
             if s_rear <= p.movement.length:
-                return Claim(vid, p.movement.key, p.s_entry - (s_c + half_length), s_rear,
-                             max(float(st.v), 0.0), float(self.api.vehicle.getWaitingTime(vid)))
+                d = p.s_entry - (s_c + half_length)
+                return Claim(vid, p.movement.key, d, s_rear, max(float(st.v), 0.0),
+                             float(self.api.vehicle.getWaitingTime(vid)),
+                             open=self._open(vid) if p.movement.signalised and 0.0 < d
+                             <= self.tickets.distance else True)
         return None
+
+    def _open(self, vid: str) -> bool:
+        """Whether a controlled vehicle's next signal (``vehicle.getNextTLS``) is not red."""
+        tls = self.api.vehicle.getNextTLS(vid)
+        return not tls or tls[0][3] not in RED
 
     def _lane_length(self, lane: str) -> float:
         if lane not in self._lane_len:

@@ -89,6 +89,34 @@ def test_right_of_way_among_controlled_vehicles(tmp_path):
     assert holds([inside, major], moves, t, 5.0) == {"M": "m"}
 
 
+def test_signalised_junction_only_permissive_turns_yield(tmp_path):
+    """At a traffic light a left turn (minor green) waits for an open oncoming straight, not for
+    one at red, not while its own link is red, and a crossing straight (kept apart by the phases)
+    holds nobody unless it is inside the junction."""
+    net = tmp_path / "tls.net.xml"
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
+                    "1", "--default-junction-type", "traffic_light", "--no-turnarounds", "true",
+                    "-o", str(net)], check=True, capture_output=True)
+    moves = movements(net)
+    by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
+    left, oncoming = by[("B2B1_0", "B1C1_0")], by[("B0B1_0", "B1B2_0")]
+    crossing = by[("A1B1_0", "B1C1_0")]
+    assert moves[left].signalised and oncoming in moves[left].yields_to
+    assert crossing in moves[left].foes
+    t = Tickets(30.0, True)
+    me = _claim("c", left, 5.0, v=3.0)
+    t.update([me], moves)
+    sumo = Claim("s", oncoming, 20.0, -25.0, 10.0, controlled=False)
+    assert holds([me, sumo], moves, t, 5.0) == {"c": "s"}
+    red = Claim("s", oncoming, 20.0, -25.0, 10.0, controlled=False, open=False)
+    mine_red = Claim("c", left, 5.0, -9.0, 3.0, open=False)
+    cross = Claim("x", crossing, 10.0, -15.0, 10.0, controlled=False)
+    for claims in ([me, red], [mine_red, sumo], [me, cross]):
+        assert holds(claims, moves, t, 5.0) == {}
+    inside = Claim("x", crossing, -1.0, 0.0, 5.0, controlled=False)
+    assert holds([me, inside], moves, t, 5.0) == {"c": "x"}
+
+
 def test_conflict_zone_geometry():
     a = np.array([[0.0, -10.0], [0.0, 10.0]])
     b = np.array([[-10.0, 0.0], [10.0, 0.0]])
