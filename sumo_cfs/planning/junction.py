@@ -24,6 +24,9 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving).
+- At a **signalised** junction the phases keep most foes apart: there a movement waits only
+  while its link is open, for an open foe whose link has right of way over it (a permissive
+  left turn on minor green for oncoming traffic) or for any foe inside.
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
   red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
 """
