@@ -12,7 +12,7 @@ import pytest
 from sumo_cfs.config import ScenarioConfig
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios import lanes
-from sumo_cfs.scenarios.routes import lane_route, read_net
+from sumo_cfs.scenarios.routes import lane_route, read_net, turn_speed_limit
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -168,6 +168,23 @@ def test_the_corridor_follows_the_lane_driven(foreign_nets):
             assert left[k][1] == pytest.approx(max(lanes_y) + half, abs=1e-6)
         else:  # one lane: its own edges
             assert hi[k] - lo[k] + 2 * w == pytest.approx(2 * half)
+
+
+def test_a_user_scenario_turns_by_the_networks_own_bound(foreign_nets, tmp_path):
+    """Unset ``a_lat_max``: the network's limitTurnSpeed (netconvert's 5.5 m/s^2) in a user's
+    scenario, given to the route; a set value wins; without a network bound, 3."""
+    assert turn_speed_limit(foreign_nets["grid"]) == 5.5
+    plain = tmp_path / "plain.net.xml"
+    plain.write_text('<net version="1.20">\n</net>\n')
+    assert turn_speed_limit(plain) is None
+    sim = CFG.sim
+    assert (sim.lateral_accel(5.5), sim.lateral_accel(None), sim.lateral_accel()) == (5.5, 3.0, 3.0)
+    assert sim.model_copy(update={"a_lat_max": 2.0}).lateral_accel(5.5) == 2.0
+    net = read_net(foreign_nets["grid"])
+    edges = [net.getEdge("A1B1"), net.getEdge("B1B2")]
+    slow, fast = (lane_route(net, edges, 1, None, CFG, 20.0, True, turn_limit=a).path.profile[1]
+                  for a in (None, 5.5))
+    assert fast.min() == pytest.approx(slow.min() * math.sqrt(5.5 / 3.0), rel=0.02)
 
 
 def test_the_speed_profile_respects_lane_limits_and_the_curvature_cap(foreign_nets):

@@ -31,7 +31,7 @@ def test_a_taken_over_vehicle_turns_left_smoothly(foreign_nets, tmp_path):
         '<route-files value="demand.rou.xml"/></input></configuration>')
     cfg = {"sumocfg": "user.sumocfg", "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "controller", "duration": 14.0, "road_bounds": False,
-                   "lane_keeping": True},
+                   "lane_keeping": True, "a_lat_max": 3.0},  # not the network's 5.5
            "controlled": {"ids": ["av0"]}}
     config = tmp_path / "user.yaml"
     config.write_text(yaml.safe_dump(cfg))
