@@ -74,6 +74,9 @@ class JunctionConfig(_Strict):
 
     protocol: bool | None = None
     ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
+    # at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
+    # (``controlled:``), off elsewhere
+    ticket_speed: bool | None = None
 
 
 UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear")
@@ -186,6 +189,11 @@ class SimConfig(_Strict):
     # a lane ending in a lane drop (zipper) is left as the vehicle enters its edge, not merged at
     # its end; None: on for vehicles taken over from SUMO, off for ``vehicles:``
     avoid_lane_drops: bool | None = None
+    # gap acceptance off an acceleration lane and anticipated cut-ins from one (sim/merging.py);
+    # None: on for vehicles taken over from SUMO (the only ones it acts on)
+    merge_gaps: bool | None = None
+    merge_headway: Seconds = 1.0  # time headway kept to the new leader and follower [s]
+    merge_min_gap: _range(0, 100) = 2.5  # bumper-to-bumper gap at standstill (SUMO's minGap) [m]
     # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
     # over from SUMO, off for ``vehicles:``
     speed_profile: bool | None = None
@@ -342,6 +350,12 @@ class ScenarioConfig(_Strict):
         for traffic runs and user scenarios, off for configured vehicles (the paper's runs)."""
         on = self.planner.junction.protocol
         return on if on is not None else (self.traffic is not None or self.controlled is not None)
+
+    def ticket_speed(self) -> bool:
+        """Whether the ticket distance grows with speed: ``planner.junction.ticket_speed``, or by
+        default on in user scenarios (``controlled:``)."""
+        on = self.planner.junction.ticket_speed
+        return on if on is not None else self.controlled is not None
 
     @field_validator("planner", mode="before")
     @classmethod

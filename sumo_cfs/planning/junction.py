@@ -20,7 +20,15 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
-  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving).
+  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
+  zipper (mutual foes too) one that arrives first or less than :data:`ZIPPER_HEADWAY` after the
+  controlled vehicle (arrival: distance over speed; among controlled vehicles too, instead of the
+  tickets), so the controlled vehicle merges in behind it (measured on the bench motorway: a
+  controlled car at 33 m/s beside a truck at 29 m/s drew its ticket 23 m before the zipper, too
+  late to stop, and neither yielded).
+- With a ticket ``decel`` the ticket distance grows with speed: at least ``v^2 / (2 decel)``
+  plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's drivers claim)
+  early enough to adjust.
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
   red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
 """
@@ -36,6 +44,8 @@ from .stopline import StopLine, can_stop
 
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
+ZIPPER_HEADWAY = 1.0  # a controlled vehicle goes first at a zipper only this much earlier [s]
+TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
 
 
 @dataclass(eq=False)
@@ -53,6 +63,7 @@ class Movement:
     foes: frozenset[str] = frozenset()
     yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
     zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
+    zipper: bool = False  # at a zipper junction (mutual foes take turns by arrival)
 
     @property
     def entry(self) -> Array:
@@ -111,10 +122,16 @@ class Claim:
 class Tickets:
     """First-come-first-served tickets for the controlled vehicles (see the module doc)."""
 
-    def __init__(self, distance: float) -> None:
-        self.distance = distance
+    def __init__(self, distance: float, decel: float | None = None) -> None:
+        self.distance, self.decel = distance, decel
         self.held_by: dict[str, tuple[int, str]] = {}  # vid -> (ticket, movement)
         self._next = 0
+
+    def reach(self, v: float) -> float:
+        """How far before its entry a vehicle at ``v`` [m/s] draws a ticket (or claims) [m]."""
+        if self.decel is None:
+            return self.distance
+        return max(self.distance, v * v / (2.0 * self.decel) + TICKET_MARGIN)
 
     def update(self, claims: list[Claim], movements: dict[str, Movement]) -> None:
         """Draw tickets for controlled vehicles that came within range; drop those whose rear has
@@ -126,7 +143,7 @@ class Tickets:
             if c is None or c.movement != move or c.s_rear > movements[move].length:
                 del self.held_by[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
-                      and c.d <= self.distance and c.s_rear <= movements[c.movement].length),
+                      and c.d <= self.reach(c.v) and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
             self.held_by[c.vid] = (self._next, c.movement)
@@ -143,14 +160,32 @@ def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
     return zone is None or o.s_rear > zone[1]
 
 
+def _zipper_first(o: Claim, c: Claim, tickets: Tickets) -> bool:
+    """At a zipper the vehicles take turns by arrival (distance over speed), as SUMO's do: ``o``
+    first if it has entered or arrives first (a SUMO driver also if it arrives less than
+    :data:`ZIPPER_HEADWAY` after ``c``), whatever the tickets, which a fast vehicle draws long
+    before a slow one; between controlled ones equal arrivals go by ticket."""
+    if o.d <= 0.0:
+        return True
+    if not o.open or o.d > tickets.reach(o.v):
+        return False
+    a_o, a_c = o.d / max(o.v, 1.0), c.d / max(c.v, 1.0)
+    if not o.controlled:
+        return a_o < a_c + ZIPPER_HEADWAY
+    to, tc = tickets.of(o.vid), tickets.of(c.vid)
+    return a_o < a_c or (a_o == a_c and to is not None and (tc is None or to < tc))
+
+
 def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
     """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict)."""
+    if movements[c.movement].zipper and movements[o.movement].zipper:
+        return _zipper_first(o, c, tickets)
     if o.controlled:
         to, tc = tickets.of(o.vid), tickets.of(c.vid)
         return to is not None and (tc is None or to < tc)
     if o.d <= 0.0:  # SUMO's vehicle is inside
         return True
-    if not o.open or o.d > tickets.distance:
+    if not o.open or o.d > tickets.reach(o.v):
         return False
     mine, theirs = movements[c.movement], movements[o.movement]
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:

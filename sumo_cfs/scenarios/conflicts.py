@@ -70,6 +70,7 @@ def movements(net_file: Path) -> dict[str, Movement]:
             foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, d.getJunctionIndex())]
             m.foes = frozenset(f.key for _, f in foes)
             m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
+            m.zipper = node.getType() == "zipper"
             for _, f in foes:
                 zone = conflict_zone(m.path, f.path, 0.5 * (m.width + f.width))
                 # foes by SUMO's rows that never come that close (e.g. a wide junction) keep a

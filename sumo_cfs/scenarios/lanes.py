@@ -9,7 +9,10 @@ connection's internal (via) lanes. A lane change is a cosine blend of the latera
 the two lanes' centrelines (zero slope at both ends), sampled every metre; it starts where the
 vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
 end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
-what is left of it: never a step.
+what is left of it: never a step. With ``defer`` a change the vehicle must make because its lane
+has no connection onward (an acceleration lane) is put at the lane's end instead, ``L_min`` long:
+the merge's gap acceptance (``sim/merging.py``) holds the vehicle before it and rebuilds the
+reference from where the vehicle is once it accepts a gap.
 
 With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane
 that another lane of the edge continues into more directly: a zipper) does not count as leading
@@ -96,7 +99,7 @@ def _onward(edge, nxt, vclass: str) -> set[int]:
             if any(c.getTo() == nxt and _allowed(c.getToLane(), vclass) for c in ln.getOutgoing())}
 
 
-def _drops(edge, nxt, vclass: str) -> set[int]:
+def drops(edge, nxt, vclass: str = "passenger") -> set[int]:
     """Indices of ``edge``'s lanes whose every connection to ``nxt`` is a lane drop: into a lane
     that another of ``edge``'s lanes also connects to, from an end nearer that lane's start."""
     into: dict[str, list] = {}
@@ -122,14 +125,17 @@ def _drops(edge, nxt, vclass: str) -> set[int]:
 
 
 def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = "passenger",
-                  avoid_drops: bool = False) -> list[tuple[list[int], object | None]]:
+                  avoid_drops: bool = False,
+                  drops_first_only: bool = False) -> list[tuple[list[int], object | None]]:
     """Per edge: the lane indices driven on it in order, and the connection taken to the next;
-    with ``avoid_drops`` a lane ending in a lane drop counts as onward only if no other lane is."""
+    with ``avoid_drops`` a lane ending in a lane drop counts as onward only if no other lane is
+    (with ``drops_first_only`` on the first edge only: the vehicle leaves a dropping lane it is on
+    now, and keeps the ones ahead, to merge in the zipper or to accept a gap before it)."""
     onward = [_onward(e, edges[k + 1] if k + 1 < len(edges) else None, vclass)
               for k, e in enumerate(edges)]
     if avoid_drops:
-        for k in range(len(edges) - 1):
-            onward[k] = (onward[k] - _drops(edges[k], edges[k + 1], vclass)) or onward[k]
+        for k in range(min(1, len(edges) - 1) if drops_first_only else len(edges) - 1):
+            onward[k] = (onward[k] - drops(edges[k], edges[k + 1], vclass)) or onward[k]
     out = []
     cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
     for k, e in enumerate(edges):
@@ -181,13 +187,20 @@ def _lengths(nominal: list[float], room: float, minimum: float) -> list[float]:
     return [max(minimum, n * lo) for n in nominal]
 
 
+def forced(lane, nxt) -> bool:
+    """Whether ``lane`` has no connection to the edge ``nxt`` (its vehicles must change off it)."""
+    return nxt is not None and not any(c.getTo() == nxt for c in lane.getOutgoing())
+
+
 def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: float,
           change_length: Callable[[object], float], minimum: float,
-          s_start: float = 0.0) -> LaneGeometry:
+          s_start: float = 0.0, defer: bool = False, defer_first: bool = True) -> LaneGeometry:
     """The reference along ``plan`` (from :func:`lane_sequence`) with its per-point data.
 
     ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
-    ``s_start`` is the vehicle's arc length on the first edge (changes there start from it).
+    ``s_start`` is the vehicle's arc length on the first edge (changes there start from it);
+    ``defer``: forced changes (:func:`forced`) at the lane's end, ``minimum`` long (module doc),
+    on the first edge too unless ``defer_first`` is false (the vehicle changes there now).
     """
     g = LaneGeometry()
     for k, (edge, (seq, conn)) in enumerate(zip(edges, plan, strict=True)):
@@ -200,7 +213,10 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
             g.add(lanes[0].getShape(), *bounds[0], lanes[0].getSpeed())
             g.piece("lane", lanes[0].getID(), start)
         else:
-            _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0)
+            late = defer and (k > 0 or defer_first) \
+                and forced(lanes[0], edges[k + 1] if k + 1 < len(edges) else None)
+            _changes(g, lanes, bounds, (lambda _: minimum) if late else change_length, minimum,
+                     s_start if k == 0 else 0.0, late)
         if conn is not None:
             _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),
                                                         w))
@@ -208,14 +224,17 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
 
 
 def _changes(g: LaneGeometry, lanes: list, bounds: list, change_length: Callable[[object], float],
-             minimum: float, s_in: float) -> None:
-    """One edge's lanes with the changes between them, from arc length ``s_in`` on its first."""
+             minimum: float, s_in: float, late: bool = False) -> None:
+    """One edge's lanes with the changes between them, from arc length ``s_in`` on its first
+    (``late``: as late as they fit before its end)."""
     shapes = [RefPath(np.asarray(ln.getShape(), dtype=float), extend=False) for ln in lanes]
     f = min(max(s_in / shapes[0].length, 0.0), 1.0)  # position as a fraction of the edge
     room = (1.0 - f) * shapes[0].length
     room -= min(END_MARGIN, 0.2 * room)
     nominal = [change_length(ln) for ln in lanes[:-1]]
     lengths = _lengths(nominal, room, minimum)
+    if late and sum(lengths) < room:
+        f += (room - sum(lengths)) / shapes[0].length
     first = shapes[0]
     keep = first.s < f * first.length
     start = g.s

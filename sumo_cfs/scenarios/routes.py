@@ -79,12 +79,16 @@ def _straight_on(edge) -> list:
 
 def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | None,
                cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
-               avoid_drops: bool = False) -> Route:
+               avoid_drops: bool = False, defer: bool = False, defer_first: bool = True,
+               drops_first_only: bool = False) -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
     connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
     or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
     the speed profile (lane limits, curvature, braking ahead) capping ``v_des``; ``avoid_drops``:
-    off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`)."""
+    off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`); ``defer``: a
+    change off a lane without onward connection at that lane's end (:func:`.lanes.build`), but
+    not on the first edge if ``defer_first`` is false; ``drops_first_only``: ``avoid_drops`` on
+    the first edge only."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -92,10 +96,12 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
         return max(sim.lane_change_min, v * sim.lane_change_time)
 
     try:
-        plan = lanes.lane_sequence(edges, start, preferred, avoid_drops=avoid_drops)
+        plan = lanes.lane_sequence(edges, start, preferred, avoid_drops=avoid_drops,
+                                   drops_first_only=drops_first_only)
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
-    geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start)
+    geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start, defer,
+                      defer_first)
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")
@@ -116,12 +122,17 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
 
 def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
                    lane_speed: float, cfg: ScenarioConfig, net_file: Path,
-                   sel: ControlSelector) -> ControlledSpec:
+                   sel: ControlSelector, defer: bool | None = None,
+                   merge_now: bool = False) -> ControlledSpec:
     """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
     and lane, on the lanes that connect, preferring ``sel.target_lane`` where that connects, at
     ``sel.v_des``. Default desired speed: with the speed profile (``sim.speed_profile``, on unless
     set false) the fastest lane limit on the route, which the profile caps lane by lane; without
-    it, its departure lane's speed limit."""
+    it, its departure lane's speed limit. ``defer`` (default: ``sim.merge_gaps``, on unless set
+    false): a change off an acceleration lane waits at its end for the merge's gap acceptance,
+    and a lane that ends in a zipper lane drop is kept (``sim.avoid_lane_drops``: left once a gap
+    is accepted); ``merge_now``: except on the current edge, where the change starts from the
+    vehicle's position (off a dropping lane too)."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
     start = _nearest_lane(net, state.x, state.y)
@@ -138,8 +149,11 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     lane = chain[0].getLane(index)
     s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
                     .project(np.array([[state.x, state.y]]))[0][0])
-    route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start,
-                       cfg.sim.avoid_lane_drops is not False)
+    if defer is None:
+        defer = cfg.sim.merge_gaps is not False
+    avoid = cfg.sim.avoid_lane_drops is not False and (merge_now or not defer)
+    route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start, avoid,
+                       defer, not merge_now, defer and merge_now)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,

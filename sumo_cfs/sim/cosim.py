@@ -43,6 +43,7 @@ from .control import Supervision, Supervisor, trip_ids
 from .ends import EndWatch
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
+from .merging import MergeReader
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
 from .session import SumoSession, Traffic
@@ -208,8 +209,13 @@ class _Loop(Supervision, Fleet):
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
         self.junctions = JunctionReader(sumo.api, movements(net_file),
-                                        cfg.planner.junction.ticket_distance) \
+                                        cfg.planner.junction.ticket_distance,
+                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
+        # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
+        self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
+            if cfg.sim.merge_gaps is not False and self.selector is not None \
+            and isinstance(self.coord, Coordinator) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
@@ -369,6 +375,10 @@ class _Loop(Supervision, Fleet):
         previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
         if not self.obey_signals:
             stops = {}
+        if self.merges:
+            lines, merge_events = self._merging(t, obstacles)
+            events += merge_events
+            stops = nearer(stops, lines, self.states)
         if self.junctions:
             held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
                                                                   for v in self.states},
@@ -396,6 +406,32 @@ class _Loop(Supervision, Fleet):
         events += self._track(t, results, hand_back)
         self.w.rows("events", events + self._advance())
         return True
+
+    def _merging(self, t: float, obstacles: list[Obstacle]) -> tuple[dict, list[tuple]]:
+        """The merge's stop lines and events (``sim/merging.py``); appends the anticipated
+        cut-ins to ``obstacles`` and rebuilds the reference of each vehicle that changes now,
+        from where it is (keeping its planner, plan and desired speed)."""
+        ids = list(self.states)
+        ctrl = {v: (self.states[v], lane, self.size[v][0])
+                for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
+        obstacles += self.merges.cut_ins(t, ctrl, self.background)
+        lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
+                                             self.background)
+        for vid in go:
+            spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
+            try:
+                new = take_over_spec(vid, st, list(spec.edges), int(lane.rsplit("_", 1)[1]),
+                                     spec.v_des, self.cfg, self.net_file, self.selector,
+                                     merge_now=True)
+            except ScenarioError as exc:
+                events.append((t, "merge_failed", vid, "", str(exc)))
+                continue
+            self.spec[vid] = new
+            self.coord.planners[vid].route = new.route
+            self.merges.accept(vid, new.route)
+            if self.junctions:
+                self.junctions.add(vid, list(new.edges), new.route.path)
+        return lines, events
 
     def _advance(self) -> list[tuple]:
         """Step SUMO; record teleports, collisions, trajectories; release, take over."""

@@ -58,7 +58,8 @@ class JunctionReader:
     """The protocol's bridge to SUMO. ``api``: the libsumo module or a traci connection;
     ``moves``: the network's movements (``scenarios/conflicts.py``)."""
 
-    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float) -> None:
+    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
+                 ticket_decel: float | None = None) -> None:
         self.api, self.moves = api, moves
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
@@ -66,7 +67,7 @@ class JunctionReader:
             self.by_pair.setdefault((m.incoming.rsplit("_", 1)[0], m.outgoing.rsplit("_", 1)[0]),
                                     []).append(m)
         self.incoming = {m.incoming for m in moves.values()}
-        self.tickets = Tickets(ticket_distance)
+        self.tickets = Tickets(ticket_distance, ticket_decel)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
         self._lane_len: dict[str, float] = {}
@@ -114,7 +115,7 @@ class JunctionReader:
         if b.lane_id not in self.incoming:
             return None
         d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
-        if d > self.tickets.distance:
+        if d > self.tickets.reach(b.speed):
             return None
         links = self.api.vehicle.getNextLinks(vid)
         if not links or links[0][4] not in self.by_lane:
@@ -142,12 +143,17 @@ class JunctionReader:
         events = [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                   for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
+        by_id = {c.vid: c for c in claims}
         for c in claims:
             if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
                 continue
             m = self.moves[c.movement]
             ahead = self._queue(c, background)
-            if ahead < c.d:  # a line behind the queue: the entry's, moved back
+            o = by_id.get(self.held.get(c.vid, ""))
+            if o is not None and m.zipper and self.moves[o.movement].zipper:
+                # merge in behind it (the line may lie past the entry), not stop at the entry
+                lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - min(ahead, _behind(c, o)))
+            elif ahead < c.d:  # a line behind the queue: the entry's, moved back
                 lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - ahead)
             elif c.vid in self.held:
                 lines[c.vid] = stop_line(m, half_lengths[c.vid])
@@ -168,6 +174,15 @@ class JunctionReader:
     def order(self) -> dict[str, int]:
         """The controlled vehicles' tickets."""
         return {vid: t for vid, (t, _) in self.tickets.held_by.items()}
+
+
+def _behind(c: Claim, o: Claim) -> float:
+    """How far the front of ``c`` may go behind ``o``, whose movement merges with its own (a
+    zipper): ``o``'s rear, ``o.s_rear`` past its own entry, is ``c.d + o.s_rear`` ahead of
+    ``c``'s front, plus where ``o`` can stop at the earliest, less ``QUEUE_GAP``; never nearer
+    than ``c``'s own stopping distance."""
+    line = c.d + o.s_rear + o.v * o.v / (2 * A_BRAKE) - QUEUE_GAP
+    return max(line, c.v * c.v / (2 * A_BRAKE))
 
 
 def nearer(a: dict[str, StopLine], b: dict[str, StopLine], states: dict[str, Any]) -> dict[str, StopLine]:

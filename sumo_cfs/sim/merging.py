@@ -1,0 +1,218 @@
+"""Merging off a lane that ends (an acceleration lane): gap acceptance and anticipated cut-ins.
+
+Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
+
+- **Gap acceptance.** A taken-over vehicle on a lane with no connection to its route's next edge
+  drives a reference that stays on that lane to its end (``scenarios/lanes.py``, ``defer``). The
+  vehicles on the target lane (the neighbour towards the lanes that continue, and the lanes
+  leading into it; SUMO's and the controlled ones, from the step's states) are placed along it and
+  :func:`~sumo_cfs.planning.merge.decide` accepts the gap beside the vehicle or says how to adjust
+  to one: a line behind the new leader, a gentle brake to let a faster follower pass. The vehicle
+  is held (a stop line) where a lane change of ``lane_change_min`` still fits before the lane's end
+  (``END_MARGIN``). On acceptance the caller rebuilds its reference from where it is, the change
+  starting there (event ``merge_accepted`` with both gaps); a vehicle that can no longer stop before
+  the hold point merges anyway (``merge_forced``).
+- **Cut-ins.** A SUMO vehicle on such a lane ahead of a controlled vehicle on the target lane, with
+  less than :data:`CUT_IN_FACTOR` times the gap the controlled one needs behind it, enters the
+  round as an extra obstacle on the target lane (id ``<vid>>lane``), predicted at its speed along
+  that lane's centreline: it will change in front of the controlled vehicle, and SUMO changes lanes
+  in one step (measured: a 12 m truck at 15 m/s appeared 32 m ahead of a controlled car at 33 m/s,
+  which then needed 7.7 m/s^2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config import ScenarioConfig
+from ..planning.cfs_dmpc import A_BRAKE, Obstacle
+from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
+from ..planning.plans import Plan
+from ..planning.reference import Path as RefPath
+from ..planning.stopline import STOP_MARGIN, StopLine, can_stop
+from ..scenarios.lanes import END_MARGIN, drops, forced
+from ..scenarios.routes import read_net
+from .sumo_api import Traffic
+
+WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
+CUT_IN_FACTOR = 2.0  # see the module doc
+
+
+class MergeReader:
+    """Gap acceptance and cut-ins on one network (module doc)."""
+
+    def __init__(self, cfg: ScenarioConfig, net_file: Path, T_s: float, H: int) -> None:
+        self.net = read_net(net_file)
+        sim = cfg.sim
+        self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
+        self.hold_back = END_MARGIN + sim.lane_change_min  # the hold point before the lane's end [m]
+        self.avoid_drops = sim.avoid_lane_drops is not False
+        self.T_s, self.H = T_s, H
+        # vid -> the lane it accepted a gap on, and the reference it got for it
+        self.accepted: dict[str, tuple[str, object]] = {}
+        self._paths: dict[str, RefPath] = {}
+        # (lane, next edge) -> the target lane and whether the vehicle is held before the end
+        self._target: dict[tuple[str, str], tuple[str, bool] | None] = {}
+        self._feeds: dict[str, frozenset[str]] = {}
+        # lanes that end: no connection at all, on an edge that continues (SUMO's drivers change off)
+        self.ending = {ln.getID(): t for e in self.net.getEdges() if e.getOutgoing()
+                       for ln in e.getLanes() if not ln.getOutgoing()
+                       and (t := self._neighbour(ln, None)) is not None}
+
+    def path(self, lane: str) -> RefPath:
+        p = self._paths.get(lane)
+        if p is None:
+            shape = np.asarray(self.net.getLane(lane).getShape(), dtype=float)
+            p = self._paths[lane] = RefPath(shape, extend=True)
+        return p
+
+    def _neighbour(self, lane, nxt) -> str | None:
+        """The lane next to ``lane`` towards the nearest lane of its edge that continues (to
+        ``nxt``, or anywhere without one)."""
+        edge, i = lane.getEdge(), lane.getIndex()
+        good = [ln.getIndex() for ln in edge.getLanes()
+                if (nxt is None and ln.getOutgoing()) or (nxt is not None and not forced(ln, nxt))]
+        if not good:
+            return None
+        want = min(good, key=lambda k: (abs(k - i), k))
+        return edge.getLane(i + (1 if want > i else -1)).getID()
+
+    def _feeding(self, lane: str) -> frozenset[str]:
+        """``lane``, the internal lanes leading into it and the lanes leading into those."""
+        if lane not in self._feeds:
+            out = {lane}
+            for via in self.net.getLane(lane).getIncoming():
+                out.add(via.getID())
+                out.update(ln.getID() for ln in via.getIncoming())
+            self._feeds[lane] = frozenset(out)
+        return self._feeds[lane]
+
+    def target(self, lane: str, edges: tuple[str, ...]) -> tuple[str, bool] | None:
+        """The lane to change to from ``lane`` if it has no connection to the route's next edge
+        (held before its end), or it ends in a zipper lane drop and ``sim.avoid_lane_drops`` (not
+        held: without a gap it merges in the zipper)."""
+        if not lane or lane.startswith(":"):
+            return None
+        edge = lane.rsplit("_", 1)[0]
+        if edge not in edges or edges.index(edge) + 1 >= len(edges):
+            return None
+        nxt = edges[edges.index(edge) + 1]
+        key = (lane, nxt)
+        if key not in self._target:
+            ln = self.net.getLane(lane)
+            nedge = self.net.getEdge(nxt)
+            out = None
+            if forced(ln, nedge):
+                t = self._neighbour(ln, nedge)
+                out = None if t is None else (t, True)
+            elif self.avoid_drops and ln.getIndex() in (gone := drops(ln.getEdge(), nedge)):
+                keep = [k for k in range(ln.getEdge().getLaneNumber()) if k not in gone]
+                if keep:
+                    i = ln.getIndex()
+                    want = min(keep, key=lambda k: (abs(k - i), k))
+                    out = (ln.getEdge().getLane(i + (1 if want > i else -1)).getID(), False)
+            self._target[key] = out
+        return self._target[key]
+
+    def _on(self, target: str, bg: Traffic, ctrl: dict[str, tuple[Any, str, float]],
+            skip: str) -> list[LaneVehicle]:
+        """The vehicles on ``target`` and the lanes leading into it, placed along it."""
+        feeds, path = self._feeding(target), self.path(target)
+        rows = [(v, bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
+                for k, v in enumerate(bg.ids) if bg.lanes[k] in feeds]
+        rows += [(v, st.x, st.y, float(st.v), hl) for v, (st, lane, hl) in ctrl.items()
+                 if v != skip and lane in feeds]
+        if not rows:
+            return []
+        s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
+        return [LaneVehicle(r[0], float(si), r[3], r[4]) for r, si in zip(rows, s, strict=True)]
+
+    def accept(self, vid: str, route: object) -> None:
+        """Record the reference ``vid`` got for the gap it accepted on its current lane."""
+        self.accepted[vid] = (self.accepted[vid][0], route)
+
+    def read(self, t: float, ctrl: dict[str, tuple[Any, str, float]], specs: dict[str, Any],
+             bg: Traffic) -> tuple[dict[str, StopLine], list[str], list[tuple]]:
+        """Before a round at ``t``: ``ctrl`` {vid: (state with x, y, v; SUMO lane; half-length)} of
+        the controlled vehicles, ``specs`` those that merge (the taken-over ones: their SUMO
+        ``edges`` and ``route``). Returns the merge's stop lines, the vehicles to change now (their
+        reference to be rebuilt from where they are, then :meth:`accept`) and events."""
+        lines: dict[str, StopLine] = {}
+        go: list[str] = []
+        events: list[tuple] = []
+        for vid, (lane, route) in list(self.accepted.items()):
+            if ctrl.get(vid, (None, ""))[1] != lane or vid not in specs \
+                    or (route is not None and specs[vid].route is not route):
+                del self.accepted[vid]  # it has left the lane or control, or was re-planned
+        for vid, (st, lane, hl) in ctrl.items():
+            if vid in self.accepted or vid not in specs:
+                continue
+            found = self.target(lane, specs[vid].edges)
+            if found is None:
+                continue
+            target, held = found
+            own = self.path(lane)
+            s_c = float(own.project(np.array([[st.x, st.y]]))[0][0])
+            hold = self.net.getLane(lane).getLength() - self.hold_back
+            if not held and hold - s_c < 0.0:
+                continue  # too late to change off a dropping lane: it merges in the zipper
+            if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
+                self.accepted[vid] = (lane, None)
+                go.append(vid)
+                events.append((t, "merge_forced", vid, "", f"lane={lane} to={target} "
+                               f"left={hold + self.hold_back - s_c:.1f}m"))
+                continue
+            s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
+            others = [o for o in self._on(target, bg, ctrl, vid) if abs(o.s - s_t) < WINDOW]
+            d = decide(s_t, float(st.v), hl, others, self.rule)
+            if d.accept:
+                self.accepted[vid] = (lane, None)
+                go.append(vid)
+                events.append((t, "merge_accepted", vid, d.leader, _gaps(d, target)))
+                continue
+            if not held:
+                continue  # a dropping lane: no speed adjustment (it can still merge in the zipper)
+            ahead = hold - s_c
+            if d.follow is not None:
+                ahead = min(ahead, follow_distance(d.gap_leader, float(st.v), d.follow.v,
+                                                   self.rule, A_BRAKE))
+            elif d.yield_to is not None:
+                ahead = min(ahead, max(float(st.v) ** 2 / (2 * self.rule.decel), 0.5))
+            point, tangent = own.at(np.array([s_c + ahead + STOP_MARGIN]))
+            lines[vid] = StopLine(point[0], tangent[0])
+        return lines, go, events
+
+    def cut_ins(self, t: float, ctrl: dict[str, tuple[Any, str, float]],
+                bg: Traffic) -> list[Obstacle]:
+        """SUMO's vehicles about to change in front of a controlled vehicle (module doc), as
+        obstacles on the target lane."""
+        out: list[Obstacle] = []
+        tau = self.T_s * np.arange(self.H)
+        for k, lane in enumerate(bg.lanes):
+            target = self.ending.get(lane)
+            if target is None:
+                continue
+            feeds = self._feeding(target)
+            egos = [(st, hl) for st, ln, hl in ctrl.values() if ln in feeds]
+            if not egos:
+                continue
+            path = self.path(target)
+            v, hl_o = float(bg.speed[k]), float(bg.length[k]) / 2
+            s_o = float(path.project(np.array([[bg.x[k], bg.y[k]]]))[0][0])
+            s_e = path.project(np.array([[st.x, st.y] for st, _ in egos], dtype=float))[0]
+            if not any(s_o > s and s_o - hl_o - (s + hl) < CUT_IN_FACTOR * required_gap(
+                    float(st.v), v, self.rule) for (st, hl), s in zip(egos, s_e, strict=True)):
+                continue
+            pts, tangent = path.at(s_o + v * tau)
+            out.append(Obstacle(f"{bg.ids[k]}>{target}", Plan(pts, t, self.T_s), pts[0],
+                                float(np.arctan2(tangent[0][1], tangent[0][0])), hl_o,
+                                float(bg.width[k]) / 2))
+        return out
+
+
+def _gaps(d: Decision, target: str) -> str:
+    return (f"to={target} leader={d.leader or '-'} gap={d.gap_leader:.1f}m "
+            f"follower={d.follower or '-'} gap={d.gap_follower:.1f}m")
