@@ -21,11 +21,7 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
-  zipper (mutual foes too) one that arrives first or less than :data:`ZIPPER_HEADWAY` after the
-  controlled vehicle (arrival: distance over speed; among controlled vehicles too, instead of the
-  tickets), so the controlled vehicle merges in behind it (measured on the bench motorway: a
-  controlled car at 33 m/s beside a truck at 29 m/s drew its ticket 23 m before the zipper, too
-  late to stop, and neither yielded).
+  zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
 - With a ticket ``decel`` the ticket distance grows with speed: at least ``v^2 / (2 decel)``
   plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's drivers claim)
   early enough to adjust.
@@ -44,7 +40,6 @@ from .stopline import StopLine, can_stop
 
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
-ZIPPER_HEADWAY = 1.0  # a controlled vehicle goes first at a zipper only this much earlier [s]
 TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
 
 
@@ -161,19 +156,26 @@ def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
 
 
 def _zipper_first(o: Claim, c: Claim, tickets: Tickets) -> bool:
-    """At a zipper the vehicles take turns by arrival (distance over speed), as SUMO's do: ``o``
-    first if it has entered or arrives first (a SUMO driver also if it arrives less than
-    :data:`ZIPPER_HEADWAY` after ``c``), whatever the tickets, which a fast vehicle draws long
-    before a slow one; between controlled ones equal arrivals go by ticket."""
-    if o.d <= 0.0:
-        return True
-    if not o.open or o.d > tickets.reach(o.v):
-        return False
-    a_o, a_c = o.d / max(o.v, 1.0), c.d / max(c.v, 1.0)
+    """At a zipper the controlled vehicles take turns in the order they drive (the front nearer
+    the entry first; equal: the earlier ticket), whatever the tickets, which a fast vehicle draws
+    long before a slow one. SUMO's drivers never hold a controlled vehicle here: one ahead of it
+    enters its QP on the merged lane instead (``sim/merging.py``), which keeps a time gap behind
+    it rather than a stop line."""
     if not o.controlled:
-        return a_o < a_c + ZIPPER_HEADWAY
+        return False
+    if o.d != c.d:
+        return o.d < c.d
     to, tc = tickets.of(o.vid), tickets.of(c.vid)
-    return a_o < a_c or (a_o == a_c and to is not None and (tc is None or to < tc))
+    return to is not None and (tc is None or to < tc)
+
+
+def behind(c: Claim, o: Claim, a_brake: float, b_comfort: float) -> float:
+    """How far the front of ``c`` may go behind ``o``, whose movement merges with its own (a
+    zipper): ``o``'s rear (``o.s_rear`` past its own entry, so ``c.d + o.s_rear`` ahead of
+    ``c``'s front), plus where ``o`` can stop at the earliest (``a_brake``), less ``AT_LINE``;
+    never nearer than ``c`` stops at ``b_comfort``."""
+    line = c.d + o.s_rear + o.v * o.v / (2 * a_brake) - AT_LINE
+    return max(line, c.v * c.v / (2 * b_comfort))
 
 
 def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:

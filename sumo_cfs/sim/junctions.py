@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from ..planning.cfs_dmpc import A_BRAKE
-from ..planning.junction import Claim, Movement, Tickets, holds, stop_line
+from ..planning.junction import Claim, Movement, Tickets, behind, holds, stop_line
 from ..planning.reference import Path as RefPath
-from ..planning.stopline import StopLine
+from ..planning.stopline import B_COMFORT, StopLine
 from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
@@ -152,7 +152,8 @@ class JunctionReader:
             o = by_id.get(self.held.get(c.vid, ""))
             if o is not None and m.zipper and self.moves[o.movement].zipper:
                 # merge in behind it (the line may lie past the entry), not stop at the entry
-                lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - min(ahead, _behind(c, o)))
+                line = min(ahead, behind(c, o, A_BRAKE, B_COMFORT))
+                lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - line)
             elif ahead < c.d:  # a line behind the queue: the entry's, moved back
                 lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - ahead)
             elif c.vid in self.held:
@@ -174,15 +175,6 @@ class JunctionReader:
     def order(self) -> dict[str, int]:
         """The controlled vehicles' tickets."""
         return {vid: t for vid, (t, _) in self.tickets.held_by.items()}
-
-
-def _behind(c: Claim, o: Claim) -> float:
-    """How far the front of ``c`` may go behind ``o``, whose movement merges with its own (a
-    zipper): ``o``'s rear, ``o.s_rear`` past its own entry, is ``c.d + o.s_rear`` ahead of
-    ``c``'s front, plus where ``o`` can stop at the earliest, less ``QUEUE_GAP``; never nearer
-    than ``c``'s own stopping distance."""
-    line = c.d + o.s_rear + o.v * o.v / (2 * A_BRAKE) - QUEUE_GAP
-    return max(line, c.v * c.v / (2 * A_BRAKE))
 
 
 def nearer(a: dict[str, StopLine], b: dict[str, StopLine], states: dict[str, Any]) -> dict[str, StopLine]:

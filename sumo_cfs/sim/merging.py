@@ -12,12 +12,16 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
   (``END_MARGIN``). On acceptance the caller rebuilds its reference from where it is, the change
   starting there (event ``merge_accepted`` with both gaps); a vehicle that can no longer stop before
   the hold point merges anyway (``merge_forced``).
-- **Cut-ins.** A SUMO vehicle on such a lane ahead of a controlled vehicle on the target lane, with
-  less than :data:`CUT_IN_FACTOR` times the gap the controlled one needs behind it, enters the
-  round as an extra obstacle on the target lane (id ``<vid>>lane``), predicted at its speed along
-  that lane's centreline: it will change in front of the controlled vehicle, and SUMO changes lanes
-  in one step (measured: a 12 m truck at 15 m/s appeared 32 m ahead of a controlled car at 33 m/s,
-  which then needed 7.7 m/s^2).
+- **Cut-ins.** A SUMO vehicle on such a lane, or on a lane into a zipper (or inside it), wholly
+  ahead of a controlled vehicle on the lane it will move into (the neighbour; the lane the zipper
+  feeds) or one leading into it, with less than :data:`CUT_IN_FACTOR` times the gap the
+  controlled one needs behind it, enters the round as an extra obstacle on that lane (id
+  ``<vid>>lane``), predicted at its speed along its centreline: it will change or merge in front
+  of the controlled vehicle, and SUMO changes lanes in one step (measured: a 12 m truck at 15 m/s
+  appeared 32 m ahead of a controlled car at 33 m/s, which then needed 7.7 m/s^2), and the QP
+  keeps its time gap behind it. At a zipper this is how a controlled vehicle gives way to SUMO's
+  (the junction protocol holds it only for controlled ones): a stop line behind a vehicle beside
+  it asked for the controller's 5 m/s^2.
 """
 
 from __future__ import annotations
@@ -57,10 +61,22 @@ class MergeReader:
         # (lane, next edge) -> the target lane and whether the vehicle is held before the end
         self._target: dict[tuple[str, str], tuple[str, bool] | None] = {}
         self._feeds: dict[str, frozenset[str]] = {}
-        # lanes that end: no connection at all, on an edge that continues (SUMO's drivers change off)
-        self.ending = {ln.getID(): t for e in self.net.getEdges() if e.getOutgoing()
-                       for ln in e.getLanes() if not ln.getOutgoing()
-                       and (t := self._neighbour(ln, None)) is not None}
+        # where SUMO's drivers will move into another lane ahead of a controlled vehicle: from a
+        # lane that ends (no connection at all, on an edge that continues) into its neighbour,
+        # and from a lane into a zipper (and its internal lane) into the lane the zipper feeds
+        self.into = {ln.getID(): t for e in self.net.getEdges() if e.getOutgoing()
+                     for ln in e.getLanes() if not ln.getOutgoing()
+                     and (t := self._neighbour(ln, None)) is not None}
+        for node in self.net.getNodes():
+            if node.getType() != "zipper":
+                continue
+            conns = node.getConnections()
+            for c in conns:
+                out = c.getToLane().getID()
+                if sum(1 for d in conns if d.getToLane().getID() == out) > 1:
+                    self.into[c.getFromLane().getID()] = out
+                    if c.getViaLaneID():
+                        self.into[c.getViaLaneID()] = out
 
     def path(self, lane: str) -> RefPath:
         p = self._paths.get(lane)
@@ -192,18 +208,18 @@ class MergeReader:
         out: list[Obstacle] = []
         tau = self.T_s * np.arange(self.H)
         for k, lane in enumerate(bg.lanes):
-            target = self.ending.get(lane)
+            target = self.into.get(lane)
             if target is None:
                 continue
             feeds = self._feeding(target)
-            egos = [(st, hl) for st, ln, hl in ctrl.values() if ln in feeds]
+            egos = [(st, hl) for st, ln, hl in ctrl.values() if ln in feeds and ln != lane]
             if not egos:
                 continue
             path = self.path(target)
             v, hl_o = float(bg.speed[k]), float(bg.length[k]) / 2
             s_o = float(path.project(np.array([[bg.x[k], bg.y[k]]]))[0][0])
             s_e = path.project(np.array([[st.x, st.y] for st, _ in egos], dtype=float))[0]
-            if not any(s_o > s and s_o - hl_o - (s + hl) < CUT_IN_FACTOR * required_gap(
+            if not any(0.0 < s_o - hl_o - (s + hl) < CUT_IN_FACTOR * required_gap(
                     float(st.v), v, self.rule) for (st, hl), s in zip(egos, s_e, strict=True)):
                 continue
             pts, tangent = path.at(s_o + v * tau)
