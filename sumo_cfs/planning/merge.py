@@ -9,9 +9,10 @@ each pair needs (:func:`required_gap`): a standstill gap, a time headway at its 
 the distance it loses braking at ``decel`` to the speed of the one ahead. The follower's need is
 measured at its own speed, so a fast follower needs a long gap, as a SUMO driver braking for the
 merging vehicle would. Until a gap is accepted the vehicle adjusts its speed to the gap
-(:func:`decide`): it falls in behind the leader when too close to it, lets a faster follower
-pass (braking gently), and otherwise keeps going (it is as fast as the follower, so the gap
-behind grows). The caller holds it before the lane's end whatever happens.
+(:func:`decide`): it falls in behind the leader when too close to it, and otherwise keeps going
+(a faster follower passes it, a slower one falls behind; braking to let a faster follower pass
+made it slower than the lane and every later gap too short). The caller holds it before the
+lane's end whatever happens.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class GapRule:
 @dataclass(frozen=True)
 class Decision:
     """``accept``: change now. Otherwise ``follow`` is the vehicle to fall in behind (a line
-    behind it), or ``yield_to`` a faster follower to let pass (brake gently); neither: keep going.
+    behind it); without one: keep going.
     ``gap_leader``, ``gap_follower``: the bumper-to-bumper gaps [m] (inf without one)."""
 
     accept: bool
@@ -52,7 +53,6 @@ class Decision:
     gap_leader: float
     gap_follower: float
     follow: LaneVehicle | None = None
-    yield_to: LaneVehicle | None = None
 
 
 def required_gap(v_rear: float, v_front: float, rule: GapRule) -> float:
@@ -76,11 +76,7 @@ def decide(s: float, v: float, half_length: float, others: list[LaneVehicle],
     names = (lead.vid if lead else "", foll.vid if foll else "", g_lead, g_foll)
     if ok_lead and ok_foll:
         return Decision(True, *names)
-    if not ok_lead:
-        return Decision(False, *names, follow=lead)
-    if foll is not None and foll.v > v:
-        return Decision(False, *names, yield_to=foll)
-    return Decision(False, *names)
+    return Decision(False, *names, follow=None if ok_lead else lead)
 
 
 def follow_distance(gap: float, v: float, v_front: float, rule: GapRule, a_brake: float) -> float:

@@ -10,9 +10,10 @@ the two lanes' centrelines (zero slope at both ends), sampled every metre; it st
 vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
 end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
 what is left of it: never a step. With ``defer`` a change the vehicle must make because its lane
-has no connection onward (an acceleration lane) is put at the lane's end instead, ``L_min`` long:
-the merge's gap acceptance (``sim/merging.py``) holds the vehicle before it and rebuilds the
-reference from where the vehicle is once it accepts a gap.
+has no connection onward (an acceleration lane) is put at the lane's end instead (its nominal
+length, so the speed profile does not slow down for it): the merge's gap acceptance
+(``sim/merging.py``) holds the vehicle before it and rebuilds the reference from where the
+vehicle is once it accepts a gap.
 
 With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane
 that another lane of the edge continues into more directly: a zipper) does not count as leading
@@ -199,7 +200,7 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
 
     ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
     ``s_start`` is the vehicle's arc length on the first edge (changes there start from it);
-    ``defer``: forced changes (:func:`forced`) at the lane's end, ``minimum`` long (module doc),
+    ``defer``: forced changes (:func:`forced`) as late as they fit before the lane's end (module doc),
     on the first edge too unless ``defer_first`` is false (the vehicle changes there now).
     """
     g = LaneGeometry()
@@ -215,8 +216,7 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
         else:
             late = defer and (k > 0 or defer_first) \
                 and forced(lanes[0], edges[k + 1] if k + 1 < len(edges) else None)
-            _changes(g, lanes, bounds, (lambda _: minimum) if late else change_length, minimum,
-                     s_start if k == 0 else 0.0, late)
+            _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0, late)
         if conn is not None:
             _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),
                                                         w))

@@ -7,9 +7,9 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
   vehicles on the target lane (the neighbour towards the lanes that continue, and the lanes
   leading into it; SUMO's and the controlled ones, from the step's states) are placed along it and
   :func:`~sumo_cfs.planning.merge.decide` accepts the gap beside the vehicle or says how to adjust
-  to one: a line behind the new leader, a gentle brake to let a faster follower pass. The vehicle
-  is held (a stop line) where a lane change of ``lane_change_min`` still fits before the lane's end
-  (``END_MARGIN``). On acceptance the caller rebuilds its reference from where it is, the change
+  to one: a line behind the new leader when too close to it, else it keeps going. The vehicle
+  is held (a stop line) where the deferred change starts (its nominal length at the lane's limit,
+  ``END_MARGIN`` before the end). On acceptance the caller rebuilds its reference from where it is, the change
   starting there (event ``merge_accepted`` with both gaps); a vehicle that can no longer stop before
   the hold point merges anyway (``merge_forced``).
 - **Cut-ins.** A SUMO vehicle on such a lane, or on a lane into a zipper (or inside it), wholly
@@ -52,7 +52,7 @@ class MergeReader:
         self.net = read_net(net_file)
         sim = cfg.sim
         self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
-        self.hold_back = END_MARGIN + sim.lane_change_min  # the hold point before the lane's end [m]
+        self.sim = sim
         self.avoid_drops = sim.avoid_lane_drops is not False
         self.T_s, self.H = T_s, H
         # vid -> the lane it accepted a gap on, and the reference it got for it
@@ -146,6 +146,15 @@ class MergeReader:
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
         return [LaneVehicle(r[0], float(si), r[3], r[4]) for r, si in zip(rows, s, strict=True)]
 
+    def _hold(self, lane: str) -> float:
+        """Where on ``lane`` a vehicle without a gap stops [m]: where the deferred change starts
+        (its nominal length at the lane's limit, ``END_MARGIN`` before the end), and never later
+        than a change of ``lane_change_min`` fits."""
+        ln, sim = self.net.getLane(lane), self.sim
+        nominal = max(sim.lane_change_min, ln.getSpeed() * sim.lane_change_time)
+        room = ln.getLength() - END_MARGIN
+        return room - nominal if room > nominal else max(room - sim.lane_change_min, 0.0)
+
     def accept(self, vid: str, route: object) -> None:
         """Record the reference ``vid`` got for the gap it accepted on its current lane."""
         self.accepted[vid] = (self.accepted[vid][0], route)
@@ -172,14 +181,14 @@ class MergeReader:
             target, held = found
             own = self.path(lane)
             s_c = float(own.project(np.array([[st.x, st.y]]))[0][0])
-            hold = self.net.getLane(lane).getLength() - self.hold_back
+            hold = self._hold(lane)
             if not held and hold - s_c < 0.0:
                 continue  # too late to change off a dropping lane: it merges in the zipper
             if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
                 events.append((t, "merge_forced", vid, "", f"lane={lane} to={target} "
-                               f"left={hold + self.hold_back - s_c:.1f}m"))
+                               f"left={self.net.getLane(lane).getLength() - s_c:.1f}m"))
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
             others = [o for o in self._on(target, bg, ctrl, vid) if abs(o.s - s_t) < WINDOW]
@@ -195,8 +204,6 @@ class MergeReader:
             if d.follow is not None:
                 ahead = min(ahead, follow_distance(d.gap_leader, float(st.v), d.follow.v,
                                                    self.rule, A_BRAKE))
-            elif d.yield_to is not None:
-                ahead = min(ahead, max(float(st.v) ** 2 / (2 * self.rule.decel), 0.5))
             point, tangent = own.at(np.array([s_c + ahead + STOP_MARGIN]))
             lines[vid] = StopLine(point[0], tangent[0])
         return lines, go, events

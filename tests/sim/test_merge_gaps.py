@@ -1,0 +1,100 @@
+"""Gap acceptance off an acceleration lane (``sim.merge_gaps``, ``sim/merging.py``), on a short
+on-ramp built with SUMO's netconvert: a 1-lane main line carrying a car every 3 s at 25 m/s, a
+ramp whose lane continues as a 250 m acceleration lane that ends, and one controlled car on the
+ramp timed to arrive beside a main-line car. Without gap acceptance its reference changes lanes
+as it enters the acceleration lane, into that car (a collision); with it, it falls in behind the
+car, accepts the gap and enters the main line with room to both neighbours."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+import sumo_cfs
+from sumo_cfs.planning.merge import GapRule, LaneVehicle, decide, required_gap
+from sumo_cfs.scenarios import foreign
+
+pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
+
+NODES = """<nodes>
+    <node id="in" x="0" y="0"/>
+    <node id="ramp_in" x="0" y="-20"/>
+    <node id="merge" x="300" y="0"/>
+    <node id="end" x="550" y="0"/>
+    <node id="out" x="750" y="0"/>
+</nodes>
+"""
+EDGES = """<edges>
+    <edge id="main_in" from="in" to="merge" numLanes="1" speed="25" priority="3"/>
+    <edge id="ramp" from="ramp_in" to="merge" numLanes="1" speed="25" priority="1"
+          shape="0,-20 200,-3.2 300,-3.2"/>
+    <edge id="accel" from="merge" to="end" numLanes="2" speed="25" priority="3"/>
+    <edge id="main_out" from="end" to="out" numLanes="1" speed="25" priority="3"/>
+</edges>
+"""
+CONNECTIONS = """<connections>
+    <connection from="main_in" to="accel" fromLane="0" toLane="1"/>
+    <connection from="ramp" to="accel" fromLane="0" toLane="0"/>
+    <connection from="accel" to="main_out" fromLane="1" toLane="0"/>
+</connections>
+"""
+ROUTES = """<routes>
+    <vType id="car" vClass="passenger" sigma="0"/>
+    <route id="main" edges="main_in accel main_out"/>
+    <route id="onramp" edges="ramp accel main_out"/>
+    <flow id="m" type="car" route="main" begin="0" end="40" period="3" departSpeed="25"
+          departLane="0"/>
+    <vehicle id="av" type="car" route="onramp" depart="2.2" departSpeed="25" departLane="0"/>
+</routes>
+"""
+MAIN_LANES = ("accel_1", ":end_0_0", "main_out_0")
+
+
+def _merge(tmp_path, gaps: bool | None) -> tuple[dict, float, float]:
+    """Run the on-ramp; the summary and the controlled car's bumper-to-bumper gaps to the cars
+    ahead of and behind it when it first is on the main line (SUMO's lane)."""
+    tmp_path.mkdir()
+    net = foreign.netconvert(tmp_path / "ramp.net.xml", NODES, EDGES, CONNECTIONS)
+    (tmp_path / "ramp.rou.xml").write_text(ROUTES)
+    foreign.write_sumocfg(tmp_path / "ramp.sumocfg", net, [tmp_path / "ramp.rou.xml"])
+    cfg = {"sumocfg": "ramp.sumocfg", "controlled": {"ids": ["av"]},
+           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
+                       "sensing_radius": 60},
+           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
+                   "road_bounds": False, "duration": 26.0, "merge_gaps": gaps},
+           "outputs": {"plans": False, "trajectories": "all"}}
+    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
+    res = sumo_cfs.run(tmp_path / "run.yaml", out=tmp_path / "out")
+    traj = res.trajectories
+    av = traj[traj.vehicle_id == "av"]
+    on = av[av.lane_id.isin(MAIN_LANES)]
+    assert not on.empty, "the controlled car never reached the main line"
+    t0, x = on.time.iloc[0], on.x.iloc[0]
+    main = traj[(traj.time == t0) & (traj.vehicle_id != "av") & traj.lane_id.isin(MAIN_LANES)]
+    ahead = main[main.x > x].x.min() - x - 5.0  # all cars are 5 m long
+    behind = x - main[main.x < x].x.max() - 5.0
+    return res.summary, ahead, behind
+
+
+def test_the_ramp_car_merges_into_a_gap_only_with_gap_acceptance(tmp_path):
+    summary, ahead, behind = _merge(tmp_path / "on", None)  # default: on for taken-over vehicles
+    assert summary["collisions_own"] == 0 and summary["collisions_sumo"] == 0
+    assert ahead > 10.0 and behind > 10.0, (ahead, behind)
+    summary, ahead, behind = _merge(tmp_path / "off", False)  # the scenario discriminates
+    assert summary["collisions_own"] > 0 or min(ahead, behind) < 2.5, (summary, ahead, behind)
+
+
+def test_a_gap_is_accepted_when_both_neighbours_keep_their_headway():
+    rule = GapRule(headway=1.0, min_gap=2.5, decel=2.0)
+    lead, foll = LaneVehicle("L", 60.0, 25.0, 2.5), LaneVehicle("F", -50.0, 25.0, 2.5)
+    d = decide(0.0, 25.0, 2.5, [lead, foll], rule)
+    assert d.accept and d.leader == "L" and d.follower == "F"
+    assert d.gap_leader == pytest.approx(55.0) and d.gap_follower == pytest.approx(45.0)
+    # a faster follower needs its braking distance more; too close a leader is followed
+    fast = LaneVehicle("F", -50.0, 35.0, 2.5)
+    assert required_gap(35.0, 25.0, rule) == pytest.approx(2.5 + 35.0 + 25.0)
+    assert not decide(0.0, 25.0, 2.5, [lead, fast], rule).accept
+    near = LaneVehicle("L", 20.0, 25.0, 2.5)
+    d = decide(0.0, 25.0, 2.5, [near, foll], rule)
+    assert not d.accept and d.follow == near
+    assert decide(0.0, 25.0, 2.5, [], rule).accept
