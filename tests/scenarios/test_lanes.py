@@ -204,8 +204,8 @@ def test_avoid_drops_leaves_a_zipper_lane_drop_as_the_vehicle_enters_its_edge(tm
 
     net = read_net(foreign.build_net("motorway", tmp_path))
     edges = [net.getEdge(e) for e in ("ramp", "accel", "main_mid", "main_out")]
-    assert lanes._drops(edges[2], edges[3], "passenger") == {0}
-    assert lanes._drops(edges[1], edges[2], "passenger") == set()  # one lane into each
+    assert lanes.drops(edges[2], edges[3], "passenger") == {0}
+    assert lanes.drops(edges[1], edges[2], "passenger") == set()  # one lane into each
     kept = lanes.lane_sequence(edges, 0, None)
     assert kept[2][0] == [0] and kept[2][1].getFromLane().getID() == "main_mid_0"
     plan = lanes.lane_sequence(edges, 0, None, avoid_drops=True)
@@ -218,3 +218,25 @@ def test_avoid_drops_leaves_a_zipper_lane_drop_as_the_vehicle_enters_its_edge(tm
     # the lanes already off the drop keep theirs
     main = [net.getEdge(e) for e in ("main_in", "accel", "main_mid", "main_out")]
     assert [s for s, _ in lanes.lane_sequence(main, 1, None, avoid_drops=True)] == [[1], [2], [1], [0]]
+
+
+def test_defer_puts_a_forced_change_at_the_lane_end_and_merge_now_from_the_vehicle(tmp_path):
+    """With ``defer`` the change off the motorway's acceleration lane (no onward connection) ends
+    ``END_MARGIN`` before the lane does, at its nominal length, instead of starting as the vehicle
+    enters the edge; ``defer_first=False`` (the gap is accepted) starts it where the vehicle is."""
+    from sumo_cfs.scenarios import foreign
+
+    net = read_net(foreign.build_net("motorway", tmp_path))
+    edges = [net.getEdge(e) for e in ("ramp", "accel", "main_mid", "main_out")]
+    accel = net.getLane("accel_0")
+    assert lanes.forced(accel, edges[2]) and not lanes.forced(net.getLane("accel_1"), edges[2])
+    plan = lanes.lane_sequence(edges, 0, None)
+    geo = lanes.build(net, edges, plan, 0.9, lambda lane: 60.0, 15.0, defer=True)
+    change = next(p for p in geo.pieces if p[0] == "change" and p[1] == "accel_0")
+    start = next(p for p in geo.pieces if p[1] == "accel_0")[2]
+    assert change[3] - change[2] == pytest.approx(60.0, abs=1)
+    assert change[3] - start == pytest.approx(accel.getLength() - lanes.END_MARGIN, abs=1)
+    now = lanes.build(net, edges[1:], plan[1:], 0.9, lambda lane: 60.0, 15.0, s_start=50.0,
+                      defer=True, defer_first=False)
+    change = next(p for p in now.pieces if p[0] == "change")
+    assert change[2] == pytest.approx(50.0, abs=1)  # from the vehicle's position
