@@ -74,7 +74,7 @@ class JunctionConfig(_Strict):
 
     protocol: bool | None = None
     ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
-    # at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
+    # at a zipper at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
     # (``controlled:``), off elsewhere
     ticket_speed: bool | None = None
 

@@ -22,9 +22,9 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
   zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
-- With a ticket ``decel`` the ticket distance grows with speed: at least ``v^2 / (2 decel)``
-  plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's drivers claim)
-  early enough to adjust.
+- With a ticket ``decel`` the ticket distance at a zipper grows with speed: at least
+  ``v^2 / (2 decel)`` plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's
+  drivers claim) early enough to adjust.
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
   red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
 """
@@ -122,9 +122,10 @@ class Tickets:
         self.held_by: dict[str, tuple[int, str]] = {}  # vid -> (ticket, movement)
         self._next = 0
 
-    def reach(self, v: float) -> float:
-        """How far before its entry a vehicle at ``v`` [m/s] draws a ticket (or claims) [m]."""
-        if self.decel is None:
+    def reach(self, v: float, zipper: bool = True) -> float:
+        """How far before its entry a vehicle at ``v`` [m/s] draws a ticket (or claims) [m]: with
+        ``decel``, speed-dependent at a ``zipper``, else ``distance``."""
+        if self.decel is None or not zipper:
             return self.distance
         return max(self.distance, v * v / (2.0 * self.decel) + TICKET_MARGIN)
 
@@ -138,7 +139,8 @@ class Tickets:
             if c is None or c.movement != move or c.s_rear > movements[move].length:
                 del self.held_by[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
-                      and c.d <= self.reach(c.v) and c.s_rear <= movements[c.movement].length),
+                      and c.d <= self.reach(c.v, movements[c.movement].zipper)
+                      and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
             self.held_by[c.vid] = (self._next, c.movement)
@@ -187,7 +189,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return to is not None and (tc is None or to < tc)
     if o.d <= 0.0:  # SUMO's vehicle is inside
         return True
-    if not o.open or o.d > tickets.reach(o.v):
+    if not o.open or o.d > tickets.reach(o.v, movements[o.movement].zipper):
         return False
     mine, theirs = movements[c.movement], movements[o.movement]
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:

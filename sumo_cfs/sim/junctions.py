@@ -67,6 +67,7 @@ class JunctionReader:
             self.by_pair.setdefault((m.incoming.rsplit("_", 1)[0], m.outgoing.rsplit("_", 1)[0]),
                                     []).append(m)
         self.incoming = {m.incoming for m in moves.values()}
+        self.zipper_in = {m.incoming for m in moves.values() if m.zipper}
         self.tickets = Tickets(ticket_distance, ticket_decel)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
@@ -115,7 +116,7 @@ class JunctionReader:
         if b.lane_id not in self.incoming:
             return None
         d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
-        if d > self.tickets.reach(b.speed):
+        if d > self.tickets.reach(b.speed, b.lane_id in self.zipper_in):
             return None
         links = self.api.vehicle.getNextLinks(vid)
         if not links or links[0][4] not in self.by_lane:
