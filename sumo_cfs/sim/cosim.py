@@ -43,7 +43,7 @@ from .control import Supervision, Supervisor, trip_ids
 from .ends import EndWatch
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
-from .merging import MergeReader
+from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
 from .session import SumoSession, Traffic
@@ -185,7 +185,7 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop(Supervision, Fleet):
+class _Loop(Supervision, Fleet, Merging):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -406,32 +406,6 @@ class _Loop(Supervision, Fleet):
         events += self._track(t, results, hand_back)
         self.w.rows("events", events + self._advance())
         return True
-
-    def _merging(self, t: float, obstacles: list[Obstacle]) -> tuple[dict, list[tuple]]:
-        """The merge's stop lines and events (``sim/merging.py``); appends the anticipated
-        cut-ins to ``obstacles`` and rebuilds the reference of each vehicle that changes now,
-        from where it is (keeping its planner, plan and desired speed)."""
-        ids = list(self.states)
-        ctrl = {v: (self.states[v], lane, self.size[v][0])
-                for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
-        obstacles += self.merges.cut_ins(t, ctrl, self.background)
-        lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
-                                             self.background)
-        for vid in go:
-            spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
-            try:
-                new = take_over_spec(vid, st, list(spec.edges), int(lane.rsplit("_", 1)[1]),
-                                     spec.v_des, self.cfg, self.net_file, self.selector,
-                                     merge_now=True)
-            except ScenarioError as exc:
-                events.append((t, "merge_failed", vid, "", str(exc)))
-                continue
-            self.spec[vid] = new
-            self.coord.planners[vid].route = new.route
-            self.merges.accept(vid, new.route)
-            if self.junctions:
-                self.junctions.add(vid, list(new.edges), new.route.path)
-        return lines, events
 
     def _advance(self) -> list[tuple]:
         """Step SUMO; record teleports, collisions, trajectories; release, take over."""

@@ -31,14 +31,15 @@ from typing import Any
 
 import numpy as np
 
-from ..config import ScenarioConfig
+from ..config import ControlSelector, ScenarioConfig
 from ..planning.cfs_dmpc import A_BRAKE, Obstacle
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced
-from ..scenarios.routes import read_net
+from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
+from .session import SumoSession
 from .sumo_api import Traffic
 
 WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
@@ -239,3 +240,46 @@ class MergeReader:
 def _gaps(d: Decision, target: str) -> str:
     return (f"to={target} leader={d.leader or '-'} gap={d.gap_leader:.1f}m "
             f"follower={d.follower or '-'} gap={d.gap_follower:.1f}m")
+
+
+class Merging:
+    """The loop's merge actions (a mixin of the co-simulation loop, ``sim/cosim.py``)."""
+
+    cfg: ScenarioConfig
+    net_file: Path
+    sumo: SumoSession
+    coord: Any
+    junctions: Any
+    merges: MergeReader
+    spec: dict[str, ControlledSpec]
+    states: dict[str, Any]
+    size: dict[str, tuple[float, float]]
+    taken_over: set[str]
+    selector: ControlSelector | None
+    background: Traffic
+
+    def _merging(self, t: float, obstacles: list[Obstacle]) -> tuple[dict, list[tuple]]:
+        """The merge's stop lines and events (``sim/merging.py``); appends the anticipated
+        cut-ins to ``obstacles`` and rebuilds the reference of each vehicle that changes now,
+        from where it is (keeping its planner, plan and desired speed)."""
+        ids = list(self.states)
+        ctrl = {v: (self.states[v], lane, self.size[v][0])
+                for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
+        obstacles += self.merges.cut_ins(t, ctrl, self.background)
+        lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
+                                             self.background)
+        for vid in go:
+            spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
+            try:
+                new = take_over_spec(vid, st, list(spec.edges), int(lane.rsplit("_", 1)[1]),
+                                     spec.v_des, self.cfg, self.net_file, self.selector,
+                                     merge_now=True)
+            except ScenarioError as exc:
+                events.append((t, "merge_failed", vid, "", str(exc)))
+                continue
+            self.spec[vid] = new
+            self.coord.planners[vid].route = new.route
+            self.merges.accept(vid, new.route)
+            if self.junctions:
+                self.junctions.add(vid, list(new.edges), new.route.path)
+        return lines, events
