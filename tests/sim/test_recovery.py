@@ -85,7 +85,8 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
 
 
 def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a_lane(tmp_path):
-    config = on_ramp(tmp_path, {"recovery_after": 10})
+    # the issue's failure needs the lane change of the time (sim.merge_gaps merges it off at once)
+    config = on_ramp(tmp_path, {"recovery_after": 10, "merge_gaps": False})
     out = tmp_path / "out"
     summary = run_placed(config, out, 5, PAST_THE_END)
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
@@ -107,7 +108,8 @@ def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a
 
 def test_without_recovery_it_stays_stuck_and_never_gets_a_trip(tmp_path):
     """The same placement with recovery pushed past the run: no trip (the issue's failure)."""
-    config = on_ramp(tmp_path, {"recovery_after": 10000, "offroad_after": 1000.0, "duration": 20.0})
+    config = on_ramp(tmp_path, {"recovery_after": 10000, "offroad_after": 1000.0, "duration": 20.0,
+                                "merge_gaps": False})
     out = tmp_path / "out"
     summary = run_placed(config, out, 5, PAST_THE_END)
     assert summary["vehicles_handed_back"] == 0 and summary["vehicles_without_trip"] == 1
