@@ -23,10 +23,14 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
-  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving).
+  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
+  zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
 - At a **signalised** junction the phases keep most foes apart: there a movement waits only
   while its link is open, for an open foe whose link has right of way over it (a permissive
   left turn on minor green for oncoming traffic) or for any foe inside.
+- With a ticket ``decel`` the ticket distance at a zipper grows with speed: at least
+  ``v^2 / (2 decel)`` plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's
+  drivers claim) early enough to adjust.
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
   red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
 """
@@ -42,6 +46,7 @@ from .stopline import StopLine, can_stop
 
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
+TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
 
 
 @dataclass(eq=False)
@@ -60,6 +65,7 @@ class Movement:
     yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
     zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
     signalised: bool = False  # at a traffic light: only yielding while open counts (see precedes)
+    zipper: bool = False  # at a zipper junction (mutual foes take turns by arrival)
 
     @property
     def entry(self) -> Array:
@@ -118,11 +124,19 @@ class Claim:
 class Tickets:
     """First-come-first-served tickets for the controlled vehicles (see the module doc)."""
 
-    def __init__(self, distance: float, right_of_way: bool = False) -> None:
-        self.distance, self.right_of_way = distance, right_of_way
+    def __init__(self, distance: float, right_of_way: bool = False,
+                 decel: float | None = None) -> None:
+        self.distance, self.right_of_way, self.decel = distance, right_of_way, decel
         self.held_by: dict[str, tuple[int, str]] = {}  # vid -> (ticket, movement)
         self._minor: dict[str, bool] = {}  # vid -> its ticket's movement yields to a foe
         self._next = 0
+
+    def reach(self, v: float, zipper: bool = True) -> float:
+        """How far before its entry a vehicle at ``v`` [m/s] draws a ticket (or claims) [m]: with
+        ``decel``, speed-dependent at a ``zipper``, else ``distance``."""
+        if self.decel is None or not zipper:
+            return self.distance
+        return max(self.distance, v * v / (2.0 * self.decel) + TICKET_MARGIN)
 
     def update(self, claims: list[Claim], movements: dict[str, Movement]) -> None:
         """Draw tickets for controlled vehicles that came within range; drop those whose rear has
@@ -135,7 +149,8 @@ class Tickets:
                 del self.held_by[vid]
                 del self._minor[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
-                      and c.d <= self.distance and c.s_rear <= movements[c.movement].length),
+                      and c.d <= self.reach(c.v, movements[c.movement].zipper)
+                      and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
             self.held_by[c.vid] = (self._next, c.movement)
@@ -162,18 +177,44 @@ def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
     return zone is None or o.s_rear > zone[1]
 
 
+def _zipper_first(o: Claim, c: Claim, tickets: Tickets) -> bool:
+    """At a zipper the controlled vehicles take turns in the order they drive (the front nearer
+    the entry first; equal: the earlier ticket), whatever the tickets, which a fast vehicle draws
+    long before a slow one. SUMO's drivers never hold a controlled vehicle here: one ahead of it
+    enters its QP on the merged lane instead (``sim/merging.py``), which keeps a time gap behind
+    it rather than a stop line."""
+    if not o.controlled:
+        return False
+    if o.d != c.d:
+        return o.d < c.d
+    to, tc = tickets.of(o.vid), tickets.of(c.vid)
+    return to is not None and (tc is None or to < tc)
+
+
+def behind(c: Claim, o: Claim, a_brake: float, b_comfort: float) -> float:
+    """How far the front of ``c`` may go behind ``o``, whose movement merges with its own (a
+    zipper): ``o``'s rear (``o.s_rear`` past its own entry, so ``c.d + o.s_rear`` ahead of
+    ``c``'s front), plus where ``o`` can stop at the earliest (``a_brake``), less ``AT_LINE``;
+    never nearer than ``c`` stops at ``b_comfort``."""
+    line = c.d + o.s_rear + o.v * o.v / (2 * a_brake) - AT_LINE
+    return max(line, c.v * c.v / (2 * b_comfort))
+
+
 def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
     """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict).
-    At a signalised junction only a vehicle inside, or one whose open link has right of way over
-    ``c``'s (a permissive left turn yields to oncoming traffic on green), goes first; a red link,
-    or ``c``'s own red, is the signal's business."""
+    At a zipper the order they drive (:func:`_zipper_first`). At a signalised junction only a
+    vehicle inside, or one whose open link has right of way over ``c``'s (a permissive left turn
+    yields to oncoming traffic on green), goes first; a red link, or ``c``'s own red, is the
+    signal's business."""
     mine, theirs = movements[c.movement], movements[o.movement]
+    if mine.zipper and theirs.zipper:
+        return _zipper_first(o, c, tickets)
     if mine.signalised:
         if not c.open or not o.open:
             return False
         if o.d <= 0.0:
             return True
-        return o.d <= tickets.distance and o.movement in mine.yields_to \
+        return o.d <= tickets.reach(o.v, theirs.zipper) and o.movement in mine.yields_to \
             and c.movement not in theirs.yields_to
     if o.controlled:
         if tickets.of(o.vid) is None:
@@ -185,7 +226,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return tickets.rank(o.vid) < tickets.rank(c.vid)
     if o.d <= 0.0:  # SUMO's vehicle is inside
         return True
-    if not o.open or o.d > tickets.distance:
+    if not o.open or o.d > tickets.reach(o.v, movements[o.movement].zipper):
         return False
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:
         return True  # its link has right of way over ours: SUMO's driver will not yield

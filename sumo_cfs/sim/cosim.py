@@ -43,6 +43,7 @@ from .control import Supervision, Supervisor, trip_ids
 from .ends import EndWatch
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
+from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
 from .session import SumoSession, Traffic
@@ -185,7 +186,7 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop(Supervision, Fleet):
+class _Loop(Supervision, Fleet, Merging):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -211,8 +212,13 @@ class _Loop(Supervision, Fleet):
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
         self.junctions = JunctionReader(sumo.api, movements(net_file),
                                         cfg.planner.junction.ticket_distance,
-                                        cfg.planner.junction.right_of_way) \
+                                        cfg.planner.junction.right_of_way,
+                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
+        # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
+        self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
+            if cfg.sim.merge_gaps is not False and self.selector is not None \
+            and isinstance(self.coord, Coordinator) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
@@ -372,6 +378,10 @@ class _Loop(Supervision, Fleet):
         previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
         if not self.obey_signals:
             stops = {}
+        if self.merges:
+            lines, merge_events = self._merging(t, obstacles)
+            events += merge_events
+            stops = nearer(stops, lines, self.states)
         if self.junctions:
             held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
                                                                   for v in self.states},

@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from ..planning.cfs_dmpc import A_BRAKE
-from ..planning.junction import Claim, Movement, Tickets, holds, stop_line
+from ..planning.junction import Claim, Movement, Tickets, behind, holds, stop_line
 from ..planning.reference import Path as RefPath
-from ..planning.stopline import StopLine
+from ..planning.stopline import B_COMFORT, StopLine
 from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
@@ -59,7 +59,7 @@ class JunctionReader:
     ``moves``: the network's movements (``scenarios/conflicts.py``)."""
 
     def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
-                 right_of_way: bool = False) -> None:
+                 right_of_way: bool = False, ticket_decel: float | None = None) -> None:
         self.api, self.moves = api, moves
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
@@ -67,7 +67,8 @@ class JunctionReader:
             self.by_pair.setdefault((m.incoming.rsplit("_", 1)[0], m.outgoing.rsplit("_", 1)[0]),
                                     []).append(m)
         self.incoming = {m.incoming for m in moves.values()}
-        self.tickets = Tickets(ticket_distance, right_of_way)
+        self.zipper_in = {m.incoming for m in moves.values() if m.zipper}
+        self.tickets = Tickets(ticket_distance, right_of_way, ticket_decel)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
         self._lane_len: dict[str, float] = {}
@@ -129,7 +130,7 @@ class JunctionReader:
         if b.lane_id not in self.incoming:
             return claims
         d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
-        if d > self.tickets.distance:
+        if d > self.tickets.reach(b.speed, b.lane_id in self.zipper_in):
             return claims
         links = self.api.vehicle.getNextLinks(vid)
         if not links or links[0][4] not in self.by_lane:
@@ -157,12 +158,18 @@ class JunctionReader:
         events = [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                   for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
+        by_id = {c.vid: c for c in claims}
         for c in claims:
             if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
                 continue
             m = self.moves[c.movement]
             ahead = self._queue(c, background)
-            if ahead < c.d:  # a line behind the queue: the entry's, moved back
+            o = by_id.get(self.held.get(c.vid, ""))
+            if o is not None and m.zipper and self.moves[o.movement].zipper:
+                # merge in behind it (the line may lie past the entry), not stop at the entry
+                line = min(ahead, behind(c, o, A_BRAKE, B_COMFORT))
+                lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - line)
+            elif ahead < c.d:  # a line behind the queue: the entry's, moved back
                 lines[c.vid] = stop_line(m, half_lengths[c.vid] + c.d - ahead)
             elif c.vid in self.held:
                 lines[c.vid] = stop_line(m, half_lengths[c.vid])
