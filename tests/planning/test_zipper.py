@@ -12,10 +12,10 @@ from sumo_cfs.planning.junction import TICKET_MARGIN, Claim, Movement, Tickets, 
 def _moves(zipper: bool) -> dict[str, Movement]:
     a = Movement(":z_0", "z", "in_0", "out_0", (":z_0",), np.array([[0.0, 0.0], [8.0, 3.2]]),
                  np.array([1.0, 0.0]), 3.2, frozenset({":z_1"}), frozenset({":z_1"}),
-                 {":z_1": (0.0, 8.0)}, zipper)
+                 {":z_1": (0.0, 8.0)}, zipper=zipper)
     b = Movement(":z_1", "z", "in_1", "out_0", (":z_1",), np.array([[0.0, 3.2], [8.0, 3.2]]),
                  np.array([1.0, 0.0]), 3.2, frozenset({":z_0"}), frozenset({":z_0"}),
-                 {":z_0": (0.0, 8.0)}, zipper)
+                 {":z_0": (0.0, 8.0)}, zipper=zipper)
     return {a.key: a, b.key: b}
 
 
