@@ -230,16 +230,28 @@ class VehiclePlanner:
         along the reference); with a ``stop`` line, the plan stays behind it (``stopline.py``: its
         row, reference cap and fallback)."""
         start = time.perf_counter()
-        p, H = self.p, self.p.H
         x_c = np.asarray(x_c, dtype=float)
+        neigh = self.select_neighbours(x_c, others)
+        ids = tuple(o.id for o in neigh)
+        return self.replan_with(t, x_c, v, ids, *neighbour_arrays(t, neigh, self.p), theta,
+                                stop, start)
+
+    def replan_with(self, t: float, x_c: Array, v: float, ids: tuple[str, ...], obs_m: Array,
+                    heading_m: Array, half_l_m: Array, half_w_m: Array,
+                    theta: float | None = None, stop: StopLine | None = None,
+                    start: float | None = None) -> PlanResult:
+        """:meth:`replan` with the neighbours already chosen (``ids``) and resampled at ``t``:
+        centres ``obs_m`` and unit headings ``heading_m`` (M, H, 2), half sizes (M,) (see
+        :func:`neighbour_arrays`); ``start`` is when the replanning began (default: now)."""
+        start = time.perf_counter() if start is None else start
+        p, H = self.p, self.p.H
         if stop is not None and not self._stop_rows:  # built once, inactive (inf) from then on
             self._stop_rows = True
             self._qp, self._y = self._build_qp(), None
-        neigh = self.select_neighbours(x_c, others)
-        if len(neigh) > self._capacity:
-            self._capacity = min(p.max_neighbours, max(len(neigh), 2 * self._capacity))
+        M = len(ids)
+        if self._capacity < M:
+            self._capacity = min(p.max_neighbours, max(M, 2 * self._capacity))
             self._qp, self._y = self._build_qp(), None
-        M = len(neigh)
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
         stop_row = None
@@ -251,14 +263,10 @@ class VehiclePlanner:
         obs, heading, half_l, half_w, active = self._buffers()
         active[:M] = True
         if M:
-            shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
-            if all(len(o.plan.points) == H for o in neigh):
-                obs[:M] = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
-            else:
-                obs[:M] = np.stack([o.plan.at(t, H) for o in neigh])
-            heading[:M] = directions_along(obs[:M], unit([o.heading for o in neigh]))
-            half_l[:M, 0] = [p.l if o.l is None else o.l for o in neigh]
-            half_w[:M, 0] = [p.w if o.w is None else o.w for o in neigh]
+            obs[:M] = obs_m
+            heading[:M] = heading_m
+            half_l[:M, 0] = half_l_m
+            half_w[:M, 0] = half_w_m
         if p.time_gap > 0:
             # each neighbour's footprint reaches time_gap seconds of its planned speed further back
             step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
@@ -285,7 +293,6 @@ class VehiclePlanner:
             half_w = np.concatenate([half_w, np.full((cap, 1), self.w)])
             active = np.concatenate([active, active])
         accel_rows = self._accel_rows(x_ref, v, theta if theta is not None else ref_theta)
-        ids = tuple(o.id for o in neigh)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
         origin = x_c
@@ -430,6 +437,27 @@ class VehiclePlanner:
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         c = np.einsum("hd,hd->h", normal, foot - origin)
         return normal, c + lo, c + hi
+
+
+def neighbour_arrays(t: float, neigh: list[Obstacle],
+                     p: PlannerParams) -> tuple[Array, Array, Array, Array]:
+    """The chosen neighbours' plans resampled at ``t`` (M, H, 2), their unit headings along them
+    (M, H, 2) and half-lengths and half-widths (M,): what :meth:`VehiclePlanner.replan_with` takes.
+
+    Plans of the horizon's length are resampled together (one formula for all of them, see
+    :func:`~sumo_cfs.planning.plans.resample`), others one by one."""
+    H, M = p.H, len(neigh)
+    if not M:
+        return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
+    if all(len(o.plan.points) == H for o in neigh):
+        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
+        obs = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
+    else:
+        obs = np.stack([o.plan.at(t, H) for o in neigh])
+    heading = directions_along(obs, unit([o.heading for o in neigh]))
+    half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
+    half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
+    return obs, heading, half_l, half_w
 
 
 def straight_plan(x_c: Array, heading: float, v: float, t0: float, T_s: float, H: int) -> Plan:
