@@ -127,6 +127,7 @@ class PlannerConfig(_Strict):
     restore_decel: _range(0, 50, open_lo=False) | None = None  # [m/s^2]; 0: at once; unset: 3 / 0
     fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
     a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
+    batched: bool = False  # cfs-dmpc: a round planned in layers, the same plans (planning/batch.py)
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:

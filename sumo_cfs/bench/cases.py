@@ -50,7 +50,7 @@ def _case(name: str, p: PlannerParams, vehicles: list[tuple[str, float, float, f
 def platoon(N: int, steps: int = 30, centralized: bool = False, **kw) -> Case:
     """Canonical platoon: vehicle i at x = 6i, y = -4 (even i) or +4 (odd i), 20 m/s, forming on
     y = 0; H = 20, T_s = T_r = 0.1 s, synchronous update, ideal tracking."""
-    p = PlannerParams(H=20, T_s=0.1, T_r=0.1, update_order="synchronous", **kw)
+    p = PlannerParams(**{"H": 20, "T_s": 0.1, "T_r": 0.1, "update_order": "synchronous", **kw})
     veh = [(str(i), 6.0 * i, -4.0 if i % 2 == 0 else 4.0, 0.0, lane(0.0), 20.0) for i in range(N)]
     return _case(f"platoon N={N}", p, veh, steps, centralized)
 

@@ -39,6 +39,7 @@ from typing import Protocol
 import numpy as np
 
 from ..vehicle.model import VehicleState
+from .batch import batched_round
 from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner, straight_plan
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
 from .junction import order_by_tickets
@@ -140,7 +141,12 @@ class Coordinator:
         snapshot = {vid: self._as_obstacle(vid, states) for vid in self.planners}
         results: dict[str, PlanResult] = {}
         order = self.sweep_order()
-        for vid in order_by_tickets(order, tickets) if tickets else order:
+        order = order_by_tickets(order, tickets) if tickets else order
+        if self.p.batched:  # the same results, layer by layer
+            results = batched_round(t, self.planners, list(snapshot.values()), external, order,
+                                    states, stops, self.p)
+            order = []
+        for vid in order:
             planner = self.planners[vid]
             others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]

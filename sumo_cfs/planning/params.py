@@ -61,6 +61,8 @@ class PlannerParams:
                       ``a_emergency`` m/s^2) to stay behind the neighbours' predicted footprints
                       along its path, instead of at 5 m/s^2 whatever they do; off: the 5 m/s^2
     a_emergency       the fallback's largest deceleration [m/s^2]
+    batched           plan a round in layers of vehicles that do not depend on each other, with
+                      the per-round work shared (``batch.py``): the same plans as one by one
     accel_start       also bound the first step against the measured velocity (a virtual point
                       ``x^0 = x^c - v T_s u_theta`` behind the start)
     """
@@ -96,6 +98,7 @@ class PlannerParams:
     restore_decel: float = 0.0
     fallback_keep_clear: bool = False
     a_emergency: float = 8.0
+    batched: bool = False
 
     def __post_init__(self) -> None:
         checks = {

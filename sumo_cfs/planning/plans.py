@@ -48,6 +48,13 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
         step = points[..., -1:, :] - points[..., -2:-1, :]
         out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
         return out
+    return resample_interp(points, shift, H)
+
+
+def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
+    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2."""
+    K = points.shape[-2]
+    shift = np.asarray(shift, dtype=float)
     idx = shift[..., None] + np.arange(H, dtype=float)  # (..., H)
     lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
     frac = (idx - lo)[..., None]

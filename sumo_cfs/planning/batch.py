@@ -1,0 +1,181 @@
+"""Batched rounds (``planner.batched``): the sequential round's exact result, planned layer by layer.
+
+In a sequential round a vehicle's plan depends on another's only through its neighbour set: the
+nearest ``max_neighbours`` within the sensing radius (and not behind, with ``ignore_behind``),
+chosen from the measured positions, which do not change within the round. So the round's result
+only needs, for every vehicle i and each neighbour j of it, j's new plan if j plans before i in the
+priority order and j's old one if after. Each vehicle goes to the first layer after those of its
+higher-priority neighbours, and not before any higher-priority vehicle that has it as a neighbour
+(that one must still see its old plan); the vehicles of one layer do not depend on each other.
+
+Per round, everything that does not depend on the ego is done once for all vehicles instead of
+once per pair: the neighbour choice for all of them from one distance matrix, and each plan's
+resampling at ``t`` and its headings (:class:`Table`), refreshed once per layer for the vehicles
+that just planned. Each vehicle then gets exactly the arrays the one-by-one round would build
+(:func:`~sumo_cfs.planning.cfs_dmpc.neighbour_arrays`, both of its resampling formulas kept), so
+the plans are the same to the bit; its QP is solved in turn (``replan_with``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner
+from .geometry import Array, directions_along, unit
+from .params import PlannerParams
+from .plans import resample_interp
+from .stopline import StopLine
+
+
+class Table:
+    """Every road user's plan resampled at ``t`` with its headings: controlled vehicles first (in
+    the coordinator's order), then the external obstacles.
+
+    Two resamplings are kept, because the one-by-one round resamples a neighbour set together
+    when all its plans have the horizon's length (then one formula for all of them: whole steps
+    when all shifts are the same whole number, else interpolation) and plan by plan otherwise.
+    """
+
+    def __init__(self, t: float, obstacles: Sequence[Obstacle], p: PlannerParams) -> None:
+        self.t, self.p = t, p
+        self.ids = [o.id for o in obstacles]
+        n, H = len(obstacles), p.H
+        self.position = np.array([o.position for o in obstacles], dtype=float).reshape(n, 2)
+        self.half_l = np.array([p.l if o.l is None else o.l for o in obstacles], dtype=float)
+        self.half_w = np.array([p.w if o.w is None else o.w for o in obstacles], dtype=float)
+        self.fallback = unit(np.array([o.heading for o in obstacles], dtype=float))
+        self.shift = np.zeros(n)
+        self.full = np.zeros(n, dtype=bool)  # a plan of the horizon's length
+        self.single = np.zeros((n, H, 2))  # resampled alone: Plan.at
+        self.interp = np.zeros((n, H, 2))  # the interpolation formula (full plans only)
+        self.single_heading = np.zeros((n, H, 2))
+        self.interp_heading = np.zeros((n, H, 2))
+        self.update(range(n), [o.plan for o in obstacles])
+
+    def update(self, rows: Sequence[int], plans: Sequence) -> None:
+        """Resample the ``plans`` of ``rows`` at ``t``."""
+        rows = np.asarray(list(rows), dtype=int)
+        if not len(rows):
+            return
+        H, t = self.p.H, self.t
+        self.shift[rows] = [(t - pl.t0) / pl.T_s for pl in plans]
+        full = np.array([len(pl.points) == H for pl in plans])
+        self.full[rows] = full
+        for r, pl in zip(rows, plans, strict=True):
+            self.single[r] = pl.at(t, H)
+        fb = self.fallback[rows]
+        self.single_heading[rows] = directions_along(self.single[rows], fb)
+        if full.any():
+            f = rows[full]
+            pts = np.stack([pl.points for pl, k in zip(plans, full, strict=True) if k])
+            self.interp[f] = resample_interp(pts, self.shift[f], H)
+            self.interp_heading[f] = directions_along(self.interp[f], fb[full])
+
+    def arrays(self, cols: Array) -> tuple[Array, Array, Array, Array]:
+        """What ``neighbour_arrays`` returns for the neighbours ``cols``, from the table."""
+        if not len(cols):
+            H = self.p.H
+            return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
+        if self.full[cols].all():
+            shifts = self.shift[cols]
+            k = int(round(float(shifts[0])))
+            if not (0 <= k < self.p.H and np.all(shifts == k)):  # the interpolation formula
+                return self.interp[cols], self.interp_heading[cols], self.half_l[cols], \
+                    self.half_w[cols]
+        return self.single[cols], self.single_heading[cols], self.half_l[cols], self.half_w[cols]
+
+
+def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
+                      p: PlannerParams) -> list[Array]:
+    """Per controlled vehicle (row i of the table), the table rows of its neighbours sorted by id:
+    :meth:`~sumo_cfs.planning.cfs_dmpc.VehiclePlanner.select_neighbours` for all at once."""
+    n, T = len(planners), len(table.ids)
+    if not T or not n:
+        return [np.zeros(0, dtype=int) for _ in range(n)]
+    x_c = table.position[:n]
+    rel = table.position[None, :, :] - x_c[:, None, :]
+    d = np.hypot(rel[..., 0], rel[..., 1])
+    seen = d <= p.sensing_radius
+    seen[np.arange(n), np.arange(n)] = False
+    if p.ignore_behind:
+        for i, pl in enumerate(planners):
+            path = pl.route.path
+            _, tangent = path.at(path.project(x_c[i][None])[0])
+            seen[i] &= rel[i] @ tangent[0] >= -pl.l
+    # the nearest K seen: all nearer than the K-th distance, then those at it in list order
+    K = p.max_neighbours
+    dm = np.where(seen, d, np.inf)
+    if T > K:
+        kth = np.partition(dm, K - 1, axis=1)[:, K - 1 : K]
+        less = dm < kth
+        tie = (dm == kth) & seen
+        member = less | (tie & (np.cumsum(tie, axis=1) <= K - less.sum(axis=1, keepdims=True)))
+    else:
+        member = seen
+    rank = np.empty(T, dtype=int)
+    rank[np.argsort(np.array(table.ids))] = np.arange(T)
+    out = []
+    for i in range(n):
+        cols = np.flatnonzero(member[i])
+        out.append(cols[np.argsort(rank[cols])])
+    return out
+
+
+def layers(order: Sequence[int], neighbours: Sequence[Array]) -> list[list[int]]:
+    """The vehicles (controlled rows) of ``order`` in layers: each after the layers of its
+    higher-priority neighbours, and not before a higher-priority vehicle that has it as one."""
+    position = {i: k for k, i in enumerate(order)}
+    layer: dict[int, int] = {}
+    floor = dict.fromkeys(order, 0)
+    for i in order:
+        k = floor[i]
+        for j in neighbours[i]:
+            j = int(j)
+            if j in layer:  # planned before i
+                k = max(k, layer[j] + 1)
+        layer[i] = k
+        for j in neighbours[i]:
+            j = int(j)
+            if j in position and position[j] > position[i]:
+                floor[j] = max(floor[j], k)
+    out: list[list[int]] = [[] for _ in range(max(layer.values(), default=-1) + 1)]
+    for i in order:
+        out[layer[i]].append(i)
+    return out
+
+
+def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[Obstacle],
+                  external: list[Obstacle], order: Sequence[str], states: dict,
+                  stops: dict[str, StopLine] | None, p: PlannerParams) -> dict[str, PlanResult]:
+    """The replanning of every vehicle in ``order``, layer by layer: the same results as planning
+    them one by one in that order (``sequential``) or all against the round's snapshot
+    (``synchronous``, one layer). ``snapshot``: the controlled vehicles' obstacles, in the order of
+    ``planners``."""
+    start = time.perf_counter()
+    table = Table(t, [*snapshot, *external], p)
+    pls = list(planners.values())
+    row = {vid: k for k, vid in enumerate(planners)}
+    neighbours = choose_neighbours(table, pls, p)
+    rows = [row[v] for v in order]
+    groups = layers(rows, neighbours) if p.update_order == "sequential" else [rows]
+    # the table and the neighbour choice shared out over all vehicles, each layer's table update
+    # over those of the next layer
+    base, shared = (time.perf_counter() - start) / max(len(rows), 1), 0.0
+    results: dict[int, PlanResult] = {}
+    for k, group in enumerate(groups):
+        for i in group:
+            began = time.perf_counter() - base - shared
+            cols = neighbours[i]
+            st = states[pls[i].id]
+            ids = tuple(table.ids[c] for c in cols)
+            results[i] = pls[i].replan_with(t, np.asarray(st.position, dtype=float), st.v, ids,
+                                            *table.arrays(cols), st.theta,
+                                            (stops or {}).get(pls[i].id), began)
+        if p.update_order == "sequential" and k + 1 < len(groups):
+            began = time.perf_counter()
+            table.update(group, [pls[i].plan for i in group])
+            shared = (time.perf_counter() - began) / len(groups[k + 1])
+    return {pls[i].id: results[i] for i in rows}

@@ -1,0 +1,67 @@
+"""Batched rounds (``planner.batched``): layer by layer, the one-by-one round's plans exactly."""
+
+import numpy as np
+import pytest
+
+from sumo_cfs.bench import cases
+from sumo_cfs.planning.batch import layers
+from sumo_cfs.planning.rollout import rollout
+
+MAKERS = {
+    "crossing": lambda **kw: cases.crossing(**kw),
+    "merge": lambda **kw: cases.merge(**kw),
+    "platoon_sequential": lambda **kw: cases.platoon(5, update_order="sequential", **kw),
+    "platoon_synchronous": lambda **kw: cases.platoon(5, **kw),
+    "circle_8": lambda **kw: cases.circle_swap(8, steps=40, **kw),
+    "circle_20_mutual": lambda **kw: cases.circle_swap(20, steps=40, mutual_margin=True,
+                                                       max_neighbours=4, **kw),
+    "traffic_40": lambda **kw: cases.traffic(40, steps=10, time_gap=0.6, ignore_behind=True,
+                                             accel_bound=True, **kw),
+    "traffic_30_rectangles": lambda **kw: cases.traffic(30, steps=20, geometry="rectangles",
+                                                        max_neighbours=3, **kw),
+}
+
+
+def assert_same_rounds(a, b) -> int:
+    """Every plan of every round equal to 1e-9 m (and the statuses equal); returns the count."""
+    n = 0
+    for ra, rb in zip(a.rounds, b.rounds, strict=True):
+        assert list(ra.results) == list(rb.results)
+        for vid, res in ra.results.items():
+            other = rb.results[vid]
+            assert res.status == other.status and res.neighbours == other.neighbours
+            assert np.max(np.abs(res.plan.points - other.plan.points)) <= 1e-9
+            n += 1
+    return n
+
+
+@pytest.mark.parametrize("name", list(MAKERS))
+def test_batched_round_equals_the_one_by_one_round(name):
+    runs = []
+    for batched in (False, True):
+        case = MAKERS[name](batched=batched)
+        runs.append(rollout(case.coordinator, case.states, case.steps, tracking=case.tracking))
+    assert assert_same_rounds(*runs) > 0
+
+
+def test_layers_follow_the_priority_order():
+    # order 0, 1, 2, 3; 1 sees 0, 2 sees nobody, 3 sees 1 and 2; 0 sees 2 (lower priority)
+    neighbours = [np.array([2]), np.array([0]), np.array([], dtype=int), np.array([1, 2])]
+    assert layers([0, 1, 2, 3], neighbours) == [[0, 2], [1], [3]]
+    # 0 has 3 as a neighbour: 3 must not plan before 0, though it sees nobody planned earlier
+    assert layers([0, 1, 2, 3], [np.array([3]), np.array([0]), np.array([1]),
+                                 np.array([], dtype=int)]) == [[0, 3], [1], [2]]
+
+
+def test_traffic_round_has_several_vehicles_per_layer():
+    """With a sensing radius most vehicles of the scaling case share a layer."""
+    case = cases.traffic(50, batched=True)
+    from sumo_cfs.planning.batch import Table, choose_neighbours
+
+    coord = case.coordinator
+    snapshot = [coord._as_obstacle(v, case.states) for v in coord.planners]
+    table = Table(0.0, snapshot, coord.p)
+    neighbours = choose_neighbours(table, list(coord.planners.values()), coord.p)
+    row = {v: k for k, v in enumerate(coord.planners)}
+    groups = layers([row[v] for v in coord.sweep_order()], neighbours)
+    assert sum(map(len, groups)) == 50 and len(groups) < 25
