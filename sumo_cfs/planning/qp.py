@@ -127,10 +127,10 @@ class VehicleQP:
         # position in CSC data of each entry in the order listed above
         self._perm = np.empty(nnz, dtype=int)
         self._perm[ids.data.astype(int) - 1] = np.arange(nnz)
-        self._values = np.ones(nnz)
-        self._values[2:4] = -1.0  # -s in the start rows
+        values = np.ones(nnz)
+        values[2:4] = -1.0  # -s in the start rows
         self._A = sp.csc_matrix(
-            (self._values[np.argsort(self._perm)], ids.indices.copy(), ids.indptr.copy()),
+            (values[np.argsort(self._perm)], ids.indices.copy(), ids.indptr.copy()),
             shape=ids.shape,
         )
         self.l = np.full(self.m, -np.inf)
@@ -146,6 +146,16 @@ class VehicleQP:
         self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
         self._stop_slice = slice(self._road_slice.stop, self._road_slice.stop + (2 * H if stop else 0))
         self._accel_slice = slice(n_before_accel, nnz)
+        # the matrix's CSC data, updated in place: positions of the collision (slot, x/y, step),
+        # road and stop-line (x/y, step) and acceleration coefficients in it
+        self._Ax = np.empty(nnz)
+        self._Ax[self._perm] = values
+        self._pos_col = self._perm[self._col_slice].reshape(capacity, 2, H)
+        self._pos_road = self._perm[self._road_slice].reshape(-1, H)
+        self._pos_stop = self._perm[self._stop_slice].reshape(-1, H)
+        self._pos_accel = self._perm[self._accel_slice]
+        self._warm_z = np.zeros(nx + 2 + na)
+        self._zero_y = np.zeros(self.m)
 
     def solve(
         self,
@@ -173,18 +183,22 @@ class VehicleQP:
         """
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
-        g = np.where(active[:, None, None], grad, np.array([1.0, 0.0]))
-        # entries were listed per slot: all x-coefficients of the H steps, then all y-coefficients
-        self._values[self._col_slice] = np.concatenate([g[..., 0], g[..., 1]], axis=1).ravel()
-        lo = np.where(active[:, None], bound, -np.inf).ravel()
-        self.l[self.row_collision : self.row_road] = lo
+        Ax, pos = self._Ax, self._pos_col
+        Ax[pos[:, 0]] = grad[..., 0]
+        Ax[pos[:, 1]] = grad[..., 1]
+        lo = self.l[self.row_collision : self.row_road].reshape(self.capacity, H)
+        lo[...] = bound
+        if not active.all():  # unused slots: a placeholder coefficient, no bound
+            free = pos[~active]
+            Ax[free[:, 0]], Ax[free[:, 1]] = 1.0, 0.0
+            lo[~active] = -np.inf
         if self.road:
-            self._values[self._road_slice] = np.concatenate([road_normal[:, 0], road_normal[:, 1]])
+            Ax[self._pos_road[0]], Ax[self._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
             self.l[self.row_road : self.row_stop] = road_lo
             self.u[self.row_road : self.row_stop] = road_hi
         if self.stop:
             normal, b = (np.array([1.0, 0.0]), np.inf) if stop is None else stop
-            self._values[self._stop_slice] = np.repeat(np.asarray(normal, dtype=float), H)
+            Ax[self._pos_stop[0]], Ax[self._pos_stop[1]] = float(normal[0]), float(normal[1])
             self.u[self.row_stop :] = b
         elif stop is not None:
             raise ValueError("this QP was built without stop-line rows")
@@ -194,14 +208,13 @@ class VehicleQP:
             self._accel_rows(*accel)
         elif accel is not None:
             raise ValueError("this QP was built without acceleration rows")
-        Ax = np.empty_like(self._values)
-        Ax[self._perm] = self._values
-        warm_z = np.concatenate([warm_x.ravel(), warm_x[0], np.zeros(len(self._acc_centres))])
-        # s = x^1 - x^c, x^c = 0
+        warm_z = self._warm_z  # s = x^1 - x^c, x^c = 0; the acceleration slacks stay 0
+        warm_z[: 2 * H] = warm_x.ravel()
+        warm_z[2 * H : 2 * H + 2] = warm_x[0]
         t = time.perf_counter()
         self.solver.update(q=self.q, l=self.l, u=self.u, Ax=Ax)
         if warm_y is None:
-            self.solver.warm_start(x=warm_z, y=np.zeros(self.m))
+            self.solver.warm_start(x=warm_z, y=self._zero_y)
         else:
             self.solver.warm_start(x=warm_z, y=warm_y)
         res = self.solver.solve(raise_error=False)
@@ -222,12 +235,13 @@ class VehicleQP:
         ``+-a T_s^2`` (the start row's shifted by the virtual point's ``start_offset``)."""
         acc = self.accel
         assert acc is not None
-        vals = []
-        for i in self._acc_centres:
-            t = tangents[i]
-            w = ([] if i == 0 else [t]) + [-2.0 * t, t]
-            vals.append(np.concatenate([*w, [1.0]]))
-        self._values[self._accel_slice] = np.concatenate(vals)
+        c = self._acc_centres
+        t = tangents[c[c > 0]]  # rows x^{i-1}, x^i, x^{i+1}, e: t_i, -2 t_i, t_i, 1
+        rows = np.concatenate([t, -2.0 * t, t, np.ones((len(t), 1))], axis=1).ravel()
+        if len(c) and c[0] == 0:  # the start row has no x^{i-1}
+            t0 = tangents[0]
+            rows = np.concatenate([-2.0 * t0, t0, [1.0], rows])
+        self._Ax[self._pos_accel] = rows
         lim = acc.a_max * acc.T_s**2
         self.l[self.row_accel :] = -lim
         self.u[self.row_accel :] = lim
