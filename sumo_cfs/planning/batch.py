@@ -20,13 +20,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
-from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner
-from .geometry import Array, directions_along, unit
+from .cfs_dmpc import Obstacle, PlanResult, Setup, VehiclePlanner
+from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
-from .plans import resample_interp
+from .plans import resample, resample_interp
 from .stopline import StopLine
 
 
@@ -147,6 +148,58 @@ def layers(order: Sequence[int], neighbours: Sequence[Array]) -> list[list[int]]
     return out
 
 
+def previous_plans(t: float, planners: Sequence[VehiclePlanner], p: PlannerParams) -> list[Array]:
+    """Each planner's previous plan resampled at ``t``, as its own ``setup`` would (whole steps
+    where the shift is one, else interpolation), those of the horizon's length together."""
+    H = p.H
+    out: list[Array | None] = [None] * len(planners)
+    interp: list[int] = []
+    for k, pl in enumerate(planners):
+        shift = (t - pl.plan.t0) / p.T_s
+        if len(pl.plan.points) == H and not (0 <= round(shift) < H and shift == round(shift)):
+            interp.append(k)
+        else:
+            out[k] = resample(pl.plan.points, shift, H)
+    if interp:
+        shifts = np.array([(t - planners[k].plan.t0) / p.T_s for k in interp])
+        pts = resample_interp(np.stack([planners[k].plan.points for k in interp]), shifts, H)
+        for k, x in zip(interp, pts, strict=True):
+            out[k] = x
+    return out  # type: ignore[return-value]
+
+
+def linearise(planners: Sequence[VehiclePlanner], setups: Sequence[Setup]
+              ) -> list[tuple[Array, Array] | None]:
+    """``VehiclePlanner.linearise`` at each setup's ``x_k`` for a layer, in one geometry call per
+    kind of rows (all elementwise, so the same numbers as one by one)."""
+    out: list[tuple[Array, Array] | None] = [None] * len(planners)
+    if len(planners) < 2:
+        return out
+    for geometry in ("paper", "rectangles"):
+        ks = [k for k, pl in enumerate(planners) if pl.geometry == geometry]
+        if not ks:
+            continue
+        sus = [setups[k] for k in ks]
+        n = [len(su.obs) for su in sus]
+        H = sus[0].obs.shape[1]
+        x = np.concatenate([np.broadcast_to(su.x_k, (m, H, 2)) for su, m in zip(sus, n, strict=True)])
+        obs = np.concatenate([su.obs for su in sus])
+        heading = np.concatenate([su.heading for su in sus])
+        hl = np.concatenate([np.broadcast_to(su.half_l, (m, H)) for su, m in zip(sus, n, strict=True)])
+        hw = np.concatenate([np.broadcast_to(su.half_w, (m, H)) for su, m in zip(sus, n, strict=True)])
+        if geometry == "paper":
+            sd, grad = signed_distance(x, obs, heading, hl, hw)
+        else:
+            own = np.concatenate([np.broadcast_to(su.own, (m, H, 2)) for su, m in zip(sus, n, strict=True)])
+            l1 = np.concatenate([np.full((m, H), planners[k].l) for k, m in zip(ks, n, strict=True)])
+            w1 = np.concatenate([np.full((m, H), planners[k].w) for k, m in zip(ks, n, strict=True)])
+            sd, grad = separation(x, own, l1, w1, obs, heading, hl, hw)
+        ends = np.cumsum(n)
+        for k, a, b in zip(ks, ends - n, ends, strict=True):
+            out[k] = (sd[a:b], grad[a:b])
+    return out
+
+
 def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[Obstacle],
                   external: list[Obstacle], order: Sequence[str], states: dict,
                   stops: dict[str, StopLine] | None, p: PlannerParams) -> dict[str, PlanResult]:
@@ -166,14 +219,24 @@ def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[
     base, shared = (time.perf_counter() - start) / max(len(rows), 1), 0.0
     results: dict[int, PlanResult] = {}
     for k, group in enumerate(groups):
-        for i in group:
-            began = time.perf_counter() - base - shared
-            cols = neighbours[i]
-            st = states[pls[i].id]
-            ids = tuple(table.ids[c] for c in cols)
-            results[i] = pls[i].replan_with(t, np.asarray(st.position, dtype=float), st.v, ids,
-                                            *table.arrays(cols), st.theta,
-                                            (stops or {}).get(pls[i].id), began)
+        began = time.perf_counter()
+        members = [pls[i] for i in group]
+        x_k = previous_plans(t, members, p)
+        setups, own = [], []
+        for i, x in zip(group, x_k, strict=True):
+            t0 = time.perf_counter()
+            cols, pl = neighbours[i], pls[i]
+            st = states[pl.id]
+            setups.append(pl.setup(t, np.asarray(st.position, dtype=float), st.v,
+                                   tuple(table.ids[c] for c in cols), *table.arrays(cols),
+                                   st.theta, (stops or {}).get(pl.id), 0.0, x))
+            own.append(time.perf_counter() - t0)
+        first = linearise(members, setups)
+        # the shared work of the layer (its plans resampled, its rows linearised), shared out
+        common = base + shared + (time.perf_counter() - began - sum(own)) / len(group)
+        for i, su, f, d in zip(group, setups, first, own, strict=True):
+            su = replace(su, start=time.perf_counter() - d - common)
+            results[i] = pls[i].finish(su, f)
         if p.update_order == "sequential" and k + 1 < len(groups):
             began = time.perf_counter()
             table.update(group, [pls[i].plan for i in group])

@@ -75,6 +75,31 @@ class PlanResult:
     clearance: dict[str, float] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class Setup:
+    """One replanning up to its first linearisation (:meth:`VehiclePlanner.setup`): the
+    reference, the neighbours' rows' geometry (``obs`` .. ``active``, per QP slot), the previous
+    plan at ``t`` (``x_k``) and the own headings along it, the warm start."""
+
+    t: float
+    x_c: Array
+    v: float
+    stop: StopLine | None
+    start: float
+    ids: tuple[str, ...]
+    x_ref: Array
+    stop_row: tuple[Array, float] | None
+    obs: Array
+    heading: Array
+    half_l: Array
+    half_w: Array
+    active: Array
+    x_k: Array
+    own: Array
+    accel_rows: tuple[Array, float] | None
+    warm_y: Array | None
+
+
 def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
                   a_brake: float = A_BRAKE, stop: StopLine | None = None) -> Plan:
     """The previous plan resampled at ``t`` and braked along at ``a_brake`` from speed ``v``.
@@ -243,6 +268,15 @@ class VehiclePlanner:
         """:meth:`replan` with the neighbours already chosen (``ids``) and resampled at ``t``:
         centres ``obs_m`` and unit headings ``heading_m`` (M, H, 2), half sizes (M,) (see
         :func:`neighbour_arrays`); ``start`` is when the replanning began (default: now)."""
+        return self.finish(self.setup(t, x_c, v, ids, obs_m, heading_m, half_l_m, half_w_m, theta,
+                                      stop, start))
+
+    def setup(self, t: float, x_c: Array, v: float, ids: tuple[str, ...], obs_m: Array,
+              heading_m: Array, half_l_m: Array, half_w_m: Array, theta: float | None = None,
+              stop: StopLine | None = None, start: float | None = None,
+              x_k: Array | None = None) -> Setup:
+        """:meth:`replan_with` up to its first linearisation; ``x_k``: the previous plan already
+        resampled at ``t`` (default: resampled here)."""
         start = time.perf_counter() if start is None else start
         p, H = self.p, self.p.H
         if stop is not None and not self._stop_rows:  # built once, inactive (inf) from then on
@@ -274,8 +308,8 @@ class VehiclePlanner:
             obs = obs - reach[..., None] / 2 * heading
             half_l = half_l + reach / 2
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
-        x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
-        x_prev = x_k
+        if x_k is None:
+            x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         # the ego's own heading along its previous plan, held for this replanning; where that
         # plan stands still, its current heading (the reverse rows of mutual_margin: its reference's)
         ref_dir = x_ref[-1] - x_ref[0]
@@ -295,20 +329,29 @@ class VehiclePlanner:
         accel_rows = self._accel_rows(x_ref, v, theta if theta is not None else ref_theta)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
+        return Setup(t, x_c, v, stop, start, ids, x_ref, stop_row, obs, heading, half_l, half_w,
+                     active, x_k, own, accel_rows, warm_y)
+
+    def finish(self, su: Setup, first: tuple[Array, Array] | None = None) -> PlanResult:
+        """The rest of :meth:`replan_with`: CFS iterations, QP solves, the result; ``first``: the
+        rows' distances and gradients at ``su.x_k`` (:func:`linearise`), if computed already."""
+        p, H, cap = self.p, self.p.H, self._capacity
+        t, x_c, v, stop, start, ids, x_ref = su.t, su.x_c, su.v, su.stop, su.start, su.ids, su.x_ref
+        obs, half_l, half_w, active = su.obs, su.half_l, su.half_w, su.active
+        x_k, accel_rows, warm_y, stop_row = su.x_k, su.accel_rows, su.warm_y, su.stop_row
+        M, x_prev = len(ids), x_k
         origin = x_c
         solved: QPSolution | None = None
         status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
-        def linearise_and_solve(x_k: Array, warm_y: Array | None,
-                                retry: bool) -> tuple[QPSolution, Array, Array]:
-            """Eq. (8) around ``x_k``, then the QP; with ``retry`` a failure OSQP does not certify
-            as infeasible (iteration limit, inaccurate) is solved once more from cold duals."""
+        def linearise_and_solve(x_k: Array, warm_y: Array | None, retry: bool,
+                                first: tuple[Array, Array] | None = None
+                                ) -> tuple[QPSolution, Array, Array]:
+            """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP;
+            with ``retry`` a failure OSQP does not certify as infeasible (iteration limit,
+            inaccurate) is solved once more from cold duals."""
             nonlocal osqp_iters, solver_s
-            if self.geometry == "rectangles":
-                sd, grad = separation(x_k[None], own, self.l, self.w, obs, heading, half_l, half_w)
-                threshold = p.margin
-            else:
-                sd, grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
-                threshold = p.r
+            sd, grad = first or self.linearise(x_k, su)
+            threshold = p.margin if self.geometry == "rectangles" else p.r
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
@@ -326,7 +369,8 @@ class VehiclePlanner:
 
         for it in range(1, p.max_cfs_iter + 1):
             cfs_iters = it
-            sol, grad, bound = linearise_and_solve(x_k, warm_y, retry=True)
+            sol, grad, bound = linearise_and_solve(x_k, warm_y, retry=True,
+                                                   first=first if it == 1 else None)
             status = sol.status
             if status != "solved" and solved is None and not restarted:
                 # the convex feasible set around the previous plan is empty (the neighbours moved
@@ -385,6 +429,13 @@ class VehiclePlanner:
             plan_change=float(np.max(np.abs(plan.points[:-1] - x_prev[:-1]))),
             clearance=clearance,
         )
+
+    def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
+        """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``."""
+        if self.geometry == "rectangles":
+            return separation(x_k[None], su.own, self.l, self.w, su.obs, su.heading, su.half_l,
+                              su.half_w)
+        return signed_distance(x_k[None], su.obs, su.heading, su.half_l, su.half_w)
 
     def _keep_clear(self, t: float, x_c: Array, v: float, ahead: Array, half_l: Array,
                     half_w: Array) -> float:
