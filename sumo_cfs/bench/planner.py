@@ -7,8 +7,10 @@ not ``solved``, footprint overlaps in the executed states and the median and max
 replanning round: the sum of the vehicles' planning times in that round. MCCFS (the ``mccfs_*``
 groups, the same cases) plans all vehicles in one QP and gives each vehicle the round's time
 divided by N, so its round time is the joint computation's wall time; the distributed figure is
-what one processor running every vehicle's planner in turn would take. A last table sets the two
-round times side by side. It prints the tables, then one line of JSON.
+what one processor running every vehicle's planner in turn would take. A table sets the two
+round times side by side, and a last one the one-by-one round beside the batched round
+(``batched_*`` groups: ``planner.batched``, the same plans, the work shared within a layer
+shared out over its vehicles). It prints the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -44,9 +46,14 @@ CASES: dict[str, list[tuple[str, Make]]] = {
     "scaling": [(f"N{n}", lambda n=n: cases.traffic(n)) for n in (10, 20, 50, 100)],
     "mccfs_platoon": _platoon(True),
     "mccfs_interacting": _interacting(True),
+    "batched_platoon": [("N5", lambda: cases.platoon(5, batched=True))],
+    "batched_scaling": [(f"N{n}", lambda n=n: cases.traffic(n, batched=True))
+                        for n in (10, 20, 50, 100)],
 }
 # distributed group -> the centralized group of the same cases
 COMPARED = {"platoon": "mccfs_platoon", "interacting": "mccfs_interacting"}
+# one-by-one group -> the same cases planned in layers (planner.batched)
+BATCHED = {"platoon": "batched_platoon", "scaling": "batched_scaling"}
 
 
 def overlap_count(run: Rollout, l: float, w: float) -> int:
@@ -149,6 +156,25 @@ def run(repeats: int = 3, echo: Callable[[str], None] = print) -> dict[str, dict
                  f"{c['distributed_mean_ms']:>14.3f}{c['centralized_mean_ms']:>12.3f}"
                  f"{c['ratio_mean']:>14.2f}")
     out["centralized_vs_distributed"] = cmp
+    echo("")
+    echo("round time (all vehicles): one by one vs batched (planner.batched, the same plans)")
+    echo(f"{'case':<30}{'1-by-1 ms':>12}{'batched ms':>12}{'ratio':>8}"
+         f"{'per veh ms':>12}{'batched':>10}")
+    batched: dict[str, dict] = {}
+    for single, group in BATCHED.items():
+        for key, b in out[group].items():
+            a = out[single][key]
+            batched[f"{single} {key}"] = row = {
+                "one_by_one_median_ms": a["total_median_ms"],
+                "batched_median_ms": b["total_median_ms"],
+                "ratio": round(a["total_median_ms"] / b["total_median_ms"], 2),
+                "one_by_one_per_vehicle_ms": a["median_ms"],
+                "batched_per_vehicle_ms": b["median_ms"],
+            }
+            echo(f"{single + ' ' + key:<30}{row['one_by_one_median_ms']:>12.3f}"
+                 f"{row['batched_median_ms']:>12.3f}{row['ratio']:>8.2f}"
+                 f"{row['one_by_one_per_vehicle_ms']:>12.3f}{row['batched_per_vehicle_ms']:>10.3f}")
+    out["batched_vs_one_by_one"] = batched
     return out
 
 

@@ -46,7 +46,9 @@ def signed_distance(
     along_u = du >= dv  # nearest side when inside or on the boundary
     gu = su * np.where(is_out, ou * inv, along_u)
     gv = sv * np.where(is_out, ov * inv, ~along_u)
-    grad = np.stack([cos * gu - sin * gv, sin * gu + cos * gv], axis=-1)
+    grad = np.empty(gu.shape + (2,))
+    grad[..., 0] = cos * gu - sin * gv
+    grad[..., 1] = sin * gu + cos * gv
     return sd, grad
 
 
@@ -92,7 +94,9 @@ def separation(
 def unit(theta: Array) -> Array:
     """Unit direction vectors (..., 2) of headings ``theta`` [rad]."""
     theta = np.asarray(theta, dtype=float)
-    return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    out = np.empty(theta.shape + (2,))
+    out[..., 0], out[..., 1] = np.cos(theta), np.sin(theta)
+    return out
 
 
 def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
@@ -104,9 +108,10 @@ def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
     reported heading. The rectangle therefore never silently turns axis-aligned.
     """
     seg = np.empty_like(plans)
-    seg[:, :-1] = plans[:, 1:] - plans[:, :-1]
+    np.subtract(plans[:, 1:], plans[:, :-1], out=seg[:, :-1])
     seg[:, -1] = seg[:, -2]
-    norm = np.sqrt(seg[..., 0] ** 2 + seg[..., 1] ** 2)
+    sq = seg * seg
+    norm = np.sqrt(sq[..., 0] + sq[..., 1])
     moving = norm > eps
     if moving.all():
         return seg / norm[..., None]

@@ -40,9 +40,14 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
     K = points.shape[-2]
     if K == 1:
         return np.repeat(points, H, axis=-2).astype(float)
-    shift = np.asarray(shift, dtype=float)
-    k = int(round(float(shift.flat[0]))) if shift.size else 0
-    if K == H and 0 <= k < H and np.all(shift == k):  # whole steps (T_r a multiple of T_s)
+    if isinstance(shift, float | int):  # one shift: no array tests
+        k = int(round(shift))
+        whole = K == H and 0 <= k < H and shift == k
+    else:
+        shift = np.asarray(shift, dtype=float)
+        k = int(round(float(shift.flat[0]))) if shift.size else 0
+        whole = K == H and 0 <= k < H and bool(np.all(shift == k))
+    if whole:  # whole steps (T_r a multiple of T_s)
         out = np.empty(points.shape[:-2] + (H, 2))
         out[..., : H - k, :] = points[..., k:, :]
         step = points[..., -1:, :] - points[..., -2:-1, :]
