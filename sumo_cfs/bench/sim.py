@@ -5,7 +5,8 @@ simulation per process) into a temporary folder removed at the end, and without 
 fifth, the large grid of :mod:`sumo_cfs.bench.grid` (one process per size):
 
 1. ``controlled``: N vehicles controlled by CFS-DMPC on the bundled highway, no background traffic;
-   the step time against N (the slope, in ms per step and controlled vehicle, is fitted).
+   the step time against N (the slope, in ms per step and controlled vehicle, is fitted), then
+   again with ``planner.batched`` (the same plans) beside it, with the real-time factors.
 2. ``background``: 10 controlled vehicles and B SUMO vehicles from a generated route file.
 3. ``sublane``: case 2 again with SUMO's sublane model on (``sim.lateral_resolution``), set beside
    the off runs of case 2 (the same benchmark run).
@@ -111,9 +112,13 @@ def front_block_x0(n: int, horizon_s: float) -> float:
     return ROAD_END_X - END_MARGIN - SPEED * horizon_s - length
 
 
-def scene(n: int, steps: int, lateral_resolution: float | None = None, x0: float = X0) -> ScenarioConfig:
-    """The highway with ``n`` controlled vehicles, planner and sim as in traffic_highway.yaml."""
+def scene(n: int, steps: int, lateral_resolution: float | None = None, x0: float = X0,
+          batched: bool = False) -> ScenarioConfig:
+    """The highway with ``n`` controlled vehicles, planner and sim as in traffic_highway.yaml
+    (``batched``: with ``planner.batched``)."""
     base = _traffic_yaml()
+    if batched:
+        base["planner"] = {**base["planner"], "batched": True}
     sim = {k: v for k, v in base["sim"].items() if k != "duration"}
     sim["duration"] = steps * sim["T_r"]
     sim["lateral_resolution"] = lateral_resolution
@@ -223,7 +228,32 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
     echo(f"slope: {slope:.3f} ms per step and controlled vehicle")
     return {"runs": out, "slope_ms_per_vehicle": round(slope, 4),
+            "batched": batched_case(sizes, steps, tmp, out, echo),
             "baseline": baseline_bridge(sizes, steps, tmp, out, echo)}
+
+
+def batched_case(sizes: tuple[int, ...], steps: int, tmp: Path, single: dict, echo) -> dict:
+    """Case 1 again with ``planner.batched`` (the same plans), beside the one-by-one runs: ms
+    per step, planning ms per vehicle, the slopes and the real-time factor at each N."""
+    T_r = _traffic_yaml()["sim"]["T_r"]
+    echo("case 1 with planner.batched (the same plans), beside the one-by-one runs")
+    echo(f"{'N':<10}{'1-by-1 ms':>11}{'batched ms':>12}{'ratio':>7}{'plan ms/veh':>13}"
+         f"{'batched':>9}{'rtf 1-by-1':>12}{'rtf batched':>13}")
+    out = {}
+    for n in sizes:
+        m = run_scene(scene(n, steps, batched=True), tmp, f"n{n}_batched", steps)
+        a = single[f"N{n}"]
+        out[f"N{n}"] = {**m, "real_time_factor": round(1e3 * T_r / m["ms_per_step"], 3),
+                        "one_by_one_real_time_factor": round(1e3 * T_r / a["ms_per_step"], 3)}
+        echo(f"{'N=' + str(n):<10}{a['ms_per_step']:>11.2f}{m['ms_per_step']:>12.2f}"
+             f"{a['ms_per_step'] / m['ms_per_step']:>6.2f}x{a['planning_ms_per_vehicle']:>13.3f}"
+             f"{m['planning_ms_per_vehicle']:>9.3f}{out[f'N{n}']['one_by_one_real_time_factor']:>11.2f}x"
+             f"{out[f'N{n}']['real_time_factor']:>12.2f}x")
+    ns = np.array(sizes, dtype=float)
+    ms = np.array([m["ms_per_step"] for m in out.values()])
+    slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
+    echo(f"slope batched: {slope:.3f} ms per step and controlled vehicle (target 0.15)")
+    return {"runs": out, "slope_ms_per_vehicle": round(slope, 4)}
 
 
 def _bridge_at(commit: str, sizes: tuple[int, ...], steps: int, tmp: Path) -> dict[str, float]:

@@ -59,6 +59,13 @@ def test_bench_sim_controlled_and_background_cases(sim):
         assert m["vehicles_background"] == 0
         assert float(row(lines, n)[4]) == pytest.approx(m["ms_per_step"], abs=0.01)
     assert math.isfinite(out["controlled"]["slope_ms_per_vehicle"])
+    batched = out["controlled"]["batched"]  # case 1 again with planner.batched
+    assert list(batched["runs"]) == ["N4", "N8"] and math.isfinite(batched["slope_ms_per_vehicle"])
+    for n, m in batched["runs"].items():
+        check_step_figures(m, int(n[1:]))
+        assert positive(m["real_time_factor"]) and positive(m["one_by_one_real_time_factor"])
+        assert m["collisions_own"] == runs[n]["collisions_own"]
+        assert m["fallback_plans"] == runs[n]["fallback_plans"]
     base = out["controlled"]["baseline"]  # None outside a git checkout
     if base is not None:
         assert list(base) == ["N4", "N8"]
