@@ -31,7 +31,7 @@ import numpy as np
 
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
-from .plans import Plan, resample, shift_rows
+from .plans import Plan, neighbour_arrays, resample, shift_rows
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
@@ -488,27 +488,6 @@ class VehiclePlanner:
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         c = np.einsum("hd,hd->h", normal, foot - origin)
         return normal, c + lo, c + hi
-
-
-def neighbour_arrays(t: float, neigh: list[Obstacle],
-                     p: PlannerParams) -> tuple[Array, Array, Array, Array]:
-    """The chosen neighbours' plans resampled at ``t`` (M, H, 2), their unit headings along them
-    (M, H, 2) and half-lengths and half-widths (M,): what :meth:`VehiclePlanner.replan_with` takes.
-
-    Plans of the horizon's length are resampled together (one formula for all of them, see
-    :func:`~sumo_cfs.planning.plans.resample`), others one by one."""
-    H, M = p.H, len(neigh)
-    if not M:
-        return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
-    if all(len(o.plan.points) == H for o in neigh):
-        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
-        obs = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
-    else:
-        obs = np.stack([o.plan.at(t, H) for o in neigh])
-    heading = directions_along(obs, unit([o.heading for o in neigh]))
-    half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
-    half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
-    return obs, heading, half_l, half_w
 
 
 def straight_plan(x_c: Array, heading: float, v: float, t0: float, T_s: float, H: int) -> Plan:

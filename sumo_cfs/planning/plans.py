@@ -12,10 +12,15 @@ turn its rectangle sideways.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .geometry import Array
+from .geometry import Array, directions_along, unit
+
+if TYPE_CHECKING:
+    from .cfs_dmpc import Obstacle
+    from .params import PlannerParams
 
 
 @dataclass(frozen=True)
@@ -75,3 +80,24 @@ def shift_rows(values: Array, steps: int) -> Array:
         return values.copy()
     steps = min(steps, len(values) - 1)
     return np.concatenate([values[steps:], np.repeat(values[-1:], steps, axis=0)], axis=0)
+
+
+def neighbour_arrays(t: float, neigh: list[Obstacle],
+                     p: PlannerParams) -> tuple[Array, Array, Array, Array]:
+    """The chosen neighbours' plans resampled at ``t`` (M, H, 2), their unit headings along them
+    (M, H, 2) and half-lengths and half-widths (M,): what :meth:`VehiclePlanner.replan_with` takes.
+
+    Plans of the horizon's length are resampled together (one formula for all of them, see
+    :func:`~sumo_cfs.planning.plans.resample`), others one by one."""
+    H, M = p.H, len(neigh)
+    if not M:
+        return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
+    if all(len(o.plan.points) == H for o in neigh):
+        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
+        obs = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
+    else:
+        obs = np.stack([o.plan.at(t, H) for o in neigh])
+    heading = directions_along(obs, unit([o.heading for o in neigh]))
+    half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
+    half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
+    return obs, heading, half_l, half_w
