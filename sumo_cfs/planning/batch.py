@@ -57,23 +57,34 @@ class Table:
         self.update(range(n), [o.plan for o in obstacles])
 
     def update(self, rows: Sequence[int], plans: Sequence) -> None:
-        """Resample the ``plans`` of ``rows`` at ``t``."""
+        """Resample the ``plans`` of ``rows`` at ``t``. Alone, a plan of the horizon's length is
+        interpolated unless its shift is a whole number of steps, so both resamplings differ only
+        there."""
         rows = np.asarray(list(rows), dtype=int)
         if not len(rows):
             return
         H, t = self.p.H, self.t
-        self.shift[rows] = [(t - pl.t0) / pl.T_s for pl in plans]
+        shift = np.array([(t - pl.t0) / pl.T_s for pl in plans])
         full = np.array([len(pl.points) == H for pl in plans])
-        self.full[rows] = full
-        for r, pl in zip(rows, plans, strict=True):
-            self.single[r] = pl.at(t, H)
+        k = np.round(shift)
+        whole = full & (k >= 0) & (k < H) & (shift == k)
+        self.shift[rows], self.full[rows] = shift, full
+        inner = full & ~whole
+        if inner.any():  # interpolated together: the same numbers as one by one
+            self.single[rows[inner]] = resample_interp(
+                np.stack([pl.points for pl, i in zip(plans, inner, strict=True) if i]),
+                shift[inner], H)
+        for r, pl, i in zip(rows, plans, inner, strict=True):
+            if not i:
+                self.single[r] = pl.at(t, H)
         fb = self.fallback[rows]
         self.single_heading[rows] = directions_along(self.single[rows], fb)
-        if full.any():
-            f = rows[full]
-            pts = np.stack([pl.points for pl, k in zip(plans, full, strict=True) if k])
-            self.interp[f] = resample_interp(pts, self.shift[f], H)
-            self.interp_heading[f] = directions_along(self.interp[f], fb[full])
+        self.interp[rows], self.interp_heading[rows] = self.single[rows], self.single_heading[rows]
+        if whole.any():
+            w = rows[whole]
+            pts = np.stack([pl.points for pl, i in zip(plans, whole, strict=True) if i])
+            self.interp[w] = resample_interp(pts, shift[whole], H)
+            self.interp_heading[w] = directions_along(self.interp[w], fb[whole])
 
     def arrays(self, cols: Array) -> tuple[Array, Array, Array, Array]:
         """What ``neighbour_arrays`` returns for the neighbours ``cols``, from the table."""
@@ -200,6 +211,32 @@ def linearise(planners: Sequence[VehiclePlanner], setups: Sequence[Setup]
     return out
 
 
+def _plan_layer(t: float, group: list[int], pls: list[VehiclePlanner], neighbours: list[Array],
+                table: Table, states: dict, stops: dict[str, StopLine] | None, p: PlannerParams,
+                start: float, results: dict[int, PlanResult]) -> None:
+    """Plan the vehicles ``group`` of one layer: their previous plans resampled and their rows
+    linearised together, then each QP; ``start``: the layer's start, less its vehicles' share of
+    the round's common work."""
+    began = time.perf_counter()
+    members = [pls[i] for i in group]
+    x_k = previous_plans(t, members, p)
+    setups, own = [], []
+    for i, x in zip(group, x_k, strict=True):
+        t0 = time.perf_counter()
+        cols, pl = neighbours[i], pls[i]
+        st = states[pl.id]
+        setups.append(pl.setup(t, np.asarray(st.position, dtype=float), st.v,
+                               tuple(table.ids[c] for c in cols), *table.arrays(cols),
+                               st.theta, (stops or {}).get(pl.id), 0.0, x))
+        own.append(time.perf_counter() - t0)
+    first = linearise(members, setups)
+    # the shared work of the layer (its plans resampled, its rows linearised), shared out
+    common = (time.perf_counter() - began - sum(own)) / len(group) + began - start
+    for i, su, f, d in zip(group, setups, first, own, strict=True):
+        su = replace(su, start=time.perf_counter() - d - common)
+        results[i] = pls[i].finish(su, f)
+
+
 def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[Obstacle],
                   external: list[Obstacle], order: Sequence[str], states: dict,
                   stops: dict[str, StopLine] | None, p: PlannerParams) -> dict[str, PlanResult]:
@@ -220,23 +257,17 @@ def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[
     results: dict[int, PlanResult] = {}
     for k, group in enumerate(groups):
         began = time.perf_counter()
-        members = [pls[i] for i in group]
-        x_k = previous_plans(t, members, p)
-        setups, own = [], []
-        for i, x in zip(group, x_k, strict=True):
-            t0 = time.perf_counter()
+        if len(group) == 1:  # nothing to share: the vehicle's own path
+            i = group[0]
             cols, pl = neighbours[i], pls[i]
             st = states[pl.id]
-            setups.append(pl.setup(t, np.asarray(st.position, dtype=float), st.v,
-                                   tuple(table.ids[c] for c in cols), *table.arrays(cols),
-                                   st.theta, (stops or {}).get(pl.id), 0.0, x))
-            own.append(time.perf_counter() - t0)
-        first = linearise(members, setups)
-        # the shared work of the layer (its plans resampled, its rows linearised), shared out
-        common = base + shared + (time.perf_counter() - began - sum(own)) / len(group)
-        for i, su, f, d in zip(group, setups, first, own, strict=True):
-            su = replace(su, start=time.perf_counter() - d - common)
-            results[i] = pls[i].finish(su, f)
+            results[i] = pl.replan_with(t, np.asarray(st.position, dtype=float), st.v,
+                                        tuple(table.ids[c] for c in cols), *table.arrays(cols),
+                                        st.theta, (stops or {}).get(pl.id),
+                                        began - base - shared)
+        else:
+            _plan_layer(t, group, pls, neighbours, table, states, stops, p, began - base - shared,
+                        results)
         if p.update_order == "sequential" and k + 1 < len(groups):
             began = time.perf_counter()
             table.update(group, [pls[i].plan for i in group])
