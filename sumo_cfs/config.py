@@ -134,6 +134,7 @@ class PlannerConfig(_Strict):
     fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
     a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
     solver: Literal["osqp", "daqp"] = "osqp"  # the QP solver of cfs-dmpc and mccfs (solvers.py)
+    batched: bool = False  # cfs-dmpc: a round planned in layers, the same plans (planning/batch.py)
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:

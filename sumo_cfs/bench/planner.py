@@ -7,12 +7,14 @@ not ``solved``, footprint overlaps in the executed states and the median and max
 replanning round: the sum of the vehicles' planning times in that round. MCCFS (the ``mccfs_*``
 groups, the same cases) plans all vehicles in one QP and gives each vehicle the round's time
 divided by N, so its round time is the joint computation's wall time; the distributed figure is
-what one processor running every vehicle's planner in turn would take. A last table sets the two
-round times side by side. Every case runs once per solver (``planner.solver``, default both
-``osqp`` and ``daqp``), and a last table sets the solvers side by side: replanning and solve time,
-their ratio, fallbacks and the worst violation of a linearised collision row at the returned plans
-(``-min clearance``: OSQP's inexact solves leave up to ~1e-3 m, an exact solve ~1e-9). It prints
-the tables, then one line of JSON.
+what one processor running every vehicle's planner in turn would take. A table sets the two
+round times side by side, and another the one-by-one round beside the batched round
+(``batched_*`` groups: ``planner.batched``, the same plans, the work shared within a layer
+shared out over its vehicles). Every case runs once per solver (``planner.solver``, default
+both ``osqp`` and ``daqp``), and a last table sets the solvers side by side: replanning and
+solve time, their ratio, fallbacks and the worst violation of a linearised collision row at
+the returned plans (``-min clearance``: OSQP's inexact solves leave up to ~1e-3 m, an exact
+solve ~1e-9). It prints the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -51,6 +53,9 @@ CASES: dict[str, list[tuple[str, Make]]] = {
     "scaling": [(f"N{n}", lambda n=n, **kw: cases.traffic(n, **kw)) for n in (10, 20, 50, 100)],
     "mccfs_platoon": _platoon(True),
     "mccfs_interacting": _interacting(True),
+    "batched_platoon": [("N5", lambda **kw: cases.platoon(5, batched=True, **kw))],
+    "batched_scaling": [(f"N{n}", lambda n=n, **kw: cases.traffic(n, batched=True, **kw))
+                        for n in (10, 20, 50, 100)],
 }
 # ``--quick``: one case of each kind, for smoke runs and tests
 QUICK: dict[str, list[tuple[str, Make]]] = {
@@ -61,6 +66,8 @@ QUICK: dict[str, list[tuple[str, Make]]] = {
 }
 # distributed group -> the centralized group of the same cases
 COMPARED = {"platoon": "mccfs_platoon", "interacting": "mccfs_interacting"}
+# one-by-one group -> the same cases planned in layers (planner.batched)
+BATCHED = {"platoon": "batched_platoon", "scaling": "batched_scaling"}
 
 
 def overlap_count(run: Rollout, l: float, w: float) -> int:
@@ -172,6 +179,29 @@ def _print_solvers(by: dict[str, dict[str, dict]], solvers: tuple[str, ...],
             echo(f"{group + ' ' + key:<30}{cols}{speed}")
 
 
+def _print_batched(by: dict[str, dict], echo: Callable[[str], None]) -> dict[str, dict]:
+    """The round time one by one beside the batched round (the same plans), per case measured."""
+    echo("")
+    echo("round time (all vehicles): one by one vs batched (planner.batched, the same plans)")
+    echo(f"{'case':<30}{'1-by-1 ms':>12}{'batched ms':>12}{'ratio':>8}"
+         f"{'per veh ms':>12}{'batched':>10}")
+    batched: dict[str, dict] = {}
+    for single, group in BATCHED.items():
+        for key, b in by.get(group, {}).items():
+            a = by[single][key]
+            batched[f"{single} {key}"] = row = {
+                "one_by_one_median_ms": a["total_median_ms"],
+                "batched_median_ms": b["total_median_ms"],
+                "ratio": round(a["total_median_ms"] / b["total_median_ms"], 2),
+                "one_by_one_per_vehicle_ms": a["median_ms"],
+                "batched_per_vehicle_ms": b["median_ms"],
+            }
+            echo(f"{single + ' ' + key:<30}{row['one_by_one_median_ms']:>12.3f}"
+                 f"{row['batched_median_ms']:>12.3f}{row['ratio']:>8.2f}"
+                 f"{row['one_by_one_per_vehicle_ms']:>12.3f}{row['batched_per_vehicle_ms']:>10.3f}")
+    return batched
+
+
 def run(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bool = False,
         echo: Callable[[str], None] = print) -> dict[str, dict]:
     """Measure every case with every solver; print the tables as it goes and return the
@@ -200,7 +230,8 @@ def run(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bo
         echo("")
         echo(f"solver {name}:")
         _print_compare(cmp, echo)
-        out[name] = {**by[name], "centralized_vs_distributed": cmp}
+        out[name] = {**by[name], "centralized_vs_distributed": cmp,
+                     "batched_vs_one_by_one": _print_batched(by[name], echo)}
     echo("")
     _print_solvers(by, solvers, echo)
     return out

@@ -12,10 +12,15 @@ turn its rectangle sideways.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .geometry import Array
+from .geometry import Array, directions_along, unit
+
+if TYPE_CHECKING:
+    from .cfs_dmpc import Obstacle
+    from .params import PlannerParams
 
 
 @dataclass(frozen=True)
@@ -40,14 +45,26 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
     K = points.shape[-2]
     if K == 1:
         return np.repeat(points, H, axis=-2).astype(float)
-    shift = np.asarray(shift, dtype=float)
-    k = int(round(float(shift.flat[0]))) if shift.size else 0
-    if K == H and 0 <= k < H and np.all(shift == k):  # whole steps (T_r a multiple of T_s)
+    if isinstance(shift, float | int):  # one shift: no array tests
+        k = int(round(shift))
+        whole = K == H and 0 <= k < H and shift == k
+    else:
+        shift = np.asarray(shift, dtype=float)
+        k = int(round(float(shift.flat[0]))) if shift.size else 0
+        whole = K == H and 0 <= k < H and bool(np.all(shift == k))
+    if whole:  # whole steps (T_r a multiple of T_s)
         out = np.empty(points.shape[:-2] + (H, 2))
         out[..., : H - k, :] = points[..., k:, :]
         step = points[..., -1:, :] - points[..., -2:-1, :]
         out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
         return out
+    return resample_interp(points, shift, H)
+
+
+def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
+    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2."""
+    K = points.shape[-2]
+    shift = np.asarray(shift, dtype=float)
     idx = shift[..., None] + np.arange(H, dtype=float)  # (..., H)
     lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
     frac = (idx - lo)[..., None]
@@ -63,3 +80,24 @@ def shift_rows(values: Array, steps: int) -> Array:
         return values.copy()
     steps = min(steps, len(values) - 1)
     return np.concatenate([values[steps:], np.repeat(values[-1:], steps, axis=0)], axis=0)
+
+
+def neighbour_arrays(t: float, neigh: list[Obstacle],
+                     p: PlannerParams) -> tuple[Array, Array, Array, Array]:
+    """The chosen neighbours' plans resampled at ``t`` (M, H, 2), their unit headings along them
+    (M, H, 2) and half-lengths and half-widths (M,): what :meth:`VehiclePlanner.replan_with` takes.
+
+    Plans of the horizon's length are resampled together (one formula for all of them, see
+    :func:`~sumo_cfs.planning.plans.resample`), others one by one."""
+    H, M = p.H, len(neigh)
+    if not M:
+        return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
+    if all(len(o.plan.points) == H for o in neigh):
+        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
+        obs = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
+    else:
+        obs = np.stack([o.plan.at(t, H) for o in neigh])
+    heading = directions_along(obs, unit([o.heading for o in neigh]))
+    half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
+    half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
+    return obs, heading, half_l, half_w
