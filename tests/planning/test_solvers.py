@@ -33,9 +33,7 @@ def _qp(H: int = 10) -> tuple[VehicleQP, dict]:
 
 def _violation(qp: VehicleQP, z: np.ndarray) -> float:
     """The worst bound violation of the last solve's rows at ``z``."""
-    data = np.empty_like(qp._values)
-    data[qp._perm] = qp._values
-    Az = sp.csc_matrix((data, qp._A.indices, qp._A.indptr), shape=qp._A.shape) @ z
+    Az = sp.csc_matrix((qp._Ax, qp._A.indices, qp._A.indptr), shape=qp._A.shape) @ z
     return float(np.max(np.maximum(qp.l - Az, Az - qp.u)))
 
 
