@@ -162,9 +162,10 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
 
 
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
-          a_brake: float) -> dict[str, str]:
+          a_brake: float, released: frozenset[str] = frozenset()) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
-    waits for}."""
+    waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
+    vehicle that has not entered."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or c.d <= 0.0 or tickets.of(c.vid) is None \
@@ -172,12 +173,30 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
             continue
         mine = movements[c.movement]
         for o in claims:
-            if o.vid == c.vid or o.movement not in mine.foes:
+            if o.vid == c.vid or o.movement not in mine.foes \
+                    or (c.vid in released and not o.controlled and o.d > 0.0):
                 continue
             if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
                 out[c.vid] = o.vid
                 break
     return out
+
+
+def at_line(c: Claim) -> bool:
+    """Whether ``c`` stands at its line (not yet entered)."""
+    return 0.0 < c.d < AT_LINE and c.v < STANDING
+
+
+def standoff_release(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
+                     held: dict[str, str], junction: str) -> str | None:
+    """In a standoff at ``junction`` (see the module doc), the controlled vehicle to release: of
+    those standing held at their line, the one with the earliest ticket (no controlled vehicle
+    precedes it, so it waits for SUMO's only); None if there is none."""
+    waiting = [c for c in claims if c.controlled and c.vid in held and at_line(c)
+               and movements[c.movement].junction == junction and tickets.of(c.vid) is not None]
+    if not waiting:
+        return None
+    return min(waiting, key=lambda c: tickets.of(c.vid) or 0).vid
 
 
 def stop_line(m: Movement, half_length: float) -> StopLine:

@@ -37,13 +37,15 @@ from typing import Any
 import numpy as np
 
 from ..planning.cfs_dmpc import A_BRAKE
-from ..planning.junction import Claim, Movement, Tickets, holds, stop_line
+from ..planning.junction import (AT_LINE, STANDING, Claim, Movement, Tickets, holds,
+                                 standoff_release, stop_line)
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import StopLine
 from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
 RED = frozenset("rRu")
+STANDOFF = 2.0  # a junction where nobody moved in or at a line this long is in a standoff [s]
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,8 @@ class JunctionReader:
         self._lane_len: dict[str, float] = {}
         self._paths = {k: RefPath(m.path) for k, m in moves.items()}
         self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
+        self._active: dict[str, float] = {}  # junction -> last time a vehicle moved in or at a line
+        self._released: dict[str, str] = {}  # junction -> the vehicle a standoff released
 
     def add(self, vid: str, edges: list[str], path: RefPath) -> None:
         """Place a controlled vehicle's movements along its reference ``path``."""
@@ -138,9 +142,12 @@ class JunctionReader:
         for vid in [v for v in self._inside if v not in background]:
             del self._inside[vid]
         self.tickets.update(claims, self.moves)
-        before, self.held = self.held, holds(claims, self.moves, self.tickets, A_BRAKE)
-        events = [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
-                  for vid, other in self.held.items() if before.get(vid) != other]
+        events = self._standoffs(now, claims)
+        before = self.held
+        self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
+                          frozenset(self._released.values()))
+        events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
+                   for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
         for c in claims:
             if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
@@ -152,6 +159,30 @@ class JunctionReader:
             elif c.vid in self.held:
                 lines[c.vid] = stop_line(m, half_lengths[c.vid])
         return lines, events
+
+    def _standoffs(self, now: float, claims: list[Claim]) -> list[tuple]:
+        """Release one held controlled vehicle at each junction in a standoff: nobody inside and
+        nobody moving at a line for ``STANDOFF`` s while a controlled vehicle is held there
+        (SUMO's drivers and ours waiting for each other; measured: a SUMO driver does not start
+        while a moved vehicle is on a foe internal lane, ``tests/sim/test_junction_protocol.py``).
+        A released vehicle keeps that until it enters or leaves the protocol."""
+        by_vid = {c.vid: c for c in claims}
+        for j, vid in list(self._released.items()):
+            if vid not in by_vid or by_vid[vid].d <= 0.0:
+                del self._released[j]
+        for c in claims:
+            if c.d <= 0.0 or (c.d < AT_LINE and c.v >= STANDING):
+                self._active[self.moves[c.movement].junction] = now
+        events = []
+        for j in {self.moves[c.movement].junction for c in claims}:
+            if j in self._released or now - self._active.setdefault(j, now) < STANDOFF:
+                continue
+            vid = standoff_release(claims, self.moves, self.tickets, self.held, j)
+            if vid is not None:
+                self._released[j] = vid
+                events.append((now, "junction_standoff", vid, self.held[vid],
+                               f"ticket={self.tickets.of(vid)}"))
+        return events
 
     def _queue(self, c: Claim, background: dict[str, BackgroundState]) -> float:
         """How far the front of ``c`` may go behind a SUMO leader before the entry [m]."""
