@@ -25,8 +25,9 @@ consensus to the next one with it.
 
 **Junction tickets** (the junction protocol, ``planning/junction.py``): the vehicles holding a
 ticket plan in ticket order, earlier tickets first, in the places of the sequential order that
-they occupy; the others keep theirs. A vehicle the protocol holds at its entry waits by design:
-the deadlock rule does not raise its desired speed.
+they occupy; the others keep theirs. The order at the junction is the protocol's: the deadlock
+rule does not raise a ticket holder's desired speed, and withdraws a speed-up it had (a held
+vehicle launched at a doubled speed when its hold ended and ran into a vehicle inside).
 
 This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.
 """
@@ -132,8 +133,8 @@ class Coordinator:
         ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
         plans); they enter each QP exactly like a neighbour's broadcast plan. ``stops``: the
         vehicles that must stay behind a stop line (a red light, a junction hold) this round;
-        ``tickets``: the junction protocol's tickets (planning order); ``held``: the vehicles it
-        holds (no deadlock speed-up for them).
+        ``tickets``: the junction protocol's tickets (planning order); ``held``: the vehicles
+        whose order it decides (no deadlock speed-up for them).
         """
         events = self._deadlocks(t, states, held)
         external = external or []
@@ -164,7 +165,8 @@ class Coordinator:
     def _deadlocks(self, t: float, states: dict[str, VehicleState],
                    held: frozenset[str] = frozenset()) -> list[DeadlockEvent]:
         """Line 4 of Algorithm 1: restore speeds of recovered vehicles, break new deadlocks
-        (not for the ``held`` vehicles, which wait at a junction by design).
+        (not for the ``held`` vehicles, which wait at a junction by design or hold a ticket there;
+        a speed-up of theirs is withdrawn at once).
 
         With ``restore_decel`` > 0 (an extension) a restored speed is not taken at once: the
         desired speed drops to the vehicle's measured speed (if lower) and then ramps down to the
@@ -184,6 +186,10 @@ class Coordinator:
                 continue
             end = pl.plan.points[-p.n :]
             d = pl.route.deadlock_distances(end)
+            if vid in held and pl.v_des > pl.v_des_original:  # the junction decides: no speed-up
+                pl.v_des = pl.v_des_original
+                events.append(DeadlockEvent(vid, "restored", pl.v_des, float(np.mean(d))))
+                continue
             if pl.v_des != pl.v_des_original:
                 x_c = np.asarray(states[vid].position)[None]
                 on_ref = abs(pl.route.deadlock_distances(x_c)[0]) < p.epsilon_2 \

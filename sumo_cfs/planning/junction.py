@@ -22,7 +22,12 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving).
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
-  red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
+  red light); a vehicle that cannot, or whose front is past the entry, is committed and goes. A
+  hold, once on, stays on until its reason is gone (the row is hard and the fallback brakes to
+  the line).
+- A **standoff** (nobody inside a junction or moving at its lines for a while, a controlled
+  vehicle held there: SUMO's drivers and ours waiting for each other, measured) releases the
+  held controlled vehicle with the earliest ticket from the SUMO vehicles that have not entered.
 """
 
 from __future__ import annotations
@@ -162,14 +167,17 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
 
 
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
-          a_brake: float, released: frozenset[str] = frozenset()) -> dict[str, str]:
+          a_brake: float, released: frozenset[str] = frozenset(),
+          before: frozenset[str] = frozenset()) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
     waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
-    vehicle that has not entered."""
+    vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
+    speed (the paper's QP has no velocity state, so a plan can jump from standing to 8 m/s at
+    its line and would thus commit itself)."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or c.d <= 0.0 or tickets.of(c.vid) is None \
-                or not can_stop(c.v, c.d, a_brake):
+                or (c.vid not in before and not can_stop(c.v, c.d, a_brake)):
             continue
         mine = movements[c.movement]
         for o in claims:

@@ -145,7 +145,7 @@ class JunctionReader:
         events = self._standoffs(now, claims)
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
-                          frozenset(self._released.values()))
+                          frozenset(self._released.values()), frozenset(before))
         events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
