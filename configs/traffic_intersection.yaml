@@ -7,7 +7,8 @@
 # penetration), fewer fallbacks at 50 % and higher speeds and throughput (see the README).
 network: intersection
 planner: {H: 10, T_s: 0.1, n: 2, epsilon_1: 0.15, epsilon_2: 2.0, r: 2.5, geometry: rectangles,
-          margin: 0.4, time_gap: 1.0, sensing_radius: 50}
+          margin: 0.4, time_gap: 1.0, sensing_radius: 50,
+          accel_bound: true}  # a plan cannot jump from standing to 8 m/s at a junction's line
 sim: {T_r: 0.1, tracking: ideal, duration: 300.0, lane_keeping: true, road_bounds: false,
       deadlock_at_junction_exit: true}
 traffic: {demand: 400, penetration: 0.2, warmup: 60.0, v_des: 10.0}

@@ -45,7 +45,7 @@ from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
 RED = frozenset("rRu")
-STANDOFF = 2.0  # a junction where nobody moved in or at a line this long is in a standoff [s]
+STANDOFF = 1.0  # a junction where nobody moved in or at a line this long is in a standoff [s]
 
 
 @dataclass(frozen=True)
