@@ -11,7 +11,9 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   (a merge's zone runs to the movement's end).
 - A controlled vehicle draws a **ticket** (a number, first come first served; vehicles drawing in
   the same step by distance, then id) when its front bumper comes within ``ticket_distance`` of its
-  movement's entry; it keeps it until its rear has left the movement.
+  movement's entry with no vehicle ahead of it before the entry (a ticket drawn in a queue made
+  the vehicles at the other lines wait for one stuck behind SUMO's: 6 s at 600 veh/h); it keeps
+  it until its rear has left the movement.
 - A controlled vehicle that has not entered is **held** (a stop line at its entry) while a
   conflicting vehicle with precedence has not cleared its conflict zone (its rear past the zone's
   end). Among controlled vehicles precedence is the earlier ticket, so the vehicle with the
@@ -101,7 +103,8 @@ class Claim:
     ``d``: its front bumper's distance to the entry along its path [m] (<= 0: it has entered);
     ``s_rear``: its rear's progress along the movement from the entry [m]; ``v`` [m/s];
     ``waiting``: SUMO's waiting time [s]; ``controlled``: planned by us; ``open``: (SUMO's)
-    its link is not red."""
+    its link is not red; ``first``: no vehicle ahead of it before the entry (it heads its
+    lane's queue)."""
 
     vid: str
     movement: str
@@ -111,6 +114,7 @@ class Claim:
     waiting: float = 0.0
     controlled: bool = True
     open: bool = True
+    first: bool = True
 
 
 class Tickets:
@@ -131,7 +135,8 @@ class Tickets:
             if c is None or c.movement != move or c.s_rear > movements[move].length:
                 del self.held_by[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
-                      and c.d <= self.distance and c.s_rear <= movements[c.movement].length),
+                      and c.first and c.d <= self.distance
+                      and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
             self.held_by[c.vid] = (self._next, c.movement)

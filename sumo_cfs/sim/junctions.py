@@ -12,9 +12,10 @@ Each step before the planning round (:meth:`JunctionReader.read`):
   ``vehicle.getLanePosition`` and its waiting time.
 Then :mod:`sumo_cfs.planning.junction` draws the tickets and decides who is held; a held vehicle
 gets a stop line at its entry (``cosim`` combines it with a signal's: the nearer one wins). A
-ticket holder that has not entered and follows a SUMO vehicle (``vehicle.getLeader``) whose rear
-is before the entry also gets a line behind it, where that leader can stop at the earliest (its
-rear plus its braking distance at ``A_BRAKE``, less ``QUEUE_GAP``), as behind a queue at a signal:
+controlled vehicle within the ticket distance that has not entered and follows a SUMO vehicle
+(``vehicle.getLeader``) whose rear is before the entry also gets a line behind it, where that
+leader can stop at the earliest (its rear plus its braking distance at ``A_BRAKE``, less
+``QUEUE_GAP``), as behind a queue at a signal:
 SUMO's drivers stop at an all-way stop's line, and a 1 s plan that predicts them at constant speed
 sees the queue too late to stop behind it at the controller's limit (measured: rear-end
 collisions at 10 m/s, 20-30 m before the entry).
@@ -31,14 +32,22 @@ controlled vehicles mirror SUMO's order rather than expect SUMO to follow theirs
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from ..planning.cfs_dmpc import A_BRAKE
-from ..planning.junction import (AT_LINE, STANDING, Claim, Movement, Tickets, holds,
-                                 standoff_release, stop_line)
+from ..planning.junction import (
+    AT_LINE,
+    STANDING,
+    Claim,
+    Movement,
+    Tickets,
+    holds,
+    standoff_release,
+    stop_line,
+)
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import StopLine
 from .signals import QUEUE_GAP
@@ -74,6 +83,7 @@ class JunctionReader:
         self._lane_len: dict[str, float] = {}
         self._paths = {k: RefPath(m.path) for k, m in moves.items()}
         self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
+        self._ahead: dict[str, tuple[str, float]] = {}  # vid -> its leader, rear distance [m]
         self._active: dict[str, float] = {}  # junction -> last time a vehicle moved in or at a line
         self._released: dict[str, str] = {}  # junction -> the vehicle a standoff released
 
@@ -137,6 +147,9 @@ class JunctionReader:
             del self._placed[vid]
         claims = [c for vid, st in states.items() if vid in self._placed
                   and (c := self._controlled(vid, st, half_lengths[vid])) is not None]
+        self._ahead = {c.vid: self._leader(c) for c in claims if c.d > 0.0}
+        claims = [replace(c, first=False) if c.vid in self._ahead and self._ahead[c.vid][1] < c.d
+                  else c for c in claims]
         claims += [c for vid, b in background.items()
                    if (c := self._background(vid, b)) is not None]
         for vid in [v for v in self._inside if v not in background]:
@@ -150,7 +163,7 @@ class JunctionReader:
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
         for c in claims:
-            if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
+            if not c.controlled or c.d <= 0.0 or c.d > self.tickets.distance:
                 continue
             m = self.moves[c.movement]
             ahead = self._queue(c, background)
@@ -186,15 +199,20 @@ class JunctionReader:
 
     def _queue(self, c: Claim, background: dict[str, BackgroundState]) -> float:
         """How far the front of ``c`` may go behind a SUMO leader before the entry [m]."""
-        lead = self.api.vehicle.getLeader(c.vid, c.d)
-        if not lead or not lead[0] or lead[0] not in background:
+        lead, rear = self._ahead.get(c.vid, ("", c.d))
+        if lead not in background or rear >= c.d:
             return c.d
-        rear = float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
-        if rear >= c.d:
-            return c.d
-        v_lead = background[lead[0]].speed
+        v_lead = background[lead].speed
         queue_end = rear + v_lead * v_lead / (2 * A_BRAKE) - QUEUE_GAP
         return min(c.d, max(queue_end, c.v * c.v / (2 * A_BRAKE)))
+
+    def _leader(self, c: Claim) -> tuple[str, float]:
+        """``c``'s leader on its way (``vehicle.getLeader``) and its rear's distance from the
+        front of ``c`` [m]; ("", inf) if none within ``c.d``."""
+        lead = self.api.vehicle.getLeader(c.vid, c.d)
+        if not lead or not lead[0]:
+            return "", float("inf")
+        return lead[0], float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
 
     def order(self) -> dict[str, int]:
         """The controlled vehicles' tickets."""
