@@ -21,6 +21,9 @@ __all__ = ["TrackingLimits", "TrackingController", "ideal_tracking"]
 
 _EPS_LEN = 1e-9  # [m] segments shorter than this carry no direction (vehicle standing)
 _EPS_SPEED = 1e-6  # [m/s] below this the plan's velocity has no usable direction
+# [m/s] a plan creeping backwards slower than this keeps the heading (a car does not turn round
+# on the spot: micro-steps of 1e-6 m at a stop line turned queued vehicles by 180 deg)
+_CREEP_SPEED = 0.1
 
 
 @dataclass(frozen=True)
@@ -72,7 +75,8 @@ def ideal_tracking(
     (extrapolated with the first/last segment velocity outside the plan).  Velocity at the
     samples is the central difference (one-sided at the ends), linearly interpolated in time
     and held constant outside the plan; heading is its direction (``prev_theta`` is kept when
-    the plan's velocity is ~0, e.g. a standing vehicle) and speed is the interpolated sample
+    the plan's velocity is ~0, e.g. a standing vehicle, or creeps backwards below
+    ``_CREEP_SPEED``) and speed is the interpolated sample
     speed (see ``_vertex_kinematics``).
     """
     p = _as_plan(plan)
@@ -84,7 +88,11 @@ def ideal_tracking(
     w = min(max(u, 0.0), 1.0)
     vv = (1.0 - w) * vel[k] + w * vel[k + 1]
     sp = (1.0 - w) * speed[k] + w * speed[k + 1]
-    theta = math.atan2(vv[1], vv[0]) if math.hypot(vv[0], vv[1]) > _EPS_SPEED else prev_theta
+    theta = prev_theta
+    norm = math.hypot(vv[0], vv[1])
+    if norm > _EPS_SPEED and (norm >= _CREEP_SPEED or vv[0] * math.cos(prev_theta)
+                              + vv[1] * math.sin(prev_theta) >= 0.0):
+        theta = math.atan2(vv[1], vv[0])
     return VehicleState(x=float(pos[0]), y=float(pos[1]), theta=float(theta), v=float(sp))
 
 
