@@ -13,6 +13,7 @@ from sumo_cfs.planning.junction import (
     conflict_zone,
     holds,
     order_by_tickets,
+    standoff_release,
     stop_line,
 )
 from sumo_cfs.scenarios.conflicts import movements
@@ -88,6 +89,17 @@ def test_tickets_first_come_ties_by_distance_then_id(moves):
     assert t.of("b") is None and t.of("a") == 1
 
 
+def test_tickets_only_at_the_head_of_a_queue(moves):
+    """A vehicle queued behind another before the entry draws no ticket; it does once it heads
+    its lane, after a vehicle that arrived at another line meanwhile."""
+    t = Tickets(30.0)
+    t.update([_claim("q", S_STRAIGHT, 20.0, first=False)], moves)
+    assert t.of("q") is None
+    t.update([_claim("q", S_STRAIGHT, 20.0, first=False), _claim("e", E_STRAIGHT, 25.0)], moves)
+    t.update([_claim("q", S_STRAIGHT, 8.0), _claim("e", E_STRAIGHT, 5.0)], moves)
+    assert t.of("e") == 0 and t.of("q") == 1
+
+
 def test_holds_earlier_ticket_until_cleared(moves):
     """The later ticket waits while the earlier one (crossing) has not cleared its zone; a
     vehicle that cannot stop, or is inside, is never held; non-conflicting paths never wait."""
@@ -129,3 +141,33 @@ def test_stop_line_and_order(moves):
     assert order_by_tickets(["x", "y"], {}) == ["x", "y"]
 
 
+
+
+def test_a_hold_stays_on_whatever_the_speed(moves):
+    """A plan can jump from standing to 8 m/s at the line: a vehicle held the step before stays
+    held although it could no longer stop at 5 m/s^2; one not held before is committed."""
+    t = Tickets(30.0)
+    first, jumped = _claim("a", S_STRAIGHT, 10.0), _claim("b", E_STRAIGHT, 2.0, v=8.0)
+    t.update([first], moves)
+    t.update([first, jumped], moves)
+    assert holds([first, jumped], moves, t, 5.0) == {}
+    assert holds([first, jumped], moves, t, 5.0, before=frozenset({"b"})) == {"b": "a"}
+
+
+def test_standoff_releases_the_earliest_ticket_from_sumo_holds(moves):
+    """Two controlled vehicles stand at their lines, the earlier ticket waiting for a SUMO driver
+    at its line (who waits for them): the release goes to the earlier ticket, which then waits
+    for no SUMO vehicle outside the junction, but still for one inside."""
+    t = Tickets(30.0)
+    a = Claim("a", S_STRAIGHT, 0.5, -4.3, 0.0, waiting=3.0)
+    b = Claim("b", E_STRAIGHT, 0.5, -4.3, 0.0, waiting=5.0)
+    t.update([a], moves)
+    t.update([a, b], moves)
+    sumo = Claim("s", ":C_10_0", 0.5, -5.0, 0.0, waiting=9.0, controlled=False)  # W straight
+    held = holds([a, b, sumo], moves, t, 5.0)
+    assert held == {"a": "s", "b": "a"}
+    assert standoff_release([a, b, sumo], moves, t, held, "C") == "a"
+    assert standoff_release([a, b, sumo], moves, t, {}, "C") is None
+    assert holds([a, b, sumo], moves, t, 5.0, released=frozenset({"a"})) == {"b": "a"}
+    inside = Claim("s", ":C_10_0", -1.0, 1.0, 2.0, controlled=False)
+    assert holds([a, b, inside], moves, t, 5.0, released=frozenset({"a"}))["a"] == "s"

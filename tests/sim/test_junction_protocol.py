@@ -1,13 +1,13 @@
 """The junction protocol in the co-simulation, on the bundled all-way stop with SUMO's traffic.
 
 Also what it rests on, measured: SUMO's driver waits for a controlled vehicle (moved with
-``moveToXY``) standing at its line that has waited longer, and the protocol holds a controlled
-vehicle for a SUMO one that stands at its line having waited longer."""
+``moveToXY``) standing at its line that has waited longer, does not start into one crossing its
+path, and the protocol holds a controlled vehicle for a SUMO one that stands at its line having
+waited longer."""
 
 import math
 
 import pandas as pd
-import pytest
 
 from sumo_cfs.config import load
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
@@ -35,8 +35,36 @@ def test_sumo_driver_waits_for_a_standing_controlled_vehicle_that_waited_longer(
         assert api.vehicle.getWaitingTime("ctl") > api.vehicle.getWaitingTime("sumo") > 5.0
 
 
-@pytest.mark.xfail(strict=True, reason="not yet: 2 vehicles stuck at 60 s and rear-end overlaps "
-                   "on the approaches (see the junction branch's report)")
+def test_sumo_driver_does_not_start_into_a_controlled_vehicle_crossing():
+    """The standoff release rests on this: a SUMO driver waiting at its line while a controlled
+    vehicle (which waited longer) starts and crosses its path does not drive into it; it waits
+    until that vehicle has passed its conflict point (S straight crosses E straight at y = 27)."""
+    with SumoSession.start(SumoOptions(net_file=NET, step_length=0.1, seed=0)) as s:
+        api = s.api
+        t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
+                                     emergency_decel=1000.0)
+        api.route.add("r_sumo", ["E2C", "C2W"])
+        api.vehicle.add("sumo", "r_sumo", departPos="150", departSpeed="10", depart="now")
+        y, v = 14.6, 0.0
+        s.add_controlled("ctl", ["S2C", "C2N"], 2.0, y, math.pi / 2, 0.0, t)
+        s.step()
+        sumo_waited, entered_behind = False, None
+        for _ in range(250):
+            if api.simulation.getTime() >= 12.0:  # goes at 2 m/s^2
+                v = min(10.0, v + 0.2)
+                y += 0.1 * v
+            s.move("ctl", 2.0, y, math.pi / 2)
+            s.step()
+            sumo_waited |= api.vehicle.getWaitingTime("sumo") > 5.0
+            lane = api.vehicle.getLaneID("sumo")
+            if entered_behind is None and lane == ":C_4_0":
+                entered_behind = y
+            if lane == ":C_4_0":  # its path crosses the controlled one's 6 m into :C_4_0
+                x_sumo = api.vehicle.getPosition("sumo")[0]
+                assert x_sumo > 2.0 + 1.0 + 1.9 or y - 3.8 > 27.0 + 1.0
+        assert sumo_waited and entered_behind is not None and entered_behind > 17.0
+
+
 def test_protocol_crossing_traffic_unstuck_and_collision_free(tmp_path):
     """300 veh/h per approach, half of them controlled: conflicting paths cross under the
     protocol, nothing is stuck at the end, no footprints overlap."""
