@@ -182,6 +182,16 @@ def test_ideal_tracking_keeps_heading_when_standing():
     assert (s.x, s.y, s.theta, s.v) == pytest.approx((1.8, 2.0, 0.1, 0.0))
 
 
+def test_ideal_tracking_creeping_backwards_keeps_heading():
+    """Micro-steps backwards (2e-5 m/s, a plan held at a stop line) keep the heading; a plan
+    really driving backwards (1 m/s) turns it, as before."""
+    creep = np.array([[0.0, 10.0 - 2e-6 * h] for h in range(10)])
+    assert ideal_tracking(creep, 0.0, 0.1, T_S, prev_theta=math.pi / 2).theta == math.pi / 2
+    back = np.array([[0.0, 10.0 - 0.1 * h] for h in range(10)])
+    assert ideal_tracking(back, 0.0, 0.1, T_S, prev_theta=math.pi / 2).theta \
+        == pytest.approx(-math.pi / 2)
+
+
 def test_ideal_tracking_curved_plan_heading_and_speed():
     R, v = 30.0, 10.0
     ang = v * np.arange(20) * T_S / R
