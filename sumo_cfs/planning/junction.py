@@ -6,7 +6,11 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
 - A **movement** is one connection through a junction: its internal lanes' centreline, the
   junction entry (the end of its incoming lane) and the unit normal there. Two movements
   **conflict** when the junction's ``<request foes=...>`` row says so (SUMO's own right-of-way
-  data: crossing and merging paths). The **conflict zone** of a movement against a foe is the
+  data: crossing and merging paths). Among controlled vehicles two movements that are not foes
+  also conflict when they are **near**: their centrelines come within :data:`NEAR_DISTANCE`
+  (opposite left turns 3.5 m apart in the bundled all-way stop: the planners' rectangles, headed
+  along their plans, could not pass each other there and locked; parallel paths 4 m apart pass).
+  The **conflict zone** of a movement against a foe is the
   stretch of its centreline within half the sum of both lanes' widths of the foe's centreline
   (a merge's zone runs to the movement's end).
 - A controlled vehicle draws a **ticket** (a number, first come first served; vehicles drawing in
@@ -41,6 +45,7 @@ import numpy as np
 from .geometry import Array
 from .stopline import StopLine, can_stop
 
+NEAR_DISTANCE = 3.6  # see the module doc: two 2 m wide cars, 0.4 m apart, plus 1.2 m [m]
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
 
@@ -59,6 +64,7 @@ class Movement:
     width: float  # lane width [m]
     foes: frozenset[str] = frozenset()
     yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
+    near: frozenset[str] = frozenset()  # not foes, but too close for two planners' footprints
     zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
 
     @property
@@ -186,7 +192,8 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
             continue
         mine = movements[c.movement]
         for o in claims:
-            if o.vid == c.vid or o.movement not in mine.foes \
+            near = o.movement in mine.near and o.controlled
+            if o.vid == c.vid or (o.movement not in mine.foes and not near) \
                     or (c.vid in released and not o.controlled and o.d > 0.0):
                 continue
             if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):

@@ -7,7 +7,9 @@ lanes, two where netconvert built an internal junction for a left turn) a
 conflict is SUMO's own right-of-way data, the junction's ``<request index=i foes=...>`` rows
 (sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows
 (``Node.forbids``); geometry only places the conflict zone along each movement (the stretch of
-its centreline within half the sum of both lane widths of the foe's centreline). Dead-end and
+its centreline within half the sum of both lane widths of the foe's centreline), and the
+movements from other lanes that are not foes but come within ``NEAR_DISTANCE`` (``near``, for
+the controlled vehicles only). Dead-end and
 internal junctions have no movements of their own, and signalised ones are left to the signals
 (``sim/signals.py``): there SUMO's foes include movements that the phases keep apart, and a
 ticket held at red would hold a conflicting movement on green.
@@ -20,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import sumolib
 
-from ..planning.junction import Movement, conflict_zone
+from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone
 from .routes import read_net
 
 
@@ -75,6 +77,15 @@ def movements(net_file: Path) -> dict[str, Movement]:
                 # foes by SUMO's rows that never come that close (e.g. a wide junction) keep a
                 # zone over the whole movement: SUMO's data decides, not our geometry
                 m.zones[f.key] = zone if zone is not None else (0.0, m.length)
+            near = []
+            for d, f in made:
+                if f is m or f.key in m.foes or d.getFromLane() is c.getFromLane():
+                    continue
+                zone = conflict_zone(m.path, f.path, NEAR_DISTANCE)
+                if zone is not None:
+                    near.append(f.key)
+                    m.zones[f.key] = zone
+            m.near = frozenset(near)
             out[m.key] = m
     return out
 

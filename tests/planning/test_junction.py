@@ -44,6 +44,8 @@ def test_bundled_conflicts_are_sumo_foes(moves):
             assert 0.0 <= lo < hi <= m.length + 1e-9
     # two straights cross at the middle: S straight's zone is around (2, 27), 10 m in, +-2 m
     assert s.zones[E_STRAIGHT] == pytest.approx((6.0, 14.0), abs=0.3)
+    # near, for the planners only: opposite left turns (3.5 m apart), not opposite straights (4 m)
+    assert moves[":C_8_0"].near == {":C_2_0", ":C_9_0"} and not moves[S_STRAIGHT].near
     # a merge's zone runs to the end of the movement
     assert moves[S_RIGHT].zones[":C_10_0"][1] == pytest.approx(moves[S_RIGHT].length)
 
@@ -115,6 +117,10 @@ def test_holds_earlier_ticket_until_cleared(moves):
     assert holds([first, fast], moves, t, 5.0) == {}
     opposite = _claim("b", N_STRAIGHT, 12.0)
     assert holds([first, opposite], moves, t, 5.0) == {}
+    s_left, n_left = _claim("a", ":C_8_0", 10.0), _claim("b", ":C_2_0", 12.0)  # near, not foes
+    assert holds([s_left, n_left], moves, t, 5.0) == {"b": "a"}
+    sumo_left = Claim("a", ":C_8_0", 0.5, -4.3, 0.0, waiting=9.0, controlled=False)
+    assert holds([sumo_left, n_left], moves, t, 5.0) == {}  # SUMO's drivers pass each other
 
 
 def test_holds_sumo_vehicles_as_sumo_orders_them(moves):
