@@ -26,8 +26,9 @@ consensus to the next one with it.
 **Junction tickets** (the junction protocol, ``planning/junction.py``): the vehicles holding a
 ticket plan in ticket order, earlier tickets first, in the places of the sequential order that
 they occupy; the others keep theirs. The order at the junction is the protocol's: the deadlock
-rule does not raise a ticket holder's desired speed, and withdraws a speed-up it had (a held
-vehicle launched at a doubled speed when its hold ended and ran into a vehicle inside).
+rule does not raise the desired speed of a vehicle the protocol orders (``held``), and withdraws
+one it had (a held vehicle launched at a doubled speed when its hold ended and ran into a vehicle
+inside).
 
 This is what the SUMO bridge calls every ``T_r``, and what the tests and benchmarks call alone.
 """

@@ -377,7 +377,7 @@ class _Loop(Supervision, Fleet):
             stops = nearer(stops, held, self.states)
             rnd = self.coord.round(t, self.states, obstacles, stops=stops,
                                    tickets=self.junctions.order(),
-                                   held=frozenset(self.junctions.order()))
+                                   held=self.junctions.claimed)
         elif stops:
             rnd = self.coord.round(t, self.states, obstacles, stops=stops)
         else:

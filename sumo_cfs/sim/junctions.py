@@ -83,6 +83,9 @@ class JunctionReader:
         self._lane_len: dict[str, float] = {}
         self._paths = {k: RefPath(m.path) for k, m in moves.items()}
         self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
+        # the controlled vehicles within the ticket distance or inside (this step): the protocol
+        # orders them, so they get no deadlock speed-up
+        self.claimed: frozenset[str] = frozenset()
         self._ahead: dict[str, tuple[str, float]] = {}  # vid -> its leader, rear distance [m]
         self._active: dict[str, float] = {}  # junction -> last time a vehicle moved in or at a line
         self._released: dict[str, str] = {}  # junction -> the vehicle a standoff released
@@ -155,6 +158,8 @@ class JunctionReader:
         for vid in [v for v in self._inside if v not in background]:
             del self._inside[vid]
         self.tickets.update(claims, self.moves)
+        self.claimed = frozenset(c.vid for c in claims if c.controlled
+                                 and c.d <= self.tickets.distance)
         events = self._standoffs(now, claims)
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
