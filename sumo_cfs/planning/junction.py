@@ -6,12 +6,18 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
 - A **movement** is one connection through a junction: its internal lanes' centreline, the
   junction entry (the end of its incoming lane) and the unit normal there. Two movements
   **conflict** when the junction's ``<request foes=...>`` row says so (SUMO's own right-of-way
-  data: crossing and merging paths). The **conflict zone** of a movement against a foe is the
+  data: crossing and merging paths). Among controlled vehicles two movements that are not foes
+  also conflict when they are **near**: their centrelines come within :data:`NEAR_DISTANCE`
+  (opposite left turns 3.5 m apart in the bundled all-way stop: the planners' rectangles, headed
+  along their plans, could not pass each other there and locked; parallel paths 4 m apart pass).
+  The **conflict zone** of a movement against a foe is the
   stretch of its centreline within half the sum of both lanes' widths of the foe's centreline
   (a merge's zone runs to the movement's end).
 - A controlled vehicle draws a **ticket** (a number, first come first served; vehicles drawing in
   the same step by distance, then id) when its front bumper comes within ``ticket_distance`` of its
-  movement's entry; it keeps it until its rear has left the movement.
+  movement's entry with no vehicle ahead of it before the entry (a ticket drawn in a queue made
+  the vehicles at the other lines wait for one stuck behind SUMO's: 6 s at 600 veh/h); it keeps
+  it until its rear has left the movement.
 - A controlled vehicle that has not entered is **held** (a stop line at its entry) while a
   conflicting vehicle with precedence has not cleared its conflict zone (its rear past the zone's
   end). Among controlled vehicles precedence is the earlier ticket, so the vehicle with the
@@ -32,7 +38,12 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   ``v^2 / (2 decel)`` plus :data:`TICKET_MARGIN`, so a vehicle at motorway speed draws (and SUMO's
   drivers claim) early enough to adjust.
 - A hold switches on only if the vehicle can still stop before the line at ``a_brake`` (as at a
-  red light); a vehicle that cannot, or whose front is past the entry, is committed and goes.
+  red light); a vehicle that cannot, or whose front is past the entry, is committed and goes. A
+  hold, once on, stays on until its reason is gone (the row is hard and the fallback brakes to
+  the line).
+- A **standoff** (nobody inside a junction or moving at its lines for a while, a controlled
+  vehicle held there: SUMO's drivers and ours waiting for each other, measured) releases the
+  held controlled vehicle with the earliest ticket from the SUMO vehicles that have not entered.
 """
 
 from __future__ import annotations
@@ -44,6 +55,7 @@ import numpy as np
 from .geometry import Array
 from .stopline import StopLine, can_stop
 
+NEAR_DISTANCE = 3.6  # see the module doc: two 2 m wide cars, 0.4 m apart, plus 1.2 m [m]
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
 TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
@@ -63,6 +75,7 @@ class Movement:
     width: float  # lane width [m]
     foes: frozenset[str] = frozenset()
     yields_to: frozenset[str] = frozenset()  # foes whose link has right of way over this one
+    near: frozenset[str] = frozenset()  # not foes, but too close for two planners' footprints
     zones: dict[str, tuple[float, float]] = field(default_factory=dict)  # along path [m]
     signalised: bool = False  # at a traffic light: only yielding while open counts (see precedes)
     zipper: bool = False  # at a zipper junction (mutual foes take turns by arrival)
@@ -109,7 +122,8 @@ class Claim:
     ``d``: its front bumper's distance to the entry along its path [m] (<= 0: it has entered);
     ``s_rear``: its rear's progress along the movement from the entry [m]; ``v`` [m/s];
     ``waiting``: SUMO's waiting time [s]; ``controlled``: planned by us; ``open``: (SUMO's)
-    its link is not red."""
+    its link is not red; ``first``: no vehicle ahead of it before the entry (it heads its
+    lane's queue)."""
 
     vid: str
     movement: str
@@ -119,6 +133,7 @@ class Claim:
     waiting: float = 0.0
     controlled: bool = True
     open: bool = True
+    first: bool = True
 
 
 class Tickets:
@@ -149,7 +164,7 @@ class Tickets:
                 del self.held_by[vid]
                 del self._minor[vid]
         new = sorted((c for c in mine.values() if c.vid not in self.held_by
-                      and c.d <= self.reach(c.v, movements[c.movement].zipper)
+                      and c.first and c.d <= self.reach(c.v, movements[c.movement].zipper)
                       and c.s_rear <= movements[c.movement].length),
                      key=lambda c: (c.d, c.vid))
         for c in new:
@@ -237,22 +252,45 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
 
 
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
-          a_brake: float) -> dict[str, str]:
+          a_brake: float, released: frozenset[str] = frozenset(),
+          before: frozenset[str] = frozenset()) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
-    waits for}."""
+    waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
+    vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
+    speed (the paper's QP has no velocity state, so a plan can jump from standing to 8 m/s at
+    its line and would thus commit itself)."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or c.d <= 0.0 or tickets.of(c.vid) is None \
-                or not can_stop(c.v, c.d, a_brake):
+                or (c.vid not in before and not can_stop(c.v, c.d, a_brake)):
             continue
         mine = movements[c.movement]
         for o in claims:
-            if o.vid == c.vid or o.movement not in mine.foes:
+            near = o.movement in mine.near and o.controlled
+            if o.vid == c.vid or (o.movement not in mine.foes and not near) \
+                    or (c.vid in released and not o.controlled and o.d > 0.0):
                 continue
             if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
                 out[c.vid] = o.vid
                 break
     return out
+
+
+def at_line(c: Claim) -> bool:
+    """Whether ``c`` stands at its line (not yet entered)."""
+    return 0.0 < c.d < AT_LINE and c.v < STANDING
+
+
+def standoff_release(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
+                     held: dict[str, str], junction: str) -> str | None:
+    """In a standoff at ``junction`` (see the module doc), the controlled vehicle to release: of
+    those standing held at their line, the one with the earliest ticket (no controlled vehicle
+    precedes it, so it waits for SUMO's only); None if there is none."""
+    waiting = [c for c in claims if c.controlled and c.vid in held and at_line(c)
+               and movements[c.movement].junction == junction and tickets.of(c.vid) is not None]
+    if not waiting:
+        return None
+    return min(waiting, key=lambda c: tickets.of(c.vid) or 0).vid
 
 
 def stop_line(m: Movement, half_length: float) -> StopLine:

@@ -390,7 +390,7 @@ class _Loop(Supervision, Fleet, Merging):
             stops = nearer(stops, held, self.states)
             rnd = self.coord.round(t, self.states, obstacles, stops=stops,
                                    tickets=self.junctions.order(),
-                                   held=frozenset(self.junctions.held))
+                                   held=self.junctions.claimed)
         elif stops:
             rnd = self.coord.round(t, self.states, obstacles, stops=stops)
         else:

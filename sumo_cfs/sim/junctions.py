@@ -12,9 +12,10 @@ Each step before the planning round (:meth:`JunctionReader.read`):
   ``vehicle.getLanePosition`` and its waiting time.
 Then :mod:`sumo_cfs.planning.junction` draws the tickets and decides who is held; a held vehicle
 gets a stop line at its entry (``cosim`` combines it with a signal's: the nearer one wins). A
-ticket holder that has not entered and follows a SUMO vehicle (``vehicle.getLeader``) whose rear
-is before the entry also gets a line behind it, where that leader can stop at the earliest (its
-rear plus its braking distance at ``A_BRAKE``, less ``QUEUE_GAP``), as behind a queue at a signal:
+controlled vehicle within the ticket distance that has not entered and follows a SUMO vehicle
+(``vehicle.getLeader``) whose rear is before the entry also gets a line behind it, where that
+leader can stop at the earliest (its rear plus its braking distance at ``A_BRAKE``, less
+``QUEUE_GAP``), as behind a queue at a signal:
 SUMO's drivers stop at an all-way stop's line, and a 1 s plan that predicts them at constant speed
 sees the queue too late to stop behind it at the controller's limit (measured: rear-end
 collisions at 10 m/s, 20-30 m before the entry).
@@ -31,19 +32,30 @@ controlled vehicles mirror SUMO's order rather than expect SUMO to follow theirs
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from ..planning.cfs_dmpc import A_BRAKE
-from ..planning.junction import Claim, Movement, Tickets, behind, holds, stop_line
+from ..planning.junction import (
+    AT_LINE,
+    STANDING,
+    Claim,
+    Movement,
+    Tickets,
+    behind,
+    holds,
+    standoff_release,
+    stop_line,
+)
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, StopLine
 from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
 RED = frozenset("rRu")
+STANDOFF = 1.0  # a junction where nobody moved in or at a line this long is in a standoff [s]
 
 
 @dataclass(frozen=True)
@@ -74,6 +86,12 @@ class JunctionReader:
         self._lane_len: dict[str, float] = {}
         self._paths = {k: RefPath(m.path) for k, m in moves.items()}
         self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
+        # the controlled vehicles within the ticket distance or inside (this step): the protocol
+        # orders them, so they get no deadlock speed-up
+        self.claimed: frozenset[str] = frozenset()
+        self._ahead: dict[str, tuple[str, float]] = {}  # vid -> its leader, rear distance [m]
+        self._active: dict[str, float] = {}  # junction -> last time a vehicle moved in or at a line
+        self._released: dict[str, str] = {}  # junction -> the vehicle a standoff released
 
     def add(self, vid: str, edges: list[str], path: RefPath) -> None:
         """Place a controlled vehicle's movements along its reference ``path``."""
@@ -150,17 +168,26 @@ class JunctionReader:
             del self._placed[vid]
         claims = [c for vid, st in states.items() if vid in self._placed
                   and (c := self._controlled(vid, st, half_lengths[vid])) is not None]
+        self._ahead = {c.vid: self._leader(c) for c in claims if c.d > 0.0}
+        claims = [replace(c, first=False) if c.vid in self._ahead and self._ahead[c.vid][1] < c.d
+                  else c for c in claims]
         claims += [c for vid, b in background.items() for c in self._background(vid, b)]
         for vid in [v for v in self._inside if v not in background]:
             del self._inside[vid]
         self.tickets.update(claims, self.moves)
-        before, self.held = self.held, holds(claims, self.moves, self.tickets, A_BRAKE)
-        events = [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
-                  for vid, other in self.held.items() if before.get(vid) != other]
+        reach = {c.vid: self.tickets.reach(c.v, self.moves[c.movement].zipper) for c in claims
+                 if c.controlled}
+        self.claimed = frozenset(c.vid for c in claims if c.controlled and c.d <= reach[c.vid])
+        events = self._standoffs(now, claims)
+        before = self.held
+        self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
+                          frozenset(self._released.values()), frozenset(before))
+        events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
+                   for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
         by_id = {c.vid: c for c in claims}
         for c in claims:
-            if not c.controlled or c.d <= 0.0 or self.tickets.of(c.vid) is None:
+            if not c.controlled or c.d <= 0.0 or c.d > reach[c.vid]:
                 continue
             m = self.moves[c.movement]
             ahead = self._queue(c, background)
@@ -175,17 +202,46 @@ class JunctionReader:
                 lines[c.vid] = stop_line(m, half_lengths[c.vid])
         return lines, events
 
+    def _standoffs(self, now: float, claims: list[Claim]) -> list[tuple]:
+        """Release one held controlled vehicle at each junction in a standoff: nobody inside and
+        nobody moving at a line for ``STANDOFF`` s while a controlled vehicle is held there
+        (SUMO's drivers and ours waiting for each other; measured: a SUMO driver does not start
+        while a moved vehicle is on a foe internal lane, ``tests/sim/test_junction_protocol.py``).
+        A released vehicle keeps that until it enters or leaves the protocol."""
+        by_vid = {c.vid: c for c in claims}
+        for j, vid in list(self._released.items()):
+            if vid not in by_vid or by_vid[vid].d <= 0.0:
+                del self._released[j]
+        for c in claims:
+            if c.d <= 0.0 or (c.d < AT_LINE and c.v >= STANDING):
+                self._active[self.moves[c.movement].junction] = now
+        events = []
+        for j in {self.moves[c.movement].junction for c in claims}:
+            if j in self._released or now - self._active.setdefault(j, now) < STANDOFF:
+                continue
+            vid = standoff_release(claims, self.moves, self.tickets, self.held, j)
+            if vid is not None:
+                self._released[j] = vid
+                events.append((now, "junction_standoff", vid, self.held[vid],
+                               f"ticket={self.tickets.of(vid)}"))
+        return events
+
     def _queue(self, c: Claim, background: dict[str, BackgroundState]) -> float:
         """How far the front of ``c`` may go behind a SUMO leader before the entry [m]."""
-        lead = self.api.vehicle.getLeader(c.vid, c.d)
-        if not lead or not lead[0] or lead[0] not in background:
+        lead, rear = self._ahead.get(c.vid, ("", c.d))
+        if lead not in background or rear >= c.d:
             return c.d
-        rear = float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
-        if rear >= c.d:
-            return c.d
-        v_lead = background[lead[0]].speed
+        v_lead = background[lead].speed
         queue_end = rear + v_lead * v_lead / (2 * A_BRAKE) - QUEUE_GAP
         return min(c.d, max(queue_end, c.v * c.v / (2 * A_BRAKE)))
+
+    def _leader(self, c: Claim) -> tuple[str, float]:
+        """``c``'s leader on its way (``vehicle.getLeader``) and its rear's distance from the
+        front of ``c`` [m]; ("", inf) if none within ``c.d``."""
+        lead = self.api.vehicle.getLeader(c.vid, c.d)
+        if not lead or not lead[0]:
+            return "", float("inf")
+        return lead[0], float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
 
     def order(self) -> dict[str, int]:
         """The controlled vehicles' planning order: their tickets' precedence."""

@@ -13,6 +13,7 @@ from sumo_cfs.planning.junction import (
     conflict_zone,
     holds,
     order_by_tickets,
+    standoff_release,
     stop_line,
 )
 from sumo_cfs.scenarios.conflicts import movements
@@ -43,6 +44,8 @@ def test_bundled_conflicts_are_sumo_foes(moves):
             assert 0.0 <= lo < hi <= m.length + 1e-9
     # two straights cross at the middle: S straight's zone is around (2, 27), 10 m in, +-2 m
     assert s.zones[E_STRAIGHT] == pytest.approx((6.0, 14.0), abs=0.3)
+    # near, for the planners only: opposite left turns (3.5 m apart), not opposite straights (4 m)
+    assert moves[":C_8_0"].near == {":C_2_0", ":C_9_0"} and not moves[S_STRAIGHT].near
     # a merge's zone runs to the end of the movement
     assert moves[S_RIGHT].zones[":C_10_0"][1] == pytest.approx(moves[S_RIGHT].length)
 
@@ -141,6 +144,17 @@ def test_tickets_first_come_ties_by_distance_then_id(moves):
     assert t.of("b") is None and t.of("a") == 1
 
 
+def test_tickets_only_at_the_head_of_a_queue(moves):
+    """A vehicle queued behind another before the entry draws no ticket; it does once it heads
+    its lane, after a vehicle that arrived at another line meanwhile."""
+    t = Tickets(30.0)
+    t.update([_claim("q", S_STRAIGHT, 20.0, first=False)], moves)
+    assert t.of("q") is None
+    t.update([_claim("q", S_STRAIGHT, 20.0, first=False), _claim("e", E_STRAIGHT, 25.0)], moves)
+    t.update([_claim("q", S_STRAIGHT, 8.0), _claim("e", E_STRAIGHT, 5.0)], moves)
+    assert t.of("e") == 0 and t.of("q") == 1
+
+
 def test_holds_earlier_ticket_until_cleared(moves):
     """The later ticket waits while the earlier one (crossing) has not cleared its zone; a
     vehicle that cannot stop, or is inside, is never held; non-conflicting paths never wait."""
@@ -156,6 +170,10 @@ def test_holds_earlier_ticket_until_cleared(moves):
     assert holds([first, fast], moves, t, 5.0) == {}
     opposite = _claim("b", N_STRAIGHT, 12.0)
     assert holds([first, opposite], moves, t, 5.0) == {}
+    s_left, n_left = _claim("a", ":C_8_0", 10.0), _claim("b", ":C_2_0", 12.0)  # near, not foes
+    assert holds([s_left, n_left], moves, t, 5.0) == {"b": "a"}
+    sumo_left = Claim("a", ":C_8_0", 0.5, -4.3, 0.0, waiting=9.0, controlled=False)
+    assert holds([sumo_left, n_left], moves, t, 5.0) == {}  # SUMO's drivers pass each other
 
 
 def test_holds_sumo_vehicles_as_sumo_orders_them(moves):
@@ -182,3 +200,33 @@ def test_stop_line_and_order(moves):
     assert order_by_tickets(["x", "y"], {}) == ["x", "y"]
 
 
+
+
+def test_a_hold_stays_on_whatever_the_speed(moves):
+    """A plan can jump from standing to 8 m/s at the line: a vehicle held the step before stays
+    held although it could no longer stop at 5 m/s^2; one not held before is committed."""
+    t = Tickets(30.0)
+    first, jumped = _claim("a", S_STRAIGHT, 10.0), _claim("b", E_STRAIGHT, 2.0, v=8.0)
+    t.update([first], moves)
+    t.update([first, jumped], moves)
+    assert holds([first, jumped], moves, t, 5.0) == {}
+    assert holds([first, jumped], moves, t, 5.0, before=frozenset({"b"})) == {"b": "a"}
+
+
+def test_standoff_releases_the_earliest_ticket_from_sumo_holds(moves):
+    """Two controlled vehicles stand at their lines, the earlier ticket waiting for a SUMO driver
+    at its line (who waits for them): the release goes to the earlier ticket, which then waits
+    for no SUMO vehicle outside the junction, but still for one inside."""
+    t = Tickets(30.0)
+    a = Claim("a", S_STRAIGHT, 0.5, -4.3, 0.0, waiting=3.0)
+    b = Claim("b", E_STRAIGHT, 0.5, -4.3, 0.0, waiting=5.0)
+    t.update([a], moves)
+    t.update([a, b], moves)
+    sumo = Claim("s", ":C_10_0", 0.5, -5.0, 0.0, waiting=9.0, controlled=False)  # W straight
+    held = holds([a, b, sumo], moves, t, 5.0)
+    assert held == {"a": "s", "b": "a"}
+    assert standoff_release([a, b, sumo], moves, t, held, "C") == "a"
+    assert standoff_release([a, b, sumo], moves, t, {}, "C") is None
+    assert holds([a, b, sumo], moves, t, 5.0, released=frozenset({"a"})) == {"b": "a"}
+    inside = Claim("s", ":C_10_0", -1.0, 1.0, 2.0, controlled=False)
+    assert holds([a, b, inside], moves, t, 5.0, released=frozenset({"a"}))["a"] == "s"
