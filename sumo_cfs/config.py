@@ -76,8 +76,10 @@ class JunctionConfig(_Strict):
     ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
 
 
-UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear")
+UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_recovery",
+                    "follow_profile")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
+GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
 
 
 class PlannerConfig(_Strict):
@@ -127,6 +129,10 @@ class PlannerConfig(_Strict):
     restore_decel: _range(0, 50, open_lo=False) | None = None  # [m/s^2]; 0: at once; unset: 3 / 0
     fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
     a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
+    # car following (planning/following.py); unset: on for taken-over vehicles, off for vehicles:
+    gap_recovery: _range(0, 50, open_lo=False) | None = None  # [m/s]; 0: off; unset: 2 / 0
+    follow_profile: bool | None = None  # reference slowed to brake to the leaders ahead
+    follow_decel: _range(0, 50) = 3.0  # [m/s^2], its deceleration
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
@@ -154,7 +160,8 @@ class PlannerConfig(_Strict):
         queue's stop into a rear-end at the stop line, 1 own collision against 0 without it)."""
         on = taken_over and self.kind == "cfs-dmpc"
         defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
-                    "fallback_keep_clear": on}
+                    "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
+                    "follow_profile": on}
         return self.model_copy(update={k: v for k, v in defaults.items()
                                        if getattr(self, k) is None})
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .following import eased_reach, follow_cap, reach_cap
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
@@ -242,10 +243,6 @@ class VehiclePlanner:
         M = len(neigh)
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
-        stop_row = None
-        if stop is not None:  # applied last: the stop-line profile only ever lowers the speed
-            x_ref = cap_reference(x_ref, stop, p.T_s)
-            stop_row = (stop.normal, stop.bound(x_c) - float(stop.normal @ x_c))
         # neighbours at the ego's plan times, with their headings and footprints (unused slots
         # keep a harmless placeholder: their rows have infinite bounds)
         obs, heading, half_l, half_w, active = self._buffers()
@@ -263,8 +260,19 @@ class VehiclePlanner:
             # each neighbour's footprint reaches time_gap seconds of its planned speed further back
             step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
             reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
+            if p.gap_recovery > 0 and M:  # never over the ego's centre, growing (following.py)
+                cap_now = reach_cap(x_c, obs[:M, 0], heading[:M, 0], half_l[:M, 0],
+                                    half_w[:M, 0], *self._clearance())
+                reach[:M] = eased_reach(reach[:M], cap_now, p.gap_recovery, p.T_s)
             obs = obs - reach[..., None] / 2 * heading
             half_l = half_l + reach / 2
+        if p.follow_profile and M:  # braking room behind the leaders on the path (following.py)
+            x_ref = follow_cap(x_ref, self.route.path, obs[:M], np.broadcast_to(half_l[:M], (M, H)),
+                               half_w[:M], self.w, self._clearance()[1], p.T_s, p.follow_decel)
+        stop_row = None
+        if stop is not None:  # applied last: the stop-line profile only ever lowers the speed
+            x_ref = cap_reference(x_ref, stop, p.T_s)
+            stop_row = (stop.normal, stop.bound(x_c) - float(stop.normal @ x_c))
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         x_prev = x_k
@@ -378,6 +386,13 @@ class VehiclePlanner:
             plan_change=float(np.max(np.abs(plan.points[:-1] - x_prev[:-1]))),
             clearance=clearance,
         )
+
+    def _clearance(self) -> tuple[float, float, bool]:
+        """What a row keeps between the ego's centre and a footprint ahead in its lane: laterally
+        beyond the footprint's side, behind its rear, and whether the corners are rounded."""
+        if self.geometry == "rectangles":
+            return self.w + self.p.margin, self.l + self.p.margin, False
+        return self.p.r, self.p.r, True
 
     def _keep_clear(self, t: float, x_c: Array, v: float, ahead: Array, half_l: Array,
                     half_w: Array) -> float:

@@ -61,6 +61,13 @@ class PlannerParams:
                       ``a_emergency`` m/s^2) to stay behind the neighbours' predicted footprints
                       along its path, instead of at 5 m/s^2 whatever they do; off: the 5 m/s^2
     a_emergency       the fallback's largest deceleration [m/s^2]
+    gap_recovery      an extension (``following.py``): a neighbour's ``time_gap`` reach never
+                      covers the ego's current centre and grows from there at this rate along the
+                      horizon [m/s], so a vehicle inserted (or cut in on) inside the time gap opens
+                      it gradually instead of an infeasible QP; 0: the full reach at once
+    follow_profile    an extension (``following.py``): the reference is slowed so that it can
+                      brake at ``follow_decel`` [m/s^2] to the speed of every neighbour ahead on
+                      its path before reaching its footprint; off: the paper's reference
     accel_start       also bound the first step against the measured velocity (a virtual point
                       ``x^0 = x^c - v T_s u_theta`` behind the start)
     """
@@ -96,6 +103,9 @@ class PlannerParams:
     restore_decel: float = 0.0
     fallback_keep_clear: bool = False
     a_emergency: float = 8.0
+    gap_recovery: float = 0.0
+    follow_profile: bool = False
+    follow_decel: float = 3.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -123,6 +133,8 @@ class PlannerParams:
             "accel_weight": self.accel_weight > 0,
             "restore_decel": self.restore_decel >= 0,
             "a_emergency": self.a_emergency > 0,
+            "gap_recovery": self.gap_recovery >= 0,
+            "follow_decel": self.follow_decel > 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:

@@ -1,0 +1,91 @@
+"""Car following in dense traffic: two extensions of the paper's QP for vehicles in a lane.
+
+- :func:`reach_cap` (``gap_recovery``): the ``time_gap`` extension of a neighbour's footprint is
+  capped so that the ego's current centre is never inside it, and the cap grows at
+  ``gap_recovery`` m/s along the horizon. Why: SUMO inserts vehicles (and its drivers cut in) at
+  gaps shorter than a 1 s time gap; the ego's centre then lies inside the leader's lengthened
+  rectangle, the nearest side of which is a long one, so the linearised row pushes sideways, lane
+  keeping forbids that, the QP is infeasible, and the fallback brakes at 5-8 m/s^2 (at 2000 veh/h
+  per lane and 50 % penetration 58 % of the fallbacks, in the first 100 m of the road, where the
+  braking blocked SUMO's insertions). With the cap the gap opens at ``gap_recovery`` instead. The
+  physical footprint (reach 0) is never cut.
+- :func:`follow_cap` (``follow_profile``): the reference is slowed down along its own path so
+  that its speed at each step is at most ``v_j + sqrt(2 b d)`` behind every neighbour ``j`` ahead on
+  the path, ``d`` the distance left to ``j``'s footprint (time gap included) less the clearance,
+  ``v_j`` its planned speed along the path, ``b`` = ``follow_decel``. Why: the QP has no dynamics
+  and a 2 s horizon, so its plan runs at the desired speed until the leader's row stops it and then
+  drops to the leader's speed in one step; the controller brakes only when that kink is inside its
+  look-ahead, too late at 20 m/s closing speed (both own collisions of the run above). The
+  reference is a cost term only: the cap cannot make a QP infeasible.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import Array
+from .reference import Path
+
+SIDE_GAP = 0.5  # a neighbour is on the ego's path when it is this close to side by side [m]
+GAP_EASE = 1.0  # the gap's opening eases to the leader's speed at this [m/s^2]
+
+
+def reach_cap(x_c: Array, centre: Array, heading: Array, half_l: Array, half_w: Array,
+              lateral: float, along: float, rounded: bool) -> Array:
+    """The largest time-gap reach (M,) [m] of each neighbour (current ``centre`` (M, 2),
+    unit ``heading`` (M, 2), physical half sizes (M,)) that keeps ``x_c`` outside the lengthened
+    footprint by the row's clearance: ``along`` behind its rear when the ego's centre is within
+    ``half_w + lateral`` of its axis (``rounded``: the circle of radius ``along`` around its rear
+    corners, the paper's geometry); inf for neighbours behind the ego or beside it."""
+    rel = np.asarray(x_c, dtype=float) - centre
+    u = rel[:, 0] * heading[:, 0] + rel[:, 1] * heading[:, 1]
+    v = np.abs(rel[:, 1] * heading[:, 0] - rel[:, 0] * heading[:, 1])
+    excess = v - half_w
+    behind = (u < 0) & (excess < lateral)
+    need = np.sqrt(np.maximum(along**2 - np.maximum(excess, 0.0) ** 2, 0.0)) if rounded \
+        else np.full_like(u, along)
+    return np.where(behind, np.maximum(-u - half_l - need, 0.0), np.inf)
+
+
+def eased_reach(reach: Array, cap_now: Array, rate: float, T_s: float) -> Array:
+    """The time-gap reach (M, H) grown from ``cap_now`` (M,) towards the full ``reach`` (M, H):
+    at most ``rate`` [m/s], and easing into it at :data:`GAP_EASE` (the growth's speed at most
+    ``sqrt(2 GAP_EASE D)``, ``D`` the reach still missing), so the plan's speed relative to the
+    leader changes by ``GAP_EASE T_s`` per step at most where the growth ends (a kink of ``rate``
+    in one step asks 20 m/s^2 at 2 m/s and fails the guard's acceleration check)."""
+    out = np.minimum(reach, cap_now[:, None])
+    g = out[:, 0].copy()
+    for h in range(1, reach.shape[1]):
+        missing = np.maximum(reach[:, h - 1] - g, 0.0)
+        g = np.minimum(g + T_s * np.minimum(rate, np.sqrt(2.0 * GAP_EASE * missing)), reach[:, h])
+        out[:, h] = np.where(np.isfinite(cap_now), np.maximum(g, out[:, h]), reach[:, h])
+    return out
+
+
+def follow_cap(x_ref: Array, path: Path, obs: Array, half_l: Array, half_w: Array,
+               own_w: float, clear: float, T_s: float, b: float) -> Array:
+    """``x_ref`` (H, 2) slowed down along ``path`` so that it can still brake at ``b`` [m/s^2] to
+    every neighbour ahead on the path: predicted centres ``obs`` (M, H, 2) with half sizes
+    ``half_l`` (M, H) (time gap included) and ``half_w`` (M, 1); ``clear`` [m] is kept between the
+    ego's centre and their rear."""
+    if not len(obs):
+        return x_ref
+    H = len(x_ref)
+    s_ref, _ = path.project(x_ref)
+    s, off = path.project(obs.reshape(-1, 2))
+    s, off = s.reshape(obs.shape[:2]), off.reshape(obs.shape[:2])
+    ahead = (np.abs(off) < own_w + np.broadcast_to(half_w, s.shape) + SIDE_GAP) & \
+        (s[:, :1] > s_ref[0])
+    if not ahead.any():
+        return x_ref
+    rear = np.where(ahead, s - np.broadcast_to(half_l, s.shape) - clear, np.inf)
+    v_lead = np.maximum(np.diff(s, axis=1, append=2 * s[:, -1:] - s[:, -2:-1]) / T_s, 0.0)
+    capped = s_ref.copy()
+    for h in range(1, H):
+        d = np.maximum(rear[:, h - 1] - capped[h - 1], 0.0)
+        v = min(float(s_ref[h] - s_ref[h - 1]) / T_s,
+                float(np.min(v_lead[:, h - 1] + np.sqrt(2.0 * b * d))))
+        capped[h] = capped[h - 1] + T_s * max(v, 0.0)
+    if np.all(capped >= s_ref - 1e-9):
+        return x_ref
+    return path.at(capped)[0]
