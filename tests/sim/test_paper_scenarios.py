@@ -184,19 +184,22 @@ def test_platoon_forms_single_file_on_the_middle_lane(tmp_path):
 def test_the_paper_tables_keep_the_papers_method_and_traffic_gets_the_extensions():
     """``sumo_cfs reproduce``'s table runs have every planner extension off (their base, the
     platoon config, has the acceleration rows on); traffic and user scenarios have the smooth
-    restore and the keep-clear fallback on, the acceleration rows only where a config says so."""
+    restore, the keep-clear fallback and the car following on, the acceleration rows only where a config says so."""
     from sumo_cfs.batch.sweep import load_sweep
 
     for table in ("table1", "table2", "table3"):
         for r in load_sweep(CONFIGS / "paper" / f"{table}.yaml").runs:
             p = r.config["planner"]
-            assert (p["accel_bound"], p["restore_decel"], p["fallback_keep_clear"]) == \
-                (False, 0.0, False), (table, r.id)
+            assert (p["accel_bound"], p["restore_decel"], p["fallback_keep_clear"],
+                    p["gap_recovery"], p["follow_profile"]) == (False, 0.0, False, 0.0, False), \
+                (table, r.id)
     cfg, _ = load(CONFIGS / "traffic_highway.yaml")
     p = cfg.planner.params(cfg.sim.T_r)
     assert not p.accel_bound and p.restore_decel == 3.0 and p.fallback_keep_clear
+    assert p.gap_recovery == 2.0 and p.follow_profile
     cfg, _ = load(CONFIGS / "traffic_highway.yaml", {"planner.accel_bound": True})
     assert cfg.planner.params(cfg.sim.T_r).accel_bound
     cfg, _ = load(CONFIGS / "unstructured.yaml")  # configured vehicles: the paper's method
     p = cfg.planner.params(cfg.sim.T_r)
     assert not p.accel_bound and p.restore_decel == 0.0 and not p.fallback_keep_clear
+    assert p.gap_recovery == 0.0 and not p.follow_profile
