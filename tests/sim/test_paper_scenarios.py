@@ -184,7 +184,8 @@ def test_platoon_forms_single_file_on_the_middle_lane(tmp_path):
 def test_the_paper_tables_keep_the_papers_method_and_traffic_gets_the_extensions():
     """``sumo_cfs reproduce``'s table runs have every planner extension off (their base, the
     platoon config, has the acceleration rows on); traffic and user scenarios have the smooth
-    restore, the keep-clear fallback and the car following on, the acceleration rows only where a config says so."""
+    restore, the keep-clear fallback and the car following on, the acceleration rows only where a
+    config says so."""
     from sumo_cfs.batch.sweep import load_sweep
 
     for table in ("table1", "table2", "table3"):
