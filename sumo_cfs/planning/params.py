@@ -63,6 +63,13 @@ class PlannerParams:
     a_emergency       the fallback's largest deceleration [m/s^2]
     batched           plan a round in layers of vehicles that do not depend on each other, with
                       the per-round work shared (``batch.py``): the same plans as one by one
+    gap_recovery      an extension (``following.py``): a neighbour's ``time_gap`` reach never
+                      covers the ego's current centre and grows from there at this rate along the
+                      horizon [m/s], so a vehicle inserted (or cut in on) inside the time gap opens
+                      it gradually instead of an infeasible QP; 0: the full reach at once
+    follow_profile    an extension (``following.py``): the reference is slowed so that it can
+                      brake at ``follow_decel`` [m/s^2] to the speed of every neighbour ahead on
+                      its path before reaching its footprint; off: the paper's reference
     accel_start       also bound the first step against the measured velocity (a virtual point
                       ``x^0 = x^c - v T_s u_theta`` behind the start)
     solver            the QP solver, ``osqp`` or ``daqp`` (:mod:`~sumo_cfs.planning.solvers`)
@@ -101,6 +108,9 @@ class PlannerParams:
     a_emergency: float = 8.0
     solver: Literal["osqp", "daqp"] = "osqp"
     batched: bool = False
+    gap_recovery: float = 0.0
+    follow_profile: bool = False
+    follow_decel: float = 3.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -129,6 +139,8 @@ class PlannerParams:
             "restore_decel": self.restore_decel >= 0,
             "a_emergency": self.a_emergency > 0,
             "solver": self.solver in ("osqp", "daqp"),
+            "gap_recovery": self.gap_recovery >= 0,
+            "follow_decel": self.follow_decel > 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
