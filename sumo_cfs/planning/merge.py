@@ -8,11 +8,15 @@ follower ``F``) is **accepted** when both bumper-to-bumper gaps reach what the r
 each pair needs (:func:`required_gap`): a standstill gap, a time headway at its own speed, and
 the distance it loses braking at ``decel`` to the speed of the one ahead. The follower's need is
 measured at its own speed, so a fast follower needs a long gap, as a SUMO driver braking for the
-merging vehicle would. Until a gap is accepted the vehicle adjusts its speed to the gap
-(:func:`decide`): it falls in behind the leader when too close to it, and otherwise keeps going
-(a faster follower passes it, a slower one falls behind; braking to let a faster follower pass
-made it slower than the lane and every later gap too short). The caller holds it before the
-lane's end whatever happens.
+merging vehicle would. Until a gap is accepted the vehicle adapts its speed to a target gap it
+can reach before the lane ends (:func:`decide`): the gap beside it, or, when the new follower is
+too close and it cannot get ahead of it within the speed limit (or the gap beside is too short),
+the first long enough gap behind it. Its target is a point :data:`SLACK` inside that gap's
+acceptable window, which moves with the gap's front vehicle; the vehicle is given a speed
+``v_front - sqrt(2 decel e)`` (``e`` how far it is ahead of the target), so that it falls back
+and arrives there at the stream's speed, as a driver lets a car pass to fall in behind it.
+Without a target speed it keeps going. The caller holds it before the lane's end whatever
+happens.
 """
 
 from __future__ import annotations
@@ -43,9 +47,9 @@ class GapRule:
 
 @dataclass(frozen=True)
 class Decision:
-    """``accept``: change now. Otherwise ``follow`` is the vehicle to fall in behind (a line
-    behind it); without one: keep going.
-    ``gap_leader``, ``gap_follower``: the bumper-to-bumper gaps [m] (inf without one)."""
+    """``accept``: change now. Otherwise ``follow`` is the new leader it is too close to (a line
+    behind it) and ``v_target`` [m/s] the speed that takes it to its target gap; without either:
+    keep going. ``gap_leader``, ``gap_follower``: the bumper-to-bumper gaps [m] (inf without one)."""
 
     accept: bool
     leader: str
@@ -53,6 +57,10 @@ class Decision:
     gap_leader: float
     gap_follower: float
     follow: LaneVehicle | None = None
+    v_target: float | None = None
+
+
+SLACK = 5.0  # the target lies this far inside its gap's acceptable window (or at its middle) [m]
 
 
 def required_gap(v_rear: float, v_front: float, rule: GapRule) -> float:
@@ -61,14 +69,15 @@ def required_gap(v_rear: float, v_front: float, rule: GapRule) -> float:
     return rule.min_gap + rule.headway * max(v_rear, 0.0) + closing * closing / (2.0 * rule.decel)
 
 
-def decide(s: float, v: float, half_length: float, others: list[LaneVehicle],
-           rule: GapRule) -> Decision:
+def decide(s: float, v: float, half_length: float, others: list[LaneVehicle], rule: GapRule,
+           room: float = math.inf, v_max: float = math.inf) -> Decision:
     """Whether the vehicle at ``s`` [m] (speed ``v``, ``half_length``) accepts the gap it is
-    beside on the target lane among ``others``, and if not, how it adjusts to one."""
-    ahead = [o for o in others if o.s >= s]
-    behind = [o for o in others if o.s < s]
-    lead = min(ahead, key=lambda o: o.s) if ahead else None
-    foll = max(behind, key=lambda o: o.s) if behind else None
+    beside on the target lane among ``others``, and if not, how it adjusts to one it can reach
+    within ``room`` [m] (to where it is held) at ``v_max`` [m/s] at most (module doc)."""
+    ahead = sorted((o for o in others if o.s >= s), key=lambda o: o.s)
+    behind = sorted((o for o in others if o.s < s), key=lambda o: -o.s)
+    lead = ahead[0] if ahead else None
+    foll = behind[0] if behind else None
     g_lead = lead.s - lead.half_length - (s + half_length) if lead else math.inf
     g_foll = s - half_length - (foll.s + foll.half_length) if foll else math.inf
     ok_lead = lead is None or g_lead >= required_gap(v, lead.v, rule)
@@ -76,7 +85,30 @@ def decide(s: float, v: float, half_length: float, others: list[LaneVehicle],
     names = (lead.vid if lead else "", foll.vid if foll else "", g_lead, g_foll)
     if ok_lead and ok_foll:
         return Decision(True, *names)
+    fronts = [lead, *behind]
+    for k, front in enumerate(fronts):  # the gap beside, then those behind it
+        rear = fronts[k + 1] if k + 1 < len(fronts) else None
+        v_g = min(front.v if front else max(v, rear.v if rear else v), v_max)
+        hi = front.s - front.half_length - half_length - required_gap(v_g, front.v, rule) \
+            if front else math.inf
+        lo = rear.s + rear.half_length + half_length + required_gap(rear.v, v_g, rule) \
+            if rear else -math.inf
+        if lo > hi:
+            continue  # too short a gap
+        if k == 0 and s < lo and rear is not None and _gain(rear.v, room, v_max) < lo - s:
+            continue  # cannot get ahead of the new follower before it is held: fall behind it
+        target = min(hi - SLACK, (hi + lo) / 2) if math.isfinite(lo) else hi - SLACK
+        v_t = None if front is None or s <= target \
+            else max(front.v - math.sqrt(2.0 * rule.decel * (s - target)), 0.0)
+        return Decision(False, *names, follow=None if ok_lead else lead, v_target=v_t)
     return Decision(False, *names, follow=None if ok_lead else lead)
+
+
+def _gain(v_rear: float, room: float, v_max: float) -> float:
+    """How far [m] a vehicle at ``v_max`` gains on one at ``v_rear`` while it drives ``room``."""
+    if not math.isfinite(v_max):
+        return math.inf
+    return max(v_max - v_rear, 0.0) * room / max(v_max, 1e-6)
 
 
 def follow_distance(gap: float, v: float, v_front: float, rule: GapRule, a_brake: float) -> float:

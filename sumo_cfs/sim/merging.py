@@ -36,7 +36,7 @@ from ..planning.cfs_dmpc import A_BRAKE, Obstacle
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
-from ..planning.stopline import STOP_MARGIN, StopLine, can_stop
+from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from .session import SumoSession
@@ -44,6 +44,7 @@ from .sumo_api import Traffic
 
 WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
 CUT_IN_FACTOR = 2.0  # see the module doc
+SLOW_TIME = 1.0  # a target speed is approached in steps of decel_comfort times this [s]
 
 
 class MergeReader:
@@ -156,6 +157,17 @@ class MergeReader:
         room = ln.getLength() - END_MARGIN
         return room - nominal if room > nominal else max(room - sim.lane_change_min, 0.0)
 
+    def _slow_line(self, v: float, v_target: float) -> float:
+        """How far ahead [m] a stop line slows a vehicle at ``v`` towards ``v_target`` < ``v``:
+        its profile (``B_COMFORT``, ``stopline.cap_reference``) starts at ``v_line`` and meets
+        the vehicle's own constant-speed positions at the horizon's end when ``v_line = v +
+        B_COMFORT H T_s / 2`` (about no braking), and asks for about ``B_COMFORT`` from the start
+        when ``v_line = v``; in between in proportion to how far ``v`` is above ``v_target``
+        (fully at ``decel_comfort SLOW_TIME``)."""
+        u = min((v - v_target) / (self.rule.decel * SLOW_TIME), 1.0)
+        v_line = v + B_COMFORT * self.H * self.T_s / 2.0 * (1.0 - u)
+        return v_line * v_line / (2.0 * B_COMFORT)
+
     def accept(self, vid: str, route: object) -> None:
         """Record the reference ``vid`` got for the gap it accepted on its current lane."""
         self.accepted[vid] = (self.accepted[vid][0], route)
@@ -193,7 +205,8 @@ class MergeReader:
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
             others = [o for o in self._on(target, bg, ctrl, vid) if abs(o.s - s_t) < WINDOW]
-            d = decide(s_t, float(st.v), hl, others, self.rule)
+            v_max = min(self.net.getLane(lane).getSpeed(), float(specs[vid].v_des))
+            d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max)
             if d.accept:
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
@@ -205,6 +218,8 @@ class MergeReader:
             if d.follow is not None:
                 ahead = min(ahead, follow_distance(d.gap_leader, float(st.v), d.follow.v,
                                                    self.rule, A_BRAKE))
+            if d.v_target is not None and d.v_target < float(st.v):
+                ahead = min(ahead, self._slow_line(float(st.v), d.v_target))
             point, tangent = own.at(np.array([s_c + ahead + STOP_MARGIN]))
             lines[vid] = StopLine(point[0], tangent[0])
         return lines, go, events

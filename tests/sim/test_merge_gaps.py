@@ -2,8 +2,8 @@
 on-ramp built with SUMO's netconvert: a 1-lane main line carrying a car every 3 s at 25 m/s, a
 ramp whose lane continues as a 250 m acceleration lane that ends, and one controlled car on the
 ramp timed to arrive beside a main-line car. Without gap acceptance its reference changes lanes
-as it enters the acceleration lane, into that car (a collision); with it, it falls in behind the
-car, accepts the gap and enters the main line with room to both neighbours."""
+as it enters the acceleration lane, into or just in front of that car; with it, it slows to fall
+in behind the car, accepts the gap and enters the main line with room to both neighbours."""
 
 from __future__ import annotations
 
@@ -80,8 +80,11 @@ def test_the_ramp_car_merges_into_a_gap_only_with_gap_acceptance(tmp_path):
     summary, ahead, behind = _merge(tmp_path / "on", None)  # default: on for taken-over vehicles
     assert summary["collisions_own"] == 0 and summary["collisions_sumo"] == 0
     assert ahead > 10.0 and behind > 10.0, (ahead, behind)
-    summary, ahead, behind = _merge(tmp_path / "off", False)  # the scenario discriminates
-    assert summary["collisions_own"] > 0 or min(ahead, behind) < 2.5, (summary, ahead, behind)
+    # the scenario discriminates: without gap acceptance the car changes in front of a main-line
+    # car (into it, or 5 m ahead of it at 25 m/s since the turn-speed bound is the network's:
+    # SUMO's driver brakes at 9 m/s^2)
+    summary, ahead, behind = _merge(tmp_path / "off", False)
+    assert summary["collisions_own"] > 0 or min(ahead, behind) < 10.0, (summary, ahead, behind)
 
 
 def test_a_gap_is_accepted_when_both_neighbours_keep_their_headway():
@@ -98,3 +101,21 @@ def test_a_gap_is_accepted_when_both_neighbours_keep_their_headway():
     d = decide(0.0, 25.0, 2.5, [near, foll], rule)
     assert not d.accept and d.follow == near
     assert decide(0.0, 25.0, 2.5, [], rule).accept
+
+
+def test_a_car_beside_the_follower_falls_behind_it_unless_it_can_get_ahead():
+    """The stream's cars every 75 m at 25 m/s, the merging car 5 m ahead of one of them: at the
+    speed limit it cannot get ahead, so it slows for the gap behind, less the nearer it is; with
+    room to go faster it keeps going."""
+    rule = GapRule(headway=1.0, min_gap=2.5, decel=2.0)
+    stream = [LaneVehicle(f"m{k}", 75.0 * k, 25.0, 2.5) for k in range(-3, 3)]
+    d = decide(5.0, 25.0, 2.5, stream, rule, room=150.0, v_max=25.0)
+    assert not d.accept and d.follower == "m0" and d.follow is None
+    # the gap behind m0: its window's front 32.5 m behind m0's centre, the target SLACK inside
+    assert d.v_target == pytest.approx(25.0 - (2.0 * 2.0 * (5.0 + 32.5 + 5.0)) ** 0.5)
+    nearer = decide(-30.0, 25.0, 2.5, stream, rule, room=150.0, v_max=25.0)
+    assert d.v_target < nearer.v_target < 25.0
+    assert decide(-40.0, 25.0, 2.5, stream, rule, room=150.0, v_max=25.0).accept
+    ahead = decide(5.0, 25.0, 2.5, stream, rule, room=150.0, v_max=33.0)
+    assert not ahead.accept and ahead.v_target is None  # 8 m/s faster: 36 m gained in 150 m
+    assert decide(5.0, 25.0, 2.5, stream, rule).v_target is None  # no speed limit: gets ahead
