@@ -7,7 +7,9 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
   vehicles on the target lane (the neighbour towards the lanes that continue, and the lanes
   leading into it; SUMO's and the controlled ones, from the step's states) are placed along it and
   :func:`~sumo_cfs.planning.merge.decide` accepts the gap beside the vehicle or says how to adjust
-  to one: a line behind the new leader when too close to it, else it keeps going. The vehicle
+  to one it can reach: a line behind the new leader when too close to it, a speed to slow to for
+  a target gap (a stop line whose profile brings it towards that speed, :meth:`_slow_line`),
+  else it keeps going. The vehicle
   is held (a stop line) where the deferred change starts (its nominal length at the lane's limit,
   ``END_MARGIN`` before the end). On acceptance the caller rebuilds its reference from where it is, the change
   starting there (event ``merge_accepted`` with both gaps); a vehicle that can no longer stop before
@@ -215,11 +217,12 @@ class MergeReader:
             if not held:
                 continue  # a dropping lane: no speed adjustment (it can still merge in the zipper)
             ahead = hold - s_c
-            if d.follow is not None:
+            if d.v_target is not None:  # towards its target gap (on its own lane: no one ahead)
+                if d.v_target < float(st.v):
+                    ahead = min(ahead, self._slow_line(float(st.v), d.v_target))
+            elif d.follow is not None:  # no gap in reach: behind the new leader, as in a queue
                 ahead = min(ahead, follow_distance(d.gap_leader, float(st.v), d.follow.v,
                                                    self.rule, A_BRAKE))
-            if d.v_target is not None and d.v_target < float(st.v):
-                ahead = min(ahead, self._slow_line(float(st.v), d.v_target))
             point, tangent = own.at(np.array([s_c + ahead + STOP_MARGIN]))
             lines[vid] = StopLine(point[0], tangent[0])
         return lines, go, events
