@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import Array, directions_along, separation, signed_distance, unit
+from .geometry import Array, directions_along, separation, signed_distance, trail, unit
 from .params import PlannerParams
 from .plans import Plan, neighbour_arrays, resample, shift_rows
 from .qp import AccelRows, QPSolution, VehicleQP
@@ -302,11 +302,13 @@ class VehiclePlanner:
             half_l[:M, 0] = half_l_m
             half_w[:M, 0] = half_w_m
         if p.time_gap > 0:
-            # each neighbour's footprint reaches time_gap seconds of its planned speed further back
+            # each neighbour's footprint reaches time_gap seconds of its planned speed further
+            # back, along its own plan (geometry.trail)
             step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
             reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
-            obs = obs - reach[..., None] / 2 * heading
-            half_l = half_l + reach / 2
+            back, heading, extra = trail(obs, heading, reach)
+            obs = obs - back
+            half_l = half_l + extra
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
         if x_k is None:
             x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)

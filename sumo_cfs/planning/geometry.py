@@ -145,3 +145,38 @@ def rectangles_overlap(
         r2 = l2 * dot(axis, a2) + w2 * dot(axis, b2)
         separated |= dot(d, axis) >= r1 + r2
     return ~separated
+
+
+def trail(plans: Array, heading: Array, reach: Array) -> tuple[Array, Array, Array]:
+    """Rectangles stretched back over the last ``reach`` metres of each plan's own polyline.
+
+    ``plans`` (..., H, 2) are the plan points, ``heading`` their unit headings (..., H, 2) and
+    ``reach`` (..., H) the stretch [m]. The stretch runs along the chord from the plan point to
+    the point ``reach`` of arc length behind it on the plan (before its first point, straight
+    back along its first heading), not straight back along the point's heading: on a curve the
+    latter swings the tail sideways across the neighbouring lane (a SUMO car turning into a
+    roundabout reached 3 m into the exiting lane beside it). Returns the offset from each plan
+    point to its rectangle's centre (..., H, 2), the rectangle's unit heading (..., H, 2) and its
+    added half-length (..., H); on a straight plan: ``reach / 2 * heading``, ``heading``,
+    ``reach / 2``."""
+    lead = plans.shape[:-2]
+    pts = plans.reshape(-1, plans.shape[-2], 2)
+    first = heading.reshape(pts.shape)[:, 0]
+    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), -1)
+    seg = np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1))
+    s = np.concatenate([np.zeros((len(pts), 1)), np.cumsum(seg, axis=1)], axis=1)
+    back = np.empty_like(pts)
+    for k in range(len(pts)):
+        far = float(r[k].max()) + 1.0  # a point far enough back: np.interp extrapolates linearly
+        sk = np.concatenate([[-far], s[k]])
+        xs = np.concatenate([[pts[k, 0, 0] - far * first[k, 0]], pts[k, :, 0]])
+        ys = np.concatenate([[pts[k, 0, 1] - far * first[k, 1]], pts[k, :, 1]])
+        b = s[k] - r[k]
+        back[k, :, 0], back[k, :, 1] = np.interp(b, sk, xs), np.interp(b, sk, ys)
+    chord = pts - back
+    length = np.hypot(chord[..., 0], chord[..., 1])
+    ok = length > 1e-9
+    direction = np.where(ok[..., None], chord / np.where(ok, length, 1.0)[..., None],
+                         heading.reshape(pts.shape))
+    return ((chord / 2).reshape(lead + plans.shape[-2:]), direction.reshape(lead + plans.shape[-2:]),
+            (length / 2).reshape(lead + plans.shape[-2:-1]))

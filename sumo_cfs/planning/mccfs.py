@@ -64,7 +64,7 @@ import scipy.sparse as sp
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, fallback_plan, objective, straight_plan
 from .coordinator import RoundResult
-from .geometry import Array, directions_along, signed_distance, unit
+from .geometry import Array, directions_along, signed_distance, trail, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
 from .qp import second_difference
@@ -424,8 +424,8 @@ class CentralizedCoordinator:
         heading = directions_along(obs, unit([o.heading for o in external]))
         half_l = np.array([[p.l if o.l is None else o.l] for o in external])
         half_w = np.array([p.w if o.w is None else o.w for o in external])
-        back, reach = self._time_gap(obs, heading)
-        obs, half_l = obs - back, half_l + reach / 2
+        back, heading, extra = self._time_gap(obs, heading)
+        obs, half_l = obs - back, half_l + extra
         pos = np.array([o.position for o in external], dtype=float)
         d = np.hypot(*(x_c[:, None] - pos[None]).transpose(2, 0, 1))  # (N, E)
         order = np.argsort(d, axis=1, kind="stable")[:, : p.max_neighbours]
@@ -438,23 +438,24 @@ class CentralizedCoordinator:
         return _Externals(obs, heading, half_l, half_w, idx,
                           [tuple(names[e] for e in s) for s in sel])
 
-    def _time_gap(self, plans: Array, heading: Array) -> tuple[Array, Array]:
-        """``time_gap``: the rectangles' centres move back (..., H, 2) by half their extension
-        (..., H), ``time_gap`` seconds of the planned speed, as in the distributed planner."""
+    def _time_gap(self, plans: Array, heading: Array) -> tuple[Array, Array, Array]:
+        """``time_gap``: the rectangles' centres move back (..., H, 2) along the plan, their
+        headings (..., H, 2) and added half-lengths (..., H): ``time_gap`` seconds of the planned
+        speed, as in the distributed planner (:func:`~.geometry.trail`)."""
         p = self.p
         if p.time_gap <= 0:
-            return np.zeros_like(plans), np.zeros(plans.shape[:-1])
+            return np.zeros_like(plans), heading, np.zeros(plans.shape[:-1])
         step = np.diff(plans, axis=-2, append=2 * plans[..., -1:, :] - plans[..., -2:-1, :])
         reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
-        return reach[..., None] / 2 * heading, reach
+        return trail(plans, heading, reach)
 
     def _footprints(self, plans: Array, theta: Array) -> tuple[Array, Array, Array]:
         """The controlled vehicles' rectangles along ``plans`` (N, H, 2): headings (N, H, 2),
         centre offsets from the plan points (N, H, 2) and half-lengths (N, H)."""
         heading = directions_along(plans, unit(theta))
-        back, reach = self._time_gap(plans, heading)
+        back, heading, extra = self._time_gap(plans, heading)
         half_l = np.array([v.l for v in self.planners.values()])[:, None]
-        return heading, back, half_l + reach / 2
+        return heading, back, half_l + extra
 
     def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
                    ext: _Externals) -> _Rows:
