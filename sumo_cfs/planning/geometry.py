@@ -147,7 +147,8 @@ def rectangles_overlap(
     return ~separated
 
 
-def trail(plans: Array, heading: Array, reach: Array) -> tuple[Array, Array, Array]:
+def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radians(10.0)
+          ) -> tuple[Array, Array, Array]:
     """Rectangles stretched back over the last ``reach`` metres of each plan's own polyline.
 
     ``plans`` (..., H, 2) are the plan points, ``heading`` their unit headings (..., H, 2) and
@@ -155,13 +156,17 @@ def trail(plans: Array, heading: Array, reach: Array) -> tuple[Array, Array, Arr
     the point ``reach`` of arc length behind it on the plan (before its first point, straight
     back along its first heading), not straight back along the point's heading: on a curve the
     latter swings the tail sideways across the neighbouring lane (a SUMO car turning into a
-    roundabout reached 3 m into the exiting lane beside it). Returns the offset from each plan
+    roundabout reached 3 m into the exiting lane beside it). The stretch ends where the plan
+    behind turns more than ``max_turn`` [rad] from the point's heading: a long chord across a
+    curve still tilts into the next lane (0.07 m inside the margin there, and a separating-axis
+    row along a long rectangle pushes the plan metres along it). Returns the offset from each plan
     point to its rectangle's centre (..., H, 2), the rectangle's unit heading (..., H, 2) and its
     added half-length (..., H); on a straight plan: ``reach / 2 * heading``, ``heading``,
     ``reach / 2``."""
     lead = plans.shape[:-2]
     pts = plans.reshape(-1, plans.shape[-2], 2)
-    first = heading.reshape(pts.shape)[:, 0]
+    hd = heading.reshape(pts.shape)
+    first = hd[:, 0]
     r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), -1)
     seg = np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1))
     s = np.concatenate([np.zeros((len(pts), 1)), np.cumsum(seg, axis=1)], axis=1)
@@ -171,7 +176,7 @@ def trail(plans: Array, heading: Array, reach: Array) -> tuple[Array, Array, Arr
         sk = np.concatenate([[-far], s[k]])
         xs = np.concatenate([[pts[k, 0, 0] - far * first[k, 0]], pts[k, :, 0]])
         ys = np.concatenate([[pts[k, 0, 1] - far * first[k, 1]], pts[k, :, 1]])
-        b = s[k] - r[k]
+        b = s[k] - np.minimum(r[k], _straight_behind(pts[k], hd[k], first[k], s[k], seg[k], max_turn))
         back[k, :, 0], back[k, :, 1] = np.interp(b, sk, xs), np.interp(b, sk, ys)
     chord = pts - back
     length = np.hypot(chord[..., 0], chord[..., 1])
@@ -180,3 +185,18 @@ def trail(plans: Array, heading: Array, reach: Array) -> tuple[Array, Array, Arr
                          heading.reshape(pts.shape))
     return ((chord / 2).reshape(lead + plans.shape[-2:]), direction.reshape(lead + plans.shape[-2:]),
             (length / 2).reshape(lead + plans.shape[-2:-1]))
+
+
+def _straight_behind(pts: Array, hd: Array, first: Array, s: Array, seg: Array, max_turn: float
+                     ) -> Array:
+    """Per point of one plan (H, 2) with headings ``hd``, the arc length [m] behind it over
+    which the plan (and, before its first point, ``first``) stays within ``max_turn`` of its
+    heading; inf where it does all the way."""
+    ok = seg > 1e-9
+    d = np.where(ok[:, None], np.diff(pts, axis=0) / np.where(ok, seg, 1.0)[:, None], 0.0)
+    c = np.cos(max_turn)
+    n = len(pts)
+    bad = ((hd @ d.T) < c) & ok[None, :] & (np.arange(n - 1)[None, :] < np.arange(n)[:, None])
+    last = np.where(bad, np.arange(n - 1)[None, :], -1).max(axis=1)  # (H,) last turning segment
+    limit = np.where(last >= 0, s - s[np.maximum(last, 0) + 1], s)
+    return np.where((last < 0) & (hd @ first >= c), np.inf, limit)
