@@ -8,6 +8,7 @@ from sumo_cfs.bench.cases import lane
 from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner, straight_plan
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.reference import Path, Route
 from sumo_cfs.planning.rollout import rollout
 
 from .checks import overlapping_pairs
@@ -147,3 +148,31 @@ def test_time_gap_and_ignore_behind_shape_who_constrains_a_follower():
     assert [o.id for o in near] == ["lead"] and res.status == "solved"
     # the leader's footprint at the horizon's end reaches back to 49 - 1.9 - 10 = 37.1 m
     assert res.plan.points[-1, 0] <= 37.1 - 3.0 + 1e-3
+
+
+def test_time_gap_follows_a_turning_neighbour_and_spares_the_lane_beside_it():
+    """The roundabout of ``bench networks`` (node rE, 120 s, 20 %, t = 105.8 s): the ego leaves
+    the ring on ``:rE_1_0`` into ``outE``, a SUMO car enters beside it from ``inE`` on ``:rE_0_0``
+    (3.2 m to the north, not foes), predicted along its lane. Stretched straight back along its
+    turning heading, the car's 1 s time gap reached 3 m into the exit lane: the QP moved the plan
+    metres, the guard rejected it and the ego stopped in the car's way. Along the car's own plan
+    the ego keeps its lane."""
+    exit_lane = Path(np.array([[200.63, 167.92], [201.86, 170.32], [203.27, 172.03],
+                               [204.86, 173.06], [206.64, 173.40], [260.0, 173.40]]))
+    entry = Path(np.array([[206.64, 176.60], [204.86, 176.94], [203.27, 177.97],
+                           [201.86, 179.68], [200.63, 182.08]]))
+    pos = np.array([208.999, 176.613])
+    s0 = entry.project(pos[None])[0]
+    ahead = entry.at(s0 + 7.54 * 0.1 * np.arange(20))[0]
+    car = Obstacle("c18", Plan(ahead - ahead[0] + pos, 0.0, 0.1), pos, 3.136, 2.5, 0.9)
+    p = PlannerParams(H=20, T_s=0.1, T_r=0.1, geometry="rectangles", margin=0.4, time_gap=1.0,
+                      ignore_behind=True, r=2.5)
+    x0 = np.array([201.670, 169.928])
+    route = Route(exit_lane)
+    ego = VehiclePlanner("c16", p, route, 6.76, Plan(route.path.reference(x0, 6.76, 0.1, 20), 0.0, 0.1),
+                         2, size=(2.5, 0.9))
+    res = ego.replan(0.0, x0, 6.76, [car], theta=1.056)
+    assert res.status == "solved"
+    s, off = exit_lane.project(res.plan.points)
+    assert np.all(np.abs(off) < 0.2), off  # in its lane (before: a plan moved by metres)
+    assert np.all(np.diff(s) > 0.0)  # and forward along it

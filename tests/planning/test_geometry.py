@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sumo_cfs.planning.geometry import directions_along, rectangles_overlap, signed_distance, unit
+from sumo_cfs.planning.geometry import directions_along, rectangles_overlap, signed_distance, trail, unit
 
 L, W = 1.9, 1.0
 coord = st.floats(-8, 8, allow_nan=False)
@@ -111,3 +111,19 @@ def test_rectangles_overlap_matches_sampling(cx, cy, t1, t2):
         assert got
     if sd.min() > 0.02:
         assert not got
+
+
+def test_trail_is_the_straight_stretch_on_a_straight_plan_and_ends_where_the_plan_turns():
+    """``trail``: on a straight plan the old stretch straight back (``reach / 2`` along the
+    heading); where the plan behind turns by more than 10 deg it stops at the turn."""
+    straight = np.column_stack([np.arange(5.0), np.zeros(5)])[None]
+    head = np.broadcast_to([1.0, 0.0], straight.shape)
+    back, direction, extra = trail(straight, head, np.full((1, 5), 3.0))
+    assert np.allclose(back, [[1.5, 0.0]]) and np.allclose(direction, head) and np.allclose(extra, 1.5)
+    # a right angle at x = 2: the last point's stretch ends there, 2 m back, not 3
+    bent = np.array([[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0]]])
+    up = np.array([0.0, 1.0])
+    head = np.array([[[1.0, 0.0]] * 3 + [up, up]])
+    back, direction, extra = trail(bent, head, np.full((1, 5), 3.0))
+    assert np.allclose(back[0, -1], [0.0, 1.0]) and np.allclose(direction[0, -1], up)
+    assert np.isclose(extra[0, -1], 1.0)
