@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .following import eased_reach, follow_cap, reach_cap
-from .geometry import Array, directions_along, separation, signed_distance, unit
+from .geometry import Array, directions_along, separation, signed_distance, trail, unit
 from .params import PlannerParams
 from .plans import Plan, neighbour_arrays, resample, shift_rows
 from .qp import AccelRows, QPSolution, VehicleQP
@@ -299,15 +299,17 @@ class VehiclePlanner:
             half_l[:M, 0] = half_l_m
             half_w[:M, 0] = half_w_m
         if p.time_gap > 0:
-            # each neighbour's footprint reaches time_gap seconds of its planned speed further back
+            # each neighbour's footprint reaches time_gap seconds of its planned speed further
+            # back, along its own plan (geometry.trail)
             step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
             reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
             if p.gap_recovery > 0 and M:  # never over the ego's centre, growing (following.py)
                 cap_now = reach_cap(x_c, obs[:M, 0], heading[:M, 0], half_l[:M, 0],
                                     half_w[:M, 0], *self._clearance())
                 reach[:M] = eased_reach(reach[:M], cap_now, p.gap_recovery, p.T_s)
-            obs = obs - reach[..., None] / 2 * heading
-            half_l = half_l + reach / 2
+            back, heading, extra = trail(obs, heading, reach)
+            obs = obs - back
+            half_l = half_l + extra
         if p.follow_profile and M:  # braking room behind the leaders on the path (following.py)
             x_ref = follow_cap(x_ref, self.route.path, obs[:M], np.broadcast_to(half_l[:M], (M, H)),
                                half_w[:M], self.w, self._clearance()[1], p.T_s, p.follow_decel)
