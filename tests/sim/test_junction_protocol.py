@@ -18,13 +18,20 @@ from sumo_cfs.sim.session import SumoSession
 NET = BUNDLED_NETWORKS_DIR / "intersection" / "intersection.net.xml"
 
 
+def _sumo_and_controlled_type(s: SumoSession):
+    """SUMO's driver from the east (going west) 150 m along its approach at 10 m/s, and the
+    controlled vehicles' vType (SUMO never brakes a moved vehicle itself)."""
+    api = s.api
+    t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
+                                 emergency_decel=1000.0)
+    api.route.add("r_sumo", ["E2C", "C2W"])
+    api.vehicle.add("sumo", "r_sumo", departPos="150", departSpeed="10", depart="now")
+    return api, t
+
+
 def test_sumo_driver_waits_for_a_standing_controlled_vehicle_that_waited_longer():
     with SumoSession.start(SumoOptions(net_file=NET, step_length=0.1, seed=0)) as s:
-        api = s.api
-        t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
-                                     emergency_decel=1000.0)
-        api.route.add("r_sumo", ["E2C", "C2W"])
-        api.vehicle.add("sumo", "r_sumo", departPos="150", departSpeed="10", depart="now")
+        api, t = _sumo_and_controlled_type(s)
         s.add_controlled("ctl", ["S2C", "C2N"], 2.0, 14.6, math.pi / 2, 0.0, t)  # at its line
         s.step()
         for _ in range(200):  # 20 s
@@ -40,11 +47,7 @@ def test_sumo_driver_does_not_start_into_a_controlled_vehicle_crossing():
     vehicle (which waited longer) starts and crosses its path does not drive into it; it waits
     until that vehicle has passed its conflict point (S straight crosses E straight at y = 27)."""
     with SumoSession.start(SumoOptions(net_file=NET, step_length=0.1, seed=0)) as s:
-        api = s.api
-        t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
-                                     emergency_decel=1000.0)
-        api.route.add("r_sumo", ["E2C", "C2W"])
-        api.vehicle.add("sumo", "r_sumo", departPos="150", departSpeed="10", depart="now")
+        api, t = _sumo_and_controlled_type(s)
         y, v = 14.6, 0.0
         s.add_controlled("ctl", ["S2C", "C2N"], 2.0, y, math.pi / 2, 0.0, t)
         s.step()
