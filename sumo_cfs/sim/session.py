@@ -31,24 +31,15 @@ SUMO behaviour relied on (TraCI docs "Change Vehicle State", SUMO 1.28; measured
 from __future__ import annotations
 
 import contextlib
-import io
 import itertools
 import math
-import os
-import subprocess
 from collections.abc import Callable, Iterable
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
-from sumo_cfs.sim.options import (
-    StderrRelay,
-    SumoOptions,
-    build_command,
-    first_error_line,
-    stderr_captured,
-)
+from sumo_cfs.sim.launch import check_inputs, connect_traci, launch_traci, start_error
+from sumo_cfs.sim.options import SumoOptions, build_command, stderr_captured
 from sumo_cfs.sim.sumo_api import (
     _STATE_VARS,
     _STEP_VARS,
@@ -111,17 +102,6 @@ __all__ = [
     "LANE_CHANGE_MODE_DEFAULT",
     "CONTROLLED_TYPE",
 ]
-
-_TRACI_CONNECT_TIMEOUT = 60.0  # s, for SUMO to open its TraCI port
-_TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1 s)
-
-
-def _start_error(what: str, exc: BaseException, output: str, command: list[str]) -> SumoError:
-    """SUMO's first error line as the message; the command and SUMO's whole output as detail."""
-    reason = first_error_line(output, str(exc).strip() or type(exc).__name__)
-    detail = f"{what}: {exc}\ncommand: {' '.join(command)}\nSUMO's output:\n{output}"
-    return SumoError(f"{what}: {reason}", detail=detail)
-
 
 class SumoSession(VehicleControl):
     """One running SUMO simulation; a context manager. Create it with :meth:`start`.
@@ -195,13 +175,6 @@ class SumoSession(VehicleControl):
             return cls._start_traci(opts, port, host)
         raise ValueError(f"backend must be 'libsumo' or 'traci', got {backend!r}")
 
-    @staticmethod
-    def _check_inputs(opts: SumoOptions) -> None:
-        files = [opts.net_file, opts.sumocfg, *opts.route_files, *opts.additional_files]
-        for f in files:
-            if f is not None and not Path(f).is_file():
-                raise FileNotFoundError(f"SUMO input file not found: {f}")
-
     @classmethod
     def _start_libsumo(cls, opts: SumoOptions | None, port: int | None, host: str | None) -> SumoSession:
         if opts is None:
@@ -217,7 +190,7 @@ class SumoSession(VehicleControl):
                 "and a second start would silently replace it): close the open SumoSession first, "
                 "use backend='traci', or run the second simulation in another process"
             )
-        cls._check_inputs(opts)
+        check_inputs(opts)
         import libsumo
 
         if libsumo.simulation.isLoaded():
@@ -231,7 +204,7 @@ class SumoSession(VehicleControl):
         if failure is not None:
             with contextlib.suppress(*errors):  # a failed load can leave libsumo "loaded"
                 libsumo.close()
-            raise _start_error("SUMO could not start", failure, output, command) from failure
+            raise start_error("SUMO could not start", failure, output, command) from failure
         session = cls(libsumo, "libsumo", command, errors)
         cls._libsumo_owner = session
         session._time = libsumo.simulation.getTime()
@@ -246,22 +219,15 @@ class SumoSession(VehicleControl):
         label = f"sumo_cfs_{next(cls._labels)}"
         command: list[str] | None = None
         if port is not None:  # connect to a running SUMO
-            try:
-                with contextlib.redirect_stdout(io.StringIO()):  # traci's "Retrying in ..." lines
-                    conn = traci.connect(
-                        port=port, numRetries=int(_TRACI_CONNECT_TIMEOUT / _TRACI_CONNECT_POLL),
-                        host=host or "localhost", waitBetweenRetries=_TRACI_CONNECT_POLL, label=label,
-                    )  # fmt: skip
-            except (*errors, OSError) as exc:
-                raise SumoError(f"could not connect to SUMO at {host or 'localhost'}:{port}: {exc}") from exc
+            conn = connect_traci(traci, port, host, label, errors)
         else:
             if opts is None:
                 raise ValueError("SumoOptions are needed to start SUMO (or give the port of a running one)")
             if host is not None:
                 raise ValueError("SUMO is started on this machine; host only applies together with port")
-            cls._check_inputs(opts)
+            check_inputs(opts)
             command = build_command(opts)
-            conn = cls._launch_traci(traci, command, label, errors)
+            conn = launch_traci(traci, command, label, errors)
         session = cls(conn, "traci", command, errors)
         try:
             conn.simulation.subscribe(list(_STEP_VARS))
@@ -271,40 +237,6 @@ class SumoSession(VehicleControl):
             session.close()
             raise SumoError(f"TraCI setup failed: {exc}") from exc
         return session
-
-    @staticmethod
-    def _launch_traci(traci: Any, command: list[str], label: str, errors: tuple) -> Any:
-        # traci.start() does the same with a fixed 1 s pause after the first failed connection
-        # attempt (SUMO is never listening that early), i.e. every start takes > 1 s; polling every
-        # 20 ms cuts that to the time SUMO needs to load. SUMO_HOME is set for the child the way
-        # libsumo sets it for itself (else SUMO warns and disables XML validation).
-        from sumolib.miscutils import getFreeSocketPort
-
-        env = dict(os.environ)
-        if not env.get("SUMO_HOME"):
-            with contextlib.suppress(ImportError):
-                import sumo
-
-                env["SUMO_HOME"] = sumo.SUMO_HOME
-        port = getFreeSocketPort()
-        proc = subprocess.Popen([*command, "--remote-port", str(port)], env=env,
-                                stderr=subprocess.PIPE)
-        relay = StderrRelay(proc.stderr)
-        chatter = io.StringIO()  # traci prints "Retrying in ..." lines while SUMO loads
-        try:
-            with contextlib.redirect_stdout(chatter):
-                conn = traci.connect(
-                    port=port, numRetries=int(_TRACI_CONNECT_TIMEOUT / _TRACI_CONNECT_POLL),
-                    host="localhost", proc=proc, waitBetweenRetries=_TRACI_CONNECT_POLL, label=label,
-                )  # fmt: skip
-        except (*errors, OSError) as exc:
-            if proc.poll() is None:
-                proc.kill()
-            proc.wait()
-            raise _start_error(f"SUMO could not start for TraCI (exit code {proc.returncode})",
-                               exc, relay.held(), command) from exc
-        relay.release()
-        return conn
 
     @classmethod
     def attach(cls, api: Any, backend: Backend | None = None,
