@@ -204,6 +204,10 @@ class SimConfig(_Strict):
     # gap acceptance off an acceleration lane and anticipated cut-ins from one (sim/merging.py);
     # None: on for vehicles taken over from SUMO (the only ones it acts on)
     merge_gaps: bool | None = None
+    # with merge_gaps, a lane ending in a zipper lane drop that is kept (no gap accepted before) ends
+    # in a lane change into the lane the zipper feeds, as late as it fits, instead of the zipper's
+    # sideways internal lane; None: on wherever merge_gaps is
+    zipper_change: bool | None = None
     merge_headway: Seconds = 1.0  # time headway kept to the new leader and follower [s]
     merge_min_gap: _range(0, 100) = 2.5  # bumper-to-bumper gap at standstill (SUMO's minGap) [m]
     # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken

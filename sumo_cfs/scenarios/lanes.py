@@ -193,20 +193,41 @@ def forced(lane, nxt) -> bool:
     return nxt is not None and not any(c.getTo() == nxt for c in lane.getOutgoing())
 
 
+def _zipper_rival(edge, conn):
+    """The connection of the lane next to ``conn``'s that leads into the same lane (a zipper lane
+    drop's through movement), or None."""
+    i, to = conn.getFromLane().getIndex(), conn.getToLane()
+    near = [c for ln in edge.getLanes() if abs(ln.getIndex() - i) == 1
+            for c in ln.getOutgoing() if c.getToLane() == to]
+    return near[0] if near else None
+
+
 def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: float,
           change_length: Callable[[object], float], minimum: float,
-          s_start: float = 0.0, defer: bool = False, defer_first: bool = True) -> LaneGeometry:
+          s_start: float = 0.0, defer: bool = False, defer_first: bool = True,
+          zipper_change: bool = False) -> LaneGeometry:
     """The reference along ``plan`` (from :func:`lane_sequence`) with its per-point data.
 
     ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
     ``s_start`` is the vehicle's arc length on the first edge (changes there start from it);
     ``defer``: forced changes (:func:`forced`) as late as they fit before the lane's end (module doc),
-    on the first edge too unless ``defer_first`` is false (the vehicle changes there now).
+    on the first edge too unless ``defer_first`` is false (the vehicle changes there now);
+    ``zipper_change``: an edge driven on one lane that ends in a zipper lane drop (:func:`drops`)
+    ends with a change into the neighbour that the zipper feeds, as late as it fits, and its
+    straight connection (instead of the drop's internal lane, a 3.2 m sideways S within the
+    junction that the speed profile's curvature cap slowed to about 7 m/s).
     """
     g = LaneGeometry()
     for k, (edge, (seq, conn)) in enumerate(zip(edges, plan, strict=True)):
         lanes = [edge.getLane(i) for i in seq]
         bounds = [_bounds(edge, i, w) for i in seq]
+        zipped = False
+        if zipper_change and conn is not None and len(seq) == 1 \
+                and seq[0] in drops(edge, edges[k + 1]) \
+                and (rival := _zipper_rival(edge, conn)) is not None:
+            lanes.append(rival.getFromLane())
+            bounds.append(_bounds(edge, rival.getFromLane().getIndex(), w))
+            conn, zipped = rival, True
         if k:
             g.exits.append(lanes[0].getShape()[0])
         start = g.s
@@ -214,8 +235,8 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
             g.add(lanes[0].getShape(), *bounds[0], lanes[0].getSpeed())
             g.piece("lane", lanes[0].getID(), start)
         else:
-            late = defer and (k > 0 or defer_first) \
-                and forced(lanes[0], edges[k + 1] if k + 1 < len(edges) else None)
+            late = zipped or (defer and (k > 0 or defer_first)
+                              and forced(lanes[0], edges[k + 1] if k + 1 < len(edges) else None))
             _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0, late)
         if conn is not None:
             _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),

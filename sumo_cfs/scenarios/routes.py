@@ -92,7 +92,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
                cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
                avoid_drops: bool = False, turn_limit: float | None = None,
                defer: bool = False, defer_first: bool = True,
-               drops_first_only: bool = False) -> Route:
+               drops_first_only: bool = False, zipper_change: bool = False) -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
     connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
     or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
@@ -101,7 +101,8 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     the network's turn-speed bound, the profile's lateral one unless ``sim.a_lat_max`` is set;
     ``defer``: a change off a lane without onward connection at that lane's end
     (:func:`.lanes.build`), but not on the first edge if ``defer_first`` is false;
-    ``drops_first_only``: ``avoid_drops`` on the first edge only."""
+    ``drops_first_only``: ``avoid_drops`` on the first edge only; ``zipper_change``: a kept
+    dropping lane ends with a change into the lane the zipper feeds (:func:`.lanes.build`)."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -114,7 +115,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
     geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start, defer,
-                      defer_first)
+                      defer_first, zipper_change)
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")
@@ -144,8 +145,9 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     it, its departure lane's speed limit. ``defer`` (default: ``sim.merge_gaps``, on unless set
     false): a change off an acceleration lane waits at its end for the merge's gap acceptance,
     and a lane that ends in a zipper lane drop is kept (``sim.avoid_lane_drops``: left once a gap
-    is accepted); ``merge_now``: except on the current edge, where the change starts from the
-    vehicle's position (off a dropping lane too)."""
+    is accepted; with ``sim.zipper_change``, on unless set false, its change into the lane the
+    zipper feeds is put at its end); ``merge_now``: except on the current edge, where the change
+    starts from the vehicle's position (off a dropping lane too)."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
     start = _nearest_lane(net, state.x, state.y)
@@ -167,7 +169,8 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     avoid = cfg.sim.avoid_lane_drops is not False and (merge_now or not defer)
     turn_limit = turn_speed_limit(net_file) if cfg.controlled is not None else None
     route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start, avoid,
-                       turn_limit, defer, not merge_now, defer and merge_now)
+                       turn_limit, defer, not merge_now, defer and merge_now,
+                       defer and cfg.sim.zipper_change is not False)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
