@@ -257,3 +257,37 @@ def test_defer_puts_a_forced_change_at_the_lane_end_and_merge_now_from_the_vehic
                       defer=True, defer_first=False)
     change = next(p for p in now.pieces if p[0] == "change")
     assert change[2] == pytest.approx(50.0, abs=1)  # from the vehicle's position
+
+
+def test_zipper_change_replaces_the_drops_sideways_internal_lane_with_a_late_change(tmp_path):
+    """A kept dropping lane (``main_mid_0``, no gap accepted before the zipper) drove the zipper's
+    internal lane ``:drop_0_0``, a 3.2 m sideways S in 8 m that the speed profile's curvature cap
+    slowed to about 7 m/s (the motorway bench's background delay). With ``zipper_change`` the edge
+    ends in a change into ``main_mid_1`` that ends ``END_MARGIN`` before the lane does, then the
+    straight ``:drop_0_1``; the profile keeps the lane limit through the zipper."""
+    from sumo_cfs.scenarios import foreign
+
+    net = read_net(foreign.build_net("motorway", tmp_path))
+    edges = [net.getEdge(e) for e in ("ramp", "accel", "main_mid", "main_out")]
+    plan = lanes.lane_sequence(edges, 0, None)
+    assert plan[2][0] == [0]
+    geo = lanes.build(net, edges, plan, 0.9, lambda lane: 100.0, 15.0, defer=True,
+                      zipper_change=True)
+    change = next(p for p in geo.pieces if p[0] == "change" and p[1] == "main_mid_0")
+    start = next(p for p in geo.pieces if p[1] == "main_mid_0")[2]
+    mid = net.getLane("main_mid_0").getLength()
+    assert change[3] - change[2] == pytest.approx(100.0, abs=1)
+    assert change[3] - start == pytest.approx(mid - lanes.END_MARGIN, abs=1)
+    vias = [p[1] for p in geo.pieces if p[0] == "internal"]
+    assert ":drop_0_1" in vias and ":drop_0_0" not in vias
+    exit_xy = np.array([net.getLane("main_out_0").getShape()[0]], dtype=float)
+
+    def slowest(zipper_change: bool) -> float:
+        route = lane_route(net, edges, 0, None, CFG, 33.33, True, defer=True,
+                           zipper_change=zipper_change)
+        s_out = float(route.path.project(exit_xy)[0][0])
+        grid, v = route.path.profile
+        return float(v[(grid > s_out - 60.0) & (grid < s_out + 10.0)].min())
+
+    assert slowest(False) < 12.0
+    assert slowest(True) > 30.0
