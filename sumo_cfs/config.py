@@ -192,6 +192,10 @@ class SimConfig(_Strict):
     wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7  # [m], bicycle model
     lateral_resolution: Annotated[float, Field(ge=0.01, le=10, allow_inf_nan=False)] | None = None
     # (SUMO's sublane model; None = off)
+    # ideal tracking: a plan moving backwards keeps the vehicle's heading at any speed (it reverses),
+    # not only below CREEP_SPEED (0.1 m/s); None: on for vehicles taken over from SUMO, off for
+    # ``vehicles:`` (the paper's point vehicles turn round)
+    reverse_keeps_heading: bool | None = None
     road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
     lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
     deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)

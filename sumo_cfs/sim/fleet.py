@@ -4,6 +4,7 @@ route's end (a mixin of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`)."""
 
 from __future__ import annotations
 
+import math
 import operator
 import time
 from typing import TYPE_CHECKING
@@ -17,7 +18,7 @@ from ..results.writer import RunWriter
 from ..scenarios.routes import ControlledSpec
 from ..vehicle.model import VehicleState, bicycle_steps
 from ..vehicle.pursuit import PursuitController
-from ..vehicle.tracking import TrackingController, ideal_tracking
+from ..vehicle.tracking import CREEP_SPEED, TrackingController, ideal_tracking
 from .control import Supervisor
 from .ends import EndWatch
 from .session import SumoSession
@@ -98,8 +99,11 @@ class Fleet:
         res = [results[vid] for vid in ids]
         sts = [self.states[vid] for vid in ids]
         if self.tracking == "ideal":
-            nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta)
-                   for r, st in zip(res, sts, strict=True)]
+            keep = self.cfg.sim.reverse_keeps_heading
+            nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta,
+                                  math.inf if keep or (keep is None and vid in self.taken_over)
+                                  else CREEP_SPEED)
+                   for vid, r, st in zip(ids, res, sts, strict=True)]
             self.commands.update((vid, ((n.v - st.v) / p.T_r, 0.0))
                                  for vid, n, st in zip(ids, nxt, sts, strict=True))
             self.states = dict(zip(ids, nxt, strict=True))

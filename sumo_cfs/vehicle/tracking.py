@@ -23,7 +23,7 @@ _EPS_LEN = 1e-9  # [m] segments shorter than this carry no direction (vehicle st
 _EPS_SPEED = 1e-6  # [m/s] below this the plan's velocity has no usable direction
 # [m/s] a plan creeping backwards slower than this keeps the heading (a car does not turn round
 # on the spot: micro-steps of 1e-6 m at a stop line turned queued vehicles by 180 deg)
-_CREEP_SPEED = 0.1
+CREEP_SPEED = 0.1
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,8 @@ def _vertex_kinematics(p: NDArray[np.float64], T_s: float):
 
 
 def ideal_tracking(
-    plan: ArrayLike, plan_t0: float, t_next: float, T_s: float, prev_theta: float = 0.0
+    plan: ArrayLike, plan_t0: float, t_next: float, T_s: float, prev_theta: float = 0.0,
+    creep_speed: float = CREEP_SPEED,
 ) -> VehicleState:
     """The paper's "ideal tracking": the vehicle is exactly on the plan at time ``t_next``.
 
@@ -75,9 +76,9 @@ def ideal_tracking(
     (extrapolated with the first/last segment velocity outside the plan).  Velocity at the
     samples is the central difference (one-sided at the ends), linearly interpolated in time
     and held constant outside the plan; heading is its direction (``prev_theta`` is kept when
-    the plan's velocity is ~0, e.g. a standing vehicle, or creeps backwards below
-    ``_CREEP_SPEED``) and speed is the interpolated sample
-    speed (see ``_vertex_kinematics``).
+    the plan's velocity is ~0, e.g. a standing vehicle, or moves against ``prev_theta`` slower than
+    ``creep_speed`` [m/s]; ``inf``: a car reversing, which never turns round) and speed is the
+    interpolated sample speed (see ``_vertex_kinematics``).
     """
     p = _as_plan(plan)
     H = p.shape[0]
@@ -90,7 +91,7 @@ def ideal_tracking(
     sp = (1.0 - w) * speed[k] + w * speed[k + 1]
     theta = prev_theta
     norm = math.hypot(vv[0], vv[1])
-    if norm > _EPS_SPEED and (norm >= _CREEP_SPEED or vv[0] * math.cos(prev_theta)
+    if norm > _EPS_SPEED and (norm >= creep_speed or vv[0] * math.cos(prev_theta)
                               + vv[1] * math.sin(prev_theta) >= 0.0):
         theta = math.atan2(vv[1], vv[0])
     return VehicleState(x=float(pos[0]), y=float(pos[1]), theta=float(theta), v=float(sp))

@@ -190,6 +190,9 @@ def test_ideal_tracking_creeping_backwards_keeps_heading():
     back = np.array([[0.0, 10.0 - 0.1 * h] for h in range(10)])
     assert ideal_tracking(back, 0.0, 0.1, T_S, prev_theta=math.pi / 2).theta \
         == pytest.approx(-math.pi / 2)
+    # creep_speed inf (sim.reverse_keeps_heading): a car reverses at 1 m/s without turning round
+    rev = ideal_tracking(back, 0.0, 0.1, T_S, prev_theta=math.pi / 2, creep_speed=math.inf)
+    assert rev.theta == math.pi / 2 and rev.y == pytest.approx(9.9)
 
 
 def test_ideal_tracking_curved_plan_heading_and_speed():
