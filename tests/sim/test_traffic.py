@@ -71,3 +71,39 @@ def test_traffic_flows_take_over_the_cav_share_and_report_traffic_metrics(tmp_pa
     assert len(taken) == s["vehicles_controlled"]
     demand = (out / "demand.rou.xml").read_text()
     assert 'vehsPerHour="1500.0"' in demand and 'id="cav"' in demand
+
+
+STARTING = """<routes>
+    <vType id="parked" length="4.5" width="1.8" maxSpeed="8" sigma="0"/>
+    <vehicle id="parked0" type="parked" depart="0" departLane="0" departPos="112" departSpeed="0">
+        <route edges="highway"/>
+    </vehicle>
+</routes>
+"""
+
+
+def back_off(tmp_path, keep: bool) -> pd.DataFrame:
+    """A controlled car at 0.5 m/s just behind a SUMO car (centre x = 9.75 m) that moves off: the
+    leader's time gap grows (``gap_recovery``: at up to 2 m/s) and the plan backs off in front of it."""
+    (tmp_path / "parked.rou.xml").write_text(STARTING)
+    cfg = {"network": "highway", "route_files": ["parked.rou.xml"],
+           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "gap_recovery": 2.0},
+           "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 2.0, "lane_keeping": True,
+                   "road_bounds": False, "reverse_keeps_heading": keep},
+           "vehicles": [{"id": "ego", "x": 4.95, "y": -4.0, "speed": 0.5, "target_lane": 0}]}
+    path = tmp_path / f"back{keep:d}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    cfg, net = load(path)
+    _, routes = resolve_files(cfg, path)
+    run(cfg, net, tmp_path / path.stem, route_files=routes)
+    traj = pd.read_csv(tmp_path / path.stem / "trajectories.csv")
+    return traj[traj.vehicle_id == "ego"]
+
+
+def test_a_car_backing_off_keeps_its_heading_with_reverse_keeps_heading(tmp_path):
+    """``sim.reverse_keeps_heading``: the plan backs away from the SUMO car and the car reverses,
+    facing it; without, the point vehicle of the paper's ideal tracking turns round."""
+    kept, turned = back_off(tmp_path, True), back_off(tmp_path, False)
+    assert kept.x.min() < 4.95 - 0.05 and turned.x.min() < 4.95 - 0.05  # both backed off
+    assert (kept.heading.abs() < 1e-6).all()
+    assert (turned.heading.abs() > 3.0).any()
