@@ -24,7 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .cfs_dmpc import Obstacle, PlanResult, Setup, VehiclePlanner
+from .cfs_dmpc import Check, Obstacle, PlanResult, Setup, VehiclePlanner
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import resample, resample_interp
@@ -213,7 +213,7 @@ def linearise(planners: Sequence[VehiclePlanner], setups: Sequence[Setup]
 
 def _plan_layer(t: float, group: list[int], pls: list[VehiclePlanner], neighbours: list[Array],
                 table: Table, states: dict, stops: dict[str, StopLine] | None, p: PlannerParams,
-                start: float, results: dict[int, PlanResult]) -> None:
+                start: float, results: dict[int, PlanResult], check: Check | None) -> None:
     """Plan the vehicles ``group`` of one layer: their previous plans resampled and their rows
     linearised together, then each QP; ``start``: the layer's start, less its vehicles' share of
     the round's common work."""
@@ -234,12 +234,18 @@ def _plan_layer(t: float, group: list[int], pls: list[VehiclePlanner], neighbour
     common = (time.perf_counter() - began - sum(own)) / len(group) + began - start
     for i, su, f, d in zip(group, setups, first, own, strict=True):
         su = replace(su, start=time.perf_counter() - d - common)
-        results[i] = pls[i].finish(su, f)
+        results[i] = _checked(pls[i], pls[i].finish(su, f), check)
+
+
+def _checked(pl: VehiclePlanner, res: PlanResult, check: Check | None) -> PlanResult:
+    """``res`` through the round's ``check`` (the coordinator's), if any."""
+    return res if check is None else check(pl.id, res)
 
 
 def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[Obstacle],
                   external: list[Obstacle], order: Sequence[str], states: dict,
-                  stops: dict[str, StopLine] | None, p: PlannerParams) -> dict[str, PlanResult]:
+                  stops: dict[str, StopLine] | None, p: PlannerParams,
+                  check: Check | None = None) -> dict[str, PlanResult]:
     """The replanning of every vehicle in ``order``, layer by layer: the same results as planning
     them one by one in that order (``sequential``) or all against the round's snapshot
     (``synchronous``, one layer). ``snapshot``: the controlled vehicles' obstacles, in the order of
@@ -265,9 +271,10 @@ def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[
                                         tuple(table.ids[c] for c in cols), *table.arrays(cols),
                                         st.theta, (stops or {}).get(pl.id),
                                         began - base - shared)
+            results[i] = _checked(pl, results[i], check)
         else:
             _plan_layer(t, group, pls, neighbours, table, states, stops, p, began - base - shared,
-                        results)
+                        results, check)
         if p.update_order == "sequential" and k + 1 < len(groups):
             began = time.perf_counter()
             table.update(group, [pls[i].plan for i in group])

@@ -25,6 +25,7 @@ instead and the status is recorded.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -74,6 +75,11 @@ class PlanResult:
     # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
     # true clearance) [m]; empty after a fallback
     clearance: dict[str, float] = field(default_factory=dict)
+
+
+# a round's check of each new plan, before the vehicles planned after it see it (the bridge's
+# guard): given the vehicle and its result, the result to keep (a replacement also set as its plan)
+Check = Callable[[str, PlanResult], PlanResult]
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..vehicle.model import VehicleState
 from .batch import batched_round
-from .cfs_dmpc import Obstacle, PlanResult, VehiclePlanner, straight_plan
+from .cfs_dmpc import Check, Obstacle, PlanResult, VehiclePlanner, straight_plan
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
 from .junction import order_by_tickets
 from .params import PlannerParams
@@ -129,14 +129,16 @@ class Coordinator:
     def round(self, t: float, states: dict[str, VehicleState],
               external: list[Obstacle] | None = None,
               stops: dict[str, StopLine] | None = None, tickets: dict[str, int] | None = None,
-              held: frozenset[str] = frozenset()) -> RoundResult:
+              held: frozenset[str] = frozenset(), check: Check | None = None) -> RoundResult:
         """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
 
         ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
         plans); they enter each QP exactly like a neighbour's broadcast plan. ``stops``: the
         vehicles that must stay behind a stop line (a red light, a junction hold) this round;
         ``tickets``: the junction protocol's tickets (planning order); ``held``: the vehicles
-        whose order it decides (no deadlock speed-up for them).
+        whose order it decides (no deadlock speed-up for them); ``check``: applied to each new plan
+        before the vehicles planned after it see it (the bridge's plausibility guard: a rejected
+        plan was a prediction for the later ones while the vehicle followed its fallback).
         """
         events = self._deadlocks(t, states, held)
         external = external or []
@@ -146,7 +148,7 @@ class Coordinator:
         order = order_by_tickets(order, tickets) if tickets else order
         if self.p.batched:  # the same results, layer by layer
             results = batched_round(t, self.planners, list(snapshot.values()), external, order,
-                                    states, stops, self.p)
+                                    states, stops, self.p, check)
             order = []
         for vid in order:
             planner = self.planners[vid]
@@ -154,7 +156,7 @@ class Coordinator:
             st = states[vid]
             res = planner.replan(t, st.position, st.v, others, st.theta,
                                  stop=(stops or {}).get(vid))
-            results[vid] = res
+            results[vid] = res if check is None else check(vid, res)
             if self.p.update_order == "sequential":
                 snapshot[vid] = self._as_obstacle(vid, states)
         consensus = all(

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -155,28 +156,46 @@ class Supervision:
     rejected: int
     recoveries: int
 
+    def _guard(self, t: float, previous: dict, stops: dict | None,
+               events: list) -> Callable[[str, PlanResult], PlanResult]:
+        """The guard on a new plan of round ``t`` (``previous``: the plans before it), appending a
+        ``plan_rejected`` event to ``events`` for each plan it replaces by the fallback."""
+        sim, sup = self.cfg.sim, self.supervisor
+        net = read_net(self.net_file)
+
+        def check(vid: str, res: PlanResult) -> PlanResult:
+            taken = vid in self.taken_over
+            if not sim.guard or not (taken or sim.guard_configured):
+                return res
+            st, pl = self.states[vid], self.coord.planners[vid]
+            lane = self.sumo.lane_id(vid) if taken else ""
+            lane_speed = net.getLane(lane).getSpeed() if lane else math.nan
+            limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
+            checked = sup.check(res, previous[vid], t, st, limits, pl.route,
+                                (stops or {}).get(vid))
+            if checked is not res:
+                pl.plan = checked.plan  # broadcast the fallback, not the rejected plan
+                self.rejected += 1
+                events.append((t, "plan_rejected", vid, "", checked.status))
+            return checked
+
+        return check
+
     def _supervise(self, t: float, results: dict, previous: dict,
-                   stops: dict | None = None) -> tuple[dict, dict, list]:
-        """The guard on each new plan, then recovery and hand-back decisions (sim/control.py).
+                   stops: dict | None = None, checked: bool = False) -> tuple[dict, dict, list]:
+        """The guard on each new plan (unless the round has ``checked`` them already, see
+        :meth:`_guard`), then recovery and hand-back decisions.
 
         Returns the results (rejected plans replaced by their fallback), the vehicles to hand back
         with the reason, and the events."""
         sim, sup, events, hand_back = self.cfg.sim, self.supervisor, [], {}
-        net = read_net(self.net_file)
+        guard = None if checked else self._guard(t, previous, stops, events)
         for vid, res in results.items():
-            st, pl = self.states[vid], self.coord.planners[vid]
+            st = self.states[vid]
             taken = vid in self.taken_over
             lane = self.sumo.lane_id(vid) if taken else ""
-            if sim.guard and (taken or sim.guard_configured):
-                lane_speed = net.getLane(lane).getSpeed() if lane else math.nan
-                limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
-                checked = sup.check(res, previous[vid], t, st, limits, pl.route,
-                                    (stops or {}).get(vid))
-                if checked is not res:
-                    pl.plan = checked.plan  # broadcast the fallback, not the rejected plan
-                    self.rejected += 1
-                    events.append((t, "plan_rejected", vid, "", checked.status))
-                    results[vid] = res = checked
+            if guard is not None:
+                results[vid] = res = guard(vid, res)
             action = sup.after_replanning(vid, res.fallback)
             if taken and sup.off_road_too_long(vid, t, st, lane):
                 hand_back[vid] = f"off the road for {sim.offroad_after:g} s"

@@ -382,6 +382,11 @@ class _Loop(Supervision, Fleet, Merging):
             lines, merge_events = self._merging(t, obstacles)
             events += merge_events
             stops = nearer(stops, lines, self.states)
+        # CFS-DMPC guards each plan as it is made (before the later vehicles of the round plan
+        # against it); the other planners' plans are guarded after their round
+        guarded: list[tuple] = []
+        guard = ({"check": self._guard(t, previous, stops or None, guarded)}
+                 if isinstance(self.coord, Coordinator) else {})
         if self.junctions:
             held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
                                                                   for v in self.states},
@@ -390,15 +395,15 @@ class _Loop(Supervision, Fleet, Merging):
             stops = nearer(stops, held, self.states)
             rnd = self.coord.round(t, self.states, obstacles, stops=stops,
                                    tickets=self.junctions.order(),
-                                   held=self.junctions.claimed)
-        elif stops:
-            rnd = self.coord.round(t, self.states, obstacles, stops=stops)
+                                   held=self.junctions.claimed, **guard)
+        elif stops or guard:
+            rnd = self.coord.round(t, self.states, obstacles, stops=stops, **guard)
         else:
             rnd = self.coord.round(t, self.states, obstacles)
         self.time_planning += time.perf_counter() - t0
         results, hand_back, supervised = self._supervise(t, rnd.results, previous,
-                                                         stops or None)
-        events += supervised
+                                                         stops or None, checked=bool(guard))
+        events += guarded + supervised
         self.consensus.append(rnd.consensus)
         self.round_times.append(t)
         for e in rnd.deadlock_events:

@@ -65,3 +65,31 @@ def test_traffic_round_has_several_vehicles_per_layer():
     row = {v: k for k, v in enumerate(coord.planners)}
     groups = layers([row[v] for v in coord.sweep_order()], neighbours)
     assert sum(map(len, groups)) == 50 and len(groups) < 25
+
+
+@pytest.mark.parametrize("batched", [False, True])
+def test_a_rounds_check_replaces_a_plan_before_the_later_vehicles_plan_against_it(batched):
+    """The bridge's guard as the round's ``check``: vehicle 2 (in front, planned first) is made to
+    stand; vehicle 1 behind it in the same lane, planned later in the same round, stops behind it
+    rather than following 2's rejected plan (10 m/s ahead)."""
+    from dataclasses import replace
+
+    from sumo_cfs.planning.plans import Plan
+
+    ends = {}
+    for checked in (False, True):
+        case = cases.merge(batched=batched)
+        coord, p = case.coordinator, case.coordinator.p
+        stand = Plan(np.repeat(case.states["2"].position[None], p.H, axis=0), 0.0, p.T_s)
+
+        def check(vid, res, coord=coord, stand=stand):
+            if vid != "2":
+                return res
+            coord.planners[vid].plan = stand
+            return replace(res, plan=stand, fallback=True)
+
+        rnd = coord.round(0.0, case.states, check=check if checked else None)
+        ends[checked] = rnd.results["1"].plan.points[-1, 0]
+        assert rnd.results["2"].fallback == checked
+    assert ends[False] > 10.0  # following 2's plan
+    assert ends[True] < 6.0 - 2.5 + 1e-3  # its circle r = 2.5 behind 2's standing centre
