@@ -2,6 +2,7 @@
 ``sumo_cfs.run`` for notebooks. A user loop that starts SUMO with ``run``'s options and steps it
 as ``run`` does gives the same trajectories and events, bit for bit."""
 
+import contextlib
 import re
 from pathlib import Path
 
@@ -27,6 +28,16 @@ def sumo_command(config: Path) -> list[str]:
     return build_command(SumoOptions(net_file=sc.net_file, sumocfg=sc.sumocfg,
                                      route_files=sc.route_files, step_length=sc.cfg.sim.T_r,
                                      seed=sc.cfg.sim.seed))
+
+
+@contextlib.contextmanager
+def libsumo_running(argv: list[str]):
+    """SUMO started in libsumo with ``argv`` for the block, closed after it whatever happens."""
+    libsumo.start(argv)
+    try:
+        yield
+    finally:
+        libsumo.close()
 
 
 def own_loop(sumo, config: Path, out: Path, steps: int) -> Path:
@@ -64,11 +75,8 @@ def test_a_libsumo_and_a_traci_loop_on_a_user_scenario_give_runs_trajectories(tm
     summary = run(sc.cfg, sc.net_file, tmp_path / "run", sumocfg=sc.sumocfg,
                   route_files=sc.route_files).values
     n = int(round(sc.cfg.sim.duration / sc.cfg.sim.T_r))
-    libsumo.start(sumo_command(config))
-    try:
+    with libsumo_running(sumo_command(config)):
         own_loop(libsumo, config, tmp_path / "libsumo", n + 1)
-    finally:
-        libsumo.close()
     traci.start(sumo_command(config), label="test_api")
     try:
         own_loop(traci.getConnection("test_api"), config, tmp_path / "traci", n + 1)
@@ -90,11 +98,8 @@ def test_configured_vehicles_through_the_bridge_give_runs_trajectories(tmp_path)
     config = ROOT / "configs" / "merge.yaml"
     sc = prepare(config)
     run(sc.cfg, sc.net_file, tmp_path / "run", steps=100)
-    libsumo.start(sumo_command(config))
-    try:
+    with libsumo_running(sumo_command(config)):
         own_loop(libsumo, config, tmp_path / "bridge", 101)
-    finally:
-        libsumo.close()
     same_tables(tmp_path / "run", tmp_path / "bridge")
     assert extra_round(tmp_path / "run", tmp_path / "bridge") == 4  # one round, 4 vehicles
 
@@ -108,26 +113,19 @@ def test_a_wrong_step_length_a_missed_step_or_an_error_leave_nothing(tmp_path):
     out = tmp_path / "out"
     argv = sumo_command(config)
     argv[argv.index("--step-length") + 1] = "0.1"
-    libsumo.start(argv)
-    try:
+    with libsumo_running(argv):
         with pytest.raises(SumoError, match=r"step length is 0.1 s but .*merge.yaml has "
                                             r"sim.T_r = 0.02 s: start SUMO with --step-length 0.02"):
             Bridge(libsumo, config, out=out)
         assert nothing_left(out)
-    finally:
-        libsumo.close()
-    libsumo.start(sumo_command(config))
-    try:
+    with libsumo_running(sumo_command(config)):
         with pytest.raises(SumoError, match="expected one simulationStep"), \
                 Bridge(libsumo, config, out=out) as bridge:
             libsumo.simulationStep()
             bridge.step()
             bridge.step()  # no simulationStep in between
         assert nothing_left(out)
-    finally:
-        libsumo.close()
-    libsumo.start(sumo_command(config))
-    try:
+    with libsumo_running(sumo_command(config)):
         with pytest.raises(RuntimeError, match="the user's own"), \
                 Bridge(libsumo, config, out=out) as bridge:
             for _ in range(3):
@@ -135,8 +133,6 @@ def test_a_wrong_step_length_a_missed_step_or_an_error_leave_nothing(tmp_path):
                 bridge.step()
             raise RuntimeError("the user's own error")
         assert nothing_left(out)
-    finally:
-        libsumo.close()
 
 
 def test_run_returns_the_tables_as_dataframes_and_takes_both_override_forms(tmp_path):
