@@ -8,6 +8,8 @@ All functions broadcast over leading axes, so one call covers a horizon x neighb
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -163,21 +165,18 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
     point to its rectangle's centre (..., H, 2), the rectangle's unit heading (..., H, 2) and its
     added half-length (..., H); on a straight plan: ``reach / 2 * heading``, ``heading``,
     ``reach / 2``."""
-    lead = plans.shape[:-2]
-    pts = plans.reshape(-1, plans.shape[-2], 2)
+    lead, H = plans.shape[:-2], plans.shape[-2]
+    pts = plans.reshape(-1, H, 2)
     hd = heading.reshape(pts.shape)
     first = hd[:, 0]
     r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), -1)
     seg = np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1))
     s = np.concatenate([np.zeros((len(pts), 1)), np.cumsum(seg, axis=1)], axis=1)
-    back = np.empty_like(pts)
-    for k in range(len(pts)):
-        far = float(r[k].max()) + 1.0  # a point far enough back: np.interp extrapolates linearly
-        sk = np.concatenate([[-far], s[k]])
-        xs = np.concatenate([[pts[k, 0, 0] - far * first[k, 0]], pts[k, :, 0]])
-        ys = np.concatenate([[pts[k, 0, 1] - far * first[k, 1]], pts[k, :, 1]])
-        b = s[k] - np.minimum(r[k], _straight_behind(pts[k], hd[k], first[k], s[k], seg[k], max_turn))
-        back[k, :, 0], back[k, :, 1] = np.interp(b, sk, xs), np.interp(b, sk, ys)
+    far = r.max(axis=1) + 1.0  # a point far enough back: the interpolation extrapolates linearly
+    sk = np.concatenate([-far[:, None], s], axis=1)
+    fp = np.concatenate([(pts[:, 0] - far[:, None] * first)[:, None], pts], axis=1)
+    b = s - np.minimum(r, _straight_behind(pts, hd, first, s, seg, max_turn))
+    back = _interp_rows(b, sk, fp)
     chord = pts - back
     length = np.hypot(chord[..., 0], chord[..., 1])
     ok = length > 1e-9
@@ -187,16 +186,45 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
             (length / 2).reshape(lead + plans.shape[-2:-1]))
 
 
+def _interp_rows(x: Array, xp: Array, fp: Array) -> Array:
+    """``np.interp(x[k], xp[k], fp[k, :, d])`` for every row k and coordinate d at once, with
+    np.interp's own arithmetic (the same numbers to the bit): ``x`` (n, H), ``xp`` (n, K)
+    non-decreasing, ``fp`` (n, K, 2)."""
+    K = xp.shape[1]
+    j = np.count_nonzero(xp[:, None, :] <= x[:, :, None], axis=2) - 1  # xp[j] <= x < xp[j + 1]
+    at = np.minimum(np.maximum(j, 0), K - 1)
+    lo = np.minimum(at, K - 2)
+    rows = np.arange(len(x))[:, None]
+    x0, x1, y0, y1 = xp[rows, lo], xp[rows, lo + 1], fp[rows, lo], fp[rows, lo + 1]
+    inside = (j >= 0) & (j < K - 1) & (x0 != x)
+    slope = (y1 - y0) / np.where(inside, x1 - x0, 1.0)[..., None]
+    val = slope * (x - x0)[..., None] + y0
+    if np.isnan(val).any():  # np.interp's second try, from the segment's other end
+        alt = slope * (x - x1)[..., None] + y1
+        alt = np.where(np.isnan(alt) & (y0 == y1), y0, alt)
+        val = np.where(np.isnan(val), alt, val)
+    out = np.where(inside[..., None], val, fp[rows, at])  # before xp[0], at a knot, from xp[-1] on
+    return np.where(np.isnan(x)[..., None], x[..., None], out) if np.isnan(x).any() else out
+
+
 def _straight_behind(pts: Array, hd: Array, first: Array, s: Array, seg: Array, max_turn: float
                      ) -> Array:
-    """Per point of one plan (H, 2) with headings ``hd``, the arc length [m] behind it over
-    which the plan (and, before its first point, ``first``) stays within ``max_turn`` of its
+    """Per point of each plan (n, H, 2) with headings ``hd``, the arc length [m] behind it over
+    which the plan (and, before its first point, ``first`` (n, 2)) stays within ``max_turn`` of its
     heading; inf where it does all the way."""
     ok = seg > 1e-9
-    d = np.where(ok[:, None], np.diff(pts, axis=0) / np.where(ok, seg, 1.0)[:, None], 0.0)
+    d = np.where(ok[..., None], np.diff(pts, axis=1) / np.where(ok, seg, 1.0)[..., None], 0.0)
     c = np.cos(max_turn)
-    n = len(pts)
-    bad = ((hd @ d.T) < c) & ok[None, :] & (np.arange(n - 1)[None, :] < np.arange(n)[:, None])
-    last = np.where(bad, np.arange(n - 1)[None, :], -1).max(axis=1)  # (H,) last turning segment
-    limit = np.where(last >= 0, s - s[np.maximum(last, 0) + 1], s)
-    return np.where((last < 0) & (hd @ first >= c), np.inf, limit)
+    index, earlier = _behind(pts.shape[1])
+    bad = ((hd @ d.transpose(0, 2, 1)) < c) & ok[:, None, :] & earlier
+    last = np.where(bad, index, -1).max(axis=2)  # (n, H) last turning segment
+    limit = np.where(last >= 0, s - s[np.arange(len(s))[:, None], np.maximum(last, 0) + 1], s)
+    return np.where((last < 0) & ((hd @ first[:, :, None])[..., 0] >= c), np.inf, limit)
+
+
+@lru_cache(maxsize=8)
+def _behind(n: int) -> tuple[Array, Array]:
+    """The segment indices 0..n-2 of a plan of ``n`` points and, per point (n, n-1), whether
+    each segment lies behind it."""
+    index = np.arange(n - 1)
+    return index, index[None, :] < np.arange(n)[:, None]

@@ -127,3 +127,46 @@ def test_trail_is_the_straight_stretch_on_a_straight_plan_and_ends_where_the_pla
     back, direction, extra = trail(bent, head, np.full((1, 5), 3.0))
     assert np.allclose(back[0, -1], [0.0, 1.0]) and np.allclose(direction[0, -1], up)
     assert np.isclose(extra[0, -1], 1.0)
+
+
+TURN = np.radians(10.0)  # trail's default max_turn
+
+
+def _trail_back_one_by_one(plans, heading, reach, max_turn=TURN):
+    """The rectangles' far ends of ``trail`` plan by plan with ``np.interp`` (its definition)."""
+    out = np.empty_like(plans)
+    for k, (pts, hd) in enumerate(zip(plans, heading, strict=True)):
+        seg = np.hypot(*np.diff(pts, axis=0).T)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        d = np.diff(pts, axis=0) / np.where(seg > 1e-9, seg, 1.0)[:, None] * (seg > 1e-9)[:, None]
+        straight = np.full(len(pts), np.inf)
+        for h in range(len(pts)):
+            turned = [i for i in range(h) if seg[i] > 1e-9 and hd[h] @ d[i] < np.cos(max_turn)]
+            if turned:
+                straight[h] = s[h] - s[turned[-1] + 1]
+            elif hd[h] @ hd[0] < np.cos(max_turn):
+                straight[h] = s[h]
+        far = reach[k].max() + 1.0
+        b = s - np.minimum(reach[k], straight)
+        sk = np.concatenate([[-far], s])
+        for c in range(2):
+            out[k, :, c] = np.interp(b, sk, np.concatenate([[pts[0, c] - far * hd[0, c]], pts[:, c]]))
+    return out
+
+
+def test_trail_ends_where_np_interp_puts_them_on_random_plans():
+    """The vectorised ``trail`` against the plan-by-plan definition with ``np.interp``: straight,
+    curving, sharply turning and stopping plans (repeated points)."""
+    rng = np.random.default_rng(3)
+    for case in range(400):
+        n, H = int(rng.integers(1, 9)), int(rng.integers(2, 25))
+        turn = [0.0, 0.05, 0.5, 0.0][case % 4]
+        theta = rng.uniform(-np.pi, np.pi, (n, 1)) + np.cumsum(rng.normal(0, turn, (n, H)), axis=1)
+        step = rng.uniform(0, 3, (n, 1)) * (rng.random((n, H)) > (0.4 if case % 4 == 3 else 0.0))
+        plans = np.cumsum(unit(theta) * step[..., None], axis=1) + rng.uniform(-50, 50, (n, 1, 2))
+        heading = directions_along(plans, unit(theta[:, 0]))
+        reach = rng.uniform(0, 30, (n, H))
+        back, direction, extra = trail(plans, heading, reach)
+        far_end = plans - 2 * back
+        assert np.allclose(far_end, _trail_back_one_by_one(plans, heading, reach), rtol=0, atol=1e-9)
+        assert np.allclose(extra, np.hypot(*(back.transpose(2, 0, 1))), rtol=0, atol=1e-12)
