@@ -306,16 +306,18 @@ class VehiclePlanner:
             half_w[:M, 0] = half_w_m
         if p.time_gap > 0:
             # each neighbour's footprint reaches time_gap seconds of its planned speed further
-            # back, along its own plan (geometry.trail)
-            step = np.diff(obs, axis=1, append=2 * obs[:, -1:] - obs[:, -2:-1])
+            # back, along its own plan (geometry.trail); a standing placeholder's is none
+            ahead = obs[:M]
+            step = np.diff(ahead, axis=1, append=2 * ahead[:, -1:] - ahead[:, -2:-1])
             reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
             if p.gap_recovery > 0 and M:  # never over the ego's centre, growing (following.py)
                 cap_now = reach_cap(x_c, obs[:M, 0], heading[:M, 0], half_l[:M, 0],
                                     half_w[:M, 0], *self._clearance())
-                reach[:M] = eased_reach(reach[:M], cap_now, p.gap_recovery, p.T_s)
-            back, heading, extra = trail(obs, heading, reach)
-            obs = obs - back
-            half_l = half_l + extra
+                reach = eased_reach(reach, cap_now, p.gap_recovery, p.T_s)
+            back, trailed, extra = trail(ahead, heading[:M], reach)
+            obs = np.concatenate([ahead - back, obs[M:]])
+            heading = np.concatenate([trailed, heading[M:]])
+            half_l = np.concatenate([half_l[:M] + extra, np.repeat(half_l[M:], H, axis=1)])
         if p.follow_profile and M:  # braking room behind the leaders on the path (following.py)
             x_ref = follow_cap(x_ref, self.route.path, obs[:M], np.broadcast_to(half_l[:M], (M, H)),
                                half_w[:M], self.w, self._clearance()[1], p.T_s, p.follow_decel)

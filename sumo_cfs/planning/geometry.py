@@ -169,7 +169,7 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
     pts = plans.reshape(-1, H, 2)
     hd = heading.reshape(pts.shape)
     first = hd[:, 0]
-    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), -1)
+    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), H)
     seg = np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1))
     s = np.concatenate([np.zeros((len(pts), 1)), np.cumsum(seg, axis=1)], axis=1)
     far = r.max(axis=1) + 1.0  # a point far enough back: the interpolation extrapolates linearly
