@@ -104,11 +104,18 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
                       p: PlannerParams) -> list[Array]:
     """Per controlled vehicle (row i of the table), the table rows of its neighbours sorted by id:
     :meth:`~sumo_cfs.planning.cfs_dmpc.VehiclePlanner.select_neighbours` for all at once."""
-    n, T = len(planners), len(table.ids)
+    return neighbour_rows(table.position, table.ids, planners, p)
+
+
+def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[VehiclePlanner],
+                   p: PlannerParams) -> list[Array]:
+    """:func:`choose_neighbours` from the road users' centres ``position`` (T, 2) and ``ids``, the
+    controlled vehicles' first."""
+    n, T = len(planners), len(ids)
     if not T or not n:
         return [np.zeros(0, dtype=int) for _ in range(n)]
-    x_c = table.position[:n]
-    rel = table.position[None, :, :] - x_c[:, None, :]
+    x_c = position[:n]
+    rel = position[None, :, :] - x_c[:, None, :]
     d = np.hypot(rel[..., 0], rel[..., 1])
     seen = d <= p.sensing_radius
     seen[np.arange(n), np.arange(n)] = False
@@ -128,7 +135,7 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
     else:
         member = seen
     rank = np.empty(T, dtype=int)
-    rank[np.argsort(np.array(table.ids))] = np.arange(T)
+    rank[np.argsort(np.array(ids))] = np.arange(T)
     out = []
     for i in range(n):
         cols = np.flatnonzero(member[i])

@@ -35,18 +35,19 @@ This is what the SUMO bridge calls every ``T_r``, and what the tests and benchma
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
 from ..vehicle.model import VehicleState
-from .batch import batched_round
+from .batch import batched_round, neighbour_rows
 from .cfs_dmpc import Check, Obstacle, PlanResult, VehiclePlanner, straight_plan
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
 from .junction import order_by_tickets
 from .params import PlannerParams
-from .plans import Plan
+from .plans import Plan, neighbour_arrays
 from .reference import Route
 from .stopline import StopLine
 
@@ -150,12 +151,22 @@ class Coordinator:
             results = batched_round(t, self.planners, list(snapshot.values()), external, order,
                                     states, stops, self.p, check)
             order = []
+        if order:  # every vehicle's neighbours chosen at once (the positions do not change)
+            everyone, n = [*snapshot.values(), *external], len(snapshot)
+            ids = [o.id for o in everyone]
+            rows = dict(zip(self.planners, neighbour_rows(
+                np.array([o.position for o in everyone], dtype=float).reshape(-1, 2), ids,
+                list(self.planners.values()), self.p), strict=True))
         for vid in order:
+            start = time.perf_counter()
             planner = self.planners[vid]
-            others = [o for j, o in snapshot.items() if j != vid] + external
             st = states[vid]
-            res = planner.replan(t, st.position, st.v, others, st.theta,
-                                 stop=(stops or {}).get(vid))
+            # the broadcast plans as they are now, the ones of this round included
+            neigh = [snapshot[ids[c]] if c < n else everyone[c] for c in rows[vid]]
+            res = planner.replan_with(t, np.asarray(st.position, dtype=float), st.v,
+                                      tuple(o.id for o in neigh),
+                                      *neighbour_arrays(t, neigh, self.p), st.theta,
+                                      (stops or {}).get(vid), start)
             results[vid] = res if check is None else check(vid, res)
             if self.p.update_order == "sequential":
                 snapshot[vid] = self._as_obstacle(vid, states)

@@ -1,5 +1,7 @@
 """Batched rounds (``planner.batched``): layer by layer, the one-by-one round's plans exactly."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -72,8 +74,6 @@ def test_a_rounds_check_replaces_a_plan_before_the_later_vehicles_plan_against_i
     """The bridge's guard as the round's ``check``: vehicle 2 (in front, planned first) is made to
     stand; vehicle 1 behind it in the same lane, planned later in the same round, stops behind it
     rather than following 2's rejected plan (10 m/s ahead)."""
-    from dataclasses import replace
-
     from sumo_cfs.planning.plans import Plan
 
     ends = {}
@@ -93,3 +93,31 @@ def test_a_rounds_check_replaces_a_plan_before_the_later_vehicles_plan_against_i
         assert rnd.results["2"].fallback == checked
     assert ends[False] > 10.0  # following 2's plan
     assert ends[True] < 6.0 - 2.5 + 1e-3  # its circle r = 2.5 behind 2's standing centre
+
+
+@pytest.mark.parametrize("ignore_behind", [False, True])
+@pytest.mark.parametrize("spacing", [25.0, 8.0])
+def test_neighbour_rows_are_each_planners_own_choice(ignore_behind, spacing):
+    """The round's neighbour choice for all vehicles at once (which the one-by-one round uses too)
+    against each planner's ``select_neighbours``: the same neighbours in the same order, with ties
+    at the K-th distance (vehicles on a regular grid) and external obstacles beside them."""
+    from sumo_cfs.planning.batch import neighbour_rows
+    from sumo_cfs.planning.cfs_dmpc import Obstacle
+
+    case = cases.traffic(30, ignore_behind=ignore_behind, max_neighbours=3, sensing_radius=40.0)
+    coord = case.coordinator
+    states = {v: replace(st, x=spacing * (k // 3), y=4.0 * (k % 3 - 1))
+              for k, (v, st) in enumerate(case.states.items())}
+    snapshot = [coord._as_obstacle(v, states) for v in coord.planners]
+    external = [Obstacle(f"bg{k}", o.plan, o.position + [spacing / 2, 2.0], 0.0)
+                for k, o in enumerate(snapshot[:10])]
+    everyone = snapshot + external
+    rows = neighbour_rows(np.array([o.position for o in everyone]), [o.id for o in everyone],
+                          list(coord.planners.values()), coord.p)
+    chosen = 0
+    for (vid, pl), cols in zip(coord.planners.items(), rows, strict=True):
+        others = [o for o in everyone if o.id != vid]
+        own = [o.id for o in pl.select_neighbours(np.asarray(states[vid].position), others)]
+        assert [everyone[c].id for c in cols] == own
+        chosen += len(own)
+    assert chosen > 30
