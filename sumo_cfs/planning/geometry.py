@@ -167,15 +167,20 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
     ``reach / 2``."""
     lead, H = plans.shape[:-2], plans.shape[-2]
     pts = plans.reshape(-1, H, 2)
+    n = len(pts)
     hd = heading.reshape(pts.shape)
     first = hd[:, 0]
-    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(len(pts), H)
-    seg = np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1))
-    s = np.concatenate([np.zeros((len(pts), 1)), np.cumsum(seg, axis=1)], axis=1)
+    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(n, H)
+    step = pts[:, 1:] - pts[:, :-1]
+    seg = np.hypot(step[..., 0], step[..., 1])
     far = r.max(axis=1) + 1.0  # a point far enough back: the interpolation extrapolates linearly
-    sk = np.concatenate([-far[:, None], s], axis=1)
-    fp = np.concatenate([(pts[:, 0] - far[:, None] * first)[:, None], pts], axis=1)
-    b = s - np.minimum(r, _straight_behind(pts, hd, first, s, seg, max_turn))
+    sk = np.empty((n, H + 1))  # arc length along the plan from its first point, one point before
+    sk[:, 0], sk[:, 1] = -far, 0.0
+    np.cumsum(seg, axis=1, out=sk[:, 2:])
+    s = sk[:, 1:]
+    fp = np.empty((n, H + 1, 2))
+    fp[:, 0], fp[:, 1:] = pts[:, 0] - far[:, None] * first, pts
+    b = s - np.minimum(r, _straight_behind(step, hd, first, s, seg, max_turn))
     back = _interp_rows(b, sk, fp)
     chord = pts - back
     length = np.hypot(chord[..., 0], chord[..., 1])
@@ -207,15 +212,16 @@ def _interp_rows(x: Array, xp: Array, fp: Array) -> Array:
     return np.where(np.isnan(x)[..., None], x[..., None], out) if np.isnan(x).any() else out
 
 
-def _straight_behind(pts: Array, hd: Array, first: Array, s: Array, seg: Array, max_turn: float
+def _straight_behind(step: Array, hd: Array, first: Array, s: Array, seg: Array, max_turn: float
                      ) -> Array:
-    """Per point of each plan (n, H, 2) with headings ``hd``, the arc length [m] behind it over
-    which the plan (and, before its first point, ``first`` (n, 2)) stays within ``max_turn`` of its
-    heading; inf where it does all the way."""
+    """Per point of each plan (n, H) with segments ``step`` (n, H - 1, 2) of lengths ``seg``,
+    arc lengths ``s`` and headings ``hd``, the arc length [m] behind it over which the plan (and,
+    before its first point, ``first`` (n, 2)) stays within ``max_turn`` of its heading; inf where
+    it does all the way."""
     ok = seg > 1e-9
-    d = np.where(ok[..., None], np.diff(pts, axis=1) / np.where(ok, seg, 1.0)[..., None], 0.0)
+    d = np.where(ok[..., None], step / np.where(ok, seg, 1.0)[..., None], 0.0)
     c = np.cos(max_turn)
-    index, earlier = _behind(pts.shape[1])
+    index, earlier = _behind(hd.shape[1])
     bad = ((hd @ d.transpose(0, 2, 1)) < c) & ok[:, None, :] & earlier
     last = np.where(bad, index, -1).max(axis=2)  # (n, H) last turning segment
     limit = np.where(last >= 0, s - s[np.arange(len(s))[:, None], np.maximum(last, 0) + 1], s)
