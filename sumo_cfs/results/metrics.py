@@ -11,6 +11,7 @@ overlap: it is reported, not hidden).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -18,6 +19,7 @@ from scipy.spatial import cKDTree
 from ..planning.geometry import Array, rectangles_overlap, signed_distance, unit
 
 NEAR = 12.0  # [m] beyond two half diagonals: the first, cheap search for the smallest distance
+ALL_PAIRS = 20  # up to this many controlled vehicles, every pair is measured (no KD-tree)
 
 
 @dataclass(frozen=True)
@@ -43,8 +45,9 @@ def overlaps(fp: Footprints, radius: float) -> list[tuple[str, str]]:
     # rectangles farther apart than their half diagonals together cannot overlap
     reach = min(radius, 2 * float(np.hypot(fp.half_length, fp.half_width).max()) + 1e-6)
     pairs = placed[cKDTree(fp.centres[placed]).query_pairs(reach, output_type="ndarray")]  # i < j
-    first = ctrl[pairs[:, 0]]
-    pairs = pairs[first | ctrl[pairs[:, 1]]]
+    pairs = pairs[ctrl[pairs[:, 0]] | ctrl[pairs[:, 1]]]
+    if not len(pairs):  # the usual case: no footprints within reach of each other
+        return []
     # (controlled, other): the lower index first when both are controlled
     a = np.where(ctrl[pairs[:, 0]], pairs[:, 0], pairs[:, 1])
     b = np.where(ctrl[pairs[:, 0]], pairs[:, 1], pairs[:, 0])
@@ -70,6 +73,8 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
     if not np.isfinite(c).all():  # one not placed yet: no figure for this instant
         return float("nan")
     hl, hw = fp.half_length[ctrl], fp.half_width[ctrl]
+    if len(c) <= ALL_PAIRS:  # a few vehicles: every ordered pair at once is cheaper than a tree
+        return float(_circle_to_rectangle(c, th, hl, hw, *_ordered_pairs(len(c))).min())
     tree = cKDTree(c)
     # a pair farther apart than ``radius`` is farther than radius - the largest half diagonal: when
     # a pair within it is closer than that, those pairs hold the minimum (dense traffic, cheap)
@@ -91,6 +96,14 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
     a = np.concatenate([pairs[:, 0], pairs[:, 1]])
     b = np.concatenate([pairs[:, 1], pairs[:, 0]])
     return min(best, float(_circle_to_rectangle(c, th, hl, hw, a, b).min(initial=np.inf)))
+
+
+@lru_cache(maxsize=64)
+def _ordered_pairs(n: int) -> tuple[Array, Array]:
+    """Every ordered pair (a, b), a != b, of ``n`` indices."""
+    a, b = np.divmod(np.arange(n * n), n)
+    off = a != b
+    return a[off], b[off]
 
 
 def _circle_to_rectangle(c: Array, th: Array, hl: Array, hw: Array, a: Array, b: Array) -> Array:

@@ -96,7 +96,8 @@ class RunWriter:
         self.committed = False
         self._files = {}
         self._writers = {}
-        self._chunks: dict[str, list[Sequence[Sequence]]] = {}  # columns not written yet
+        # columns (or rows, flagged) not written yet
+        self._chunks: dict[str, list[tuple[bool, Sequence[Sequence]]]] = {}
         self._buffered: dict[str, int] = {}
         try:
             if self.tmp.exists():
@@ -137,19 +138,26 @@ class RunWriter:
         """Rows given as columns of equal length (numpy arrays or lists), buffered and written
         :data:`CHUNK_ROWS` rows at a time: the same bytes as :meth:`rows` with their rows (a
         numpy float becomes the Python float it holds, which the csv module writes alike)."""
-        if table not in self._writers or not len(cols[0]):
-            return
-        self._chunks.setdefault(table, []).append(cols)
-        self._buffered[table] = self._buffered.get(table, 0) + len(cols[0])
+        if table in self._writers and len(cols[0]):
+            self._buffer(table, False, cols, len(cols[0]))
+
+    def buffered(self, table: str, rows: Sequence[Sequence]) -> None:
+        """:meth:`rows`, buffered with the columns of :meth:`columns` (in call order)."""
+        if table in self._writers and rows:
+            self._buffer(table, True, rows, len(rows))
+
+    def _buffer(self, table: str, is_rows: bool, chunk: Sequence[Sequence], n: int) -> None:
+        self._chunks.setdefault(table, []).append((is_rows, chunk))
+        self._buffered[table] = self._buffered.get(table, 0) + n
         if self._buffered[table] >= CHUNK_ROWS:
             self._flush(table)
 
     def _flush(self, table: str) -> None:
         chunks, self._buffered[table] = self._chunks.pop(table, []), 0
         try:
-            for cols in chunks:
-                self._writers[table].writerows(zip(*(c.tolist() if isinstance(c, np.ndarray) else c
-                                                     for c in cols), strict=True))
+            for is_rows, chunk in chunks:
+                self._writers[table].writerows(chunk if is_rows else zip(
+                    *(c.tolist() if isinstance(c, np.ndarray) else c for c in chunk), strict=True))
         except OSError as exc:
             raise self._failed(self.tmp / f"{table}.csv", exc) from None
 

@@ -45,15 +45,14 @@ from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
 from .perception import perceive
-from .session import SumoSession, Traffic
+from .session import SumoSession
 from .signals import SignalReader
 from .stops import StopMeter
 from .summary import RunSummary, Summarising
+from .sumo_api import EMPTY_TRAFFIC
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
-_NONE = np.zeros(0)
-EMPTY_TRAFFIC = Traffic([], _NONE, _NONE, _NONE, _NONE, [], _NONE, _NONE)
 
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,

@@ -13,6 +13,7 @@ are those of projecting every step, at a few projections per vehicle and route.
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -53,26 +54,50 @@ class EndWatch:
     """The vehicles at their route's end, step by step (module doc)."""
 
     def __init__(self) -> None:
-        self._clear: dict[str, tuple[Path, float, float, float]] = {}  # path, x, y, h/2 - EPS
+        # per vehicle of the last call, in its order: its path, where it was last projected and
+        # how far it may move from there before it is projected again (h / 2 - EPS)
+        self._ids: list[str] = []
+        self._paths: list[Path] = []
+        self._x = self._y = self._room = np.zeros(0)
+
+    def _known(self, ids: Sequence[str], paths: Sequence[Path]
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Where each of ``ids`` was last projected on its path and its room (``-inf`` and the
+        origin for a vehicle not seen on that path yet); the same vehicles and paths as the last
+        call without a lookup (every step but those in which the fleet changed)."""
+        if ids == self._ids and all(map(operator.is_, paths, self._paths)):
+            return self._x.copy(), self._y.copy(), self._room.copy()
+        at = {vid: i for i, vid in enumerate(self._ids)}
+        k = [at.get(vid, -1) for vid in ids]
+        seen = [i >= 0 and self._paths[i] is p for i, p in zip(k, paths, strict=True)]
+        x0 = np.array([self._x[i] if s else 0.0 for i, s in zip(k, seen, strict=True)], dtype=float)
+        y0 = np.array([self._y[i] if s else 0.0 for i, s in zip(k, seen, strict=True)], dtype=float)
+        room = np.array([self._room[i] if s else -np.inf for i, s in zip(k, seen, strict=True)],
+                        dtype=float)
+        return x0, y0, room
 
     def done(self, ids: Sequence[str], x: NDArray[np.float64], y: NDArray[np.float64],
              paths: Sequence[Path], margins: Sequence[float]) -> list[str]:
         """Of the vehicles ``ids`` at ``(x, y)`` on ``paths``, those within their ``margins`` of
         the end (as ``length - s < margin`` of the projection says)."""
-        none = (None, 0.0, 0.0, -np.inf)
-        known = [self._clear.get(vid, none) for vid in ids]
-        room = np.array([k[3] if k[0] is p else -np.inf for k, p in zip(known, paths, strict=True)])
-        moved = np.hypot(x - np.array([k[1] for k in known]), y - np.array([k[2] for k in known]))
-        keep = dict(zip(ids, known, strict=True))
-        out = []
+        ids, paths = list(ids), list(paths)
+        x0, y0, room = self._known(ids, paths)
+        moved = np.hypot(x - x0, y - y0)
+        out, gone = [], []
         for i in np.flatnonzero(~(moved < room)).tolist():
-            vid, path, margin = ids[i], paths[i], margins[i]
+            path, margin = paths[i], margins[i]
             xy = np.array([x[i], y[i]])
             s = float(path.project(xy[None])[0][0])
             if path.length - s < margin:
-                out.append(vid)
-                del keep[vid]
+                out.append(ids[i])
+                gone.append(i)
             else:
-                keep[vid] = (path, x[i], y[i], clearance(path, margin, xy, s) / 2 - EPS)
-        self._clear = keep
+                x0[i], y0[i], room[i] = x[i], y[i], clearance(path, margin, xy, s) / 2 - EPS
+        if gone:
+            keep = np.ones(len(ids), dtype=bool)
+            keep[gone] = False
+            ids = [vid for vid, k in zip(ids, keep.tolist(), strict=True) if k]
+            paths = [p for p, k in zip(paths, keep.tolist(), strict=True) if k]
+            x0, y0, room = x0[keep], y0[keep], room[keep]
+        self._ids, self._paths, self._x, self._y, self._room = ids, paths, x0, y0, room
         return out

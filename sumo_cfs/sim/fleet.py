@@ -56,33 +56,27 @@ class Fleet:
         def _hand_back(self, vid: str, why: str) -> list[tuple]: ...
 
     def _planner_stats(self, t: float, results: dict) -> list[tuple]:
-        """The round's rows of planner.csv (and plans.csv), as columns; the run's totals."""
-        res = list(results.values())
-        if not res:
+        """The round's rows of planner.csv (and plans.csv), in one pass; the run's totals."""
+        if not results:
             return []
-        ids = list(results)
-        secs = [r.planning_seconds for r in res]
+        planners = self.coord.planners
+        secs = [r.planning_seconds for r in results.values()]
         self.round_ms.append(sum(secs) * 1e3)
-        ms = [q * 1e3 for q in secs]
-        self.plan_ms += ms
-        objective = [r.objective for r in res]
-        for q in objective:  # one at a time, as the totals always were
-            self.total_cost += q
-        fallback = [int(r.fallback) for r in res]
-        self.fallbacks += sum(fallback)
+        rows = [(t, vid, r.status, int(r.fallback), r.cfs_iterations, r.osqp_iterations,
+                 round(q * 1e3, 4), round(r.solver_seconds * 1e3, 4), r.active_constraints,
+                 len(r.neighbours), round(r.plan_change, 4),
+                 "resolving" if (pl := planners[vid]).v_des != pl.v_des_original else "normal",
+                 pl.v_des, r.objective) for (vid, r), q in zip(results.items(), secs, strict=True)]
+        self.plan_ms += [q * 1e3 for q in secs]
+        for row in rows:  # one at a time, as the totals always were
+            self.total_cost += row[13]
+            self.fallbacks += row[3]
+        self.w.buffered("planner", rows)
         # those rejected are plan_rejected events
-        events = [(t, "fallback", vid, "", r.status) for vid, r in zip(ids, res, strict=True)
+        events = [(t, "fallback", vid, "", r.status) for vid, r in results.items()
                   if r.fallback and not r.status.startswith("rejected")]
-        planners = [self.coord.planners[vid] for vid in ids]
-        self.w.columns("planner", (
-            [t] * len(ids), ids, [r.status for r in res], fallback, [r.cfs_iterations for r in res],
-            [r.osqp_iterations for r in res], [round(q, 4) for q in ms],
-            [round(r.solver_seconds * 1e3, 4) for r in res], [r.active_constraints for r in res],
-            [len(r.neighbours) for r in res], [round(r.plan_change, 4) for r in res],
-            ["resolving" if pl.v_des != pl.v_des_original else "normal" for pl in planners],
-            [pl.v_des for pl in planners], objective))
         if self.w.writes("plans"):
-            for vid, r in zip(ids, res, strict=True):
+            for vid, r in results.items():
                 pts = r.plan.points
                 self.w.columns("plans", ([t] * len(pts), [vid] * len(pts), range(1, len(pts) + 1),
                                          pts[:, 0], pts[:, 1]))

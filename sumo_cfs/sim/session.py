@@ -54,6 +54,7 @@ from sumo_cfs.sim.sumo_api import (
     _VAR_TELEPORT_START,
     _VAR_TIME,
     CONTROLLED_TYPE,
+    EMPTY_TRAFFIC,
     LANE_CHANGE_MODE_ALL_OFF,
     LANE_CHANGE_MODE_DEFAULT,
     SPEED_MODE_ALL_CHECKS_OFF,
@@ -515,6 +516,8 @@ class SumoSession(VehicleControl):
         self._check_open()
         controlled, gone, res = self._added.keys() | self._taken_over.keys(), self._gone, self._results
         ids = [v for v in res if v not in controlled and v not in gone]
+        if not ids:
+            return EMPTY_TRAFFIC
         rows = [res[v] for v in ids]
         vid: str | None = None
         try:

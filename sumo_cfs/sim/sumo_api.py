@@ -245,6 +245,12 @@ class Traffic(NamedTuple):
                     strict=True)}
 
 
+_NONE = np.zeros(0)
+_NONE.setflags(write=False)
+EMPTY_TRAFFIC = Traffic([], _NONE, _NONE, _NONE, _NONE, [], _NONE, _NONE)
+"""No vehicles (shared: not to be changed)."""
+
+
 @dataclass(frozen=True)
 class Collision:
     """A collision as SUMO reported it, once per episode per overlapping pair.

@@ -1,5 +1,6 @@
-"""Rows given as buffered columns make the same bytes as the same rows written one by one, also
-across chunk boundaries and at the end of the run; an aborted run writes none of them."""
+"""Rows given as buffered columns (or buffered rows, in between) make the same bytes as the same
+rows written one by one, also across chunk boundaries and at the end of the run; an aborted run
+writes none of them."""
 
 import numpy as np
 import pytest
@@ -20,19 +21,23 @@ def steps(rng):
 @pytest.mark.parametrize("chunk", [1, 7, 10_000])
 def test_columns_write_the_bytes_rows_write(tmp_path, monkeypatch, chunk):
     monkeypatch.setattr(writer_mod, "CHUNK_ROWS", chunk)
-    for how in ("rows", "columns"):
+    for how in ("rows", "columns", "mixed"):
         with RunWriter(tmp_path / how) as w:
             for t, ids, x, y, lanes, accel in steps(np.random.default_rng(1)):
                 n = len(ids)
                 if how == "rows":
                     w.rows("trajectories", [(t, ids[j], 1, x[j], y[j], x[j], y[j], lanes[j],
                                              accel[j], accel[j]) for j in range(n)])
+                elif how == "mixed" and int(t * 10) % 2:  # buffered rows between the columns
+                    w.buffered("trajectories", [(t, ids[j], 1, x[j], y[j], x[j], y[j], lanes[j],
+                                                 accel[j], accel[j]) for j in range(n)])
                 else:
                     w.columns("trajectories", ([t] * n, ids, [1] * n, x, y, x.tolist(), y, lanes,
                                                accel, accel))
             w.commit({"a": 1})
     a = (tmp_path / "rows" / "trajectories.csv").read_bytes()
     assert a == (tmp_path / "columns" / "trajectories.csv").read_bytes()
+    assert a == (tmp_path / "mixed" / "trajectories.csv").read_bytes()
     assert a.count(b"\n") > 50
 
 
