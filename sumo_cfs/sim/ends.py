@@ -13,6 +13,7 @@ are those of projecting every step, at a few projections per vehicle and route.
 
 from __future__ import annotations
 
+import math
 import operator
 from collections.abc import Sequence
 
@@ -25,17 +26,21 @@ EPS = 1e-6  # [m] kept from h: far above the rounding of the distances (~1e-11 m
 
 
 def _distance(points: NDArray[np.float64], xy: NDArray[np.float64], ray: bool) -> float:
-    """Distance from ``xy`` to the polyline ``points``, its last segment a ray if ``ray``."""
-    d = np.diff(points, axis=0)
-    rel = xy - points[:-1]
-    seg2 = np.einsum("ij,ij->i", d, d)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(seg2 > 0.0, np.einsum("ij,ij->i", rel, d) / seg2, 0.0)
-    hi = np.ones(len(d))
-    if ray:
-        hi[-1] = np.inf
-    u = np.clip(u, 0.0, hi)
-    return float(np.min(np.hypot(*(rel - u[:, None] * d).T)))
+    """Distance from ``xy`` to the polyline ``points``, its last segment a ray if ``ray`` (a few
+    segments, the end of a route: in plain floats, cheaper than array calls)."""
+    px, py = float(xy[0]), float(xy[1])
+    if not (math.isfinite(px) and math.isfinite(py)):
+        return math.nan
+    pts = points.tolist()
+    last, best = len(pts) - 2, math.inf
+    for i, ((x0, y0), (x1, y1)) in enumerate(zip(pts[:-1], pts[1:], strict=True)):
+        dx, dy, rx, ry = x1 - x0, y1 - y0, px - x0, py - y0
+        seg2 = dx * dx + dy * dy
+        u = max((rx * dx + ry * dy) / seg2 if seg2 > 0.0 else 0.0, 0.0)
+        if not (ray and i == last):
+            u = min(u, 1.0)
+        best = min(best, math.hypot(rx - u * dx, ry - u * dy))
+    return best
 
 
 def clearance(path: Path, margin: float, xy: NDArray[np.float64], s: float) -> float:

@@ -29,8 +29,16 @@ def perceive(bg: Traffic, ego: np.ndarray, radius: float, lane_path: Callable[[s
     if not bg.ids or radius <= 0 or not len(ego):
         return []
     pos = np.column_stack([bg.x, bg.y])
-    placed = np.flatnonzero(np.isfinite(pos).all(axis=1))  # NaN: not placed yet, never near
     ego = ego[np.isfinite(ego).all(axis=1)]
+    if not len(ego):
+        return []
+    # only those in the box around the controlled vehicles, padded (a superset of the pairs within
+    # the radius, whatever the rounding): usually few, and the KD-tree is built on them alone
+    pad = radius * (1 + 1e-9) + 1e-9
+    lo, hi = ego.min(axis=0) - pad, ego.max(axis=0) + pad
+    placed = np.flatnonzero(((pos >= lo) & (pos <= hi)).all(axis=1))  # NaN: not placed, never near
+    if not len(placed):
+        return []
     hits = cKDTree(pos[placed]).query_ball_point(ego, radius, return_sorted=False)
     near = placed[np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp))].tolist()
     tau = T_s * np.arange(H)

@@ -520,14 +520,21 @@ class SumoSession(VehicleControl):
             return EMPTY_TRAFFIC
         rows = [res[v] for v in ids]
         vid: str | None = None
+        lengths, widths = self._lengths, self._widths
         try:
-            length = np.array([self._length(vid) for vid in ids], dtype=float)
-            width = np.array([self._width(vid) for vid in ids], dtype=float)
+            for vid in ids:  # new ones: read once (the getters cache them)
+                if vid not in widths or vid not in lengths:
+                    self._length(vid)
+                    self._width(vid)
         except self._errors as exc:
             raise self._error("reading the vehicle's size failed", vid, exc) from exc
-        front = np.array([r[_VAR_POSITION] for r in rows], dtype=float).reshape(-1, 2)
-        angle = np.array([r[_VAR_ANGLE] for r in rows], dtype=float)
-        speed = np.array([r[_VAR_SPEED] for r in rows], dtype=float)
+        n = len(ids)
+        length = np.fromiter(map(lengths.__getitem__, ids), dtype=float, count=n)
+        width = np.fromiter(map(widths.__getitem__, ids), dtype=float, count=n)
+        front = np.fromiter(itertools.chain.from_iterable(r[_VAR_POSITION] for r in rows),
+                            dtype=float, count=2 * n).reshape(-1, 2)
+        angle = np.fromiter((r[_VAR_ANGLE] for r in rows), dtype=float, count=n)
+        speed = np.fromiter((r[_VAR_SPEED] for r in rows), dtype=float, count=n)
         x, y, theta = _centre_columns(front, angle, length)
         return Traffic(ids, x, y, theta, speed, [r[_VAR_LANE_ID] for r in rows], length, width)
 

@@ -229,9 +229,9 @@ class Traffic(NamedTuple):
 
     def without(self, drop: Container[str]) -> Traffic:
         """The same step without the vehicles in ``drop``."""
-        keep = np.array([v not in drop for v in self.ids], dtype=bool)
-        if keep.all():
+        if not any(map(drop.__contains__, self.ids)):  # the usual case, at C speed
             return self
+        keep = np.array([v not in drop for v in self.ids], dtype=bool)
         return Traffic([v for v, k in zip(self.ids, keep, strict=True) if k],
                        *(c[keep] for c in self[1:5]),
                        [ln for ln, k in zip(self.lanes, keep, strict=True) if k],
