@@ -5,6 +5,7 @@ turns are polylines, and vehicles off the road)."""
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.networks import bundled_net
@@ -73,3 +74,31 @@ def test_kd_tree_perception_sees_what_the_pair_loop_saw():
             assert (o.heading, o.l, o.w) == (theta, hl, hw)
         seen += len(new)
     assert seen > 50  # the comparison is not vacuous
+
+
+def test_the_box_around_the_controlled_vehicles_drops_none_the_kd_tree_finds():
+    """Controlled vehicles in one corner, SUMO's all over (most outside the padded box), some
+    exactly at the radius along an axis or a diagonal, some not placed yet (NaN): the vehicles
+    seen are those a KD-tree over all of them finds (its own rounding at the radius included)."""
+    lane_path, lanes = lane_paths()
+    rng = np.random.default_rng(7)
+    radius, seen, outside = 60.0, 0, 0
+    for _ in range(20):
+        ego = rng.uniform(-20, 20, (int(rng.integers(1, 6)), 2)) + rng.uniform(-100, 100, 2)
+        n = int(rng.integers(20, 120))
+        x, y = rng.uniform(-400, 400, n), rng.uniform(-400, 400, n)
+        edge = [(ego[0, 0] + radius, ego[0, 1]), (ego[0, 0], ego[0, 1] - radius),
+                tuple(ego[-1] + radius / math.sqrt(2)), (math.nan, math.nan)]
+        x[:4], y[:4] = [e[0] for e in edge], [e[1] for e in edge]
+        lane = [lanes[i] if rng.random() < 0.8 else "" for i in rng.integers(0, len(lanes), n)]
+        bg = Traffic([f"b{k}" for k in range(n)], x, y, rng.uniform(-np.pi, np.pi, n),
+                     rng.uniform(0, 20, n), lane, rng.uniform(4, 12, n), rng.uniform(1.6, 2.5, n))
+        pos = np.column_stack([x, y])
+        placed = np.flatnonzero(np.isfinite(pos).all(axis=1))
+        hits = cKDTree(pos[placed]).query_ball_point(ego, radius)
+        want = [bg.ids[k] for k in placed[sorted({i for h in hits for i in h})]]
+        assert [o.id for o in perceive(bg, ego, radius, lane_path, 1.5, T_S, H)] == want
+        seen += len(want)
+        lo, hi = ego.min(axis=0) - radius, ego.max(axis=0) + radius
+        outside += int((~((pos >= lo) & (pos <= hi)).all(axis=1)).sum())
+    assert seen > 20 and outside > 500  # both sides of the box are exercised
