@@ -70,13 +70,16 @@ class TrafficMeter:
                     now[vid] = sd
             prev.clear()
             prev.update(now)
-        for vid, v in zip(ids, speeds, strict=True):
-            if v < STUCK_SPEED:
-                since = self._slow_since.setdefault(vid, t)
-                if t - since > STUCK_TIME:
-                    self.stuck.add(vid)
-            else:
-                self._slow_since.pop(vid, None)
+        # the slow ones one by one (few), the others leave the slow stretch at once
+        slow_since = self._slow_since
+        slow = [ids[i] for i in np.flatnonzero(speeds < STUCK_SPEED).tolist()]
+        if slow_since:
+            moving = set(ids).difference(slow)
+            for vid in [v for v in slow_since if v in moving]:
+                del slow_since[vid]
+        for vid in slow:
+            if t - slow_since.setdefault(vid, t) > STUCK_TIME:
+                self.stuck.add(vid)
 
     def update_edges(self, t: float, ids: list[str], lanes: list[str]) -> None:
         """Count entries into :attr:`count_edges` from the vehicles' lanes at ``t``."""
