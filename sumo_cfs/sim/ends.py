@@ -13,6 +13,8 @@ are those of projecting every step, at a few projections per vehicle and route.
 
 from __future__ import annotations
 
+import math
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -24,17 +26,21 @@ EPS = 1e-6  # [m] kept from h: far above the rounding of the distances (~1e-11 m
 
 
 def _distance(points: NDArray[np.float64], xy: NDArray[np.float64], ray: bool) -> float:
-    """Distance from ``xy`` to the polyline ``points``, its last segment a ray if ``ray``."""
-    d = np.diff(points, axis=0)
-    rel = xy - points[:-1]
-    seg2 = np.einsum("ij,ij->i", d, d)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(seg2 > 0.0, np.einsum("ij,ij->i", rel, d) / seg2, 0.0)
-    hi = np.ones(len(d))
-    if ray:
-        hi[-1] = np.inf
-    u = np.clip(u, 0.0, hi)
-    return float(np.min(np.hypot(*(rel - u[:, None] * d).T)))
+    """Distance from ``xy`` to the polyline ``points``, its last segment a ray if ``ray`` (a few
+    segments, the end of a route: in plain floats, cheaper than array calls)."""
+    px, py = float(xy[0]), float(xy[1])
+    if not (math.isfinite(px) and math.isfinite(py)):
+        return math.nan
+    pts = points.tolist()
+    last, best = len(pts) - 2, math.inf
+    for i, ((x0, y0), (x1, y1)) in enumerate(zip(pts[:-1], pts[1:], strict=True)):
+        dx, dy, rx, ry = x1 - x0, y1 - y0, px - x0, py - y0
+        seg2 = dx * dx + dy * dy
+        u = max((rx * dx + ry * dy) / seg2 if seg2 > 0.0 else 0.0, 0.0)
+        if not (ray and i == last):
+            u = min(u, 1.0)
+        best = min(best, math.hypot(rx - u * dx, ry - u * dy))
+    return best
 
 
 def clearance(path: Path, margin: float, xy: NDArray[np.float64], s: float) -> float:
@@ -53,26 +59,50 @@ class EndWatch:
     """The vehicles at their route's end, step by step (module doc)."""
 
     def __init__(self) -> None:
-        self._clear: dict[str, tuple[Path, float, float, float]] = {}  # path, x, y, h/2 - EPS
+        # per vehicle of the last call, in its order: its path, where it was last projected and
+        # how far it may move from there before it is projected again (h / 2 - EPS)
+        self._ids: list[str] = []
+        self._paths: list[Path] = []
+        self._x = self._y = self._room = np.zeros(0)
+
+    def _known(self, ids: Sequence[str], paths: Sequence[Path]
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Where each of ``ids`` was last projected on its path and its room (``-inf`` and the
+        origin for a vehicle not seen on that path yet); the same vehicles and paths as the last
+        call without a lookup (every step but those in which the fleet changed)."""
+        if ids == self._ids and all(map(operator.is_, paths, self._paths)):
+            return self._x.copy(), self._y.copy(), self._room.copy()
+        at = {vid: i for i, vid in enumerate(self._ids)}
+        k = [at.get(vid, -1) for vid in ids]
+        seen = [i >= 0 and self._paths[i] is p for i, p in zip(k, paths, strict=True)]
+        x0 = np.array([self._x[i] if s else 0.0 for i, s in zip(k, seen, strict=True)], dtype=float)
+        y0 = np.array([self._y[i] if s else 0.0 for i, s in zip(k, seen, strict=True)], dtype=float)
+        room = np.array([self._room[i] if s else -np.inf for i, s in zip(k, seen, strict=True)],
+                        dtype=float)
+        return x0, y0, room
 
     def done(self, ids: Sequence[str], x: NDArray[np.float64], y: NDArray[np.float64],
              paths: Sequence[Path], margins: Sequence[float]) -> list[str]:
         """Of the vehicles ``ids`` at ``(x, y)`` on ``paths``, those within their ``margins`` of
         the end (as ``length - s < margin`` of the projection says)."""
-        none = (None, 0.0, 0.0, -np.inf)
-        known = [self._clear.get(vid, none) for vid in ids]
-        room = np.array([k[3] if k[0] is p else -np.inf for k, p in zip(known, paths, strict=True)])
-        moved = np.hypot(x - np.array([k[1] for k in known]), y - np.array([k[2] for k in known]))
-        keep = dict(zip(ids, known, strict=True))
-        out = []
+        ids, paths = list(ids), list(paths)
+        x0, y0, room = self._known(ids, paths)
+        moved = np.hypot(x - x0, y - y0)
+        out, gone = [], []
         for i in np.flatnonzero(~(moved < room)).tolist():
-            vid, path, margin = ids[i], paths[i], margins[i]
+            path, margin = paths[i], margins[i]
             xy = np.array([x[i], y[i]])
             s = float(path.project(xy[None])[0][0])
             if path.length - s < margin:
-                out.append(vid)
-                del keep[vid]
+                out.append(ids[i])
+                gone.append(i)
             else:
-                keep[vid] = (path, x[i], y[i], clearance(path, margin, xy, s) / 2 - EPS)
-        self._clear = keep
+                x0[i], y0[i], room[i] = x[i], y[i], clearance(path, margin, xy, s) / 2 - EPS
+        if gone:
+            keep = np.ones(len(ids), dtype=bool)
+            keep[gone] = False
+            ids = [vid for vid, k in zip(ids, keep.tolist(), strict=True) if k]
+            paths = [p for p, k in zip(paths, keep.tolist(), strict=True) if k]
+            x0, y0, room = x0[keep], y0[keep], room[keep]
+        self._ids, self._paths, self._x, self._y, self._room = ids, paths, x0, y0, room
         return out
