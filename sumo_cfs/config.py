@@ -83,7 +83,7 @@ class JunctionConfig(_Strict):
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_recovery",
-                    "follow_profile")
+                    "follow_profile", "standstill_rows")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
 
@@ -141,6 +141,8 @@ class PlannerConfig(_Strict):
     gap_recovery: _range(0, 50, open_lo=False) | None = None  # [m/s]; 0: off; unset: 2 / 0
     follow_profile: bool | None = None  # reference slowed to brake to the leaders ahead
     follow_decel: _range(0, 50) = 3.0  # [m/s^2], its deceleration
+    # the restart around standing still asks no row for more clearance than standing has
+    standstill_rows: bool | None = None
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
@@ -169,7 +171,7 @@ class PlannerConfig(_Strict):
         on = taken_over and self.kind == "cfs-dmpc"
         defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
                     "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
-                    "follow_profile": on}
+                    "follow_profile": on, "standstill_rows": on}
         return self.model_copy(update={k: v for k, v in defaults.items()
                                        if getattr(self, k) is None})
 

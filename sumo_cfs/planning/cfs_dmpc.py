@@ -39,6 +39,7 @@ from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 A_BRAKE = 5.0  # deceleration along the previous plan in a fallback [m/s^2], the controller's limit
+STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
 
 
 @dataclass(frozen=True)
@@ -360,14 +361,18 @@ class VehiclePlanner:
         solved: QPSolution | None = None
         status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
         def linearise_and_solve(x_k: Array, warm_y: Array | None, retry: bool,
-                                first: tuple[Array, Array] | None = None
+                                first: tuple[Array, Array] | None = None, standing: bool = False
                                 ) -> tuple[QPSolution, Array, Array]:
             """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP;
             with ``retry`` a failure OSQP does not certify as infeasible (iteration limit,
-            inaccurate) is solved once more from cold duals."""
+            inaccurate) is solved once more from cold duals; ``standing``: ``x_k`` is standing
+            still at ``x_c``, and with ``standstill_rows`` no row asks for more clearance than
+            standing still there has, less :data:`STAND_TOL`."""
             nonlocal osqp_iters, solver_s
             sd, grad = first or self.linearise(x_k, su)
             threshold = p.margin if self.geometry == "rectangles" else p.r
+            if standing and p.standstill_rows:
+                threshold = np.minimum(threshold, sd - STAND_TOL)
             bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
@@ -394,7 +399,7 @@ class VehiclePlanner:
                 # convex feasible set whenever stopping is safe
                 restarted = True
                 x_k, warm_y = np.repeat(x_c[None], H, axis=0), None
-                sol, grad, bound = linearise_and_solve(x_k, None, retry=False)
+                sol, grad, bound = linearise_and_solve(x_k, None, retry=False, standing=True)
                 status = sol.status
             if status != "solved":
                 break

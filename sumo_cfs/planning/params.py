@@ -72,6 +72,10 @@ class PlannerParams:
                       its path before reaching its footprint; off: the paper's reference
     accel_start       also bound the first step against the measured velocity (a virtual point
                       ``x^0 = x^c - v T_s u_theta`` behind the start)
+    standstill_rows   an extension: when the rows linearised around the previous plan are
+                      infeasible, the restart around standing still asks no row for more clearance
+                      than standing still has (less ``STAND_TOL``), so standing still is always a
+                      solution there; off: the paper's rows in the restart too
     solver            the QP solver, ``osqp`` or ``daqp`` (:mod:`~sumo_cfs.planning.solvers`)
     """
 
@@ -111,6 +115,7 @@ class PlannerParams:
     gap_recovery: float = 0.0
     follow_profile: bool = False
     follow_decel: float = 3.0
+    standstill_rows: bool = False
 
     def __post_init__(self) -> None:
         checks = {

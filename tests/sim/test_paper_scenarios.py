@@ -192,15 +192,15 @@ def test_the_paper_tables_keep_the_papers_method_and_traffic_gets_the_extensions
         for r in load_sweep(CONFIGS / "paper" / f"{table}.yaml").runs:
             p = r.config["planner"]
             assert (p["accel_bound"], p["restore_decel"], p["fallback_keep_clear"],
-                    p["gap_recovery"], p["follow_profile"]) == (False, 0.0, False, 0.0, False), \
-                (table, r.id)
+                    p["gap_recovery"], p["follow_profile"], p["standstill_rows"]) == \
+                (False, 0.0, False, 0.0, False, False), (table, r.id)
     cfg, _ = load(CONFIGS / "traffic_highway.yaml")
     p = cfg.planner.params(cfg.sim.T_r)
     assert not p.accel_bound and p.restore_decel == 3.0 and p.fallback_keep_clear
-    assert p.gap_recovery == 2.0 and p.follow_profile
+    assert p.gap_recovery == 2.0 and p.follow_profile and p.standstill_rows
     cfg, _ = load(CONFIGS / "traffic_highway.yaml", {"planner.accel_bound": True})
     assert cfg.planner.params(cfg.sim.T_r).accel_bound
     cfg, _ = load(CONFIGS / "unstructured.yaml")  # configured vehicles: the paper's method
     p = cfg.planner.params(cfg.sim.T_r)
     assert not p.accel_bound and p.restore_decel == 0.0 and not p.fallback_keep_clear
-    assert p.gap_recovery == 0.0 and not p.follow_profile
+    assert p.gap_recovery == 0.0 and not p.follow_profile and not p.standstill_rows
