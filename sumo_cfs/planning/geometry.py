@@ -3,15 +3,32 @@ rectangles, and their (sub)gradients.
 
 A rectangle is its centre ``c``, heading ``theta`` [rad, counter-clockwise from +x], half-length
 ``l`` along the heading and half-width ``w`` across it. Distances are negative inside (overlap).
-All functions broadcast over leading axes, so one call covers a horizon x neighbours grid.
+All functions broadcast over leading axes, so one call covers a horizon x neighbours grid. On
+the planner's ``(S, H)`` grids (points ``(1 or S, H, 2)``, rectangles ``(S, H, 2)``, half sizes
+scalars or 2-D) :func:`signed_distance` and :func:`separation` run the compiled kernels of
+:mod:`~sumo_cfs.planning.kernels`, bit for bit this numpy code, which runs for other shapes.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
+from . import kernels
+from .kernels import Array
+
+
+def _grid_size(a: float | Array, S: int, H: int) -> Array | None:
+    """A half size as a 2-D float array broadcasting against ``(S, H)`` (None: it does not)."""
+    if isinstance(a, float | int):
+        return np.full((1, 1), float(a))
+    if a.ndim == 2 and a.dtype == np.float64 and a.shape[0] in (1, S) and a.shape[1] in (1, H):
+        return a
+    return None
+
+
+def _grid_points(a: Array, S: int, H: int) -> bool:
+    """Whether ``a`` is a ``(1 or S, H, 2)`` float array."""
+    return a.ndim == 3 and a.dtype == np.float64 and a.shape[0] in (1, S) and a.shape[1:] == (H, 2)
 
 
 def signed_distance(
@@ -26,6 +43,14 @@ def signed_distance(
     outward normal of the nearest side, a subgradient where sides tie. At the exact centre the
     +heading side is chosen, so the gradient is never zero. ``with_grad=False`` skips it.
     """
+    if centres.ndim == 3 and _grid_points(centres, len(centres), centres.shape[1]):
+        S, H = centres.shape[:2]
+        lg, wg = _grid_size(l, S, H), _grid_size(w, S, H)
+        if _grid_points(points, S, H) and _grid_points(heading, S, H) and len(heading) == S \
+                and lg is not None and wg is not None:
+            sd, grad = np.empty((S, H)), np.empty((S, H, 2))
+            kernels.signed_distance_grid(points, centres, heading, lg, wg, sd, grad)
+            return sd, grad if with_grad else None
     cos, sin = heading[..., 0], heading[..., 1]
     rx = points[..., 0] - centres[..., 0]
     ry = points[..., 1] - centres[..., 1]
@@ -70,6 +95,15 @@ def separation(
     unit axis of the largest gap, signed from 2 towards 1 (+ on a tie at 0); the first axis wins
     a tie between axes.
     """
+    if c2.ndim == 3 and _grid_points(c2, len(c2), c2.shape[1]):
+        S, H = c2.shape[:2]
+        sizes = [_grid_size(a, S, H) for a in (l1, w1, l2, w2)]
+        if _grid_points(c1, S, H) and _grid_points(u1, S, H) and _grid_points(u2, S, H) \
+                and len(u2) == S and all(a is not None for a in sizes):
+            gap, grad = np.empty((S, H)), np.empty((S, H, 2))
+            kernels.separation_grid(c1, u1, sizes[0], sizes[1], c2, u2, sizes[2], sizes[3], gap,
+                                    grad)
+            return gap, grad
     dx, dy = c1[..., 0] - c2[..., 0], c1[..., 1] - c2[..., 1]
     ux1, uy1, ux2, uy2 = u1[..., 0], u1[..., 1], u2[..., 0], u2[..., 1]
     c = np.abs(ux1 * ux2 + uy1 * uy2)  # |u1 . u2| = |b1 . b2|
@@ -107,19 +141,11 @@ def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
     last known heading; before any moving segment that is ``fallback`` (M, 2), the vehicle's own
     reported heading. The rectangle therefore never silently turns axis-aligned.
     """
-    seg = np.empty_like(plans)
-    np.subtract(plans[:, 1:], plans[:, :-1], out=seg[:, :-1])
-    seg[:, -1] = seg[:, -2]
-    sq = seg * seg
-    norm = np.sqrt(sq[..., 0] + sq[..., 1])
-    moving = norm > eps
-    if moving.all():
-        return seg / norm[..., None]
-    M, H = moving.shape
-    direction = seg / np.where(moving, norm, 1.0)[..., None]
-    last = np.maximum.accumulate(np.where(moving, np.arange(H), -1), axis=1)
-    ff = direction[np.arange(M)[:, None], np.maximum(last, 0)]
-    return np.where((last >= 0)[..., None], ff, np.asarray(fallback, dtype=float)[:, None, :])
+    plans = np.asarray(plans, dtype=float)
+    fallback = np.broadcast_to(np.asarray(fallback, dtype=float), (len(plans), 2))
+    out = np.empty(plans.shape)
+    kernels.directions_along(plans, fallback, eps, out)  # compiled (kernels.py)
+    return out
 
 
 def rectangles_overlap(

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import kernels
 from .geometry import Array, directions_along, unit
 
 if TYPE_CHECKING:
@@ -62,16 +63,15 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
 
 
 def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
-    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2."""
-    K = points.shape[-2]
-    shift = np.asarray(shift, dtype=float)
-    idx = shift[..., None] + np.arange(H, dtype=float)  # (..., H)
-    lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
-    frac = (idx - lo)[..., None]
-    flat = points.reshape(-1, 2)
-    base = (np.arange(flat.shape[0] // K) * K).reshape(lo.shape[:-1] + (1,))
-    p0 = flat[base + lo]
-    return p0 + frac * (flat[base + lo + 1] - p0)
+    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2: at
+    index ``i``, ``p[lo] + (i - lo) (p[lo + 1] - p[lo])`` with ``lo = clip(floor(i), 0, K - 2)``
+    (compiled, :func:`~sumo_cfs.planning.kernels.resample_interp`)."""
+    lead, K = points.shape[:-2], points.shape[-2]
+    pts = np.asarray(points, dtype=float).reshape(-1, K, 2)
+    shifts = np.broadcast_to(np.asarray(shift, dtype=float), lead).reshape(-1)
+    out = np.empty((len(pts), H, 2))
+    kernels.resample_interp(pts, shifts, H, out)
+    return out.reshape(lead + (H, 2))
 
 
 def shift_rows(values: Array, steps: int) -> Array:

@@ -34,6 +34,7 @@ import scipy.sparse as sp
 
 from ..interrupt import check_solver
 from .geometry import Array
+from .kernels import csc_times_dense
 
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
 
@@ -120,23 +121,28 @@ class DaqpSolver:
     """DAQP on the problem in the variables ``w = R z`` (``P = R'R``): objective ``1/2 w'w +
     (R^-T q)' w``, rows ``A R^-1 w``. DAQP works on that form anyway; handing it an identity
     Hessian lets it skip its own dense triangular product per update (~100 us at 182 x 42, against
-    ~10 us for the sparse ``A`` times ``R^-1`` here). Warm-started from the warm duals' active
-    set; the warm primal is not used (a dual method starts from an active set)."""
+    ~10 us for the sparse ``A`` times ``R^-1``, compiled here: scipy's product took ~40 us with its
+    checks). Warm-started from the warm duals' active set; the warm primal is not used (a dual
+    method starts from an active set)."""
 
     def __init__(self, P: sp.csc_matrix, A: sp.csc_matrix) -> None:
         Pu = sp.triu(P).toarray()
         H = Pu + Pu.T - np.diag(np.diag(Pu))
         self._Rinv = np.linalg.inv(np.linalg.cholesky(H).T)  # upper triangular, P = R'R
-        self._A = sp.csc_matrix((A.data.copy(), A.indices.copy(), A.indptr.copy()), shape=A.shape)
+        self._indptr, self._indices = A.indptr.copy(), A.indices.copy()
         n = A.shape[1]
+        # leading zeros of each row of R^-1 (upper triangular: j), skipped in the product
+        nonzero = self._Rinv != 0.0
+        self._lead = np.where(nonzero.any(axis=1), nonzero.argmax(axis=1), n)
+        self._M = np.empty(A.shape)
         self._model = daqp.Model()
         self._model.settings = DAQP_SETTINGS
         self._identity: Array | None = np.eye(n)  # the Hessian, until set up
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
-        self._A.data[:] = Ax
-        M = np.ascontiguousarray(self._A @ self._Rinv)
+        M = self._M  # A R^-1, bit for bit scipy's sparse product (kernels.csc_times_dense)
+        csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
         f = self._Rinv.T @ q
         equality = l == u
         sense = np.where(equality, _EQUALITY, 0).astype(np.int32)

@@ -1,0 +1,146 @@
+"""Compiled (numba) kernels behind the planner's small per-replanning array work.
+
+Each kernel computes exactly what the numpy expression it replaces computes, operation for
+operation (no ``fastmath``, so no reassociation and no fused multiply-adds): the results are bit
+for bit those of the numpy code, which is kept where a kernel does not apply (other shapes) and
+which the tests compare against. Why: one replanning of the canonical platoon made about 150 numpy
+calls on arrays of 20 to 200 elements, 1-2 us each, three times the QP solve itself (issue 11).
+Compiled once per argument type and cached on disk (``cache=True``).
+
+Broadcasting: a 2-D argument ``(A, B)`` of a kernel over a ``(S, H)`` grid may have ``A`` in
+``{1, S}`` and ``B`` in ``{1, H}``; a ``(P, H, 2)`` point array may have ``P`` in ``{1, S}``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+@njit(cache=True)
+def _at(a: Array, s: int, h: int) -> float:
+    """``a[s, h]`` with numpy broadcasting of length-1 axes."""
+    return a[s if a.shape[0] > 1 else 0, h if a.shape[1] > 1 else 0]
+
+
+@njit(cache=True)
+def signed_distance_grid(points: Array, centres: Array, heading: Array, l: Array, w: Array,
+                         sd: Array, grad: Array) -> None:
+    """:func:`~sumo_cfs.planning.geometry.signed_distance` on an ``(S, H)`` grid: ``points``
+    (P, H, 2), ``centres`` and ``heading`` (S, H, 2), ``l``/``w`` 2-D; fills ``sd`` (S, H) and
+    ``grad`` (S, H, 2)."""
+    S, H = centres.shape[0], centres.shape[1]
+    for s in range(S):
+        p = s if points.shape[0] > 1 else 0
+        for h in range(H):
+            cos, sin = heading[s, h, 0], heading[s, h, 1]
+            rx = points[p, h, 0] - centres[s, h, 0]
+            ry = points[p, h, 1] - centres[s, h, 1]
+            u = cos * rx + sin * ry
+            v = cos * ry - sin * rx
+            du = abs(u) - _at(l, s, h)
+            dv = abs(v) - _at(w, s, h)
+            ou = du if du > 0.0 else 0.0
+            ov = dv if dv > 0.0 else 0.0
+            outside = np.sqrt(ou * ou + ov * ov)
+            inner = du if du > dv else dv
+            sd[s, h] = outside + (inner if inner < 0.0 else 0.0)
+            su = 1.0 if u >= 0.0 else -1.0
+            sv = 1.0 if v >= 0.0 else -1.0
+            if outside > 0.0:
+                inv = 1.0 / outside
+                gu, gv = su * (ou * inv), sv * (ov * inv)
+            elif du >= dv:
+                gu, gv = su * 1.0, sv * 0.0
+            else:
+                gu, gv = su * 0.0, sv * 1.0
+            grad[s, h, 0] = cos * gu - sin * gv
+            grad[s, h, 1] = sin * gu + cos * gv
+
+
+@njit(cache=True)
+def separation_grid(c1: Array, u1: Array, l1: Array, w1: Array, c2: Array, u2: Array, l2: Array,
+                    w2: Array, gap: Array, grad: Array) -> None:
+    """:func:`~sumo_cfs.planning.geometry.separation` on an ``(S, H)`` grid: ``c1``/``u1``
+    (P, H, 2), ``c2``/``u2`` (S, H, 2), half sizes 2-D; fills ``gap`` (S, H), ``grad`` (S, H, 2)."""
+    S, H = c2.shape[0], c2.shape[1]
+    for s in range(S):
+        p = s if c1.shape[0] > 1 else 0
+        q = s if u1.shape[0] > 1 else 0
+        for h in range(H):
+            dx, dy = c1[p, h, 0] - c2[s, h, 0], c1[p, h, 1] - c2[s, h, 1]
+            ux1, uy1, ux2, uy2 = u1[q, h, 0], u1[q, h, 1], u2[s, h, 0], u2[s, h, 1]
+            L1, W1, L2, W2 = _at(l1, s, h), _at(w1, s, h), _at(l2, s, h), _at(w2, s, h)
+            c = abs(ux1 * ux2 + uy1 * uy2)
+            sn = abs(ux1 * uy2 - uy1 * ux2)
+            a0, a1 = dx * ux1 + dy * uy1, dy * ux1 - dx * uy1
+            a2, a3 = dx * ux2 + dy * uy2, dy * ux2 - dx * uy2
+            g = abs(a0) - L1 - L2 * c - W2 * sn
+            sign = 1.0 if a0 >= 0.0 else -1.0
+            gx, gy = sign * ux1, sign * uy1
+            gk = abs(a1) - W1 - L2 * sn - W2 * c
+            if gk > g:
+                sign = 1.0 if a1 >= 0.0 else -1.0
+                g, gx, gy = gk, sign * -uy1, sign * ux1
+            gk = abs(a2) - L2 - L1 * c - W1 * sn
+            if gk > g:
+                sign = 1.0 if a2 >= 0.0 else -1.0
+                g, gx, gy = gk, sign * ux2, sign * uy2
+            gk = abs(a3) - W2 - L1 * sn - W1 * c
+            if gk > g:
+                sign = 1.0 if a3 >= 0.0 else -1.0
+                g, gx, gy = gk, sign * -uy2, sign * ux2
+            gap[s, h] = g
+            grad[s, h, 0] = gx
+            grad[s, h, 1] = gy
+
+
+@njit(cache=True)
+def directions_along(plans: Array, fallback: Array, eps: float, out: Array) -> None:
+    """:func:`~sumo_cfs.planning.geometry.directions_along`: ``plans`` (M, H, 2), ``fallback``
+    (M, 2), into ``out`` (M, H, 2)."""
+    M, H = plans.shape[0], plans.shape[1]
+    for m in range(M):
+        fx, fy = fallback[m, 0], fallback[m, 1]
+        for h in range(H):
+            k = h if h < H - 1 else H - 2
+            sx = plans[m, k + 1, 0] - plans[m, k, 0]
+            sy = plans[m, k + 1, 1] - plans[m, k, 1]
+            norm = np.sqrt(sx * sx + sy * sy)
+            if norm > eps:
+                fx, fy = sx / norm, sy / norm
+            out[m, h, 0], out[m, h, 1] = fx, fy
+
+
+@njit(cache=True)
+def resample_interp(points: Array, shift: Array, H: int, out: Array) -> None:
+    """:func:`~sumo_cfs.planning.plans.resample_interp` over flattened leading axes: ``points``
+    (B, K, 2), ``shift`` (B,), into ``out`` (B, H, 2)."""
+    B, K = points.shape[0], points.shape[1]
+    for b in range(B):
+        for h in range(H):
+            idx = shift[b] + float(h)
+            lo = int(min(max(np.floor(idx), 0.0), float(K - 2)))
+            frac = idx - float(lo)
+            for d in range(2):
+                p0 = points[b, lo, d]
+                out[b, h, d] = p0 + frac * (points[b, lo + 1, d] - p0)
+
+
+@njit(cache=True)
+def csc_times_dense(indptr: Array, indices: Array, data: Array, B: Array, lead: Array,
+                    out: Array) -> None:
+    """``out = A @ B`` for ``A`` in CSC form and dense ``B``, accumulated in scipy's order
+    (column by column of ``A``, from zero), so bit for bit scipy's product. ``lead[j]``: the
+    number of leading zeros of row ``j`` of ``B``, skipped (adding ``a * 0`` to a sum started at
+    +0 leaves it unchanged, so the result is the same)."""
+    out[:] = 0.0
+    n = B.shape[1]
+    for j in range(len(indptr) - 1):
+        for ii in range(indptr[j], indptr[j + 1]):
+            i, a = indices[ii], data[ii]
+            for k in range(lead[j], n):
+                out[i, k] += a * B[j, k]
