@@ -30,10 +30,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import kernels
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import Array, directions_along, separation, signed_distance, trail, unit
 from .params import PlannerParams
-from .plans import Plan, neighbour_arrays, resample, shift_rows
+from .plans import Plan, neighbour_arrays, resample
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
@@ -102,7 +103,7 @@ class Setup:
     half_w: Array
     active: Array
     x_k: Array
-    own: Array
+    own: Array | None  # only with the rectangles' rows or mutual_margin
     accel_rows: tuple[Array, float] | None
     warm_y: Array | None
 
@@ -327,12 +328,14 @@ class VehiclePlanner:
         if x_k is None:
             x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         # the ego's own heading along its previous plan, held for this replanning; where that
-        # plan stands still, its current heading (the reverse rows of mutual_margin: its reference's)
-        ref_dir = x_ref[-1] - x_ref[0]
-        ref_theta = float(np.arctan2(ref_dir[1], ref_dir[0]))
-        own = directions_along(x_k[None], unit([ref_theta if theta is None or self._mutual
-                                                 else theta]))
+        # plan stands still, its current heading (the reverse rows of mutual_margin: its
+        # reference's); only the rectangles' rows and mutual_margin's reverse rows use it
+        own = None
+        if self.geometry == "rectangles" or self._mutual:
+            own = directions_along(x_k[None], unit([_ref_theta(x_ref) if theta is None
+                                                     or self._mutual else theta]))
         if self._mutual:
+            assert own is not None
             # the reverse rows: the ego's own rectangle kept r away from each neighbour's centre,
             # i.e. the ego's point outside a rectangle of the ego's orientation centred on the
             # neighbour
@@ -342,7 +345,7 @@ class VehiclePlanner:
                                      np.full((cap, H), self.l)])
             half_w = np.concatenate([half_w, np.full((cap, 1), self.w)])
             active = np.concatenate([active, active])
-        accel_rows = self._accel_rows(x_ref, v, theta if theta is not None else ref_theta)
+        accel_rows = self._accel_rows(x_ref, v, theta)
         warm_y = self._shifted_duals(t) if ids == self._slots else None
         self._slots = ids
         return Setup(t, x_c, v, stop, start, ids, x_ref, stop_row, obs, heading, half_l, half_w,
@@ -368,7 +371,8 @@ class VehiclePlanner:
             nonlocal osqp_iters, solver_s
             sd, grad = first or self.linearise(x_k, su)
             threshold = p.margin if self.geometry == "rectangles" else p.r
-            bound = np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
+            bound = np.empty(sd.shape)  # grad . (x_k - origin) - (sd - threshold)
+            kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y, stop=stop_row,
@@ -399,7 +403,7 @@ class VehiclePlanner:
             if status != "solved":
                 break
             solved, x_new = sol, sol.x + origin
-            moved = float(np.max(np.abs(x_new - x_k)))
+            moved = kernels.max_abs_diff(x_new, x_k, H)
             x_k, warm_y = x_new, sol.y
             if moved < p.cfs_tol:
                 break
@@ -424,12 +428,10 @@ class VehiclePlanner:
         if M and not fell_back:
             # phi linearised at the last iterate: the QP's own rows, and (sd being convex) a lower
             # bound on the true clearance of the new plan
-            phi_lin = np.einsum("mhd,hd->mh", grad, plan.points - origin) - bound
-            if self._mutual:
-                phi_lin = np.minimum(phi_lin[:cap], phi_lin[cap:])
-            phi_lin = phi_lin[:M]
-            clearance = dict(zip(ids, phi_lin.min(axis=1).tolist(), strict=True))
-            n_active = int(np.count_nonzero(phi_lin < 1e-6))
+            low = np.empty(M)  # per neighbour min over h of grad . (x - origin) - bound
+            n_active = kernels.linearised_clearance(grad, bound, plan.points, origin,
+                                                    cap if self._mutual else 0, M, 1e-6, low)
+            clearance = dict(zip(ids, low.tolist(), strict=True))
         self.last_clearance = clearance
         return PlanResult(
             plan=plan,
@@ -442,13 +444,14 @@ class VehiclePlanner:
             objective=objective(plan.points, s, x_ref, p),
             active_constraints=n_active,
             neighbours=ids,
-            plan_change=float(np.max(np.abs(plan.points[:-1] - x_prev[:-1]))),
+            plan_change=kernels.max_abs_diff(plan.points, x_prev, H - 1),
             clearance=clearance,
         )
 
     def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
         """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``."""
         if self.geometry == "rectangles":
+            assert su.own is not None
             return separation(x_k[None], su.own, self.l, self.w, su.obs, su.heading, su.half_l,
                               su.half_w)
         return signed_distance(x_k[None], su.obs, su.heading, su.half_l, su.half_w)
@@ -477,25 +480,17 @@ class VehiclePlanner:
         """The last duals moved forward by the steps elapsed since they were computed."""
         if self._y is None:
             return None
-        H, cap = self.p.H, self._qp.capacity
-        k = int(round((t - self._y_t0) / self.p.T_s))
-        y = self._y.copy()
-        q = self._qp
-        col = y[q.row_collision : q.row_road].reshape(cap, H).T
-        y[q.row_collision : q.row_road] = shift_rows(col, k).T.ravel()
-        if q.road:
-            y[q.row_road : q.row_stop] = shift_rows(y[q.row_road : q.row_stop], k)
-        if q.stop:
-            y[q.row_stop : q.row_accel] = shift_rows(y[q.row_stop : q.row_accel], k)
-        if q.accel:
-            y[q.row_accel :] = shift_rows(y[q.row_accel :], k)
-        return y
+        return self._y[self._qp.dual_shift(int(round((t - self._y_t0) / self.p.T_s)))]
 
-    def _accel_rows(self, x_ref: Array, v: float, theta: float) -> tuple[Array, float] | None:
+    def _accel_rows(self, x_ref: Array, v: float, theta: float | None
+                    ) -> tuple[Array, float] | None:
         """The acceleration rows' numbers (``accel_bound``): the reference's unit tangent at each
-        plan step, and ``t_1 . (x^c - x^0) = v T_s t_1 . u_theta`` for the start row."""
+        plan step, and ``t_1 . (x^c - x^0) = v T_s t_1 . u_theta`` for the start row (``theta``
+        None: the reference's heading)."""
         if not self.p.accel_bound:
             return None
+        if theta is None:
+            theta = _ref_theta(x_ref)
         path = self.route.path
         tangents = path.at(path.project(x_ref)[0])[1]
         u = np.array([np.cos(theta), np.sin(theta)])
@@ -511,6 +506,12 @@ class VehiclePlanner:
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         c = np.einsum("hd,hd->h", normal, foot - origin)
         return normal, c + lo, c + hi
+
+
+def _ref_theta(x_ref: Array) -> float:
+    """The heading [rad] of the reference from its first point to its last."""
+    ref_dir = x_ref[-1] - x_ref[0]
+    return float(np.arctan2(ref_dir[1], ref_dir[0]))
 
 
 def straight_plan(x_c: Array, heading: float, v: float, t0: float, T_s: float, H: int) -> Plan:

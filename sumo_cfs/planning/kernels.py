@@ -144,3 +144,51 @@ def csc_times_dense(indptr: Array, indices: Array, data: Array, B: Array, lead: 
             i, a = indices[ii], data[ii]
             for k in range(lead[j], n):
                 out[i, k] += a * B[j, k]
+
+
+@njit(cache=True)
+def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: float,
+                     bound: Array) -> None:
+    """The rows' bounds of eq. (8), ``grad . (x_k - origin) - (sd - threshold)``, into ``bound``
+    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2)."""
+    S, H = sd.shape
+    for h in range(H):
+        d0, d1 = x_k[h, 0] - origin[0], x_k[h, 1] - origin[1]
+        for s in range(S):
+            bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - threshold)
+
+
+@njit(cache=True)
+def linearised_clearance(grad: Array, bound: Array, plan: Array, origin: Array, half: int,
+                         M: int, tol: float, out: Array) -> int:
+    """Each of the first ``M`` slots' smallest row value ``grad . (plan - origin) - bound`` over
+    the horizon into ``out`` (M,), the slot's rows and (``half`` > 0, the reverse rows of
+    ``mutual_margin``) those ``half`` slots further on taken together; returns how many of these
+    (slot, step) values (the smaller of a pair) are below ``tol``."""
+    H = bound.shape[1]
+    n = 0
+    for s in range(M):
+        low = np.inf
+        for h in range(H):
+            d0, d1 = plan[h, 0] - origin[0], plan[h, 1] - origin[1]
+            phi = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - bound[s, h]
+            if half > 0:
+                r = s + half
+                phi_r = (grad[r, h, 0] * d0 + grad[r, h, 1] * d1) - bound[r, h]
+                phi = phi if phi <= phi_r else phi_r
+            if phi < tol:
+                n += 1
+            low = phi if phi < low else low
+        out[s] = low
+    return n
+
+
+@njit(cache=True)
+def max_abs_diff(a: Array, b: Array, rows: int) -> float:
+    """``max |a - b|`` over the first ``rows`` rows of two (n, 2) arrays."""
+    m = 0.0
+    for i in range(rows):
+        for d in range(a.shape[1]):
+            x = abs(a[i, d] - b[i, d])
+            m = x if x > m else m
+    return m

@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .geometry import Array
+from .plans import shift_rows
 from .solvers import make_solver
 
 
@@ -135,6 +136,27 @@ class VehicleQP:
         self._pos_stop = self._perm[self._stop_slice].reshape(-1, H)
         self._pos_accel = self._perm[self._accel_slice]
         self._warm_z = np.zeros(nx + 2 + na)
+        self._shifts: dict[int, Array] = {}
+        # the collision coefficients' positions in the order of ``grad.ravel()`` (slot, step, x/y)
+        self._pos_grad = self._pos_col.transpose(0, 2, 1).ravel()
+
+    def dual_shift(self, k: int) -> Array:
+        """The row order that moves duals forward by ``k`` plan steps (``y[dual_shift(k)]``): each
+        per-step block (collision rows per slot, road, stop line, acceleration) shifted towards
+        its start, repeating its last row (:func:`~sumo_cfs.planning.plans.shift_rows`); the start
+        rows stay."""
+        idx = self._shifts.get(k)
+        if idx is None:
+            H = self.H
+            idx = np.arange(self.m)
+            col = idx[self.row_collision : self.row_road].reshape(self.capacity, H).T
+            idx[self.row_collision : self.row_road] = shift_rows(col, k).T.ravel()
+            for lo, hi in ((self.row_road, self.row_stop), (self.row_stop, self.row_accel),
+                           (self.row_accel, self.m)):
+                if hi > lo:
+                    idx[lo:hi] = shift_rows(idx[lo:hi], k)
+            self._shifts[k] = idx
+        return idx
 
     def solve(
         self,
@@ -163,8 +185,7 @@ class VehicleQP:
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
         Ax, pos = self._Ax, self._pos_col
-        Ax[pos[:, 0]] = grad[..., 0]
-        Ax[pos[:, 1]] = grad[..., 1]
+        Ax[self._pos_grad] = grad.ravel()
         lo = self.l[self.row_collision : self.row_road].reshape(self.capacity, H)
         lo[...] = bound
         if not active.all():  # unused slots: a placeholder coefficient, no bound
