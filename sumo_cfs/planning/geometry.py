@@ -142,7 +142,9 @@ def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
     reported heading. The rectangle therefore never silently turns axis-aligned.
     """
     plans = np.asarray(plans, dtype=float)
-    fallback = np.broadcast_to(np.asarray(fallback, dtype=float), (len(plans), 2))
+    fallback = np.asarray(fallback, dtype=float)
+    if fallback.shape != (len(plans), 2):
+        fallback = np.broadcast_to(fallback, (len(plans), 2))
     out = np.empty(plans.shape)
     kernels.directions_along(plans, fallback, eps, out)  # compiled (kernels.py)
     return out

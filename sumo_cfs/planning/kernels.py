@@ -192,3 +192,47 @@ def max_abs_diff(a: Array, b: Array, rows: int) -> float:
             x = abs(a[i, d] - b[i, d])
             m = x if x > m else m
     return m
+
+
+@njit(cache=True)
+def project(points: Array, start: Array, tangent: Array, s: Array, lo: Array, hi: Array,
+            out_s: Array, out_lateral: Array) -> None:
+    """:meth:`~sumo_cfs.planning.reference.Path.project` of ``points`` (P, 2) on the polyline of
+    segments from ``start`` (K, 2) along unit ``tangent`` (K, 2) with arc lengths ``s`` (K + 1,)
+    and along-segment limits ``lo``/``hi`` (K,): per point the first nearest segment's arc length
+    (on a single segment: the clipped along-track offset alone) and lateral offset."""
+    K = len(start)
+    for p in range(len(points)):
+        best, s_best, lat_best = np.inf, 0.0, 0.0
+        for k in range(K):
+            rx, ry = points[p, 0] - start[k, 0], points[p, 1] - start[k, 1]
+            along = rx * tangent[k, 0] + ry * tangent[k, 1]
+            lateral = ry * tangent[k, 0] - rx * tangent[k, 1]
+            along_c = min(max(along, lo[k]), hi[k])
+            if K == 1:
+                s_best, lat_best = along_c, lateral
+                break
+            d = (along - along_c) * (along - along_c) + lateral * lateral
+            if d < best or k == 0:
+                best, s_best, lat_best = d, s[k] + along_c, lateral
+        out_s[p], out_lateral[p] = s_best, lat_best
+
+
+@njit(cache=True)
+def path_at(s_in: Array, points: Array, tangent: Array, s: Array, clamp: bool, length: float,
+            out_points: Array, out_tangent: Array) -> None:
+    """:meth:`~sumo_cfs.planning.reference.Path.at` for arc lengths ``s_in`` (n,) on the polyline
+    of vertices ``points`` (K + 1, 2), unit segment ``tangent`` (K, 2) and vertex arc lengths
+    ``s`` (K + 1,); ``clamp``: ``s_in`` first clipped to [0, ``length``]."""
+    K = len(tangent)
+    for i in range(len(s_in)):
+        x = s_in[i]
+        if clamp:
+            x = min(max(x, 0.0), length)
+        k = 0
+        if K > 1:
+            k = min(max(np.searchsorted(s, x, side="right") - 1, 0), K - 1)
+        ds = x - s[k]
+        for d in range(2):
+            out_tangent[i, d] = tangent[k, d]
+            out_points[i, d] = points[k, d] + ds * tangent[k, d]

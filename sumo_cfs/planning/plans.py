@@ -68,7 +68,8 @@ def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
     (compiled, :func:`~sumo_cfs.planning.kernels.resample_interp`)."""
     lead, K = points.shape[:-2], points.shape[-2]
     pts = np.asarray(points, dtype=float).reshape(-1, K, 2)
-    shifts = np.broadcast_to(np.asarray(shift, dtype=float), lead).reshape(-1)
+    shifts = np.asarray(shift, dtype=float)
+    shifts = (shifts if shifts.shape == lead else np.broadcast_to(shifts, lead)).reshape(-1)
     out = np.empty((len(pts), H, 2))
     kernels.resample_interp(pts, shifts, H, out)
     return out.reshape(lead + (H, 2))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .geometry import Array
 
 
@@ -35,6 +36,7 @@ class Path:
         self.length = float(self.s[-1])
         self._along_lo = np.zeros(len(seg))
         self._along_hi = self._seg_len.copy()
+        self._start = np.ascontiguousarray(pts[:-1])
         if extend:
             self._along_lo[0], self._along_hi[-1] = -np.inf, np.inf
         self.profile: tuple[Array, Array] | None = None  # (s grid, v) [m, m/s]; None: v_des only
@@ -44,35 +46,22 @@ class Path:
         """Arc length ``s`` of the nearest path point and signed lateral offset (left positive).
 
         ``points`` is (P, 2). Beyond the ends (with ``extend``) the end segments are prolonged,
-        so a vehicle ahead of the path's end still gets a meaningful projection.
+        so a vehicle ahead of the path's end still gets a meaningful projection. Per point the
+        first nearest segment (compiled, :func:`~sumo_cfs.planning.kernels.project`).
         """
-        if len(self._seg_len) == 1:  # a straight path: no search
-            rel = np.atleast_2d(points) - self.points[0]
-            t = self._tangent[0]
-            along = rel[:, 0] * t[0] + rel[:, 1] * t[1]
-            lateral = rel[:, 1] * t[0] - rel[:, 0] * t[1]
-            return np.minimum(np.maximum(along, self._along_lo[0]), self._along_hi[0]), lateral
-        rel = np.atleast_2d(points)[:, None, :] - self.points[None, :-1]  # (P, K, 2)
-        t = self._tangent
-        along = rel[..., 0] * t[:, 0] + rel[..., 1] * t[:, 1]
-        lateral = rel[..., 1] * t[:, 0] - rel[..., 0] * t[:, 1]
-        along_c = np.minimum(np.maximum(along, self._along_lo), self._along_hi)
-        k = np.argmin((along - along_c) ** 2 + lateral**2, axis=1)
-        rows = np.arange(len(k))
-        return self.s[k] + along_c[rows, k], lateral[rows, k]
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        out_s, out_lateral = np.empty(len(pts)), np.empty(len(pts))
+        kernels.project(pts, self._start, self._tangent, self.s, self._along_lo, self._along_hi,
+                        out_s, out_lateral)
+        return out_s, out_lateral
 
     def at(self, s: Array) -> tuple[Array, Array]:
         """Points (.., 2) and unit tangents (.., 2) at arc lengths ``s``."""
         s = np.asarray(s, dtype=float)
-        if not self.extend:
-            s = np.minimum(np.maximum(s, 0.0), self.length)
-        if len(self._seg_len) == 1:
-            k = np.zeros(s.shape, dtype=int)
-        else:
-            k = np.minimum(np.maximum(np.searchsorted(self.s, s, side="right") - 1, 0),
-                           len(self._seg_len) - 1)
-        tangent = self._tangent[k]
-        return self.points[k] + (s - self.s[k])[..., None] * tangent, tangent
+        points, tangent = np.empty(s.shape + (2,)), np.empty(s.shape + (2,))
+        kernels.path_at(s.reshape(-1), self.points, self._tangent, self.s, not self.extend,
+                        self.length, points.reshape(-1, 2), tangent.reshape(-1, 2))
+        return points, tangent
 
     def reference(self, x_c: Array, v_des: float, T_s: float, H: int) -> Array:
         """``x_ref`` (H, 2): H points spaced ``v_des T_s`` from the projection of ``x_c``; with a
