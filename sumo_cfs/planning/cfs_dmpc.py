@@ -252,8 +252,8 @@ class VehiclePlanner:
         if self.p.ignore_behind:
             _, tangent = self.route.path.at(self.route.path.project(x_c[None])[0])
             seen &= rel @ tangent[0] >= -self.l
-        order = [k for k in np.argsort(d, kind="stable") if seen[k]]
-        near = [others[k] for k in order[: self.p.max_neighbours]]
+        order = np.argsort(d, kind="stable")
+        near = [others[k] for k in order[seen[order]][: self.p.max_neighbours].tolist()]
         return sorted(near, key=lambda o: o.id)
 
     def replan(self, t: float, x_c: Array, v: float, others: list[Obstacle],

@@ -236,3 +236,53 @@ def path_at(s_in: Array, points: Array, tangent: Array, s: Array, clamp: bool, l
         for d in range(2):
             out_tangent[i, d] = tangent[k, d]
             out_points[i, d] = points[k, d] + ds * tangent[k, d]
+
+
+@njit(cache=True)
+def resample_whole(points: Array, k: int, out: Array) -> None:
+    """:func:`~sumo_cfs.planning.plans.resample` at a whole shift ``0 <= k < H`` of ``points``
+    (B, H, 2) into ``out`` (B, H, 2): ``p[k:]``, then ``p[-1] + j (p[-1] - p[-2])``, j = 1..k."""
+    B, H = points.shape[0], points.shape[1]
+    for b in range(B):
+        for h in range(H - k):
+            out[b, h, 0], out[b, h, 1] = points[b, h + k, 0], points[b, h + k, 1]
+        for d in range(2):
+            last = points[b, H - 1, d]
+            step = last - points[b, H - 2, d]
+            for j in range(1, k + 1):
+                out[b, H - k + j - 1, d] = last + step * float(j)
+
+
+@njit(cache=True)
+def fill_collision_rows(grad: Array, bound: Array, active: Array, pos: Array, row0: int,
+                        Ax: Array, l: Array) -> None:
+    """The QP's collision rows (:meth:`~sumo_cfs.planning.qp.VehicleQP.solve`): coefficients
+    ``grad`` (S, H, 2) at CSC positions ``pos`` (S, 2, H) of ``Ax``, lower bounds ``bound``
+    (S, H) from row ``row0`` of ``l``; slots not ``active`` get the placeholder (1, 0), -inf."""
+    S, H = bound.shape
+    for s in range(S):
+        for h in range(H):
+            r = row0 + s * H + h
+            if active[s]:
+                Ax[pos[s, 0, h]], Ax[pos[s, 1, h]] = grad[s, h, 0], grad[s, h, 1]
+                l[r] = bound[s, h]
+            else:
+                Ax[pos[s, 0, h]], Ax[pos[s, 1, h]] = 1.0, 0.0
+                l[r] = -np.inf
+
+
+@njit(cache=True)
+def daqp_sense(l: Array, u: Array, warm_y: Array, warm: bool, equality: int, active: int,
+               lower: int, sense: Array) -> None:
+    """DAQP's constraint flags: ``equality`` where ``l == u``; with a ``warm`` start, ``active``
+    where the warm dual is positive and ``u`` finite, ``active | lower`` where it is negative and
+    ``l`` finite; 0 elsewhere."""
+    for i in range(len(l)):
+        if l[i] == u[i]:
+            sense[i] = equality
+        elif warm and warm_y[i] > 0 and np.isfinite(u[i]):
+            sense[i] = active
+        elif warm and warm_y[i] < 0 and np.isfinite(l[i]):
+            sense[i] = active | lower
+        else:
+            sense[i] = 0

@@ -53,11 +53,10 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
         shift = np.asarray(shift, dtype=float)
         k = int(round(float(shift.flat[0]))) if shift.size else 0
         whole = K == H and 0 <= k < H and bool(np.all(shift == k))
-    if whole:  # whole steps (T_r a multiple of T_s)
+    if whole:  # whole steps (T_r a multiple of T_s): the points from k on, then p[-1] + j step
         out = np.empty(points.shape[:-2] + (H, 2))
-        out[..., : H - k, :] = points[..., k:, :]
-        step = points[..., -1:, :] - points[..., -2:-1, :]
-        out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
+        kernels.resample_whole(np.asarray(points, dtype=float).reshape(-1, K, 2), k,
+                               out.reshape(-1, H, 2))
         return out
     return resample_interp(points, shift, H)
 

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from . import kernels
 from .geometry import Array
 from .plans import shift_rows
 from .solvers import make_solver
@@ -137,8 +138,6 @@ class VehicleQP:
         self._pos_accel = self._perm[self._accel_slice]
         self._warm_z = np.zeros(nx + 2 + na)
         self._shifts: dict[int, Array] = {}
-        # the collision coefficients' positions in the order of ``grad.ravel()`` (slot, step, x/y)
-        self._pos_grad = self._pos_col.transpose(0, 2, 1).ravel()
 
     def dual_shift(self, k: int) -> Array:
         """The row order that moves duals forward by ``k`` plan steps (``y[dual_shift(k)]``): each
@@ -184,14 +183,9 @@ class VehicleQP:
         """
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
-        Ax, pos = self._Ax, self._pos_col
-        Ax[self._pos_grad] = grad.ravel()
-        lo = self.l[self.row_collision : self.row_road].reshape(self.capacity, H)
-        lo[...] = bound
-        if not active.all():  # unused slots: a placeholder coefficient, no bound
-            free = pos[~active]
-            Ax[free[:, 0]], Ax[free[:, 1]] = 1.0, 0.0
-            lo[~active] = -np.inf
+        Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
+        kernels.fill_collision_rows(grad, bound, active, self._pos_col, self.row_collision, Ax,
+                                    self.l)
         if self.road:
             Ax[self._pos_road[0]], Ax[self._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
             self.l[self.row_road : self.row_stop] = road_lo

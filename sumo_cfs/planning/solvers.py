@@ -33,8 +33,8 @@ import osqp
 import scipy.sparse as sp
 
 from ..interrupt import check_solver
+from . import kernels
 from .geometry import Array
-from .kernels import csc_times_dense
 
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
 
@@ -135,6 +135,7 @@ class DaqpSolver:
         nonzero = self._Rinv != 0.0
         self._lead = np.where(nonzero.any(axis=1), nonzero.argmax(axis=1), n)
         self._M = np.empty(A.shape)
+        self._sense = np.empty(A.shape[0], dtype=np.int32)
         self._model = daqp.Model()
         self._model.settings = DAQP_SETTINGS
         self._identity: Array | None = np.eye(n)  # the Hessian, until set up
@@ -142,14 +143,13 @@ class DaqpSolver:
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
         M = self._M  # A R^-1, bit for bit scipy's sparse product (kernels.csc_times_dense)
-        csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
+        kernels.csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
         f = self._Rinv.T @ q
-        equality = l == u
-        sense = np.where(equality, _EQUALITY, 0).astype(np.int32)
-        if warm_y is not None:
-            # the warm active set; rows DAQP cannot activate together (dependent) it drops itself
-            sense[(warm_y > 0) & np.isfinite(u) & ~equality] = _ACTIVE
-            sense[(warm_y < 0) & np.isfinite(l) & ~equality] = _ACTIVE | _LOWER
+        # equalities, and the warm active set; rows DAQP cannot activate together (dependent)
+        # it drops itself
+        sense = self._sense
+        kernels.daqp_sense(l, u, l if warm_y is None else warm_y, warm_y is not None, _EQUALITY,
+                           _ACTIVE, _LOWER, sense)
         if self._identity is not None:
             self._model.setup(self._identity, f, M, u, l, sense)
             self._identity = None

@@ -16,7 +16,7 @@ from sumo_cfs.planning.geometry import (
     signed_distance,
     unit,
 )
-from sumo_cfs.planning.plans import resample_interp
+from sumo_cfs.planning.plans import resample, resample_interp
 from sumo_cfs.planning.reference import Path
 from sumo_cfs.planning.solvers import DaqpSolver
 
@@ -174,3 +174,19 @@ def test_row_kernels_are_the_einsum_formulas_bit_for_bit(mutual):
                                      low)
     assert np.array_equal(low, phi.min(axis=1)) and n == np.count_nonzero(phi < 1e-6) >= 1
     assert kernels.max_abs_diff(plan, x_k, H - 1) == np.max(np.abs(plan[:-1] - x_k[:-1]))
+
+
+def _resample_whole_numpy(points, k, H):
+    out = np.empty(points.shape[:-2] + (H, 2))
+    out[..., : H - k, :] = points[..., k:, :]
+    step = points[..., -1:, :] - points[..., -2:-1, :]
+    out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
+    return out
+
+
+@pytest.mark.parametrize("k", [0, 1, 3, 19])
+def test_whole_step_resampling_is_the_numpy_formula_bit_for_bit(k):
+    plans = np.cumsum(np.random.default_rng(k).normal(size=(4, 20, 2)) * 7, axis=1)
+    assert np.array_equal(resample(plans, np.full(4, float(k)), 20),
+                          _resample_whole_numpy(plans, k, 20))
+    assert np.array_equal(resample(plans[1], k, 20), _resample_whole_numpy(plans[1], k, 20))
