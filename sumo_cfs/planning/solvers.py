@@ -106,15 +106,22 @@ class OsqpSolver:
         self._osqp = osqp.OSQP()
         # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies
         self._osqp.setup(P.copy(), q.copy(), A.copy(), l.copy(), u.copy(), **OSQP_SETTINGS)
+        # the wrapper's update / solve call these with the bounds clipped to OSQP's infinity, and
+        # keep copies for derivatives (unused here): called directly, ~30 us less per solve
+        self._solver = self._osqp._solver
+        self._inf = self._osqp.constant("OSQP_INFTY")
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
-        self._osqp.update(q=q, l=l, u=u, Ax=Ax)
-        self._osqp.warm_start(x=warm_x, y=np.zeros(self.m) if warm_y is None else warm_y)
-        res = self._osqp.solve(raise_error=False)
-        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
-        return SolverResult(res.info.status, np.asarray(res.x), np.asarray(res.y),
-                            int(res.info.iter))
+        s = self._solver
+        s.update_data_vec(q=q, l=np.maximum(l, -self._inf), u=np.minimum(u, self._inf))
+        s.update_data_mat(P_x=None, P_i=None, A_x=Ax, A_i=None)
+        s.warm_start(warm_x, np.zeros(self.m) if warm_y is None else warm_y)
+        s.solve()
+        info = s.info
+        check_solver(info.status)  # OSQP catches a SIGINT during the solve: re-raise it
+        return SolverResult(info.status, np.asarray(s.solution.x), np.asarray(s.solution.y),
+                            int(info.iter))
 
 
 class DaqpSolver:
