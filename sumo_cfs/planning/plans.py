@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import kernels
 from .geometry import Array, directions_along, unit
 
 if TYPE_CHECKING:
@@ -52,26 +53,25 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
         shift = np.asarray(shift, dtype=float)
         k = int(round(float(shift.flat[0]))) if shift.size else 0
         whole = K == H and 0 <= k < H and bool(np.all(shift == k))
-    if whole:  # whole steps (T_r a multiple of T_s)
+    if whole:  # whole steps (T_r a multiple of T_s): the points from k on, then p[-1] + j step
         out = np.empty(points.shape[:-2] + (H, 2))
-        out[..., : H - k, :] = points[..., k:, :]
-        step = points[..., -1:, :] - points[..., -2:-1, :]
-        out[..., H - k :, :] = points[..., -1:, :] + step * np.arange(1, k + 1)[:, None]
+        kernels.resample_whole(np.asarray(points, dtype=float).reshape(-1, K, 2), k,
+                               out.reshape(-1, H, 2))
         return out
     return resample_interp(points, shift, H)
 
 
 def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
-    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2."""
-    K = points.shape[-2]
-    shift = np.asarray(shift, dtype=float)
-    idx = shift[..., None] + np.arange(H, dtype=float)  # (..., H)
-    lo = np.minimum(np.maximum(np.floor(idx), 0), K - 2).astype(int)
-    frac = (idx - lo)[..., None]
-    flat = points.reshape(-1, 2)
-    base = (np.arange(flat.shape[0] // K) * K).reshape(lo.shape[:-1] + (1,))
-    p0 = flat[base + lo]
-    return p0 + frac * (flat[base + lo + 1] - p0)
+    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2: at
+    index ``i``, ``p[lo] + (i - lo) (p[lo + 1] - p[lo])`` with ``lo = clip(floor(i), 0, K - 2)``
+    (compiled, :func:`~sumo_cfs.planning.kernels.resample_interp`)."""
+    lead, K = points.shape[:-2], points.shape[-2]
+    pts = np.asarray(points, dtype=float).reshape(-1, K, 2)
+    shifts = np.asarray(shift, dtype=float)
+    shifts = (shifts if shifts.shape == lead else np.broadcast_to(shifts, lead)).reshape(-1)
+    out = np.empty((len(pts), H, 2))
+    kernels.resample_interp(pts, shifts, H, out)
+    return out.reshape(lead + (H, 2))
 
 
 def shift_rows(values: Array, steps: int) -> Array:

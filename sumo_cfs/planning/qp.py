@@ -36,7 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from . import kernels
 from .geometry import Array
+from .plans import shift_rows
 from .solvers import make_solver
 
 
@@ -135,6 +137,25 @@ class VehicleQP:
         self._pos_stop = self._perm[self._stop_slice].reshape(-1, H)
         self._pos_accel = self._perm[self._accel_slice]
         self._warm_z = np.zeros(nx + 2 + na)
+        self._shifts: dict[int, Array] = {}
+
+    def dual_shift(self, k: int) -> Array:
+        """The row order that moves duals forward by ``k`` plan steps (``y[dual_shift(k)]``): each
+        per-step block (collision rows per slot, road, stop line, acceleration) shifted towards
+        its start, repeating its last row (:func:`~sumo_cfs.planning.plans.shift_rows`); the start
+        rows stay."""
+        idx = self._shifts.get(k)
+        if idx is None:
+            H = self.H
+            idx = np.arange(self.m)
+            col = idx[self.row_collision : self.row_road].reshape(self.capacity, H).T
+            idx[self.row_collision : self.row_road] = shift_rows(col, k).T.ravel()
+            for lo, hi in ((self.row_road, self.row_stop), (self.row_stop, self.row_accel),
+                           (self.row_accel, self.m)):
+                if hi > lo:
+                    idx[lo:hi] = shift_rows(idx[lo:hi], k)
+            self._shifts[k] = idx
+        return idx
 
     def solve(
         self,
@@ -162,15 +183,9 @@ class VehicleQP:
         """
         H = self.H
         self.q[: 2 * H] = -self.c_o * x_ref.ravel()
-        Ax, pos = self._Ax, self._pos_col
-        Ax[pos[:, 0]] = grad[..., 0]
-        Ax[pos[:, 1]] = grad[..., 1]
-        lo = self.l[self.row_collision : self.row_road].reshape(self.capacity, H)
-        lo[...] = bound
-        if not active.all():  # unused slots: a placeholder coefficient, no bound
-            free = pos[~active]
-            Ax[free[:, 0]], Ax[free[:, 1]] = 1.0, 0.0
-            lo[~active] = -np.inf
+        Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
+        kernels.fill_collision_rows(grad, bound, active, self._pos_col, self.row_collision, Ax,
+                                    self.l)
         if self.road:
             Ax[self._pos_road[0]], Ax[self._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
             self.l[self.row_road : self.row_stop] = road_lo

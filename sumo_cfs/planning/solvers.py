@@ -33,6 +33,7 @@ import osqp
 import scipy.sparse as sp
 
 from ..interrupt import check_solver
+from . import kernels
 from .geometry import Array
 
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
@@ -105,45 +106,57 @@ class OsqpSolver:
         self._osqp = osqp.OSQP()
         # OSQP's update(Ax=) writes into the data of the matrix given to setup: hand it copies
         self._osqp.setup(P.copy(), q.copy(), A.copy(), l.copy(), u.copy(), **OSQP_SETTINGS)
+        # the wrapper's update / solve call these with the bounds clipped to OSQP's infinity, and
+        # keep copies for derivatives (unused here): called directly, ~30 us less per solve
+        self._solver = self._osqp._solver
+        self._inf = self._osqp.constant("OSQP_INFTY")
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
-        self._osqp.update(q=q, l=l, u=u, Ax=Ax)
-        self._osqp.warm_start(x=warm_x, y=np.zeros(self.m) if warm_y is None else warm_y)
-        res = self._osqp.solve(raise_error=False)
-        check_solver(res.info.status)  # OSQP catches a SIGINT during the solve: re-raise it
-        return SolverResult(res.info.status, np.asarray(res.x), np.asarray(res.y),
-                            int(res.info.iter))
+        s = self._solver
+        s.update_data_vec(q=q, l=np.maximum(l, -self._inf), u=np.minimum(u, self._inf))
+        s.update_data_mat(P_x=None, P_i=None, A_x=Ax, A_i=None)
+        s.warm_start(warm_x, np.zeros(self.m) if warm_y is None else warm_y)
+        s.solve()
+        info = s.info
+        check_solver(info.status)  # OSQP catches a SIGINT during the solve: re-raise it
+        return SolverResult(info.status, np.asarray(s.solution.x), np.asarray(s.solution.y),
+                            int(info.iter))
 
 
 class DaqpSolver:
     """DAQP on the problem in the variables ``w = R z`` (``P = R'R``): objective ``1/2 w'w +
     (R^-T q)' w``, rows ``A R^-1 w``. DAQP works on that form anyway; handing it an identity
     Hessian lets it skip its own dense triangular product per update (~100 us at 182 x 42, against
-    ~10 us for the sparse ``A`` times ``R^-1`` here). Warm-started from the warm duals' active
-    set; the warm primal is not used (a dual method starts from an active set)."""
+    ~10 us for the sparse ``A`` times ``R^-1``, compiled here: scipy's product took ~40 us with its
+    checks). Warm-started from the warm duals' active set; the warm primal is not used (a dual
+    method starts from an active set)."""
 
     def __init__(self, P: sp.csc_matrix, A: sp.csc_matrix) -> None:
         Pu = sp.triu(P).toarray()
         H = Pu + Pu.T - np.diag(np.diag(Pu))
         self._Rinv = np.linalg.inv(np.linalg.cholesky(H).T)  # upper triangular, P = R'R
-        self._A = sp.csc_matrix((A.data.copy(), A.indices.copy(), A.indptr.copy()), shape=A.shape)
+        self._indptr, self._indices = A.indptr.copy(), A.indices.copy()
         n = A.shape[1]
+        # leading zeros of each row of R^-1 (upper triangular: j), skipped in the product
+        nonzero = self._Rinv != 0.0
+        self._lead = np.where(nonzero.any(axis=1), nonzero.argmax(axis=1), n)
+        self._M = np.empty(A.shape)
+        self._sense = np.empty(A.shape[0], dtype=np.int32)
         self._model = daqp.Model()
         self._model.settings = DAQP_SETTINGS
         self._identity: Array | None = np.eye(n)  # the Hessian, until set up
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
-        self._A.data[:] = Ax
-        M = np.ascontiguousarray(self._A @ self._Rinv)
+        M = self._M  # A R^-1, bit for bit scipy's sparse product (kernels.csc_times_dense)
+        kernels.csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
         f = self._Rinv.T @ q
-        equality = l == u
-        sense = np.where(equality, _EQUALITY, 0).astype(np.int32)
-        if warm_y is not None:
-            # the warm active set; rows DAQP cannot activate together (dependent) it drops itself
-            sense[(warm_y > 0) & np.isfinite(u) & ~equality] = _ACTIVE
-            sense[(warm_y < 0) & np.isfinite(l) & ~equality] = _ACTIVE | _LOWER
+        # equalities, and the warm active set; rows DAQP cannot activate together (dependent)
+        # it drops itself
+        sense = self._sense
+        kernels.daqp_sense(l, u, l if warm_y is None else warm_y, warm_y is not None, _EQUALITY,
+                           _ACTIVE, _LOWER, sense)
         if self._identity is not None:
             self._model.setup(self._identity, f, M, u, l, sense)
             self._identity = None
