@@ -79,6 +79,9 @@ class JunctionConfig(_Strict):
     # at a zipper at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
     # (``controlled:``), off elsewhere
     ticket_speed: bool | None = None
+    # a vehicle queued behind another within ticket_distance is held too (a line at its entry
+    # while a conflicting vehicle with precedence has not cleared)
+    hold_queued: bool = True
 
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply

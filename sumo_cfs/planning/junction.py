@@ -31,6 +31,9 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
   zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
+- With ``hold_queued`` a controlled vehicle queued behind another within the ticket distance
+  (no ticket yet) is held too, by any conflicting vehicle with precedence (every ticket holder
+  precedes it): its line at the entry caps its speed if its leader goes in the same round.
 - At a **signalised** junction the phases keep most foes apart: there a movement waits only
   while its link is open, for an open foe whose link has right of way over it (a permissive
   left turn on minor green for oncoming traffic) or for any foe inside.
@@ -251,20 +254,32 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
     return o.v < STANDING and o.d < AT_LINE and o.waiting > c.waiting
 
 
+def queued(c: Claim, m: Movement, tickets: Tickets) -> bool:
+    """Whether the controlled ``c`` waits in a queue for movement ``m``: within the ticket
+    distance of its entry behind a vehicle that has not entered (no ticket yet), not at a zipper
+    (there the merge's own turn-taking orders it)."""
+    return c.controlled and not c.first and not m.zipper and 0.0 < c.d <= tickets.reach(c.v, False)
+
+
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
           a_brake: float, released: frozenset[str] = frozenset(),
-          before: frozenset[str] = frozenset()) -> dict[str, str]:
+          before: frozenset[str] = frozenset(), hold_queued: bool = False) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
     waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
     vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
     speed (the paper's QP has no velocity state, so a plan can jump from standing to 8 m/s at
-    its line and would thus commit itself)."""
+    its line and would thus commit itself). With ``hold_queued`` a :func:`queued` vehicle (no
+    ticket: every ticket holder precedes it) is held as well, so that when its leader goes in
+    the same planning round it follows only up to its own line: unheld, it followed its leader
+    from standing to 8 m/s in one step and was committed before its ticket came."""
     out: dict[str, str] = {}
     for c in claims:
-        if not c.controlled or c.d <= 0.0 or tickets.of(c.vid) is None \
+        if not c.controlled or c.d <= 0.0 \
                 or (c.vid not in before and not can_stop(c.v, c.d, a_brake)):
             continue
         mine = movements[c.movement]
+        if tickets.of(c.vid) is None and not (hold_queued and queued(c, mine, tickets)):
+            continue
         for o in claims:
             near = o.movement in mine.near and o.controlled
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \

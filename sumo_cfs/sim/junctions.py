@@ -71,8 +71,9 @@ class JunctionReader:
     ``moves``: the network's movements (``scenarios/conflicts.py``)."""
 
     def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
-                 right_of_way: bool = False, ticket_decel: float | None = None) -> None:
-        self.api, self.moves = api, moves
+                 right_of_way: bool = False, ticket_decel: float | None = None,
+                 hold_queued: bool = False) -> None:
+        self.api, self.moves, self.hold_queued = api, moves, hold_queued
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
         for m in moves.values():
@@ -181,7 +182,8 @@ class JunctionReader:
         events = self._standoffs(now, claims)
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
-                          frozenset(self._released.values()), frozenset(before))
+                          frozenset(self._released.values()), frozenset(before),
+                          self.hold_queued)
         events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
