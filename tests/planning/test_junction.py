@@ -2,6 +2,7 @@
 netgenerate priority grid), tickets, holds, and the planning order by ticket."""
 
 import subprocess
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -211,6 +212,34 @@ def test_a_hold_stays_on_whatever_the_speed(moves):
     t.update([first, jumped], moves)
     assert holds([first, jumped], moves, t, 5.0) == {}
     assert holds([first, jumped], moves, t, 5.0, before=frozenset({"b"})) == {"b": "a"}
+
+
+def test_a_queued_vehicle_is_held_with_hold_queued(moves):
+    """Issue 10 (600 veh/h, 50 %, seed 2): a controlled left-turner queued behind a controlled
+    leader at its line (no ticket) followed the leader from standing to 8 m/s in one round while
+    a SUMO driver was inside a foe movement, and was committed. With ``hold_queued`` it is held
+    by that SUMO driver and by a conflicting ticket holder, never by a non-conflicting one; it
+    holds nobody (no ticket); beyond the ticket distance, or without the switch, it is not held;
+    at the head of its queue it draws a ticket as before."""
+    t = Tickets(30.0)
+    e_left = ":C_5_0"  # E2C's left turn, crossing W2C's straight (:C_10_0)
+    leader = Claim("l", E_STRAIGHT, 0.5, -4.3, 0.0, waiting=3.0)
+    follower = Claim("f", e_left, 4.7, -8.5, 0.0, waiting=3.0, first=False)
+    t.update([leader, follower], moves)
+    assert t.of("l") == 0 and t.of("f") is None
+    w_straight = Claim("s", ":C_10_0", -1.0, -4.2, 1.0, controlled=False)
+    claims = [leader, follower, w_straight]
+    assert holds(claims, moves, t, 5.0, hold_queued=True) == {"f": "s"}
+    assert holds(claims, moves, t, 5.0) == {}
+    far = replace(follower, d=35.0, s_rear=-38.8)
+    assert holds([leader, far, w_straight], moves, t, 5.0, hold_queued=True) == {}
+    n_straight = _claim("n", N_STRAIGHT, 3.0)  # crosses E's left turn, ticket 1
+    t.update([leader, follower, n_straight], moves)
+    assert holds([leader, follower, n_straight], moves, t, 5.0,
+                 hold_queued=True) == {"f": "n", "n": "l"}
+    n_right = _claim("r", ":C_0_0", 12.0)  # merges with the leader's exit, not the follower's
+    t.update([leader, follower, n_right], moves)
+    assert holds([leader, follower, n_right], moves, t, 5.0, hold_queued=True) == {"r": "l"}
 
 
 def test_standoff_releases_the_earliest_ticket_from_sumo_holds(moves):

@@ -6,12 +6,18 @@ path, and the protocol holds a controlled vehicle for a SUMO one that stands at 
 waited longer."""
 
 import math
+from types import SimpleNamespace
 
+import numpy as np
 import pandas as pd
 
 from sumo_cfs.config import load
+from sumo_cfs.planning.reference import Path as RefPath
+from sumo_cfs.scenarios.conflicts import movements
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
+from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.cosim import run
+from sumo_cfs.sim.junctions import JunctionReader
 from sumo_cfs.sim.options import SumoOptions
 from sumo_cfs.sim.session import SumoSession
 
@@ -89,3 +95,58 @@ def test_protocol_crossing_traffic_unstuck_and_collision_free(tmp_path):
 def test_paper_intersection_keeps_the_protocol_off():
     cfg, _ = load("configs/intersection.yaml")
     assert not cfg.junction_protocol()
+
+
+def _path(net, lanes):
+    """A reference path along the centrelines of ``lanes`` (joined where they meet)."""
+    pts = []
+    for lane in lanes:
+        shape = [tuple(p[:2]) for p in net.getLane(lane).getShape()]
+        pts += shape if not pts or pts[-1] != shape[0] else shape[1:]
+    return RefPath(np.asarray(pts, dtype=float), extend=True)
+
+
+def _queue_behind_a_controlled_leader(hold_queued: bool):
+    """Issue 10's lock (600 veh/h, 50 %, seed 2), rebuilt: a SUMO driver going straight from the
+    west has entered the junction; a controlled vehicle from the east stands at its line (straight
+    on: no foe of that driver), a controlled left-turner (a foe) queued 0.4 m behind it. What the
+    protocol makes of it: the held vehicles and their stop lines."""
+    with SumoSession.start(SumoOptions(net_file=NET, step_length=0.1, seed=0)) as s:
+        api = s.api
+        t = s.define_controlled_type("ctl", length=3.8, width=2.0, decel=1000.0,
+                                     emergency_decel=1000.0)
+        api.route.add("r_w", ["W2C", "C2E"])
+        api.vehicle.add("sumo", "r_w", departPos="80", departSpeed="5", depart="now")
+        for _ in range(200):
+            s.step()
+            if api.vehicle.getLaneID("sumo") == ":C_10_0":
+                break
+        assert api.vehicle.getLaneID("sumo") == ":C_10_0"
+        reader = JunctionReader(api, movements(NET), 30.0, True, hold_queued=hold_queued)
+        net = read_net(NET)
+        poses = {"lead": (["E2C", "C2W"], ["E2C_0", ":C_4_0", "C2W_0"], 10.4),
+                 "follow": (["E2C", "C2S"], ["E2C_0", ":C_5_0", "C2S_0"], 14.6)}
+        for vid, (edges, lanes, x) in poses.items():
+            s.add_controlled(vid, edges, x, 27.0, math.pi, 0.0, t)
+            reader.add(vid, edges, _path(net, lanes))
+        s.step()
+        states = {vid: SimpleNamespace(x=x, y=27.0, v=0.0) for vid, (_, _, x) in poses.items()}
+        for vid, (_, _, x) in poses.items():
+            s.move(vid, x, 27.0, math.pi)
+        s.step()
+        lines, _ = reader.read(api.simulation.getTime(), states, {"lead": 1.9, "follow": 1.9},
+                               s.background_states())
+        return dict(reader.held), lines, reader.tickets.of("lead"), reader.tickets.of("follow")
+
+
+def test_a_controlled_vehicle_queued_behind_a_controlled_leader_is_held():
+    """With ``hold_queued`` the queued left-turner (no ticket) waits for the SUMO driver inside
+    (a stop line at its entry: when its leader goes in the same round it cannot follow it from
+    standing to 8 m/s and commit itself); without, it had no line at all. The leader, at the
+    head of the queue, holds its ticket and waits for nobody."""
+    held, lines, lead, follow = _queue_behind_a_controlled_leader(hold_queued=True)
+    assert lead is not None and follow is None
+    assert held == {"follow": "sumo"}
+    assert set(lines) == {"follow"} and np.allclose(lines["follow"].point, (8.0 + 1.9, 27.0))
+    held, lines, _, _ = _queue_behind_a_controlled_leader(hold_queued=False)
+    assert held == {} and lines == {}
