@@ -218,9 +218,9 @@ def test_a_queued_vehicle_is_held_with_hold_queued(moves):
     """Issue 10 (600 veh/h, 50 %, seed 2): a controlled left-turner queued behind a controlled
     leader at its line (no ticket) followed the leader from standing to 8 m/s in one round while
     a SUMO driver was inside a foe movement, and was committed. With ``hold_queued`` it is held
-    by that SUMO driver and by a conflicting ticket holder, never by a non-conflicting one; it
-    holds nobody (no ticket); beyond the ticket distance, or without the switch, it is not held;
-    at the head of its queue it draws a ticket as before."""
+    by that SUMO driver, not by a controlled ticket holder (which waits for it once it has
+    entered); it holds nobody (no ticket); beyond the ticket distance, or without the switch, it
+    is not held."""
     t = Tickets(30.0)
     e_left = ":C_5_0"  # E2C's left turn, crossing W2C's straight (:C_10_0)
     leader = Claim("l", E_STRAIGHT, 0.5, -4.3, 0.0, waiting=3.0)
@@ -235,11 +235,12 @@ def test_a_queued_vehicle_is_held_with_hold_queued(moves):
     assert holds([leader, far, w_straight], moves, t, 5.0, hold_queued=True) == {}
     n_straight = _claim("n", N_STRAIGHT, 3.0)  # crosses E's left turn, ticket 1
     t.update([leader, follower, n_straight], moves)
-    assert holds([leader, follower, n_straight], moves, t, 5.0,
-                 hold_queued=True) == {"f": "n", "n": "l"}
-    n_right = _claim("r", ":C_0_0", 12.0)  # merges with the leader's exit, not the follower's
-    t.update([leader, follower, n_right], moves)
-    assert holds([leader, follower, n_right], moves, t, 5.0, hold_queued=True) == {"r": "l"}
+    assert holds([leader, follower, n_straight], moves, t, 5.0, hold_queued=True) == {"n": "l"}
+    n_sumo = Claim("n2", N_STRAIGHT, -1.0, 2.0, 3.0, controlled=False)  # crosses both: inside
+    assert holds([leader, follower, n_sumo], moves, t, 5.0,
+                 hold_queued=True) == {"l": "n2", "f": "n2"}
+    s_sumo = Claim("s2", ":C_0_0", -1.0, 2.0, 3.0, controlled=False)  # N right: the leader's foe
+    assert holds([leader, follower, s_sumo], moves, t, 5.0, hold_queued=True) == {"l": "s2"}
 
 
 def test_standoff_releases_the_earliest_ticket_from_sumo_holds(moves):
