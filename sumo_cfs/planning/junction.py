@@ -32,8 +32,8 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
   zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
 - With ``hold_queued`` a controlled vehicle queued behind another within the ticket distance
-  (no ticket yet) is held too, by a conflicting SUMO vehicle with precedence: its line at the
-  entry caps its speed if its leader goes in the same round.
+  (no ticket yet) is held too, by a conflicting SUMO vehicle inside: its line at the entry caps
+  its speed if its leader goes in the same round.
 - At a **signalised** junction the phases keep most foes apart: there a movement waits only
   while its link is open, for an open foe whose link has right of way over it (a permissive
   left turn on minor green for oncoming traffic) or for any foe inside.
@@ -269,13 +269,14 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
     speed (the paper's QP has no velocity state, so a plan can jump from standing to 8 m/s at
     its line and would thus commit itself). With ``hold_queued`` a :func:`queued` vehicle (no
-    ticket) is held as well, by SUMO's drivers only, so that when its leader goes in the same
-    planning round it follows only up to its own line while a SUMO driver with precedence has
-    not cleared: unheld, it followed its leader from standing to 8 m/s in one step, was
-    committed before its ticket came, stopped inside in front of a SUMO driver that had entered
-    first, and was run into. Controlled vehicles with a ticket do not hold it: they see it
-    once it has entered (it then goes first), and holding it for them too cost 10 % of the
-    throughput (600 veh/h, 50 %, seed 2)."""
+    ticket) is held as well, by SUMO's drivers inside only, so that when its leader goes in the
+    same planning round it follows only up to its own line while such a driver has not cleared:
+    unheld, it followed its leader from standing to 8 m/s in one step, was committed before its
+    ticket came, stopped inside in front of a SUMO driver that had entered first, and was run
+    into (SUMO's driver, once on its internal lane, does not yield to a vehicle entering after
+    it). Not by the others: controlled ticket holders yield to it once it has entered, SUMO's
+    drivers at their lines do not start into it; holding it for all of them (600 veh/h, 50 %,
+    seed 2) cost 10 % of the throughput, for SUMO's drivers only still 8 %."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or c.d <= 0.0 \
@@ -289,7 +290,7 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
             near = o.movement in mine.near and o.controlled
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \
                     or (c.vid in released and not o.controlled and o.d > 0.0) \
-                    or (not ticketed and o.controlled):
+                    or (not ticketed and (o.controlled or o.d > 0.0)):
                 continue
             if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
                 out[c.vid] = o.vid

@@ -218,9 +218,9 @@ def test_a_queued_vehicle_is_held_with_hold_queued(moves):
     """Issue 10 (600 veh/h, 50 %, seed 2): a controlled left-turner queued behind a controlled
     leader at its line (no ticket) followed the leader from standing to 8 m/s in one round while
     a SUMO driver was inside a foe movement, and was committed. With ``hold_queued`` it is held
-    by that SUMO driver, not by a controlled ticket holder (which waits for it once it has
-    entered); it holds nobody (no ticket); beyond the ticket distance, or without the switch, it
-    is not held."""
+    by that SUMO driver, not by one at its line nor by a controlled ticket holder (they wait for
+    it once it has entered); it holds nobody (no ticket); beyond the ticket distance, or without
+    the switch, it is not held."""
     t = Tickets(30.0)
     e_left = ":C_5_0"  # E2C's left turn, crossing W2C's straight (:C_10_0)
     leader = Claim("l", E_STRAIGHT, 0.5, -4.3, 0.0, waiting=3.0)
@@ -231,6 +231,11 @@ def test_a_queued_vehicle_is_held_with_hold_queued(moves):
     claims = [leader, follower, w_straight]
     assert holds(claims, moves, t, 5.0, hold_queued=True) == {"f": "s"}
     assert holds(claims, moves, t, 5.0) == {}
+    at_line = Claim("s", ":C_10_0", 0.5, -5.5, 0.0, waiting=9.0, controlled=False)  # waited longer
+    assert holds([follower, at_line], moves, t, 5.0, hold_queued=True) == {}
+    head = Claim("h", e_left, 0.5, -4.3, 0.0, waiting=3.0)  # at the head of its lane: it waits
+    t.update([head], moves)
+    assert holds([head, at_line], moves, t, 5.0, hold_queued=True) == {"h": "s"}
     far = replace(follower, d=35.0, s_rear=-38.8)
     assert holds([leader, far, w_straight], moves, t, 5.0, hold_queued=True) == {}
     n_straight = _claim("n", N_STRAIGHT, 3.0)  # crosses E's left turn, ticket 1
