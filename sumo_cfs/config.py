@@ -82,6 +82,8 @@ class JunctionConfig(_Strict):
     # a vehicle queued behind another within ticket_distance is held too (a line at its entry
     # while a conflicting vehicle with precedence has not cleared)
     hold_queued: bool = True
+    # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m) holds too
+    sumo_near: bool = True
 
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply

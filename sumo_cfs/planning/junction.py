@@ -263,7 +263,8 @@ def queued(c: Claim, m: Movement, tickets: Tickets) -> bool:
 
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
           a_brake: float, released: frozenset[str] = frozenset(),
-          before: frozenset[str] = frozenset(), hold_queued: bool = False) -> dict[str, str]:
+          before: frozenset[str] = frozenset(), hold_queued: bool = False,
+          sumo_near: bool = False) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
     waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
     vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
@@ -276,7 +277,10 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     into (SUMO's driver, once on its internal lane, does not yield to a vehicle entering after
     it). Not by the others: controlled ticket holders yield to it once it has entered, SUMO's
     drivers at their lines do not start into it; holding it for all of them (600 veh/h, 50 %,
-    seed 2) cost 10 % of the throughput, for SUMO's drivers only still 8 %."""
+    seed 2) cost 10 % of the throughput, for SUMO's drivers only still 8 %. With ``sumo_near`` a
+    SUMO driver inside a **near** movement holds too, as a foe would: at 600 veh/h, 50 %, seed 0
+    a controlled right-turner (south) entered beside a SUMO driver turning left from the east
+    (not SUMO's foes, centrelines 3.2 m apart), stopped inside for it and was run into."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or c.d <= 0.0 \
@@ -287,7 +291,9 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
         if not ticketed and not (hold_queued and queued(c, mine, tickets)):
             continue
         for o in claims:
-            near = o.movement in mine.near and o.controlled
+            # near: a planner's, or a SUMO driver's inside (it does not steer round one stopped
+            # in its path)
+            near = o.movement in mine.near and (o.controlled or (sumo_near and o.d <= 0.0))
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \
                     or (c.vid in released and not o.controlled and o.d > 0.0) \
                     or (not ticketed and (o.controlled or o.d > 0.0)):

@@ -181,7 +181,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                                         cfg.planner.junction.ticket_distance,
                                         cfg.planner.junction.right_of_way,
                                         cfg.sim.decel_comfort if cfg.ticket_speed() else None,
-                                        cfg.planner.junction.hold_queued) \
+                                        cfg.planner.junction.hold_queued,
+                                        cfg.planner.junction.sumo_near) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \

@@ -72,8 +72,9 @@ class JunctionReader:
 
     def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
                  right_of_way: bool = False, ticket_decel: float | None = None,
-                 hold_queued: bool = False) -> None:
+                 hold_queued: bool = False, sumo_near: bool = False) -> None:
         self.api, self.moves, self.hold_queued = api, moves, hold_queued
+        self.sumo_near = sumo_near
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
         for m in moves.values():
@@ -183,7 +184,7 @@ class JunctionReader:
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
                           frozenset(self._released.values()), frozenset(before),
-                          self.hold_queued)
+                          self.hold_queued, self.sumo_near)
         events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}

@@ -175,6 +175,16 @@ def test_holds_earlier_ticket_until_cleared(moves):
     assert holds([s_left, n_left], moves, t, 5.0) == {"b": "a"}
     sumo_left = Claim("a", ":C_8_0", 0.5, -4.3, 0.0, waiting=9.0, controlled=False)
     assert holds([sumo_left, n_left], moves, t, 5.0) == {}  # SUMO's drivers pass each other
+    # a SUMO driver inside a near movement holds with sumo_near, until its rear has left the zone
+    s_right = _claim("b", ":C_6_0", 3.0)
+    t.update([s_right], moves)
+    e_left = Claim("s", ":C_5_0", -2.0, 2.0, 3.0, controlled=False)  # zone (3.7, 11.8)
+    assert holds([s_right, e_left], moves, t, 5.0) == {}
+    assert holds([s_right, e_left], moves, t, 5.0, sumo_near=True) == {"b": "s"}
+    e_left_out = Claim("s", ":C_5_0", -14.0, 12.0, 3.0, controlled=False)
+    assert holds([s_right, e_left_out], moves, t, 5.0, sumo_near=True) == {}
+    e_left_before = Claim("s", ":C_5_0", 2.0, -6.5, 3.0, controlled=False)  # not entered
+    assert holds([s_right, e_left_before], moves, t, 5.0, sumo_near=True) == {}
 
 
 def test_holds_sumo_vehicles_as_sumo_orders_them(moves):
