@@ -351,20 +351,22 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             lines, merge_events = self._merging(t, obstacles)
             events += merge_events
             stops = nearer(stops, lines, self.states)
-        # CFS-DMPC guards each plan as it is made (before the later vehicles of the round plan
-        # against it); the other planners' plans are guarded after their round
-        guarded: list[tuple] = []
-        guard = ({"check": self._guard(t, previous, stops or None, guarded)}
-                 if isinstance(self.coord, Coordinator) else {})
+        protocol_kw: dict = {}
         if self.junctions:
             held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
                                                                   for v in self.states},
                                                  self.background.states())
             events += protocol
             stops = nearer(stops, held, self.states)
-            rnd = self.coord.round(t, self.states, obstacles, stops=stops,
-                                   tickets=self.junctions.order(),
-                                   held=self.junctions.claimed, **guard)
+            protocol_kw = {"tickets": self.junctions.order(), "held": self.junctions.claimed}
+        # CFS-DMPC guards each plan as it is made (before the later vehicles of the round plan
+        # against it), its fallback braking to every stop line of the step, the junction
+        # protocol's too; the other planners' plans are guarded after their round
+        guarded: list[tuple] = []
+        guard = ({"check": self._guard(t, previous, stops or None, guarded)}
+                 if isinstance(self.coord, Coordinator) else {})
+        if self.junctions:
+            rnd = self.coord.round(t, self.states, obstacles, stops=stops, **protocol_kw, **guard)
         elif stops or guard:
             rnd = self.coord.round(t, self.states, obstacles, stops=stops, **guard)
         else:
