@@ -29,7 +29,8 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
-  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving); at a
+  (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving), or moving
+  at its line (starting in: its waiting time is back at 0 then); at a
   zipper none (see :func:`_zipper_first`; controlled vehicles there go in the order they drive).
 - With ``hold_queued`` a controlled vehicle queued behind another within the ticket distance
   (no ticket yet) is held too, by a conflicting SUMO vehicle inside: its line at the entry caps
@@ -250,8 +251,10 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return True  # its link has right of way over ours: SUMO's driver will not yield
     if c.movement in theirs.yields_to and o.movement not in mine.yields_to:
         return False  # ours has right of way: SUMO's driver yields to our registered approach
-    # mutual (all-way stop): SUMO lets the longer wait go, and ignores a foe still moving
-    return o.v < STANDING and o.d < AT_LINE and o.waiting > c.waiting
+    # mutual (all-way stop): SUMO lets the longer wait go, and ignores a foe still moving; one
+    # moving at its line is starting in (its waiting time restarts at 0 then: seen at 600 veh/h,
+    # 50 %, seed 1, where the released controlled car committed itself and was run into)
+    return o.d < AT_LINE and (o.v >= STANDING or o.waiting > c.waiting)
 
 
 def queued(c: Claim, m: Movement, tickets: Tickets) -> bool:

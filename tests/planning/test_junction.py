@@ -202,6 +202,9 @@ def test_holds_sumo_vehicles_as_sumo_orders_them(moves):
     red = Claim("s", E_STRAIGHT, 0.5, -5.0, 0.0, waiting=6.0, controlled=False, open=False)
     for other in (shorter, moving, red):
         assert holds([me, other], moves, t, 5.0) == {}
+    # one starting off its line (moving, its waiting time back at 0) is going in: it holds
+    starting = Claim("s", E_STRAIGHT, 0.05, -4.45, 0.4, waiting=0.0, controlled=False)
+    assert holds([me, starting], moves, t, 5.0) == {"c": "s"}
 
 
 def test_stop_line_and_order(moves):
