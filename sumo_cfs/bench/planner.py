@@ -26,6 +26,7 @@ import numpy as np
 
 from ..planning.geometry import rectangles_overlap
 from ..planning.rollout import Rollout, rollout
+from ..planning.warmup import warm_up
 from . import cases
 
 Make = Callable[..., cases.Case]  # keyword arguments: planner parameters (the solver)
@@ -89,6 +90,7 @@ def measure(make: Make, repeats: int, solver: str = "osqp") -> dict[str, float]:
     """Run a case ``repeats`` times from scratch with ``solver`` and pool its timings."""
     plan_s, solver_s, iters, cfs, totals, not_solved, infeasible, overlaps = [], [], [], [], [], 0, 0, 0
     violation = 0.0
+    warm_up()  # the compiled kernels' loading is not a replanning's time
     for _ in range(repeats):
         case = make(solver=solver)
         run = rollout(case.coordinator, case.states, case.steps, tracking=case.tracking)

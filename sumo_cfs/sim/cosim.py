@@ -30,6 +30,7 @@ from ..planning.mccfs import CentralizedCoordinator
 from ..planning.orca_planner import OrcaCoordinator
 from ..planning.params import PlannerParams
 from ..planning.reference import Path as RefPath
+from ..planning.warmup import warm_up
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, exit_edges, sections_for
 from ..results.writer import OutputError, RunWriter
@@ -171,6 +172,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.seen_background: set[str] = set()
         self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
+        if isinstance(self.coord, (Coordinator, CentralizedCoordinator)):
+            warm_up()  # the compiled kernels loaded before the first timed replanning
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
         self.signals = SignalReader(sumo.api, p.H * p.T_s) \

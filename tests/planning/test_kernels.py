@@ -190,3 +190,28 @@ def test_whole_step_resampling_is_the_numpy_formula_bit_for_bit(k):
     assert np.array_equal(resample(plans, np.full(4, float(k)), 20),
                           _resample_whole_numpy(plans, k, 20))
     assert np.array_equal(resample(plans[1], k, 20), _resample_whole_numpy(plans[1], k, 20))
+
+
+
+def test_warm_up_loads_the_kernels_the_planners_use():
+    """After :func:`warm_up` no kernel gets a new compiled signature in the paper's platoon and
+    crossing (either solver) nor in a rectangles case with a time gap: every kernel the
+    planners call is loaded before the first timed replanning."""
+    from sumo_cfs.bench import cases
+    from sumo_cfs.planning import kernels
+    from sumo_cfs.planning.rollout import rollout
+    from sumo_cfs.planning.warmup import warm_up
+
+    def signatures() -> dict[str, set[str]]:
+        return {name: {str(sig) for sig in f.signatures} for name, f in vars(kernels).items()
+                if hasattr(f, "signatures")}
+
+    warm_up()
+    before = signatures()
+    for solver in ("osqp", "daqp"):
+        for case in (cases.platoon(3, steps=3, solver=solver),
+                     cases.crossing(steps=3, solver=solver),
+                     cases.platoon(3, steps=3, solver=solver, geometry="rectangles", margin=0.4,
+                                   time_gap=1.0)):
+            rollout(case.coordinator, case.states, case.steps)
+    assert signatures() == before
