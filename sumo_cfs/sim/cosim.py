@@ -66,6 +66,8 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
     vehicles selected by ``cfg.controlled`` are taken over when they depart.
     """
+    if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
+        warm_up()  # a start-up cost like the imports: before SUMO starts and the wall clock
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
@@ -173,7 +175,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
         if isinstance(self.coord, (Coordinator, CentralizedCoordinator)):
-            warm_up()  # the compiled kernels loaded before the first timed replanning
+            warm_up()  # the compiled kernels loaded before the first timed replanning (Bridge)
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
         self.signals = SignalReader(sumo.api, p.H * p.T_s) \
