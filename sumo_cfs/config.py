@@ -84,6 +84,9 @@ class JunctionConfig(_Strict):
     hold_queued: bool = True
     # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m) holds too
     sumo_near: bool = True
+    # nobody inside a junction or moving at its lines this long, a controlled vehicle held there:
+    # a standoff, which releases it from SUMO's drivers that have not entered [s]
+    standoff: _range(0.05, 60) = 0.5
 
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply

@@ -182,12 +182,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             if read_net(net_file).getTrafficLights() else None
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
-        self.junctions = JunctionReader(sumo.api, movements(net_file),
-                                        cfg.planner.junction.ticket_distance,
-                                        cfg.planner.junction.right_of_way,
-                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None,
-                                        cfg.planner.junction.hold_queued,
-                                        cfg.planner.junction.sumo_near) \
+        self.junctions = JunctionReader(sumo.api, movements(net_file), cfg.planner.junction,
+                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \

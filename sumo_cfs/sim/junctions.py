@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ..config import JunctionConfig
 from ..planning.cfs_dmpc import A_BRAKE
 from ..planning.junction import (
     AT_LINE,
@@ -55,7 +56,6 @@ from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
 RED = frozenset("rRu")
-STANDOFF = 1.0  # a junction where nobody moved in or at a line this long is in a standoff [s]
 
 
 @dataclass(frozen=True)
@@ -68,13 +68,12 @@ class Placed:
 
 class JunctionReader:
     """The protocol's bridge to SUMO. ``api``: the libsumo module or a traci connection;
-    ``moves``: the network's movements (``scenarios/conflicts.py``)."""
+    ``moves``: the network's movements (``scenarios/conflicts.py``); ``cfg``: the config's
+    ``planner.junction``; ``ticket_decel``: with ``ticket_speed``, ``sim.decel_comfort``."""
 
-    def __init__(self, api: Any, moves: dict[str, Movement], ticket_distance: float,
-                 right_of_way: bool = False, ticket_decel: float | None = None,
-                 hold_queued: bool = False, sumo_near: bool = False) -> None:
-        self.api, self.moves, self.hold_queued = api, moves, hold_queued
-        self.sumo_near = sumo_near
+    def __init__(self, api: Any, moves: dict[str, Movement], cfg: JunctionConfig,
+                 ticket_decel: float | None = None) -> None:
+        self.api, self.moves, self.cfg = api, moves, cfg
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
         for m in moves.values():
@@ -82,7 +81,7 @@ class JunctionReader:
                                     []).append(m)
         self.incoming = {m.incoming for m in moves.values()}
         self.zipper_in = {m.incoming for m in moves.values() if m.zipper}
-        self.tickets = Tickets(ticket_distance, right_of_way, ticket_decel)
+        self.tickets = Tickets(cfg.ticket_distance, cfg.right_of_way, ticket_decel)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
         self._lane_len: dict[str, float] = {}
@@ -184,7 +183,7 @@ class JunctionReader:
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
                           frozenset(self._released.values()), frozenset(before),
-                          self.hold_queued, self.sumo_near)
+                          self.cfg.hold_queued, self.cfg.sumo_near)
         events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
@@ -207,7 +206,7 @@ class JunctionReader:
 
     def _standoffs(self, now: float, claims: list[Claim]) -> list[tuple]:
         """Release one held controlled vehicle at each junction in a standoff: nobody inside and
-        nobody moving at a line for ``STANDOFF`` s while a controlled vehicle is held there
+        nobody moving at a line for ``cfg.standoff`` s while a controlled vehicle is held there
         (SUMO's drivers and ours waiting for each other; measured: a SUMO driver does not start
         while a moved vehicle is on a foe internal lane, ``tests/sim/test_junction_protocol.py``).
         A released vehicle keeps that until it enters or leaves the protocol."""
@@ -220,7 +219,7 @@ class JunctionReader:
                 self._active[self.moves[c.movement].junction] = now
         events = []
         for j in {self.moves[c.movement].junction for c in claims}:
-            if j in self._released or now - self._active.setdefault(j, now) < STANDOFF:
+            if j in self._released or now - self._active.setdefault(j, now) < self.cfg.standoff - 1e-9:
                 continue
             vid = standoff_release(claims, self.moves, self.tickets, self.held, j)
             if vid is not None:

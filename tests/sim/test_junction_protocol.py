@@ -10,8 +10,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
+import pytest
 
-from sumo_cfs.config import load
+from sumo_cfs.config import JunctionConfig, load
+from sumo_cfs.planning.junction import Claim
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.conflicts import movements
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
@@ -122,7 +124,8 @@ def _queue_behind_a_controlled_leader(hold_queued: bool):
             if api.vehicle.getLaneID("sumo") == ":C_10_0":
                 break
         assert api.vehicle.getLaneID("sumo") == ":C_10_0"
-        reader = JunctionReader(api, movements(NET), 30.0, True, hold_queued=hold_queued)
+        reader = JunctionReader(api, movements(NET), JunctionConfig(hold_queued=hold_queued,
+                                                                     sumo_near=False))
         net = read_net(NET)
         poses = {"lead": (["E2C", "C2W"], ["E2C_0", ":C_4_0", "C2W_0"], 10.4),
                  "follow": (["E2C", "C2S"], ["E2C_0", ":C_5_0", "C2S_0"], 14.6)}
@@ -150,3 +153,22 @@ def test_a_controlled_vehicle_queued_behind_a_controlled_leader_is_held():
     assert set(lines) == {"follow"} and np.allclose(lines["follow"].point, (8.0 + 1.9, 27.0))
     held, lines, _, _ = _queue_behind_a_controlled_leader(hold_queued=False)
     assert held == {} and lines == {}
+
+
+def test_a_standoff_is_declared_after_the_configured_standstill():
+    """A controlled vehicle held at its line by a SUMO driver standing at its own (who waits for
+    it): the standoff releases it once nobody has moved in or at a line for ``standoff`` s, not
+    a step before, and a vehicle moving at a line starts the count again."""
+    for standoff in (0.5, 1.0):
+        reader = JunctionReader(None, movements(NET), JunctionConfig(standoff=standoff))
+        ours = Claim("a", ":C_7_0", 0.5, -4.3, 0.0, waiting=3.0)  # S straight, at its line
+        sumo = Claim("s", ":C_10_0", 0.5, -5.0, 0.0, waiting=9.0, controlled=False)  # W straight
+        reader.tickets.update([ours], reader.moves)
+        reader.held = {"a": "s"}
+        released = []
+        for k in range(20):
+            t = round(0.1 * k, 10)
+            mover = [Claim("m", ":C_4_0", 1.0, -5.0, 2.0, controlled=False)] if k == 2 else []
+            if reader._standoffs(t, [ours, sumo, *mover]):
+                released.append(t)
+        assert released == [pytest.approx(0.2 + standoff)], (standoff, released)
