@@ -375,13 +375,11 @@ class VehiclePlanner:
             standing still there has, less :data:`STAND_TOL`."""
             nonlocal osqp_iters, solver_s
             sd, grad = first or self.linearise(x_k, su)
-            threshold = p.margin if self.geometry == "rectangles" else p.r
+            threshold = np.full(sd.shape, p.margin if self.geometry == "rectangles" else p.r)
             if standing and p.standstill_rows:  # no row asks for more than standing has
-                bound = np.einsum("mhd,hd->mh", grad, x_k - origin) \
-                    - (sd - np.minimum(threshold, sd - STAND_TOL))
-            else:
-                bound = np.empty(sd.shape)  # grad . (x_k - origin) - (sd - threshold)
-                kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
+                np.minimum(threshold, sd - STAND_TOL, out=threshold)
+            bound = np.empty(sd.shape)  # grad . (x_k - origin) - (sd - threshold)
+            kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
             road = self._road_rows(x_k, origin)
             sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
                                  warm_x=x_k - origin, warm_y=warm_y, stop=stop_row,

@@ -147,15 +147,15 @@ def csc_times_dense(indptr: Array, indices: Array, data: Array, B: Array, lead: 
 
 
 @njit(cache=True)
-def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: float,
+def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: Array,
                      bound: Array) -> None:
     """The rows' bounds of eq. (8), ``grad . (x_k - origin) - (sd - threshold)``, into ``bound``
-    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2)."""
+    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2), ``threshold`` (S, H) per row."""
     S, H = sd.shape
     for h in range(H):
         d0, d1 = x_k[h, 0] - origin[0], x_k[h, 1] - origin[1]
         for s in range(S):
-            bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - threshold)
+            bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - threshold[s, h])
 
 
 @njit(cache=True)

@@ -66,8 +66,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
     vehicles selected by ``cfg.controlled`` are taken over when they depart.
     """
-    if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
-        warm_up()  # a start-up cost like the imports: before SUMO starts and the wall clock
+    _warm_up(cfg)  # a start-up cost like the imports: before SUMO starts and the wall clock
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
@@ -115,6 +114,7 @@ def open_loop(cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
               sumocfg_step: float | None = None) -> _Loop:
     """The loop of a run on ``sumo``, its SUMO command and config written into the run folder;
     :meth:`_Loop.start` comes next (it inserts the configured vehicles and steps SUMO once)."""
+    _warm_up(cfg)  # the Bridge's path: before its first timed replanning
     writer.text("sumo_command.txt", command + "\n")
     writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
     return _Loop(cfg, net_file, specs, sumo, writer, cfg.planner.params(cfg.sim.T_r),
@@ -146,6 +146,12 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
     return summary
 
 
+def _warm_up(cfg: ScenarioConfig) -> None:
+    """The compiled kernels loaded (once per process) if ``cfg``'s planner uses them."""
+    if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
+        warm_up()
+
+
 def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     """The round planner that ``planner.kind`` names (``sumo`` has none: SUMO drives)."""
     kind = cfg.planner.kind
@@ -174,8 +180,6 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.seen_background: set[str] = set()
         self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
-        if isinstance(self.coord, (Coordinator, CentralizedCoordinator)):
-            warm_up()  # the compiled kernels loaded before the first timed replanning (Bridge)
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
         self.signals = SignalReader(sumo.api, p.H * p.T_s) \
