@@ -149,7 +149,7 @@ def validate(config: Path) -> None:
     demand files (well-formed, their edges on the network, something for ``controlled`` to
     select), the vehicles' placement and that their initial footprints are apart. A sweep file
     (one with a ``base``) is checked run by run."""
-    from .config import ConfigError, read_mapping
+    from .yaml_input import ConfigError, read_mapping
 
     try:
         _, raw = read_mapping(config)

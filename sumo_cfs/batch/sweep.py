@@ -43,7 +43,8 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..config import ConfigError, load, read_mapping, validation_line
+from ..config import load
+from ..yaml_input import ConfigError, read_mapping, validation_line
 
 MAX_LABEL = 120
 _DOTTED = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
