@@ -63,6 +63,7 @@ NEAR_DISTANCE = 3.6  # see the module doc: two 2 m wide cars, 0.4 m apart, plus 
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
 TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
+ENTER_TOL = 0.1  # a controlled front at most this far past its entry is still at its line [m]
 
 
 @dataclass(eq=False)
@@ -123,7 +124,8 @@ def _distance_to_polyline(pts: Array, poly: Array) -> Array:
 class Claim:
     """A vehicle on its way through a movement, as the protocol sees it this step.
 
-    ``d``: its front bumper's distance to the entry along its path [m] (<= 0: it has entered);
+    ``d``: its front bumper's distance to the entry along its path [m] (<= 0: at or past it, see
+    :func:`entered`);
     ``s_rear``: its rear's progress along the movement from the entry [m]; ``v`` [m/s];
     ``waiting``: SUMO's waiting time [s]; ``controlled``: planned by us; ``open``: (SUMO's)
     its link is not red; ``first``: no vehicle ahead of it before the entry (it heads its
@@ -190,6 +192,16 @@ class Tickets:
         return {vid: k for k, vid in enumerate(sorted(self.held_by, key=self.rank))}
 
 
+def entered(c: Claim) -> bool:
+    """Whether ``c`` is inside its movement: a SUMO vehicle whose front is at or past the entry, a
+    controlled one whose front is more than :data:`ENTER_TOL` past it. A held vehicle's stop row
+    holds its front at the entry only to the solver's and the tracking's tolerance: on a
+    netgenerate grid a minor-road car held for a major-road one crept to 1e-9 m past its entry,
+    counted as entered, took precedence, went, and was hit by the major-road car, by then too
+    close to stop (``bench sim``'s grid case, 250 + 500 vehicles)."""
+    return c.d < -ENTER_TOL if c.controlled else c.d <= 0.0
+
+
 def _cleared(o: Claim, movements: dict[str, Movement], foe: str) -> bool:
     """Whether ``o``'s rear is past the end of its conflict zone against movement ``foe``."""
     zone = movements[o.movement].zones.get(foe)
@@ -231,7 +243,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
     if mine.signalised:
         if not c.open or not o.open:
             return False
-        if o.d <= 0.0:
+        if entered(o):
             return True
         return o.d <= tickets.reach(o.v, theirs.zipper) and o.movement in mine.yields_to \
             and c.movement not in theirs.yields_to
@@ -240,10 +252,10 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
             return False
         if tickets.of(c.vid) is None:
             return True
-        if tickets.right_of_way and o.d <= 0.0:
+        if tickets.right_of_way and entered(o):
             return True  # it has entered
         return tickets.rank(o.vid) < tickets.rank(c.vid)
-    if o.d <= 0.0:  # SUMO's vehicle is inside
+    if entered(o):  # SUMO's vehicle is inside
         return True
     if not o.open or o.d > tickets.reach(o.v, movements[o.movement].zipper):
         return False
@@ -286,7 +298,7 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     (not SUMO's foes, centrelines 3.2 m apart), stopped inside for it and was run into."""
     out: dict[str, str] = {}
     for c in claims:
-        if not c.controlled or c.d <= 0.0 \
+        if not c.controlled or entered(c) \
                 or (c.vid not in before and not can_stop(c.v, c.d, a_brake)):
             continue
         mine = movements[c.movement]
@@ -296,10 +308,10 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
         for o in claims:
             # near: a planner's, or a SUMO driver's inside (it does not steer round one stopped
             # in its path)
-            near = o.movement in mine.near and (o.controlled or (sumo_near and o.d <= 0.0))
+            near = o.movement in mine.near and (o.controlled or (sumo_near and entered(o)))
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \
-                    or (c.vid in released and not o.controlled and o.d > 0.0) \
-                    or (not ticketed and (o.controlled or o.d > 0.0)):
+                    or (c.vid in released and not o.controlled and not entered(o)) \
+                    or (not ticketed and (o.controlled or not entered(o))):
                 continue
             if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
                 out[c.vid] = o.vid
@@ -309,7 +321,7 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
 
 def at_line(c: Claim) -> bool:
     """Whether ``c`` stands at its line (not yet entered)."""
-    return 0.0 < c.d < AT_LINE and c.v < STANDING
+    return not entered(c) and c.d < AT_LINE and c.v < STANDING
 
 
 def standoff_release(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,

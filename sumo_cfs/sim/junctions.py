@@ -46,6 +46,7 @@ from ..planning.junction import (
     Movement,
     Tickets,
     behind,
+    entered,
     holds,
     standoff_release,
     stop_line,
@@ -189,7 +190,7 @@ class JunctionReader:
         lines = {}
         by_id = {c.vid: c for c in claims}
         for c in claims:
-            if not c.controlled or c.d <= 0.0 or c.d > reach[c.vid]:
+            if not c.controlled or entered(c) or c.d > reach[c.vid]:
                 continue
             m = self.moves[c.movement]
             ahead = self._queue(c, background)
@@ -212,10 +213,10 @@ class JunctionReader:
         A released vehicle keeps that until it enters or leaves the protocol."""
         by_vid = {c.vid: c for c in claims}
         for j, vid in list(self._released.items()):
-            if vid not in by_vid or by_vid[vid].d <= 0.0:
+            if vid not in by_vid or entered(by_vid[vid]):
                 del self._released[j]
         for c in claims:
-            if c.d <= 0.0 or (c.d < AT_LINE and c.v >= STANDING):
+            if entered(c) or (c.d < AT_LINE and c.v >= STANDING):
                 self._active[self.moves[c.movement].junction] = now
         events = []
         for j in {self.moves[c.movement].junction for c in claims}:

@@ -12,6 +12,7 @@ from sumo_cfs.planning.junction import (
     Movement,
     Tickets,
     conflict_zone,
+    entered,
     holds,
     order_by_tickets,
     standoff_release,
@@ -91,6 +92,30 @@ def test_right_of_way_among_controlled_vehicles(tmp_path):
     t = Tickets(30.0, True)
     t.update([minor, major], moves)
     assert holds([inside, major], moves, t, 5.0) == {"M": "m"}
+
+
+def test_a_held_vehicle_at_its_line_has_not_entered(tmp_path):
+    """A minor-road car held for a major-road one brakes to its entry; its front there, a hair
+    past it (the QP's tolerance), is still at its line: it stays held and takes no precedence, so
+    the major-road car is not held for it. Past :data:`ENTER_TOL` it has entered and goes first."""
+    net = tmp_path / "grid.net.xml"
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
+                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    moves = movements(net)
+    by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
+    minor = _claim("m", by[("A1B1_0", "B1C1_0")], 10.0)
+    major = _claim("M", by[("B2B1_0", "B1B0_0")], 15.0, v=10.0)
+    t = Tickets(30.0, True)
+    t.update([minor], moves)
+    t.update([minor, major], moves)
+    assert holds([minor, major], moves, t, 5.0) == {"m": "M"}
+    for d in (0.0, -1e-9, -0.09):
+        at_line = replace(minor, d=d, s_rear=d - 3.8, v=0.0)
+        assert not entered(at_line)
+        assert holds([at_line, major], moves, t, 5.0, before=frozenset({"m"})) == {"m": "M"}, d
+    past = replace(minor, d=-0.2, s_rear=-4.0, v=0.0)
+    assert entered(past) and holds([past, major], moves, t, 5.0) == {"M": "m"}
+    assert entered(Claim("s", minor.movement, 0.0, -4.0, 0.0, controlled=False))  # SUMO's: at it
 
 
 def test_signalised_junction_only_permissive_turns_yield(tmp_path):
