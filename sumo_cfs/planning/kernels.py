@@ -286,3 +286,80 @@ def daqp_sense(l: Array, u: Array, warm_y: Array, warm: bool, equality: int, act
             sense[i] = active | lower
         else:
             sense[i] = 0
+
+
+@njit(cache=True)
+def _interp_at(x: float, xp: Array, fp: Array, k: int, d: int) -> float:
+    """``np.interp(x, xp[k], fp[k, :, d])`` with np.interp's arithmetic, as
+    :func:`~sumo_cfs.planning.geometry._interp_rows` writes it out."""
+    K = xp.shape[1]
+    if np.isnan(x):
+        return x
+    j = -1
+    for i in range(K):
+        if xp[k, i] <= x:
+            j += 1
+    at = min(max(j, 0), K - 1)
+    lo = min(at, K - 2)
+    x0, x1 = xp[k, lo], xp[k, lo + 1]
+    y0, y1 = fp[k, lo, d], fp[k, lo + 1, d]
+    if not (j >= 0 and j < K - 1 and x0 != x):
+        return fp[k, at, d]
+    slope = (y1 - y0) / (x1 - x0)
+    val = slope * (x - x0) + y0
+    if np.isnan(val):
+        val = slope * (x - x1) + y1
+        if np.isnan(val) and y0 == y1:
+            val = y0
+    return val
+
+
+@njit(cache=True)
+def trail_rows(pts: Array, hd: Array, r: Array, c: float, offset: Array, direction: Array,
+               half: Array) -> None:
+    """:func:`~sumo_cfs.planning.geometry.trail` on ``(n, H)`` plans: ``pts`` and ``hd`` (n, H,
+    2), ``r`` (n, H), ``c`` the cosine of its ``max_turn``; fills ``offset`` and ``direction``
+    (n, H, 2) and ``half`` (n, H)."""
+    n, H = r.shape
+    sk = np.empty((n, H + 1))
+    fp = np.empty((n, H + 1, 2))
+    dx, dy, ok = np.empty(H - 1), np.empty(H - 1), np.empty(H - 1, np.bool_)
+    for k in range(n):
+        f0, f1 = hd[k, 0, 0], hd[k, 0, 1]
+        far = r[k, 0]
+        for h in range(1, H):
+            far = max(far, r[k, h])
+        far += 1.0
+        sk[k, 0], sk[k, 1] = -far, 0.0
+        acc = 0.0
+        for i in range(H - 1):
+            sx, sy = pts[k, i + 1, 0] - pts[k, i, 0], pts[k, i + 1, 1] - pts[k, i, 1]
+            seg = np.hypot(sx, sy)
+            acc += seg
+            sk[k, i + 2] = acc
+            ok[i] = seg > 1e-9
+            dx[i], dy[i] = (sx / seg, sy / seg) if ok[i] else (0.0, 0.0)
+        fp[k, 0, 0], fp[k, 0, 1] = pts[k, 0, 0] - far * f0, pts[k, 0, 1] - far * f1
+        fp[k, 1:] = pts[k]
+        for h in range(H):
+            last = -1
+            for i in range(h):
+                if ok[i] and hd[k, h, 0] * dx[i] + hd[k, h, 1] * dy[i] < c:
+                    last = i
+            s = sk[k, h + 1]
+            if last >= 0:
+                straight = s - sk[k, last + 2]
+            elif hd[k, h, 0] * f0 + hd[k, h, 1] * f1 >= c:
+                straight = np.inf
+            else:
+                straight = s
+            b = s - min(r[k, h], straight)
+            cx = pts[k, h, 0] - _interp_at(b, sk, fp, k, 0)
+            cy = pts[k, h, 1] - _interp_at(b, sk, fp, k, 1)
+            length = np.hypot(cx, cy)
+            offset[k, h, 0], offset[k, h, 1] = cx / 2, cy / 2
+            if length > 1e-9:
+                direction[k, h, 0], direction[k, h, 1] = cx / length, cy / length
+            else:
+                direction[k, h, 0], direction[k, h, 1] = hd[k, h, 0], hd[k, h, 1]
+            half[k, h] = length / 2

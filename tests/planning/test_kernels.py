@@ -218,3 +218,28 @@ def test_warm_up_loads_the_kernels_the_planners_use():
                                    time_gap=1.0)):
             rollout(case.coordinator, case.states, case.steps)
     assert signatures() == before
+
+
+def test_trail_kernel_is_the_numpy_trail_bit_for_bit():
+    """Straight, curved, turning and standing plans (zero-length segments), reach 0 to past the
+    plan's start: the compiled trail gives numpy's numbers to the bit."""
+    from sumo_cfs.planning.geometry import trail, trail_numpy
+
+    rng = np.random.default_rng(11)
+    n, H = 40, 20
+    turn = np.cumsum(rng.normal(scale=rng.choice([0.0, 0.05, 0.4], size=(n, 1)), size=(n, H)),
+                     axis=1)
+    speed = rng.choice([0.0, 0.5, 10.0, 30.0], size=(n, 1)) * rng.uniform(0, 1, size=(n, H))
+    speed[::7, 5:12] = 0.0  # standing for a while
+    step = np.stack([np.cos(turn), np.sin(turn)], axis=-1) * speed[..., None] * 0.1
+    plans = rng.normal(size=(n, 1, 2)) * 100 + np.cumsum(step, axis=1)
+    heading = np.stack([np.cos(turn), np.sin(turn)], axis=-1)
+    reach = rng.choice([0.0, 2.0, 15.0, 80.0], size=(n, 1)) * rng.uniform(0.5, 1, size=(n, H))
+    got = trail(plans.reshape(4, 10, H, 2), heading.reshape(4, 10, H, 2), reach.reshape(4, 10, H))
+    want = trail_numpy(plans.reshape(4, 10, H, 2), heading.reshape(4, 10, H, 2),
+                       reach.reshape(4, 10, H))
+    for g, w in zip(got, want, strict=True):
+        assert g.shape == w.shape and np.array_equal(g, w)
+    one = trail(plans[:1], heading[:1], np.float64(3.0))  # a scalar reach, broadcast
+    assert all(np.array_equal(g, w) for g, w in
+               zip(one, trail_numpy(plans[:1], heading[:1], np.float64(3.0)), strict=True))
