@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kernels
+from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import Array, directions_along, separation, signed_distance, trail, unit
 from .params import PlannerParams
@@ -39,7 +40,6 @@ from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
-A_BRAKE = 5.0  # deceleration along the previous plan in a fallback [m/s^2], the controller's limit
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
 
 
@@ -107,79 +107,6 @@ class Setup:
     own: Array | None  # only with the rectangles' rows or mutual_margin
     accel_rows: tuple[Array, float] | None
     warm_y: Array | None
-
-
-def fallback_plan(previous: Plan, t: float, H: int, x_c: Array, v: float,
-                  a_brake: float = A_BRAKE, stop: StopLine | None = None) -> Plan:
-    """The previous plan resampled at ``t`` and braked along at ``a_brake`` from speed ``v``.
-
-    With a ``stop`` line, it brakes to the line, not through it: where the path meets the stop
-    row within the braking distance, the deceleration is raised to ``v^2 / (2 d)`` and the plan
-    ends on the row.
-    """
-    T_s = previous.T_s
-    pts = previous.at(t, H)
-    pts = pts - pts[0] + x_c
-    if np.hypot(*(pts[-1] - pts[0])) < 1e-6:
-        return Plan(np.repeat(x_c[None], H, axis=0), t, T_s)
-    path = Path(pts, extend=True)
-    a, reach = a_brake, np.inf
-    if stop is not None:
-        reach = _distance_to_row(path, stop.bound(x_c), stop.normal, v**2 / (2 * a_brake))
-        if reach < np.inf:
-            a = max(a_brake, v**2 / (2 * max(reach, 1e-6)))
-    tau = T_s * np.arange(H)
-    travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
-    return Plan(path.at(np.minimum(travelled, reach))[0], t, T_s)
-
-
-def keep_clear_decel(path: Path, v: float, T_s: float, H: int, ahead: Array, half_l: Array,
-                     half_w: Array, own_l: float, own_w: float, a_min: float, a_max: float,
-                     gap: float = 0.5) -> float:
-    """The smallest deceleration in [``a_min``, ``a_max``] [m/s^2] that keeps a vehicle braking
-    along ``path`` from speed ``v`` behind the neighbours' predicted centres ``ahead`` (M, H, 2)
-    with half sizes ``half_l``/``half_w`` (M, H) or (M, 1): at every step where a neighbour is
-    on the path (lateral offset below the two half-widths plus ``gap``) and ahead of the start,
-    the ego's centre stays ``own_l + half_l + gap`` behind it along the path. ``a_max`` if no
-    deceleration up to it does."""
-    if not len(ahead):
-        return a_min
-    s, off = path.project(ahead.reshape(-1, 2))
-    s, off = s.reshape(ahead.shape[:2]), off.reshape(ahead.shape[:2])
-    hl, hw = np.broadcast_to(half_l, s.shape), np.broadcast_to(half_w, s.shape)
-    on_path = (np.abs(off) < own_w + hw + gap) & (s[:, :1] > 0.0)
-    if not on_path.any():
-        return a_min
-    room = np.where(on_path, s - own_l - hl - gap, np.inf).min(axis=0)  # (H,) along-path room
-    tau = T_s * np.arange(H)
-
-    def fits(a: float) -> bool:
-        travelled = np.where(tau < v / a, v * tau - 0.5 * a * tau**2, v**2 / (2 * a))
-        return bool(np.all(travelled <= np.maximum(room, 0.0) + 1e-9))
-
-    if fits(a_min):
-        return a_min
-    if not fits(a_max):
-        return a_max
-    lo, hi = a_min, a_max
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
-    return hi
-
-
-def _distance_to_row(path: Path, bound: float, normal: Array, within: float) -> float:
-    """Arc length along ``path`` where ``normal . x`` first reaches ``bound`` (inf if not within
-    ``within`` [m] of the start)."""
-    s = np.linspace(0.0, within, 64)
-    g = path.at(s)[0] @ normal - bound
-    past = np.flatnonzero(g >= 0)
-    if not len(past):
-        return np.inf
-    k = past[0]
-    if k == 0:
-        return 0.0
-    return float(s[k - 1] + (s[k] - s[k - 1]) * -g[k - 1] / (g[k] - g[k - 1]))
 
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
@@ -519,10 +446,3 @@ def _ref_theta(x_ref: Array) -> float:
     """The heading [rad] of the reference from its first point to its last."""
     ref_dir = x_ref[-1] - x_ref[0]
     return float(np.arctan2(ref_dir[1], ref_dir[0]))
-
-
-def straight_plan(x_c: Array, heading: float, v: float, t0: float, T_s: float, H: int) -> Plan:
-    """A constant-velocity plan along ``heading``: the initial broadcast before any replanning."""
-    step = v * T_s * np.array([np.cos(heading), np.sin(heading)])
-    return Plan(np.asarray(x_c, dtype=float) + np.arange(H)[:, None] * step, t0, T_s)
-

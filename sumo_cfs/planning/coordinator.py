@@ -43,8 +43,9 @@ import numpy as np
 
 from ..vehicle.model import VehicleState
 from .batch import batched_round, neighbour_rows
-from .cfs_dmpc import Check, Obstacle, PlanResult, VehiclePlanner, straight_plan
+from .cfs_dmpc import Check, Obstacle, PlanResult, VehiclePlanner
 from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
+from .fallback import straight_plan
 from .junction import order_by_tickets
 from .params import PlannerParams
 from .plans import Plan, neighbour_arrays

@@ -2,7 +2,7 @@
 
 OSQP can report ``solved`` for a plan no car can drive (a 113 m jump in one step after 6885
 iterations was seen), and the QP itself bounds neither speed nor acceleration. A plan is rejected
-(the bridge then uses the fallback plan, :func:`~sumo_cfs.planning.cfs_dmpc.fallback_plan`) when
+(the bridge then uses the fallback plan, :func:`~sumo_cfs.planning.fallback.fallback_plan`) when
 it holds a non-finite number, or its next step
 
 * from the vehicle's position now to the plan's point ``T_s`` later needs a speed above

@@ -35,7 +35,7 @@ CFS runs to convergence at every replanning, as the paper runs MCCFS: linearize 
 iterate, solve, repeat until ``max |x^{k+1} - x^k| < tol`` or ``max_iter`` QPs. The first iterate
 is the previous plans shifted to now; if that QP fails, it is linearized once more around every
 vehicle standing still where it is; if that fails too, every vehicle gets
-:func:`~sumo_cfs.planning.cfs_dmpc.fallback_plan`. A failure after a solved iterate keeps that
+:func:`~sumo_cfs.planning.fallback.fallback_plan`. A failure after a solved iterate keeps that
 iterate (each is feasible). There is no deadlock breaking (MCCFS has none): desired speeds never
 change.
 
@@ -62,8 +62,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..vehicle.model import VehicleState
-from .cfs_dmpc import Obstacle, PlanResult, fallback_plan, objective, straight_plan
+from .cfs_dmpc import Obstacle, PlanResult, objective
 from .coordinator import RoundResult
+from .fallback import fallback_plan, straight_plan
 from .geometry import Array, directions_along, signed_distance, trail, unit
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows

@@ -27,8 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig, SimConfig
-from ..planning.cfs_dmpc import A_BRAKE, PlanResult, fallback_plan
+from ..planning.cfs_dmpc import PlanResult
 from ..planning.coordinator import RoundPlanner
+from ..planning.fallback import A_BRAKE, fallback_plan
 from ..planning.guard import GuardLimits, check_plan
 from ..planning.params import PlannerParams
 from ..planning.plans import Plan

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..config import JunctionConfig
-from ..planning.cfs_dmpc import A_BRAKE
+from ..planning.fallback import A_BRAKE
 from ..planning.junction import (
     AT_LINE,
     STANDING,

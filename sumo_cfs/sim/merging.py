@@ -34,7 +34,8 @@ from typing import Any
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig
-from ..planning.cfs_dmpc import A_BRAKE, Obstacle
+from ..planning.cfs_dmpc import Obstacle
+from ..planning.fallback import A_BRAKE
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..planning.cfs_dmpc import A_BRAKE
+from ..planning.fallback import A_BRAKE
 from ..planning.stopline import B_COMFORT, StopLine, can_stop
 
 RED = frozenset("rRu")

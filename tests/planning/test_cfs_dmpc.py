@@ -5,7 +5,8 @@ import numpy as np
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner, straight_plan
+from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan
 from sumo_cfs.planning.reference import Path, Route

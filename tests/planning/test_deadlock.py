@@ -4,8 +4,8 @@ import numpy as np
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import straight_plan
 from sumo_cfs.planning.deadlock import Candidate, is_deadlocked, priority_order
+from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.rollout import rollout
 from sumo_cfs.vehicle.model import VehicleState
 

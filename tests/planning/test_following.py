@@ -4,7 +4,8 @@ reference's braking profile behind leaders."""
 import numpy as np
 
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner, straight_plan
+from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.following import eased_reach, follow_cap, reach_cap
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan

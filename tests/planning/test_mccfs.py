@@ -6,7 +6,8 @@ from scipy.optimize import nnls
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, straight_plan
+from sumo_cfs.planning.cfs_dmpc import Obstacle
+from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.geometry import directions_along, signed_distance, unit
 from sumo_cfs.planning.mccfs import CentralizedCoordinator
 from sumo_cfs.planning.params import PlannerParams
