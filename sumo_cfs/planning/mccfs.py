@@ -59,18 +59,16 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import Obstacle, PlanResult, objective
 from .coordinator import RoundResult
 from .fallback import fallback_plan, straight_plan
 from .geometry import Array, directions_along, signed_distance, trail, unit
+from .mccfs_qp import JointQP, JointRows
 from .params import PlannerParams
 from .plans import Plan, resample, shift_rows
-from .qp import second_difference
 from .reference import Route
-from .solvers import SolverResult, make_solver
 
 
 @dataclass
@@ -85,17 +83,6 @@ class CentralizedVehicle:
     l: float  # half-length [m]
     w: float  # half-width [m]
     last_clearance: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class _Rows:
-    """The linearized rows of one CFS iteration, in the local frame."""
-
-    pair_grad: Array  # (P, H, 2): g of row (i, j) at step h
-    pair_bound: Array  # (P, H)
-    ext_grad: Array  # (N, S, H, 2): coefficient on x_i^h
-    ext_bound: Array  # (N, S, H)
-    road: tuple[Array, Array, Array] | None  # normals (R, H, 2), lo (R, H), hi (R, H)
 
 
 @dataclass(frozen=True)
@@ -116,99 +103,6 @@ class _Externals:
         return self.idx >= 0
 
 
-class _Structure:
-    """The joint QP's fixed sparsity pattern for N vehicles, S obstacle slots each, R road rows.
-
-    Entries are listed block by block (start, pairs, obstacles, road); ``perm`` maps that order
-    to the positions in the CSC data, as in :class:`~sumo_cfs.planning.qp.VehicleQP`.
-    """
-
-    def __init__(self, p: PlannerParams, N: int, slots: int, road: Array) -> None:
-        H = p.H
-        self.N, self.S, self.H, self.c_o = N, slots, H, p.c_o
-        self.nb = nb = 2 * H + 2
-        self.n = N * nb
-        I, J = np.nonzero(~np.eye(N, dtype=bool))  # ordered pairs, i-major
-        self.I, self.J, self.P = I, J, len(I)
-        self.road = road  # (R,) indices of the vehicles with a corridor
-        R = len(road)
-        self.row_pair = 2 * N
-        self.row_ext = self.row_pair + self.P * H
-        self.row_road = self.row_ext + N * slots * H
-        self.m = self.row_road + R * H
-        h = np.arange(H)
-        xcol = lambda veh: veh[..., None] * nb + 2 * h  # noqa: E731  (.., H) x-column of x^h
-        # start rows: x_i^1 (coefficient 1) and s_i (-1)
-        v = np.arange(N)
-        r0 = 2 * v[:, None] + np.arange(2)  # (N, 2)
-        rows = [np.stack([r0, r0], axis=-1).ravel()]
-        cols = [np.stack([v[:, None] * nb + np.arange(2), v[:, None] * nb + 2 * H + np.arange(2)],
-                         axis=-1).ravel()]
-        # pair rows: (P, H, 4) entries g_x, g_y on x_i^h, -g_x, -g_y on x_j^h
-        rp = self.row_pair + np.arange(self.P)[:, None] * H + h  # (P, H)
-        ci, cj = xcol(I), xcol(J)
-        rows.append(np.repeat(rp[..., None], 4, axis=-1).ravel())
-        cols.append(np.stack([ci, ci + 1, cj, cj + 1], axis=-1).ravel())
-        # obstacle rows: (N, S, H, 2) on x_i^h
-        re = self.row_ext + (v[:, None] * slots + np.arange(slots))[..., None] * H + h  # (N, S, H)
-        ce = np.broadcast_to(xcol(v)[:, None, :], re.shape)
-        rows.append(np.repeat(re[..., None], 2, axis=-1).ravel())
-        cols.append(np.stack([ce, ce + 1], axis=-1).ravel())
-        # road rows: (R, H, 2) on x_i^h
-        rr = self.row_road + np.arange(R)[:, None] * H + h
-        cr = xcol(road)
-        rows.append(np.repeat(rr[..., None], 2, axis=-1).ravel())
-        cols.append(np.stack([cr, cr + 1], axis=-1).ravel())
-        rows, cols = np.concatenate(rows), np.concatenate(cols)
-        nnz = len(rows)
-        ids = sp.csc_matrix((np.arange(1, nnz + 1, dtype=float), (rows, cols)), shape=(self.m, self.n))
-        self.perm = np.empty(nnz, dtype=int)
-        self.perm[ids.data.astype(int) - 1] = np.arange(nnz)
-        self.values = np.ones(nnz)
-        self.values[1 : 4 * N : 2] = -1.0  # -s_i in the start rows (entries alternate x, s)
-        self._sl_pair = slice(4 * N, 4 * N + 4 * self.P * H)
-        self._sl_ext = slice(self._sl_pair.stop, self._sl_pair.stop + 2 * N * slots * H)
-        self._sl_road = slice(self._sl_ext.stop, self._sl_ext.stop + 2 * R * H)
-        A = sp.csc_matrix((self.values[np.argsort(self.perm)], ids.indices.copy(), ids.indptr.copy()),
-                          shape=ids.shape)
-        A2 = second_difference(H)
-        Pi = sp.block_diag([p.c_o * sp.identity(2 * H) + p.c_a * (A2.T @ A2),
-                            2.0 * p.c_s * sp.identity(2)], format="csc")
-        P = sp.triu(sp.kron(sp.identity(N), Pi, format="csc"), format="csc")
-        self.l = np.full(self.m, -np.inf)
-        self.u = np.full(self.m, np.inf)
-        self.q = np.zeros(self.n)
-        self.solver = make_solver(p.solver, P, A, self.q, self.l, self.u)
-
-    def set_rows(self, rows: _Rows, x_c: Array, x_ref: Array, in_range: Array,
-                 ext_active: Array) -> None:
-        """Numbers of one QP (local frame): ``x_c`` (N, 2), ``x_ref`` (N, H, 2), ``in_range`` (P,)
-        pairs with rows, ``ext_active`` (N, S) used obstacle slots."""
-        H, nb = self.H, self.nb
-        q = self.q.reshape(self.N, nb)
-        q[:, : 2 * H] = -self.c_o * x_ref.reshape(self.N, 2 * H)
-        self.l[: self.row_pair] = self.u[: self.row_pair] = x_c.ravel()
-        g = rows.pair_grad
-        self.values[self._sl_pair] = np.concatenate([g, -g], axis=-1).ravel()
-        self.l[self.row_pair : self.row_ext] = np.where(in_range[:, None], rows.pair_bound,
-                                                        -np.inf).ravel()
-        self.values[self._sl_ext] = rows.ext_grad.ravel()
-        self.l[self.row_ext : self.row_road] = np.where(ext_active[..., None], rows.ext_bound,
-                                                        -np.inf).ravel()
-        if rows.road is not None:
-            normal, lo, hi = rows.road
-            self.values[self._sl_road] = normal.ravel()
-            self.l[self.row_road :], self.u[self.row_road :] = lo.ravel(), hi.ravel()
-
-    def solve(self, warm_z: Array, warm_y: Array | None) -> tuple[SolverResult, float]:
-        """The solver's result and the wall time of update + solve [s]."""
-        Ax = np.empty_like(self.values)
-        Ax[self.perm] = self.values
-        t = time.perf_counter()
-        res = self.solver.solve(self.q, self.l, self.u, Ax, warm_z, warm_y)
-        return res, time.perf_counter() - t
-
-
 class CentralizedCoordinator:
     """MCCFS behind the :class:`~sumo_cfs.planning.coordinator.Coordinator` interface."""
 
@@ -222,7 +116,7 @@ class CentralizedCoordinator:
         self.setups = 0  # OSQP set-ups so far: one per vehicle set (and obstacle capacity)
         self.last_converged = True  # whether the last round's CFS met ``tol`` within ``max_iter``
         self.last_iterations = 0  # the last round's CFS iterations (QPs, without retries)
-        self._qp: _Structure | None = None
+        self._qp: JointQP | None = None
         self._key: tuple | None = None
         self._capacity = 0  # obstacles per vehicle the QP has rows for
         self._y: Array | None = None
@@ -366,7 +260,7 @@ class CentralizedCoordinator:
 
     # -- internals ----------------------------------------------------------------------------
 
-    def _structure(self, vids: list[str], needed: int) -> tuple[_Structure, bool]:
+    def _structure(self, vids: list[str], needed: int) -> tuple[JointQP, bool]:
         """The QP of this vehicle set; rebuilt (``fresh``) when the set changes or more obstacle
         slots are needed than it has."""
         p = self.p
@@ -377,7 +271,7 @@ class CentralizedCoordinator:
         key = (tuple(vids), self._capacity, road)
         if self._qp is not None and key == self._key:
             return self._qp, False
-        self._qp = _Structure(p, len(vids), self._capacity * (2 if p.mutual_margin else 1),
+        self._qp = JointQP(p, len(vids), self._capacity * (2 if p.mutual_margin else 1),
                               np.array(road, dtype=int))
         self._key = key
         self._y, self._ext_ids = None, []
@@ -459,7 +353,7 @@ class CentralizedCoordinator:
         return heading, back, half_l + extra
 
     def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
-                   ext: _Externals) -> _Rows:
+                   ext: _Externals) -> JointRows:
         """Every row of the QP linearized around ``x_k`` (N, H, 2) [world] with the rectangles
         ``fp`` (see :meth:`_footprints`); bounds in the frame centred on ``origin``."""
         p, qp = self.p, self._qp
@@ -506,9 +400,9 @@ class CentralizedCoordinator:
                 his.append(np.broadcast_to(hi, s.shape))
             c = np.stack(cs)
             road = (np.stack(normals), c + np.stack(los), c + np.stack(his))
-        return _Rows(g, bound, ext_grad, ext_bound, road)
+        return JointRows(g, bound, ext_grad, ext_bound, road)
 
-    def _clearance(self, vids: list[str], x: Array, rows: _Rows, linked: Array,
+    def _clearance(self, vids: list[str], x: Array, rows: JointRows, linked: Array,
                    ext: _Externals) -> tuple[list[dict[str, float]], Array]:
         """Per vehicle, at the plan ``x`` (local frame): the min over h of the linearized phi
         against every other vehicle in range (both rows of the pair: each one's circle outside
