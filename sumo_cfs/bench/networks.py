@@ -227,9 +227,11 @@ _KEYS = ("network", "penetration", "planner", "departed", "in_time", "handed_bac
 
 
 def format_row(row: dict) -> str:
+    """One table line; a run that did not end ok shows its status, a column a failed baseline run
+    left without a value shows ``-``."""
     if row["status"] != OK:
         return f"{row['network']:<11}{row['penetration']:<5}{row['planner']:<9}{row['status']}"
-    return "".join(f"{_cell(row[k]):<{w}}" if i < 3 else f"{_cell(row[k]):>{w}}"
+    return "".join(f"{_cell(row.get(k)):<{w}}" if i < 3 else f"{_cell(row.get(k)):>{w}}"
                    for i, ((_, w), k) in enumerate(zip(HEADER, _KEYS, strict=True)))
 
 

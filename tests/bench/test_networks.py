@@ -8,7 +8,15 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from sumo_cfs.bench.networks import COLUMNS, PENETRATIONS, PLANNERS, compare, footprint_distance
+from sumo_cfs.bench.networks import (
+    COLUMNS,
+    OK,
+    PENETRATIONS,
+    PLANNERS,
+    compare,
+    footprint_distance,
+    format_row,
+)
 from sumo_cfs.cli import main
 from sumo_cfs.scenarios import foreign
 
@@ -37,6 +45,20 @@ def test_compare_counts_vehicles_in_time_and_matches_the_background():
     assert (row["in_time"], row["handed_back"], row["trips"]) == (2, 1, 1)  # a, b; a; a
     assert row["background_matched"] == 2 and row["background_late"] == 1  # x, y; z
     assert row["time_loss_background_s"] == 5.0 and row["_base_loss"] == 3.0
+
+
+def test_a_row_whose_baseline_failed_prints_dashes():
+    """The planned run is ok, SUMO's drivers' run of the same network failed: its row has no
+    baseline columns (in time, ratios) and shows them as ``-`` (it raised KeyError before)."""
+    row = {"network": "spider", "penetration": 0.2, "planner": "cfs-dmpc", "status": OK,
+           "departed": 5, "collisions_own": 0, "collisions_sumo": 0, "sumo_min_distance_m": "",
+           "teleports": 0, "red_light_entries": 0, "stopped_30s": 0, "stopped_30s_signal": 0,
+           "mean_speed_controlled": 6.5, "speed_ratio": "", "time_loss_ratio": "",
+           "real_time_factor": 3.0}
+    line = format_row(row)
+    assert line.startswith("spider") and "6.50" in line and line.split().count("-") == 9
+    failed = {"network": "spider", "penetration": 0.2, "planner": "sumo", "status": "failed"}
+    assert format_row(failed).split()[-1] == "failed"
 
 
 def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path):
