@@ -222,6 +222,15 @@ def _zipper_first(o: Claim, c: Claim, tickets: Tickets) -> bool:
     return to is not None and (tc is None or to < tc)
 
 
+def _major_near(o: Claim, c: Claim, movements: dict[str, Movement]) -> bool:
+    """Whether ``o``'s movement yields to no foe (a roundabout's ring, a priority road) and
+    ``c``'s yields to one (it enters from a minor road): with ``sumo_near``, then, a SUMO driver
+    on it approaching a movement near ``c``'s holds ``c`` (a 12 m truck leaving a roundabout swept
+    across the entry beside its exit, where a controlled car entered: not foes in SUMO's rows,
+    ``bench networks --network roundabout``, 50 %)."""
+    return not movements[o.movement].yields_to and bool(movements[c.movement].yields_to)
+
+
 def behind(c: Claim, o: Claim, a_brake: float, b_comfort: float) -> float:
     """How far the front of ``c`` may go behind ``o``, whose movement merges with its own (a
     zipper): ``o``'s rear (``o.s_rear`` past its own entry, so ``c.d + o.s_rear`` ahead of
@@ -261,6 +270,8 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return False
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:
         return True  # its link has right of way over ours: SUMO's driver will not yield
+    if o.movement in mine.near and _major_near(o, c, movements):
+        return True  # a major road's driver near our path, not SUMO's foe: it will not yield
     if c.movement in theirs.yields_to and o.movement not in mine.yields_to:
         return False  # ours has right of way: SUMO's driver yields to our registered approach
     # mutual (all-way stop): SUMO lets the longer wait go, and ignores a foe still moving; one
@@ -295,7 +306,8 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     seed 2) cost 10 % of the throughput, for SUMO's drivers only still 8 %. With ``sumo_near`` a
     SUMO driver inside a **near** movement holds too, as a foe would: at 600 veh/h, 50 %, seed 0
     a controlled right-turner (south) entered beside a SUMO driver turning left from the east
-    (not SUMO's foes, centrelines 3.2 m apart), stopped inside for it and was run into."""
+    (not SUMO's foes, centrelines 3.2 m apart), stopped inside for it and was run into; and one
+    approaching on a major near movement while ``c``'s is minor (:func:`_major_near`)."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or entered(c) \
@@ -307,8 +319,9 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
             continue
         for o in claims:
             # near: a planner's, or a SUMO driver's inside (it does not steer round one stopped
-            # in its path)
-            near = o.movement in mine.near and (o.controlled or (sumo_near and entered(o)))
+            # in its path) or approaching on a major movement (it does not yield)
+            near = o.movement in mine.near and (o.controlled or (sumo_near and (
+                entered(o) or _major_near(o, c, movements))))
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \
                     or (c.vid in released and not o.controlled and not entered(o)) \
                     or (not ticketed and (o.controlled or not entered(o))):

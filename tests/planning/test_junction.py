@@ -118,6 +118,33 @@ def test_a_held_vehicle_at_its_line_has_not_entered(tmp_path):
     assert entered(Claim("s", minor.movement, 0.0, -4.0, 0.0, controlled=False))  # SUMO's: at it
 
 
+def test_a_sumo_driver_leaving_a_roundabout_holds_one_entering_beside_its_exit(tmp_path):
+    """The foreign roundabout (netconvert): entering (minor) and leaving the ring (major) are no
+    foes in SUMO's rows but near (a truck's body sweeps across the entry). With ``sumo_near`` a
+    SUMO driver approaching the exit holds a controlled car about to enter, not without it; a
+    SUMO driver approaching the entry beside a controlled one leaving holds nobody (the ring goes
+    first), nor does a controlled one approaching the exit (planners see each other)."""
+    from sumo_cfs.scenarios import foreign
+
+    moves = movements(foreign.build_net("roundabout", tmp_path))
+    by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "rN"}
+    enter, leave = by[("inN_0", "ringNW_0")], by[("ringEN_0", "outN_0")]
+    assert leave in moves[enter].near and leave not in moves[enter].foes
+    assert not moves[leave].yields_to and moves[enter].yields_to
+    car = _claim("c", enter, 17.8, v=11.3)
+    t = Tickets(30.0, True)
+    t.update([car], moves)
+    truck = Claim("t1", leave, 9.4, -21.4, 7.3, controlled=False)
+    assert holds([car, truck], moves, t, 5.0, sumo_near=True) == {"c": "t1"}
+    assert holds([car, truck], moves, t, 5.0) == {}
+    ours_leaving = _claim("c2", leave, 10.0, v=7.0)
+    sumo_entering = Claim("s", enter, 5.0, -10.0, 5.0, controlled=False)
+    t.update([car, ours_leaving], moves)
+    assert holds([ours_leaving, sumo_entering], moves, t, 5.0, sumo_near=True) == {}
+    ctl_truck = replace(truck, controlled=True)
+    assert "c" not in holds([car, ctl_truck], moves, t, 5.0, sumo_near=True)
+
+
 def test_signalised_junction_only_permissive_turns_yield(tmp_path):
     """At a traffic light a left turn (minor green) waits for an open oncoming straight, not for
     one at red, not while its own link is red, and a crossing straight (kept apart by the phases)
