@@ -70,7 +70,8 @@ class JunctionConfig(_Strict):
     # a vehicle queued behind another within ticket_distance is held too (a line at its entry
     # while a conflicting vehicle with precedence has not cleared)
     hold_queued: bool = True
-    # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m) holds too
+    # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or
+    # approaching on a major one near a minor one, holds too
     sumo_near: bool = True
     # nobody inside a junction or moving at its lines this long, a controlled vehicle held there:
     # a standoff, which releases it from SUMO's drivers that have not entered [s]
