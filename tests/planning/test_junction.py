@@ -30,6 +30,15 @@ def moves() -> dict[str, Movement]:
     return movements(NET)
 
 
+def _grid(folder, *options: str):
+    """A netgenerate 3 x 3 priority grid (100 m, one lane) in ``folder``, with ``options``."""
+    net = folder / "grid.net.xml"
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
+                    "1", *options, "--no-turnarounds", "true", "-o", str(net)], check=True,
+                   capture_output=True)
+    return net
+
+
 def test_bundled_conflicts_are_sumo_foes(moves):
     """Crossing straights conflict, opposite straights do not, a right turn only with the paths
     that merge into its exit; every foe is mutual (all-way stop) with a zone inside the path."""
@@ -55,9 +64,7 @@ def test_bundled_conflicts_are_sumo_foes(moves):
 def test_grid_priorities_and_internal_junction(tmp_path):
     """A netgenerate grid (priority junctions): a left turn from the major road runs through two
     internal lanes (an internal junction), the minor road yields to the major one, not back."""
-    net = tmp_path / "grid.net.xml"
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
-                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    net = _grid(tmp_path)
     moves = {k: m for k, m in movements(net).items() if m.junction == "B1"}
     by = {(m.incoming, m.outgoing): m for m in moves.values()}
     left = by[("B2B1_0", "B1C1_0")]
@@ -73,9 +80,7 @@ def test_right_of_way_among_controlled_vehicles(tmp_path):
     """On a netgenerate grid's priority junction a minor-road vehicle with the earlier ticket waits
     for a major-road one (right_of_way), which never waits for it and plans first; by tickets
     only (off) it is the other way round; a minor one that has entered holds the major one."""
-    net = tmp_path / "grid.net.xml"
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
-                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    net = _grid(tmp_path)
     moves = movements(net)
     by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
     minor = _claim("m", by[("A1B1_0", "B1C1_0")], 10.0)
@@ -98,9 +103,7 @@ def test_a_held_vehicle_at_its_line_has_not_entered(tmp_path):
     """A minor-road car held for a major-road one brakes to its entry; its front there, a hair
     past it (the QP's tolerance), is still at its line: it stays held and takes no precedence, so
     the major-road car is not held for it. Past :data:`ENTER_TOL` it has entered and goes first."""
-    net = tmp_path / "grid.net.xml"
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
-                    "1", "--no-turnarounds", "true", "-o", str(net)], check=True, capture_output=True)
+    net = _grid(tmp_path)
     moves = movements(net)
     by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
     minor = _claim("m", by[("A1B1_0", "B1C1_0")], 10.0)
@@ -149,10 +152,7 @@ def test_signalised_junction_only_permissive_turns_yield(tmp_path):
     """At a traffic light a left turn (minor green) waits for an open oncoming straight, not for
     one at red, not while its own link is red, and a crossing straight (kept apart by the phases)
     holds nobody unless it is inside the junction."""
-    net = tmp_path / "tls.net.xml"
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "100", "-L",
-                    "1", "--default-junction-type", "traffic_light", "--no-turnarounds", "true",
-                    "-o", str(net)], check=True, capture_output=True)
+    net = _grid(tmp_path, "--default-junction-type", "traffic_light")
     moves = movements(net)
     by = {(m.incoming, m.outgoing): m.key for m in moves.values() if m.junction == "B1"}
     left, oncoming = by[("B2B1_0", "B1C1_0")], by[("B0B1_0", "B1B2_0")]
