@@ -197,21 +197,16 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
     pts = plans.reshape(-1, H, 2)
     n = len(pts)
     hd = heading.reshape(pts.shape)
-    if H >= 2:  # the compiled kernel, the same numbers
-        r = np.ascontiguousarray(np.broadcast_to(reach, plans.shape[:-1]).reshape(n, H),
-                                 dtype=float)
-        offset, direction, half = np.empty((n, H, 2)), np.empty((n, H, 2)), np.empty((n, H))
-        kernels.trail_rows(np.ascontiguousarray(pts, dtype=float),
-                           np.ascontiguousarray(hd, dtype=float), r, float(np.cos(max_turn)),
-                           offset, direction, half)
-        return (offset.reshape(lead + (H, 2)), direction.reshape(lead + (H, 2)),
-                half.reshape(lead + (H,)))
-    return trail_numpy(plans, heading, reach, max_turn)
+    r = np.ascontiguousarray(np.broadcast_to(reach, plans.shape[:-1]).reshape(n, H), dtype=float)
+    offset, direction, half = np.empty((n, H, 2)), np.empty((n, H, 2)), np.empty((n, H))
+    kernels.trail_rows(np.ascontiguousarray(pts, dtype=float), np.ascontiguousarray(hd, dtype=float),
+                       r, float(np.cos(max_turn)), offset, direction, half)  # compiled, same numbers
+    return offset.reshape(lead + (H, 2)), direction.reshape(lead + (H, 2)), half.reshape(lead + (H,))
 
 
 def trail_numpy(plans: Array, heading: Array, reach: Array, max_turn: float = np.radians(10.0)
                 ) -> tuple[Array, Array, Array]:
-    """:func:`trail` in numpy (the kernel's reference, and plans of one point)."""
+    """:func:`trail` in numpy: the kernel's reference (``tests/planning/test_kernels.py``)."""
     lead, H = plans.shape[:-2], plans.shape[-2]
     pts = plans.reshape(-1, H, 2)
     n = len(pts)

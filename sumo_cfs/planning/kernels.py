@@ -289,12 +289,12 @@ def daqp_sense(l: Array, u: Array, warm_y: Array, warm: bool, equality: int, act
 
 
 @njit(cache=True)
-def _interp_at(x: float, xp: Array, fp: Array, k: int, d: int) -> float:
-    """``np.interp(x, xp[k], fp[k, :, d])`` with np.interp's arithmetic, as
-    :func:`~sumo_cfs.planning.geometry._interp_rows` writes it out."""
+def _interp_at(x: float, xp: Array, fp: Array, k: int) -> tuple[float, float]:
+    """``np.interp(x, xp[k], fp[k, :, d])`` for d = 0, 1 (the knot found once), with
+    np.interp's arithmetic, as :func:`~sumo_cfs.planning.geometry._interp_rows` writes it out."""
     K = xp.shape[1]
     if np.isnan(x):
-        return x
+        return x, x
     j = -1
     for i in range(K):
         if xp[k, i] <= x:
@@ -302,9 +302,15 @@ def _interp_at(x: float, xp: Array, fp: Array, k: int, d: int) -> float:
     at = min(max(j, 0), K - 1)
     lo = min(at, K - 2)
     x0, x1 = xp[k, lo], xp[k, lo + 1]
-    y0, y1 = fp[k, lo, d], fp[k, lo + 1, d]
     if not (j >= 0 and j < K - 1 and x0 != x):
-        return fp[k, at, d]
+        return fp[k, at, 0], fp[k, at, 1]
+    return (_lerp(x, x0, x1, fp[k, lo, 0], fp[k, lo + 1, 0]),
+            _lerp(x, x0, x1, fp[k, lo, 1], fp[k, lo + 1, 1]))
+
+
+@njit(cache=True)
+def _lerp(x: float, x0: float, x1: float, y0: float, y1: float) -> float:
+    """np.interp's value between knots (x0, y0) and (x1, y1), its NaN retry included."""
     slope = (y1 - y0) / (x1 - x0)
     val = slope * (x - x0) + y0
     if np.isnan(val):
@@ -354,8 +360,8 @@ def trail_rows(pts: Array, hd: Array, r: Array, c: float, offset: Array, directi
             else:
                 straight = s
             b = s - min(r[k, h], straight)
-            cx = pts[k, h, 0] - _interp_at(b, sk, fp, k, 0)
-            cy = pts[k, h, 1] - _interp_at(b, sk, fp, k, 1)
+            bx, by = _interp_at(b, sk, fp, k)
+            cx, cy = pts[k, h, 0] - bx, pts[k, h, 1] - by
             length = np.hypot(cx, cy)
             offset[k, h, 0], offset[k, h, 1] = cx / 2, cy / 2
             if length > 1e-9:
