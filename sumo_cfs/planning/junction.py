@@ -268,10 +268,10 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         return True
     if not o.open or o.d > tickets.reach(o.v, movements[o.movement].zipper):
         return False
+    if o.movement not in mine.foes:  # near, not SUMO's foe: a major road's driver will not yield
+        return _major_near(o, c, movements)
     if o.movement in mine.yields_to and c.movement not in theirs.yields_to:
         return True  # its link has right of way over ours: SUMO's driver will not yield
-    if o.movement in mine.near and _major_near(o, c, movements):
-        return True  # a major road's driver near our path, not SUMO's foe: it will not yield
     if c.movement in theirs.yields_to and o.movement not in mine.yields_to:
         return False  # ours has right of way: SUMO's driver yields to our registered approach
     # mutual (all-way stop): SUMO lets the longer wait go, and ignores a foe still moving; one
@@ -318,10 +318,10 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
         if not ticketed and not (hold_queued and queued(c, mine, tickets)):
             continue
         for o in claims:
-            # near: a planner's, or a SUMO driver's inside (it does not steer round one stopped
-            # in its path) or approaching on a major movement (it does not yield)
-            near = o.movement in mine.near and (o.controlled or (sumo_near and (
-                entered(o) or _major_near(o, c, movements))))
+            # near: a planner's, or with sumo_near a SUMO driver's (inside: it does not steer
+            # round one stopped in its path; approaching on a major movement: it does not yield;
+            # precedes decides which)
+            near = o.movement in mine.near and (o.controlled or sumo_near)
             if o.vid == c.vid or (o.movement not in mine.foes and not near) \
                     or (c.vid in released and not o.controlled and not entered(o)) \
                     or (not ticketed and (o.controlled or not entered(o))):

@@ -370,10 +370,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         guarded: list[tuple] = []
         guard = ({"check": self._guard(t, previous, stops or None, guarded)}
                  if isinstance(self.coord, Coordinator) else {})
-        if self.junctions:
+        if stops or guard or protocol_kw:
             rnd = self.coord.round(t, self.states, obstacles, stops=stops, **protocol_kw, **guard)
-        elif stops or guard:
-            rnd = self.coord.round(t, self.states, obstacles, stops=stops, **guard)
         else:
             rnd = self.coord.round(t, self.states, obstacles)
         self.time_planning += time.perf_counter() - t0
