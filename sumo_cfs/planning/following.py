@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import profile_kernels
 from .geometry import Array
 from .reference import Path
 
@@ -52,13 +53,10 @@ def eased_reach(reach: Array, cap_now: Array, rate: float, T_s: float) -> Array:
     at most ``rate`` [m/s], and easing into it at :data:`GAP_EASE` (the growth's speed at most
     ``sqrt(2 GAP_EASE D)``, ``D`` the reach still missing), so the plan's speed relative to the
     leader changes by ``GAP_EASE T_s`` per step at most where the growth ends (a kink of ``rate``
-    in one step asks 20 m/s^2 at 2 m/s and fails the guard's acceleration check)."""
-    out = np.minimum(reach, cap_now[:, None])
-    g = out[:, 0].copy()
-    for h in range(1, reach.shape[1]):
-        missing = np.maximum(reach[:, h - 1] - g, 0.0)
-        g = np.minimum(g + T_s * np.minimum(rate, np.sqrt(2.0 * GAP_EASE * missing)), reach[:, h])
-        out[:, h] = np.where(np.isfinite(cap_now), np.maximum(g, out[:, h]), reach[:, h])
+    in one step asks 20 m/s^2 at 2 m/s and fails the guard's acceleration check). An infinite
+    cap leaves a neighbour's reach as it is. Compiled (:mod:`.profile_kernels`)."""
+    out = np.empty_like(reach)
+    profile_kernels.eased_reach(reach, cap_now, rate, T_s, GAP_EASE, out)
     return out
 
 
@@ -67,25 +65,18 @@ def follow_cap(x_ref: Array, path: Path, obs: Array, half_l: Array, half_w: Arra
     """``x_ref`` (H, 2) slowed down along ``path`` so that it can still brake at ``b`` [m/s^2] to
     every neighbour ahead on the path: predicted centres ``obs`` (M, H, 2) with half sizes
     ``half_l`` (M, H) (time gap included) and ``half_w`` (M, 1); ``clear`` [m] is kept between the
-    ego's centre and their rear."""
+    ego's centre and their rear. The recurrence along the horizon is compiled
+    (:func:`.profile_kernels.follow_profile`)."""
     if not len(obs):
         return x_ref
-    H = len(x_ref)
     s_ref, _ = path.project(x_ref)
     s, off = path.project(obs.reshape(-1, 2))
     s, off = s.reshape(obs.shape[:2]), off.reshape(obs.shape[:2])
-    ahead = (np.abs(off) < own_w + np.broadcast_to(half_w, s.shape) + SIDE_GAP) & \
-        (s[:, :1] > s_ref[0])
-    if not ahead.any():
+    capped = np.empty_like(s_ref)
+    if not profile_kernels.follow_profile(s_ref, s, off, np.ascontiguousarray(half_l),
+                                          np.ascontiguousarray(half_w[:, 0]), own_w, SIDE_GAP,
+                                          clear, T_s, b, capped):
         return x_ref
-    rear = np.where(ahead, s - np.broadcast_to(half_l, s.shape) - clear, np.inf)
-    v_lead = np.maximum(np.diff(s, axis=1, append=2 * s[:, -1:] - s[:, -2:-1]) / T_s, 0.0)
-    capped = s_ref.copy()
-    for h in range(1, H):
-        d = np.maximum(rear[:, h - 1] - capped[h - 1], 0.0)
-        v = min(float(s_ref[h] - s_ref[h - 1]) / T_s,
-                float(np.min(v_lead[:, h - 1] + np.sqrt(2.0 * b * d))))
-        capped[h] = capped[h - 1] + T_s * max(v, 0.0)
     if np.all(capped >= s_ref - 1e-9):
         return x_ref
     return path.at(capped)[0]

@@ -18,11 +18,11 @@ at the line at a comfortable deceleration.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import profile_kernels
 from .geometry import Array
 
 B_COMFORT = 3.0  # comfortable deceleration of the stop-line speed profile [m/s^2]
@@ -57,21 +57,15 @@ def cap_reference(x_ref: Array, stop: StopLine, T_s: float, b: float = B_COMFORT
     """``x_ref`` (H, 2) slowed down along its own polyline so that its speed is at most
     ``sqrt(2 b d)``, ``d`` the distance left to the stop row; it reaches the row and stays there.
 
-    Applied after any other speed profile (it only ever lowers the reference's speed).
+    Applied after any other speed profile (it only ever lowers the reference's speed). The
+    recurrence along the horizon is compiled (:func:`.profile_kernels.stop_profile`).
     """
     steps = np.hypot(*np.diff(x_ref, axis=0).T)
     if not np.any(steps > 1e-9):
         return x_ref
-    out = x_ref.copy()
     s_ref = np.concatenate([[0.0], np.cumsum(steps)])  # the reference's own arc length
-    s = 0.0
-    for h in range(1, len(x_ref)):
-        k = min(int(np.searchsorted(s_ref, s, side="right")) - 1, len(steps) - 1)
-        seg = x_ref[k + 1] - x_ref[k]
-        pos = x_ref[k] + (s - s_ref[k]) / max(steps[k], 1e-12) * seg
-        d = max(float(stop.distance(pos)), 0.0)
-        s = min(s_ref[h], s + min(T_s * math.sqrt(2.0 * b * d), d))
-        k = min(int(np.searchsorted(s_ref, s, side="right")) - 1, len(steps) - 1)
-        if s < s_ref[h]:
-            out[h] = x_ref[k] + (s - s_ref[k]) / max(steps[k], 1e-12) * (x_ref[k + 1] - x_ref[k])
+    out = np.empty_like(x_ref)
+    profile_kernels.stop_profile(np.ascontiguousarray(x_ref, dtype=float), steps, s_ref,
+                                 np.ascontiguousarray(stop.normal, dtype=float),
+                                 float(stop.normal @ stop.point) - stop.margin, T_s, b, out)
     return out

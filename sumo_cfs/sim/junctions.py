@@ -219,7 +219,7 @@ class JunctionReader:
             if entered(c) or (c.d < AT_LINE and c.v >= STANDING):
                 self._active[self.moves[c.movement].junction] = now
         events = []
-        for j in {self.moves[c.movement].junction for c in claims}:
+        for j in dict.fromkeys(self.moves[c.movement].junction for c in claims):  # claims' order
             if j in self._released or now - self._active.setdefault(j, now) < self.cfg.standoff - 1e-9:
                 continue
             vid = standoff_release(claims, self.moves, self.tickets, self.held, j)
