@@ -109,12 +109,13 @@ def measure(controlled: int, background: int, steps: int) -> dict:
                     loop.step(k)
                 n0 = (len(loop.states), len(loop.background.ids))
                 t1 = time.perf_counter()
-                before = (loop.time_sumo, loop.time_planning, loop.time_move)
+                before = (loop.time_sumo, loop.time_planning, loop.time_move, loop.time_solver)
                 for k in range(WARMUP, WARMUP + steps):
                     loop.step(k)
                 wall = time.perf_counter() - t1
-                sumo_s, plan_s, move_s = (loop.time_sumo - before[0], loop.time_planning - before[1],
-                                          loop.time_move - before[2])
+                sumo_s, plan_s, move_s, solver_s = (
+                    loop.time_sumo - before[0], loop.time_planning - before[1],
+                    loop.time_move - before[2], loop.time_solver - before[3])
                 n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
                 rss = _rss_mb()
                 own, handed_back = len(loop.collided_own), len(loop.handed_back)
@@ -129,6 +130,9 @@ def measure(controlled: int, background: int, steps: int) -> dict:
             "bridge_us_per_vehicle": round(1e6 * bridge / steps / max(n_ctrl, 1), 1),
             "move_us_per_vehicle": round(1e6 * move_s / steps / max(n_ctrl, 1), 1),
             "planning_ms_per_vehicle": round(1e3 * plan_s / steps / max(n_ctrl, 1), 3),
+            "sumo_ms_per_step": round(1e3 * sumo_s / steps, 1),
+            "solver_ms_per_step": round(1e3 * solver_s / steps, 1),
+            "floor_real_time_factor": round(steps * T_r / (sumo_s + solver_s), 3),
             "collisions_own": own,
             "rss_mb": rss, "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
 
@@ -158,8 +162,13 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
              f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
              f"{m['collisions_own']:>10d}")
-    echo("far from real time: planning dominates (issue 11's batched rounds and solver are "
-         "separate work); target: at least 1x")
+    echo("the floor of one process: SUMO's own step and the QP solvers' update + solve alone, per "
+         "step, and the real-time factor if everything else cost nothing (target: at least 1x)")
+    echo(f"{'ctrl':>12}{'bg':>12}{'sumo ms':>10}{'solver ms':>11}{'floor rtf':>11}{'rtf':>8}")
+    for m in out:
+        echo(f"{m['controlled_at_start']:>12}{m['background_at_start']:>12}"
+             f"{m['sumo_ms_per_step']:>10.1f}{m['solver_ms_per_step']:>11.1f}"
+             f"{m['floor_real_time_factor']:>10.3f}x{m['real_time_factor']:>7.3f}x")
     return out
 
 

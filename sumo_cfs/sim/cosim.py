@@ -217,6 +217,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         # recording) [s]
         self.time_sumo = self.time_planning = self.time_loop = 0.0
         self.time_move = 0.0  # of the bridge's: in moveToXY, one call per vehicle [s]
+        self.time_solver = 0.0  # of the planning's: the QP solvers' update + solve [s]
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
         self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r)

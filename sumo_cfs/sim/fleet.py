@@ -51,6 +51,7 @@ class Fleet:
     round_ms: list[float]
     fallbacks: int
     time_move: float
+    time_solver: float
 
     if TYPE_CHECKING:  # provided by the loop's Supervision
         def _hand_back(self, vid: str, why: str) -> list[tuple]: ...
@@ -62,6 +63,7 @@ class Fleet:
         planners = self.coord.planners
         secs = [r.planning_seconds for r in results.values()]
         self.round_ms.append(sum(secs) * 1e3)
+        self.time_solver += sum(r.solver_seconds for r in results.values())
         rows = [(t, vid, r.status, int(r.fallback), r.cfs_iterations, r.osqp_iterations,
                  round(q * 1e3, 4), round(r.solver_seconds * 1e3, 4), r.active_constraints,
                  len(r.neighbours), round(r.plan_change, 4),

@@ -131,6 +131,10 @@ def test_grid_case_builds_the_demand_and_measures_a_small_size(tmp_path):
     assert m["controlled"] + m["handed_back"] == 6 and m["background"] >= 12
     assert positive(m["ms_per_step"]) and positive(m["max_rss_mb"]) and positive(m["rss_mb"])
     assert m["sumo_share"] + m["planning_share"] + m["bridge_share"] == pytest.approx(1, abs=0.01)
+    # the floor: SUMO's step and the solves are parts of the step, so its factor is the higher
+    assert positive(m["solver_ms_per_step"]) and positive(m["sumo_ms_per_step"])
+    assert m["sumo_ms_per_step"] + m["solver_ms_per_step"] <= m["ms_per_step"]
+    assert m["floor_real_time_factor"] >= m["real_time_factor"]
 
 
 def test_bench_planner_quick_sets_the_solvers_side_by_side():
