@@ -25,6 +25,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from ..config import ScenarioConfig
@@ -162,6 +163,13 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
              f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
              f"{m['collisions_own']:>10d}")
+    if len(out) >= 2:  # resident memory against the vehicles present: a straight line?
+        n = np.array([m["controlled"] + m["background"] for m in out], dtype=float)
+        rss = np.array([m["rss_mb"] for m in out])
+        slope, base = np.polyfit(n, rss, 1)
+        worst = float(np.max(np.abs(rss - (base + slope * n))))
+        echo(f"memory: resident {base:.1f} MB + {1e3 * slope:.1f} kB per vehicle (least squares over "
+             f"the sizes), largest deviation from that line {worst:.1f} MB")
     echo("the floor of one process: SUMO's own step and the QP solvers' update + solve alone, per "
          "step, and the real-time factor if everything else cost nothing (target: at least 1x)")
     echo(f"{'ctrl':>12}{'bg':>12}{'sumo ms':>10}{'solver ms':>11}{'floor rtf':>11}{'rtf':>8}")

@@ -53,6 +53,7 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -89,8 +90,9 @@ class Movement:
     def entry(self) -> Array:
         return self.path[0]
 
-    @property
+    @cached_property
     def length(self) -> float:
+        """Its centreline's length [m] (read every step: computed once)."""
         return float(np.sum(np.hypot(*np.diff(self.path, axis=0).T)))
 
 

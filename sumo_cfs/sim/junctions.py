@@ -140,8 +140,9 @@ class JunctionReader:
         if m is not None:
             self._inside[vid] = m
         m = m or self._inside.get(vid)
-        rear = np.array([b.x, b.y]) - 0.5 * b.length * np.array([np.cos(b.theta), np.sin(b.theta)])
         if m is not None:  # inside, or its rear still in the movement
+            rear = np.array([b.x, b.y]) - 0.5 * b.length * np.array([np.cos(b.theta),
+                                                                     np.sin(b.theta)])
             s_rear = float(self._paths[m.key].project(rear[None])[0][0])
             if s_rear > m.length:
                 del self._inside[vid]

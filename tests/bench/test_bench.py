@@ -153,3 +153,17 @@ def test_bench_planner_quick_sets_the_solvers_side_by_side():
                                                                  ["median_ms"], abs=1e-3)
     assert float(cells[-1]) == pytest.approx(out["osqp"]["platoon"]["N5"]["median_ms"]
                                              / out["daqp"]["platoon"]["N5"]["median_ms"], abs=0.01)
+
+
+def test_grid_case_prints_each_size_the_memory_line_and_the_floor():
+    """Two small sizes, each in its own process: a row each, the resident memory's straight line
+    over them, and the floor table whose factor is at least the measured one."""
+    lines: list[str] = []
+    out = grid.grid_case(lines.append, sizes=((6, 12), (9, 18)), steps=2)
+    assert [m["controlled_at_start"] for m in out] == [6, 9]
+    assert sum(ln.startswith("memory: resident") and "kB per vehicle" in ln for ln in lines) == 1
+    floor = lines[lines.index(next(ln for ln in lines if ln.startswith("the floor"))) + 2:]
+    assert len(floor) == 2
+    for ln, m in zip(floor, out, strict=True):
+        assert ln.split()[:2] == [str(m["controlled_at_start"]), str(m["background_at_start"])]
+        assert float(ln.split()[4].rstrip("x")) >= float(ln.split()[5].rstrip("x"))
