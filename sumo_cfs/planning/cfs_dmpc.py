@@ -167,7 +167,7 @@ class VehiclePlanner:
             else None
         return VehicleQP(p.H, p.c_o, p.c_a, p.c_s, slots,
                          road=self.route.lateral_bounds is not None, stop=self._stop_rows,
-                         accel=accel, solver=p.solver)
+                         accel=accel, solver=p.solver, free_first=p.free_first)
 
     def select_neighbours(self, x_c: Array, others: list[Obstacle]) -> list[Obstacle]:
         """The nearest ``max_neighbours`` within the sensing radius, in a stable (id) order; with

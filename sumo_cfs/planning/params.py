@@ -77,6 +77,9 @@ class PlannerParams:
                       than standing still has (less ``STAND_TOL``), so standing still is always a
                       solution there; off: the paper's rows in the restart too
     solver            the QP solver, ``osqp`` or ``daqp`` (:mod:`~sumo_cfs.planning.solvers`)
+    free_first        the distributed QP's minimiser over its start rows alone is tried first and
+                      returned when it holds every row: then it is the exact optimum, without a
+                      solve (:mod:`~sumo_cfs.planning.free_optimum`); off: the solver every time
     """
 
     H: int = 20
@@ -111,6 +114,7 @@ class PlannerParams:
     fallback_keep_clear: bool = False
     a_emergency: float = 8.0
     solver: Literal["osqp", "daqp"] = "osqp"
+    free_first: bool = True
     batched: bool = False
     gap_recovery: float = 0.0
     follow_profile: bool = False

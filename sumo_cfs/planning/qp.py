@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import kernels
+from .free_optimum import FreeFirst
 from .geometry import Array
 from .plans import shift_rows
 from .solvers import make_solver
@@ -64,7 +65,8 @@ class VehicleQP:
     """One vehicle's QP: fixed structure, numbers updated each replanning."""
 
     def __init__(self, H: int, c_o: float, c_a: float, c_s: float, capacity: int, road: bool,
-                 stop: bool = False, accel: AccelRows | None = None, solver: str = "osqp"):
+                 stop: bool = False, accel: AccelRows | None = None, solver: str = "osqp",
+                 free_first: bool = False):
         self.H, self.capacity, self.road, self.stop = H, capacity, road, stop
         self.accel = accel
         nx = 2 * H
@@ -123,6 +125,8 @@ class VehicleQP:
         self.q = np.zeros(nx + 2 + na)
         # ``planner.solver`` (solvers.py)
         self.solver = make_solver(solver, self.P, self._A, self.q, self.l, self.u)
+        if free_first:  # the optimum over the start rows alone, if it holds every row
+            self.solver = FreeFirst(self.solver, self.P, self._A, np.arange(2))
         n_col = capacity * H * 2
         self._col_slice = slice(4, 4 + n_col)
         self._road_slice = slice(4 + n_col, 4 + n_col + (2 * H if road else 0))
