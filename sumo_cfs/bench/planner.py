@@ -14,7 +14,9 @@ shared out over its vehicles). Every case runs once per solver (``planner.solver
 both ``osqp`` and ``daqp``), and a last table sets the solvers side by side: replanning and
 solve time, their ratio, fallbacks and the worst violation of a linearised collision row at
 the returned plans (``-min clearance``: OSQP's inexact solves leave up to ~1e-3 m, an exact
-solve ~1e-9). It prints the tables, then one line of JSON.
+solve ~1e-9). All of that with ``planner.free_first`` off, so that every QP is the solver's;
+a last table runs the distributed cases again with it on (the default) and sets the two side by
+side. It prints the tables, then one line of JSON.
 """
 
 from __future__ import annotations
@@ -67,6 +69,8 @@ QUICK: dict[str, list[tuple[str, Make]]] = {
 }
 # distributed group -> the centralized group of the same cases
 COMPARED = {"platoon": "mccfs_platoon", "interacting": "mccfs_interacting"}
+# the distributed groups measured again with planner.free_first
+FREE_FIRST = ("platoon", "interacting", "scaling")
 # one-by-one group -> the same cases planned in layers (planner.batched)
 BATCHED = {"platoon": "batched_platoon", "scaling": "batched_scaling"}
 
@@ -86,13 +90,15 @@ def overlap_count(run: Rollout, l: float, w: float) -> int:
     return n
 
 
-def measure(make: Make, repeats: int, solver: str = "osqp") -> dict[str, float]:
-    """Run a case ``repeats`` times from scratch with ``solver`` and pool its timings."""
+def measure(make: Make, repeats: int, solver: str = "osqp", free_first: bool = False
+            ) -> dict[str, float]:
+    """Run a case ``repeats`` times from scratch with ``solver`` (every QP solved by it unless
+    ``free_first``) and pool its timings."""
     plan_s, solver_s, iters, cfs, totals, not_solved, infeasible, overlaps = [], [], [], [], [], 0, 0, 0
     violation = 0.0
     warm_up()  # the compiled kernels' loading is not a replanning's time
     for _ in range(repeats):
-        case = make(solver=solver)
+        case = make(solver=solver, free_first=free_first)
         run = rollout(case.coordinator, case.states, case.steps, tracking=case.tracking)
         overlaps += overlap_count(run, case.coordinator.p.l, case.coordinator.p.w)
         for rnd in run.rounds:
@@ -122,6 +128,8 @@ def measure(make: Make, repeats: int, solver: str = "osqp") -> dict[str, float]:
         "row_violation_max_m": float(f"{violation:.3g}"),  # worst linearised collision row [m]
         "overlaps": int(overlaps),
         "replannings": len(plan_s),
+        # answered by the free optimum (0 iterations; a DAQP solve can take 0 too)
+        "iterations_0_share": round(float(np.mean(np.asarray(iters) == 0)), 3),
     }
 
 
@@ -204,6 +212,29 @@ def _print_batched(by: dict[str, dict], echo: Callable[[str], None]) -> dict[str
     return batched
 
 
+def _free_first(groups: dict[str, list[tuple[str, Make]]], by: dict[str, dict[str, dict]],
+                solvers: tuple[str, ...], repeats: int, echo: Callable[[str], None]) -> dict:
+    """The distributed cases again with ``planner.free_first`` (the default), beside the same
+    cases solved by the solver every time (the tables above): median replanning, speed-up and
+    the share of QPs the free optimum answered."""
+    echo("")
+    echo("planner.free_first (the default) beside the solver every time, same run: median "
+         "replanning ms, speed-up, share of QPs answered without a solve (osqp: exact; daqp can "
+         "also take 0 iterations)")
+    echo(f"{'case':<30}{'solver':>7}{'every ms':>10}{'free ms':>10}{'speed-up':>10}{'share':>8}")
+    out: dict[str, dict] = {name: {} for name in solvers}
+    for group in FREE_FIRST:
+        for key, make in groups.get(group, []):
+            for name in solvers:
+                m = measure(make, repeats, name, free_first=True)
+                base = by[name][group][key]["median_ms"]
+                out[name][f"{group} {key}"] = {**m, "every_median_ms": base,
+                                               "speedup": round(base / m["median_ms"], 2)}
+                echo(f"{group + ' ' + key:<30}{name:>7}{base:>10.3f}{m['median_ms']:>10.3f}"
+                     f"{base / m['median_ms']:>10.2f}{m['iterations_0_share']:>8.2f}")
+    return out
+
+
 def run(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bool = False,
         echo: Callable[[str], None] = print) -> dict[str, dict]:
     """Measure every case with every solver; print the tables as it goes and return the
@@ -236,6 +267,9 @@ def run(repeats: int = 3, solvers: tuple[str, ...] = ("osqp", "daqp"), quick: bo
                      "batched_vs_one_by_one": _print_batched(by[name], echo)}
     echo("")
     _print_solvers(by, solvers, echo)
+    free = _free_first(groups, by, solvers, repeats, echo)
+    for name in solvers:
+        out[name]["free_first"] = free[name]
     return out
 
 

@@ -147,7 +147,14 @@ def test_bench_planner_quick_sets_the_solvers_side_by_side():
         assert set(out[name]["centralized_vs_distributed"]) == {"platoon", "interacting"}
     # the exact solver holds the crossing's active rows to 1e-9 m
     assert out["daqp"]["interacting"]["crossing_N2"]["row_violation_max_m"] < 1e-9
-    side = lines[lines.index(next(ln for ln in lines if ln.startswith("solvers side by side"))):]
+    # every QP above was the solver's; the free optimum's table answers the platoon's without one
+    assert out["osqp"]["platoon"]["N5"]["iterations_0_share"] == 0.0
+    free = out["osqp"]["free_first"]
+    assert set(free) == {"platoon N5", "interacting crossing_N2"}
+    assert free["platoon N5"]["iterations_0_share"] > 0.5 and free["platoon N5"]["not_solved"] == 0
+    assert any(ln.startswith("planner.free_first") for ln in lines)
+    side = lines[lines.index(next(ln for ln in lines if ln.startswith("solvers side by side"))):
+                 lines.index(next(ln for ln in lines if ln.startswith("planner.free_first")))]
     cells = row(side, "platoon")
     assert cells[1] == "N5" and float(cells[2]) == pytest.approx(out["osqp"]["platoon"]["N5"]
                                                                  ["median_ms"], abs=1e-3)
