@@ -30,16 +30,17 @@ from .solvers import QPSolver, SolverResult
 
 @njit(cache=True)
 def rows_hold(indptr: Array, indices: Array, Ax: Array, z: Array, l: Array, u: Array,
-              r: Array) -> bool:
-    """``l <= A z <= u`` on every row that is not an equality (``l == u``), ``A`` in CSC form
-    with values ``Ax``; ``r`` is scratch (m,)."""
+              free: Array, r: Array) -> bool:
+    """``l <= A z <= u`` on every row but the ``free`` ones (bool (m,): the equality rows the
+    point was computed on), ``A`` in CSC form with values ``Ax``; ``r`` is scratch (m,). A row
+    with ``l == u`` that is not ``free`` (a zero-width corridor) must hold exactly."""
     r[:] = 0.0
     for j in range(len(indptr) - 1):
         zj = z[j]
         for k in range(indptr[j], indptr[j + 1]):
             r[indices[k]] += Ax[k] * zj
     for i in range(len(r)):  # noqa: SIM110 (a loop numba compiles)
-        if l[i] != u[i] and not (l[i] <= r[i] <= u[i]):
+        if not free[i] and not (l[i] <= r[i] <= u[i]):
             return False
     return True
 
@@ -59,6 +60,8 @@ class FreeFirst:
         kkt[:n, n:] = kkt[n:, :n].T
         self._K = -np.linalg.inv(kkt)[:, :n]  # [z; nu] = K q
         self._n, self._m, self._eq = n, A.shape[0], np.asarray(eq)
+        self._free = np.zeros(self._m, dtype=np.bool_)
+        self._free[self._eq] = True
         self._indptr, self._indices = A.indptr.copy(), A.indices.copy()
         self._r = np.empty(self._m)
 
@@ -66,7 +69,7 @@ class FreeFirst:
               warm_y: Array | None) -> SolverResult:
         sol = self._K @ q
         z = sol[: self._n]
-        if rows_hold(self._indptr, self._indices, Ax, z, l, u, self._r):
+        if rows_hold(self._indptr, self._indices, Ax, z, l, u, self._free, self._r):
             y = np.zeros(self._m)
             y[self._eq] = sol[self._n :]
             return SolverResult("solved", z, y, 0)

@@ -109,3 +109,13 @@ def test_the_config_switch_reaches_the_vehicle_qps():
         plan = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
         vp = VehiclePlanner("a", p, cases.lane(0.0), 10.0, plan, capacity=2)
         assert isinstance(vp._qp.solver, FreeFirst) is want
+
+
+def test_a_zero_width_corridor_is_a_row_the_free_point_must_hold():
+    """Lane keeping's corridor rows have ``lo == hi``: equalities the free point was not computed
+    on. A reference 1 m off the lane breaks them, so the solver answers and keeps the lane."""
+    free, args = _qp("osqp", True)
+    args["road_lo"] = args["road_hi"] = np.zeros(free.H)
+    sol = free.solve(**args)
+    assert sol.status == "solved" and sol.iterations > 0
+    assert np.all(np.abs(sol.x[:, 1]) < 1e-6)
