@@ -5,12 +5,13 @@ Units throughout: metres, seconds, radians; angles counter-clockwise from +x.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+from sumo_cfs.vehicle import kernels
 
 __all__ = ["VehicleState", "bicycle_step", "bicycle_steps"]
 
@@ -35,20 +36,6 @@ def each(f: Callable[..., float], *cols: NDArray[np.float64]) -> NDArray[np.floa
     differ from libm's in the last bit on some machines, so the columns take ``math``'s, and a
     batch gives bit for bit what one vehicle at a time gives."""
     return np.fromiter(map(f, *(c.tolist() for c in cols)), dtype=float, count=len(cols[0]))
-
-
-def clip(u: NDArray[np.float64], lo: float, hi: float) -> NDArray[np.float64]:
-    """``min(max(u, lo), hi)`` element by element, with Python's rules for ties and NaN."""
-    u = np.where(lo > u, lo, u)
-    return np.where(hi < u, hi, u)
-
-
-def _sinc(u: NDArray[np.float64]) -> NDArray[np.float64]:
-    """sin(u)/u, evaluated without 0/0 and without cancellation near u = 0."""
-    u2 = u * u
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(np.abs(u) < 1e-4, 1.0 - u2 / 6.0 + u2 * u2 / 120.0,  # error < 1e-21
-                        each(math.sin, u) / u)
 
 
 def bicycle_step(state: VehicleState, a: float, delta: float, T_r: float, L: float) -> VehicleState:
@@ -81,28 +68,17 @@ def bicycle_steps(x: NDArray[np.float64], y: NDArray[np.float64], theta: NDArray
     it stops at ``t_stop = -v / a``, i.e. ``L_r = v^2 / (2 |a|)`` and ``v1 = 0``.  A negative
     input speed is treated as 0.  The returned heading is wrapped to [-pi, pi].
 
-    Raises ``ValueError`` for ``T_r < 0``, ``L <= 0`` or any ``|delta| >= pi/2``.
+    Raises ``ValueError`` for ``T_r < 0``, ``L <= 0`` or any ``|delta| >= pi/2``. Compiled
+    (:func:`~sumo_cfs.vehicle.kernels.bicycle`): the numpy columns it replaced cost 2 us per
+    vehicle at 100 vehicles.
     """
     if T_r < 0.0:
         raise ValueError(f"T_r must be >= 0, got {T_r}")
     if L <= 0.0:
         raise ValueError(f"wheelbase L must be > 0, got {L}")
-    bad = ~(np.abs(delta) < 0.5 * math.pi)
-    if bad.any():
-        raise ValueError(f"|delta| must be < pi/2, got {delta[bad][0]}")
-
-    v0 = np.where(v < 0.0, 0.0, v)
-    v1 = v0 + a * T_r
-    stops = v1 < 0.0  # stops inside the step (a < 0 there)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        L_stop = np.where(v0 > 0.0, -v0 * v0 / (2.0 * a), 0.0)
-    L_r = np.where(stops, L_stop, v0 * T_r + 0.5 * a * T_r * T_r)
-    v1 = np.where(stops, 0.0, v1)
-    L_r = np.where(L_r < 0.0, 0.0, L_r)
-
-    kappa = each(math.tan, delta) / L
-    phi = kappa * L_r
-    mid = theta + 0.5 * phi
-    chord = L_r * _sinc(0.5 * phi)
-    return (x + chord * each(math.cos, mid), y + chord * each(math.sin, mid),
-            each(math.remainder, theta + phi, np.full(len(phi), 2.0 * math.pi)), v1)
+    n = len(x)
+    out = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    bad = kernels.bicycle(x, y, theta, v, a, delta, T_r, L, *out)
+    if bad >= 0:
+        raise ValueError(f"|delta| must be < pi/2, got {delta[bad]}")
+    return out

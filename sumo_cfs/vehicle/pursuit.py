@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sumo_cfs.vehicle.model import VehicleState, clip, each
+from sumo_cfs.vehicle import kernels
+from sumo_cfs.vehicle.model import VehicleState, each
 from sumo_cfs.vehicle.tracking import TrackingLimits
 
 __all__ = ["PursuitController"]
@@ -57,21 +58,16 @@ class PursuitController:
                     plans: Sequence[NDArray[np.float64]], plan_t0: NDArray[np.float64], t: float,
                     T_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(a, delta)`` columns for vehicles in columns ``x, y, theta, v`` following ``plans``
-        (each (H, 2), first point at ``plan_t0``) at time ``t``: one pass over all of them."""
+        (each (H, 2), first point at ``plan_t0``) at time ``t``: one pass over all of them, compiled
+        (:mod:`sumo_cfs.vehicle.kernels`; the numpy columns it replaced cost 3.5 us per vehicle at
+        100 vehicles)."""
         la, lim = self.lookahead, self.limits
-        tau = (t - plan_t0 + la) / T_s
-        size = np.array([len(p) for p in plans], dtype=int)  # int also with no vehicle left
-        k = np.minimum(np.maximum(np.floor(tau), 0), size - 2).astype(int)
-        pts = np.concatenate(plans) if len(plans) else np.zeros((0, 2))
-        row = np.cumsum(size) - size + k  # p[k] of every plan in the stacked points
-        target = pts[row] + (tau - k)[:, None] * (pts[row + 1] - pts[row])
-        dx, dy = target[:, 0] - x, target[:, 1] - y
-        D = each(math.hypot, dx, dy)
-        alpha = each(math.remainder, each(math.atan2, dy, dx) - theta, np.full(len(D), math.tau))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            delta = each(math.atan, self.wheelbase * 2.0 * each(math.sin, alpha) / D)
-        a = 2.0 * (D * each(math.cos, alpha) - v * la) / la**2
-        here = D < 1e-9  # stay: stop here, wheels straight
-        a = np.where(here, -v / la, a)
-        delta = np.where(here, 0.0, clip(delta, -lim.delta_max, lim.delta_max))
-        return clip(a, lim.a_min, lim.a_max), delta
+        n = len(plans)
+        size = np.fromiter(map(len, plans), dtype=np.int64, count=n)
+        pts = np.concatenate(plans) if n else np.zeros((0, 2))
+        dx, dy = np.empty(n), np.empty(n)
+        kernels.pursuit_targets(x, y, pts, size, (t - plan_t0 + la) / T_s, dx, dy)
+        a, delta = np.empty(n), np.empty(n)
+        kernels.pursuit_controls(dx, dy, each(math.hypot, dx, dy), theta, v, self.wheelbase * 2.0, la,
+                                 la**2, lim.a_min, lim.a_max, lim.delta_max, a, delta)
+        return a, delta
