@@ -50,22 +50,29 @@ class GuardLimits:
 
 def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
                limits: GuardLimits, route: Route | None = None) -> str | None:
-    """Why the plan ``points`` (H, 2), made at the vehicle's centre ``x_c`` [m] and heading
-    ``theta`` [rad], is implausible (e.g. ``"speed 560.0 m/s"``), or None."""
+    """Why the plan ``points`` (H >= 2, 2), made at the vehicle's centre ``x_c`` (x, y) [m] and
+    heading ``theta`` [rad], is implausible (e.g. ``"speed 560.0 m/s"``), or None. The next step's
+    figures in Python floats (numpy's calls cost more than their arithmetic on three points)."""
     pts = np.asarray(points, dtype=float)
-    if not np.all(np.isfinite(pts)):
+    # a finite sum has no NaN or infinity among its terms; an infinite one may be an overflow
+    if not math.isfinite(pts.sum()) and not np.all(np.isfinite(pts)):
         return "non-finite plan"
-    step = pts[1] - np.asarray(x_c, dtype=float)
-    dist = math.hypot(step[0], step[1])
+    head = pts[:3].tolist()  # Python floats: the same arithmetic as numpy's on these few
+    (x0, y0), (x1, y1) = head[0], head[1]
+    cx, cy = x_c
+    sx, sy = x1 - cx, y1 - cy
+    dist = math.hypot(sx, sy)
     speed = dist / T_s
     if speed > limits.max_speed:
         return f"speed {speed:.1f} m/s"
-    seg = np.diff(pts[:3], axis=0)
-    a = (math.hypot(*seg[1]) - math.hypot(*seg[0])) / T_s**2 if len(seg) == 2 else 0.0
+    a = 0.0
+    if len(head) == 3:
+        x2, y2 = head[2]
+        a = (math.hypot(x2 - x1, y2 - y1) - math.hypot(x1 - x0, y1 - y0)) / T_s**2
     if a > limits.max_accel:
         return f"acceleration {a:.1f} m/s^2"
     if dist >= MIN_STEP:
-        turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2 * math.pi))
+        turn = abs(math.remainder(math.atan2(sy, sx) - theta, 2 * math.pi))
         if turn > limits.max_heading_change:
             return f"heading change {math.degrees(turn):.0f} deg"
     if route is not None and route.lateral_bounds is not None:

@@ -69,11 +69,31 @@ class Supervisor:
     def __init__(self, sim: SimConfig, net_file: Path, T_s: float, T_r: float) -> None:
         self.sim, self.net_file, self.T_s, self.T_r = sim, net_file, T_s, T_r
         self._health: dict[str, _Health] = {}
+        self._limits: dict[tuple[float, float, float], GuardLimits] = {}  # by limits' arguments
+        self._lane_speed: dict[str, float] = {}
+
+    def lane_speed(self, lane: str) -> float:
+        """The speed limit of SUMO's ``lane`` [m/s] (cached), NaN off the road (``''``)."""
+        speed = self._lane_speed.get(lane)
+        if speed is None:
+            speed = self._lane_speed[lane] = (read_net(self.net_file).getLane(lane).getSpeed()
+                                              if lane else math.nan)
+        return speed
 
     def limits(self, v_des: float, lane_speed: float, own_max_speed: float) -> GuardLimits:
         """The guard's limits for a vehicle with desired speed ``v_des`` now (raised while it
         breaks a deadlock) on a lane with limit ``lane_speed`` (NaN off the road) and vType
-        ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed))."""
+        ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed)).
+        Made once per combination (they are few: the lanes' limits, the vehicles' speeds)."""
+        key = (v_des, lane_speed, own_max_speed)
+        limits = self._limits.get(key)
+        if limits is None:
+            if len(self._limits) > 4096:  # desired speeds raised while breaking deadlocks vary
+                self._limits.clear()
+            limits = self._limits[key] = self._make_limits(v_des, lane_speed, own_max_speed)
+        return limits
+
+    def _make_limits(self, v_des: float, lane_speed: float, own_max_speed: float) -> GuardLimits:
         s = self.sim
         lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
         return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel,
@@ -86,7 +106,7 @@ class Supervisor:
         to an active ``stop`` line rather than through it)."""
         if res.fallback:
             return res
-        why = check_plan(res.plan.points, self.T_s, state.position, state.theta, limits, route)
+        why = check_plan(res.plan.points, self.T_s, (state.x, state.y), state.theta, limits, route)
         if why is None:
             return res
         plan = fallback_plan(previous, t, len(res.plan.points), state.position, state.v, A_BRAKE,
@@ -162,15 +182,13 @@ class Supervision:
         """The guard on a new plan of round ``t`` (``previous``: the plans before it), appending a
         ``plan_rejected`` event to ``events`` for each plan it replaces by the fallback."""
         sim, sup = self.cfg.sim, self.supervisor
-        net = read_net(self.net_file)
 
         def check(vid: str, res: PlanResult) -> PlanResult:
             taken = vid in self.taken_over
             if not sim.guard or not (taken or sim.guard_configured):
                 return res
             st, pl = self.states[vid], self.coord.planners[vid]
-            lane = self.sumo.lane_id(vid) if taken else ""
-            lane_speed = net.getLane(lane).getSpeed() if lane else math.nan
+            lane_speed = sup.lane_speed(self.sumo.lane_id(vid) if taken else "")
             limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
             checked = sup.check(res, previous[vid], t, st, limits, pl.route,
                                 (stops or {}).get(vid))

@@ -45,7 +45,7 @@ from .fleet import Fleet
 from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
-from .perception import perceive
+from .perception import LaneTable, perceive
 from .session import SumoSession
 from .signals import SignalReader
 from .stops import StopMeter
@@ -174,6 +174,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
         self.background = EMPTY_TRAFFIC
         self._lanes: dict[str, RefPath] = {}
+        self._lane_table = LaneTable()  # those of _lanes the perception has stacked
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
                                   self._count_edges() if cfg.controlled else frozenset())
@@ -486,4 +487,4 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         _, x, y, _, _ = self._state_columns()
         ego = np.column_stack([x, y])
         return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
-                        self.p.T_s, self.p.H)
+                        self.p.T_s, self.p.H, self._lane_table)

@@ -113,3 +113,48 @@ def test_the_paper_crossing_asks_more_than_a_car_can_so_configured_vehicles_are_
            for r, s in zip(run.rounds, run.states, strict=False) for v in r.results]
     assert sum(w is not None and w.startswith("speed") for w in why) >= 5
     assert SimConfig().guard and not SimConfig().guard_configured
+
+
+def check_plan_numpy(points, T_s, x_c, theta, limits, route=None):
+    """The numpy version :func:`check_plan` replaced (its next-step figures now in Python floats)."""
+    pts = np.asarray(points, dtype=float)
+    if not np.all(np.isfinite(pts)):
+        return "non-finite plan"
+    step = pts[1] - np.asarray(x_c, dtype=float)
+    dist = math.hypot(step[0], step[1])
+    speed = dist / T_s
+    if speed > limits.max_speed:
+        return f"speed {speed:.1f} m/s"
+    seg = np.diff(pts[:3], axis=0)
+    a = (math.hypot(*seg[1]) - math.hypot(*seg[0])) / T_s**2 if len(seg) == 2 else 0.0
+    if a > limits.max_accel:
+        return f"acceleration {a:.1f} m/s^2"
+    if dist >= MIN_STEP:
+        turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2 * math.pi))
+        if turn > limits.max_heading_change:
+            return f"heading change {math.degrees(turn):.0f} deg"
+    return None
+
+
+def test_check_plan_gives_what_its_numpy_version_gave():
+    """Random plans near each limit (and huge, non-finite, two-point ones): the same verdict."""
+    rng = np.random.default_rng(7)
+    seen = set()
+    for i in range(4000):
+        H = int(rng.choice([2, 3, 20]))
+        v, a = rng.uniform(0, 30), rng.uniform(-20, 12)
+        heading = rng.uniform(-math.pi, math.pi)
+        pts = straight(v, a, H, start=rng.uniform(-1e3, 1e3, 2), heading=heading)
+        pts += rng.normal(0, rng.choice([0.0, 0.01, 0.3]), pts.shape)
+        if i % 50 == 0:
+            pts[int(rng.integers(H)), int(rng.integers(2))] = rng.choice([np.nan, np.inf, -np.inf])
+        if i % 77 == 0:
+            pts[-1] = (1e308, 1e308)  # finite, but its sum overflows
+        x_c = pts[0] + rng.normal(0, 0.05, 2)
+        theta = heading + rng.normal(0, 0.4)
+        for x in (x_c, tuple(x_c.tolist())):
+            with np.errstate(over="ignore"):  # the overflowing sum (numpy warns of it)
+                got = check_plan(pts, T_S, x, theta, LIMITS)
+            assert got == check_plan_numpy(pts, T_S, x_c, theta, LIMITS), i
+        seen.add(None if got is None else got.split()[0])
+    assert seen == {None, "speed", "acceleration", "heading", "non-finite"}

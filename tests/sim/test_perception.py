@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import read_net
-from sumo_cfs.sim.perception import perceive
+from sumo_cfs.sim.perception import LaneTable, perceive
 from sumo_cfs.sim.sumo_api import Traffic
 
 T_S, H = 0.1, 30
@@ -54,15 +54,15 @@ def perceive_per_pair(bg: dict, ego: np.ndarray, radius: float, lane_path, t: fl
 def test_kd_tree_perception_sees_what_the_pair_loop_saw():
     lane_path, lanes = lane_paths()
     rng = np.random.default_rng(3)
-    seen = 0
-    for _ in range(20):
+    seen, table = 0, LaneTable()  # a run's table, growing as new lanes are met (or a new one)
+    for i in range(20):
         n = int(rng.integers(1, 60))
         x, y = rng.uniform(-120, 120, n), rng.uniform(-120, 120, n)
         lane = [lanes[i] if rng.random() < 0.8 else "" for i in rng.integers(0, len(lanes), n)]
         bg = Traffic([f"b{k}" for k in range(n)], x, y, rng.uniform(-np.pi, np.pi, n),
                      rng.uniform(0, 20, n), lane, rng.uniform(4, 12, n), rng.uniform(1.6, 2.5, n))
         ego = rng.uniform(-100, 100, (int(rng.integers(1, 10)), 2))
-        new = perceive(bg, ego, 60.0, lane_path, 1.5, T_S, H)
+        new = perceive(bg, ego, 60.0, lane_path, 1.5, T_S, H, table if i % 3 else None)
         old = perceive_per_pair({v: {"x": bg.x[k], "y": bg.y[k], "theta": float(bg.theta[k]),
                                      "speed": float(bg.speed[k]), "lane": bg.lanes[k],
                                      "length": float(bg.length[k]), "width": float(bg.width[k])}
