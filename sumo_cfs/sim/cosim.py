@@ -51,6 +51,7 @@ from .signals import SignalReader
 from .stops import StopMeter
 from .summary import RunSummary, Summarising
 from .sumo_api import EMPTY_TRAFFIC
+from .warm import warm_up_bridge
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
@@ -147,7 +148,8 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
 
 
 def _warm_up(cfg: ScenarioConfig) -> None:
-    """The compiled kernels loaded (once per process) if ``cfg``'s planner uses them."""
+    """The compiled kernels loaded (once per process): the bridge's, the planner's if it uses them."""
+    warm_up_bridge()
     if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
         warm_up()
 

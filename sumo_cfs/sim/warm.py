@@ -1,0 +1,37 @@
+"""Load the bridge's compiled kernels (the pursuit controller, the bicycle step, the perception's
+prediction) before anything is timed.
+
+numba loads a cached kernel at its first call with each layout of its arrays (and compiles it
+there the first time ever); a run would count that in its first step's bridge time. The
+tracking's columns are views of one array (strided) and the tests' are contiguous: both are
+loaded. Nothing of it is kept.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..planning.reference import Path
+from ..vehicle.model import bicycle_steps
+from ..vehicle.pursuit import PursuitController
+from .perception import perceive
+from .sumo_api import Traffic
+
+_warm = False
+
+
+def warm_up_bridge() -> None:
+    """Call each kernel once per layout, once per process (later calls return at once)."""
+    global _warm
+    if _warm:
+        return
+    _warm = True
+    rows = np.array([(0.0, 0.0, 0.0, 5.0), (10.0, 1.0, 0.1, 3.0)])
+    plans = [np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]])] * 2
+    for cols in (tuple(rows.T), tuple(np.ascontiguousarray(c) for c in rows.T)):
+        a, delta = PursuitController(2.7).control_all(*cols, plans, np.zeros(2), 0.0, 0.1)
+        bicycle_steps(*cols, a, delta, 0.1, 2.7)
+    lane = Path(np.array([[0.0, 0.0], [50.0, 0.0], [60.0, 10.0]]))
+    bg = Traffic(["b"], np.array([5.0]), np.array([1.0]), np.zeros(1), np.ones(1), ["l"],
+                 np.full(1, 5.0), np.full(1, 2.0))
+    perceive(bg, np.zeros((1, 2)), 50.0, lambda _: lane, 0.0, 0.1, 3)
