@@ -138,14 +138,18 @@ class MergeReader:
             self._target[key] = out
         return self._target[key]
 
-    def _on(self, target: str, bg: Traffic, ctrl: dict[str, tuple[Any, str, float]],
-            skip: str) -> list[LaneVehicle]:
-        """The vehicles on ``target`` and the lanes leading into it, placed along it."""
+    def _on(self, target: str, bg: Traffic, ctrl: list[tuple[str, Any, float]],
+            at: tuple[dict[str, list[int]], dict[str, list[int]]], skip: str) -> list[LaneVehicle]:
+        """The vehicles on ``target`` and the lanes leading into it, placed along it: SUMO's
+        (``bg``) and then the controlled ones (``ctrl``: id, state, half-length) but ``skip``,
+        each in its order, found by lane in ``at`` (:func:`_by_lane` of each)."""
         feeds, path = self._feeding(target), self.path(target)
-        rows = [(v, bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
-                for k, v in enumerate(bg.ids) if bg.lanes[k] in feeds]
-        rows += [(v, st.x, st.y, float(st.v), hl) for v, (st, lane, hl) in ctrl.items()
-                 if v != skip and lane in feeds]
+        bg_at, ctrl_at = at
+        rows = [(bg.ids[k], bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
+                for k in sorted(k for lane in feeds for k in bg_at.get(lane, ()))]
+        rows += [(v, st.x, st.y, float(st.v), hl) for v, st, hl in
+                 (ctrl[j] for j in sorted(j for lane in feeds for j in ctrl_at.get(lane, ())))
+                 if v != skip]
         if not rows:
             return []
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
@@ -184,6 +188,8 @@ class MergeReader:
         lines: dict[str, StopLine] = {}
         go: list[str] = []
         events: list[tuple] = []
+        at: tuple | None = None  # the vehicles by lane, once a vehicle looks for a gap
+        rows: list[tuple[str, Any, float]] = []
         for vid, (lane, route) in list(self.accepted.items()):
             if ctrl.get(vid, (None, ""))[1] != lane or vid not in specs \
                     or (route is not None and specs[vid].route is not route):
@@ -207,7 +213,10 @@ class MergeReader:
                                f"left={self.net.getLane(lane).getLength() - s_c:.1f}m"))
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
-            others = [o for o in self._on(target, bg, ctrl, vid) if abs(o.s - s_t) < WINDOW]
+            if at is None:
+                at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]))
+                rows = [(v, st, hl) for v, (st, _, hl) in ctrl.items()]
+            others = [o for o in self._on(target, bg, rows, at, vid) if abs(o.s - s_t) < WINDOW]
             v_max = min(self.net.getLane(lane).getSpeed(), float(specs[vid].v_des))
             d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max)
             if d.accept:
@@ -254,6 +263,14 @@ class MergeReader:
                                 float(np.arctan2(tangent[0][1], tangent[0][0])), hl_o,
                                 float(bg.width[k]) / 2))
         return out
+
+
+def _by_lane(lanes: list[str]) -> dict[str, list[int]]:
+    """The indices of ``lanes`` by lane, each list in order."""
+    out: dict[str, list[int]] = {}
+    for k, lane in enumerate(lanes):
+        out.setdefault(lane, []).append(k)
+    return out
 
 
 def _gaps(d: Decision, target: str) -> str:

@@ -21,35 +21,59 @@ from .sumo_api import Traffic
 class LaneTable:
     """The lane centrelines (:class:`~sumo_cfs.planning.reference.Path`) the prediction has met,
     stacked for :func:`predict_along`: each path's segments and vertices once, found by the path
-    object itself (the caller's ``lane_path`` caches them, one per lane)."""
+    object itself (the caller's ``lane_path`` caches them, one per lane). New paths are written
+    into the free tail of the columns, whose room doubles when it runs out."""
+
+    _SEG = ("start", "tangent", "lo", "hi")  # the columns per segment
 
     def __init__(self) -> None:
         self._index: dict[int, int] = {}
         self._paths: list[Path] = []  # kept: their ids stay theirs
-        self.arrays: tuple = ()
+        self._col: dict[str, np.ndarray] = {
+            "seg": np.zeros(1, dtype=np.int64), "vert": np.zeros(1, dtype=np.int64),
+            "start": np.empty((0, 2)), "tangent": np.empty((0, 2)), "lo": np.empty(0),
+            "hi": np.empty(0), "s": np.empty(0), "points": np.empty((0, 2)),
+            "clamp": np.empty(0, dtype=bool), "length": np.empty(0)}
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """:func:`predict_along`'s table arguments (the columns with their free tails)."""
+        c = self._col
+        return (c["seg"], c["vert"], c["start"], c["tangent"], c["lo"], c["hi"], c["s"],
+                c["points"], c["clamp"], c["length"])
 
     def rows(self, paths: list[Path]) -> np.ndarray:
         """The table's index of each of ``paths``, adding the new ones."""
-        index, fresh = self._index, False
+        index = self._index
         for path in paths:
             if id(path) not in index:
                 index[id(path)] = len(self._paths)
-                self._paths.append(path)
-                fresh = True
-        if fresh:
-            self._stack()
+                self._add(path)
         return np.fromiter((index[id(p)] for p in paths), dtype=np.int64, count=len(paths))
 
-    def _stack(self) -> None:
-        ps = self._paths
-        seg = np.concatenate([[0], np.cumsum([len(p._tangent) for p in ps])])
-        vert = np.concatenate([[0], np.cumsum([len(p.points) for p in ps])])
-        self.arrays = (seg, vert, np.concatenate([p._start for p in ps]),
-                       np.concatenate([p._tangent for p in ps]),
-                       np.concatenate([p._along_lo for p in ps]),
-                       np.concatenate([p._along_hi for p in ps]),
-                       np.concatenate([p.s for p in ps]), np.concatenate([p.points for p in ps]),
-                       np.array([not p.extend for p in ps]), np.array([p.length for p in ps]))
+    def _add(self, path: Path) -> None:
+        n, c = len(self._paths), self._col
+        self._paths.append(path)
+        k, v = int(c["seg"][n]), int(c["vert"][n])
+        nk, nv = k + len(path._tangent), v + len(path.points)
+        self._put("seg", n + 1, nk)
+        self._put("vert", n + 1, nv)
+        for name, value in zip(self._SEG, (path._start, path._tangent, path._along_lo,
+                                           path._along_hi), strict=True):
+            self._put(name, slice(k, nk), value)
+        self._put("s", slice(v, nv), path.s)
+        self._put("points", slice(v, nv), path.points)
+        self._put("clamp", n, not path.extend)
+        self._put("length", n, path.length)
+
+    def _put(self, name: str, at: int | slice, value) -> None:
+        col = self._col[name]
+        end = at.stop if isinstance(at, slice) else at + 1
+        if end > len(col):
+            grown = np.zeros((max(end, 2 * len(col)), *col.shape[1:]), dtype=col.dtype)
+            grown[:len(col)] = col
+            col = self._col[name] = grown
+        col[at] = value
 
 
 @njit(cache=True)
