@@ -447,12 +447,13 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         if keep != "none" and ids:
             none = ("", "") if self.sumo_drives else (0.0, 0.0)
             commands = [self.commands.get(vid, none) for vid in ids]
-            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids), x, y, speed,
+            # the time's text made once (the csv module writes a float as its repr)
+            self.w.columns("trajectories", ([repr(t)] * len(ids), ids, [1] * len(ids), x, y, speed,
                                             theta, lanes, [c[0] for c in commands],
                                             [c[1] for c in commands]))
         n_bg = len(bg.ids)
         if keep == "all" and n_bg:
-            self.w.columns("trajectories", ([t] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
+            self.w.columns("trajectories", ([repr(t)] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
                                             bg.theta, bg.lanes, [""] * n_bg, [""] * n_bg))
         all_ids = ids + bg.ids
         if not all_ids:

@@ -106,8 +106,7 @@ class Fleet:
             cols = tuple(np.array([(n.x, n.y, n.theta, n.v) for n in nxt], dtype=float)
                          .reshape(-1, 4).T)
         else:
-            x, y, th, v = np.array([(st.x, st.y, st.theta, st.v) for st in sts],
-                                   dtype=float).reshape(-1, 4).T
+            x, y, th, v = self._columns_of(ids, sts)
             plans = [r.plan.points for r in res]
             t0 = np.array([r.plan.t0 for r in res], dtype=float)
             if isinstance(self.controller, PursuitController):
@@ -124,14 +123,20 @@ class Fleet:
         self.time_move += time.perf_counter() - t1
         return events
 
+    def _columns_of(self, ids: list[str], sts: list[VehicleState]) -> tuple[np.ndarray, ...]:
+        """The x, y, theta, v columns of the states ``sts`` of ``ids``: those the last tracking
+        made while they are still its states (the same objects), or else read from them."""
+        c = self._columns
+        if c is not None and c[0] == ids and all(map(operator.is_, c[1], sts)):
+            return c[2:]
+        return tuple(np.array([(st.x, st.y, st.theta, st.v) for st in sts], dtype=float)
+                     .reshape(-1, 4).T)
+
     def _state_columns(self) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The controlled vehicles' ids and x, y, theta, v columns: those the tracking made while
         the states are still the ones it made (the same objects), or else read from the states."""
         ids, sts = list(self.states), list(self.states.values())
-        c = self._columns
-        if c is not None and c[0] == ids and all(map(operator.is_, c[1], sts)):
-            return ids, *c[2:]
-        cols = np.array([(st.x, st.y, st.theta, st.v) for st in sts], dtype=float).reshape(-1, 4).T
+        cols = self._columns_of(ids, sts)
         self._columns = (ids, sts, *cols)
         return ids, *cols
 

@@ -125,7 +125,9 @@ def perceive(bg: Traffic, ego: np.ndarray, radius: float, lane_path: Callable[[s
     hits = cKDTree(pos[placed]).query_ball_point(ego, radius, return_sorted=False)
     near = placed[np.unique(np.fromiter(itertools.chain.from_iterable(hits), dtype=np.intp))].tolist()
     tau = T_s * np.arange(H)
-    paths = [lane_path(bg.lanes[k]) for k in near]
+    on = [bg.lanes[k] for k in near]
+    path_of = {lane: lane_path(lane) for lane in dict.fromkeys(on)}  # once per lane
+    paths = [path_of[lane] for lane in on]
     along = [m for m, path in enumerate(paths) if path is not None]
     pts = np.empty((len(near), H, 2))
     if along:
