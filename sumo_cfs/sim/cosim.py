@@ -45,12 +45,13 @@ from .fleet import Fleet
 from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
-from .perception import perceive
+from .perception import LaneTable, perceive
 from .session import SumoSession
 from .signals import SignalReader
 from .stops import StopMeter
 from .summary import RunSummary, Summarising
 from .sumo_api import EMPTY_TRAFFIC
+from .warm import warm_up_bridge
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
@@ -147,7 +148,8 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
 
 
 def _warm_up(cfg: ScenarioConfig) -> None:
-    """The compiled kernels loaded (once per process) if ``cfg``'s planner uses them."""
+    """The compiled kernels loaded (once per process): the bridge's, the planner's if it uses them."""
+    warm_up_bridge()
     if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
         warm_up()
 
@@ -174,6 +176,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
         self.background = EMPTY_TRAFFIC
         self._lanes: dict[str, RefPath] = {}
+        self._lane_table = LaneTable()  # those of _lanes the perception has stacked
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
                                   self._count_edges() if cfg.controlled else frozenset())
@@ -444,12 +447,13 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         if keep != "none" and ids:
             none = ("", "") if self.sumo_drives else (0.0, 0.0)
             commands = [self.commands.get(vid, none) for vid in ids]
-            self.w.columns("trajectories", ([t] * len(ids), ids, [1] * len(ids), x, y, speed,
+            # the time's text made once (the csv module writes a float as its repr)
+            self.w.columns("trajectories", ([repr(t)] * len(ids), ids, [1] * len(ids), x, y, speed,
                                             theta, lanes, [c[0] for c in commands],
                                             [c[1] for c in commands]))
         n_bg = len(bg.ids)
         if keep == "all" and n_bg:
-            self.w.columns("trajectories", ([t] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
+            self.w.columns("trajectories", ([repr(t)] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
                                             bg.theta, bg.lanes, [""] * n_bg, [""] * n_bg))
         all_ids = ids + bg.ids
         if not all_ids:
@@ -486,4 +490,4 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         _, x, y, _, _ = self._state_columns()
         ego = np.column_stack([x, y])
         return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
-                        self.p.T_s, self.p.H)
+                        self.p.T_s, self.p.H, self._lane_table)
