@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels
+from . import kernels, row_kernels
 from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import Array, directions_along, separation, signed_distance, trail, unit
@@ -41,6 +41,7 @@ from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
+_NONE = np.empty(0)  # no corridor profile
 
 
 @dataclass(frozen=True)
@@ -111,10 +112,7 @@ class Setup:
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
     """J of problem (Eq_DCFS_opt) without the constant 1/2 c_o x_ref' x_ref, world coordinates."""
-    xf = x.ravel()
-    acc = (x[2:] - 2 * x[1:-1] + x[:-2]).ravel()
-    return float(p.c_o * (0.5 * xf @ xf - xf @ x_ref.ravel()) + 0.5 * p.c_a * acc @ acc
-                 + p.c_s * s @ s)
+    return row_kernels.objective(x, s, x_ref, float(p.c_o), float(p.c_a), float(p.c_s))
 
 
 class VehiclePlanner:
@@ -292,6 +290,8 @@ class VehiclePlanner:
         origin = x_c
         solved: QPSolution | None = None
         status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
+        ref_local = x_ref - origin  # the QP's frame
+        threshold = float(p.margin if self.geometry == "rectangles" else p.r)
         def linearise_and_solve(x_k: Array, warm_y: Array | None, retry: bool,
                                 first: tuple[Array, Array] | None = None, standing: bool = False
                                 ) -> tuple[QPSolution, Array, Array]:
@@ -302,21 +302,20 @@ class VehiclePlanner:
             standing still there has, less :data:`STAND_TOL`."""
             nonlocal osqp_iters, solver_s
             sd, grad = first or self.linearise(x_k, su)
-            threshold = np.full(sd.shape, p.margin if self.geometry == "rectangles" else p.r)
-            if standing and p.standstill_rows:  # no row asks for more than standing has
-                np.minimum(threshold, sd - STAND_TOL, out=threshold)
-            bound = np.empty(sd.shape)  # grad . (x_k - origin) - (sd - threshold)
-            kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
+            # grad . (x_k - origin) - (sd - threshold); standing, with standstill_rows: no row asks
+            # for more than standing has
+            bound = np.empty(sd.shape)
+            row_kernels.collision_bounds(grad, sd, x_k, origin, threshold, STAND_TOL,
+                                         bool(standing and p.standstill_rows), bound)
             road = self._road_rows(x_k, origin)
-            sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                 warm_x=x_k - origin, warm_y=warm_y, stop=stop_row,
-                                 accel=accel_rows)
+            warm_x = x_k - origin
+            sol = self._qp.solve(ref_local, grad, bound, active, *road, warm_x=warm_x,
+                                 warm_y=warm_y, stop=stop_row, accel=accel_rows)
             if retry and sol.status != "solved" and "infeasible" not in sol.status:
                 osqp_iters += sol.iterations
                 solver_s += sol.solve_seconds
-                sol = self._qp.solve(x_ref - origin, grad, bound, active, *road,
-                                     warm_x=x_k - origin, warm_y=None, stop=stop_row,
-                                     accel=accel_rows)
+                sol = self._qp.solve(ref_local, grad, bound, active, *road, warm_x=warm_x,
+                                     warm_y=None, stop=stop_row, accel=accel_rows)
             osqp_iters += sol.iterations
             solver_s += sol.solve_seconds
             return sol, grad, bound
@@ -432,14 +431,21 @@ class VehiclePlanner:
 
     def _road_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
         """Corridor rows linearised at the current iterate's projection on the path."""
-        if self.route.lateral_bounds is None:
+        route = self.route
+        if route.lateral_bounds is None:
             return None, None, None
-        s, _ = self.route.path.project(x_k)
-        lo, hi = self.route.bounds_at(s)
-        foot, tangent = self.route.path.at(s)
-        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-        c = np.einsum("hd,hd->h", normal, foot - origin)
-        return normal, c + lo, c + hi
+        if route.bounds_profile is None:
+            (lo, hi), grid, lo_grid, hi_grid = route.lateral_bounds, _NONE, _NONE, _NONE
+        else:
+            lo, hi = 0.0, 0.0
+            grid, lo_grid, hi_grid = (np.asarray(a, dtype=float) for a in route.bounds_profile)
+        path, H = route.path, len(x_k)
+        normal, row_lo, row_hi = np.empty((H, 2)), np.empty(H), np.empty(H)
+        row_kernels.road_rows(x_k, origin, path._start, path._tangent, path.s, path._along_lo,
+                              path._along_hi, path.points, not path.extend, path.length,
+                              float(lo), float(hi), grid, lo_grid, hi_grid, normal, row_lo,
+                              row_hi)
+        return normal, row_lo, row_hi
 
 
 def _ref_theta(x_ref: Array) -> float:

@@ -36,10 +36,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from . import kernels
+from . import row_kernels
 from .geometry import Array
 from .plans import shift_rows
 from .solvers import make_solver
+
+_NO_STOP = np.array([1.0, 0.0])  # the stop-line rows' coefficients while inactive (no bound)
+_NONE, _NONE_2 = np.empty(0), np.empty((0, 2))  # no road rows
 
 
 def second_difference(H: int) -> sp.csc_matrix:
@@ -137,6 +140,7 @@ class VehicleQP:
         self._pos_stop = self._perm[self._stop_slice].reshape(-1, H)
         self._pos_accel = self._perm[self._accel_slice]
         self._warm_z = np.zeros(nx + 2 + na)
+        self._accel_lim = accel.a_max * accel.T_s**2 if accel else 0.0
         self._shifts: dict[int, Array] = {}
 
     def dual_shift(self, k: int) -> Array:
@@ -182,29 +186,25 @@ class VehicleQP:
         start (only if built with ``accel``; required then).
         """
         H = self.H
-        self.q[: 2 * H] = -self.c_o * x_ref.ravel()
-        Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
-        kernels.fill_collision_rows(grad, bound, active, self._pos_col, self.row_collision, Ax,
-                                    self.l)
-        if self.road:
-            Ax[self._pos_road[0]], Ax[self._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
-            self.l[self.row_road : self.row_stop] = road_lo
-            self.u[self.row_road : self.row_stop] = road_hi
-        if self.stop:
-            normal, b = (np.array([1.0, 0.0]), np.inf) if stop is None else stop
-            Ax[self._pos_stop[0]], Ax[self._pos_stop[1]] = float(normal[0]), float(normal[1])
-            self.u[self.row_stop :] = b
-        elif stop is not None:
+        if stop is not None and not self.stop:
             raise ValueError("this QP was built without stop-line rows")
+        normal, b = (_NO_STOP, np.inf) if stop is None else stop
         if self.accel:
             if accel is None:
                 raise ValueError("this QP was built with acceleration rows: give their tangents")
-            self._accel_rows(*accel)
         elif accel is not None:
             raise ValueError("this QP was built without acceleration rows")
+        if not self.road:
+            road_normal, road_lo, road_hi = _NONE_2, _NONE, _NONE
+        Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
+        row_kernels.fill_qp(self.c_o, x_ref, warm_x, grad, bound, active, self._pos_col,
+                            self.row_collision, road_normal, road_lo, road_hi, self._pos_road,
+                            self.row_road, np.asarray(normal, dtype=float), float(b),
+                            self._pos_stop, self.row_stop, self.row_accel, self.q, Ax, self.l,
+                            self.u, self._warm_z)
+        if self.accel:
+            self._accel_rows(*accel)
         warm_z = self._warm_z  # s = x^1 - x^c, x^c = 0; the acceleration slacks stay 0
-        warm_z[: 2 * H] = warm_x.ravel()
-        warm_z[2 * H : 2 * H + 2] = warm_x[0]
         t = time.perf_counter()
         res = self.solver.solve(self.q, self.l, self.u, Ax, warm_z, warm_y)
         elapsed = time.perf_counter() - t
@@ -223,19 +223,8 @@ class VehicleQP:
         ``+-a T_s^2`` (the start row's shifted by the virtual point's ``start_offset``)."""
         acc = self.accel
         assert acc is not None
-        c = self._acc_centres
-        t = tangents[c[c > 0]]  # rows x^{i-1}, x^i, x^{i+1}, e: t_i, -2 t_i, t_i, 1
-        rows = np.concatenate([t, -2.0 * t, t, np.ones((len(t), 1))], axis=1).ravel()
-        if len(c) and c[0] == 0:  # the start row has no x^{i-1}
-            t0 = tangents[0]
-            rows = np.concatenate([-2.0 * t0, t0, [1.0], rows])
-        self._Ax[self._pos_accel] = rows
-        lim = acc.a_max * acc.T_s**2
-        self.l[self.row_accel :] = -lim
-        self.u[self.row_accel :] = lim
-        if acc.start:
-            self.l[self.row_accel] += start_offset
-            self.u[self.row_accel] += start_offset
+        row_kernels.fill_accel(tangents, self._acc_centres, self._pos_accel, self._accel_lim,
+                               acc.start, start_offset, self.row_accel, self._Ax, self.l, self.u)
 
 
 @dataclass(frozen=True)

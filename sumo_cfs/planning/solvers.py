@@ -33,7 +33,7 @@ import osqp
 import scipy.sparse as sp
 
 from ..interrupt import check_solver
-from . import kernels
+from . import kernels, row_kernels
 from .geometry import Array
 
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
@@ -109,19 +109,23 @@ class OsqpSolver:
         # the wrapper's update / solve call these with the bounds clipped to OSQP's infinity, and
         # keep copies for derivatives (unused here): called directly, ~30 us less per solve
         self._solver = self._osqp._solver
-        self._inf = self._osqp.constant("OSQP_INFTY")
+        self._inf = float(self._osqp.constant("OSQP_INFTY"))
+        # the bounds clipped to OSQP's infinity, and the cold duals (OSQP copies what it is given)
+        self._l, self._u, self._cold_y = np.empty(self.m), np.empty(self.m), np.zeros(self.m)
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
         s = self._solver
-        s.update_data_vec(q=q, l=np.maximum(l, -self._inf), u=np.minimum(u, self._inf))
+        row_kernels.clip_bounds(l, u, self._inf, self._l, self._u)
+        s.update_data_vec(q=q, l=self._l, u=self._u)
         s.update_data_mat(P_x=None, P_i=None, A_x=Ax, A_i=None)
-        s.warm_start(warm_x, np.zeros(self.m) if warm_y is None else warm_y)
+        s.warm_start(warm_x, self._cold_y if warm_y is None else warm_y)
         s.solve()
         info = s.info
-        check_solver(info.status)  # OSQP catches a SIGINT during the solve: re-raise it
-        return SolverResult(info.status, np.asarray(s.solution.x), np.asarray(s.solution.y),
-                            int(info.iter))
+        status = info.status
+        check_solver(status)  # OSQP catches a SIGINT during the solve: re-raise it
+        sol = s.solution
+        return SolverResult(status, np.asarray(sol.x), np.asarray(sol.y), int(info.iter))
 
 
 class DaqpSolver:

@@ -1,0 +1,175 @@
+"""Compiled (numba) kernels for the work around each replanning's QP solve.
+
+The road corridor's rows (projection, corridor bounds and foot points in one pass), the bounds of
+the collision rows, the objective, and the filling of the QP's numbers (``q``, the matrix's CSC
+data, ``l``/``u``, the warm start) and of OSQP's clipped bounds. As in
+:mod:`~sumo_cfs.planning.kernels`: the same floating-point operations in the same order as the
+numpy code they replace (no ``fastmath``), so bit for bit its results; the tests keep that numpy
+code as the reference. Why: the Python and numpy calls around the solver cost about as much as
+the solver (issue 11).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import kernels
+from .kernels import Array
+
+
+@njit(cache=True)
+def interp(x: float, xp: Array, fp: Array) -> float:
+    """``np.interp(x, xp, fp)`` for sorted ``xp`` (at least two knots), with its arithmetic: the
+    rightmost knot at or below ``x``, the end values outside, the knot's value on a knot."""
+    K = len(xp)
+    if np.isnan(x):
+        return x
+    lo, hi = 0, K  # first index with xp > x, by bisection
+    while lo < hi:
+        mid = lo + (hi - lo) // 2
+        if x >= xp[mid]:
+            lo = mid + 1
+        else:
+            hi = mid
+    j = lo - 1
+    if j < 0:
+        return fp[0]
+    if j >= K - 1:
+        return fp[K - 1]
+    if xp[j] == x:
+        return fp[j]
+    return kernels._lerp(x, xp[j], xp[j + 1], fp[j], fp[j + 1])
+
+
+@njit(cache=True)
+def road_rows(x_k: Array, origin: Array, start: Array, tangent: Array, knots: Array,
+              along_lo: Array, along_hi: Array, vertices: Array, clamp: bool, length: float,
+              lo: float, hi: float, grid: Array, lo_grid: Array, hi_grid: Array, normal: Array,
+              out_lo: Array, out_hi: Array) -> None:
+    """The corridor rows ``lo_h <= n_h . (x^h - origin) <= hi_h`` at the projection of ``x_k``
+    (H, 2) on a path (its ``project`` and ``at`` arrays, :mod:`~sumo_cfs.planning.reference`):
+    the left normals ``n_h`` into ``normal`` (H, 2) and ``n_h . (foot_h - origin)`` plus the
+    corridor into ``out_lo``/``out_hi`` (H,); the corridor is ``lo``/``hi`` where ``grid`` is
+    empty, else interpolated on it (``Route.bounds_profile``)."""
+    H = len(x_k)
+    s, lateral = np.empty(H), np.empty(H)
+    kernels.project(x_k, start, tangent, knots, along_lo, along_hi, s, lateral)
+    foot, tan = np.empty((H, 2)), np.empty((H, 2))
+    kernels.path_at(s, vertices, tangent, knots, clamp, length, foot, tan)
+    for h in range(H):
+        nx, ny = -tan[h, 1], tan[h, 0]
+        normal[h, 0], normal[h, 1] = nx, ny
+        c = nx * (foot[h, 0] - origin[0]) + ny * (foot[h, 1] - origin[1])
+        if len(grid):
+            out_lo[h] = c + interp(s[h], grid, lo_grid)
+            out_hi[h] = c + interp(s[h], grid, hi_grid)
+        else:
+            out_lo[h], out_hi[h] = c + lo, c + hi
+
+
+@njit(cache=True)
+def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: float,
+                     standing_tol: float, standing: bool, bound: Array) -> None:
+    """:func:`~sumo_cfs.planning.kernels.collision_bounds` with one ``threshold`` for all rows,
+    under ``standing`` lowered per row to ``sd - standing_tol`` as ``np.minimum`` does."""
+    S, H = sd.shape
+    for h in range(H):
+        d0, d1 = x_k[h, 0] - origin[0], x_k[h, 1] - origin[1]
+        for s in range(S):
+            t = threshold
+            if standing:
+                b = sd[s, h] - standing_tol
+                t = t if (t <= b or np.isnan(t)) else b
+            bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - t)
+
+
+@njit(cache=True)
+def objective(x: Array, s: Array, x_ref: Array, c_o: float, c_a: float, c_s: float) -> float:
+    """``c_o (0.5 x . x - x . x_ref) + 0.5 c_a |A x|^2 + c_s s . s`` as
+    :func:`~sumo_cfs.planning.cfs_dmpc.objective` evaluates it (``(0.5 x) . x``, the products by
+    BLAS ``ddot`` as numpy's)."""
+    H = x.shape[0]
+    xf, half, ref = np.empty(2 * H), np.empty(2 * H), np.empty(2 * H)
+    for h in range(H):
+        for d in range(2):
+            xf[2 * h + d] = x[h, d]
+            half[2 * h + d] = 0.5 * x[h, d]
+            ref[2 * h + d] = x_ref[h, d]
+    n = max(H - 2, 0)
+    acc, acc_w = np.empty(2 * n), np.empty(2 * n)
+    w = 0.5 * c_a
+    for h in range(n):
+        for d in range(2):
+            a = (x[h + 2, d] - 2 * x[h + 1, d]) + x[h, d]
+            acc[2 * h + d] = a
+            acc_w[2 * h + d] = w * a
+    sv, sw = np.empty(2), np.empty(2)
+    for d in range(2):
+        sv[d] = s[d]
+        sw[d] = c_s * s[d]
+    return c_o * (np.dot(half, xf) - np.dot(xf, ref)) + np.dot(acc_w, acc) + np.dot(sw, sv)
+
+
+@njit(cache=True)
+def fill_qp(c_o: float, x_ref: Array, warm_x: Array, grad: Array, bound: Array, active: Array,
+            pos_col: Array, row_col: int, road_normal: Array, road_lo: Array, road_hi: Array,
+            pos_road: Array, row_road: int, stop_normal: Array, stop_b: float, pos_stop: Array,
+            row_stop: int, row_accel: int, q: Array, Ax: Array, l: Array, u: Array,
+            warm_z: Array) -> None:
+    """One solve's numbers of :class:`~sumo_cfs.planning.qp.VehicleQP` but the acceleration
+    rows: ``q = -c_o x_ref``, the collision rows
+    (:func:`~sumo_cfs.planning.kernels.fill_collision_rows`), the road rows (if ``pos_road`` has
+    rows), the stop-line rows (if ``pos_stop`` has rows: ``stop_normal``, upper bound
+    ``stop_b``) and the warm primal ``[warm_x; warm_x^1]``."""
+    H = x_ref.shape[0]
+    cq = -c_o
+    for h in range(H):
+        for d in range(2):
+            q[2 * h + d] = cq * x_ref[h, d]
+            warm_z[2 * h + d] = warm_x[h, d]
+    warm_z[2 * H], warm_z[2 * H + 1] = warm_x[0, 0], warm_x[0, 1]
+    kernels.fill_collision_rows(grad, bound, active, pos_col, row_col, Ax, l)
+    if pos_road.shape[0]:
+        for h in range(H):
+            Ax[pos_road[0, h]], Ax[pos_road[1, h]] = road_normal[h, 0], road_normal[h, 1]
+            l[row_road + h], u[row_road + h] = road_lo[h], road_hi[h]
+    if pos_stop.shape[0]:
+        for h in range(H):
+            Ax[pos_stop[0, h]], Ax[pos_stop[1, h]] = stop_normal[0], stop_normal[1]
+        for r in range(row_stop, row_accel):
+            u[r] = stop_b
+
+
+@njit(cache=True)
+def fill_accel(tangents: Array, centres: Array, pos: Array, lim: float, start: bool,
+               start_offset: float, row0: int, Ax: Array, l: Array, u: Array) -> None:
+    """The acceleration rows of :class:`~sumo_cfs.planning.qp.VehicleQP`, centred at plan
+    indices ``centres``: coefficients ``t_i, -2 t_i, t_i, 1`` of the tangent ``t_i`` at the
+    centre (the start row, centre 0, without the first) at CSC positions ``pos``, bounds
+    ``+-lim`` from row ``row0``, the first row's shifted by ``start_offset`` under ``start``."""
+    k = 0
+    for i in centres:
+        tx, ty = tangents[i, 0], tangents[i, 1]
+        if i > 0:
+            Ax[pos[k]], Ax[pos[k + 1]] = tx, ty
+            k += 2
+        Ax[pos[k]], Ax[pos[k + 1]] = -2.0 * tx, -2.0 * ty
+        Ax[pos[k + 2]], Ax[pos[k + 3]] = tx, ty
+        Ax[pos[k + 4]] = 1.0
+        k += 5
+    for r in range(row0, len(l)):
+        l[r], u[r] = -lim, lim
+    if start:
+        l[row0] += start_offset
+        u[row0] += start_offset
+
+
+@njit(cache=True)
+def clip_bounds(l: Array, u: Array, inf: float, l_out: Array, u_out: Array) -> None:
+    """``np.maximum(l, -inf)`` and ``np.minimum(u, inf)`` into ``l_out``/``u_out``."""
+    neg = -inf
+    for i in range(len(l)):
+        a, b = l[i], u[i]
+        l_out[i] = a if (a >= neg or np.isnan(a)) else neg
+        u_out[i] = b if (b <= inf or np.isnan(b)) else inf
