@@ -382,7 +382,26 @@ class VehiclePlanner:
         )
 
     def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
-        """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``."""
+        """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``: the
+        compiled kernels of :func:`separation` / :func:`signed_distance` called directly on the
+        setup's (rows, H, 2) arrays and 2-D half sizes (the only shapes :meth:`setup` makes; the
+        functions' own checks of them cost more than the kernels)."""
+        if su.half_l.ndim != 2 or su.half_w.ndim != 2:
+            return self._linearise_any(x_k, su)
+        S, H = su.obs.shape[:2]
+        sd, grad = np.empty((S, H)), np.empty((S, H, 2))
+        if self.geometry == "rectangles":
+            assert su.own is not None
+            kernels.separation_grid(x_k[None], su.own, np.full((1, 1), float(self.l)),
+                                    np.full((1, 1), float(self.w)), su.obs, su.heading,
+                                    su.half_l, su.half_w, sd, grad)
+        else:
+            kernels.signed_distance_grid(x_k[None], su.obs, su.heading, su.half_l, su.half_w,
+                                         sd, grad)
+        return sd, grad
+
+    def _linearise_any(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
+        """:meth:`linearise` through the geometry functions, for any shapes."""
         if self.geometry == "rectangles":
             assert su.own is not None
             return separation(x_k[None], su.own, self.l, self.w, su.obs, su.heading, su.half_l,
