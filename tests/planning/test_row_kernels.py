@@ -1,0 +1,237 @@
+"""The compiled kernels around the QP solve (planning/row_kernels.py) against the numpy code they
+replace, bit for bit: the references below are the planner's code before the kernels."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import scipy.sparse as sp
+
+from sumo_cfs.planning import kernels, row_kernels
+from sumo_cfs.planning.cfs_dmpc import STAND_TOL, VehiclePlanner, objective
+from sumo_cfs.planning.params import PlannerParams
+from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.qp import AccelRows, VehicleQP
+from sumo_cfs.planning.reference import Path, Route
+from sumo_cfs.planning.solvers import OsqpSolver
+
+
+def _road_rows_numpy(route, x_k, origin):
+    s, _ = route.path.project(x_k)
+    lo, hi = route.bounds_at(s)
+    foot, tangent = route.path.at(s)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    c = np.einsum("hd,hd->h", normal, foot - origin)
+    return normal, c + lo, c + hi
+
+
+def _objective_numpy(x, s, x_ref, p):
+    xf = x.ravel()
+    acc = (x[2:] - 2 * x[1:-1] + x[:-2]).ravel()
+    return float(p.c_o * (0.5 * xf @ xf - xf @ x_ref.ravel()) + 0.5 * p.c_a * acc @ acc
+                 + p.c_s * s @ s)
+
+
+def _bounds_numpy(grad, sd, x_k, origin, thr, standing):
+    threshold = np.full(sd.shape, thr)
+    if standing:
+        np.minimum(threshold, sd - STAND_TOL, out=threshold)
+    bound = np.empty(sd.shape)
+    kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
+    return bound
+
+
+def _fill_numpy(qp, x_ref, grad, bound, active, road_normal, road_lo, road_hi, warm_x, stop,
+                accel):
+    """VehicleQP.solve's filling of q, Ax, l, u and the warm primal before the kernels."""
+    H = qp.H
+    q, Ax, l, u, wz = qp.q.copy(), qp._Ax.copy(), qp.l.copy(), qp.u.copy(), qp._warm_z.copy()
+    q[: 2 * H] = -qp.c_o * x_ref.ravel()
+    kernels.fill_collision_rows(grad, bound, active, qp._pos_col, qp.row_collision, Ax, l)
+    if qp.road:
+        Ax[qp._pos_road[0]], Ax[qp._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
+        l[qp.row_road : qp.row_stop] = road_lo
+        u[qp.row_road : qp.row_stop] = road_hi
+    if qp.stop:
+        normal, b = (np.array([1.0, 0.0]), np.inf) if stop is None else stop
+        Ax[qp._pos_stop[0]], Ax[qp._pos_stop[1]] = float(normal[0]), float(normal[1])
+        u[qp.row_stop :] = b
+    if qp.accel:
+        tangents, start_offset = accel
+        acc, c = qp.accel, qp._acc_centres
+        t = tangents[c[c > 0]]
+        rows = np.concatenate([t, -2.0 * t, t, np.ones((len(t), 1))], axis=1).ravel()
+        if len(c) and c[0] == 0:
+            t0 = tangents[0]
+            rows = np.concatenate([-2.0 * t0, t0, [1.0], rows])
+        Ax[qp._pos_accel] = rows
+        lim = acc.a_max * acc.T_s**2
+        l[qp.row_accel :] = -lim
+        u[qp.row_accel :] = lim
+        if acc.start:
+            l[qp.row_accel] += start_offset
+            u[qp.row_accel] += start_offset
+    wz[: 2 * H] = warm_x.ravel()
+    wz[2 * H : 2 * H + 2] = warm_x[0]
+    return q, Ax, l, u, wz
+
+
+def _route(rng, profile):
+    """A winding polyline with a corridor, constant or varying along it (with a step: a repeated
+    arc length)."""
+    turn = np.cumsum(rng.normal(scale=0.4, size=8))
+    pts = np.concatenate([[[0.0, 0.0]], np.cumsum(
+        np.stack([np.cos(turn), np.sin(turn)], axis=1) * rng.uniform(2, 30, size=(8, 1)), axis=0)])
+    path = Path(pts, extend=bool(rng.integers(2)))
+    lo, hi = -rng.uniform(0, 3), rng.uniform(0, 3)
+    if not profile:
+        return Route(path, lateral_bounds=(lo, hi))
+    grid = np.sort(rng.uniform(0, path.length, size=6))
+    grid[3] = grid[2]
+    return Route(path, lateral_bounds=(lo, hi), bounds_profile=(
+        grid, -rng.uniform(0, 3, size=6), rng.uniform(0, 3, size=6)))
+
+
+def _planner(route):
+    p = PlannerParams(H=20, T_s=0.1)
+    return VehiclePlanner("a", p, route, 10.0, Plan(np.zeros((20, 2)), 0.0, 0.1), 1)
+
+
+def test_road_rows_are_the_numpy_rows_bit_for_bit():
+    """Corridors constant and interpolated, points on, beside, before and past the path."""
+    rng = np.random.default_rng(5)
+    seen = {"profile": 0, "before": 0, "past": 0}
+    for k in range(300):
+        route = _route(rng, profile=k % 2 == 1)
+        pl = _planner(route)
+        length = route.path.length
+        s = rng.uniform(-0.3, 1.3) * length + np.cumsum(rng.uniform(0, 3, size=20))
+        foot, tangent = route.path.at(np.clip(s, 0, length))
+        x_k = foot + rng.normal(scale=2.0, size=(20, 2))
+        if k % 7 == 0:  # some points exactly on knots of the corridor profile
+            x_k = route.path.at(np.full(20, length / 2))[0]
+        origin = x_k[0] + rng.normal(size=2)
+        got, want = pl._road_rows(x_k, origin), _road_rows_numpy(route, x_k, origin)
+        for a, b in zip(got, want, strict=True):
+            assert np.array_equal(a, b)
+        seen["profile"] += route.bounds_profile is not None
+        seen["before"] += bool(np.any(s < 0))
+        seen["past"] += bool(np.any(s > length))
+    assert all(v > 20 for v in seen.values()), seen
+
+
+def test_interp_is_numpys_bit_for_bit():
+    """Outside, on and between knots, repeated knots, NaN, a two-knot grid."""
+    rng = np.random.default_rng(6)
+    for k in range(300):
+        n = 2 if k % 5 == 0 else int(rng.integers(3, 12))
+        xp = np.sort(rng.choice([0.0, 1.0, 2.5, 7.0], size=n) if k % 3 == 0
+                     else rng.uniform(-10, 10, size=n))
+        fp = rng.normal(size=n) * 10 ** rng.uniform(-3, 3)
+        xs = np.concatenate([rng.uniform(-12, 12, size=20), xp, [np.nan, xp[0], xp[-1]]])
+        got = np.array([row_kernels.interp(x, xp, fp) for x in xs])
+        assert np.array_equal(got, np.interp(xs, xp, fp), equal_nan=True)
+
+
+def test_objective_is_the_numpy_objective_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for k in range(300):
+        H = int(rng.integers(2, 31))
+        p = SimpleNamespace(c_o=float(rng.uniform(0.1, 5)), c_a=float(rng.uniform(0.1, 50)),
+                            c_s=float(rng.uniform(1, 1e4)))
+        scale = 10 ** rng.uniform(-1, 4)
+        x = rng.normal(size=(H, 2)) * scale
+        x_ref = x + rng.normal(size=(H, 2))
+        s = rng.normal(size=2) * 0.01
+        if k % 4 == 0:  # a slice of a longer vector, as QPSolution.s is
+            s = np.concatenate([x.ravel(), s])[2 * H:]
+        assert objective(x, s, x_ref, p) == _objective_numpy(x, s, x_ref, p)
+
+
+def test_collision_bounds_are_the_numpy_bounds_bit_for_bit():
+    """Standing rows lowered below the threshold and not, NaN distances."""
+    rng = np.random.default_rng(8)
+    lowered = 0
+    for k in range(200):
+        S, H = int(rng.integers(1, 6)), int(rng.integers(2, 21))
+        grad = rng.normal(size=(S, H, 2))
+        sd = rng.uniform(-2, 6, size=(S, H))
+        if k % 10 == 0:
+            sd[0, 0] = np.nan
+        x_k, origin = rng.normal(size=(H, 2)) * 50, rng.normal(size=2) * 50
+        thr, standing = float(rng.uniform(0.1, 3)), k % 2 == 0
+        bound = np.empty((S, H))
+        row_kernels.collision_bounds(grad, sd, x_k, origin, thr, STAND_TOL, standing, bound)
+        want = _bounds_numpy(grad, sd, x_k, origin, thr, standing)
+        assert np.array_equal(bound, want, equal_nan=True)
+        lowered += standing and bool(np.any(sd - STAND_TOL < thr))
+    assert lowered > 20
+
+
+def test_qp_fill_is_the_numpy_fill_bit_for_bit():
+    """Every combination of road, stop-line (active and inactive) and acceleration rows (with and
+    without the start row), some slots unused."""
+    rng = np.random.default_rng(9)
+    for k in range(64):
+        H, cap = int(rng.integers(3, 21)), int(rng.integers(1, 5))
+        road, stop, has_accel, start = (bool(k >> i & 1) for i in range(4))
+        accel = AccelRows(3.0, 10.0, 0.1, start) if has_accel else None
+        qp = VehicleQP(H, 1.0, 10.0, 1e3, cap, road=road, stop=stop, accel=accel)
+        x_ref, warm_x = rng.normal(size=(H, 2)) * 30, rng.normal(size=(H, 2)) * 30
+        grad, bound = rng.normal(size=(cap, H, 2)), rng.normal(size=(cap, H))
+        active = rng.integers(2, size=cap).astype(bool)
+        normal = rng.normal(size=(H, 2))
+        lo, hi = rng.normal(size=H), rng.normal(size=H)
+        stop_row = (rng.normal(size=2), float(rng.normal())) if stop and k % 3 else None
+        acc = (rng.normal(size=(H, 2)), float(rng.normal())) if has_accel else None
+        want = _fill_numpy(qp, x_ref, grad, bound, active, normal, lo, hi, warm_x, stop_row, acc)
+        qp.solve(x_ref, grad, bound, active, normal, lo, hi, warm_x, None, stop=stop_row,
+                 accel=acc)
+        for a, b in zip((qp.q, qp._Ax, qp.l, qp.u, qp._warm_z), want, strict=True):
+            assert np.array_equal(a, b)
+
+
+def test_osqp_bounds_clipped_as_numpy_clips_them():
+    rng = np.random.default_rng(10)
+    l = np.concatenate([rng.normal(size=50) * 1e31, [-np.inf, np.inf, np.nan, -1e30, 1e30]])
+    u = l[::-1].copy()
+    inf = 1e30
+    lo, hi = np.empty_like(l), np.empty_like(u)
+    row_kernels.clip_bounds(l, u, inf, lo, hi)
+    assert np.array_equal(lo, np.maximum(l, -inf), equal_nan=True)
+    assert np.array_equal(hi, np.minimum(u, inf), equal_nan=True)
+
+
+def test_osqp_solver_reuses_its_buffers_without_sharing_results():
+    """Two solves' results are separate arrays (the buffers are OSQP's inputs only)."""
+    P = sp.csc_matrix(np.eye(2))
+    A = sp.csc_matrix(np.eye(2))
+    q, l, u = np.zeros(2), np.array([-np.inf, 1.0]), np.array([np.inf, 2.0])
+    solver = OsqpSolver(sp.triu(P, format="csc"), A, q, l, u)
+    first = solver.solve(np.array([-1.0, 0.0]), l, u, A.data.copy(), np.zeros(2), None)
+    x_first = first.x.copy()
+    second = solver.solve(np.array([-3.0, 0.0]), l, u, A.data.copy(), first.x, first.y)
+    assert np.array_equal(first.x, x_first) and not np.array_equal(second.x, first.x)
+    assert first.status == second.status == "solved"
+
+
+def test_linearise_is_the_geometry_functions_bit_for_bit():
+    """The kernels called directly on setups of both geometries, with time gaps (per-step half
+    lengths) and mutual_margin's reverse rows, against signed_distance / separation."""
+    rng = np.random.default_rng(11)
+    for k in range(40):
+        geometry = ("paper", "rectangles")[k % 2]
+        p = PlannerParams(H=20, T_s=0.1, geometry=geometry, time_gap=float(k % 4 >= 2),
+                          mutual_margin=k % 8 >= 4)
+        route = Route(Path(np.array([[-100.0, 0.0], [400.0, 0.0]])))
+        pl = VehiclePlanner("a", p, route, 10.0, Plan(np.zeros((20, 2)), 0.0, 0.1), 3)
+        M = int(rng.integers(1, 4))
+        start = rng.normal(size=(M, 1, 2)) * 10
+        obs = start + np.arange(20)[None, :, None] * np.array([1.0, 0.1]) * rng.uniform(0, 2)
+        heading = np.broadcast_to(np.array([1.0, 0.0]), (M, 20, 2)).copy()
+        su = pl.setup(0.0, np.array([0.0, 0.5]), 10.0, tuple("bcd"[:M]), obs, heading,
+                      rng.uniform(1, 3, size=M), rng.uniform(0.5, 1.5, size=M))
+        x_k = su.x_k + rng.normal(size=(20, 2))
+        for a, b in zip(pl.linearise(x_k, su), pl._linearise_any(x_k, su), strict=True):
+            assert np.array_equal(a, b)
