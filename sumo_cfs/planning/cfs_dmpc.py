@@ -30,17 +30,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels
+from . import kernels, setup_kernels
 from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
-from .geometry import Array, directions_along, separation, signed_distance, trail, unit
+from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
-from .plans import Plan, neighbour_arrays, resample
+from .plans import Plan, neighbour_arrays
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
+COS_MAX_TURN = float(np.cos(np.radians(10.0)))  # geometry.trail's default max_turn, its cosine
 
 
 @dataclass(frozen=True)
@@ -147,17 +148,16 @@ class VehiclePlanner:
         self._buf: tuple[Array, ...] = ()
 
     def _buffers(self) -> tuple[Array, ...]:
-        """Per-slot neighbour arrays, allocated once per capacity and reset each replanning."""
+        """Per-slot neighbour arrays, allocated once per capacity: the slots' centres, headings,
+        half sizes (cap, 1) and use, then the time gap's trailed centres, headings and
+        half-lengths (cap, H) and its reach (cap, H)."""
         p, cap = self.p, self._capacity
         if self._buf_cap != cap:
             self._buf_cap = cap
             self._buf = (np.zeros((cap, p.H, 2)), np.zeros((cap, p.H, 2)),
-                         np.empty((cap, 1)), np.empty((cap, 1)), np.empty(cap, dtype=bool))
-        obs, heading, half_l, half_w, active = self._buf
-        heading[..., 0], heading[..., 1] = 1.0, 0.0
-        half_l.fill(p.l)
-        half_w.fill(p.w)
-        active.fill(False)
+                         np.empty((cap, 1)), np.empty((cap, 1)), np.empty(cap, dtype=bool),
+                         np.empty((cap, p.H, 2)), np.empty((cap, p.H, 2)), np.empty((cap, p.H)),
+                         np.empty((cap, p.H)))
         return self._buf
 
     def _build_qp(self) -> VehicleQP:
@@ -225,28 +225,22 @@ class VehiclePlanner:
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
         # neighbours at the ego's plan times, with their headings and footprints (unused slots
-        # keep a harmless placeholder: their rows have infinite bounds)
-        obs, heading, half_l, half_w, active = self._buffers()
-        active[:M] = True
-        if M:
-            obs[:M] = obs_m
-            heading[:M] = heading_m
-            half_l[:M, 0] = half_l_m
-            half_w[:M, 0] = half_w_m
+        # keep a harmless placeholder: their rows have infinite bounds); compiled, setup_kernels
+        obs, heading, half_l, half_w, active, obs_t, heading_t, half_l_t, reach = self._buffers()
+        setup_kernels.load_slots(obs_m, heading_m, half_l_m, half_w_m, p.l, p.w, obs, heading,
+                                 half_l, half_w, active)
         if p.time_gap > 0:
             # each neighbour's footprint reaches time_gap seconds of its planned speed further
             # back, along its own plan (geometry.trail); a standing placeholder's is none
-            ahead = obs[:M]
-            step = np.diff(ahead, axis=1, append=2 * ahead[:, -1:] - ahead[:, -2:-1])
-            reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
+            reach = reach[:M]
+            setup_kernels.time_gap_reach(obs[:M], p.T_s, p.time_gap, reach)
             if p.gap_recovery > 0 and M:  # never over the ego's centre, growing (following.py)
                 cap_now = reach_cap(x_c, obs[:M, 0], heading[:M, 0], half_l[:M, 0],
                                     half_w[:M, 0], *self._clearance())
                 reach = eased_reach(reach, cap_now, p.gap_recovery, p.T_s)
-            back, trailed, extra = trail(ahead, heading[:M], reach)
-            obs = np.concatenate([ahead - back, obs[M:]])
-            heading = np.concatenate([trailed, heading[M:]])
-            half_l = np.concatenate([half_l[:M] + extra, np.repeat(half_l[M:], H, axis=1)])
+            setup_kernels.trail_slots(obs, heading, half_l, M, reach, COS_MAX_TURN, obs_t,
+                                      heading_t, half_l_t)
+            obs, heading, half_l = obs_t, heading_t, half_l_t
         if p.follow_profile and M:  # braking room behind the leaders on the path (following.py)
             x_ref = follow_cap(x_ref, self.route.path, obs[:M], np.broadcast_to(half_l[:M], (M, H)),
                                half_w[:M], self.w, self._clearance()[1], p.T_s, p.follow_decel)
@@ -255,8 +249,10 @@ class VehiclePlanner:
             x_ref = cap_reference(x_ref, stop, p.T_s)
             stop_row = (stop.normal, stop.bound(x_c) - float(stop.normal @ x_c))
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
-        if x_k is None:
-            x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
+        if x_k is None:  # plans.resample, compiled
+            x_k = np.empty((H, 2))
+            setup_kernels.resample_plan(np.asarray(self.plan.points, dtype=float),
+                                        (t - self.plan.t0) / p.T_s, H, x_k)
         # the ego's own heading along its previous plan, held for this replanning; where that
         # plan stands still, its current heading (the reverse rows of mutual_margin: its
         # reference's); only the rectangles' rows and mutual_margin's reverse rows use it

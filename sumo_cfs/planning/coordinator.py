@@ -48,7 +48,7 @@ from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
 from .fallback import straight_plan
 from .junction import order_by_tickets
 from .params import PlannerParams
-from .plans import Plan, neighbour_arrays
+from .plans import Plan, PlanTable
 from .reference import Route
 from .stopline import StopLine
 
@@ -144,33 +144,33 @@ class Coordinator:
         """
         events = self._deadlocks(t, states, held)
         external = external or []
-        snapshot = {vid: self._as_obstacle(vid, states) for vid in self.planners}
         results: dict[str, PlanResult] = {}
         order = self.sweep_order()
         order = order_by_tickets(order, tickets) if tickets else order
         if self.p.batched:  # the same results, layer by layer
-            results = batched_round(t, self.planners, list(snapshot.values()), external, order,
-                                    states, stops, self.p, check)
+            snapshot = [self._as_obstacle(vid, states) for vid in self.planners]
+            results = batched_round(t, self.planners, snapshot, external, order, states, stops,
+                                    self.p, check)
             order = []
         if order:  # every vehicle's neighbours chosen at once (the positions do not change)
-            everyone, n = [*snapshot.values(), *external], len(snapshot)
-            ids = [o.id for o in everyone]
-            rows = dict(zip(self.planners, neighbour_rows(
-                np.array([o.position for o in everyone], dtype=float).reshape(-1, 2), ids,
-                list(self.planners.values()), self.p), strict=True))
+            pls = list(self.planners.values())
+            ids = [*self.planners, *(o.id for o in external)]
+            row = {vid: k for k, vid in enumerate(self.planners)}
+            table = self._table(t, states, external)
+            position = np.array([*(states[vid].position for vid in self.planners),
+                                 *(o.position for o in external)], dtype=float).reshape(-1, 2)
+            rows = neighbour_rows(position, ids, pls, self.p)
         for vid in order:
             start = time.perf_counter()
-            planner = self.planners[vid]
+            planner, cols = self.planners[vid], rows[row[vid]]
             st = states[vid]
             # the broadcast plans as they are now, the ones of this round included
-            neigh = [snapshot[ids[c]] if c < n else everyone[c] for c in rows[vid]]
             res = planner.replan_with(t, np.asarray(st.position, dtype=float), st.v,
-                                      tuple(o.id for o in neigh),
-                                      *neighbour_arrays(t, neigh, self.p), st.theta,
+                                      tuple(ids[c] for c in cols), *table.arrays(cols), st.theta,
                                       (stops or {}).get(vid), start)
             results[vid] = res if check is None else check(vid, res)
             if self.p.update_order == "sequential":
-                snapshot[vid] = self._as_obstacle(vid, states)
+                table.set(row[vid], planner.plan)
         consensus = all(
             pl.route.reached(pl.plan.points[-self.p.n :], self.p.epsilon_2)
             and not results[v].fallback
@@ -182,6 +182,19 @@ class Coordinator:
     def _as_obstacle(self, vid: str, states: dict[str, VehicleState]) -> Obstacle:
         st, pl = states[vid], self.planners[vid]
         return Obstacle(vid, pl.plan, st.position, st.theta, pl.l, pl.w)
+
+    def _table(self, t: float, states: dict[str, VehicleState], external: list[Obstacle]
+               ) -> PlanTable:
+        """The round's broadcast plans: the controlled vehicles' (as :meth:`_as_obstacle` has
+        them), then the ``external`` obstacles'."""
+        p, pls = self.p, self.planners
+        return PlanTable(
+            t, [*(pl.plan for pl in pls.values()), *(o.plan for o in external)],
+            [*(states[vid].theta for vid in pls), *(o.heading for o in external)],
+            np.array([*(pl.l for pl in pls.values()),
+                      *(p.l if o.l is None else o.l for o in external)], dtype=float),
+            np.array([*(pl.w for pl in pls.values()),
+                      *(p.w if o.w is None else o.w for o in external)], dtype=float), p.H)
 
     def _deadlocks(self, t: float, states: dict[str, VehicleState],
                    held: frozenset[str] = frozenset()) -> list[DeadlockEvent]:

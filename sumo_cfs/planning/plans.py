@@ -11,12 +11,13 @@ turn its rectangle sideways.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import kernels
+from . import kernels, setup_kernels
 from .geometry import Array, directions_along, unit
 
 if TYPE_CHECKING:
@@ -101,3 +102,47 @@ def neighbour_arrays(t: float, neigh: list[Obstacle],
     half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
     half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
     return obs, heading, half_l, half_w
+
+
+class PlanTable:
+    """A round's broadcast plans, one row per road user, for :meth:`arrays`: each vehicle's
+    :func:`neighbour_arrays` in one compiled call
+    (:func:`~sumo_cfs.planning.setup_kernels.resample_rows`), the same numbers.
+
+    ``plans``, ``headings`` [rad] and half sizes per row; :meth:`set` replaces a row's plan (a
+    plan broadcast during the round)."""
+
+    def __init__(self, t: float, plans: Sequence[Plan], headings: Sequence[float],
+                 half_l: Array, half_w: Array, H: int) -> None:
+        self.t, self.H = t, H
+        self.K = np.array([len(pl.points) for pl in plans], dtype=np.int64)
+        width = int(self.K.max(initial=H))
+        if len(plans) and (width == self.K).all():
+            self.points = np.stack([pl.points for pl in plans]).astype(float, copy=False)
+        else:
+            self.points = np.zeros((len(plans), width, 2))
+            for i, pl in enumerate(plans):
+                self.points[i, : len(pl.points)] = pl.points
+        self.shift = np.array([(t - pl.t0) / pl.T_s for pl in plans], dtype=float)
+        self.fallback = unit(np.array(headings, dtype=float)).reshape(-1, 2)
+        self.half_l, self.half_w = half_l, half_w
+
+    def set(self, row: int, plan: Plan) -> None:
+        """Row ``row``'s plan is now ``plan``."""
+        K = len(plan.points)
+        if self.points.shape[1] < K:
+            wider = np.zeros((len(self.points), K, 2))
+            wider[:, : self.points.shape[1]] = self.points
+            self.points = wider
+        self.points[row, :K] = plan.points
+        self.K[row] = K
+        self.shift[row] = (self.t - plan.t0) / plan.T_s
+
+    def arrays(self, cols: Array) -> tuple[Array, Array, Array, Array]:
+        """:func:`neighbour_arrays` for the neighbours in rows ``cols``."""
+        M, H = len(cols), self.H
+        obs, heading = np.empty((M, H, 2)), np.empty((M, H, 2))
+        if M:
+            setup_kernels.resample_rows(self.points, self.K, self.shift, cols, self.fallback, H,
+                                        1e-6, obs, heading)
+        return obs, heading, self.half_l[cols], self.half_w[cols]

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels
+from . import kernels, setup_kernels
 from .geometry import Array
 
 
@@ -66,9 +66,14 @@ class Path:
     def reference(self, x_c: Array, v_des: float, T_s: float, H: int) -> Array:
         """``x_ref`` (H, 2): H points spaced ``v_des T_s`` from the projection of ``x_c``; with a
         speed profile, the points reached at ``h T_s`` driving at ``min(v_des, v(s))``."""
+        if self.profile is None or v_des <= 0:  # compiled: project, then at (the same numbers)
+            out = np.empty((H, 2))
+            setup_kernels.reference_line(np.asarray(x_c, dtype=float).reshape(-1, 2), self._start,
+                                         self._tangent, self.s, self._along_lo, self._along_hi,
+                                         self.points, not self.extend, self.length, v_des * T_s,
+                                         out)
+            return out
         s0, _ = self.project(x_c)
-        if self.profile is None or v_des <= 0:
-            return self.at(s0[0] + v_des * T_s * np.arange(H))[0]
         grid, v = self.profile
         clock = self._clock.get(v_des)
         if clock is None:  # once per route and desired speed (it changes on deadlock events only)
