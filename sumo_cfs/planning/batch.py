@@ -24,10 +24,12 @@ from dataclasses import replace
 
 import numpy as np
 
+from . import setup_kernels
 from .cfs_dmpc import Check, Obstacle, PlanResult, Setup, VehiclePlanner
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import resample, resample_interp
+from .reference import Path
 from .stopline import StopLine
 
 
@@ -120,26 +122,23 @@ def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[Vehic
     seen = d <= p.sensing_radius
     seen[np.arange(n), np.arange(n)] = False
     if p.ignore_behind:
-        for i, pl in enumerate(planners):
-            path = pl.route.path
-            _, tangent = path.at(path.project(x_c[i][None])[0])
-            seen[i] &= rel[i] @ tangent[0] >= -pl.l
+        for path, rows in _by_path(planners).items():  # the projections path by path
+            _, tangent = path.at(path.project(x_c[rows])[0])
+            for i, t_i in zip(rows, tangent, strict=True):
+                seen[i] &= rel[i] @ t_i >= -planners[i].l
     # the nearest K seen: all nearer than the K-th distance, then those at it in list order
     K = p.max_neighbours
-    dm = np.where(seen, d, np.inf)
-    if T > K:
-        kth = np.partition(dm, K - 1, axis=1)[:, K - 1 : K]
-        less = dm < kth
-        tie = (dm == kth) & seen
-        member = less | (tie & (np.cumsum(tie, axis=1) <= K - less.sum(axis=1, keepdims=True)))
-    else:
-        member = seen
-    rank = np.empty(T, dtype=int)
-    rank[np.argsort(np.array(ids))] = np.arange(T)
-    out = []
-    for i in range(n):
-        cols = np.flatnonzero(member[i])
-        out.append(cols[np.argsort(rank[cols])])
+    out, count = np.empty((n, min(K, T)), dtype=np.int64), np.empty(n, dtype=np.int64)
+    setup_kernels.nearest_rows(np.where(seen, d, np.inf), seen, K, np.argsort(np.array(ids)),
+                               out, count)
+    return [out[i, : count[i]] for i in range(n)]
+
+
+def _by_path(planners: Sequence[VehiclePlanner]) -> dict[Path, list[int]]:
+    """The planners' indices per reference path (the same object)."""
+    out: dict[Path, list[int]] = {}
+    for i, pl in enumerate(planners):
+        out.setdefault(pl.route.path, []).append(i)
     return out
 
 

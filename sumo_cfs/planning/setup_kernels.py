@@ -167,3 +167,34 @@ def reference_line(x_c: Array, start: Array, tangent: Array, s: Array, lo: Array
     for h in range(H):
         at[h] = s0[0] + spacing * float(h)
     path_at(at, points, tangent, s, clamp, length, out, np.empty((H, 2)))
+
+
+@njit(cache=True)
+def nearest_rows(dm: Array, seen: Array, K: int, by_id: Array, out: Array, count: Array) -> None:
+    """``batch.neighbour_rows``' choice from the distances ``dm`` (n, T) (inf where not
+    ``seen``): per row the nearest ``K``, those at the K-th distance in column order, then sorted
+    by id (``by_id``: the columns in id order); row i's are ``out[i, :count[i]]``."""
+    n, T = dm.shape
+    member = np.empty(T, np.bool_)
+    for i in range(n):
+        if T > K:
+            kth = np.sort(dm[i])[K - 1]
+            room = K
+            for c in range(T):
+                if dm[i, c] < kth:
+                    room -= 1
+            ties = 0
+            for c in range(T):
+                member[c] = dm[i, c] < kth
+                if dm[i, c] == kth and seen[i, c]:
+                    ties += 1
+                    member[c] = member[c] or ties <= room
+        else:
+            for c in range(T):
+                member[c] = seen[i, c]
+        m = 0
+        for j in range(T):
+            if member[by_id[j]]:
+                out[i, m] = by_id[j]
+                m += 1
+        count[i] = m

@@ -162,3 +162,47 @@ def test_reference_line_is_project_then_at():
                 v = float(rng.choice([0.0, 5.0, 29.7, 300.0]))
                 assert np.array_equal(path.reference(x_c, v, 0.1, H),
                                       _reference_numpy(path, x_c, v, 0.1, H))
+
+
+def _nearest_numpy(dm, seen, K, ids):
+    """The old tail of ``batch.neighbour_rows``."""
+    n, T = dm.shape
+    if T > K:
+        kth = np.partition(dm, K - 1, axis=1)[:, K - 1 : K]
+        less = dm < kth
+        tie = (dm == kth) & seen
+        member = less | (tie & (np.cumsum(tie, axis=1) <= K - less.sum(axis=1, keepdims=True)))
+    else:
+        member = seen
+    rank = np.empty(T, dtype=int)
+    rank[np.argsort(np.array(ids))] = np.arange(T)
+    out = []
+    for i in range(n):
+        cols = np.flatnonzero(member[i])
+        out.append(cols[np.argsort(rank[cols])])
+    return out
+
+
+def test_nearest_rows_is_partition_and_ties():
+    rng = np.random.default_rng(5)
+    tied = 0
+    for trial in range(60):
+        T = int(rng.integers(1, 40))
+        n = int(rng.integers(1, T + 1))
+        K = int(rng.integers(1, 10))
+        pos = rng.integers(0, 6, (T, 2)).astype(float) if trial % 2 else rng.normal(0, 30, (T, 2))
+        d = np.hypot(*(pos[None] - pos[:n, None]).transpose(2, 0, 1))
+        seen = d <= rng.choice([np.inf, 3.0, 40.0])
+        seen[np.arange(n), np.arange(n)] = False
+        seen &= rng.random((n, T)) < 0.9
+        dm = np.where(seen, d, np.inf)
+        ids = [f"v{k}" for k in rng.permutation(T)]
+        out, count = np.empty((n, min(K, T)), dtype=np.int64), np.empty(n, dtype=np.int64)
+        setup_kernels.nearest_rows(dm, seen, K, np.argsort(np.array(ids)), out, count)
+        want = _nearest_numpy(dm, seen, K, ids)
+        for i in range(n):
+            assert np.array_equal(out[i, : count[i]], want[i])
+            if T > K:
+                row = np.sort(dm[i])
+                tied += int(np.isfinite(row[K - 1]) and K < T and row[K - 1] == row[K])
+    assert tied  # the K-th distance shared, the list order deciding
