@@ -85,11 +85,12 @@ class PlanResult:
 Check = Callable[[str, PlanResult], PlanResult]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Setup:
     """One replanning up to its first linearisation (:meth:`VehiclePlanner.setup`): the
     reference, the neighbours' rows' geometry (``obs`` .. ``active``, per QP slot), the previous
-    plan at ``t`` (``x_k``) and the own headings along it, the warm start."""
+    plan at ``t`` (``x_k``) and the own headings along it, the warm start. Not frozen: a frozen
+    dataclass's ``__init__`` of 17 fields took 4 us per replanning; nothing changes one."""
 
     t: float
     x_c: Array

@@ -166,7 +166,8 @@ class Coordinator:
             st = states[vid]
             # the broadcast plans as they are now, the ones of this round included
             res = planner.replan_with(t, np.asarray(st.position, dtype=float), st.v,
-                                      tuple(ids[c] for c in cols), *table.arrays(cols), st.theta,
+                                      tuple(map(ids.__getitem__, cols.tolist())),
+                                      *table.arrays(cols), st.theta,
                                       (stops or {}).get(vid), start)
             results[vid] = res if check is None else check(vid, res)
             if self.p.update_order == "sequential":
