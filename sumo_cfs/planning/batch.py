@@ -121,11 +121,13 @@ def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[Vehic
     d = np.hypot(rel[..., 0], rel[..., 1])
     seen = d <= p.sensing_radius
     seen[np.arange(n), np.arange(n)] = False
-    if p.ignore_behind:
+    if p.ignore_behind:  # each row's rel @ tangent (numpy's matmul, its numbers), then one test
+        along = np.empty((n, T))
         for path, rows in _by_path(planners).items():  # the projections path by path
             _, tangent = path.at(path.project(x_c[rows])[0])
             for i, t_i in zip(rows, tangent, strict=True):
-                seen[i] &= rel[i] @ t_i >= -planners[i].l
+                np.matmul(rel[i], t_i, out=along[i])
+        seen &= along >= -np.array([pl.l for pl in planners], dtype=float)[:, None]
     # the nearest K seen: all nearer than the K-th distance, then those at it in list order
     K = p.max_neighbours
     out, count = np.empty((n, min(K, T)), dtype=np.int64), np.empty(n, dtype=np.int64)
