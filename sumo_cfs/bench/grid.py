@@ -10,7 +10,8 @@ which ``controlled: {vtypes: [cav]}`` takes over when it departs. Planner and si
 continue, a grid's junctions turn). Each size runs in its own process (one co-simulation, one core),
 so that its memory is its own (resident at the end of the measured steps, and the peak
 ``ru_maxrss``): 250 + 500, 500 + 1000 for the growth, then
-1000 + 2000 for :data:`STEPS` measured steps after the vehicles are in.
+1000 + 2000 for :data:`STEPS` measured steps after the vehicles are in, and that size again with
+``planner.free_first``.
 """
 
 from __future__ import annotations
@@ -68,12 +69,14 @@ def build(folder: Path, controlled: int, background: int, seed: int = 1) -> tupl
     return net, demand
 
 
-def scene(net: Path, demand: Path, steps: int) -> ScenarioConfig:
+def scene(net: Path, demand: Path, steps: int, planner: dict | None = None) -> ScenarioConfig:
+    """The grid's config: planner and sim of traffic_highway.yaml (``planner``: keys on top)."""
     base = yaml.safe_load(TRAFFIC.read_text())
     sim = {**{k: v for k, v in base["sim"].items() if k != "duration"},
            "duration": steps * base["sim"]["T_r"], "lane_keeping": False}
     return ScenarioConfig.model_validate({
-        "name": "bench_grid", "network": str(net), "planner": base["planner"], "sim": sim,
+        "name": "bench_grid", "network": str(net), "planner": {**base["planner"], **(planner or {})},
+        "sim": sim,
         "route_files": [str(demand)], "controlled": {"vtypes": ["cav"]},
         "outputs": {"plans": False, "trajectories": "none"}})
 
@@ -88,7 +91,7 @@ def _rss_mb() -> float:
     return round(pages * resource.getpagesize() / 2**20, 1)
 
 
-def measure(controlled: int, background: int, steps: int) -> dict:
+def measure(controlled: int, background: int, steps: int, planner: dict | None = None) -> dict:
     """One size in this process: build, warm up, measure ``steps`` steps. The loop of
     :func:`sumo_cfs.sim.cosim.run`, without its outputs beyond the tables, so that the SUMO /
     planning / bridge split is read at the start and the end of the measured steps."""
@@ -97,7 +100,7 @@ def measure(controlled: int, background: int, steps: int) -> dict:
         t0 = time.perf_counter()
         net, demand = build(folder, controlled, background)
         built = time.perf_counter() - t0
-        cfg = scene(net, demand, WARMUP + steps)
+        cfg = scene(net, demand, WARMUP + steps, planner)
         T_r = cfg.sim.T_r
         with RunWriter(folder / "run", plans=False) as writer:
             opts = SumoOptions(net_file=net, route_files=(demand,), step_length=T_r,
@@ -138,8 +141,18 @@ def measure(controlled: int, background: int, steps: int) -> dict:
             "rss_mb": rss, "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
 
 
+def _run(c: int, b: int, n: int, planner: dict | None) -> dict | str:
+    """One size in its own process: its figures, or the last line of its error."""
+    res = subprocess.run([sys.executable, "-m", "sumo_cfs.bench.grid", str(c), str(b), str(n),
+                          json.dumps(planner or {})], capture_output=True, text=True)
+    if res.returncode:
+        return f"failed: {res.stderr.strip().splitlines()[-1:]}"
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
 def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> list[dict]:
-    """Every size in its own process, the largest measured over ``steps`` steps."""
+    """Every size in its own process, the largest measured over ``steps`` steps, and the largest
+    again with ``planner.free_first`` (appended last, ``free_first: true``)."""
     echo(f"5. large grid: netgenerate {' '.join(GRID)}, randomTrips demand departing at t = 0, "
          f"{WARMUP} warm-up steps, then the measured ones; one process per size")
     echo("ctrl / bg: at the start of the measured steps (at the end); handed back to SUMO so far")
@@ -147,25 +160,27 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
          f"{'bridge':>8}{'plan ms/veh':>13}{'bridge us/veh':>15}{'of it moveToXY':>16}"
          f"{'rss MB':>8}{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
     out = []
-    for i, (c, b) in enumerate(sizes):
-        n = steps if i == len(sizes) - 1 else max(steps // 5, 1)
-        res = subprocess.run([sys.executable, "-m", "sumo_cfs.bench.grid", str(c), str(b), str(n)],
-                             capture_output=True, text=True)
-        if res.returncode:
-            echo(f"{c:>6}{b:>6}: failed: {res.stderr.strip().splitlines()[-1:]}")
+    runs = [(c, b, steps if i == len(sizes) - 1 else max(steps // 5, 1), None)
+            for i, (c, b) in enumerate(sizes)] + [(*sizes[-1], steps, {"free_first": True})]
+    for c, b, n, planner in runs:
+        m = _run(c, b, n, planner)
+        if isinstance(m, str):
+            echo(f"{c:>6}{b:>6}: {m}")
             continue
-        m = json.loads(res.stdout.strip().splitlines()[-1])
+        m["free_first"] = planner is not None
         out.append(m)
         ctrl = f"{m['controlled_at_start']} ({m['controlled']})"
         bg = f"{m['background_at_start']} ({m['background']})"
         echo(f"{ctrl:>12}{bg:>12}{m['handed_back']:>6}{m['steps']:>6}{m['real_time_factor']:>7.3f}x"
              f"{m['ms_per_step']:>10.1f}{m['sumo_share']:>7.2f}{m['planning_share']:>7.2f}"
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
-             f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}"
-             f"{m['collisions_own']:>10d}")
-    if len(out) >= 2:  # resident memory against the vehicles present: a straight line?
-        n = np.array([m["controlled"] + m["background"] for m in out], dtype=float)
-        rss = np.array([m["rss_mb"] for m in out])
+             f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}"
+             f"{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}{m['collisions_own']:>10d}"
+             + ("  planner.free_first" if m["free_first"] else ""))
+    sized = [m for m in out if not m["free_first"]]
+    if len(sized) >= 2:  # resident memory against the vehicles present: a straight line?
+        n = np.array([m["controlled"] + m["background"] for m in sized], dtype=float)
+        rss = np.array([m["rss_mb"] for m in sized])
         slope, base = np.polyfit(n, rss, 1)
         worst = float(np.max(np.abs(rss - (base + slope * n))))
         echo(f"memory: resident {base:.1f} MB + {1e3 * slope:.1f} kB per vehicle (least squares over "
@@ -176,9 +191,11 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
     for m in out:
         echo(f"{m['controlled_at_start']:>12}{m['background_at_start']:>12}"
              f"{m['sumo_ms_per_step']:>10.1f}{m['solver_ms_per_step']:>11.1f}"
-             f"{m['floor_real_time_factor']:>10.3f}x{m['real_time_factor']:>7.3f}x")
+             f"{m['floor_real_time_factor']:>10.3f}x{m['real_time_factor']:>7.3f}x"
+             + ("  planner.free_first" if m["free_first"] else ""))
     return out
 
 
 if __name__ == "__main__":
-    print(json.dumps(measure(*(int(a) for a in sys.argv[1:4]))))
+    print(json.dumps(measure(*(int(a) for a in sys.argv[1:4]),
+                             json.loads(sys.argv[4]) if len(sys.argv) > 4 else None)))

@@ -14,8 +14,8 @@ shared out over its vehicles). Every case runs once per solver (``planner.solver
 both ``osqp`` and ``daqp``), and a last table sets the solvers side by side: replanning and
 solve time, their ratio, fallbacks and the worst violation of a linearised collision row at
 the returned plans (``-min clearance``: OSQP's inexact solves leave up to ~1e-3 m, an exact
-solve ~1e-9). All of that with ``planner.free_first`` off, so that every QP is the solver's;
-a last table runs the distributed cases again with it on (the default) and sets the two side by
+solve ~1e-9). All of that with ``planner.free_first`` off (the default), so that every QP is
+the solver's; a last table runs the distributed cases again with it on and sets the two side by
 side. It prints the tables, then one line of JSON.
 """
 
@@ -214,11 +214,11 @@ def _print_batched(by: dict[str, dict], echo: Callable[[str], None]) -> dict[str
 
 def _free_first(groups: dict[str, list[tuple[str, Make]]], by: dict[str, dict[str, dict]],
                 solvers: tuple[str, ...], repeats: int, echo: Callable[[str], None]) -> dict:
-    """The distributed cases again with ``planner.free_first`` (the default), beside the same
+    """The distributed cases again with ``planner.free_first``, beside the same
     cases solved by the solver every time (the tables above): median replanning, speed-up and
     the share of QPs the free optimum answered."""
     echo("")
-    echo("planner.free_first (the default) beside the solver every time, same run: median "
+    echo("planner.free_first beside the solver every time, same run: median "
          "replanning ms, speed-up, share of QPs answered without a solve (osqp: exact; daqp can "
          "also take 0 iterations)")
     echo(f"{'case':<30}{'solver':>7}{'every ms':>10}{'free ms':>10}{'speed-up':>10}{'share':>8}")

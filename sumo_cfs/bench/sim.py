@@ -6,7 +6,8 @@ fifth, the large grid of :mod:`sumo_cfs.bench.grid` (one process per size):
 
 1. ``controlled``: N vehicles controlled by CFS-DMPC on the bundled highway, no background traffic;
    the step time against N (the slope, in ms per step and controlled vehicle, is fitted), then
-   again with ``planner.batched`` (the same plans) beside it, with the real-time factors.
+   again with ``planner.batched`` (the same plans) and with ``planner.free_first`` beside it,
+   with the real-time factors.
 2. ``background``: 10 controlled vehicles and B SUMO vehicles from a generated route file.
 3. ``sublane``: case 2 again with SUMO's sublane model on (``sim.lateral_resolution``), set beside
    the off runs of case 2 (the same benchmark run).
@@ -113,12 +114,11 @@ def front_block_x0(n: int, horizon_s: float) -> float:
 
 
 def scene(n: int, steps: int, lateral_resolution: float | None = None, x0: float = X0,
-          batched: bool = False) -> ScenarioConfig:
+          planner: dict | None = None) -> ScenarioConfig:
     """The highway with ``n`` controlled vehicles, planner and sim as in traffic_highway.yaml
-    (``batched``: with ``planner.batched``)."""
+    (``planner``: keys set on top, e.g. ``planner.batched``)."""
     base = _traffic_yaml()
-    if batched:
-        base["planner"] = {**base["planner"], "batched": True}
+    base["planner"] = {**base["planner"], **(planner or {})}
     sim = {k: v for k, v in base["sim"].items() if k != "duration"}
     sim["duration"] = steps * sim["T_r"]
     sim["lateral_resolution"] = lateral_resolution
@@ -228,31 +228,38 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
     echo(f"slope: {slope:.3f} ms per step and controlled vehicle")
     return {"runs": out, "slope_ms_per_vehicle": round(slope, 4),
-            "batched": batched_case(sizes, steps, tmp, out, echo),
+            **{key: variant_case(key, planner, label, sizes, steps, tmp, out, echo)
+               for key, planner, label in VARIANTS},
             "baseline": baseline_bridge(sizes, steps, tmp, out, echo)}
 
 
-def batched_case(sizes: tuple[int, ...], steps: int, tmp: Path, single: dict, echo) -> dict:
-    """Case 1 again with ``planner.batched`` (the same plans), beside the one-by-one runs: ms
-    per step, planning ms per vehicle, the slopes and the real-time factor at each N."""
+# case 1 again with a planner key set, beside the plain runs: (JSON key, planner keys, label)
+VARIANTS = (("batched", {"batched": True}, "planner.batched (the same plans)"),
+            ("free_first", {"free_first": True}, "planner.free_first (no solve where no row binds)"))
+
+
+def variant_case(key: str, planner: dict, label: str, sizes: tuple[int, ...], steps: int,
+                 tmp: Path, single: dict, echo) -> dict:
+    """Case 1 again with the ``planner`` keys set, beside the plain runs: ms per step, planning
+    ms per vehicle, the slopes and the real-time factor at each N."""
     T_r = _traffic_yaml()["sim"]["T_r"]
-    echo("case 1 with planner.batched (the same plans), beside the one-by-one runs")
-    echo(f"{'N':<10}{'1-by-1 ms':>11}{'batched ms':>12}{'ratio':>7}{'plan ms/veh':>13}"
-         f"{'batched':>9}{'rtf 1-by-1':>12}{'rtf batched':>13}")
+    echo(f"case 1 with {label}, beside the plain runs")
+    echo(f"{'N':<10}{'plain ms':>11}{key + ' ms':>14}{'ratio':>7}{'plan ms/veh':>13}"
+         f"{key:>12}{'rtf plain':>11}{'rtf ' + key:>16}")
     out = {}
     for n in sizes:
-        m = run_scene(scene(n, steps, batched=True), tmp, f"n{n}_batched", steps)
+        m = run_scene(scene(n, steps, planner=planner), tmp, f"n{n}_{key}", steps)
         a = single[f"N{n}"]
         out[f"N{n}"] = {**m, "real_time_factor": round(1e3 * T_r / m["ms_per_step"], 3),
                         "one_by_one_real_time_factor": round(1e3 * T_r / a["ms_per_step"], 3)}
-        echo(f"{'N=' + str(n):<10}{a['ms_per_step']:>11.2f}{m['ms_per_step']:>12.2f}"
+        echo(f"{'N=' + str(n):<10}{a['ms_per_step']:>11.2f}{m['ms_per_step']:>14.2f}"
              f"{a['ms_per_step'] / m['ms_per_step']:>6.2f}x{a['planning_ms_per_vehicle']:>13.3f}"
-             f"{m['planning_ms_per_vehicle']:>9.3f}{out[f'N{n}']['one_by_one_real_time_factor']:>11.2f}x"
-             f"{out[f'N{n}']['real_time_factor']:>12.2f}x")
+             f"{m['planning_ms_per_vehicle']:>12.3f}{out[f'N{n}']['one_by_one_real_time_factor']:>10.2f}x"
+             f"{out[f'N{n}']['real_time_factor']:>15.2f}x")
     ns = np.array(sizes, dtype=float)
     ms = np.array([m["ms_per_step"] for m in out.values()])
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
-    echo(f"slope batched: {slope:.3f} ms per step and controlled vehicle (target 0.15)")
+    echo(f"slope {key}: {slope:.3f} ms per step and controlled vehicle (target 0.15)")
     return {"runs": out, "slope_ms_per_vehicle": round(slope, 4)}
 
 

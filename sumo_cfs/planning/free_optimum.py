@@ -1,5 +1,5 @@
 """The QP's optimum when none of its inequality rows binds, tried before the solver
-(``planner.free_first``, an extension; off by default).
+(``planner.free_first``; off by default).
 
 The distributed planner's QP (:mod:`~sumo_cfs.planning.qp`) is ``min 1/2 z' P z + q' z`` with
 equality rows ``E z = 0`` (the start constraint ``x^1 - s = x^c``, 0 in the local frame) and

@@ -99,10 +99,10 @@ def test_the_paper_cases_plan_the_same_with_and_without(case):
 
 
 def test_the_config_switch_reaches_the_vehicle_qps():
-    """``planner.free_first`` in a config (default on) decides whether a vehicle's QP tries the
+    """``planner.free_first`` in a config (default off) decides whether a vehicle's QP tries the
     free optimum first."""
     merge = Path(__file__).resolve().parents[2] / "configs" / "merge.yaml"
-    for over, want in (({}, True), ({"planner.free_first": False}, False)):
+    for over, want in (({}, False), ({"planner.free_first": True}, True)):
         cfg, _ = load(merge, over)
         p = cfg.planner.params(cfg.sim.T_r)
         assert p.free_first is want
