@@ -98,7 +98,11 @@ class Movement:
 
 def conflict_zone(a: Array, b: Array, half_widths: float, step: float = 0.25) -> tuple[float, float] | None:
     """The arc-length range along polyline ``a`` (N, 2) whose points are within ``half_widths`` of
-    polyline ``b`` (M, 2), sampled every ``step`` [m]; None if they never come that close."""
+    polyline ``b`` (M, 2), sampled every ``step`` [m]; None if they never come that close (at
+    once when their bounding boxes are further apart than that: a third of a grid's pairs)."""
+    gap = np.maximum(np.maximum(a.min(axis=0) - b.max(axis=0), b.min(axis=0) - a.max(axis=0)), 0.0)
+    if float(np.hypot(*gap)) > half_widths + 1e-6:
+        return None
     seg = np.diff(a, axis=0)
     lengths = np.hypot(*seg.T)
     s_pts = np.concatenate([[0.0], np.cumsum(lengths)])

@@ -64,13 +64,14 @@ def movements(net_file: Path) -> dict[str, Movement]:
         if node.getType() in ("dead_end", "internal"):
             continue
         signalised = node.getType().startswith("traffic_light")
-        conns = [c for c in node.getConnections() if c.getFrom().getFunction() != "internal"
-                 and c.getJunctionIndex() >= 0]
-        made = [(c, _movement(net, node, c)) for c in conns]
+        # sumolib finds a connection's link index by a pass over the node's lanes: once each
+        index = {c: c.getJunctionIndex() for c in node.getConnections()
+                 if c.getFrom().getFunction() != "internal"}
+        made = [(c, _movement(net, node, c)) for c, i in index.items() if i >= 0]
         made = [(c, m) for c, m in made if m is not None]
         for c, m in made:
-            i = c.getJunctionIndex()
-            foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, d.getJunctionIndex())]
+            i = index[c]
+            foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, index[d])]
             m.foes = frozenset(f.key for _, f in foes)
             m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
             m.signalised = signalised
