@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels, setup_kernels
+from . import kernels, row_kernels, setup_kernels
 from .geometry import Array
 
+_NONE = np.empty(0)  # no corridor profile
 
 class Path:
     """A polyline with arc length; past its end it continues straight (``extend``) or stops."""
@@ -42,6 +43,13 @@ class Path:
         self.profile: tuple[Array, Array] | None = None  # (s grid, v) [m, m/s]; None: v_des only
         self._clock: dict[float, Array] = {}  # per desired speed: time to reach each grid s [s]
 
+    @property
+    def segments(self) -> tuple[Array, Array, Array, Array]:
+        """The segments' starts and unit tangents (K, 2) and the along-segment limits of a
+        projection (K,): with ``s``, the arrays the compiled projection takes
+        (:func:`~sumo_cfs.planning.kernels.project`)."""
+        return self._start, self._tangent, self._along_lo, self._along_hi
+
     def project(self, points: Array) -> tuple[Array, Array]:
         """Arc length ``s`` of the nearest path point and signed lateral offset (left positive).
 
@@ -51,8 +59,8 @@ class Path:
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         out_s, out_lateral = np.empty(len(pts)), np.empty(len(pts))
-        kernels.project(pts, self._start, self._tangent, self.s, self._along_lo, self._along_hi,
-                        out_s, out_lateral)
+        start, tangent, lo, hi = self.segments
+        kernels.project(pts, start, tangent, self.s, lo, hi, out_s, out_lateral)
         return out_s, out_lateral
 
     def at(self, s: Array) -> tuple[Array, Array]:
@@ -68,10 +76,10 @@ class Path:
         speed profile, the points reached at ``h T_s`` driving at ``min(v_des, v(s))``."""
         if self.profile is None or v_des <= 0:  # compiled: project, then at (the same numbers)
             out = np.empty((H, 2))
-            setup_kernels.reference_line(np.asarray(x_c, dtype=float).reshape(-1, 2), self._start,
-                                         self._tangent, self.s, self._along_lo, self._along_hi,
-                                         self.points, not self.extend, self.length, v_des * T_s,
-                                         out)
+            start, tangent, lo, hi = self.segments
+            setup_kernels.reference_line(np.asarray(x_c, dtype=float).reshape(-1, 2), start,
+                                         tangent, self.s, lo, hi, self.points, not self.extend,
+                                         self.length, v_des * T_s, out)
             return out
         s0, _ = self.project(x_c)
         grid, v = self.profile
@@ -159,6 +167,25 @@ class Route:
             return self.lateral_bounds
         grid, lo, hi = self.bounds_profile
         return np.interp(s, grid, lo), np.interp(s, grid, hi)
+
+    def corridor_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
+        """The corridor's QP rows ``lo_h <= n_h . (x^h - origin) <= hi_h`` linearised at the
+        projection of the iterate ``x_k`` (H, 2): the left normals ``n_h`` (H, 2) and both bounds
+        (H,), compiled (:func:`~sumo_cfs.planning.row_kernels.road_rows`); Nones without a
+        corridor."""
+        if self.lateral_bounds is None:
+            return None, None, None
+        if self.bounds_profile is None:
+            (lo, hi), grid, lo_grid, hi_grid = self.lateral_bounds, _NONE, _NONE, _NONE
+        else:
+            lo, hi = 0.0, 0.0
+            grid, lo_grid, hi_grid = (np.asarray(a, dtype=float) for a in self.bounds_profile)
+        path, H = self.path, len(x_k)
+        normal, row_lo, row_hi = np.empty((H, 2)), np.empty(H), np.empty(H)
+        row_kernels.road_rows(x_k, origin, *path.segments[:2], path.s, *path.segments[2:],
+                              path.points, not path.extend, path.length, float(lo), float(hi),
+                              grid, lo_grid, hi_grid, normal, row_lo, row_hi)
+        return normal, row_lo, row_hi
 
     def deadlock_distances(self, points: Array) -> Array:
         """``d(x^{-n}, x_ref)`` of eq. (Eq_Deadlock): signed (left positive) lateral offsets, or

@@ -55,11 +55,10 @@ class LaneTable:
         n, c = len(self._paths), self._col
         self._paths.append(path)
         k, v = int(c["seg"][n]), int(c["vert"][n])
-        nk, nv = k + len(path._tangent), v + len(path.points)
+        nk, nv = k + len(path.segments[0]), v + len(path.points)
         self._put("seg", n + 1, nk)
         self._put("vert", n + 1, nv)
-        for name, value in zip(self._SEG, (path._start, path._tangent, path._along_lo,
-                                           path._along_hi), strict=True):
+        for name, value in zip(self._SEG, path.segments, strict=True):
             self._put(name, slice(k, nk), value)
         self._put("s", slice(v, nv), path.s)
         self._put("points", slice(v, nv), path.points)

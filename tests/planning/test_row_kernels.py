@@ -10,6 +10,7 @@ import scipy.sparse as sp
 
 from sumo_cfs.planning import kernels, row_kernels
 from sumo_cfs.planning.cfs_dmpc import STAND_TOL, VehiclePlanner, objective
+from sumo_cfs.planning.geometry import separation, signed_distance
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan
 from sumo_cfs.planning.qp import AccelRows, VehicleQP
@@ -37,9 +38,7 @@ def _bounds_numpy(grad, sd, x_k, origin, thr, standing):
     threshold = np.full(sd.shape, thr)
     if standing:
         np.minimum(threshold, sd - STAND_TOL, out=threshold)
-    bound = np.empty(sd.shape)
-    kernels.collision_bounds(grad, sd, x_k, origin, threshold, bound)
-    return bound
+    return np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - threshold)
 
 
 def _fill_numpy(qp, x_ref, grad, bound, active, road_normal, road_lo, road_hi, warm_x, stop,
@@ -93,18 +92,12 @@ def _route(rng, profile):
         grid, -rng.uniform(0, 3, size=6), rng.uniform(0, 3, size=6)))
 
 
-def _planner(route):
-    p = PlannerParams(H=20, T_s=0.1)
-    return VehiclePlanner("a", p, route, 10.0, Plan(np.zeros((20, 2)), 0.0, 0.1), 1)
-
-
 def test_road_rows_are_the_numpy_rows_bit_for_bit():
     """Corridors constant and interpolated, points on, beside, before and past the path."""
     rng = np.random.default_rng(5)
     seen = {"profile": 0, "before": 0, "past": 0}
     for k in range(300):
         route = _route(rng, profile=k % 2 == 1)
-        pl = _planner(route)
         length = route.path.length
         s = rng.uniform(-0.3, 1.3) * length + np.cumsum(rng.uniform(0, 3, size=20))
         foot, tangent = route.path.at(np.clip(s, 0, length))
@@ -112,7 +105,7 @@ def test_road_rows_are_the_numpy_rows_bit_for_bit():
         if k % 7 == 0:  # some points exactly on knots of the corridor profile
             x_k = route.path.at(np.full(20, length / 2))[0]
         origin = x_k[0] + rng.normal(size=2)
-        got, want = pl._road_rows(x_k, origin), _road_rows_numpy(route, x_k, origin)
+        got, want = route.corridor_rows(x_k, origin), _road_rows_numpy(route, x_k, origin)
         for a, b in zip(got, want, strict=True):
             assert np.array_equal(a, b)
         seen["profile"] += route.bounds_profile is not None
@@ -233,5 +226,8 @@ def test_linearise_is_the_geometry_functions_bit_for_bit():
         su = pl.setup(0.0, np.array([0.0, 0.5]), 10.0, tuple("bcd"[:M]), obs, heading,
                       rng.uniform(1, 3, size=M), rng.uniform(0.5, 1.5, size=M))
         x_k = su.x_k + rng.normal(size=(20, 2))
-        for a, b in zip(pl.linearise(x_k, su), pl._linearise_any(x_k, su), strict=True):
+        want = separation(x_k[None], su.own, pl.l, pl.w, su.obs, su.heading, su.half_l,
+                          su.half_w) if geometry == "rectangles" else \
+            signed_distance(x_k[None], su.obs, su.heading, su.half_l, su.half_w)
+        for a, b in zip(pl.linearise(x_k, su), want, strict=True):
             assert np.array_equal(a, b)
