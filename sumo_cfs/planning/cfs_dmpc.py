@@ -33,7 +33,7 @@ import numpy as np
 from . import kernels, row_kernels, setup_kernels
 from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
-from .geometry import Array, directions_along, separation, signed_distance, unit
+from .geometry import MAX_TURN, Array, directions_along, unit
 from .params import PlannerParams
 from .plans import Plan, neighbour_arrays
 from .qp import AccelRows, QPSolution, VehicleQP
@@ -41,8 +41,7 @@ from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
-_NONE = np.empty(0)  # no corridor profile
-COS_MAX_TURN = float(np.cos(np.radians(10.0)))  # geometry.trail's default max_turn, its cosine
+COS_MAX_TURN = float(np.cos(MAX_TURN))  # geometry.trail's turn limit, its cosine
 
 
 @dataclass(frozen=True)
@@ -304,7 +303,7 @@ class VehiclePlanner:
             bound = np.empty(sd.shape)
             row_kernels.collision_bounds(grad, sd, x_k, origin, threshold, STAND_TOL,
                                          bool(standing and p.standstill_rows), bound)
-            road = self._road_rows(x_k, origin)
+            road = self.route.corridor_rows(x_k, origin)
             warm_x = x_k - origin
             sol = self._qp.solve(ref_local, grad, bound, active, *road, warm_x=warm_x,
                                  warm_y=warm_y, stop=stop_row, accel=accel_rows)
@@ -380,11 +379,10 @@ class VehiclePlanner:
 
     def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
         """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``: the
-        compiled kernels of :func:`separation` / :func:`signed_distance` called directly on the
-        setup's (rows, H, 2) arrays and 2-D half sizes (the only shapes :meth:`setup` makes; the
-        functions' own checks of them cost more than the kernels)."""
-        if su.half_l.ndim != 2 or su.half_w.ndim != 2:
-            return self._linearise_any(x_k, su)
+        compiled kernels of :func:`~sumo_cfs.planning.geometry.separation` /
+        :func:`~sumo_cfs.planning.geometry.signed_distance` called directly on the setup's
+        (rows, H, 2) arrays and 2-D half sizes (the functions' own shape checks cost more than
+        the kernels)."""
         S, H = su.obs.shape[:2]
         sd, grad = np.empty((S, H)), np.empty((S, H, 2))
         if self.geometry == "rectangles":
@@ -396,14 +394,6 @@ class VehiclePlanner:
             kernels.signed_distance_grid(x_k[None], su.obs, su.heading, su.half_l, su.half_w,
                                          sd, grad)
         return sd, grad
-
-    def _linearise_any(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
-        """:meth:`linearise` through the geometry functions, for any shapes."""
-        if self.geometry == "rectangles":
-            assert su.own is not None
-            return separation(x_k[None], su.own, self.l, self.w, su.obs, su.heading, su.half_l,
-                              su.half_w)
-        return signed_distance(x_k[None], su.obs, su.heading, su.half_l, su.half_w)
 
     def _clearance(self) -> tuple[float, float, bool]:
         """What a row keeps between the ego's centre and a footprint ahead in its lane: laterally
@@ -444,24 +434,6 @@ class VehiclePlanner:
         tangents = path.at(path.project(x_ref)[0])[1]
         u = np.array([np.cos(theta), np.sin(theta)])
         return tangents, float(v * self.p.T_s * tangents[0] @ u)
-
-    def _road_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
-        """Corridor rows linearised at the current iterate's projection on the path."""
-        route = self.route
-        if route.lateral_bounds is None:
-            return None, None, None
-        if route.bounds_profile is None:
-            (lo, hi), grid, lo_grid, hi_grid = route.lateral_bounds, _NONE, _NONE, _NONE
-        else:
-            lo, hi = 0.0, 0.0
-            grid, lo_grid, hi_grid = (np.asarray(a, dtype=float) for a in route.bounds_profile)
-        path, H = route.path, len(x_k)
-        normal, row_lo, row_hi = np.empty((H, 2)), np.empty(H), np.empty(H)
-        row_kernels.road_rows(x_k, origin, path._start, path._tangent, path.s, path._along_lo,
-                              path._along_hi, path.points, not path.extend, path.length,
-                              float(lo), float(hi), grid, lo_grid, hi_grid, normal, row_lo,
-                              row_hi)
-        return normal, row_lo, row_hi
 
 
 def _ref_theta(x_ref: Array) -> float:

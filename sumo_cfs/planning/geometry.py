@@ -177,7 +177,10 @@ def rectangles_overlap(
     return ~separated
 
 
-def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radians(10.0)
+MAX_TURN = float(np.radians(10.0))  # trail: a plan's stretch behind a point within this turn [rad]
+
+
+def trail(plans: Array, heading: Array, reach: Array, max_turn: float = MAX_TURN
           ) -> tuple[Array, Array, Array]:
     """Rectangles stretched back over the last ``reach`` metres of each plan's own polyline.
 
@@ -204,7 +207,7 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = np.radia
     return offset.reshape(lead + (H, 2)), direction.reshape(lead + (H, 2)), half.reshape(lead + (H,))
 
 
-def trail_numpy(plans: Array, heading: Array, reach: Array, max_turn: float = np.radians(10.0)
+def trail_numpy(plans: Array, heading: Array, reach: Array, max_turn: float = MAX_TURN
                 ) -> tuple[Array, Array, Array]:
     """:func:`trail` in numpy: the kernel's reference (``tests/planning/test_kernels.py``)."""
     lead, H = plans.shape[:-2], plans.shape[-2]

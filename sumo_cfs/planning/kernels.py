@@ -21,6 +21,18 @@ Array = NDArray[np.float64]
 
 
 @njit(cache=True)
+def np_min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats (the first on ties and NaN)."""
+    return a if a <= b or a != a else b
+
+
+@njit(cache=True)
+def np_max(a: float, b: float) -> float:
+    """``np.maximum`` of two floats (the first on ties and NaN)."""
+    return a if a >= b or a != a else b
+
+
+@njit(cache=True)
 def _at(a: Array, s: int, h: int) -> float:
     """``a[s, h]`` with numpy broadcasting of length-1 axes."""
     return a[s if a.shape[0] > 1 else 0, h if a.shape[1] > 1 else 0]
@@ -144,18 +156,6 @@ def csc_times_dense(indptr: Array, indices: Array, data: Array, B: Array, lead: 
             i, a = indices[ii], data[ii]
             for k in range(lead[j], n):
                 out[i, k] += a * B[j, k]
-
-
-@njit(cache=True)
-def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: Array,
-                     bound: Array) -> None:
-    """The rows' bounds of eq. (8), ``grad . (x_k - origin) - (sd - threshold)``, into ``bound``
-    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2), ``threshold`` (S, H) per row."""
-    S, H = sd.shape
-    for h in range(H):
-        d0, d1 = x_k[h, 0] - origin[0], x_k[h, 1] - origin[1]
-        for s in range(S):
-            bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - threshold[s, h])
 
 
 @njit(cache=True)

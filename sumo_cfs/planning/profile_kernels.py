@@ -18,18 +18,7 @@ import numpy as np
 from numba import njit
 
 from .geometry import Array
-
-
-@njit(cache=True)
-def _np_min(a: float, b: float) -> float:
-    """``np.minimum`` of two floats (the first on ties and NaN)."""
-    return a if a <= b or a != a else b
-
-
-@njit(cache=True)
-def _np_max(a: float, b: float) -> float:
-    """``np.maximum`` of two floats (the first on ties and NaN)."""
-    return a if a >= b or a != a else b
+from .kernels import np_max, np_min
 
 
 @njit(cache=True)
@@ -52,13 +41,13 @@ def eased_reach(reach: Array, cap_now: Array, rate: float, T_s: float, ease: flo
     M, H = reach.shape
     for m in range(M):
         c = cap_now[m]
-        g = _np_min(reach[m, 0], c)
+        g = np_min(reach[m, 0], c)
         out[m, 0] = g
         finite = np.isfinite(c)
         for h in range(1, H):
-            missing = _np_max(reach[m, h - 1] - g, 0.0)
-            g = _np_min(g + T_s * _np_min(rate, np.sqrt(2.0 * ease * missing)), reach[m, h])
-            out[m, h] = _np_max(g, _np_min(reach[m, h], c)) if finite else reach[m, h]
+            missing = np_max(reach[m, h - 1] - g, 0.0)
+            g = np_min(g + T_s * np_min(rate, np.sqrt(2.0 * ease * missing)), reach[m, h])
+            out[m, h] = np_max(g, np_min(reach[m, h], c)) if finite else reach[m, h]
 
 
 @njit(cache=True)
@@ -81,32 +70,19 @@ def follow_profile(s_ref: Array, s: Array, off: Array, half_l: Array, half_w: Ar
             anyone = anyone or ahead
             rear[m, h] = (s[m, h] - half_l[m, h]) - clear if ahead else np.inf
             nxt = s[m, h + 1] if h < H - 1 else 2 * s[m, H - 1] - s[m, H - 2]
-            v_lead[m, h] = _np_max((nxt - s[m, h]) / T_s, 0.0)
+            v_lead[m, h] = np_max((nxt - s[m, h]) / T_s, 0.0)
     if not anyone:
         return False
     capped[0] = s_ref[0]
     for h in range(1, H):
         low = np.inf
         for m in range(M):
-            d = _np_max(rear[m, h - 1] - capped[h - 1], 0.0)
+            d = np_max(rear[m, h - 1] - capped[h - 1], 0.0)
             x = v_lead[m, h - 1] + np.sqrt(2.0 * b * d)
             low = x if x < low else low
         v = _py_min((s_ref[h] - s_ref[h - 1]) / T_s, low)
         capped[h] = capped[h - 1] + T_s * _py_max(v, 0.0)
     return True
-
-
-@njit(cache=True)
-def _right(s_ref: Array, s: float) -> int:
-    """``np.searchsorted(s_ref, s, side="right")``."""
-    lo, hi = 0, len(s_ref)
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if s < s_ref[mid]:
-            hi = mid
-        else:
-            lo = mid + 1
-    return lo
 
 
 @njit(cache=True)
@@ -120,13 +96,13 @@ def stop_profile(x_ref: Array, steps: Array, s_ref: Array, normal: Array, line: 
     out[:] = x_ref
     s = 0.0
     for h in range(1, len(x_ref)):
-        k = min(_right(s_ref, s) - 1, K - 1)
+        k = min(np.searchsorted(s_ref, s, side="right") - 1, K - 1)
         f = (s - s_ref[k]) / _py_max(steps[k], 1e-12)
         p0 = x_ref[k, 0] + f * (x_ref[k + 1, 0] - x_ref[k, 0])
         p1 = x_ref[k, 1] + f * (x_ref[k + 1, 1] - x_ref[k, 1])
         d = _py_max(line - (p0 * n0 + p1 * n1), 0.0)
         s = _py_min(s_ref[h], s + _py_min(T_s * np.sqrt(2.0 * b * d), d))
-        k = min(_right(s_ref, s) - 1, K - 1)
+        k = min(np.searchsorted(s_ref, s, side="right") - 1, K - 1)
         if s < s_ref[h]:
             f = (s - s_ref[k]) / _py_max(steps[k], 1e-12)
             out[h, 0] = x_ref[k, 0] + f * (x_ref[k + 1, 0] - x_ref[k, 0])

@@ -71,8 +71,9 @@ def road_rows(x_k: Array, origin: Array, start: Array, tangent: Array, knots: Ar
 @njit(cache=True)
 def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: float,
                      standing_tol: float, standing: bool, bound: Array) -> None:
-    """:func:`~sumo_cfs.planning.kernels.collision_bounds` with one ``threshold`` for all rows,
-    under ``standing`` lowered per row to ``sd - standing_tol`` as ``np.minimum`` does."""
+    """The rows' bounds of eq. (8), ``grad . (x_k - origin) - (sd - threshold)``, into ``bound``
+    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2), one ``threshold`` for all rows, under
+    ``standing`` lowered per row to ``sd - standing_tol`` as ``np.minimum`` does."""
     S, H = sd.shape
     for h in range(H):
         d0, d1 = x_k[h, 0] - origin[0], x_k[h, 1] - origin[1]
@@ -80,7 +81,7 @@ def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshol
             t = threshold
             if standing:
                 b = sd[s, h] - standing_tol
-                t = t if (t <= b or np.isnan(t)) else b
+                t = kernels.np_min(t, b)
             bound[s, h] = (grad[s, h, 0] * d0 + grad[s, h, 1] * d1) - (sd[s, h] - t)
 
 
@@ -170,6 +171,5 @@ def clip_bounds(l: Array, u: Array, inf: float, l_out: Array, u_out: Array) -> N
     """``np.maximum(l, -inf)`` and ``np.minimum(u, inf)`` into ``l_out``/``u_out``."""
     neg = -inf
     for i in range(len(l)):
-        a, b = l[i], u[i]
-        l_out[i] = a if (a >= neg or np.isnan(a)) else neg
-        u_out[i] = b if (b <= inf or np.isnan(b)) else inf
+        l_out[i] = kernels.np_max(l[i], neg)
+        u_out[i] = kernels.np_min(u[i], inf)

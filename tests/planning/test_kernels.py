@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from sumo_cfs.planning import kernels
+from sumo_cfs.planning import kernels, row_kernels
 from sumo_cfs.planning.geometry import (
     directions_along,
     separation,
@@ -162,10 +162,10 @@ def test_row_kernels_are_the_einsum_formulas_bit_for_bit(mutual):
     x_k, plan, origin = (rng.normal(size=(H, 2)) * 50 for _ in range(3))
     origin = origin[0]
     bound = np.empty((S, H))
-    kernels.collision_bounds(grad, sd, x_k, origin, np.full((S, H), 3.0), bound)
+    row_kernels.collision_bounds(grad, sd, x_k, origin, 3.0, 1e-4, False, bound)
     assert np.array_equal(bound, np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - 3.0))
     standing = np.minimum(3.0, sd - 1e-4)  # standstill_rows: no more than standing has
-    kernels.collision_bounds(grad, sd, x_k, origin, standing, bound)
+    row_kernels.collision_bounds(grad, sd, x_k, origin, 3.0, 1e-4, True, bound)
     assert np.array_equal(bound, np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - standing))
     bound[0, 4] = np.einsum("d,d->", grad[0, 4], plan[4] - origin)  # an active row
     phi = np.einsum("mhd,hd->mh", grad, plan - origin) - bound
