@@ -1,6 +1,7 @@
 # The paper's overtaking: vehicle 1 at 50 m/s passes three vehicles at 10 m/s.
 network: highway
-planner: {H: 25, T_s: 0.1, accel_bound: true}
+# free_first: false: OSQP solves every QP, so that these runs give the paper tables' plans bit for bit
+planner: {H: 25, T_s: 0.1, accel_bound: true, free_first: false}
 sim: {T_r: 0.02, tracking: controller, duration: 3.0}
 vehicles:
   - {id: "1", x: 0, y: 0, speed: 50, target_lane: 1}

@@ -133,7 +133,7 @@ class PlannerConfig(_Strict):
     fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
     a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
     solver: Literal["osqp", "daqp"] = "osqp"  # the QP solver of cfs-dmpc and mccfs (solvers.py)
-    free_first: bool = False  # cfs-dmpc: the QP's optimum without a solve when no row binds
+    free_first: bool = True  # cfs-dmpc: the QP's optimum without a solve when no row binds
     batched: bool = False  # cfs-dmpc: a round planned in layers, the same plans (planning/batch.py)
     # car following (planning/following.py); unset: on for taken-over vehicles, off for vehicles:
     gap_recovery: _range(0, 50, open_lo=False) | None = None  # [m/s]; 0: off; unset: 2 / 0

@@ -11,7 +11,7 @@ continue, a grid's junctions turn). Each size runs in its own process (one co-si
 so that its memory is its own (resident at the end of the measured steps, and the peak
 ``ru_maxrss``): 250 + 500, 500 + 1000 for the growth, then
 1000 + 2000 for :data:`STEPS` measured steps after the vehicles are in, and that size again with
-``planner.free_first``.
+``planner.free_first`` off (the solver on every QP).
 """
 
 from __future__ import annotations
@@ -152,7 +152,7 @@ def _run(c: int, b: int, n: int, planner: dict | None) -> dict | str:
 
 def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> list[dict]:
     """Every size in its own process, the largest measured over ``steps`` steps, and the largest
-    again with ``planner.free_first`` (appended last, ``free_first: true``)."""
+    again with ``planner.free_first`` off (appended last, ``free_first: false``)."""
     echo(f"5. large grid: netgenerate {' '.join(GRID)}, randomTrips demand departing at t = 0, "
          f"{WARMUP} warm-up steps, then the measured ones; one process per size")
     echo("ctrl / bg: at the start of the measured steps (at the end); handed back to SUMO so far")
@@ -161,13 +161,13 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
          f"{'rss MB':>8}{'maxrss MB':>11}{'start s':>9}{'own coll':>10}")
     out = []
     runs = [(c, b, steps if i == len(sizes) - 1 else max(steps // 5, 1), None)
-            for i, (c, b) in enumerate(sizes)] + [(*sizes[-1], steps, {"free_first": True})]
+            for i, (c, b) in enumerate(sizes)] + [(*sizes[-1], steps, {"free_first": False})]
     for c, b, n, planner in runs:
         m = _run(c, b, n, planner)
         if isinstance(m, str):
             echo(f"{c:>6}{b:>6}: {m}")
             continue
-        m["free_first"] = planner is not None
+        m["free_first"] = planner is None  # the default, or the run with it off
         out.append(m)
         ctrl = f"{m['controlled_at_start']} ({m['controlled']})"
         bg = f"{m['background_at_start']} ({m['background']})"
@@ -176,8 +176,8 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
              f"{m['bridge_share']:>8.2f}{m['planning_ms_per_vehicle']:>13.3f}"
              f"{m['bridge_us_per_vehicle']:>15.1f}{m['move_us_per_vehicle']:>16.1f}{m['rss_mb']:>8.1f}"
              f"{m['max_rss_mb']:>11.1f}{m['start_s']:>9.1f}{m['collisions_own']:>10d}"
-             + ("  planner.free_first" if m["free_first"] else ""))
-    sized = [m for m in out if not m["free_first"]]
+             + ("" if m["free_first"] else "  planner.free_first off"))
+    sized = [m for m in out if m["free_first"]]
     if len(sized) >= 2:  # resident memory against the vehicles present: a straight line?
         n = np.array([m["controlled"] + m["background"] for m in sized], dtype=float)
         rss = np.array([m["rss_mb"] for m in sized])
@@ -192,7 +192,7 @@ def grid_case(echo: Callable[[str], None], sizes=SIZES, steps: int = STEPS) -> l
         echo(f"{m['controlled_at_start']:>12}{m['background_at_start']:>12}"
              f"{m['sumo_ms_per_step']:>10.1f}{m['solver_ms_per_step']:>11.1f}"
              f"{m['floor_real_time_factor']:>10.3f}x{m['real_time_factor']:>7.3f}x"
-             + ("  planner.free_first" if m["free_first"] else ""))
+             + ("" if m["free_first"] else "  planner.free_first off"))
     return out
 
 

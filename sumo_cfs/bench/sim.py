@@ -6,7 +6,7 @@ fifth, the large grid of :mod:`sumo_cfs.bench.grid` (one process per size):
 
 1. ``controlled``: N vehicles controlled by CFS-DMPC on the bundled highway, no background traffic;
    the step time against N (the slope, in ms per step and controlled vehicle, is fitted), then
-   again with ``planner.batched`` (the same plans) and with ``planner.free_first`` beside it,
+   again with ``planner.batched`` (the same plans) and with ``planner.free_first`` off beside it,
    with the real-time factors.
 2. ``background``: 10 controlled vehicles and B SUMO vehicles from a generated route file.
 3. ``sublane``: case 2 again with SUMO's sublane model on (``sim.lateral_resolution``), set beside
@@ -235,7 +235,8 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
 
 # case 1 again with a planner key set, beside the plain runs: (JSON key, planner keys, label)
 VARIANTS = (("batched", {"batched": True}, "planner.batched (the same plans)"),
-            ("free_first", {"free_first": True}, "planner.free_first (no solve where no row binds)"))
+            ("every_solve", {"free_first": False},
+             "planner.free_first off (the solver on every QP, OSQP's plans bit for bit)"))
 
 
 def variant_case(key: str, planner: dict, label: str, sizes: tuple[int, ...], steps: int,

@@ -79,8 +79,8 @@ class PlannerParams:
     solver            the QP solver, ``osqp`` or ``daqp`` (:mod:`~sumo_cfs.planning.solvers`)
     free_first        the distributed QP's minimiser over its start rows alone is tried first and
                       returned when it holds every row: then it is the exact optimum, without a
-                      solve (:mod:`~sumo_cfs.planning.free_optimum`); off (default): the solver
-                      every time
+                      solve (:mod:`~sumo_cfs.planning.free_optimum`; on by default); off: the
+                      solver every time, OSQP's plans bit for bit
     """
 
     H: int = 20
@@ -115,7 +115,7 @@ class PlannerParams:
     fallback_keep_clear: bool = False
     a_emergency: float = 8.0
     solver: Literal["osqp", "daqp"] = "osqp"
-    free_first: bool = False
+    free_first: bool = True
     batched: bool = False
     gap_recovery: float = 0.0
     follow_profile: bool = False

@@ -66,10 +66,10 @@ def test_bench_sim_controlled_and_background_cases(sim):
         assert positive(m["real_time_factor"]) and positive(m["one_by_one_real_time_factor"])
         assert m["collisions_own"] == runs[n]["collisions_own"]
         assert m["fallback_plans"] == runs[n]["fallback_plans"]
-    free = out["controlled"]["free_first"]  # and with planner.free_first
-    assert list(free["runs"]) == ["N4", "N8"] and math.isfinite(free["slope_ms_per_vehicle"])
-    assert all(m["collisions_own"] == 0 for m in free["runs"].values())
-    assert any(ln.startswith("case 1 with planner.free_first") for ln in lines)
+    every = out["controlled"]["every_solve"]  # and with planner.free_first off
+    assert list(every["runs"]) == ["N4", "N8"] and math.isfinite(every["slope_ms_per_vehicle"])
+    assert all(m["collisions_own"] == 0 for m in every["runs"].values())
+    assert any(ln.startswith("case 1 with planner.free_first off") for ln in lines)
     base = out["controlled"]["baseline"]  # None outside a git checkout
     if base is not None:
         assert list(base) == ["N4", "N8"]
@@ -167,16 +167,17 @@ def test_bench_planner_quick_sets_the_solvers_side_by_side():
 
 
 def test_grid_case_prints_each_size_the_memory_line_and_the_floor():
-    """Two small sizes, each in its own process, and the larger again with free_first: a row
+    """Two small sizes, each in its own process, and the larger again with free_first off: a row
     each, the resident memory's straight line over the sizes, and the floor table whose factor
     is at least the measured one."""
     lines: list[str] = []
     out = grid.grid_case(lines.append, sizes=((6, 12), (9, 18)), steps=2)
     assert [m["controlled_at_start"] for m in out] == [6, 9, 9]
-    assert [m["free_first"] for m in out] == [False, False, True]
+    assert [m["free_first"] for m in out] == [True, True, False]
     assert sum(ln.startswith("memory: resident") and "kB per vehicle" in ln for ln in lines) == 1
     floor = lines[lines.index(next(ln for ln in lines if ln.startswith("the floor"))) + 2:]
-    assert len(floor) == 3 and floor[2].endswith("planner.free_first")
+    assert len(floor) == 3 and floor[2].endswith("planner.free_first off")
+    assert not floor[0].endswith("off") and not floor[1].endswith("off")
     for ln, m in zip(floor, out, strict=True):
         assert ln.split()[:2] == [str(m["controlled_at_start"]), str(m["background_at_start"])]
         assert float(ln.split()[4].rstrip("x")) >= float(ln.split()[5].rstrip("x"))

@@ -109,19 +109,20 @@ def _digest(**kw) -> str:
 def test_switched_off_the_plans_are_bit_identical_to_the_papers_qp():
     """Digest of every plan of the merge and crossing cases (30 rounds each), computed with the
     code before the extensions existed (integration branch 1b77870), every QP solved by OSQP
-    (``free_first`` off, the default)."""
+    (``free_first`` off)."""
     assert PlannerParams().accel_bound is False and PlannerParams().restore_decel == 0.0
     assert PlannerParams().fallback_keep_clear is False
-    assert _digest() == \
+    assert _digest(free_first=False) == \
         "f43a45bd6c7f104a7420c6d8057ec0db812bbb6122129d3bb032eb7ef553486c"
 
 
 def test_with_the_free_optimum_the_plans_are_pinned_too():
-    """The same digest with ``free_first`` (the exact optimum wherever no row binds, OSQP
-    elsewhere), computed when it was introduced (session 7): its plans differ from OSQP's by its
-    tolerance only (tests/planning/test_free_optimum.py), and this pins them bit for bit."""
-    assert PlannerParams().free_first is False
-    assert _digest(free_first=True) == "03e3fafce7406613758996b52e03e2136460efa225ae9b20388b198da001c756"
+    """The same digest with ``free_first`` (the default since session 8: the exact optimum
+    wherever no row binds, OSQP elsewhere), computed when it was introduced (session 7): its plans
+    differ from OSQP's by its tolerance only (tests/planning/test_free_optimum.py), and this pins
+    them bit for bit."""
+    assert PlannerParams().free_first is True
+    assert _digest() == "03e3fafce7406613758996b52e03e2136460efa225ae9b20388b198da001c756"
 
 
 def test_a_restored_speed_ramps_down_at_restore_decel():

@@ -99,11 +99,12 @@ def test_the_paper_cases_plan_the_same_with_and_without(case):
 
 
 def test_the_config_switch_reaches_the_vehicle_qps():
-    """``planner.free_first`` in a config (default off) decides whether a vehicle's QP tries the
-    free optimum first."""
-    merge = Path(__file__).resolve().parents[2] / "configs" / "merge.yaml"
-    for over, want in (({}, False), ({"planner.free_first": True}, True)):
-        cfg, _ = load(merge, over)
+    """``planner.free_first`` in a config (default on; the paper's scenario configs set it off)
+    decides whether a vehicle's QP tries the free optimum first."""
+    configs = Path(__file__).resolve().parents[2] / "configs"
+    for name, over, want in (("traffic_highway", {}, True), ("merge", {}, False),
+                             ("merge", {"planner.free_first": True}, True)):
+        cfg, _ = load(configs / f"{name}.yaml", over)
         p = cfg.planner.params(cfg.sim.T_r)
         assert p.free_first is want
         plan = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
