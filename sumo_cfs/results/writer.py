@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
 import os
 import shutil
 import uuid
@@ -23,6 +24,8 @@ from pathlib import Path
 from types import TracebackType
 
 import numpy as np
+from numba import njit
+from numpy.typing import NDArray
 
 from ..interrupt import deferred
 
@@ -38,6 +41,41 @@ TABLES: dict[str, tuple[str, ...]] = {
                 "deadlock_state", "v_des", "objective"),
     "events": ("time", "kind", "vehicle_id", "other_id", "detail"),
 }
+
+
+_EXACT = 2.0**30  # below this, x * 1e4 is within 6e-8 of the exact product
+
+
+@njit(cache=True)
+def _round4_fast(x: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """Into ``out``: ``round(x, 4)`` where the scaled value is not within 1e-6 of a half (then the
+    nearest integer k of the exact ``x 10^4`` is that of the rounded product, and ``k / 1e4`` is the
+    double nearest to ``k 10^-4``, as CPython's correctly rounded ``round`` gives); NaN elsewhere."""
+    for i in range(len(x)):
+        y = x[i] * 1e4
+        if not abs(y) < _EXACT:
+            out[i] = np.nan
+            continue
+        fl = np.floor(y)
+        f = y - fl
+        if abs(f - 0.5) <= 1e-6:
+            out[i] = np.nan
+            continue
+        k = fl + 1.0 if f > 0.5 else fl
+        out[i] = k / 1e4 if k != 0.0 else math.copysign(0.0, x[i])
+
+
+def round4(values: Sequence[float]) -> list[float]:
+    """``[round(v, 4) for v in values]`` (bit for bit), compiled: a Python ``round`` of a float
+    costs 0.5 us, three of them per planner row; the values near a half and the non-finite ones
+    are left to Python's."""
+    x = np.asarray(values, dtype=float)
+    out = np.empty(len(x))
+    _round4_fast(x, out)
+    res = out.tolist()
+    for i in np.flatnonzero(np.isnan(out)).tolist():
+        res[i] = round(float(x[i]), 4)
+    return res
 
 
 class OutputError(Exception):

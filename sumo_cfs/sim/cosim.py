@@ -229,7 +229,11 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.handed_back: set[str] = set()
         self.rejected = self.recoveries = 0
         self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
+        # the vehicles' positions at their last record: those of the last record's vehicles in
+        # _last_rec (ids, x, y), the older ones in _last_pos
         self._last_pos: dict[str, tuple[float, float]] = {}
+        self._last_rec: tuple[list[str], np.ndarray, np.ndarray] | None = None
+        self._sizes: tuple[list[str], np.ndarray, np.ndarray] | None = None  # of _half_sizes
         self.ends = EndWatch()
         self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
@@ -316,6 +320,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             self.spec[vid] = spec
             self.states[vid] = state
             self.size[vid] = (info.length / 2, info.width / 2)  # its own vType, kept in SUMO
+            self._sizes = None
             self.n_controlled += 1
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
@@ -435,13 +440,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.background = bg
         self.seen_background.update(bg.ids)
         ids, x, y, theta, speed = self._state_columns()
-        prev = [self._last_pos.get(vid) for vid in ids]
-        xs, ys = x.tolist(), y.tolist()
-        for vid, q, xi, yi in zip(ids, prev, xs, ys, strict=True):
-            if q is not None:
-                self.path_length[vid] = self.path_length.get(vid, 0.0) + math.hypot(xi - q[0],
-                                                                                     yi - q[1])
-        self._last_pos.update(zip(ids, zip(xs, ys, strict=True), strict=True))
+        self._add_path_lengths(ids, x, y)
         lanes = self.sumo.lane_ids(ids)
         keep = self.cfg.outputs.trajectories
         if keep != "none" and ids:
@@ -458,12 +457,10 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         all_ids = ids + bg.ids
         if not all_ids:
             return []
-        size = [self.size[vid] for vid in ids]
+        hl, hw = self._half_sizes(ids)
         fp = Footprints(all_ids, np.column_stack([np.concatenate([x, bg.x]), np.concatenate([y, bg.y])]),
-                        np.concatenate([theta, bg.theta]),
-                        np.concatenate([[h[0] for h in size], bg.length / 2]),
-                        np.concatenate([[h[1] for h in size], bg.width / 2]),
-                        np.arange(len(all_ids)) < len(ids))
+                        np.concatenate([theta, bg.theta]), np.concatenate([hl, bg.length / 2]),
+                        np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)
         self.stops.update(t, ids, speed.tolist())

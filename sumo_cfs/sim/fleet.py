@@ -4,6 +4,7 @@ route's end (a mixin of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import operator
 import time
@@ -14,9 +15,9 @@ import numpy as np
 from ..config import ScenarioConfig
 from ..planning.coordinator import RoundPlanner
 from ..planning.params import PlannerParams
-from ..results.writer import RunWriter
+from ..results.writer import RunWriter, round4
 from ..scenarios.routes import ControlledSpec
-from ..vehicle.model import VehicleState, bicycle_steps
+from ..vehicle.model import VehicleState, bicycle_steps, states_of
 from ..vehicle.pursuit import PursuitController
 from ..vehicle.tracking import CREEP_SPEED, TrackingController, ideal_tracking
 from .control import Supervisor
@@ -46,6 +47,11 @@ class Fleet:
     arrived: list[str]
     ends: EndWatch
     _columns: tuple | None
+    size: dict[str, tuple[float, float]]
+    path_length: dict[str, float]
+    _last_pos: dict[str, tuple[float, float]]
+    _last_rec: tuple[list[str], np.ndarray, np.ndarray] | None
+    _sizes: tuple[list[str], np.ndarray, np.ndarray] | None
     total_cost: float
     plan_ms: list[float]
     round_ms: list[float]
@@ -61,15 +67,20 @@ class Fleet:
         if not results:
             return []
         planners = self.coord.planners
-        secs = [r.planning_seconds for r in results.values()]
+        res = list(results.values())
+        secs = [r.planning_seconds for r in res]
+        solver = [r.solver_seconds for r in res]
         self.round_ms.append(sum(secs) * 1e3)
-        self.time_solver += sum(r.solver_seconds for r in results.values())
-        rows = [(t, vid, r.status, int(r.fallback), r.cfs_iterations, r.osqp_iterations,
-                 round(q * 1e3, 4), round(r.solver_seconds * 1e3, 4), r.active_constraints,
-                 len(r.neighbours), round(r.plan_change, 4),
+        self.time_solver += sum(solver)
+        ms = (np.array(secs, dtype=float) * 1e3).tolist()
+        # the three rounded columns at once (round4: Python's round, compiled)
+        rounded = zip(round4(ms), round4(np.array(solver, dtype=float) * 1e3),
+                      round4([r.plan_change for r in res]), strict=True)
+        rows = [(t, vid, r.status, int(r.fallback), r.cfs_iterations, r.osqp_iterations, q, u,
+                 r.active_constraints, len(r.neighbours), c,
                  "resolving" if (pl := planners[vid]).v_des != pl.v_des_original else "normal",
-                 pl.v_des, r.objective) for (vid, r), q in zip(results.items(), secs, strict=True)]
-        self.plan_ms += [q * 1e3 for q in secs]
+                 pl.v_des, r.objective) for (vid, r), (q, u, c) in zip(results.items(), rounded, strict=True)]
+        self.plan_ms += ms
         for row in rows:  # one at a time, as the totals always were
             self.total_cost += row[13]
             self.fallbacks += row[3]
@@ -116,7 +127,7 @@ class Fleet:
                                      in zip(sts, plans, t0.tolist(), strict=True)]).reshape(-1, 2).T
             cols = bicycle_steps(x, y, th, v, a, delta, p.T_r, self.cfg.sim.wheelbase)
             self.commands.update(zip(ids, zip(a.tolist(), delta.tolist(), strict=True), strict=True))
-            self.states = dict(zip(ids, map(VehicleState, *(c.tolist() for c in cols)), strict=True))
+            self.states = dict(zip(ids, states_of(*(c.tolist() for c in cols)), strict=True))
         self._columns = (ids, list(self.states.values()), *cols)  # for _state_columns
         t1 = time.perf_counter()
         self.sumo.move_all(ids, *cols[:3])
@@ -139,6 +150,35 @@ class Fleet:
         cols = self._columns_of(ids, sts)
         self._columns = (ids, sts, *cols)
         return ids, *cols
+
+    def _add_path_lengths(self, ids: list[str], x: np.ndarray, y: np.ndarray) -> None:
+        """Add each vehicle's move since its last record to its path length: for the same vehicles
+        as the last record's (every step but those in which the fleet changed) in one pass, else
+        one by one from the last position of each (the last record's kept in ``_last_pos`` then)."""
+        last, pl = self._last_rec, self.path_length
+        self._last_rec = (ids, x.copy(), y.copy())
+        if last is not None and last[0] == ids:
+            d = map(math.hypot, (x - last[1]).tolist(), (y - last[2]).tolist())
+            pl.update(zip(ids, map(operator.add, map(pl.get, ids, itertools.repeat(0.0)), d),
+                          strict=True))
+            return
+        if last is not None:
+            self._last_pos.update(zip(last[0], zip(last[1].tolist(), last[2].tolist(), strict=True),
+                                      strict=True))
+        for vid, xi, yi in zip(ids, x.tolist(), y.tolist(), strict=True):
+            q = self._last_pos.get(vid)
+            if q is not None:
+                pl[vid] = pl.get(vid, 0.0) + math.hypot(xi - q[0], yi - q[1])
+
+    def _half_sizes(self, ids: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """The half-lengths and half-widths of the controlled ``ids``: those of the last call for
+        the same vehicles (a take-over starts anew: a vehicle's size is set there)."""
+        last = self._sizes
+        if last is None or last[0] != ids:
+            size = [self.size[vid] for vid in ids]
+            last = self._sizes = (ids, np.array([h[0] for h in size], dtype=float),
+                                  np.array([h[1] for h in size], dtype=float))
+        return last[1], last[2]
 
     def _release_finished(self) -> list[tuple]:
         """Vehicles at their goal or near their route's end leave control: inserted ones are

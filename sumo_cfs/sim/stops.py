@@ -17,7 +17,10 @@ light or in a queue behind one. Each step, every controlled vehicle slower than
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 from ..results.traffic import STUCK_SPEED, STUCK_TIME
 
@@ -63,25 +66,23 @@ class StopMeter:
             memo[v] = out
         return out
 
-    def update(self, t: float, ids: list[str], speeds: list[float]) -> None:
-        """After a step at time ``t``: the controlled vehicles ``ids`` and their speeds."""
+    def update(self, t: float, ids: list[str], speeds: Sequence[float]) -> None:
+        """After a step at time ``t``: the controlled vehicles ``ids`` and their speeds. Only the
+        slow ones are looked at one by one (few); the others leave both stop stretches at once."""
         memo: dict[str, bool] = {}
-        present = set(ids)
-        for vid, v in zip(ids, speeds, strict=True):
-            if v >= STUCK_SPEED:
-                self._since.pop(vid, None)
-                self._slow_since.pop(vid, None)
-                continue
-            slow = self._slow_since.setdefault(vid, t)
+        slow = [ids[i] for i in np.flatnonzero(~(np.asarray(speeds, dtype=float) >= STUCK_SPEED)).tolist()]
+        for vid in slow:
+            slow_t = self._slow_since.setdefault(vid, t)
             if self._waits(vid, memo):
                 self._since.pop(vid, None)
-                if t - slow > STUCK_TIME:
+                if t - slow_t > STUCK_TIME:
                     self.stopped_signal.add(vid)
                 continue
             if t - self._since.setdefault(vid, t) > STUCK_TIME:
                 self.stopped.add(vid)
+        keep = set(slow)  # moving again or gone: out of both stretches
         for d in (self._since, self._slow_since):
-            for vid in [v for v in d if v not in present]:
+            for vid in [v for v in d if v not in keep]:
                 del d[vid]
 
     def values(self) -> dict:

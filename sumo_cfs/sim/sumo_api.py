@@ -5,7 +5,8 @@ result types. Shared by :mod:`sumo_cfs.sim.session` (life cycle, stepping, readi
 from __future__ import annotations
 
 import math
-from collections.abc import Container, Sequence
+import sys
+from collections.abc import Callable, Container, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, Protocol, runtime_checkable
 
@@ -42,6 +43,17 @@ _INVALID_DOUBLE = -1073741824.0  # libsumo/traci INVALID_DOUBLE_VALUE
 
 
 # --- errors -------------------------------------------------------------------------------------
+def unwrapped(domain: Any, name: str) -> Callable[..., Any]:
+    """``domain.name`` (a TraCI domain's method, e.g. ``vehicle.moveToXY``); for libsumo's, the
+    compiled function its static method forwards all arguments to (``_libsumo.vehicle_moveToXY``):
+    the same call without the wrapper's Python frame (0.2 us of the 1-2 us of a moveToXY)."""
+    if getattr(domain, "__module__", None) == "libsumo.libsumo":
+        fn = getattr(sys.modules.get("libsumo._libsumo"), f"{domain.__name__}_{name}", None)
+        if fn is not None:
+            return fn
+    return getattr(domain, name)
+
+
 class SumoError(Exception):
     """A SUMO/TraCI error raised inside a :class:`SumoSession` method (the original is ``__cause__``).
 

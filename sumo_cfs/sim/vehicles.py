@@ -10,6 +10,8 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from sumo_cfs.sim.sumo_api import (
     _INVALID_DOUBLE,
     _UNCAPPED_DECEL,
@@ -22,7 +24,9 @@ from sumo_cfs.sim.sumo_api import (
     SumoError,
     VehicleInfo,
     _Previous,
+    unwrapped,
 )
+from sumo_cfs.vehicle.kernels import sumo_poses
 
 
 class VehicleControl:
@@ -371,20 +375,30 @@ class VehicleControl:
                                0.0 if angle >= 360.0 else angle, keep_route)
 
     def move_all(self, ids: Sequence[str], x: Any, y: Any, theta: Any) -> None:
-        """:meth:`move` for every vehicle of ``ids`` (columns ``x, y, theta``), without hints: one
-        ``moveToXY`` each, as libsumo has no call for many."""
+        """:meth:`move` for every vehicle of ``ids`` (columns ``x, y, theta``), without hints: the
+        front bumpers and SUMO angles of all in one compiled pass (:func:`sumo_poses`, the same
+        operations as :meth:`_move`), then one ``moveToXY`` each, as libsumo has no call for many."""
         if self._closed:
             raise SumoError("the SUMO session is closed", None, self._time)
-        vid, move, length, cos, sin, degrees = (None, self._vehicle.moveToXY, self._length,
-                                                math.cos, math.sin, math.degrees)
-        try:  # as _move does, inline
-            for vid, xc, yc, th in zip(ids, x.tolist(), y.tolist(), theta.tolist(), strict=True):
-                h = 0.5 * length(vid)
-                angle = (90.0 - degrees(th)) % 360.0
-                move(vid, "", -1, xc + h * cos(th), yc + h * sin(th),
-                     0.0 if angle >= 360.0 else angle, 2)
+        n = len(ids)
+        xf, yf, angle = np.empty(n), np.empty(n), np.empty(n)
+        sumo_poses(np.asarray(x, dtype=float), np.asarray(y, dtype=float),
+                   np.asarray(theta, dtype=float), self._half_lengths(ids), xf, yf, angle)
+        vid, move = None, unwrapped(self._vehicle, "moveToXY")
+        try:
+            for vid, a, b, c in zip(ids, xf.tolist(), yf.tolist(), angle.tolist(), strict=True):
+                move(vid, "", -1, a, b, c, 2)
         except self._errors as exc:
             raise self._error("moveToXY failed", vid, exc) from exc
+
+    def _half_lengths(self, ids: Sequence[str]) -> np.ndarray:
+        """Half the lengths of ``ids`` (as :meth:`_move` takes them), from the session's cache in
+        one pass while all are in it (the lookup per vehicle cost more than the arithmetic)."""
+        try:
+            length = np.fromiter(map(self._lengths.__getitem__, ids), dtype=float, count=len(ids))
+        except KeyError:
+            length = np.array([self._length(vid) for vid in ids], dtype=float)
+        return 0.5 * length
 
     def remove(self, vid: str) -> None:
         """Remove a vehicle from the simulation (an off-road one at the next step).

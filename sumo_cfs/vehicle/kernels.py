@@ -114,3 +114,17 @@ def bicycle(x: Array, y: Array, theta: Array, v: Array, a: Array, delta: Array, 
         theta1[i] = remainder(theta[i] + phi, 2.0 * math.pi)
         v1[i] = vn
     return -1
+
+
+@njit(cache=True)
+def sumo_poses(x: Array, y: Array, theta: Array, half: Array, xf: Array, yf: Array,
+               angle: Array) -> None:
+    """Into ``xf, yf, angle``: the front bumpers (centre + ``half`` length along ``theta``) and the
+    SUMO angles (degrees clockwise from north, in [0, 360)) that ``moveToXY`` takes, as the
+    session's per-vehicle ``_move`` computes them (numba's ``%`` of floats is Python's)."""
+    for i in range(len(x)):
+        th = theta[i]
+        a = (90.0 - math.degrees(th)) % 360.0
+        angle[i] = 0.0 if a >= 360.0 else a
+        xf[i] = x[i] + half[i] * math.cos(th)
+        yf[i] = y[i] + half[i] * math.sin(th)

@@ -5,7 +5,7 @@ Units throughout: metres, seconds, radians; angles counter-clockwise from +x.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from sumo_cfs.vehicle import kernels
 
-__all__ = ["VehicleState", "bicycle_step", "bicycle_steps"]
+__all__ = ["VehicleState", "bicycle_step", "bicycle_steps", "states_of"]
 
 
 @dataclass(frozen=True)
@@ -29,6 +29,24 @@ class VehicleState:
     def position(self) -> np.ndarray:
         """The centre as a (2,) array, as the planner takes it."""
         return np.array([self.x, self.y])
+
+
+_new = object.__new__
+
+
+def _state(x: float, y: float, theta: float, v: float) -> VehicleState:
+    state = _new(VehicleState)
+    d = state.__dict__
+    d["x"], d["y"], d["theta"], d["v"] = x, y, theta, v
+    return state
+
+
+def states_of(x: Sequence[float], y: Sequence[float], theta: Sequence[float],
+              v: Sequence[float]) -> list[VehicleState]:
+    """``list(map(VehicleState, x, y, theta, v))`` (columns of Python floats): the same objects,
+    their fields set straight into their ``__dict__`` (the frozen dataclass's ``__init__`` sets
+    each through ``object.__setattr__``, twice the cost at 200 vehicles per step)."""
+    return list(map(_state, x, y, theta, v))
 
 
 def each(f: Callable[..., float], *cols: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sumo_cfs.vehicle.kernels import remainder
+from sumo_cfs.vehicle.kernels import remainder, sumo_poses
 from sumo_cfs.vehicle.model import bicycle_steps, each
 from sumo_cfs.vehicle.pursuit import PursuitController
 
@@ -112,3 +112,35 @@ def test_remainder_is_pythons():
         want = np.array([math.remainder(x, y) for x in xs.tolist()])
         assert same(got, want), y
     assert math.isnan(remainder(math.inf, 1.0))
+
+
+def sumo_poses_python(x, y, theta, half):
+    """The session's per-vehicle ``_move`` arithmetic (the reference of :func:`sumo_poses`)."""
+    out = []
+    for xc, yc, th, h in zip(x.tolist(), y.tolist(), theta.tolist(), half.tolist(), strict=True):
+        angle = (90.0 - math.degrees(th)) % 360.0
+        out.append((xc + h * math.cos(th), yc + h * math.sin(th), 0.0 if angle >= 360.0 else angle))
+    return tuple(np.array(c, dtype=float) for c in zip(*out, strict=True))
+
+
+def test_sumo_poses_equal_python_per_vehicle() -> None:
+    """Front bumpers and SUMO angles bit for bit as Python's math and float % give them, on random
+    headings of any sign and size and on the edges: a heading whose angle wraps to exactly 360
+    (then 0), 90 degrees, +-0, +-pi, NaN (an infinite heading: Python's math.cos raises)."""
+    rng = np.random.default_rng(11)
+    wrap = math.radians(90.0) * (1.0 + 1e-16)
+    edge = [0.0, -0.0, math.pi / 2, np.nextafter(math.pi / 2, 4.0), wrap, math.pi, -math.pi,
+            2 * math.pi, -2 * math.pi, 1e-300, -1e-300, 1e6, -1e6, math.nan]
+    theta = np.concatenate([edge, rng.uniform(-10.0, 10.0, 3000), rng.normal(0.0, 1e-12, 200),
+                            math.pi / 2 + rng.normal(0.0, 1e-15, 200)])
+    n = len(theta)
+    x, y = rng.uniform(-1e4, 1e4, n), rng.uniform(-1e4, 1e4, n)
+    half = rng.choice([1.9, 2.5, 0.5 * 4.6, 6.0], n)
+    ref = sumo_poses_python(x, y, theta, half)
+    assert np.any((90.0 - np.degrees(theta)) % 360.0 >= 360.0)  # the wrap to 0 is exercised
+    for cols in ((x, y, theta), tuple(np.column_stack([x, y, theta]).T)):  # contiguous, strided
+        out = np.empty(n), np.empty(n), np.empty(n)
+        sumo_poses(*cols, half, *out)
+        for got, want in zip(out, ref, strict=True):
+            assert np.array_equal(got, want, equal_nan=True)
+            assert np.array_equal(np.signbit(got), np.signbit(want))
