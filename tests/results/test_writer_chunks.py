@@ -2,11 +2,13 @@
 rows written one by one, also across chunk boundaries and at the end of the run; an aborted run
 writes none of them."""
 
+import math
+
 import numpy as np
 import pytest
 
 from sumo_cfs.results import writer as writer_mod
-from sumo_cfs.results.writer import RunWriter
+from sumo_cfs.results.writer import RunWriter, _round4_fast, round4
 
 
 def steps(rng):
@@ -46,3 +48,20 @@ def test_an_aborted_run_leaves_nothing(tmp_path):
         w.columns("trajectories", ([0.0], ["a"], [1], [1.0], [2.0], [3.0], [4.0], ["l"], [0], [0]))
         raise RuntimeError
     assert not (tmp_path / "out").exists() and not (tmp_path / "out.partial").exists()
+
+
+def test_round4_equals_pythons_round():
+    """round4 gives Python's round(v, 4) bit for bit (its repr is what planner.csv holds): random
+    values of every scale and sign, the halves (left to Python's round, asserted exercised),
+    signed zeros, the non-finite, the huge."""
+    rng = np.random.default_rng(4)
+    vals = [*rng.uniform(0.0, 10.0, 20000), *rng.uniform(-1e-3, 1e-3, 5000),
+            *(10.0 ** rng.uniform(-9.0, 9.0, 20000)), *-(10.0 ** rng.uniform(-9.0, 9.0, 2000)),
+            *(k / 1e4 + 0.5e-4 for k in range(-3000, 3000)), *np.round(rng.uniform(0, 100, 5000), 5),
+            0.0, -0.0, -1e-9, math.nan, math.inf, -math.inf, 2.5e-5, -2.5e-5, 1e300, 1.00005, 0.00015]
+    got, want = round4(vals), [round(float(v), 4) for v in vals]
+    assert [repr(g) for g in got] == [repr(w) for w in want]
+    fast = np.empty(len(vals))
+    _round4_fast(np.array(vals), fast)
+    left = np.isnan(fast)
+    assert 1000 < left.sum() < len(vals) // 2  # the fallback and the fast path both taken

@@ -3,7 +3,11 @@ grid with traffic lights, three cars queued at a light held red for 60 s (they a
 15 s), and a car stopped on a free road with one queued behind it."""
 
 import subprocess
+from types import SimpleNamespace
 
+import numpy as np
+
+from sumo_cfs.results.traffic import STUCK_SPEED, STUCK_TIME
 from sumo_cfs.sim.options import SumoOptions
 from sumo_cfs.sim.session import SumoSession
 from sumo_cfs.sim.stops import StopMeter
@@ -39,3 +43,56 @@ def test_waits_at_red_and_in_its_queue_are_not_stops(tmp_path):
     assert meter.stopped_signal == {"q0", "q1", "q2"}  # waited > 30 s at the red light / behind
     assert meter.stopped == {"s", "behind"}  # 74 s without a light
     assert meter.values() == {"stopped_30s": 2, "stopped_30s_signal": 3}
+
+
+def _update_one_by_one(meter: StopMeter, t, ids, speeds) -> None:
+    """The per-vehicle update the one-pass :meth:`StopMeter.update` replaced (the reference)."""
+    memo: dict[str, bool] = {}
+    present = set(ids)
+    for vid, v in zip(ids, speeds, strict=True):
+        if v >= STUCK_SPEED:
+            meter._since.pop(vid, None)
+            meter._slow_since.pop(vid, None)
+            continue
+        slow = meter._slow_since.setdefault(vid, t)
+        if meter._waits(vid, memo):
+            meter._since.pop(vid, None)
+            if t - slow > STUCK_TIME:
+                meter.stopped_signal.add(vid)
+            continue
+        if t - meter._since.setdefault(vid, t) > STUCK_TIME:
+            meter.stopped.add(vid)
+    for d in (meter._since, meter._slow_since):
+        for vid in [v for v in d if v not in present]:
+            del d[vid]
+
+
+class _Vehicles:
+    """A fake vehicle domain: the vehicles named ``r*`` stand at a red line, nobody leads."""
+
+    def getNextTLS(self, vid):
+        return [("B1", 0, 2.0, "r")] if vid.startswith("r") else []
+
+    def getLeader(self, vid, dist):
+        return None
+
+
+def test_update_equals_the_one_by_one_reference():
+    """Random fleets that come and go, stop, wait at a red line and move again: the same stop
+    stretches (their insertion order too) and the same stopped vehicles as the reference."""
+    rng = np.random.default_rng(9)
+    api = SimpleNamespace(vehicle=_Vehicles())
+    new, ref = StopMeter(api), StopMeter(api)
+    names = [f"{'r' if k % 3 == 0 else 'c'}{k}" for k in range(40)]
+    for k in range(900):
+        t = 0.1 * (k + 1)
+        # the first ten always there and standing for 40 s at a time, the others come and go
+        ids = [v for i, v in enumerate(names) if i < 10 or rng.random() < 0.9]
+        stand = np.array([names.index(v) < 10 and k % 800 < 400 for v in ids])
+        speeds = np.where(stand | (rng.random(len(ids)) < 0.5), 0.0, rng.uniform(0.0, 10.0, len(ids)))
+        new.update(t, ids, speeds)
+        _update_one_by_one(ref, t, ids, speeds.tolist())
+        assert list(new._since.items()) == list(ref._since.items())
+        assert list(new._slow_since.items()) == list(ref._slow_since.items())
+    assert new.stopped == ref.stopped and new.stopped_signal == ref.stopped_signal
+    assert new.stopped and new.stopped_signal  # both kinds exercised

@@ -1,11 +1,13 @@
 """Tests of the closed-form kinematic bicycle step."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from sumo_cfs.vehicle import VehicleState, bicycle_step
+from sumo_cfs.vehicle.model import states_of
 
 L = 2.7
 
@@ -130,3 +132,15 @@ def test_invalid_arguments(kwargs):
     args = {"a": 0.0, "delta": 0.0, "T_r": 0.1, "L": L} | kwargs
     with pytest.raises(ValueError):
         bicycle_step(VehicleState(0.0, 0.0, 0.0, 1.0), **args)
+
+
+def test_states_of_makes_the_constructors_objects():
+    """states_of's fast objects equal, hash, print, replace and stay frozen like VehicleState's."""
+    cols = ([0.5, -1.0], [2.0, 3.25], [0.1, -math.pi], [4.0, 0.0])
+    fast, ref = states_of(*cols), list(map(VehicleState, *cols))
+    assert fast == ref and [hash(s) for s in fast] == [hash(s) for s in ref]
+    assert [repr(s) for s in fast] == [repr(s) for s in ref]
+    assert [vars(s) for s in fast] == [vars(s) for s in ref] and type(fast[0]) is VehicleState
+    assert dataclasses.replace(fast[0], x=9.0) == VehicleState(9.0, 2.0, 0.1, 4.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast[0].x = 1.0  # type: ignore[misc]
