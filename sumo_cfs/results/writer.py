@@ -78,6 +78,24 @@ def round4(values: Sequence[float]) -> list[float]:
     return res
 
 
+_PLAIN = frozenset((str, float, int, bool))  # written as their str() (a float's is its repr)
+
+
+def csv_text(cols: Sequence[Sequence]) -> str | None:
+    """The text the csv module writes for the rows given as ``cols`` (lists of equal length):
+    ``str()`` of each value (a float's is its repr), ``,`` apart, ``\\r\\n`` ended; one %-format
+    per row, a third less time than the csv module (whose cost is in the floats' repr). None (the
+    csv module writes them) when a value is not exactly a str, float, int or bool (a numpy scalar,
+    None) or when a field would be quoted (a ``,``, ``"``, ``\\r`` or ``\\n`` in it)."""
+    if len(cols) < 2 or any(not _PLAIN.issuperset(map(type, c)) for c in cols):
+        return None
+    n, k = len(cols[0]), len(cols)
+    text = "".join(map((",".join(["%s"] * k) + "\r\n").__mod__, zip(*cols, strict=True)))
+    if text.count(",") != n * (k - 1) or '"' in text or text.count("\n") != n or text.count("\r") != n:
+        return None
+    return text
+
+
 class OutputError(Exception):
     """The output cannot be written: one line naming the path. ``during_run``: it failed after the
     run started (exit status 1), not before (2)."""
@@ -194,8 +212,13 @@ class RunWriter:
         chunks, self._buffered[table] = self._chunks.pop(table, []), 0
         try:
             for is_rows, chunk in chunks:
-                self._writers[table].writerows(chunk if is_rows else zip(
-                    *(c.tolist() if isinstance(c, np.ndarray) else c for c in chunk), strict=True))
+                cols = None if is_rows else [c.tolist() if isinstance(c, np.ndarray) else c
+                                             for c in chunk]
+                text = None if cols is None else csv_text(cols)  # the csv module's bytes
+                if text is not None:
+                    self._files[table].write(text)
+                else:
+                    self._writers[table].writerows(chunk if cols is None else zip(*cols, strict=True))
         except OSError as exc:
             raise self._failed(self.tmp / f"{table}.csv", exc) from None
 

@@ -2,13 +2,15 @@
 rows written one by one, also across chunk boundaries and at the end of the run; an aborted run
 writes none of them."""
 
+import csv
+import io
 import math
 
 import numpy as np
 import pytest
 
 from sumo_cfs.results import writer as writer_mod
-from sumo_cfs.results.writer import RunWriter, _round4_fast, round4
+from sumo_cfs.results.writer import RunWriter, _round4_fast, csv_text, round4
 
 
 def steps(rng):
@@ -65,3 +67,34 @@ def test_round4_equals_pythons_round():
     _round4_fast(np.array(vals), fast)
     left = np.isnan(fast)
     assert 1000 < left.sum() < len(vals) // 2  # the fallback and the fast path both taken
+
+
+def _csv_module_text(cols) -> str:
+    buf = io.StringIO(newline="")
+    csv.writer(buf).writerows(zip(*cols, strict=True))
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("odd", [None, ["a,b"], ['q"'], ["x\ny"], ["cr\r"], [np.float64(0.1)],
+                                 [None], [np.int64(3)], [object()]])
+def test_csv_text_is_the_csv_modules(odd, tmp_path):
+    """csv_text writes what the csv module writes (a float's repr, str of the rest, "\\r\\n"), on
+    plain columns of every kind (NaN, infinities, signed zeros, bools, big ints, empty strings,
+    unicode, floats and strings mixed), and leaves to it the columns it would write otherwise
+    (quoted fields, numpy scalars, None, other objects)."""
+    rng = np.random.default_rng(3)
+    n = 300
+    floats = [*rng.normal(0.0, 1e3, n - 6).tolist(), math.nan, math.inf, -math.inf, -0.0, 1e-320, 1e300]
+    cols = [[repr(0.1 * k) for k in range(n)], [f"veh_ü{k}" for k in range(n)], [k % 2 for k in range(n)],
+            floats, [bool(k % 3) for k in range(n)], [10**30 + k for k in range(n)],
+            ["" if k % 4 else f"E{k}_0" for k in range(n)], [1.5 if k % 2 else "" for k in range(n)]]
+    assert csv_text(cols) == _csv_module_text(cols)
+    if odd is not None:
+        cols[1] = odd + cols[1][1:]
+        assert csv_text(cols) is None
+        with RunWriter(tmp_path / "out") as w:  # the csv module writes this chunk
+            w.columns("events", cols[:5])
+            w._flush("events")
+            w._files["events"].flush()
+            body = (w.tmp / "events.csv").read_bytes().decode().split("\r\n", 1)[1]
+            assert body == _csv_module_text(cols[:5])
