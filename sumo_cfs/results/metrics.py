@@ -10,13 +10,16 @@ overlap: it is reported, not hidden).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
-from ..planning.geometry import Array, rectangles_overlap, signed_distance, unit
+from ..planning.geometry import Array, rectangles_overlap, unit
+from ..planning.kernels import np_max, np_min
 
 NEAR = 12.0  # [m] beyond two half diagonals: the first, cheap search for the smallest distance
 ALL_PAIRS = 20  # up to this many controlled vehicles, every pair is measured (no KD-tree)
@@ -74,7 +77,7 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
         return float("nan")
     hl, hw = fp.half_length[ctrl], fp.half_width[ctrl]
     if len(c) <= ALL_PAIRS:  # a few vehicles: every ordered pair at once is cheaper than a tree
-        return float(_circle_to_rectangle(c, th, hl, hw, *_ordered_pairs(len(c))).min())
+        return _circle_to_rectangle(c, th, hl, hw, *_ordered_pairs(len(c)))
     tree = cKDTree(c)
     # a pair farther apart than ``radius`` is farther than radius - the largest half diagonal: when
     # a pair within it is closer than that, those pairs hold the minimum (dense traffic, cheap)
@@ -84,18 +87,18 @@ def min_circle_to_rectangle(fp: Footprints) -> float:
     if len(pairs):
         a = np.concatenate([pairs[:, 0], pairs[:, 1]])
         b = np.concatenate([pairs[:, 1], pairs[:, 0]])
-        best = float(_circle_to_rectangle(c, th, hl, hw, a, b).min())
+        best = _circle_to_rectangle(c, th, hl, hw, a, b)
         if best < radius - diag - 1e-6:
             return best
     _, near = tree.query(c, k=min(len(c), 5))
     a, b = np.repeat(np.arange(len(c)), near.shape[1]), near.ravel()
     a, b = a[a != b], b[a != b]
-    best = float(_circle_to_rectangle(c, th, hl, hw, a, b).min())
+    best = _circle_to_rectangle(c, th, hl, hw, a, b)
     reach = best + diag + 1e-6
     pairs = tree.query_pairs(reach, output_type="ndarray")
     a = np.concatenate([pairs[:, 0], pairs[:, 1]])
     b = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    return min(best, float(_circle_to_rectangle(c, th, hl, hw, a, b).min(initial=np.inf)))
+    return min(best, _circle_to_rectangle(c, th, hl, hw, a, b))
 
 
 @lru_cache(maxsize=64)
@@ -106,10 +109,33 @@ def _ordered_pairs(n: int) -> tuple[Array, Array]:
     return a[off], b[off]
 
 
-def _circle_to_rectangle(c: Array, th: Array, hl: Array, hw: Array, a: Array, b: Array) -> Array:
-    """Signed distance from centre ``a[k]`` to rectangle ``b[k]``, per pair (a != b)."""
-    sd, _ = signed_distance(c[a], c[b], unit(th[b]), hl[b], hw[b], with_grad=False)
-    return sd
+def _circle_to_rectangle(c: Array, th: Array, hl: Array, hw: Array, a: Array, b: Array) -> float:
+    """The smallest signed distance from centre ``a[k]`` to rectangle ``b[k]`` over the pairs (a !=
+    b; inf for none): :func:`signed_distance`'s operations per pair, compiled (its numpy columns
+    are the tests' reference), the headings' unit vectors from numpy's cos and sin as there."""
+    return _min_signed_distance(c, unit(th[b]), hl, hw, a, b)
+
+
+@njit(cache=True)
+def _min_signed_distance(c: Array, hd: Array, hl: Array, hw: Array, a: Array, b: Array) -> float:
+    """``signed_distance(c[a], c[b], hd, hl[b], hw[b]).min()`` (NaN if any is NaN, inf if none)."""
+    best = np.inf
+    for k in range(len(a)):
+        i, j = a[k], b[k]
+        cos, sin = hd[k, 0], hd[k, 1]
+        rx = c[i, 0] - c[j, 0]
+        ry = c[i, 1] - c[j, 1]
+        u = cos * rx + sin * ry
+        v = cos * ry - sin * rx
+        du = abs(u) - hl[j]
+        dv = abs(v) - hw[j]
+        ou, ov = np_max(du, 0.0), np_max(dv, 0.0)
+        sd = math.sqrt(ou * ou + ov * ov) + np_min(np_max(du, dv), 0.0)
+        if sd != sd:
+            return np.nan
+        if sd < best:
+            best = sd
+    return best
 
 
 def consensus_rounds(reached: list[bool]) -> tuple[int, int] | None:

@@ -234,6 +234,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self._last_pos: dict[str, tuple[float, float]] = {}
         self._last_rec: tuple[list[str], np.ndarray, np.ndarray] | None = None
         self._sizes: tuple[list[str], np.ndarray, np.ndarray] | None = None  # of _half_sizes
+        self._command_cols: tuple[list[str], list[float], list[float]] | None = None  # of _track
+        self._ends: tuple[list[str], list, list[float]] | None = None  # of _release_finished
         self.ends = EndWatch()
         self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
@@ -443,13 +445,17 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self._add_path_lengths(ids, x, y)
         lanes = self.sumo.lane_ids(ids)
         keep = self.cfg.outputs.trajectories
+        cmd, self._command_cols = self._command_cols, None  # the tracking's of this step
         if keep != "none" and ids:
-            none = ("", "") if self.sumo_drives else (0.0, 0.0)
-            commands = [self.commands.get(vid, none) for vid in ids]
+            if cmd is not None and cmd[0] == ids:
+                acc, steer = cmd[1], cmd[2]
+            else:
+                none = ("", "") if self.sumo_drives else (0.0, 0.0)
+                commands = [self.commands.get(vid, none) for vid in ids]
+                acc, steer = [c[0] for c in commands], [c[1] for c in commands]
             # the time's text made once (the csv module writes a float as its repr)
             self.w.columns("trajectories", ([repr(t)] * len(ids), ids, [1] * len(ids), x, y, speed,
-                                            theta, lanes, [c[0] for c in commands],
-                                            [c[1] for c in commands]))
+                                            theta, lanes, acc, steer))
         n_bg = len(bg.ids)
         if keep == "all" and n_bg:
             self.w.columns("trajectories", ([repr(t)] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,

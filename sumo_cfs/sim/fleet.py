@@ -52,6 +52,8 @@ class Fleet:
     _last_pos: dict[str, tuple[float, float]]
     _last_rec: tuple[list[str], np.ndarray, np.ndarray] | None
     _sizes: tuple[list[str], np.ndarray, np.ndarray] | None
+    _command_cols: tuple[list[str], list[float], list[float]] | None
+    _ends: tuple[list[str], list, list[float]] | None
     total_cost: float
     plan_ms: list[float]
     round_ms: list[float]
@@ -111,8 +113,9 @@ class Fleet:
                                   math.inf if keep or (keep is None and vid in self.taken_over)
                                   else CREEP_SPEED)
                    for vid, r, st in zip(ids, res, sts, strict=True)]
-            self.commands.update((vid, ((n.v - st.v) / p.T_r, 0.0))
-                                 for vid, n, st in zip(ids, nxt, sts, strict=True))
+            acc = [(n.v - st.v) / p.T_r for n, st in zip(nxt, sts, strict=True)]
+            steer = [0.0] * len(ids)
+            self.commands.update(zip(ids, zip(acc, steer, strict=True), strict=True))
             self.states = dict(zip(ids, nxt, strict=True))
             cols = tuple(np.array([(n.x, n.y, n.theta, n.v) for n in nxt], dtype=float)
                          .reshape(-1, 4).T)
@@ -126,9 +129,11 @@ class Fleet:
                 a, delta = np.array([self.controller.control(st, pl, q, t, p.T_s) for st, pl, q
                                      in zip(sts, plans, t0.tolist(), strict=True)]).reshape(-1, 2).T
             cols = bicycle_steps(x, y, th, v, a, delta, p.T_r, self.cfg.sim.wheelbase)
-            self.commands.update(zip(ids, zip(a.tolist(), delta.tolist(), strict=True), strict=True))
+            acc, steer = a.tolist(), delta.tolist()
+            self.commands.update(zip(ids, zip(acc, steer, strict=True), strict=True))
             self.states = dict(zip(ids, states_of(*(c.tolist() for c in cols)), strict=True))
         self._columns = (ids, list(self.states.values()), *cols)  # for _state_columns
+        self._command_cols = (ids, acc, steer)  # for the next _record's trajectory rows
         t1 = time.perf_counter()
         self.sumo.move_all(ids, *cols[:3])
         self.time_move += time.perf_counter() - t1
@@ -184,9 +189,11 @@ class Fleet:
         """Vehicles at their goal or near their route's end leave control: inserted ones are
         removed, taken-over ones are handed back to SUMO, which drives them to their arrival."""
         ids, x, y, _, _ = self._state_columns()
-        paths = [self.spec[vid].route.path for vid in ids]
-        done = self.ends.done(ids, x, y, paths,
-                              [END_MARGIN if q.extend else GOAL_TOLERANCE for q in paths])
+        last = self._ends  # the paths and margins of the last call's vehicles: the same fleet's
+        if last is None or last[0] != ids:
+            paths = [self.spec[vid].route.path for vid in ids]
+            last = self._ends = (ids, paths, [END_MARGIN if q.extend else GOAL_TOLERANCE for q in paths])
+        done = self.ends.done(ids, x, y, last[1], last[2])
         events = []
         for vid in done:
             if vid in self.taken_over:

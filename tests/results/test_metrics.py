@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sumo_cfs.planning.geometry import rectangles_overlap, signed_distance, unit
-from sumo_cfs.results.metrics import Footprints, min_circle_to_rectangle, overlaps
+from sumo_cfs.results.metrics import Footprints, _circle_to_rectangle, min_circle_to_rectangle, overlaps
 
 
 def overlaps_per_pair(fp: Footprints, radius: float) -> list[tuple[str, str]]:
@@ -86,3 +86,35 @@ def test_min_distance_near_and_far_apart(spread):
                     rng.uniform(-np.pi, np.pi, n), rng.uniform(1, 6, n), rng.uniform(0.5, 1.5, n),
                     np.ones(n, dtype=bool))
     assert min_circle_to_rectangle(fp) == min_all_pairs(fp)
+
+
+def circle_to_rectangle_numpy(c, th, hl, hw, a, b) -> float:
+    """The numpy columns the compiled pair loop replaced (the reference)."""
+    sd, _ = signed_distance(c[a], c[b], unit(th[b]), hl[b], hw[b], with_grad=False)
+    return float(sd.min(initial=np.inf))
+
+
+def test_compiled_pair_minimum_is_the_numpy_one():
+    """Random pairs of dense and sparse scenes (inside and outside the rectangles), a NaN centre,
+    no pairs: the same minimum bit for bit."""
+    rng = np.random.default_rng(5)
+    inside = outside = 0
+    for trial in range(300):
+        n = int(rng.integers(2, 60))
+        span = (2.0, 10.0, 80.0)[trial % 3]
+        c = rng.uniform(-span, span, (n, 2))
+        th = rng.uniform(-4.0, 4.0, n)
+        hl, hw = rng.uniform(0.5, 6.0, n), rng.uniform(0.4, 1.3, n)
+        a, b = rng.integers(0, n, 4 * n), rng.integers(0, n, 4 * n)
+        a, b = a[a != b], b[a != b]
+        want = circle_to_rectangle_numpy(c, th, hl, hw, a, b)
+        assert _circle_to_rectangle(c, th, hl, hw, a, b) == want
+        inside += want < 0.0
+        outside += want > 0.0
+    assert inside > 20 and outside > 20
+    c[0] = np.nan
+    a, b = np.array([0, 1]), np.array([1, 0])
+    assert np.isnan(_circle_to_rectangle(c, th, hl, hw, a, b))
+    assert np.isnan(circle_to_rectangle_numpy(c, th, hl, hw, a, b))
+    empty = np.zeros(0, dtype=np.int64)
+    assert _circle_to_rectangle(c, th, hl, hw, empty, empty) == np.inf
