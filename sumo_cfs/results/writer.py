@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
 import os
 import shutil
 import uuid
@@ -23,6 +24,8 @@ from pathlib import Path
 from types import TracebackType
 
 import numpy as np
+from numba import njit
+from numpy.typing import NDArray
 
 from ..interrupt import deferred
 
@@ -38,6 +41,59 @@ TABLES: dict[str, tuple[str, ...]] = {
                 "deadlock_state", "v_des", "objective"),
     "events": ("time", "kind", "vehicle_id", "other_id", "detail"),
 }
+
+
+_EXACT = 2.0**30  # below this, x * 1e4 is within 6e-8 of the exact product
+
+
+@njit(cache=True)
+def _round4_fast(x: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """Into ``out``: ``round(x, 4)`` where the scaled value is not within 1e-6 of a half (then the
+    nearest integer k of the exact ``x 10^4`` is that of the rounded product, and ``k / 1e4`` is the
+    double nearest to ``k 10^-4``, as CPython's correctly rounded ``round`` gives); NaN elsewhere."""
+    for i in range(len(x)):
+        y = x[i] * 1e4
+        if not abs(y) < _EXACT:
+            out[i] = np.nan
+            continue
+        fl = np.floor(y)
+        f = y - fl
+        if abs(f - 0.5) <= 1e-6:
+            out[i] = np.nan
+            continue
+        k = fl + 1.0 if f > 0.5 else fl
+        out[i] = k / 1e4 if k != 0.0 else math.copysign(0.0, x[i])
+
+
+def round4(values: Sequence[float]) -> list[float]:
+    """``[round(v, 4) for v in values]`` (bit for bit), compiled: a Python ``round`` of a float
+    costs 0.5 us, three of them per planner row; the values near a half and the non-finite ones
+    are left to Python's."""
+    x = np.asarray(values, dtype=float)
+    out = np.empty(len(x))
+    _round4_fast(x, out)
+    res = out.tolist()
+    for i in np.flatnonzero(np.isnan(out)).tolist():
+        res[i] = round(float(x[i]), 4)
+    return res
+
+
+_PLAIN = frozenset((str, float, int, bool))  # written as their str() (a float's is its repr)
+
+
+def csv_text(cols: Sequence[Sequence]) -> str | None:
+    """The text the csv module writes for the rows given as ``cols`` (lists of equal length):
+    ``str()`` of each value (a float's is its repr), ``,`` apart, ``\\r\\n`` ended; one %-format
+    per row, a third less time than the csv module (whose cost is in the floats' repr). None (the
+    csv module writes them) when a value is not exactly a str, float, int or bool (a numpy scalar,
+    None) or when a field would be quoted (a ``,``, ``"``, ``\\r`` or ``\\n`` in it)."""
+    if len(cols) < 2 or any(not _PLAIN.issuperset(map(type, c)) for c in cols):
+        return None
+    n, k = len(cols[0]), len(cols)
+    text = "".join(map((",".join(["%s"] * k) + "\r\n").__mod__, zip(*cols, strict=True)))
+    if text.count(",") != n * (k - 1) or '"' in text or text.count("\n") != n or text.count("\r") != n:
+        return None
+    return text
 
 
 class OutputError(Exception):
@@ -156,8 +212,13 @@ class RunWriter:
         chunks, self._buffered[table] = self._chunks.pop(table, []), 0
         try:
             for is_rows, chunk in chunks:
-                self._writers[table].writerows(chunk if is_rows else zip(
-                    *(c.tolist() if isinstance(c, np.ndarray) else c for c in chunk), strict=True))
+                cols = None if is_rows else [c.tolist() if isinstance(c, np.ndarray) else c
+                                             for c in chunk]
+                text = None if cols is None else csv_text(cols)  # the csv module's bytes
+                if text is not None:
+                    self._files[table].write(text)
+                else:
+                    self._writers[table].writerows(chunk if cols is None else zip(*cols, strict=True))
         except OSError as exc:
             raise self._failed(self.tmp / f"{table}.csv", exc) from None
 
