@@ -60,9 +60,11 @@ class Obstacle:
     w: float | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class PlanResult:
-    """The outcome of one replanning of one vehicle."""
+    """The outcome of one replanning of one vehicle (not frozen: a frozen dataclass's ``__init__``
+    of its 13 fields took 3 us per replanning; nothing changes one, :func:`dataclasses.replace`
+    makes a new one)."""
 
     plan: Plan
     status: str  # OSQP's status; "fallback: <status>" when the fallback plan was used
@@ -130,6 +132,10 @@ class VehiclePlanner:
         if self.geometry not in ("paper", "rectangles"):
             raise ValueError(f"unknown geometry {self.geometry!r}")
         self._mutual = params.mutual_margin and self.geometry == "paper"
+        self._weights = (float(params.c_o), float(params.c_a), float(params.c_s))  # objective's
+        # the collision rows' threshold and the own half sizes as the kernels take them (2-D)
+        self._threshold = float(params.margin if self.geometry == "rectangles" else params.r)
+        self._own_l, self._own_w = np.full((1, 1), float(self.l)), np.full((1, 1), float(self.w))
         self.route = route
         self.v_des_original = v_des
         self.v_des = v_des
@@ -278,104 +284,113 @@ class VehiclePlanner:
     def finish(self, su: Setup, first: tuple[Array, Array] | None = None) -> PlanResult:
         """The rest of :meth:`replan_with`: CFS iterations, QP solves, the result; ``first``: the
         rows' distances and gradients at ``su.x_k`` (:func:`linearise`), if computed already."""
-        p, H, cap = self.p, self.p.H, self._capacity
-        t, x_c, v, stop, start, ids, x_ref = su.t, su.x_c, su.v, su.stop, su.start, su.ids, su.x_ref
-        obs, half_l, half_w, active = su.obs, su.half_l, su.half_w, su.active
-        x_k, accel_rows, warm_y, stop_row = su.x_k, su.accel_rows, su.warm_y, su.stop_row
+        p, H = self.p, self.p.H
+        x_c, ids, x_k, warm_y = su.x_c, su.ids, su.x_k, su.warm_y
         M, x_prev = len(ids), x_k
-        origin = x_c
         solved: QPSolution | None = None
-        status, osqp_iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
-        ref_local = x_ref - origin  # the QP's frame
-        threshold = float(p.margin if self.geometry == "rectangles" else p.r)
-        def linearise_and_solve(x_k: Array, warm_y: Array | None, retry: bool,
-                                first: tuple[Array, Array] | None = None, standing: bool = False
-                                ) -> tuple[QPSolution, Array, Array]:
-            """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP;
-            with ``retry`` a failure OSQP does not certify as infeasible (iteration limit,
-            inaccurate) is solved once more from cold duals; ``standing``: ``x_k`` is standing
-            still at ``x_c``, and with ``standstill_rows`` no row asks for more clearance than
-            standing still there has, less :data:`STAND_TOL`."""
-            nonlocal osqp_iters, solver_s
-            sd, grad = first or self.linearise(x_k, su)
-            # grad . (x_k - origin) - (sd - threshold); standing, with standstill_rows: no row asks
-            # for more than standing has
-            bound = np.empty(sd.shape)
-            row_kernels.collision_bounds(grad, sd, x_k, origin, threshold, STAND_TOL,
-                                         bool(standing and p.standstill_rows), bound)
-            road = self.route.corridor_rows(x_k, origin)
-            warm_x = x_k - origin
-            sol = self._qp.solve(ref_local, grad, bound, active, *road, warm_x=warm_x,
-                                 warm_y=warm_y, stop=stop_row, accel=accel_rows)
-            if retry and sol.status != "solved" and "infeasible" not in sol.status:
-                osqp_iters += sol.iterations
-                solver_s += sol.solve_seconds
-                sol = self._qp.solve(ref_local, grad, bound, active, *road, warm_x=warm_x,
-                                     warm_y=None, stop=stop_row, accel=accel_rows)
-            osqp_iters += sol.iterations
-            solver_s += sol.solve_seconds
-            return sol, grad, bound
-
+        status, iters, solver_s, cfs_iters, restarted = "", 0, 0.0, 0, False
         for it in range(1, p.max_cfs_iter + 1):
             cfs_iters = it
-            sol, grad, bound = linearise_and_solve(x_k, warm_y, retry=True,
-                                                   first=first if it == 1 else None)
-            status = sol.status
+            sol, grad, bound, n, sec = self._solve_at(su, x_k, warm_y, True,
+                                                      first if it == 1 else None)
+            iters, solver_s, status = iters + n, solver_s + sec, sol.status
             if status != "solved" and solved is None and not restarted:
                 # the convex feasible set around the previous plan is empty (the neighbours moved
                 # into it): linearise once more around standing still here, which is inside its own
                 # convex feasible set whenever stopping is safe
                 restarted = True
                 x_k, warm_y = np.repeat(x_c[None], H, axis=0), None
-                sol, grad, bound = linearise_and_solve(x_k, None, retry=False, standing=True)
-                status = sol.status
+                sol, grad, bound, n, sec = self._solve_at(su, x_k, None, False, None, True)
+                iters, solver_s, status = iters + n, solver_s + sec, sol.status
             if status != "solved":
                 break
-            solved, x_new = sol, sol.x + origin
-            moved = kernels.max_abs_diff(x_new, x_k, H)
+            solved, x_new = sol, np.empty((H, 2))
+            moved = row_kernels.take_iterate(sol.x, x_c, x_k, x_new)
             x_k, warm_y = x_new, sol.y
             if moved < p.cfs_tol:
                 break
         self.replannings += 1
-        if solved is not None:  # a failed later CFS iteration keeps the last feasible iterate
-            plan = Plan(x_k, t, p.T_s)
-            self._y, self._y_t0 = solved.y, t
-            s = solved.s
-            fell_back = False
-            status = "solved"
-        else:
-            brake = A_BRAKE
-            if p.fallback_keep_clear and M:
-                brake = self._keep_clear(t, x_c, v, obs[:M], half_l[:M], half_w[:M])
-                status = f"{status} (brake {brake:.2f} m/s2)"
-            plan = fallback_plan(self.plan, t, H, x_c, v, brake, stop=stop)
-            self._y, self._slots = None, ()
-            s = np.zeros(2)
-            status, fell_back = f"fallback: {status}", True
-        self.plan = plan
         clearance, n_active = {}, 0
-        if M and not fell_back:
+        if solved is not None:  # a failed later CFS iteration keeps the last feasible iterate
+            plan = Plan(x_k, su.t, p.T_s)
+            self._y, self._y_t0 = solved.y, su.t
+            fell_back, status = False, "solved"
             # phi linearised at the last iterate: the QP's own rows, and (sd being convex) a lower
-            # bound on the true clearance of the new plan
-            low = np.empty(M)  # per neighbour min over h of grad . (x - origin) - bound
-            n_active = kernels.linearised_clearance(grad, bound, plan.points, origin,
-                                                    cap if self._mutual else 0, M, 1e-6, low)
-            clearance = dict(zip(ids, low.tolist(), strict=True))
+            # bound on the true clearance of the new plan; per neighbour min over h of
+            # grad . (x - origin) - bound
+            low = np.empty(M)
+            J, n_active, change = row_kernels.plan_numbers(
+                x_k, solved.s, su.x_ref, *self._weights, grad, bound, x_c,
+                self._capacity if self._mutual else 0, M, 1e-6, x_prev, low)
+            if M:
+                clearance = dict(zip(ids, low.tolist(), strict=True))
+        else:
+            plan, status = self._fallback(su, status)
+            fell_back = True
+            J = objective(plan.points, np.zeros(2), su.x_ref, p)
+            change = kernels.max_abs_diff(plan.points, x_prev, H - 1)
+        self.plan = plan
         self.last_clearance = clearance
-        return PlanResult(
-            plan=plan,
-            status=status,
-            fallback=fell_back,
-            cfs_iterations=cfs_iters,
-            osqp_iterations=osqp_iters,
-            planning_seconds=time.perf_counter() - start,
-            solver_seconds=solver_s,
-            objective=objective(plan.points, s, x_ref, p),
-            active_constraints=n_active,
-            neighbours=ids,
-            plan_change=kernels.max_abs_diff(plan.points, x_prev, H - 1),
-            clearance=clearance,
-        )
+        return PlanResult(plan, status, fell_back, cfs_iters, iters,
+                          time.perf_counter() - su.start, solver_s, J, n_active, ids, change,
+                          clearance)
+
+    def _solve_at(self, su: Setup, x_k: Array, warm_y: Array | None, retry: bool,
+                  first: tuple[Array, Array] | None, standing: bool = False
+                  ) -> tuple[QPSolution, Array, Array, int, float]:
+        """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP:
+        the solution, the rows' gradients and bounds, the solver's iterations and seconds. With
+        ``retry`` a failure the solver does not certify as infeasible (iteration limit,
+        inaccurate) is solved once more from cold duals; ``standing``: ``x_k`` is standing still
+        at ``x_c``, and with ``standstill_rows`` no row asks for more clearance than standing
+        still there has, less :data:`STAND_TOL`."""
+        origin = su.x_c
+        # grad . (x_k - origin) - (sd - threshold); standing, with standstill_rows: no row asks
+        # for more than standing has
+        standing = bool(standing and self.p.standstill_rows)
+        if first is None:
+            grad, bound = self._rows(x_k, su, standing)
+        else:
+            sd, grad = first
+            bound = np.empty(sd.shape)
+            row_kernels.collision_bounds(grad, sd, x_k, origin, self._threshold, STAND_TOL,
+                                         standing, bound)
+        road = self.route.corridor_rows(x_k, origin)
+        sol = self._qp.solve(su.x_ref, grad, bound, su.active, *road, x_k, warm_y,
+                             su.stop_row, su.accel_rows, origin)
+        if retry and sol.status != "solved" and "infeasible" not in sol.status:
+            n, sec = sol.iterations, sol.solve_seconds
+            sol = self._qp.solve(su.x_ref, grad, bound, su.active, *road, x_k, None,
+                                 su.stop_row, su.accel_rows, origin)
+            return sol, grad, bound, n + sol.iterations, sec + sol.solve_seconds
+        return sol, grad, bound, sol.iterations, sol.solve_seconds
+
+    def _fallback(self, su: Setup, status: str) -> tuple[Plan, str]:
+        """The previous plan, shifted and braked along, and the status recorded with it."""
+        M, p = len(su.ids), self.p
+        brake = A_BRAKE
+        if p.fallback_keep_clear and M:
+            brake = self._keep_clear(su.t, su.x_c, su.v, su.obs[:M], su.half_l[:M],
+                                     su.half_w[:M])
+            status = f"{status} (brake {brake:.2f} m/s2)"
+        plan = fallback_plan(self.plan, su.t, p.H, su.x_c, su.v, brake, stop=su.stop)
+        self._y, self._slots = None, ()
+        return plan, f"fallback: {status}"
+
+    def _rows(self, x_k: Array, su: Setup, standing: bool) -> tuple[Array, Array]:
+        """:meth:`linearise` at ``x_k`` and the rows' bounds (:meth:`_solve_at`) in one compiled
+        call: the gradients (rows, H, 2) and bounds (rows, H)."""
+        S, H = su.obs.shape[:2]
+        sd, grad, bound = np.empty((S, H)), np.empty((S, H, 2)), np.empty((S, H))
+        if self.geometry == "rectangles":
+            assert su.own is not None
+            row_kernels.rectangle_rows(x_k[None], su.own, self._own_l, self._own_w, su.obs,
+                                       su.heading, su.half_l, su.half_w, su.x_c,
+                                       self._threshold, STAND_TOL, standing, sd, grad, bound)
+        else:
+            row_kernels.paper_rows(x_k[None], su.obs, su.heading, su.half_l, su.half_w, su.x_c,
+                                   self._threshold, STAND_TOL, standing, sd, grad, bound)
+        return grad, bound
 
     def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
         """The collision rows' distances (rows, H) and gradients (rows, H, 2) at ``x_k``: the
@@ -387,9 +402,8 @@ class VehiclePlanner:
         sd, grad = np.empty((S, H)), np.empty((S, H, 2))
         if self.geometry == "rectangles":
             assert su.own is not None
-            kernels.separation_grid(x_k[None], su.own, np.full((1, 1), float(self.l)),
-                                    np.full((1, 1), float(self.w)), su.obs, su.heading,
-                                    su.half_l, su.half_w, sd, grad)
+            kernels.separation_grid(x_k[None], su.own, self._own_l, self._own_w, su.obs,
+                                    su.heading, su.half_l, su.half_w, sd, grad)
         else:
             kernels.signed_distance_grid(x_k[None], su.obs, su.heading, su.half_l, su.half_w,
                                          sd, grad)

@@ -44,6 +44,7 @@ from .solvers import make_solver
 
 _NO_STOP = np.array([1.0, 0.0])  # the stop-line rows' coefficients while inactive (no bound)
 _NONE, _NONE_2 = np.empty(0), np.empty((0, 2))  # no road rows
+_ORIGIN = np.zeros(2)  # numbers given in the local frame already (x - 0.0 is x)
 
 
 def second_difference(H: int) -> sp.csc_matrix:
@@ -52,9 +53,10 @@ def second_difference(H: int) -> sp.csc_matrix:
     return sp.kron(D, sp.identity(2), format="csc")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class QPSolution:
-    """What one solve returned, in the QP's local frame."""
+    """What one solve returned, in the QP's local frame (not frozen: its ``__init__`` is on
+    every replanning's path; nothing changes one)."""
 
     status: str
     x: Array  # (H, 2) plan, local frame
@@ -178,8 +180,10 @@ class VehicleQP:
         warm_y: Array | None,
         stop: tuple[Array, float] | None = None,
         accel: tuple[Array, float] | None = None,
+        origin: Array | None = None,
     ) -> QPSolution:
-        """Solve with the given numbers, all in the local frame.
+        """Solve with the given numbers, all in the local frame but ``x_ref`` and ``warm_x``,
+        which are translated by ``-origin`` (2,) here (default: none, already local).
 
         ``grad`` (capacity, H, 2) and ``bound`` (capacity, H) give the rows ``grad . x^h >= bound``
         of the used slots ``active`` (capacity,) bool; ``road_*`` (H, 2) / (H,) the corridor rows;
@@ -201,11 +205,10 @@ class VehicleQP:
         if not self.road:
             road_normal, road_lo, road_hi = _NONE_2, _NONE, _NONE
         Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
-        row_kernels.fill_qp(self.c_o, x_ref, warm_x, grad, bound, active, self._pos_col,
-                            self.row_collision, road_normal, road_lo, road_hi, self._pos_road,
-                            self.row_road, np.asarray(normal, dtype=float), float(b),
-                            self._pos_stop, self.row_stop, self.row_accel, self.q, Ax, self.l,
-                            self.u, self._warm_z)
+        row_kernels.fill_qp(self.c_o, x_ref, warm_x, _ORIGIN if origin is None else origin, grad,
+                            bound, active, self._pos_col, road_normal, road_lo, road_hi,
+                            self._pos_road, np.asarray(normal, dtype=float), float(b),
+                            self._pos_stop, self.q, Ax, self.l, self.u, self._warm_z)
         if self.accel:
             self._accel_rows(*accel)
         warm_z = self._warm_z  # s = x^1 - x^c, x^c = 0; the acceleration slacks stay 0

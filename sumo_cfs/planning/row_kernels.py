@@ -86,6 +86,29 @@ def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshol
 
 
 @njit(cache=True)
+def paper_rows(x_k: Array, obs: Array, heading: Array, half_l: Array, half_w: Array,
+               origin: Array, threshold: float, standing_tol: float, standing: bool, sd: Array,
+               grad: Array, bound: Array) -> None:
+    """The paper's rows at the iterate ``x_k`` (1, H, 2) in one call: the signed distances and
+    gradients (:func:`~sumo_cfs.planning.kernels.signed_distance_grid`) into ``sd``/``grad``,
+    then their :func:`collision_bounds` into ``bound``."""
+    kernels.signed_distance_grid(x_k, obs, heading, half_l, half_w, sd, grad)
+    collision_bounds(grad, sd, x_k[0], origin, threshold, standing_tol, standing, bound)
+
+
+@njit(cache=True)
+def rectangle_rows(x_k: Array, own: Array, l: Array, w: Array, obs: Array, heading: Array,
+                   half_l: Array, half_w: Array, origin: Array, threshold: float,
+                   standing_tol: float, standing: bool, sd: Array, grad: Array,
+                   bound: Array) -> None:
+    """:func:`paper_rows` for the rectangles' rows: the ego's rectangle (``own`` headings (1, H,
+    2), half sizes ``l``/``w`` 2-D) against the others' by
+    :func:`~sumo_cfs.planning.kernels.separation_grid`."""
+    kernels.separation_grid(x_k, own, l, w, obs, heading, half_l, half_w, sd, grad)
+    collision_bounds(grad, sd, x_k[0], origin, threshold, standing_tol, standing, bound)
+
+
+@njit(cache=True)
 def objective(x: Array, s: Array, x_ref: Array, c_o: float, c_a: float, c_s: float) -> float:
     """``c_o (0.5 x . x - x . x_ref) + 0.5 c_a |A x|^2 + c_s s . s`` as
     :func:`~sumo_cfs.planning.cfs_dmpc.objective` evaluates it (``(0.5 x) . x``, the products by
@@ -113,33 +136,61 @@ def objective(x: Array, s: Array, x_ref: Array, c_o: float, c_a: float, c_s: flo
 
 
 @njit(cache=True)
-def fill_qp(c_o: float, x_ref: Array, warm_x: Array, grad: Array, bound: Array, active: Array,
-            pos_col: Array, row_col: int, road_normal: Array, road_lo: Array, road_hi: Array,
-            pos_road: Array, row_road: int, stop_normal: Array, stop_b: float, pos_stop: Array,
-            row_stop: int, row_accel: int, q: Array, Ax: Array, l: Array, u: Array,
-            warm_z: Array) -> None:
+def take_iterate(x: Array, origin: Array, x_k: Array, x_new: Array) -> float:
+    """The QP's plan ``x`` (H, 2, local frame) in world coordinates, ``x + origin``, into
+    ``x_new``, and how far it moved from the iterate ``x_k``: ``max |x_new - x_k|``
+    (:func:`~sumo_cfs.planning.kernels.max_abs_diff`)."""
+    H = x.shape[0]
+    for h in range(H):
+        for d in range(2):
+            x_new[h, d] = x[h, d] + origin[d]
+    return kernels.max_abs_diff(x_new, x_k, H)
+
+
+@njit(cache=True)
+def plan_numbers(x: Array, s: Array, x_ref: Array, c_o: float, c_a: float, c_s: float,
+                 grad: Array, bound: Array, origin: Array, half: int, M: int, tol: float,
+                 x_prev: Array, low: Array) -> tuple[float, int, float]:
+    """A solved replanning's numbers of its new plan ``x`` (H, 2) with start slack ``s``: the
+    :func:`objective`, the first ``M`` slots' linearised clearances into ``low`` and how many
+    rows are active (:func:`~sumo_cfs.planning.kernels.linearised_clearance`; none without
+    neighbours), and the plan's change against ``x_prev`` over its first H - 1 points. One call
+    instead of three."""
+    n_active = kernels.linearised_clearance(grad, bound, x, origin, half, M, tol, low) if M else 0
+    return (objective(x, s, x_ref, c_o, c_a, c_s), n_active,
+            kernels.max_abs_diff(x, x_prev, x.shape[0] - 1))
+
+
+@njit(cache=True)
+def fill_qp(c_o: float, x_ref: Array, warm_x: Array, origin: Array, grad: Array, bound: Array,
+            active: Array, pos_col: Array, road_normal: Array, road_lo: Array, road_hi: Array,
+            pos_road: Array, stop_normal: Array, stop_b: float, pos_stop: Array, q: Array,
+            Ax: Array, l: Array, u: Array, warm_z: Array) -> None:
     """One solve's numbers of :class:`~sumo_cfs.planning.qp.VehicleQP` but the acceleration
-    rows: ``q = -c_o x_ref``, the collision rows
+    rows: ``q = -c_o (x_ref - origin)``, the collision rows
     (:func:`~sumo_cfs.planning.kernels.fill_collision_rows`), the road rows (if ``pos_road`` has
     rows), the stop-line rows (if ``pos_stop`` has rows: ``stop_normal``, upper bound
-    ``stop_b``) and the warm primal ``[warm_x; warm_x^1]``."""
+    ``stop_b``) and the warm primal ``[w; w^1]``, ``w = warm_x - origin``. The rows are in the
+    QP's order (2 start rows, then per slot H collision rows, H road, H stop-line rows), their
+    positions in ``Ax`` given by ``pos_*``."""
     H = x_ref.shape[0]
     cq = -c_o
     for h in range(H):
         for d in range(2):
-            q[2 * h + d] = cq * x_ref[h, d]
-            warm_z[2 * h + d] = warm_x[h, d]
-    warm_z[2 * H], warm_z[2 * H + 1] = warm_x[0, 0], warm_x[0, 1]
-    kernels.fill_collision_rows(grad, bound, active, pos_col, row_col, Ax, l)
+            q[2 * h + d] = cq * (x_ref[h, d] - origin[d])
+            warm_z[2 * h + d] = warm_x[h, d] - origin[d]
+    warm_z[2 * H], warm_z[2 * H + 1] = warm_z[0], warm_z[1]
+    kernels.fill_collision_rows(grad, bound, active, pos_col, 2, Ax, l)
+    row_road = 2 + pos_col.shape[0] * H
     if pos_road.shape[0]:
         for h in range(H):
             Ax[pos_road[0, h]], Ax[pos_road[1, h]] = road_normal[h, 0], road_normal[h, 1]
             l[row_road + h], u[row_road + h] = road_lo[h], road_hi[h]
     if pos_stop.shape[0]:
+        row_stop = row_road + (H if pos_road.shape[0] else 0)
         for h in range(H):
             Ax[pos_stop[0, h]], Ax[pos_stop[1, h]] = stop_normal[0], stop_normal[1]
-        for r in range(row_stop, row_accel):
-            u[r] = stop_b
+            u[row_stop + h] = stop_b
 
 
 @njit(cache=True)

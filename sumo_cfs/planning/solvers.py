@@ -69,9 +69,10 @@ _DAQP_STATUS = {1: "solved", -1: "primal infeasible", -2: "cycling", -3: "dual i
                 -6: "overdetermined equality rows"}
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class SolverResult:
-    """One solve: status (``solved`` on success), primal ``x`` (n,), duals ``y`` (m,), iterations."""
+    """One solve: status (``solved`` on success), primal ``x`` (n,), duals ``y`` (m,), iterations
+    (not frozen: its ``__init__`` is on every replanning's path; nothing changes one)."""
 
     status: str
     x: Array

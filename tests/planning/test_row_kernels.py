@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from sumo_cfs.planning import kernels, row_kernels
 from sumo_cfs.planning.cfs_dmpc import STAND_TOL, VehiclePlanner, objective
-from sumo_cfs.planning.geometry import separation, signed_distance
+from sumo_cfs.planning.geometry import separation, signed_distance, unit
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan
 from sumo_cfs.planning.qp import AccelRows, VehicleQP
@@ -230,4 +230,90 @@ def test_linearise_is_the_geometry_functions_bit_for_bit():
                           su.half_w) if geometry == "rectangles" else \
             signed_distance(x_k[None], su.obs, su.heading, su.half_l, su.half_w)
         for a, b in zip(pl.linearise(x_k, su), want, strict=True):
+            assert np.array_equal(a, b)
+
+
+def test_fused_rows_are_the_distances_and_bounds_bit_for_bit():
+    """paper_rows / rectangle_rows (one call for the rows at an iterate) against the geometry
+    functions and the numpy bounds, standing and not."""
+    rng = np.random.default_rng(12)
+    lowered = 0
+    for k in range(100):
+        S, H = int(rng.integers(1, 7)), int(rng.integers(3, 21))
+        x_k = np.cumsum(rng.normal(size=(H, 2)), axis=0) * 3
+        obs = x_k[None] + rng.normal(size=(S, H, 2)) * 4
+        heading = unit(rng.uniform(-np.pi, np.pi, size=(S, H))).reshape(S, H, 2)
+        half_l = rng.uniform(1, 3, size=(S, 1 if k % 2 else H))
+        half_w = rng.uniform(0.5, 1.5, size=(S, 1))
+        origin, thr, standing = x_k[0] + rng.normal(size=2), float(rng.uniform(0.2, 3)), k % 3 == 0
+        sd, grad, bound = np.empty((S, H)), np.empty((S, H, 2)), np.empty((S, H))
+        if k % 4 < 2:
+            row_kernels.paper_rows(x_k[None], obs, heading, half_l, half_w, origin, thr, STAND_TOL,
+                                   standing, sd, grad, bound)
+            want_sd, want_grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
+        else:
+            own = unit(rng.uniform(-np.pi, np.pi, size=(1, H))).reshape(1, H, 2)
+            l, w = np.full((1, 1), 2.4), np.full((1, 1), 0.9)
+            row_kernels.rectangle_rows(x_k[None], own, l, w, obs, heading, half_l, half_w, origin,
+                                       thr, STAND_TOL, standing, sd, grad, bound)
+            want_sd, want_grad = separation(x_k[None], own, 2.4, 0.9, obs, heading, half_l, half_w)
+        assert np.array_equal(sd, want_sd) and np.array_equal(grad, want_grad)
+        assert np.array_equal(bound, _bounds_numpy(grad, sd, x_k, origin, thr, standing))
+        lowered += standing and bool(np.any(sd - STAND_TOL < thr))
+    assert lowered > 5
+
+
+def test_iterate_and_plan_numbers_are_the_numpy_numbers_bit_for_bit():
+    """take_iterate (``x + origin`` and its move) and plan_numbers (objective, clearances,
+    active rows, plan change) against the calls they fold, with and without neighbours and
+    mutual_margin's reverse rows."""
+    rng = np.random.default_rng(13)
+    active_seen = 0
+    for k in range(100):
+        H, cap = int(rng.integers(3, 21)), int(rng.integers(1, 5))
+        M, half = int(rng.integers(0, cap + 1)), cap if k % 2 else 0
+        z = rng.normal(size=2 * H + 2 + int(rng.integers(0, 4))) * 20
+        x, s = z[: 2 * H].reshape(H, 2), z[2 * H : 2 * H + 2]
+        origin, x_k = rng.normal(size=2) * 100, rng.normal(size=(H, 2)) * 100
+        x_new = np.empty((H, 2))
+        moved = row_kernels.take_iterate(x, origin, x_k, x_new)
+        assert np.array_equal(x_new, x + origin)
+        assert moved == kernels.max_abs_diff(x + origin, x_k, H)
+        grad = rng.normal(size=(2 * cap, H, 2))
+        bound = np.einsum("mhd,hd->mh", grad, x_new - origin) - rng.uniform(-0.5, 2, (2 * cap, H))
+        bound[0, 0] = grad[0, 0] @ (x_new[0] - origin)  # an active row
+        x_ref, x_prev, p = rng.normal(size=(H, 2)) * 100, rng.normal(size=(H, 2)) * 100, \
+            SimpleNamespace(c_o=2.0, c_a=11.0, c_s=50.0)
+        low, want_low = np.empty(M), np.empty(M)
+        J, n, change = row_kernels.plan_numbers(x_new, s, x_ref, p.c_o, p.c_a, p.c_s, grad, bound,
+                                                origin, half, M, 1e-6, x_prev, low)
+        want_n = kernels.linearised_clearance(grad, bound, x_new, origin, half, M, 1e-6,
+                                              want_low) if M else 0
+        want_change = kernels.max_abs_diff(x_new, x_prev, H - 1)
+        assert (J, n, change) == (objective(x_new, s, x_ref, p), want_n, want_change)
+        assert np.array_equal(low, want_low)
+        active_seen += n > 0
+    assert active_seen > 20
+
+
+def test_qp_fill_translates_by_the_origin_as_numpy_does():
+    """VehicleQP.solve given world coordinates and the origin fills the numbers it fills given
+    the local frame (``x_ref - origin``, ``warm_x - origin``)."""
+    rng = np.random.default_rng(14)
+    for k in range(16):
+        H, cap = int(rng.integers(3, 21)), int(rng.integers(1, 4))
+        road, stop = bool(k & 1), bool(k & 2)
+        qp = VehicleQP(H, 2.0, 11.0, 50.0, cap, road=road, stop=stop)
+        origin = rng.normal(size=2) * 1e3
+        x_ref, warm_x = origin + rng.normal(size=(H, 2)) * 30, origin + rng.normal(size=(H, 2))
+        grad, bound = rng.normal(size=(cap, H, 2)), rng.normal(size=(cap, H))
+        active = np.arange(cap) < max(1, cap - 1)
+        road_rows = (rng.normal(size=(H, 2)), -rng.uniform(1, 2, H), rng.uniform(1, 2, H)) \
+            if road else (None, None, None)
+        stop_row = (np.array([1.0, 0.0]), float(origin[0] + 50)) if stop else None
+        want = _fill_numpy(qp, x_ref - origin, grad, bound, active, *road_rows, warm_x - origin,
+                           stop_row, None)
+        qp.solve(x_ref, grad, bound, active, *road_rows, warm_x, None, stop=stop_row,
+                 origin=origin)
+        for a, b in zip((qp.q, qp._Ax, qp.l, qp.u, qp._warm_z), want, strict=True):
             assert np.array_equal(a, b)
