@@ -150,6 +150,7 @@ class VehiclePlanner:
         self.last_clearance: dict[str, float] = {}
         self._buf_cap: int | None = None
         self._buf: tuple[Array, ...] = ()
+        self._rows_buf: tuple[Array, Array, Array] = (np.empty((0, 0)),) * 3
 
     def _buffers(self) -> tuple[Array, ...]:
         """Per-slot neighbour arrays, allocated once per capacity: the slots' centres, headings,
@@ -379,9 +380,12 @@ class VehiclePlanner:
 
     def _rows(self, x_k: Array, su: Setup, standing: bool) -> tuple[Array, Array]:
         """:meth:`linearise` at ``x_k`` and the rows' bounds (:meth:`_solve_at`) in one compiled
-        call: the gradients (rows, H, 2) and bounds (rows, H)."""
+        call: the gradients (rows, H, 2) and bounds (rows, H), in the planner's buffers (valid
+        until its next CFS step; the QP and the result's numbers take copies)."""
         S, H = su.obs.shape[:2]
-        sd, grad, bound = np.empty((S, H)), np.empty((S, H, 2)), np.empty((S, H))
+        if self._rows_buf[0].shape != (S, H):  # once per row count: each CFS step overwrites
+            self._rows_buf = (np.empty((S, H)), np.empty((S, H, 2)), np.empty((S, H)))
+        sd, grad, bound = self._rows_buf
         if self.geometry == "rectangles":
             assert su.own is not None
             row_kernels.rectangle_rows(x_k[None], su.own, self._own_l, self._own_w, su.obs,

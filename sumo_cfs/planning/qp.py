@@ -216,14 +216,8 @@ class VehicleQP:
         res = self.solver.solve(self.q, self.l, self.u, Ax, warm_z, warm_y)
         elapsed = time.perf_counter() - t
         z = res.x
-        return QPSolution(
-            status=res.status,
-            x=z[: 2 * H].reshape(H, 2),
-            s=z[2 * H : 2 * H + 2],
-            y=res.y,
-            iterations=res.iterations,
-            solve_seconds=elapsed,
-        )
+        return QPSolution(res.status, z[: 2 * H].reshape(H, 2), z[2 * H : 2 * H + 2], res.y,
+                          res.iterations, elapsed)
 
     def _accel_rows(self, tangents: Array, start_offset: float) -> None:
         """Fill the acceleration rows: coefficients ``t_i, -2 t_i, t_i, 1`` and bounds
