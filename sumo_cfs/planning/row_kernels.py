@@ -1,8 +1,10 @@
 """Compiled (numba) kernels for the work around each replanning's QP solve.
 
-The road corridor's rows (projection, corridor bounds and foot points in one pass), the bounds of
-the collision rows, the objective, and the filling of the QP's numbers (``q``, the matrix's CSC
-data, ``l``/``u``, the warm start) and of OSQP's clipped bounds. As in
+The road corridor's rows (projection, corridor bounds and foot points in one pass), the collision
+rows at an iterate (distances, gradients and bounds in one call), the objective, the filling of
+the QP's numbers (``q``, the matrix's CSC data, ``l``/``u``, the warm start) and of OSQP's
+clipped bounds, and after the solve the new iterate and the result's numbers. Few calls with
+their work folded together: a call's dispatch costs ~0.2 us per array argument. As in
 :mod:`~sumo_cfs.planning.kernels`: the same floating-point operations in the same order as the
 numpy code they replace (no ``fastmath``), so bit for bit its results; the tests keep that numpy
 code as the reference. Why: the Python and numpy calls around the solver cost about as much as
