@@ -29,7 +29,6 @@ from .cfs_dmpc import Check, Obstacle, PlanResult, Setup, VehiclePlanner
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import resample, resample_interp
-from .reference import Path
 from .stopline import StopLine
 
 
@@ -112,36 +111,68 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
 def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[VehiclePlanner],
                    p: PlannerParams) -> list[Array]:
     """:func:`choose_neighbours` from the road users' centres ``position`` (T, 2) and ``ids``, the
-    controlled vehicles' first."""
+    controlled vehicles' first: compiled (:func:`~sumo_cfs.planning.setup_kernels.
+    neighbour_choice`), with a finite sensing radius from the 3 x 3 grid cells around each
+    vehicle instead of all T; a vehicle with a road user within rounding of ``ignore_behind``'s
+    limit is chosen from all road users with numpy's matmul deciding, as before the kernel."""
     n, T = len(planners), len(ids)
     if not T or not n:
         return [np.zeros(0, dtype=int) for _ in range(n)]
-    x_c = position[:n]
-    rel = position[None, :, :] - x_c[:, None, :]
-    d = np.hypot(rel[..., 0], rel[..., 1])
-    seen = d <= p.sensing_radius
-    seen[np.arange(n), np.arange(n)] = False
-    if p.ignore_behind:  # each row's rel @ tangent (numpy's matmul, its numbers), then one test
-        along = np.empty((n, T))
-        for path, rows in _by_path(planners).items():  # the projections path by path
-            _, tangent = path.at(path.project(x_c[rows])[0])
-            for i, t_i in zip(rows, tangent, strict=True):
-                np.matmul(rel[i], t_i, out=along[i])
-        seen &= along >= -np.array([pl.l for pl in planners], dtype=float)[:, None]
-    # the nearest K seen: all nearer than the K-th distance, then those at it in list order
+    position = np.ascontiguousarray(position, dtype=float)
     K = p.max_neighbours
+    half_l = np.array([pl.l for pl in planners], dtype=float)
+    tangent = _tangents(position[:n], planners) if p.ignore_behind else np.zeros((n, 2))
     out, count = np.empty((n, min(K, T)), dtype=np.int64), np.empty(n, dtype=np.int64)
-    setup_kernels.nearest_rows(np.where(seen, d, np.inf), seen, K, np.argsort(np.array(ids)),
-                               out, count)
+    unsure = np.empty(n, dtype=np.bool_)
+    by_id, rank = _id_order(ids)
+    setup_kernels.neighbour_choice(position, n, float(p.sensing_radius), K, rank,
+                                   bool(p.ignore_behind), tangent, half_l,
+                                   bool(np.isfinite(p.sensing_radius)), out, count, unsure)
+    for i in np.flatnonzero(unsure).tolist():  # numpy's matmul of the whole row decides
+        rel = position - position[i]
+        d = np.hypot(rel[:, 0], rel[:, 1])
+        seen = d <= p.sensing_radius
+        seen[i] = False
+        seen &= np.matmul(rel, tangent[i]) >= -half_l[i]
+        setup_kernels.nearest_rows(np.where(seen, d, np.inf)[None], seen[None], K, by_id,
+                                   out[i:i + 1], count[i:i + 1])
     return [out[i, : count[i]] for i in range(n)]
 
 
-def _by_path(planners: Sequence[VehiclePlanner]) -> dict[Path, list[int]]:
-    """The planners' indices per reference path (the same object)."""
-    out: dict[Path, list[int]] = {}
-    for i, pl in enumerate(planners):
-        out.setdefault(pl.route.path, []).append(i)
+def _tangents(x_c: Array, planners: Sequence[VehiclePlanner]) -> Array:
+    """The unit tangent of each planner's reference path at the projection of its centre
+    ``x_c[i]`` (``Path.project``, then ``Path.at``), (n, 2): one compiled call for all."""
+    paths = [pl.route.path for pl in planners]
+    if _PATHS[0] != paths:  # Path has no __eq__: the same objects
+        segments = [path.segments for path in paths]
+        _PATHS[:] = [paths, (
+            np.concatenate([[0], np.cumsum([len(path.s) - 1 for path in paths])]),
+            *(np.concatenate([seg[k] for seg in segments]) for k in range(4)),
+            np.concatenate([path.s for path in paths]),
+            np.concatenate([path.points for path in paths]),
+            np.array([not path.extend for path in paths]),
+            np.array([path.length for path in paths], dtype=float))]
+    out = np.empty((len(planners), 2))
+    setup_kernels.path_tangents(np.ascontiguousarray(x_c), *_PATHS[1], out)
     return out
+
+
+_PATHS: list = [None, None]  # the last planners' paths and their arrays concatenated
+
+
+_ID_ORDER: list = [None, None, None]  # the last ids, their argsort and each one's place in it
+
+
+def _id_order(ids: Sequence[str]) -> tuple[Array, Array]:
+    """``np.argsort(np.array(ids))`` and its inverse (each column's place in id order), kept
+    while the ids do not change (from round to round, mostly)."""
+    ids = ids if isinstance(ids, list) else list(ids)
+    if _ID_ORDER[0] != ids:
+        by_id = np.argsort(np.array(ids))
+        rank = np.empty(len(ids), dtype=np.int64)
+        rank[by_id] = np.arange(len(ids))
+        _ID_ORDER[:] = [ids.copy(), by_id, rank]
+    return _ID_ORDER[1], _ID_ORDER[2]
 
 
 def layers(order: Sequence[int], neighbours: Sequence[Array]) -> list[list[int]]:

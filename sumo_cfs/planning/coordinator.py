@@ -44,7 +44,7 @@ import numpy as np
 from ..vehicle.model import VehicleState
 from .batch import batched_round, neighbour_rows
 from .cfs_dmpc import Check, Obstacle, PlanResult, VehiclePlanner
-from .deadlock import Candidate, is_deadlocked, priority_order, speed_factors
+from .deadlock import Candidate, deadlocked, priority_order, speed_factors
 from .fallback import straight_plan
 from .junction import order_by_tickets
 from .params import PlannerParams
@@ -102,6 +102,8 @@ class Coordinator:
         self.planners: dict[str, VehiclePlanner] = {}  # in sweep (priority) order
         self._rank_keys: dict[str, Candidate] = {}
         self._ramping: set[str] = set()  # restoring their speed gradually (``restore_decel``)
+        # per vehicle: its plan and route of the last end test, and the test (:meth:`_end_test`)
+        self._ends: dict[str, tuple[Plan, Route, tuple[float, float, bool]]] = {}
 
     def add(self, vid: str, route: Route, v_des: float, state: VehicleState, t: float,
             initial_plan: Plan | None = None, capacity: int | None = None,
@@ -124,6 +126,7 @@ class Coordinator:
         self.planners.pop(vid, None)
         self._rank_keys.pop(vid, None)
         self._ramping.discard(vid)
+        self._ends.pop(vid, None)
 
     def plans(self) -> dict[str, Plan]:
         return {vid: pl.plan for vid, pl in self.planners.items()}
@@ -173,7 +176,7 @@ class Coordinator:
             if self.p.update_order == "sequential":
                 table.set(row[vid], planner.plan)
         consensus = all(
-            pl.route.reached(pl.plan.points[-self.p.n :], self.p.epsilon_2)
+            self._end_test(v, pl)[2]
             and not results[v].fallback
             and min(results[v].clearance.values(), default=0.0) >= -CLEARANCE_TOL
             for v, pl in self.planners.items()
@@ -219,32 +222,30 @@ class Coordinator:
                 if pl.v_des == pl.v_des_original:
                     self._ramping.discard(vid)
                 continue
-            end = pl.plan.points[-p.n :]
-            d = pl.route.deadlock_distances(end)
+            mean_d, spread, reached = self._end_test(vid, pl)
             if vid in held and pl.v_des > pl.v_des_original:  # the junction decides: no speed-up
                 pl.v_des = pl.v_des_original
-                events.append(DeadlockEvent(vid, "restored", pl.v_des, float(np.mean(d))))
+                events.append(DeadlockEvent(vid, "restored", pl.v_des, mean_d))
                 continue
             if pl.v_des != pl.v_des_original:
                 x_c = np.asarray(states[vid].position)[None]
                 on_ref = abs(pl.route.deadlock_distances(x_c)[0]) < p.epsilon_2 \
                     if pl.route.deadlock_point is None else True
-                if on_ref and pl.route.reached(end, p.epsilon_2):
+                if on_ref and reached:
                     if p.restore_decel > 0:
                         pl.v_des = max(pl.v_des_original, min(pl.v_des, states[vid].v))
                         if pl.v_des > pl.v_des_original:
                             self._ramping.add(vid)
                     else:
                         pl.v_des = pl.v_des_original
-                    events.append(DeadlockEvent(vid, "restored", pl.v_des_original,
-                                                float(np.mean(d))))
+                    events.append(DeadlockEvent(vid, "restored", pl.v_des_original, mean_d))
                 continue
-            if vid not in held and is_deadlocked(d, p.epsilon_1, p.epsilon_2):
+            if vid not in held and deadlocked(spread, mean_d, p.epsilon_1, p.epsilon_2):
                 pos = np.asarray(states[vid].position, dtype=float)
                 s, _ = pl.route.path.project(pos[None])
                 _, tangent = pl.route.path.at(s)
                 cands.append(Candidate(
-                    vid, pos, tangent[0], float(np.mean(d)),
+                    vid, pos, tangent[0], mean_d,
                     frozenset(j for j, c in pl.last_clearance.items() if c < p.deadlock_margin),
                 ))
         resolving = frozenset(v for v, pl in self.planners.items()
@@ -257,6 +258,16 @@ class Coordinator:
             pl.v_des = pl.v_des_original * factors[c.id]
             events.append(DeadlockEvent(c.id, "detected", pl.v_des, c.mean_d))
         return events
+
+    def _end_test(self, vid: str, pl: VehiclePlanner) -> tuple[float, float, bool]:
+        """``Route.end_test`` of the vehicle's plan (mean and spread of its end's distances to the
+        reference, reached), kept per plan object: a round's consensus and the next round's
+        deadlock test look at the same plans."""
+        hit = self._ends.get(vid)
+        if hit is None or hit[0] is not pl.plan or hit[1] is not pl.route:
+            hit = pl.plan, pl.route, pl.route.end_test(pl.plan.points, self.p.n, self.p.epsilon_2)
+            self._ends[vid] = hit
+        return hit[2]
 
     def sweep_order(self) -> list[str]:
         """The sequential order of a round: by desired speed, fastest first, then in the priority

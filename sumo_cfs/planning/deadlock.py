@@ -31,7 +31,12 @@ from .geometry import Array
 
 def is_deadlocked(d: Array, epsilon_1: float, epsilon_2: float) -> bool:
     """Eq. (Eq_Deadlock) on the distances ``d`` (n,) of the last n plan points."""
-    return bool(abs(np.max(d) - np.min(d)) <= epsilon_1 and abs(np.mean(d)) >= epsilon_2)
+    return deadlocked(np.max(d) - np.min(d), np.mean(d), epsilon_1, epsilon_2)
+
+
+def deadlocked(spread: float, mean: float, epsilon_1: float, epsilon_2: float) -> bool:
+    """Eq. (Eq_Deadlock) on the ``spread`` (max - min) and ``mean`` of the distances."""
+    return bool(abs(spread) <= epsilon_1 and abs(mean) >= epsilon_2)
 
 
 @dataclass(frozen=True)

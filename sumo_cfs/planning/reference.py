@@ -11,6 +11,7 @@ and the deadlock measure of eq. (Eq_Deadlock).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -193,6 +194,27 @@ class Route:
         if self.deadlock_point is None:
             return self.path.project(points)[1]
         return np.hypot(*(np.atleast_2d(points) - np.asarray(self.deadlock_point)).T)
+
+    def end_test(self, points: Array, n: int, epsilon_2: float) -> tuple[float, float, bool]:
+        """The deadlock test's numbers of a plan ``points`` (K, 2) in one compiled call
+        (:func:`~sumo_cfs.planning.setup_kernels.plan_end`): of :meth:`deadlock_distances` of its
+        last ``n`` points the mean and the spread (max - min), and :meth:`reached`."""
+        start, tangent, lo, hi = self.path.segments
+        to_point = self.deadlock_point is not None
+        mean, spread, s_end = setup_kernels.plan_end(
+            points, n, start, tangent, self.path.s, lo, hi, self._point, to_point)
+        return mean, spread, bool(s_end >= self._point_s) if to_point else \
+            bool(abs(mean) < epsilon_2)
+
+    @cached_property
+    def _point(self) -> Array:
+        """``deadlock_point`` as an array ((0, 0) without one)."""
+        return np.asarray(self.deadlock_point or (0.0, 0.0), dtype=float)
+
+    @cached_property
+    def _point_s(self) -> float:
+        """The arc length of the projection of ``deadlock_point`` (:meth:`reached`)."""
+        return float(self.path.project(self._point[None])[0][0])
 
     def reached(self, plan_end: Array, epsilon_2: float) -> bool:
         """Whether a plan ending in ``plan_end`` (n, 2) has converged to the reference.

@@ -198,3 +198,193 @@ def nearest_rows(dm: Array, seen: Array, K: int, by_id: Array, out: Array, count
                 out[i, m] = by_id[j]
                 m += 1
         count[i] = m
+
+
+@njit(cache=True)
+def path_tangents(x: Array, first: Array, start: Array, tangent: Array, lo: Array, hi: Array,
+                  s: Array, points: Array, clamp: Array, length: Array, out: Array) -> None:
+    """Per point ``x[i]`` (n, 2) the unit tangent of its own path at its projection
+    (``Path.project``, then ``Path.at``: ``kernels.project``, ``kernels.path_at``) into ``out[i]``.
+    The paths' arrays are concatenated: path i's segments are rows ``first[i]:first[i + 1]`` of
+    ``start``, ``tangent``, ``lo``, ``hi``, its vertices (one more) rows ``first[i] + i :
+    first[i + 1] + i + 1`` of ``s`` and ``points``."""
+    s0, lateral = np.empty(1), np.empty(1)
+    at, tan = np.empty((1, 2)), np.empty((1, 2))
+    for i in range(len(x)):
+        a, b = first[i], first[i + 1]
+        project(x[i:i + 1], start[a:b], tangent[a:b], s[a + i:b + i + 1], lo[a:b], hi[a:b], s0,
+                lateral)
+        path_at(s0, points[a + i:b + i + 1], tangent[a:b], s[a + i:b + i + 1], clamp[i],
+                length[i], at, tan)
+        out[i, 0], out[i, 1] = tan[0, 0], tan[0, 1]
+
+
+BEHIND_MARGIN = 1e-9  # relative: an ``along`` this close to ``-l`` is recomputed as numpy does
+
+
+@njit(cache=True)
+def _grid(position: Array, cell: float) -> tuple[bool, Array, Array, int, Array, Array]:
+    """The road users' centres ``position`` (T, 2) in square cells of side ``cell``: each one's
+    cell (x, y + 1), the number of cell keys per x column, the columns in key order and their
+    keys. False when the positions do not fit a grid (not finite, or spread over more than 1e9
+    cells)."""
+    T = position.shape[0]
+    cx, cy = np.empty(T, np.int64), np.empty(T, np.int64)
+    none = np.empty(0, np.int64)
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    for c in range(T):
+        x, y = position[c, 0], position[c, 1]
+        if not (np.isfinite(x) and np.isfinite(y)):
+            return False, cx, cy, 0, none, none
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+    if not (cell > 0.0 and (x1 - x0) / cell < 1e9 and (y1 - y0) / cell < 1e9):
+        return False, cx, cy, 0, none, none
+    for c in range(T):
+        cx[c] = int(np.floor((position[c, 0] - x0) / cell))
+        cy[c] = int(np.floor((position[c, 1] - y0) / cell)) + 1
+    ny = cy.max() + 2
+    key = cx * ny + cy
+    order = np.argsort(key)
+    return True, cx, cy, ny, order, key[order]
+
+
+@njit(cache=True)
+def neighbour_choice(position: Array, n: int, radius: float, K: int, rank: Array, behind: bool,
+                     tangent: Array, half_l: Array, use_grid: bool, out: Array, count: Array,
+                     unsure: Array) -> None:
+    """``batch.neighbour_rows``' choice for the controlled rows i < n of the road users'
+    centres ``position`` (T, 2): the columns c != i with ``d = np.hypot(*(position[c] -
+    position[i]))`` within ``radius``, with ``behind`` also ``(position[c] - position[i]) @
+    tangent[i] >= -half_l[i]``; of those the nearest ``K`` (when T > K), ties at the K-th distance
+    in column order; sorted by ``rank`` (each column's place in id order). Row i's are ``out[i,
+    :count[i]]``.
+
+    With ``use_grid`` (and centres that fit a grid) only the columns in the 3 x 3 cells of side
+    ``radius`` (inflated by 1e-6) around row i are tested, a superset of those within it. The
+    ``along`` test is ``a0 t0 + a1 t1``, which may differ from numpy's matmul in the last bits: a
+    row with one within :data:`BEHIND_MARGIN` of ``-half_l[i]`` (relative to ``|a0| + |a1| +
+    half_l``) is marked ``unsure``, to be chosen the numpy way."""
+    T = position.shape[0]
+    grid, cx, cy, ny, order, skey = _grid(position, radius * (1.0 + 1e-6)) if use_grid else \
+        (False, np.empty(0, np.int64), np.empty(0, np.int64), 0, np.empty(0, np.int64),
+         np.empty(0, np.int64))
+    cand, col, dist, near = np.arange(T), np.empty(T, np.int64), np.empty(T), np.empty(T)
+    member = np.empty(min(K, T), np.int64)
+    for i in range(n):
+        xi, yi, lim = position[i, 0], position[i, 1], -half_l[i]
+        unsure[i] = False
+        m = T
+        if grid:  # the 3 x 3 cells around row i's, sorted by column
+            m = 0
+            for dx in range(-1, 2):
+                a = np.searchsorted(skey, (cx[i] + dx) * ny + cy[i] - 1, side="left")
+                b = np.searchsorted(skey, (cx[i] + dx) * ny + cy[i] + 1, side="right")
+                for q in range(a, b):
+                    cand[m] = order[q]
+                    m += 1
+            cand[:m].sort()
+        seen = 0
+        for q in range(m):
+            c = cand[q]
+            if c == i:
+                continue
+            rx, ry = position[c, 0] - xi, position[c, 1] - yi
+            d = np.hypot(rx, ry)
+            if not d <= radius:
+                continue
+            if behind:
+                a = rx * tangent[i, 0] + ry * tangent[i, 1]
+                if not abs(a - lim) > BEHIND_MARGIN * (abs(rx) + abs(ry) + abs(lim)):
+                    unsure[i] = True
+                if not a >= lim:
+                    continue
+            col[seen], dist[seen] = c, d
+            seen += 1
+        m = 0
+        if T > K:
+            kth = np.inf
+            if seen >= K:
+                near[:seen] = dist[:seen]
+                near[:seen].sort()
+                kth = near[K - 1]
+            room = K
+            for q in range(seen):
+                if dist[q] < kth:
+                    room -= 1
+            ties = 0
+            for q in range(seen):
+                if dist[q] < kth:
+                    member[m] = col[q]
+                    m += 1
+                elif dist[q] == kth:
+                    ties += 1
+                    if ties <= room:
+                        member[m] = col[q]
+                        m += 1
+        else:
+            for q in range(seen):
+                member[m] = col[q]
+                m += 1
+        for a in range(1, m):  # insertion sort by id
+            c, b = member[a], a - 1
+            while b >= 0 and rank[member[b]] > rank[c]:
+                member[b + 1] = member[b]
+                b -= 1
+            member[b + 1] = c
+        out[i, :m] = member[:m]
+        count[i] = m
+
+
+@njit(cache=True)
+def pairwise_sum(a: Array) -> float:
+    """numpy's float sum of ``a`` (1-D, as ``np.add.reduce``: its pairwise summation, blocks of
+    up to 128 in eight partial sums, added to the identity 0.0)."""
+    return 0.0 + _pairwise(a)
+
+
+@njit(cache=True)
+def _pairwise(a: Array) -> float:
+    n = len(a)
+    if n < 8:
+        res = -0.0
+        for i in range(n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r = a[:8].copy()
+        i = 8
+        while i < n - n % 8:
+            for j in range(8):
+                r[j] += a[i + j]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        while i < n:
+            res += a[i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise(a[:n2]) + _pairwise(a[n2:])
+
+
+@njit(cache=True)
+def plan_end(points: Array, n: int, start: Array, tangent: Array, s: Array, lo: Array, hi: Array,
+             point: Array, to_point: bool) -> tuple[float, float, float]:
+    """The deadlock test's numbers of a plan's last ``n`` points (of ``points`` (K, 2)): the mean
+    (``np.mean``) and spread (``np.max - np.min``, NaN if any is) of their distances to the
+    reference (``Route.deadlock_distances``: lateral offsets from the path's projection, or with
+    ``to_point`` ``np.hypot`` to ``point`` (2,)), and the last point's arc length on the path."""
+    end = points[max(len(points) - n, 0):]
+    m = len(end)
+    s_out, d = np.empty(m), np.empty(m)
+    project(end, start, tangent, s, lo, hi, s_out, d)
+    if to_point:
+        for k in range(m):
+            d[k] = np.hypot(end[k, 0] - point[0], end[k, 1] - point[1])
+    hi_d, lo_d = d[0], d[0]
+    for k in range(1, m):
+        if hi_d == hi_d and not d[k] <= hi_d:
+            hi_d = d[k]
+        if lo_d == lo_d and not d[k] >= lo_d:
+            lo_d = d[k]
+    return pairwise_sum(d) / m, hi_d - lo_d, s_out[m - 1]

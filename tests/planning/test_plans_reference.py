@@ -75,6 +75,40 @@ def test_route_reached_and_deadlock_point():
     assert junction.reached(np.array([[2.0, 40.0]]), 2.0)
 
 
+def test_end_test_is_the_numpy_deadlock_test_and_reached():
+    """``Route.end_test`` (one compiled call) against what it replaces, bit for bit: the mean
+    (``np.mean``) and spread (``np.max - np.min``) of ``deadlock_distances`` of the plan's last
+    ``n`` points and ``reached``, on lanes and with a deadlock point, plans shorter than ``n``,
+    near-zero and NaN offsets."""
+    from sumo_cfs.planning.deadlock import deadlocked, is_deadlocked
+
+    rng = np.random.default_rng(5)
+    bends = np.cumsum(rng.uniform(5, 40, (8, 2)) * [1.0, 0.3], axis=0)
+    paths = [Path(np.array([[2.0, -100.0], [2.0, 200.0]])), Path(bends),
+             Path(bends, extend=False)]
+    hits, stuck = {True: 0, False: 0}, 0
+    for k in range(600):
+        path = paths[k % 3]
+        route = Route(path, deadlock_point=(30.0, 12.0) if k % 2 else None)
+        K, n = int(rng.integers(1, 21)), int(rng.integers(1, 21))
+        scale = float(rng.choice([1e-9, 0.05, 1.0, 30.0]))
+        x = rng.uniform(-20, 200, 2) + np.cumsum(rng.normal(0, 2, (K, 2)), axis=0)
+        points = x + rng.normal(0, scale, (K, 2)) * rng.choice([0.0, 1.0], (K, 1))
+        if k % 50 == 7:
+            points[-1, 0] = np.nan
+        end = points[-n:]
+        d = route.deadlock_distances(end)
+        mean, spread, reached = route.end_test(points, n, 0.2)
+        assert np.array_equal(mean, np.mean(d), equal_nan=True)
+        assert np.signbit(mean) == np.signbit(np.mean(d))
+        assert np.array_equal(spread, np.max(d) - np.min(d), equal_nan=True)
+        assert reached == route.reached(end, 0.2)
+        assert deadlocked(spread, mean, 0.01, 0.2) == is_deadlocked(d, 0.01, 0.2)
+        hits[reached] += 1
+        stuck += is_deadlocked(d, 0.01, 0.2)
+    assert min(hits.values()) > 50 and stuck > 20
+
+
 def test_path_needs_two_points():
     with pytest.raises(ValueError):
         Path(np.array([[1.0, 1.0], [1.0, 1.0]]))
