@@ -29,6 +29,7 @@ from .cfs_dmpc import Check, Obstacle, PlanResult, Setup, VehiclePlanner
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
 from .plans import resample, resample_interp
+from .reference import route_arrays
 from .stopline import StopLine
 
 
@@ -142,22 +143,10 @@ def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[Vehic
 def _tangents(x_c: Array, planners: Sequence[VehiclePlanner]) -> Array:
     """The unit tangent of each planner's reference path at the projection of its centre
     ``x_c[i]`` (``Path.project``, then ``Path.at``), (n, 2): one compiled call for all."""
-    paths = [pl.route.path for pl in planners]
-    if _PATHS[0] != paths:  # Path has no __eq__: the same objects
-        segments = [path.segments for path in paths]
-        _PATHS[:] = [paths, (
-            np.concatenate([[0], np.cumsum([len(path.s) - 1 for path in paths])]),
-            *(np.concatenate([seg[k] for seg in segments]) for k in range(4)),
-            np.concatenate([path.s for path in paths]),
-            np.concatenate([path.points for path in paths]),
-            np.array([not path.extend for path in paths]),
-            np.array([path.length for path in paths], dtype=float))]
     out = np.empty((len(planners), 2))
-    setup_kernels.path_tangents(np.ascontiguousarray(x_c), *_PATHS[1], out)
+    setup_kernels.path_tangents(np.ascontiguousarray(x_c),
+                                *route_arrays([pl.route for pl in planners])[:9], out)
     return out
-
-
-_PATHS: list = [None, None]  # the last planners' paths and their arrays concatenated
 
 
 _ID_ORDER: list = [None, None, None]  # the last ids, their argsort and each one's place in it

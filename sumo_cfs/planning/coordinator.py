@@ -49,7 +49,7 @@ from .fallback import straight_plan
 from .junction import order_by_tickets
 from .params import PlannerParams
 from .plans import Plan, PlanTable
-from .reference import Route
+from .reference import Route, end_tests
 from .stopline import StopLine
 
 # a linearised collision row counts as violated beyond this [m]: OSQP's accuracy (eps 1e-4) when
@@ -160,21 +160,21 @@ class Coordinator:
             ids = [*self.planners, *(o.id for o in external)]
             row = {vid: k for k, vid in enumerate(self.planners)}
             table = self._table(t, states, external)
-            position = np.array([*(states[vid].position for vid in self.planners),
+            position = np.array([*((states[vid].x, states[vid].y) for vid in self.planners),
                                  *(o.position for o in external)], dtype=float).reshape(-1, 2)
             rows = neighbour_rows(position, ids, pls, self.p)
+            stops, sequential = stops or {}, self.p.update_order == "sequential"
         for vid in order:
             start = time.perf_counter()
-            planner, cols = self.planners[vid], rows[row[vid]]
-            st = states[vid]
+            r, st = row[vid], states[vid]
+            planner, cols = pls[r], rows[r]
             # the broadcast plans as they are now, the ones of this round included
-            res = planner.replan_with(t, np.asarray(st.position, dtype=float), st.v,
-                                      tuple(map(ids.__getitem__, cols.tolist())),
-                                      *table.arrays(cols), st.theta,
-                                      (stops or {}).get(vid), start)
+            res = planner.replan_with(t, position[r], st.v, tuple(map(ids.__getitem__, cols.tolist())),
+                                      *table.arrays(cols), st.theta, stops.get(vid), start)
             results[vid] = res if check is None else check(vid, res)
-            if self.p.update_order == "sequential":
-                table.set(row[vid], planner.plan)
+            if sequential:
+                table.set(r, planner.plan)
+        self._end_tests()
         consensus = all(
             self._end_test(v, pl)[2]
             and not results[v].fallback
@@ -258,6 +258,16 @@ class Coordinator:
             pl.v_des = pl.v_des_original * factors[c.id]
             events.append(DeadlockEvent(c.id, "detected", pl.v_des, c.mean_d))
         return events
+
+    def _end_tests(self) -> None:
+        """:meth:`_end_test` of every vehicle's plan, in one compiled call for all."""
+        pls = self.planners.values()
+        plans, routes = [pl.plan for pl in pls], [pl.route for pl in pls]
+        mean, spread, reached = end_tests(routes, [plan.points for plan in plans], self.p.n,
+                                          self.p.epsilon_2)
+        tests = zip(mean, spread, reached, strict=True)
+        self._ends = {vid: (plan, route, test) for vid, plan, route, test
+                      in zip(self.planners, plans, routes, tests, strict=True)}
 
     def _end_test(self, vid: str, pl: VehiclePlanner) -> tuple[float, float, bool]:
         """``Route.end_test`` of the vehicle's plan (mean and spread of its end's distances to the

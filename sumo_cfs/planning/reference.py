@@ -10,6 +10,7 @@ and the deadlock measure of eq. (Eq_Deadlock).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -227,3 +228,46 @@ class Route:
         s_end = self.path.project(plan_end[-1:])[0][0]
         s_point = self.path.project(np.asarray([self.deadlock_point]))[0][0]
         return bool(s_end >= s_point)
+
+
+_ROUTES: list = [[], ()]  # the routes of the last route_arrays call and their arrays
+
+
+def route_arrays(routes: Sequence[Route]) -> tuple[Array, ...]:
+    """The ``routes``' paths concatenated for the compiled kernels over many vehicles
+    (:func:`~sumo_cfs.planning.setup_kernels.path_tangents`, :func:`~sumo_cfs.planning.
+    setup_kernels.plan_ends`): each path's first segment row (n + 1,), the segments' starts,
+    tangents and along limits, the vertices' arc lengths and points (one row more per path), the
+    clamps (not ``extend``) and lengths; then the deadlock points (n, 2), whether each route has
+    one and their arc lengths. Kept while the routes are the same objects (round to round)."""
+    last = _ROUTES[0]
+    if len(last) != len(routes) or any(a is not b for a, b in zip(last, routes, strict=True)):
+        paths = [r.path for r in routes]
+        segments = [path.segments for path in paths]
+        _ROUTES[:] = [list(routes), (
+            np.concatenate([[0], np.cumsum([len(path.s) - 1 for path in paths])]).astype(np.int64),
+            *(np.concatenate([seg[k] for seg in segments]) for k in range(4)),
+            np.concatenate([path.s for path in paths]),
+            np.concatenate([path.points for path in paths]),
+            np.array([not path.extend for path in paths], dtype=np.bool_),
+            np.array([path.length for path in paths], dtype=float),
+            np.array([r._point for r in routes], dtype=float).reshape(-1, 2),
+            np.array([r.deadlock_point is not None for r in routes], dtype=np.bool_),
+            np.array([r._point_s if r.deadlock_point is not None else 0.0 for r in routes],
+                     dtype=float))]
+    return _ROUTES[1]
+
+
+def end_tests(routes: Sequence[Route], plans: Sequence[Array], n: int,
+              epsilon_2: float) -> tuple[list[float], list[float], list[bool]]:
+    """:meth:`Route.end_test` of each route's plan ``plans[i]`` (K_i, 2), in one compiled call
+    (:func:`~sumo_cfs.planning.setup_kernels.plan_ends`), the same numbers."""
+    k = len(routes)
+    first = np.zeros(k + 1, dtype=np.int64)
+    np.cumsum([len(pts) for pts in plans], out=first[1:])
+    mean, spread, reached = np.empty(k), np.empty(k), np.empty(k, dtype=np.bool_)
+    if k:
+        arrays = route_arrays(routes)
+        setup_kernels.plan_ends(np.concatenate(plans), first, n, *arrays[:6], *arrays[9:],
+                                epsilon_2, mean, spread, reached)
+    return mean.tolist(), spread.tolist(), reached.tolist()

@@ -388,3 +388,18 @@ def plan_end(points: Array, n: int, start: Array, tangent: Array, s: Array, lo: 
         if lo_d == lo_d and not d[k] >= lo_d:
             lo_d = d[k]
     return pairwise_sum(d) / m, hi_d - lo_d, s_out[m - 1]
+
+
+@njit(cache=True)
+def plan_ends(points: Array, pfirst: Array, n: int, first: Array, start: Array, tangent: Array,
+              lo: Array, hi: Array, s: Array, point: Array, to_point: Array, point_s: Array,
+              epsilon_2: float, mean: Array, spread: Array, reached: Array) -> None:
+    """:func:`plan_end` of many plans, plan i rows ``pfirst[i]:pfirst[i + 1]`` of ``points``, on
+    its own route (the arrays of ``reference.route_arrays``), and ``Route.reached``: the last
+    point past the deadlock point's arc length ``point_s[i]``, else ``|mean| < epsilon_2``."""
+    for i in range(len(pfirst) - 1):
+        a, b = first[i], first[i + 1]
+        m, sp, s_end = plan_end(points[pfirst[i]:pfirst[i + 1]], n, start[a:b], tangent[a:b],
+                                s[a + i:b + i + 1], lo[a:b], hi[a:b], point[i], to_point[i])
+        mean[i], spread[i] = m, sp
+        reached[i] = s_end >= point_s[i] if to_point[i] else abs(m) < epsilon_2

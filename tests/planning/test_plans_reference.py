@@ -112,3 +112,25 @@ def test_end_test_is_the_numpy_deadlock_test_and_reached():
 def test_path_needs_two_points():
     with pytest.raises(ValueError):
         Path(np.array([[1.0, 1.0], [1.0, 1.0]]))
+
+
+def test_end_tests_of_many_routes_are_each_routes_own():
+    """``reference.end_tests`` (one compiled call for many routes and plans) equals
+    ``Route.end_test`` of each, bit for bit, and keeps up with routes that change."""
+    from sumo_cfs.planning.reference import end_tests
+
+    rng = np.random.default_rng(6)
+    paths = [Path(np.cumsum(rng.uniform(5, 40, (int(rng.integers(2, 9)), 2)), axis=0),
+                  extend=bool(k % 2)) for k in range(7)]
+    for _ in range(20):
+        routes = [Route(paths[int(rng.integers(0, 7))],
+                        deadlock_point=tuple(rng.uniform(0, 100, 2)) if rng.random() < 0.4 else None)
+                  for _ in range(int(rng.integers(1, 30)))]
+        plans = [rng.uniform(0, 150, 2) + np.cumsum(rng.normal(0, 1, (int(rng.integers(1, 21)), 2)),
+                                                    axis=0) for _ in routes]
+        n = int(rng.integers(1, 21))
+        for _again in range(2):  # the second time from the kept arrays
+            mean, spread, reached = end_tests(routes, plans, n, 0.5)
+            for k, (route, pts) in enumerate(zip(routes, plans, strict=True)):
+                assert (mean[k], spread[k], reached[k]) == route.end_test(pts, n, 0.5)
+                assert type(mean[k]) is float and type(reached[k]) is bool
