@@ -9,7 +9,7 @@ higher-priority neighbours, and not before any higher-priority vehicle that has 
 (that one must still see its old plan); the vehicles of one layer do not depend on each other.
 
 Per round, everything that does not depend on the ego is done once for all vehicles instead of
-once per pair: the neighbour choice for all of them from one distance matrix, and each plan's
+once per pair: the neighbour choice for all of them in one compiled pass, and each plan's
 resampling at ``t`` and its headings (:class:`Table`), refreshed once per layer for the vehicles
 that just planned. Each vehicle then gets exactly the arrays the one-by-one round would build
 (:func:`~sumo_cfs.planning.cfs_dmpc.neighbour_arrays`, both of its resampling formulas kept), so
@@ -112,10 +112,11 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
 def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[VehiclePlanner],
                    p: PlannerParams) -> list[Array]:
     """:func:`choose_neighbours` from the road users' centres ``position`` (T, 2) and ``ids``, the
-    controlled vehicles' first: compiled (:func:`~sumo_cfs.planning.setup_kernels.
-    neighbour_choice`), with a finite sensing radius from the 3 x 3 grid cells around each
-    vehicle instead of all T; a vehicle with a road user within rounding of ``ignore_behind``'s
-    limit is chosen from all road users with numpy's matmul deciding, as before the kernel."""
+    controlled vehicles' first, compiled (:func:`~sumo_cfs.planning.setup_kernels.neighbour_choice`):
+    with a finite sensing radius only the road users in the 3 x 3 grid cells around each vehicle
+    are tested, not all T (the grid case: 1000 x 3000 distances per step). A vehicle with a road
+    user within rounding of ``ignore_behind``'s limit is chosen from all road users with numpy's
+    matmul of the whole row deciding, as before the kernel, so every choice is the same."""
     n, T = len(planners), len(ids)
     if not T or not n:
         return [np.zeros(0, dtype=int) for _ in range(n)]

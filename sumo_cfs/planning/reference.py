@@ -208,6 +208,15 @@ class Route:
             bool(abs(mean) < epsilon_2)
 
     @cached_property
+    def _arrays(self) -> tuple:
+        """This route's part of :func:`route_arrays`: its path's number of segments, the
+        segments' arrays, the vertices' arc lengths and points, clamp and length, then the
+        deadlock point, whether there is one and its arc length."""
+        path, to_point = self.path, self.deadlock_point is not None
+        return (len(path.s) - 1, *path.segments, path.s, path.points, not path.extend,
+                path.length, self._point, to_point, self._point_s if to_point else 0.0)
+
+    @cached_property
     def _point(self) -> Array:
         """``deadlock_point`` as an array ((0, 0) without one)."""
         return np.asarray(self.deadlock_point or (0.0, 0.0), dtype=float)
@@ -235,26 +244,21 @@ _ROUTES: list = [[], ()]  # the routes of the last route_arrays call and their a
 
 def route_arrays(routes: Sequence[Route]) -> tuple[Array, ...]:
     """The ``routes``' paths concatenated for the compiled kernels over many vehicles
-    (:func:`~sumo_cfs.planning.setup_kernels.path_tangents`, :func:`~sumo_cfs.planning.
-    setup_kernels.plan_ends`): each path's first segment row (n + 1,), the segments' starts,
-    tangents and along limits, the vertices' arc lengths and points (one row more per path), the
-    clamps (not ``extend``) and lengths; then the deadlock points (n, 2), whether each route has
-    one and their arc lengths. Kept while the routes are the same objects (round to round)."""
+    (:func:`~sumo_cfs.planning.setup_kernels.path_tangents`,
+    :func:`~sumo_cfs.planning.setup_kernels.plan_ends`): each path's first segment row (n + 1,),
+    the segments' starts, tangents and along limits, the vertices' arc lengths and points (one row
+    more per path), the clamps (not ``extend``) and lengths; then the deadlock points (n, 2),
+    whether each route has one and their arc lengths. Kept while the routes are the same objects
+    (round to round), each route's own part while it lives (vehicles come and go)."""
     last = _ROUTES[0]
     if len(last) != len(routes) or any(a is not b for a, b in zip(last, routes, strict=True)):
-        paths = [r.path for r in routes]
-        segments = [path.segments for path in paths]
+        cols = list(zip(*(r._arrays for r in routes), strict=True))
+        first = np.zeros(len(routes) + 1, dtype=np.int64)
+        np.cumsum(cols[0], out=first[1:])
         _ROUTES[:] = [list(routes), (
-            np.concatenate([[0], np.cumsum([len(path.s) - 1 for path in paths])]).astype(np.int64),
-            *(np.concatenate([seg[k] for seg in segments]) for k in range(4)),
-            np.concatenate([path.s for path in paths]),
-            np.concatenate([path.points for path in paths]),
-            np.array([not path.extend for path in paths], dtype=np.bool_),
-            np.array([path.length for path in paths], dtype=float),
-            np.array([r._point for r in routes], dtype=float).reshape(-1, 2),
-            np.array([r.deadlock_point is not None for r in routes], dtype=np.bool_),
-            np.array([r._point_s if r.deadlock_point is not None else 0.0 for r in routes],
-                     dtype=float))]
+            first, *(np.concatenate(c) for c in cols[1:7]), np.array(cols[7], dtype=np.bool_),
+            np.array(cols[8], dtype=float), np.array(cols[9], dtype=float).reshape(-1, 2),
+            np.array(cols[10], dtype=np.bool_), np.array(cols[11], dtype=float))]
     return _ROUTES[1]
 
 
