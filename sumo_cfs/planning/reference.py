@@ -10,7 +10,9 @@ and the deadlock measure of eq. (Eq_Deadlock).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -194,6 +196,36 @@ class Route:
             return self.path.project(points)[1]
         return np.hypot(*(np.atleast_2d(points) - np.asarray(self.deadlock_point)).T)
 
+    def end_test(self, points: Array, n: int, epsilon_2: float) -> tuple[float, float, bool]:
+        """The deadlock test's numbers of a plan ``points`` (K, 2) in one compiled call
+        (:func:`~sumo_cfs.planning.setup_kernels.plan_end`): of :meth:`deadlock_distances` of its
+        last ``n`` points the mean and the spread (max - min), and :meth:`reached`."""
+        start, tangent, lo, hi = self.path.segments
+        to_point = self.deadlock_point is not None
+        mean, spread, s_end = setup_kernels.plan_end(
+            points, n, start, tangent, self.path.s, lo, hi, self._point, to_point)
+        return mean, spread, bool(s_end >= self._point_s) if to_point else \
+            bool(abs(mean) < epsilon_2)
+
+    @cached_property
+    def _arrays(self) -> tuple:
+        """This route's part of :func:`route_arrays`: its path's number of segments, the
+        segments' arrays, the vertices' arc lengths and points, clamp and length, then the
+        deadlock point, whether there is one and its arc length."""
+        path, to_point = self.path, self.deadlock_point is not None
+        return (len(path.s) - 1, *path.segments, path.s, path.points, not path.extend,
+                path.length, self._point, to_point, self._point_s if to_point else 0.0)
+
+    @cached_property
+    def _point(self) -> Array:
+        """``deadlock_point`` as an array ((0, 0) without one)."""
+        return np.asarray(self.deadlock_point or (0.0, 0.0), dtype=float)
+
+    @cached_property
+    def _point_s(self) -> float:
+        """The arc length of the projection of ``deadlock_point`` (:meth:`reached`)."""
+        return float(self.path.project(self._point[None])[0][0])
+
     def reached(self, plan_end: Array, epsilon_2: float) -> bool:
         """Whether a plan ending in ``plan_end`` (n, 2) has converged to the reference.
 
@@ -205,3 +237,41 @@ class Route:
         s_end = self.path.project(plan_end[-1:])[0][0]
         s_point = self.path.project(np.asarray([self.deadlock_point]))[0][0]
         return bool(s_end >= s_point)
+
+
+_ROUTES: list = [[], ()]  # the routes of the last route_arrays call and their arrays
+
+
+def route_arrays(routes: Sequence[Route]) -> tuple[Array, ...]:
+    """The ``routes``' paths concatenated for the compiled kernels over many vehicles
+    (:func:`~sumo_cfs.planning.setup_kernels.path_tangents`,
+    :func:`~sumo_cfs.planning.setup_kernels.plan_ends`): each path's first segment row (n + 1,),
+    the segments' starts, tangents and along limits, the vertices' arc lengths and points (one row
+    more per path), the clamps (not ``extend``) and lengths; then the deadlock points (n, 2),
+    whether each route has one and their arc lengths. Kept while the routes are the same objects
+    (round to round), each route's own part while it lives (vehicles come and go)."""
+    last = _ROUTES[0]
+    if len(last) != len(routes) or any(a is not b for a, b in zip(last, routes, strict=True)):
+        cols = list(zip(*(r._arrays for r in routes), strict=True))
+        first = np.zeros(len(routes) + 1, dtype=np.int64)
+        np.cumsum(cols[0], out=first[1:])
+        _ROUTES[:] = [list(routes), (
+            first, *(np.concatenate(c) for c in cols[1:7]), np.array(cols[7], dtype=np.bool_),
+            np.array(cols[8], dtype=float), np.array(cols[9], dtype=float).reshape(-1, 2),
+            np.array(cols[10], dtype=np.bool_), np.array(cols[11], dtype=float))]
+    return _ROUTES[1]
+
+
+def end_tests(routes: Sequence[Route], plans: Sequence[Array], n: int,
+              epsilon_2: float) -> tuple[list[float], list[float], list[bool]]:
+    """:meth:`Route.end_test` of each route's plan ``plans[i]`` (K_i, 2), in one compiled call
+    (:func:`~sumo_cfs.planning.setup_kernels.plan_ends`), the same numbers."""
+    k = len(routes)
+    first = np.zeros(k + 1, dtype=np.int64)
+    np.cumsum([len(pts) for pts in plans], out=first[1:])
+    mean, spread, reached = np.empty(k), np.empty(k), np.empty(k, dtype=np.bool_)
+    if k:
+        arrays = route_arrays(routes)
+        setup_kernels.plan_ends(np.concatenate(plans), first, n, *arrays[:6], *arrays[9:],
+                                epsilon_2, mean, spread, reached)
+    return mean.tolist(), spread.tolist(), reached.tolist()
