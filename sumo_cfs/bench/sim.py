@@ -245,18 +245,18 @@ def variant_case(key: str, planner: dict, label: str, sizes: tuple[int, ...], st
     ms per vehicle, the slopes and the real-time factor at each N."""
     T_r = _traffic_yaml()["sim"]["T_r"]
     echo(f"case 1 with {label}, beside the plain runs")
-    echo(f"{'N':<10}{'plain ms':>11}{key + ' ms':>14}{'ratio':>7}{'plan ms/veh':>13}"
-         f"{key:>12}{'rtf plain':>11}{'rtf ' + key:>16}")
+    echo(f"{'N':<10}{'plain ms':>11}{key + ' ms':>16}{'ratio':>7}{'plan ms/veh':>13}"
+         f"{key:>14}{'rtf plain':>11}{'rtf ' + key:>18}")
     out = {}
     for n in sizes:
         m = run_scene(scene(n, steps, planner=planner), tmp, f"n{n}_{key}", steps)
         a = single[f"N{n}"]
         out[f"N{n}"] = {**m, "real_time_factor": round(1e3 * T_r / m["ms_per_step"], 3),
                         "one_by_one_real_time_factor": round(1e3 * T_r / a["ms_per_step"], 3)}
-        echo(f"{'N=' + str(n):<10}{a['ms_per_step']:>11.2f}{m['ms_per_step']:>14.2f}"
+        echo(f"{'N=' + str(n):<10}{a['ms_per_step']:>11.2f}{m['ms_per_step']:>16.2f}"
              f"{a['ms_per_step'] / m['ms_per_step']:>6.2f}x{a['planning_ms_per_vehicle']:>13.3f}"
-             f"{m['planning_ms_per_vehicle']:>12.3f}{out[f'N{n}']['one_by_one_real_time_factor']:>10.2f}x"
-             f"{out[f'N{n}']['real_time_factor']:>15.2f}x")
+             f"{m['planning_ms_per_vehicle']:>14.3f}{out[f'N{n}']['one_by_one_real_time_factor']:>10.2f}x"
+             f"{out[f'N{n}']['real_time_factor']:>17.2f}x")
     ns = np.array(sizes, dtype=float)
     ms = np.array([m["ms_per_step"] for m in out.values()])
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
