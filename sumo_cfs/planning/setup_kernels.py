@@ -173,31 +173,63 @@ def reference_line(x_c: Array, start: Array, tangent: Array, s: Array, lo: Array
 def nearest_rows(dm: Array, seen: Array, K: int, by_id: Array, out: Array, count: Array) -> None:
     """``batch.neighbour_rows``' choice from the distances ``dm`` (n, T) (inf where not
     ``seen``): per row the nearest ``K``, those at the K-th distance in column order, then sorted
-    by id (``by_id``: the columns in id order); row i's are ``out[i, :count[i]]``."""
+    by id (``by_id``: the columns in id order); row i's are ``out[i, :count[i]]``
+    (:func:`_choose` on each row's seen columns)."""
     n, T = dm.shape
-    member = np.empty(T, np.bool_)
+    rank = np.empty(T, np.int64)
+    rank[by_id] = np.arange(T)
+    col, dist, near = np.empty(T, np.int64), np.empty(T), np.empty(T)
+    member = np.empty(min(K, T), np.int64)
     for i in range(n):
-        if T > K:
-            kth = np.sort(dm[i])[K - 1]
-            room = K
-            for c in range(T):
-                if dm[i, c] < kth:
-                    room -= 1
-            ties = 0
-            for c in range(T):
-                member[c] = dm[i, c] < kth
-                if dm[i, c] == kth and seen[i, c]:
-                    ties += 1
-                    member[c] = member[c] or ties <= room
-        else:
-            for c in range(T):
-                member[c] = seen[i, c]
         m = 0
-        for j in range(T):
-            if member[by_id[j]]:
-                out[i, m] = by_id[j]
+        for c in range(T):
+            if seen[i, c]:
+                col[m], dist[m] = c, dm[i, c]
                 m += 1
+        m = _choose(col, dist, m, T, K, rank, near, member)
+        out[i, :m] = member[:m]
         count[i] = m
+
+
+@njit(cache=True)
+def _choose(col: Array, dist: Array, seen: int, T: int, K: int, rank: Array, near: Array,
+            member: Array) -> int:
+    """Of the ``seen`` road users ``col[:seen]`` (in column order) at distances ``dist[:seen]``,
+    the nearest ``K`` when there are more than ``K`` road users ``T`` (those at the K-th distance
+    in column order), into ``member`` sorted by ``rank`` (each column's place in id order); their
+    number."""
+    m = 0
+    if T > K:
+        kth = np.inf
+        if seen >= K:
+            near[:seen] = dist[:seen]
+            near[:seen].sort()
+            kth = near[K - 1]
+        room = K
+        for q in range(seen):
+            if dist[q] < kth:
+                room -= 1
+        ties = 0
+        for q in range(seen):
+            if dist[q] < kth:
+                member[m] = col[q]
+                m += 1
+            elif dist[q] == kth:
+                ties += 1
+                if ties <= room:
+                    member[m] = col[q]
+                    m += 1
+    else:
+        for q in range(seen):
+            member[m] = col[q]
+            m += 1
+    for a in range(1, m):  # insertion sort by id
+        c, b = member[a], a - 1
+        while b >= 0 and rank[member[b]] > rank[c]:
+            member[b + 1] = member[b]
+            b -= 1
+        member[b + 1] = c
+    return m
 
 
 @njit(cache=True)
@@ -300,37 +332,7 @@ def neighbour_choice(position: Array, n: int, radius: float, K: int, rank: Array
                     continue
             col[seen], dist[seen] = c, d
             seen += 1
-        m = 0
-        if T > K:
-            kth = np.inf
-            if seen >= K:
-                near[:seen] = dist[:seen]
-                near[:seen].sort()
-                kth = near[K - 1]
-            room = K
-            for q in range(seen):
-                if dist[q] < kth:
-                    room -= 1
-            ties = 0
-            for q in range(seen):
-                if dist[q] < kth:
-                    member[m] = col[q]
-                    m += 1
-                elif dist[q] == kth:
-                    ties += 1
-                    if ties <= room:
-                        member[m] = col[q]
-                        m += 1
-        else:
-            for q in range(seen):
-                member[m] = col[q]
-                m += 1
-        for a in range(1, m):  # insertion sort by id
-            c, b = member[a], a - 1
-            while b >= 0 and rank[member[b]] > rank[c]:
-                member[b + 1] = member[b]
-                b -= 1
-            member[b + 1] = c
+        m = _choose(col, dist, seen, T, K, rank, near, member)
         out[i, :m] = member[:m]
         count[i] = m
 
