@@ -230,13 +230,9 @@ class Route:
         """Whether a plan ending in ``plan_end`` (n, 2) has converged to the reference.
 
         On a lane: its mean offset is below ``epsilon_2``. With a deadlock point: its last point
-        has passed that point along the path.
+        has passed that point along the path (:meth:`end_test`'s third number).
         """
-        if self.deadlock_point is None:
-            return bool(abs(np.mean(self.deadlock_distances(plan_end))) < epsilon_2)
-        s_end = self.path.project(plan_end[-1:])[0][0]
-        s_point = self.path.project(np.asarray([self.deadlock_point]))[0][0]
-        return bool(s_end >= s_point)
+        return self.end_test(plan_end, len(plan_end), epsilon_2)[2]
 
 
 _ROUTES: list = [[], ()]  # the routes of the last route_arrays call and their arrays

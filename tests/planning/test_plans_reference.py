@@ -75,6 +75,15 @@ def test_route_reached_and_deadlock_point():
     assert junction.reached(np.array([[2.0, 40.0]]), 2.0)
 
 
+def _reached_numpy(route: Route, plan_end: np.ndarray, epsilon_2: float) -> bool:
+    """``Route.reached`` as it was before :meth:`Route.end_test` (the reference)."""
+    if route.deadlock_point is None:
+        return bool(abs(np.mean(route.deadlock_distances(plan_end))) < epsilon_2)
+    s_end = route.path.project(plan_end[-1:])[0][0]
+    s_point = route.path.project(np.asarray([route.deadlock_point]))[0][0]
+    return bool(s_end >= s_point)
+
+
 def test_end_test_is_the_numpy_deadlock_test_and_reached():
     """``Route.end_test`` (one compiled call) against what it replaces, bit for bit: the mean
     (``np.mean``) and spread (``np.max - np.min``) of ``deadlock_distances`` of the plan's last
@@ -102,7 +111,7 @@ def test_end_test_is_the_numpy_deadlock_test_and_reached():
         assert np.array_equal(mean, np.mean(d), equal_nan=True)
         assert np.signbit(mean) == np.signbit(np.mean(d))
         assert np.array_equal(spread, np.max(d) - np.min(d), equal_nan=True)
-        assert reached == route.reached(end, 0.2)
+        assert reached == route.reached(end, 0.2) == _reached_numpy(route, end, 0.2)
         assert deadlocked(spread, mean, 0.01, 0.2) == is_deadlocked(d, 0.01, 0.2)
         hits[reached] += 1
         stuck += is_deadlocked(d, 0.01, 0.2)
