@@ -242,6 +242,16 @@ class SimConfig(_Strict):
     # spider), where a car lagging its path plans back to it 36-73 deg off its heading
     guard_heading_deg: _range(0, 180) = 90.0
     guard_road_margin: _range(0, 100, open_lo=False) = 0.5  # beyond the route's corridor [m]
+    # executed-step bounds on every step of a taken-over vehicle (vehicle/bounds.py, docs/safety.md):
+    # speed within executed_speed_factor x min(lane limit, vType maxSpeed), acceleration within
+    # the vType's, safe following, lateral acceleration, heading; None: on in user scenarios
+    # (controlled:), off elsewhere (the configured vehicles are never bounded)
+    executed_bounds: bool | None = None
+    executed_speed_factor: _range(1, 2, open_lo=False) = 1.05
+    executed_a_lat: _range(0, 50) | None = None  # [m/s^2]; None: max(4, the speed profile's bound)
+    executed_heading_deg: _range(0, 180) = 60.0  # the heading's largest deviation from the route's
+    leader_decel: Literal["decel", "emergency"] = "decel"  # a leader may brake at its vType's this
+    follow_min_gap: _range(0, 20) = 1.0  # [m] bumper to bumper, kept to the leader at standstill
     # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is
     # re-planned along its lane; after as many again a taken-over one is handed back to SUMO
     recovery_after: Annotated[int, Field(ge=1, le=100_000)] = 20
@@ -381,6 +391,12 @@ class ScenarioConfig(_Strict):
         for traffic runs and user scenarios, off for configured vehicles (the paper's runs)."""
         on = self.planner.junction.protocol
         return on if on is not None else (self.traffic is not None or self.controlled is not None)
+
+    def executed_bounds(self) -> bool:
+        """Whether the taken-over vehicles' steps are bounded (``sim.executed_bounds``, or by
+        default on in user scenarios, ``controlled:``)."""
+        on = self.sim.executed_bounds
+        return on if on is not None else self.controlled is not None
 
     def ticket_speed(self) -> bool:
         """Whether the ticket distance grows with speed: ``planner.junction.ticket_speed``, or by

@@ -43,6 +43,7 @@ class Path:
         if extend:
             self._along_lo[0], self._along_hi[-1] = -np.inf, np.inf
         self.profile: tuple[Array, Array] | None = None  # (s grid, v) [m, m/s]; None: v_des only
+        self.limits: Array | None = None  # the lanes' speed limit per segment [m/s], if known
         self._clock: dict[float, Array] = {}  # per desired speed: time to reach each grid s [s]
 
     @property

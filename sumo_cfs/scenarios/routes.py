@@ -119,6 +119,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")
+    path.limits = np.array(geo.speed[1:], dtype=float)
     if profile:
         path.profile = speed_profile(path, np.array(geo.speed[1:]), sim.lateral_accel(turn_limit),
                                      sim.decel_comfort)

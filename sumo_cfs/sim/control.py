@@ -38,6 +38,7 @@ from ..planning.reference import Route
 from ..planning.stopline import StopLine
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
+from .executed import ExecutedBounds
 from .session import SumoError, SumoSession
 
 RECOVER, HAND_BACK = "recover", "hand_back"
@@ -66,10 +67,14 @@ def trip_ids(tripinfo: Path) -> set[str]:
 class Supervisor:
     """Guard, recovery and hand-back decisions for the controlled vehicles of one run."""
 
-    def __init__(self, sim: SimConfig, net_file: Path, T_s: float, T_r: float) -> None:
+    def __init__(self, sim: SimConfig, net_file: Path, T_s: float, T_r: float,
+                 bounded: bool = False) -> None:
         self.sim, self.net_file, self.T_s, self.T_r = sim, net_file, T_s, T_r
+        # the taken-over vehicles' steps are bounded (sim/executed.py), heading and reversing too:
+        # a plan's turn is then no reason to reject it
+        self.bounded = bounded
         self._health: dict[str, _Health] = {}
-        self._limits: dict[tuple[float, float, float], GuardLimits] = {}  # by limits' arguments
+        self._limits: dict[tuple[float, float, float, bool], GuardLimits] = {}  # by limits' arguments
         self._lane_speed: dict[str, float] = {}
 
     def lane_speed(self, lane: str) -> float:
@@ -80,24 +85,28 @@ class Supervisor:
                                               if lane else math.nan)
         return speed
 
-    def limits(self, v_des: float, lane_speed: float, own_max_speed: float) -> GuardLimits:
+    def limits(self, v_des: float, lane_speed: float, own_max_speed: float,
+               bounded: bool = False) -> GuardLimits:
         """The guard's limits for a vehicle with desired speed ``v_des`` now (raised while it
         breaks a deadlock) on a lane with limit ``lane_speed`` (NaN off the road) and vType
         ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed)).
-        Made once per combination (they are few: the lanes' limits, the vehicles' speeds)."""
-        key = (v_des, lane_speed, own_max_speed)
+        Made once per combination (they are few: the lanes' limits, the vehicles' speeds).
+        ``bounded``: its steps are bounded (:mod:`.executed`), so a plan's turn is no reason."""
+        key = (v_des, lane_speed, own_max_speed, bounded)
         limits = self._limits.get(key)
         if limits is None:
             if len(self._limits) > 4096:  # desired speeds raised while breaking deadlocks vary
                 self._limits.clear()
-            limits = self._limits[key] = self._make_limits(v_des, lane_speed, own_max_speed)
+            limits = self._limits[key] = self._make_limits(v_des, lane_speed, own_max_speed, bounded)
         return limits
 
-    def _make_limits(self, v_des: float, lane_speed: float, own_max_speed: float) -> GuardLimits:
+    def _make_limits(self, v_des: float, lane_speed: float, own_max_speed: float,
+                     bounded: bool) -> GuardLimits:
         s = self.sim
         lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
-        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel,
-                           math.radians(s.guard_heading_deg), s.guard_road_margin,
+        heading = math.inf if bounded else math.radians(s.guard_heading_deg)
+        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, heading,
+                           s.guard_road_margin,
                            road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9))
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
@@ -174,6 +183,7 @@ class Supervision:
     handed_back: set[str]
     arrived: list[str]
     supervisor: Supervisor
+    bounds: ExecutedBounds | None
     rejected: int
     recoveries: int
 
@@ -189,7 +199,8 @@ class Supervision:
                 return res
             st, pl = self.states[vid], self.coord.planners[vid]
             lane_speed = sup.lane_speed(self.sumo.lane_id(vid) if taken else "")
-            limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf))
+            limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf),
+                                taken and sup.bounded)
             checked = sup.check(res, previous[vid], t, st, limits, pl.route,
                                 (stops or {}).get(vid))
             if checked is not res:
@@ -270,6 +281,8 @@ class Supervision:
         self.handed_back.add(vid)
         self.coord.remove(vid)
         self.supervisor.forget(vid)
+        if self.bounds is not None:
+            self.bounds.forget(vid)
         self.commands.pop(vid, None)
         self.arrived.append(vid)
         return [event]

@@ -37,10 +37,12 @@ from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
 from ..scenarios.traffic import selector, write_demand
-from ..vehicle import make_controller
+from ..vehicle import TrackingLimits, make_controller
+from ..vehicle.bounds import Dynamics
 from ..vehicle.model import VehicleState
 from .control import Supervision, Supervisor
 from .ends import EndWatch
+from .executed import ExecutedBounds
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
@@ -223,7 +225,11 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.time_solver = 0.0  # of the planning's: the QP solvers' update + solve [s]
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
-        self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r)
+        self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r, cfg.executed_bounds())
+        # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles
+        self.bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
+                                     sumo.api.vehicle, cfg.executed_bounds()) \
+            if self.selector is not None and not self.sumo_drives else None
         self.ever_taken_over: set[str] = set()
         self.own_max_speed: dict[str, float] = {}  # taken-over vehicles' vType maxSpeed [m/s]
         self.handed_back: set[str] = set()
@@ -337,6 +343,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             self.taken_over.add(vid)
             self.ever_taken_over.add(vid)
             self.own_max_speed[vid] = self.sumo.max_speed(vid)
+            if self.bounds is not None:
+                self.bounds.add(vid, Dynamics(*self.sumo.dynamics(vid)))
             events.append((self.t, "taken_over", vid, "", f"type={info.type_id} size="
                            f"{info.length:g}x{info.width:g} geometry={geometry}"))
         return events

@@ -22,7 +22,9 @@ from ..vehicle.pursuit import PursuitController
 from ..vehicle.tracking import CREEP_SPEED, TrackingController, ideal_tracking
 from .control import Supervisor
 from .ends import EndWatch
+from .executed import ExecutedBounds
 from .session import SumoSession
+from .sumo_api import Traffic
 
 GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
 END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]
@@ -43,6 +45,9 @@ class Fleet:
     controller: PursuitController | TrackingController
     tracking: str
     supervisor: Supervisor
+    bounds: ExecutedBounds | None
+    own_max_speed: dict[str, float]
+    background: Traffic
     taken_over: set[str]
     arrived: list[str]
     ends: EndWatch
@@ -107,12 +112,19 @@ class Fleet:
         ids = [vid for vid in results if vid not in hand_back]
         res = [results[vid] for vid in ids]
         sts = [self.states[vid] for vid in ids]
+        bounds, lead, paths = self.bounds, {}, {}
+        if bounds is not None and bounds.enabled:
+            bounded = [vid for vid in ids if vid in self.taken_over]
+            paths = {vid: self.spec[vid].route.path for vid in bounded}
+            lead = bounds.leaders(bounded, self.states, self.size, paths, self.background)
         if self.tracking == "ideal":
             keep = self.cfg.sim.reverse_keeps_heading
             nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta,
                                   math.inf if keep or (keep is None and vid in self.taken_over)
                                   else CREEP_SPEED)
                    for vid, r, st in zip(ids, res, sts, strict=True)]
+            if lead:
+                nxt = bounds.bound_states(t, ids, sts, nxt, lead, paths, events)
             acc = [(n.v - st.v) / p.T_r for n, st in zip(nxt, sts, strict=True)]
             steer = [0.0] * len(ids)
             self.commands.update(zip(ids, zip(acc, steer, strict=True), strict=True))
@@ -128,16 +140,29 @@ class Fleet:
             else:
                 a, delta = np.array([self.controller.control(st, pl, q, t, p.T_s) for st, pl, q
                                      in zip(sts, plans, t0.tolist(), strict=True)]).reshape(-1, 2).T
+            if lead:
+                a, delta = bounds.bound_controls(t, ids, v, th, a, delta, lead, paths, events)
             cols = bicycle_steps(x, y, th, v, a, delta, p.T_r, self.cfg.sim.wheelbase)
             acc, steer = a.tolist(), delta.tolist()
             self.commands.update(zip(ids, zip(acc, steer, strict=True), strict=True))
             self.states = dict(zip(ids, states_of(*(c.tolist() for c in cols)), strict=True))
+        if bounds is not None:
+            self._observe(ids, sts)
         self._columns = (ids, list(self.states.values()), *cols)  # for _state_columns
         self._command_cols = (ids, acc, steer)  # for the next _record's trajectory rows
         t1 = time.perf_counter()
         self.sumo.move_all(ids, *cols[:3])
         self.time_move += time.perf_counter() - t1
         return events
+
+    def _observe(self, ids: list[str], sts: list[VehicleState]) -> None:
+        """The executed steps' metrics of the taken-over vehicles among ``ids`` (states before)."""
+        sup, own = self.supervisor, self.own_max_speed
+        taken = [k for k, vid in enumerate(ids) if vid in self.taken_over]
+        lanes = self.sumo.lane_ids([ids[k] for k in taken])
+        limits = [min(sup.lane_speed(lane), own.get(ids[k], math.inf)) if lane else math.nan
+                  for k, lane in zip(taken, lanes, strict=True)]
+        self.bounds.observe([sts[k] for k in taken], [self.states[ids[k]] for k in taken], limits)
 
     def _columns_of(self, ids: list[str], sts: list[VehicleState]) -> tuple[np.ndarray, ...]:
         """The x, y, theta, v columns of the states ``sts`` of ``ids``: those the last tracking
@@ -205,6 +230,8 @@ class Fleet:
                 events.append((self.t, "arrived", vid, "", ""))
             self.coord.remove(vid)
             self.supervisor.forget(vid)
+            if self.bounds is not None:
+                self.bounds.forget(vid)
             del self.states[vid]
             self.arrived.append(vid)
         return events

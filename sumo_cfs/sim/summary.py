@@ -77,6 +77,8 @@ class Summarising:
             traffic |= {"count_edges": " ".join(sorted(self.meter.count_edges)),
                         "sumocfg_step_length_s": "" if self.sumocfg_step is None
                         else self.sumocfg_step}
+        if self.bounds is not None:
+            traffic |= self.bounds.values()
         rms = np.asarray(self.round_ms or [math.nan])
         planned = not self.sumo_drives
         consensus = consensus_rounds(self.consensus) if self.consensus else None

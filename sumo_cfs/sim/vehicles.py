@@ -287,6 +287,20 @@ class VehicleControl:
         except self._errors as exc:
             raise self._error("vehicle.getMaxSpeed failed", vid, exc) from exc
 
+    def dynamics(self, vid: str) -> tuple[float, float, float, float]:
+        """The vehicle's own ``accel``, ``decel``, ``emergencyDecel`` [m/s^2] and ``maxSpeed``
+        [m/s] (as they were before :meth:`take_over` uncapped them)."""
+        prev = self._taken_over.get(vid)
+        v = self._vehicle
+        try:
+            if prev is not None and prev.decel is not None and prev.emergency_decel is not None:
+                decel, emergency = prev.decel, prev.emergency_decel
+            else:
+                decel, emergency = float(v.getDecel(vid)), float(v.getEmergencyDecel(vid))
+            return float(v.getAccel(vid)), decel, emergency, self.max_speed(vid)
+        except self._errors as exc:
+            raise self._error("reading the vehicle's vType limits failed", vid, exc) from exc
+
     def _continues(self, lane: str, route: Sequence[str]) -> bool:
         """Whether SUMO can drive a vehicle on ``lane`` along ``route`` (internal lanes: yes)."""
         if not lane:

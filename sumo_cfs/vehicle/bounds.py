@@ -152,15 +152,15 @@ def bound_step(v: float, theta: float, a_cmd: float, kappa_cmd: float, tau: floa
 
 def accepts(v: float, theta: float, v1: float, progress: float, turn: float, tau: float,
             lim: StepBounds) -> bool:
-    """Whether a proposed step (ideal tracking: speed ``v1`` at its end, ``progress`` [m] along the
-    heading, heading change ``turn`` [rad]) keeps every bound as it is."""
+    """Whether a proposed step (ideal tracking: speed ``v1`` at its end, ``progress`` [m], negative
+    when it moves backwards, heading change ``turn`` [rad]) keeps every bound as it is."""
     dyn = lim.dyn
     a = (v1 - v) / tau
     fast = max(v, v1)
     dev = abs(math.remainder(theta + turn - lim.heading_ref, 2 * math.pi))
     return (progress >= 0.0 and v1 <= lim.v_max + _TOL and -dyn.decel - _TOL <= a <= dyn.accel + _TOL
             and _follows(v1, progress, tau, lim)
-            and fast * abs(turn) / tau <= lim.a_lat + _TOL
+            and max(fast, abs(progress) / tau) * abs(turn) / tau <= lim.a_lat + _TOL
             and dev <= max(lim.heading_dev, abs(math.remainder(theta - lim.heading_ref, 2 * math.pi)))
             + _TOL)
 

@@ -1,0 +1,251 @@
+"""The executed-step bounds in the bridge (:mod:`sumo_cfs.vehicle.bounds` on every step of a
+taken-over vehicle, after its tracking and before ``moveToXY``), and what the executed steps did.
+
+Per vehicle and step it finds what the pure bounds need: the speed bound (the lane limits ahead on
+its path, ``executed_speed_factor`` x min(limit, vType ``maxSpeed``), ramped down before slower
+lanes and curves at its vType's ``decel``), its leader (the nearest-binding vehicle ahead on its
+path, controlled or SUMO's, also one whose footprint reaches into its lane while it changes lanes),
+and the route's direction. Its metrics (lateral acceleration, speed over the limit) are measured
+whether the bounds are on or not, so that runs without them can be compared.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..config import SimConfig
+from ..planning.following import SIDE_GAP
+from ..planning.reference import Path as RefPath
+from ..planning.reference import speed_profile
+from ..scenarios.routes import turn_speed_limit
+from ..vehicle.bounds import Dynamics, StepBounds, accepts, bound_step, safe_accel
+from ..vehicle.model import VehicleState, bicycle_step
+from .sumo_api import Traffic
+
+PASSENGER = Dynamics(2.6, 4.5, 9.0, 55.55)  # SUMO's passenger vType: a configured vehicle as leader
+A_LAT_FLOOR = 4.0  # [m/s^2] executed_a_lat's default is at least this
+LEADER_COS = 0.5  # a vehicle heading within 60 deg of the ego's path where it is can lead it
+_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Leader:
+    """The vehicle that binds an ego's safe following: id, gap [m], speed along the path [m/s],
+    the deceleration it is assumed to brake at [m/s^2]."""
+
+    id: str
+    gap: float
+    speed: float
+    decel: float
+
+
+NO_LEADER = Leader("", math.inf, 0.0, 1.0)
+
+
+class ExecutedBounds:
+    """The bounds of the taken-over vehicles' steps (``enabled``) and the executed steps' metrics."""
+
+    def __init__(self, sim: SimConfig, net_file: Path, T_r: float, delta_max: float,
+                 vehicle_api, enabled: bool) -> None:
+        self.sim, self.T_r, self.enabled = sim, T_r, enabled
+        self.L = sim.wheelbase
+        self.kappa_max = math.tan(delta_max) / self.L
+        self.a_lat = sim.executed_a_lat if sim.executed_a_lat is not None \
+            else max(A_LAT_FLOOR, sim.lateral_accel(turn_speed_limit(net_file)))
+        self.heading_dev = math.radians(sim.executed_heading_deg)
+        self._vehicle = vehicle_api
+        self.dyn: dict[str, Dynamics] = {}
+        self._profiles: dict[str, tuple[RefPath, np.ndarray, np.ndarray]] = {}
+        self._sumo_decel: dict[str, float] = {}
+        self._braking: set[str] = set()  # in an emergency brake now
+        self.emergency_brakes = self.violations = self.cut_steps = 0
+        self.max_lateral = self.max_speed_ratio = 0.0
+
+    def add(self, vid: str, dyn: Dynamics) -> None:
+        self.dyn[vid] = dyn
+
+    def forget(self, vid: str) -> None:
+        self.dyn.pop(vid, None)
+        self._profiles.pop(vid, None)
+        self._braking.discard(vid)
+
+    def _profile(self, vid: str, path: RefPath) -> tuple[np.ndarray, np.ndarray] | None:
+        """The vehicle's speed bound along ``path`` (a new path after a recovery: made anew)."""
+        hit = self._profiles.get(vid)
+        if hit is None or hit[0] is not path:
+            if path.limits is None:
+                return None
+            dyn = self.dyn[vid]
+            seg = np.minimum(path.limits, dyn.max_speed) * self.sim.executed_speed_factor
+            grid, v = speed_profile(path, seg, self.a_lat, dyn.decel)
+            hit = self._profiles[vid] = (path, grid, v)
+        return hit[1], hit[2]
+
+    def _v_max(self, vid: str, path: RefPath, s_front: float, v: float) -> float:
+        """The speed bound at the step's end: the profile's least over the step's reach."""
+        dyn = self.dyn[vid]
+        cap = dyn.max_speed * self.sim.executed_speed_factor
+        prof = self._profile(vid, path)
+        if prof is None:
+            return cap
+        grid, speed = prof
+        reach = self.T_r * v + dyn.accel * self.T_r**2 / 2
+        i0, i1 = np.searchsorted(grid, [s_front, s_front + reach], side="right")
+        i0 = min(max(i0 - 1, 0), len(grid) - 1)
+        i1 = min(max(i1, i0 + 1), len(grid))
+        return min(cap, float(speed[i0:i1].min()))
+
+    def _decel_of(self, vid: str) -> float:
+        """A leader's assumed deceleration: its vType's ``decel`` (``emergencyDecel`` with
+        ``leader_decel: emergency``); SUMO's vehicles' read once."""
+        emergency = self.sim.leader_decel == "emergency"
+        dyn = self.dyn.get(vid)
+        if dyn is not None:
+            return dyn.emergency if emergency else dyn.decel
+        b = self._sumo_decel.get(vid)
+        if b is None:
+            try:
+                b = float(self._vehicle.getEmergencyDecel(vid) if emergency
+                          else self._vehicle.getDecel(vid))
+            except Exception:  # noqa: BLE001 - a configured vehicle SUMO does not drive
+                b = PASSENGER.emergency if emergency else PASSENGER.decel
+            self._sumo_decel[vid] = b
+        return b
+
+    def leaders(self, ids: list[str], states: dict[str, VehicleState],
+                sizes: dict[str, tuple[float, float]], paths: dict[str, RefPath],
+                bg: Traffic) -> dict[str, tuple[Leader, float, float]]:
+        """Per vehicle of ``ids``: its binding leader, its path's direction [rad] and the arc
+        length of its front on the path."""
+        ctrl = list(states)
+        all_ids = ctrl + list(bg.ids)
+        X = np.concatenate([[states[v].x for v in ctrl], bg.x])
+        Y = np.concatenate([[states[v].y for v in ctrl], bg.y])
+        TH = np.concatenate([[states[v].theta for v in ctrl], bg.theta])
+        SP = np.concatenate([[states[v].v for v in ctrl], bg.speed])
+        HL = np.concatenate([[sizes[v][0] for v in ctrl], bg.length / 2])
+        HW = np.concatenate([[sizes[v][1] for v in ctrl], bg.width / 2])
+        index = {v: k for k, v in enumerate(ctrl)}
+        out: dict[str, tuple[Leader, float, float]] = {}
+        tau, min_gap = self.T_r, self.sim.follow_min_gap
+        for vid in ids:
+            st, path, dyn = states[vid], paths[vid], self.dyn[vid]
+            hl, hw = sizes[vid]
+            (s_e,), (off_e,) = path.project(np.array([[st.x, st.y]]))
+            t = path.at(np.array([s_e]))[1][0]
+            heading = math.atan2(t[1], t[0])
+            reach = st.v * st.v / (2 * min(dyn.decel, 2.0)) + 2 * st.v * tau + 30.0 + hl
+            near = (X - st.x) ** 2 + (Y - st.y) ** 2 < reach * reach
+            near[index[vid]] = False
+            cand = np.flatnonzero(near)
+            best, best_a = NO_LEADER, math.inf
+            if len(cand):
+                s, off = path.project(np.column_stack([X[cand], Y[cand]]))
+                tan = path.at(s)[1]
+                c = tan[:, 0] * np.cos(TH[cand]) + tan[:, 1] * np.sin(TH[cand])
+                sn = np.abs(tan[:, 0] * np.sin(TH[cand]) - tan[:, 1] * np.cos(TH[cand]))
+                ext_lat = HW[cand] * np.abs(c) + HL[cand] * sn
+                ext_long = HL[cand] * np.abs(c) + HW[cand] * sn
+                lo, hi = min(0.0, off_e) - hw - SIDE_GAP, max(0.0, off_e) + hw + SIDE_GAP
+                ok = (c >= LEADER_COS) & (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
+                for k in np.flatnonzero(ok).tolist():
+                    j = int(cand[k])
+                    gap = float(s[k] - ext_long[k] - s_e - hl) - min_gap
+                    v_l = float(SP[j] * c[k])
+                    b_l = self._decel_of(all_ids[j])
+                    a = safe_accel(gap, v_l, b_l, st.v, dyn.decel, tau)
+                    if a < best_a:
+                        best, best_a = Leader(all_ids[j], gap, v_l, b_l), a
+            out[vid] = (best, heading, float(s_e) + hl)
+        return out
+
+    def _limits(self, vid: str, v: float, path: RefPath, lead: tuple[Leader, float, float]
+                ) -> StepBounds:
+        leader, heading, s_front = lead
+        return StepBounds(self.dyn[vid], self._v_max(vid, path, s_front, v), leader.gap,
+                          leader.speed, leader.decel, self.a_lat, heading, self.heading_dev,
+                          self.kappa_max)
+
+    def _note(self, t: float, vid: str, step_emergency: bool, v: float, a: float,
+              lead: Leader, events: list[tuple]) -> None:
+        """An ``emergency_brake`` event as one starts (with the gap), and its count."""
+        if not step_emergency:
+            self._braking.discard(vid)
+            return
+        if vid not in self._braking:
+            self._braking.add(vid)
+            self.emergency_brakes += 1
+            events.append((t, "emergency_brake", vid, lead.id,
+                           f"gap={lead.gap:.2f}m v={v:.2f} v_leader={lead.speed:.2f} a={a:.2f}"))
+
+    def bound_controls(self, t: float, ids: list[str], v: np.ndarray, theta: np.ndarray,
+                       a: np.ndarray, delta: np.ndarray, lead: dict, paths: dict,
+                       events: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
+        """The controller's ``a``, ``delta`` columns with each vehicle in ``lead`` bounded."""
+        a, delta = a.copy(), delta.copy()
+        for k, vid in enumerate(ids):
+            if vid not in lead:
+                continue
+            lim = self._limits(vid, float(v[k]), paths[vid], lead[vid])
+            step = bound_step(float(v[k]), float(theta[k]), float(a[k]),
+                              math.tan(float(delta[k])) / self.L, self.T_r, lim)
+            self._count(step.cut, step.v1 > lim.v_max + _TOL)
+            self._note(t, vid, step.emergency, float(v[k]), step.a, lead[vid][0], events)
+            a[k], delta[k] = step.a, math.atan(step.kappa * self.L)
+        return a, delta
+
+    def bound_states(self, t: float, ids: list[str], sts: list[VehicleState],
+                     nxt: list[VehicleState], lead: dict, paths: dict,
+                     events: list[tuple]) -> list[VehicleState]:
+        """Ideal tracking's next states, each vehicle in ``lead`` bounded: kept where it keeps
+        every bound, else the bounded bicycle step from its state towards it."""
+        out = list(nxt)
+        tau = self.T_r
+        for k, vid in enumerate(ids):
+            if vid not in lead:
+                continue
+            st, n = sts[k], nxt[k]
+            dx, dy = n.x - st.x, n.y - st.y
+            dist = math.hypot(dx, dy)
+            forward = dx * math.cos(st.theta) + dy * math.sin(st.theta) >= 0.0
+            turn = math.remainder(n.theta - st.theta, 2 * math.pi)
+            lim = self._limits(vid, st.v, paths[vid], lead[vid])
+            if accepts(st.v, st.theta, n.v, dist if forward else -dist, turn, tau, lim):
+                self._note(t, vid, False, st.v, 0.0, lead[vid][0], events)
+                continue
+            a_cmd = (n.v - st.v) / tau if forward else -st.v / tau
+            kappa = turn / dist if forward and dist > 1e-9 else 0.0
+            step = bound_step(st.v, st.theta, a_cmd, kappa, tau, lim)
+            self._count(True, step.v1 > lim.v_max + _TOL)
+            self._note(t, vid, step.emergency, st.v, step.a, lead[vid][0], events)
+            out[k] = bicycle_step(st, step.a, math.atan(step.kappa * self.L), tau, self.L)
+        return out
+
+    def _count(self, cut: bool, too_fast: bool) -> None:
+        self.cut_steps += cut
+        self.violations += too_fast
+
+    def observe(self, before: list[VehicleState], after: list[VehicleState],
+                limits: list[float]) -> None:
+        """The executed steps' lateral acceleration (heading change x distance / T_r^2) and speed
+        over ``limits`` (min(lane limit, vType maxSpeed) before the step; NaN: unknown)."""
+        tau2 = self.T_r**2
+        for st, n, lim in zip(before, after, limits, strict=True):
+            turn = abs(math.remainder(n.theta - st.theta, 2 * math.pi))
+            lat = turn * math.hypot(n.x - st.x, n.y - st.y) / tau2
+            self.max_lateral = max(self.max_lateral, lat)
+            if lim > 0:
+                self.max_speed_ratio = max(self.max_speed_ratio, n.v / lim)
+            if self.enabled and lat > self.a_lat + 1e-3:
+                self.violations += 1
+
+    def values(self) -> dict:
+        """The summary's columns."""
+        return {"executed_bounds": int(self.enabled), "emergency_brakes": self.emergency_brakes,
+                "bound_violations": self.violations, "steps_bounded": self.cut_steps,
+                "max_lateral_accel": round(self.max_lateral, 4),
+                "max_speed_ratio": round(self.max_speed_ratio, 4)}
