@@ -109,6 +109,9 @@ class PlannerConfig(_Strict):
     epsilon_2: _range(0, 100, open_lo=False) = 0.2
     deadlock_gain: _range(0, 10, open_lo=False) = 0.5
     deadlock_margin: _range(0, 100, open_lo=False) = 3.0
+    # an extension: deadlock breaking raises no desired speed above the lane limit (PlannerParams);
+    # unset: on in user scenarios (controlled:), off elsewhere
+    deadlock_cap: bool | None = None
     max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
     cfs_tol: _range(0, 10) = 1e-3
     sensing_radius: Radius | None = None
@@ -158,6 +161,7 @@ class PlannerConfig(_Strict):
                                           "junction", *UNSET_EXTENSIONS})
         radius = math.inf if self.sensing_radius is None else self.sensing_radius
         ext = self.with_extensions(False)
+        fields["deadlock_cap"] = bool(self.deadlock_cap)
         return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
                              **{k: getattr(ext, k) for k in UNSET_EXTENSIONS}, **fields)
 
@@ -423,7 +427,10 @@ class ScenarioConfig(_Strict):
     def _extensions(self) -> ScenarioConfig:
         """Resolve the planner extensions left unset (see ``PlannerConfig.with_extensions``)."""
         taken_over = self.controlled is not None or self.traffic is not None
-        object.__setattr__(self, "planner", self.planner.with_extensions(taken_over))
+        planner = self.planner.with_extensions(taken_over)
+        if planner.deadlock_cap is None:
+            planner = planner.model_copy(update={"deadlock_cap": self.controlled is not None})
+        object.__setattr__(self, "planner", planner)
         return self
 
     @model_validator(mode="after")

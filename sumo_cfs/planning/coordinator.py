@@ -252,10 +252,14 @@ class Coordinator:
                               if pl.v_des != pl.v_des_original)
         factors = speed_factors(cands, p.deadlock_gain, 2 * p.l, p.epsilon_2, resolving)
         for c in cands:
-            if factors[c.id] == 1.0:  # everything it waits for already has precedence: it waits
-                continue
             pl = self.planners[c.id]
-            pl.v_des = pl.v_des_original * factors[c.id]
+            v_des = pl.v_des_original * factors[c.id]
+            if p.deadlock_cap:  # never above the lane limit where it is
+                s = float(pl.route.path.project(c.position[None])[0][0])
+                v_des = min(v_des, max(pl.v_des_original, pl.route.path.limit_at(s)))
+            if v_des == pl.v_des_original:  # everything it waits for has precedence, or capped
+                continue
+            pl.v_des = v_des
             events.append(DeadlockEvent(c.id, "detected", pl.v_des, c.mean_d))
         return events
 

@@ -55,6 +55,9 @@ class PlannerParams:
                       controller can do; off: the paper's QP
     a_max             the bound [m/s^2] (the controller's 5)
     accel_weight      the rows' slack penalty per (m/s^2)^2 of excess at one step
+    deadlock_cap      an extension: breaking a deadlock raises a desired speed to no more than
+                      the larger of the original and the lane limit where the vehicle is (its
+                      route's ``path.limits``); off: the paper's ``deadlock_gain`` alone
     restore_decel     an extension: a vehicle done breaking a deadlock ramps its desired speed
                       down to the original at this rate instead of at once [m/s^2]; 0: the paper
     fallback_keep_clear  an extension: a fallback brakes hard enough (from 5 up to
@@ -97,6 +100,7 @@ class PlannerParams:
     epsilon_2: float = 0.2
     deadlock_gain: float = 0.5
     deadlock_margin: float = 3.0
+    deadlock_cap: bool = False
     max_cfs_iter: int = 1
     cfs_tol: float = 1e-3
     sensing_radius: float = math.inf

@@ -10,6 +10,7 @@ and the deadlock measure of eq. (Eq_Deadlock).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -101,6 +102,13 @@ class Path:
         s = np.interp(t, clock, grid)
         s = np.where(t < 0, t * u0, np.where(t > clock[-1], grid[-1] + (t - clock[-1]) * u1, s))
         return self.at(s)[0]
+
+    def limit_at(self, s: float) -> float:
+        """The lane's speed limit at arc length ``s`` [m/s] (``limits``; inf when unknown)."""
+        if self.limits is None:
+            return math.inf
+        k = int(np.searchsorted(self.s, s, side="right")) - 1
+        return float(self.limits[min(max(k, 0), len(self.limits) - 1)])
 
     def speed_at(self, s: float, v_des: float) -> float:
         """``v_des`` capped by the speed profile at arc length ``s`` (``v_des`` without one)."""

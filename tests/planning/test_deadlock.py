@@ -6,6 +6,7 @@ from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
 from sumo_cfs.planning.deadlock import Candidate, is_deadlocked, priority_order
 from sumo_cfs.planning.fallback import straight_plan
+from sumo_cfs.planning.reference import Path
 from sumo_cfs.planning.rollout import rollout
 from sumo_cfs.vehicle.model import VehicleState
 
@@ -114,3 +115,24 @@ def test_deadlock_breaking_can_fire_again_after_recovery():
     assert overlapping_pairs(again) == []
     end = again.states[-1]
     assert abs(end["1"].y + 4.0) < 0.1 and abs(end["2"].y - 4.0) < 0.1
+
+
+def test_deadlock_breaking_with_the_cap_raises_no_desired_speed_above_the_lane_limit():
+    """With ``deadlock_cap`` the paper's merge speeds vehicles 4 and 3 up to the lane limit only
+    (13.9 m/s, not 25 and 20); on a lane whose limit is below the desired speed nobody speeds up."""
+    for limit, expected in ((13.9, {"4": 13.9, "3": 13.9}), (8.0, {})):
+        case = cases.merge(deadlock_cap=True)
+        for pl in case.coordinator.planners.values():
+            pl.route.path.limits = np.full(len(pl.route.path.points) - 1, limit)
+        run = rollout(case.coordinator, case.states, case.steps)
+        detected = {v: s for _, v, kind, s in events(run) if kind == "detected"}
+        assert detected == expected
+        assert max((s for _, _, _, s in events(run)), default=10.0) <= max(limit, 10.0)
+
+
+def test_lane_limit_along_a_path():
+    path = lane(0.0).path
+    assert path.limit_at(5.0) == float("inf")  # unknown: no cap
+    path = Path(np.array([[0.0, 0.0], [10.0, 0.0], [30.0, 0.0]]))
+    path.limits = np.array([13.9, 27.8])
+    assert [path.limit_at(s) for s in (-3.0, 4.0, 10.0, 29.0, 80.0)] == [13.9, 13.9, 27.8, 27.8, 27.8]
