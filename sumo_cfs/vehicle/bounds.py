@@ -17,7 +17,8 @@ inside the step). Bounds, in this order:
   safe-following condition cannot be kept otherwise (a cut-in): an emergency brake;
 * lateral acceleration ``max(v, v1)^2 |kappa|`` at most ``a_lat``, and the steering's own limit;
 * heading at the step's end within ``heading_dev`` of the route's direction (or no further from it
-  than it is now), so a car never turns round; it never reverses (``v1 >= 0``).
+  than it is now), so a car never turns round; a standing car (below ``STANDING``) starts along
+  its lane: its first step turns only towards the route's direction; it never reverses (``v1 >= 0``).
 """
 
 from __future__ import annotations
@@ -25,10 +26,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Dynamics", "StepBounds", "Step", "euler_stop_distance", "safe_accel", "stop_reserve",
+__all__ = ["STANDING", "Dynamics", "StepBounds", "Step", "euler_stop_distance", "safe_accel", "stop_reserve",
            "travel", "bound_step", "accepts"]
 
 _TOL = 1e-9
+STANDING = 0.1  # [m/s] a car slower than this is standing (SUMO's halting speed)
 
 
 @dataclass(frozen=True)
@@ -140,8 +142,8 @@ def bound_step(v: float, theta: float, a_cmd: float, kappa_cmd: float, tau: floa
     fast2 = max(v, v1) ** 2
     k_max = min(lim.kappa_max, lim.a_lat / fast2) if fast2 > 0.0 else lim.kappa_max
     kappa = min(max(kappa_cmd, -k_max), k_max)
-    if dist > 0.0:  # the heading at the step's end: within heading_dev (or no further than now)
-        allowed = max(lim.heading_dev, abs(math.remainder(theta - lim.heading_ref, 2 * math.pi)))
+    if dist > 0.0:  # the heading at the step's end (_allowed_dev)
+        allowed = _allowed_dev(v, theta, lim)
         dev = math.remainder(theta + kappa * dist - lim.heading_ref, 2 * math.pi)
         if abs(dev) > allowed:
             turn = math.remainder(lim.heading_ref + math.copysign(allowed, dev) - theta, 2 * math.pi)
@@ -161,8 +163,15 @@ def accepts(v: float, theta: float, v1: float, progress: float, turn: float, tau
     return (progress >= 0.0 and v1 <= lim.v_max + _TOL and -dyn.decel - _TOL <= a <= dyn.accel + _TOL
             and _follows(v1, progress, tau, lim)
             and max(fast, abs(progress) / tau) * abs(turn) / tau <= lim.a_lat + _TOL
-            and dev <= max(lim.heading_dev, abs(math.remainder(theta - lim.heading_ref, 2 * math.pi)))
-            + _TOL)
+            and dev <= _allowed_dev(v, theta, lim) + _TOL)
+
+
+def _allowed_dev(v: float, theta: float, lim: StepBounds) -> float:
+    """The largest deviation from the route's direction a step from ``v``, ``theta`` may end with:
+    ``heading_dev``, or the deviation now if larger; for a standing car only less than now (it
+    starts along its lane)."""
+    now = abs(math.remainder(theta - lim.heading_ref, 2 * math.pi))
+    return min(lim.heading_dev, now) if v < STANDING else max(lim.heading_dev, now)
 
 
 def _follows(v1: float, progress: float, tau: float, lim: StepBounds) -> bool:

@@ -113,3 +113,15 @@ def test_accepts_only_steps_within_every_bound() -> None:
     assert not accepts(10.0, 0.0, 11.0, 1.05, 0.0, TAU, lim)  # 10 m/s^2
     assert not accepts(10.0, 0.0, 10.0, 1.0, math.pi, TAU, lim)  # a heading flip
     assert not accepts(10.0, 0.0, 10.0, 1.0, 0.0, TAU, bounds(5.0, 0.0))  # no room to stop
+
+
+def test_a_standing_car_starts_along_its_lane() -> None:
+    """From standing, the first step turns only towards the route's direction (here 0 rad)."""
+    s = bound_step(0.0, 0.0, 2.0, 0.37, TAU, bounds())  # plan: full lock off the lane
+    assert s.a > 0 and s.distance > 0 and abs(s.kappa * s.distance) <= 1e-9
+    s = bound_step(0.0, 0.5, 2.0, 0.37, TAU, bounds())  # stopped turned 29 deg, plan: further
+    assert s.kappa <= 0.0
+    assert accepts(0.0, 0.5, 0.2, 0.01, -0.001, TAU, bounds())  # towards the lane
+    assert not accepts(0.0, 0.5, 0.2, 0.01, 0.001, TAU, bounds())  # away from it
+    moving = bound_step(5.0, 0.0, 0.0, 0.1, TAU, bounds())  # a moving car may turn up to 60 deg
+    assert moving.kappa == 0.1
