@@ -86,18 +86,21 @@ class ExecutedBounds:
         return hit[1], hit[2]
 
     def _v_max(self, vid: str, path: RefPath, s_front: float, v: float) -> float:
-        """The speed bound at the step's end: the profile's least over the step's reach."""
+        """The speed bound at the step's end: from the farthest the step can reach, ``s1``, every
+        profile speed ahead within braking at ``decel`` (``v1^2 <= v(s)^2 + 2 decel (s - s1)``,
+        kept exactly by braking at ``decel``)."""
         dyn = self.dyn[vid]
         cap = dyn.max_speed * self.sim.executed_speed_factor
         prof = self._profile(vid, path)
         if prof is None:
             return cap
         grid, speed = prof
-        reach = self.T_r * v + dyn.accel * self.T_r**2 / 2
-        i0, i1 = np.searchsorted(grid, [s_front, s_front + reach], side="right")
+        s1 = s_front + self.T_r * v + dyn.accel * self.T_r**2 / 2
+        i0, i1 = np.searchsorted(grid, [s_front, s1 + cap * cap / (2 * dyn.decel)], side="right")
         i0 = min(max(i0 - 1, 0), len(grid) - 1)
-        i1 = min(max(i1, i0 + 1), len(grid))
-        return min(cap, float(speed[i0:i1].min()))
+        i1 = min(max(i1 + 1, i0 + 1), len(grid))
+        g, u = grid[i0:i1], speed[i0:i1]
+        return min(cap, float(np.sqrt(u * u + 2 * dyn.decel * np.maximum(g - s1, 0.0)).min()))
 
     def _decel_of(self, vid: str) -> float:
         """A leader's assumed deceleration: its vType's ``decel`` (``emergencyDecel`` with
@@ -193,7 +196,7 @@ class ExecutedBounds:
             lim = self._limits(vid, float(v[k]), paths[vid], lead[vid])
             step = bound_step(float(v[k]), float(theta[k]), float(a[k]),
                               math.tan(float(delta[k])) / self.L, self.T_r, lim)
-            self._count(step.cut, step.v1 > lim.v_max + _TOL)
+            self.cut_steps += step.cut
             self._note(t, vid, step.emergency, float(v[k]), step.a, lead[vid][0], events)
             a[k], delta[k] = step.a, math.atan(step.kappa * self.L)
         return a, delta
@@ -220,28 +223,29 @@ class ExecutedBounds:
             a_cmd = (n.v - st.v) / tau if forward else -st.v / tau
             kappa = turn / dist if forward and dist > 1e-9 else 0.0
             step = bound_step(st.v, st.theta, a_cmd, kappa, tau, lim)
-            self._count(True, step.v1 > lim.v_max + _TOL)
+            self.cut_steps += 1
             self._note(t, vid, step.emergency, st.v, step.a, lead[vid][0], events)
             out[k] = bicycle_step(st, step.a, math.atan(step.kappa * self.L), tau, self.L)
         return out
 
-    def _count(self, cut: bool, too_fast: bool) -> None:
-        self.cut_steps += cut
-        self.violations += too_fast
-
-    def observe(self, before: list[VehicleState], after: list[VehicleState],
+    def observe(self, ids: list[str], before: list[VehicleState], after: list[VehicleState],
                 limits: list[float]) -> None:
-        """The executed steps' lateral acceleration (heading change x distance / T_r^2) and speed
-        over ``limits`` (min(lane limit, vType maxSpeed) before the step; NaN: unknown)."""
-        tau2 = self.T_r**2
-        for st, n, lim in zip(before, after, limits, strict=True):
+        """The executed steps' metrics, bounds on or off: lateral acceleration (heading change x
+        distance / T_r^2), speed over ``limits`` (min(lane limit, vType maxSpeed) before the step;
+        NaN: unknown), and the steps outside the bounds (speed over ``executed_speed_factor`` x
+        limit, lateral acceleration over ``a_lat``, acceleration beyond ``accel`` or
+        ``emergencyDecel``)."""
+        tau = self.T_r
+        for vid, st, n, lim in zip(ids, before, after, limits, strict=True):
             turn = abs(math.remainder(n.theta - st.theta, 2 * math.pi))
-            lat = turn * math.hypot(n.x - st.x, n.y - st.y) / tau2
+            lat = turn * math.hypot(n.x - st.x, n.y - st.y) / tau**2
             self.max_lateral = max(self.max_lateral, lat)
+            a, dyn = (n.v - st.v) / tau, self.dyn[vid]
+            fast = lim > 0 and n.v > lim * self.sim.executed_speed_factor + _TOL
             if lim > 0:
                 self.max_speed_ratio = max(self.max_speed_ratio, n.v / lim)
-            if self.enabled and lat > self.a_lat + 1e-3:
-                self.violations += 1
+            self.violations += bool(fast or lat > self.a_lat + 1e-3 or a > dyn.accel + _TOL
+                                    or a < -dyn.emergency - _TOL)
 
     def values(self) -> dict:
         """The summary's columns."""

@@ -162,7 +162,8 @@ class Fleet:
         lanes = self.sumo.lane_ids([ids[k] for k in taken])
         limits = [min(sup.lane_speed(lane), own.get(ids[k], math.inf)) if lane else math.nan
                   for k, lane in zip(taken, lanes, strict=True)]
-        self.bounds.observe([sts[k] for k in taken], [self.states[ids[k]] for k in taken], limits)
+        self.bounds.observe([ids[k] for k in taken], [sts[k] for k in taken],
+                            [self.states[ids[k]] for k in taken], limits)
 
     def _columns_of(self, ids: list[str], sts: list[VehicleState]) -> tuple[np.ndarray, ...]:
         """The x, y, theta, v columns of the states ``sts`` of ``ids``: those the last tracking
