@@ -15,7 +15,9 @@ import pytest
 import yaml
 
 import sumo_cfs
+from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios import foreign
+from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.vehicle.bounds import euler_stop_distance, stop_reserve
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
@@ -38,7 +40,7 @@ DEMAND = f"""<routes>
     <route id="r" edges="E1 E2"/>
     <vehicle id="lead" type="hard" route="r" depart="0" departLane="0" departPos="140"
              departSpeed="16">
-        <stop lane="E2_0" endPos="250" duration="4"/>
+        <stop lane="E2_0" endPos="120" duration="4"/>
     </vehicle>
     <vehicle id="av0" type="av" route="r" depart="0" departLane="0" departPos="95" departSpeed="16"/>
     <vehicle id="av1" type="av" route="r" depart="0" departLane="0" departPos="55" departSpeed="16"/>
@@ -80,18 +82,24 @@ def run(folder: Path, bounds: bool) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     return traj, events, summary
 
 
-def leaders(traj: pd.DataFrame) -> pd.DataFrame:
-    """Per controlled row: the nearest vehicle ahead whose width overlaps its own (the road runs
-    along +x), its bumper-to-bumper gap and speed."""
+def leaders(traj: pd.DataFrame, net_file: Path) -> pd.DataFrame:
+    """Per controlled row: the nearest vehicle ahead on the through lane (E1_0, the junction,
+    E2_0; a car in the ending lane leads once it has changed), its bumper-to-bumper gap along
+    that lane and its speed."""
+    net = read_net(net_file)
+    lane = net.getLane("E1_0")
+    via = lane.getOutgoing()[0].getViaLaneID()
+    shape = [p for ln in (lane, net.getLane(via), net.getLane("E2_0")) for p in ln.getShape()]
+    s, _ = RefPath(np.asarray(shape, dtype=float)).project(traj[["x", "y"]].to_numpy())
+    traj = traj.assign(s=s)
     rows = []
-    for t, now in traj.groupby("time"):
-        for ego in now[now.controlled == 1].itertuples():
-            ahead = now[(now.x > ego.x) & ((now.y - ego.y).abs() < 1.8 + 0.3)]
-            if ahead.empty:
-                continue
-            lead = ahead.loc[ahead.x.idxmin()]
-            rows.append((t, ego.vehicle_id, lead.vehicle_id, lead.x - ego.x - 4.5, ego.speed,
-                         lead.speed))
+    for t, now in traj[traj.lane_id != "E1_1"].groupby("time"):
+        order = now.sort_values("s")
+        ids, pos, speed = order.vehicle_id.tolist(), order.s.to_numpy(), order.speed.to_numpy()
+        for k, (vid, ctrl) in enumerate(zip(ids, order.controlled, strict=True)):
+            if ctrl == 1 and k + 1 < len(ids):
+                rows.append((t, vid, ids[k + 1], pos[k + 1] - pos[k] - 4.5, speed[k],
+                             speed[k + 1]))
     return pd.DataFrame(rows, columns=["time", "ego", "leader", "gap", "v", "v_leader"])
 
 
@@ -123,11 +131,12 @@ def test_executed_steps_keep_their_bounds_and_a_gap_they_can_stop_within(tmp_pat
     assert (np.abs(np.remainder(ctrl.heading + np.pi, 2 * np.pi) - np.pi) < np.radians(60)).all()
     # safe following: the gap (less the standstill gap) plus the leader's least stopping distance
     # at its decel covers the ego's reserve at min(decel, the leader's decel) ...
-    lead = leaders(traj)
+    lead = leaders(traj, tmp_path / "road.net.xml")
     decel = {vid: AV["decel"] for vid in ("av0", "av1", "av2")} | {"lead": HARD["decel"]}
     b_l = lead.leader.map(decel).fillna(4.5).to_numpy()  # SUMO's default passenger car: 4.5
-    room = lead.gap - MIN_GAP + [euler_stop_distance(v, b, T_R) for v, b in zip(lead.v_leader, b_l)]
-    need = [stop_reserve(v, min(AV["decel"], b), T_R) for v, b in zip(lead.v, b_l)]
+    room = lead.gap - MIN_GAP + [euler_stop_distance(v, b, T_R)
+                                 for v, b in zip(lead.v_leader, b_l, strict=True)]
+    need = [stop_reserve(v, min(AV["decel"], b), T_R) for v, b in zip(lead.v, b_l, strict=True)]
     lead["safe"] = room.to_numpy() >= np.array(need) - 0.05
     # ... at every step where it held one step before behind the same leader (which braked at
     # no more than its decel): it is kept, not just restored
