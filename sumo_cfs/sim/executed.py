@@ -64,6 +64,7 @@ class ExecutedBounds:
         self._braking: set[str] = set()  # in an emergency brake now
         self.emergency_brakes = self.violations = self.cut_steps = 0
         self.max_lateral = self.max_speed_ratio = 0.0
+        self.min_gap = math.inf  # [m] bumper to bumper to a leader along the path
 
     def add(self, vid: str, dyn: Dynamics) -> None:
         self.dyn[vid] = dyn
@@ -164,6 +165,7 @@ class ExecutedBounds:
                     if a < best_a:
                         best, best_a = Leader(all_ids[j], gap, v_l, b_l), a
             out[vid] = (best, heading, float(s_e) + hl)
+            self.min_gap = min(self.min_gap, best.gap + min_gap)
         return out
 
     def _limits(self, vid: str, v: float, path: RefPath, lead: tuple[Leader, float, float]
@@ -233,15 +235,16 @@ class ExecutedBounds:
         """The executed steps' metrics, bounds on or off: lateral acceleration (heading change x
         distance / T_r^2), speed over ``limits`` (min(lane limit, vType maxSpeed) before the step;
         NaN: unknown), and the steps outside the bounds (speed over ``executed_speed_factor`` x
-        limit, lateral acceleration over ``a_lat``, acceleration beyond ``accel`` or
-        ``emergencyDecel``)."""
+        limit unless braking at ``decel`` to it, as a car taken over faster does; lateral
+        acceleration over ``a_lat``; acceleration beyond ``accel`` or ``emergencyDecel``)."""
         tau = self.T_r
         for vid, st, n, lim in zip(ids, before, after, limits, strict=True):
             turn = abs(math.remainder(n.theta - st.theta, 2 * math.pi))
             lat = turn * math.hypot(n.x - st.x, n.y - st.y) / tau**2
             self.max_lateral = max(self.max_lateral, lat)
             a, dyn = (n.v - st.v) / tau, self.dyn[vid]
-            fast = lim > 0 and n.v > lim * self.sim.executed_speed_factor + _TOL
+            fast = lim > 0 and n.v > lim * self.sim.executed_speed_factor + _TOL \
+                and a > -dyn.decel + _TOL
             if lim > 0:
                 self.max_speed_ratio = max(self.max_speed_ratio, n.v / lim)
             self.violations += bool(fast or lat > self.a_lat + 1e-3 or a > dyn.accel + _TOL
@@ -252,4 +255,5 @@ class ExecutedBounds:
         return {"executed_bounds": int(self.enabled), "emergency_brakes": self.emergency_brakes,
                 "bound_violations": self.violations, "steps_bounded": self.cut_steps,
                 "max_lateral_accel": round(self.max_lateral, 4),
+                "min_leader_gap": round(self.min_gap, 4) if math.isfinite(self.min_gap) else "",
                 "max_speed_ratio": round(self.max_speed_ratio, 4)}

@@ -113,10 +113,12 @@ class Fleet:
         res = [results[vid] for vid in ids]
         sts = [self.states[vid] for vid in ids]
         bounds, lead, paths = self.bounds, {}, {}
-        if bounds is not None and bounds.enabled:
+        if bounds is not None:  # the leaders: bounds on, and the gap metric either way
             bounded = [vid for vid in ids if vid in self.taken_over]
             paths = {vid: self.spec[vid].route.path for vid in bounded}
             lead = bounds.leaders(bounded, self.states, self.size, paths, self.background)
+            if not bounds.enabled:
+                lead = {}
         if self.tracking == "ideal":
             keep = self.cfg.sim.reverse_keeps_heading
             nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta,

@@ -26,8 +26,17 @@ class RunSummary:
                    if v["planner"] != "sumo" else ", driven by SUMO")
         return (f"{v['scenario']} [{v['planner']}]: {v['vehicles_controlled']} controlled, "
                 f"{v['collisions_sumo']} SUMO / {v['collisions_own']} own collisions, "
-                f"min distance {_metres(v['min_distance'])} (r = {v['r']}){planned}, "
-                f"wall {v['wall_s']:.1f} s ({self._speed()})")
+                f"min distance {_metres(v['min_distance'])} (r = {v['r']}){planned}"
+                f"{self._executed()}, wall {v['wall_s']:.1f} s ({self._speed()})")
+
+    def _executed(self) -> str:
+        """The executed steps' figures, where the taken-over vehicles' steps are measured."""
+        v = self.values
+        if "emergency_brakes" not in v:
+            return ""
+        return (f", executed bounds {'on' if v['executed_bounds'] else 'off'}: "
+                f"{v['emergency_brakes']} emergency brakes, {v['bound_violations']} steps outside "
+                f"the bounds, min leader gap {_metres(v['min_leader_gap'])}")
 
     def _consensus(self) -> str:
         tr = self.values["consensus_tr"]
