@@ -85,6 +85,15 @@ class Supervisor:
                                               if lane else math.nan)
         return speed
 
+    def along_route(self, st: VehicleState, route: Route) -> bool:
+        """Whether the vehicle heads within ``executed_heading_deg`` of its route's direction, as
+        its bounded steps keep it; turned further (placed, or turned by SUMO) no step brings it
+        back, and a plan's turn is a fault again."""
+        s, _ = route.path.project(np.array([[st.x, st.y]]))
+        tangent = route.path.at(s)[1][0]
+        dev = math.remainder(st.theta - math.atan2(tangent[1], tangent[0]), 2 * math.pi)
+        return abs(dev) <= math.radians(self.sim.executed_heading_deg) + 1e-9
+
     def limits(self, v_des: float, lane_speed: float, own_max_speed: float,
                bounded: bool = False) -> GuardLimits:
         """The guard's limits for a vehicle with desired speed ``v_des`` now (raised while it
@@ -200,7 +209,7 @@ class Supervision:
             st, pl = self.states[vid], self.coord.planners[vid]
             lane_speed = sup.lane_speed(self.sumo.lane_id(vid) if taken else "")
             limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf),
-                                taken and sup.bounded)
+                                taken and sup.bounded and sup.along_route(st, pl.route))
             checked = sup.check(res, previous[vid], t, st, limits, pl.route,
                                 (stops or {}).get(vid))
             if checked is not res:

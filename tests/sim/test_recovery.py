@@ -98,11 +98,12 @@ def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a
     recovered = av0[av0.kind == "recovered"]
     assert len(recovered) >= 1 and recovered.time.iloc[0] - placed <= 10 * 0.1 + 0.15
     # ... and leaves control on a lane of its route that continues it, not acc_0: released near
-    # its route's end, or handed back if the recovery had failed too
+    # its route's end, or handed back if the recovery had failed too (with the executed bounds it
+    # turns round forwards, not backwards, and may come out on either lane of out)
     left = av0[av0.kind.isin(["released", "handed_back"])]
     assert len(left) == 1
     lane = left.detail.iloc[0].split("lane=")[1]
-    assert lane in ("acc_1", "out_0")
+    assert lane in ("acc_1", "acc_2", "out_0", "out_1")
     # SUMO keeps it, drives it to the end of its route and records its trip
     assert "av0" in trip_ids(out / "tripinfo.xml")
     assert summary["vehicles_without_trip"] == 0 and summary["vehicles_arrived"] == 1
