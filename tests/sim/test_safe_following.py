@@ -111,7 +111,7 @@ def test_executed_steps_keep_their_bounds_and_a_gap_they_can_stop_within(tmp_pat
     brakes = events[events.kind == "emergency_brake"]
     assert summary["emergency_brakes"] == len(brakes) >= 1  # the cut-ins made some
     assert summary["bound_violations"] == 0
-    # item 3 on every executed step
+    # speed, acceleration, lateral acceleration and heading on every executed step
     step = ctrl.groupby("vehicle_id")
     dt = step.time.diff()
     nxt = (dt - T_R).abs() < 1e-6
