@@ -226,10 +226,12 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
         self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r, cfg.executed_bounds())
-        # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles
+        # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
+        # in user scenarios and wherever the bounds are on
         self.bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
                                      sumo.api.vehicle, cfg.executed_bounds()) \
-            if self.selector is not None and not self.sumo_drives else None
+            if self.selector is not None and not self.sumo_drives \
+            and (cfg.controlled is not None or cfg.executed_bounds()) else None
         self.ever_taken_over: set[str] = set()
         self.own_max_speed: dict[str, float] = {}  # taken-over vehicles' vType maxSpeed [m/s]
         self.handed_back: set[str] = set()
