@@ -142,6 +142,9 @@ class ExecutedBounds:
             (s_e,), (off_e,) = path.project(np.array([[st.x, st.y]]))
             t = path.at(np.array([s_e]))[1][0]
             heading = math.atan2(t[1], t[0])
+            # its own extents along and across the path, turned as it is against the path
+            ce, se = abs(math.cos(st.theta - heading)), abs(math.sin(st.theta - heading))
+            front, side = hl * ce + hw * se, hw * ce + hl * se
             reach = st.v * st.v / (2 * min(dyn.decel, 2.0)) + 2 * st.v * tau + 30.0 + hl
             near = (X - st.x) ** 2 + (Y - st.y) ** 2 < reach * reach
             near[index[vid]] = False
@@ -154,17 +157,17 @@ class ExecutedBounds:
                 sn = np.abs(tan[:, 0] * np.sin(TH[cand]) - tan[:, 1] * np.cos(TH[cand]))
                 ext_lat = HW[cand] * np.abs(c) + HL[cand] * sn
                 ext_long = HL[cand] * np.abs(c) + HW[cand] * sn
-                lo, hi = min(0.0, off_e) - hw - SIDE_GAP, max(0.0, off_e) + hw + SIDE_GAP
+                lo, hi = min(0.0, off_e) - side - SIDE_GAP, max(0.0, off_e) + side + SIDE_GAP
                 ok = (c >= LEADER_COS) & (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
                 for k in np.flatnonzero(ok).tolist():
                     j = int(cand[k])
-                    gap = float(s[k] - ext_long[k] - s_e - hl) - min_gap
+                    gap = float(s[k] - ext_long[k] - s_e - front) - min_gap
                     v_l = float(SP[j] * c[k])
                     b_l = self._decel_of(all_ids[j])
                     a = safe_accel(gap, v_l, b_l, st.v, dyn.decel, tau)
                     if a < best_a:
                         best, best_a = Leader(all_ids[j], gap, v_l, b_l), a
-            out[vid] = (best, heading, float(s_e) + hl)
+            out[vid] = (best, heading, float(s_e) + front)
             self.min_gap = min(self.min_gap, best.gap + min_gap)
         return out
 
