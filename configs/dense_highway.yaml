@@ -1,7 +1,7 @@
-# The dense-traffic check on the highway (issue 10): 1600 and 2000 veh/h per lane, 50 % and 100 %
+# The dense-traffic check on the highway: 1600 and 2000 veh/h per lane, 50 % and 100 %
 # penetration, CFS-DMPC against SUMO's own drivers, three seeds.
 # `sumo_cfs batch configs/dense_highway.yaml --workers 2` (about 90 min on 2 cores: a 2000 veh/h,
-# 100 % run takes 10 min); the README's table under "What the shipped sweeps show" comes from it.
+# 100 % run takes 10 min); the table in docs/usage/mixed-traffic.md comes from it.
 base: traffic_highway.yaml
 grid:
   traffic.demand: [2000, 1600]   # veh/h per lane

@@ -1,7 +1,7 @@
-# The dense-traffic check of the junction protocol (issue 10): the all-way stop at 200-600 veh/h
+# The dense-traffic check of the junction protocol: the all-way stop at 200-600 veh/h
 # per approach, 50 % and 100 % penetration, CFS-DMPC against SUMO's own drivers, three seeds.
 # `sumo_cfs batch configs/dense_intersection.yaml --workers 2` (about 30 min on 2 cores); the
-# README's table under Junction protocol comes from it. `--quick`: one short point.
+# table in docs/usage/signals-and-junctions.md comes from it. `--quick`: one short point.
 base: traffic_intersection.yaml
 grid:
   traffic.demand: [600, 400, 300, 200]   # veh/h per approach

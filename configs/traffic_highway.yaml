@@ -2,7 +2,7 @@
 # (vType cav) taken over by CFS-DMPC, each keeping its own lane's centreline (lane_keeping: the
 # planners coordinate speeds and gaps; with the whole road open, plans weave across lanes at 30 m/s
 # and deadlock breaking raises desired speeds up to 2.5x: collisions from 1000 veh/h per lane at
-# 50 % penetration, see the README); the rest is SUMO's cars and trucks.
+# 50 % penetration, see docs/usage/mixed-traffic.md); the rest is SUMO's cars and trucks.
 # Two departures from the paper's parameters, for traffic: r = 2.5 m (beside a 2.5 m wide truck in
 # the next 4 m lane there are 2.75 m, which r = 3 would count as a violation), and every neighbour's
 # footprint reaches 1 s of its speed back (time_gap): r alone would let a controlled vehicle follow

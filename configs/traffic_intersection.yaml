@@ -4,7 +4,7 @@
 # paper's intersection parameters, plus the 1 s time gap of traffic_highway.yaml, and the
 # rectangles geometry (each vehicle's rectangle 0.4 m from the others', in place of the centre
 # circle r = 2.5 and mutual_margin): in 60 s runs it had the same collisions (none at 20 %
-# penetration), fewer fallbacks at 50 % and higher speeds and throughput (see the README).
+# penetration), fewer fallbacks at 50 % and higher speeds and throughput (see docs/usage/mixed-traffic.md).
 network: intersection
 planner: {H: 10, T_s: 0.1, n: 2, epsilon_1: 0.15, epsilon_2: 2.0, r: 2.5, geometry: rectangles,
           margin: 0.4, time_gap: 1.0, sensing_radius: 50,

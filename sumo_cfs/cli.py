@@ -68,7 +68,7 @@ def bench_batch(runs: int | None, quick: bool) -> None:
 def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...]) -> None:
     """Five SUMO networks the project did not design, penetration 0.2 / 0.5, cfs-dmpc vs sumo.
 
-    Prints issue 9's criteria per network, penetration and planner (collisions, teleports,
+    Prints the acceptance criteria per network, penetration and planner (collisions, teleports,
     stopped vehicles, hand-backs, trips, speed and time loss against the sumo baseline), then one
     line of JSON; the table also goes to OUT/bench_networks.csv."""
     from .batch.engine import BatchError

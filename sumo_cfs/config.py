@@ -2,7 +2,7 @@
 
 Every error names the file and the key and says what is expected; ``ConfigError`` carries that one
 line, and the CLI prints it and exits with status 2. Every number must be finite and within a
-physical range (the constrained types below; the README's config table lists them).
+physical range (the constrained types below; docs/config.md lists them).
 """
 
 from __future__ import annotations
@@ -164,8 +164,8 @@ class PlannerConfig(_Strict):
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
         """The extensions left unset (``None``) resolved: ``restore_decel`` (3 m/s^2) and
         ``fallback_keep_clear`` on when the scenario's vehicles are taken over from SUMO, off for
-        configured ``vehicles:``; ``accel_bound`` off (on a signalised netgenerate grid it turned a
-        queue's stop into a rear-end at the stop line, 1 own collision against 0 without it)."""
+        configured ``vehicles:``; ``accel_bound`` off (it is on only where a config turns it on;
+        docs/extensions.md says why)."""
         on = taken_over and self.kind == "cfs-dmpc"
         defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
                     "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
@@ -198,7 +198,7 @@ class SimConfig(_Strict):
     reverse_keeps_heading: bool | None = None
     road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
     lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
-    deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
+    deadlock_at_junction_exit: bool = False  # intersection variant of Eq_Deadlock
     # a lane change on a route is max(lane_change_min, v lane_change_time) long [m, s]
     lane_change_time: Seconds = 3.0
     lane_change_min: _range(0, 1000) = 15.0

@@ -50,7 +50,7 @@ def one_line(proc: subprocess.CompletedProcess, status: int, *names: str) -> str
 
 
 def test_a_users_folder_and_its_siblings_are_never_replaced(tmp_path):
-    """The issue's case: p2 with files, and a sibling p2.old."""
+    """The reported case: p2 with files, and a sibling p2.old."""
     (tmp_path / "p2" / "sub").mkdir(parents=True)
     (tmp_path / "p2" / "sub" / "a.txt").write_text("a")
     (tmp_path / "p2" / "b.txt").write_text("b")

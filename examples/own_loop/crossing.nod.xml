@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- A signalised four-way crossing for the README's own-TraCI-loop example: junction C with a
+<!-- A signalised four-way crossing for the own-TraCI-loop example: junction C with a
      traffic light, arms 150 m long. Built with:
      netconvert -n crossing.nod.xml -e crossing.edg.xml --no-turnarounds true -o crossing.net.xml -->
 <nodes>

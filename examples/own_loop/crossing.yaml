@@ -1,4 +1,4 @@
-# The README's own-TraCI-loop example: SUMO's vehicles of vType av are taken over when they depart
+# The own-TraCI-loop example: SUMO's vehicles of vType av are taken over when they depart
 # and planned by CFS-DMPC through the crossing; the caller's script runs SUMO and its signal.
 sumocfg: crossing.sumocfg
 controlled: {vtypes: [av], v_des: 12}

@@ -1,17 +1,17 @@
-"""``sumo_cfs bench networks``: the plug-in on five SUMO networks it did not design (issue 9).
+"""``sumo_cfs bench networks``: the plug-in on five SUMO networks it did not design.
 
 The scenarios of :mod:`sumo_cfs.scenarios.foreign` (grid with traffic lights, spider, random,
 motorway with on-ramp and lane drop, roundabout; randomTrips demand with 12 m trucks) at
 penetrations 0.2 and 0.5 (the seeded ``cav`` vehicles), each run under ``cfs-dmpc`` and under
 ``sumo`` (SUMO's drivers on the same vehicles, same seed), through the normal run path: a
 generated config with ``sumocfg`` + ``controlled: {vtypes: [cav]}`` and the planner and sim keys
-of ``configs/traffic_highway.yaml`` (the README's traffic settings), run by the batch engine on
+of ``configs/traffic_highway.yaml`` (the shipped traffic settings), run by the batch engine on
 two workers, each run its own process. Everything goes to ``OUT/``: ``scenarios/``, ``base.yaml``
 and ``sweep.yaml``, ``batch/`` (the runs), ``bench_networks.csv`` (the table) and
 ``collisions_sumo.csv`` (every SUMO-reported collision involving a controlled vehicle, with the
 footprint distance at that time).
 
-Per network, penetration and planner, the issue's "done means" criteria, measured, not asserted:
+Per network, penetration and planner, the acceptance criteria, measured, not asserted:
 controlled vehicles departed; of them those **in time** (SUMO's own driver of the same vehicle,
 in the ``sumo`` run of the same network and penetration, arrived :data:`IN_TIME_SLACK` of its
 travel time before the run's end: room to be that much slower and still arrive), and of

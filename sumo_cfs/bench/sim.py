@@ -70,7 +70,7 @@ N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
 
 # the code case 1's bridge is compared with, in that order: the first bridge speed-up (states by
 # subscription, KD-tree perception, chunked writing) and the last commit before it, with the
-# per-vehicle bridge (issue 11's "today", the merge-base of that speed-up)
+# per-vehicle bridge (the merge-base of that speed-up)
 BASELINES = (("integ2", "76cf7da"), ("before", "d4be2f0"))
 REPO = Path(__file__).resolve().parents[2]
 _BASELINE_SCRIPT = """

@@ -1,20 +1,22 @@
 """One vehicle's CFS-DMPC planner: lines 4-7 of Algorithm 1 for vehicle i.
 
 Each replanning resamples the neighbours' broadcast plans at the current time, convexifies the
-collision constraints around the previous plan (eq. (8), the convex feasible set), solves the QP and
-broadcasts the result. Collision rows, per neighbour and step, in one of two geometries:
+collision constraints around the previous plan (``Eq_DCFS_constraint``, the convex feasible set),
+solves the QP and broadcasts the result. Collision rows, per neighbour and step, in one of two
+geometries:
 
-- ``paper`` (eq. (8)): ``sd(x^h, O_j^h) >= r``, the ego's centre circle of radius ``r`` outside the
-  neighbour's rectangle ``O_j^h``;
+- ``paper`` (``Eq_DCFS_constraint``): ``sd(x^h, O_j^h) >= r``, the ego's centre circle of radius
+  ``r`` outside the neighbour's rectangle ``O_j^h``;
 - ``rectangles``: ``gap(R_i^h(x^h), O_j^h) >= margin``, the ego's own rectangle ``R_i^h`` (its own
   half sizes, centred at ``x^h``, headed along its previous plan and held there for the replanning)
   and the neighbour's rectangle at least ``margin`` apart along a separating axis
   (:func:`~sumo_cfs.planning.geometry.separation`). The gap is convex in ``x^h`` at fixed headings,
-  so its linearisation is a lower bound and each iterate stays feasible, as with eq. (8); a positive
-  margin makes overlapping footprints impossible at the planned headings, and the gap is the same
-  seen from either vehicle. A car keeping the centre of a 3.2 m lane has 1.4 m to a 1.8 m wide car
-  (1.05 m to a 2.5 m wide truck) keeping the next lane, so neither constrains the other, where the
-  paper's ``r = 3`` (or 2.5) from the centre is violated by 0.7 (0.2) m.
+  so its linearisation is a lower bound and each iterate stays feasible, as with
+  ``Eq_DCFS_constraint``; a positive margin makes overlapping footprints impossible at the planned
+  headings, and the gap is the same seen from either vehicle. A car keeping the centre of a 3.2 m
+  lane has 1.4 m to a 1.8 m wide car (1.05 m to a 2.5 m wide truck) keeping the next lane, so
+  neither constrains the other, where the paper's ``r = 3`` (or 2.5) from the centre is violated
+  by 0.7 (0.2) m.
 
 One CFS iteration per replanning by default, as in the paper: each iterate
 satisfies the original non-convex constraints, so stopping early is safe. A QP that OSQP does not
@@ -339,7 +341,7 @@ class VehiclePlanner:
     def _solve_at(self, su: Setup, x_k: Array, warm_y: Array | None, retry: bool,
                   first: tuple[Array, Array] | None, standing: bool = False
                   ) -> tuple[QPSolution, Array, Array, int, float]:
-        """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP:
+        """``Eq_DCFS_constraint`` around ``x_k`` (``first``: its distances and gradients, given), then the QP:
         the solution, the rows' gradients and bounds, the solver's iterations and seconds. With
         ``retry`` a failure the solver does not certify as infeasible (iteration limit,
         inaccurate) is solved once more from cold duals; ``standing``: ``x_k`` is standing still

@@ -1,4 +1,4 @@
-"""Deadlock detection (eq. (Eq_Deadlock)) and its resolution by changing desired speeds.
+"""Deadlock detection (``Eq_Deadlock``) and its resolution by changing desired speeds.
 
 Vehicle i is deadlocked when the distances ``d`` of its plan's last ``n`` points to its reference
 are nearly constant and far from zero: ``|max d - min d| <= epsilon_1`` and ``|mean d| >= epsilon_2``.
@@ -30,12 +30,12 @@ from .geometry import Array
 
 
 def is_deadlocked(d: Array, epsilon_1: float, epsilon_2: float) -> bool:
-    """Eq. (Eq_Deadlock) on the distances ``d`` (n,) of the last n plan points."""
+    """``Eq_Deadlock`` on the distances ``d`` (n,) of the last n plan points."""
     return deadlocked(np.max(d) - np.min(d), np.mean(d), epsilon_1, epsilon_2)
 
 
 def deadlocked(spread: float, mean: float, epsilon_1: float, epsilon_2: float) -> bool:
-    """Eq. (Eq_Deadlock) on the ``spread`` (max - min) and ``mean`` of the distances."""
+    """``Eq_Deadlock`` on the ``spread`` (max - min) and ``mean`` of the distances."""
     return bool(abs(spread) <= epsilon_1 and abs(mean) >= epsilon_2)
 
 

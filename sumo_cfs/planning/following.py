@@ -2,21 +2,17 @@
 
 - :func:`reach_cap` (``gap_recovery``): the ``time_gap`` extension of a neighbour's footprint is
   capped so that the ego's current centre is never inside it, and the cap grows at
-  ``gap_recovery`` m/s along the horizon. Why: SUMO inserts vehicles (and its drivers cut in) at
-  gaps shorter than a 1 s time gap; the ego's centre then lies inside the leader's lengthened
-  rectangle, the nearest side of which is a long one, so the linearised row pushes sideways, lane
-  keeping forbids that, the QP is infeasible, and the fallback brakes at 5-8 m/s^2 (at 2000 veh/h
-  per lane and 50 % penetration 58 % of the fallbacks, in the first 100 m of the road, where the
-  braking blocked SUMO's insertions). With the cap the gap opens at ``gap_recovery`` instead. The
-  physical footprint (reach 0) is never cut.
+  ``gap_recovery`` m/s along the horizon. Why: SUMO inserts vehicles (and its drivers cut in)
+  inside a 1 s time gap; the ego's centre then lies inside the leader's lengthened rectangle, whose
+  row pushes sideways, which lane keeping forbids, so the QP would be infeasible. The physical
+  footprint (reach 0) is never cut.
 - :func:`follow_cap` (``follow_profile``): the reference is slowed down along its own path so
   that its speed at each step is at most ``v_j + sqrt(2 b d)`` behind every neighbour ``j`` ahead on
   the path, ``d`` the distance left to ``j``'s footprint (time gap included) less the clearance,
   ``v_j`` its planned speed along the path, ``b`` = ``follow_decel``. Why: the QP has no dynamics
-  and a 2 s horizon, so its plan runs at the desired speed until the leader's row stops it and then
-  drops to the leader's speed in one step; the controller brakes only when that kink is inside its
-  look-ahead, too late at 20 m/s closing speed (both own collisions of the run above). The
-  reference is a cost term only: the cap cannot make a QP infeasible.
+  and a 2 s horizon, so its plan would run at the desired speed until the leader's row stops it
+  and then drop to the leader's speed in one step, too late for the controller. The reference is
+  a cost term only: the cap cannot make a QP infeasible.
 """
 
 from __future__ import annotations

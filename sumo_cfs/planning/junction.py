@@ -302,18 +302,11 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
     speed (the paper's QP has no velocity state, so a plan can jump from standing to 8 m/s at
     its line and would thus commit itself). With ``hold_queued`` a :func:`queued` vehicle (no
-    ticket) is held as well, by SUMO's drivers inside only, so that when its leader goes in the
-    same planning round it follows only up to its own line while such a driver has not cleared:
-    unheld, it followed its leader from standing to 8 m/s in one step, was committed before its
-    ticket came, stopped inside in front of a SUMO driver that had entered first, and was run
-    into (SUMO's driver, once on its internal lane, does not yield to a vehicle entering after
-    it). Not by the others: controlled ticket holders yield to it once it has entered, SUMO's
-    drivers at their lines do not start into it; holding it for all of them (600 veh/h, 50 %,
-    seed 2) cost 10 % of the throughput, for SUMO's drivers only still 8 %. With ``sumo_near`` a
-    SUMO driver inside a **near** movement holds too, as a foe would: at 600 veh/h, 50 %, seed 0
-    a controlled right-turner (south) entered beside a SUMO driver turning left from the east
-    (not SUMO's foes, centrelines 3.2 m apart), stopped inside for it and was run into; and one
-    approaching on a major near movement while ``c``'s is minor (:func:`_major_near`)."""
+    ticket) is held as well, by SUMO's drivers inside only: unheld, it could follow its leader
+    into the junction before its ticket came, and SUMO's driver, once inside, does not yield to a
+    vehicle entering after it. With ``sumo_near`` a SUMO driver inside a **near** movement holds
+    too, as a foe would, and so does one approaching on a major near movement while ``c``'s is
+    minor (:func:`_major_near`). The measurements behind both rules are in docs/extensions.md."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or entered(c) \

@@ -4,7 +4,7 @@ Each kernel computes exactly what the numpy expression it replaces computes, ope
 operation (no ``fastmath``, so no reassociation and no fused multiply-adds): the results are bit
 for bit those of the numpy code, which is kept where a kernel does not apply (other shapes) and
 which the tests compare against. Why: one replanning of the canonical platoon made about 150 numpy
-calls on arrays of 20 to 200 elements, 1-2 us each, three times the QP solve itself (issue 11).
+calls on arrays of 20 to 200 elements, 1-2 us each, three times the QP solve itself.
 Compiled once per argument type and cached on disk (``cache=True``).
 
 Broadcasting: a 2-D argument ``(A, B)`` of a kernel over a ``(S, H)`` grid may have ``A`` in

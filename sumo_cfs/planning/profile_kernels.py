@@ -5,7 +5,7 @@
 
 Each is a recurrence over the H plan steps, so numpy could only run it as H passes of 5-10 small
 array calls: in ``bench sim``'s grid (250 + 500 vehicles, every controlled vehicle taken over with
-the dense-traffic extensions) the three took 0.8 ms of a 2.5 ms replanning under cProfile (issue 11).
+the dense-traffic extensions) the three took 0.8 ms of a 2.5 ms replanning under cProfile.
 As in :mod:`~sumo_cfs.planning.kernels`: the same operations in the same order, no ``fastmath``,
 and numpy's ``minimum``/``maximum`` and Python's ``min``/``max`` each kept where the code used
 them, so the results are bit for bit the numpy loops' (``tests/planning/test_profile_kernels.py``

@@ -9,7 +9,7 @@ would loosen it). The objective is
 with ``A`` the raw second difference ``x^{h+1} - 2 x^h + x^{h-1}`` over h = 2..H-1. The rows are
 
     x^1 - s = x^c                                   (2 rows, the start constraint)
-    grad(phi)^T x^h >= grad(phi)^T x^h(k) - phi     (one per neighbour slot and step: eq. (8))
+    grad(phi)^T x^h >= grad(phi)^T x^h(k) - phi     (one per neighbour slot and step: Eq_DCFS_constraint)
     lo_h <= n_h^T x^h <= hi_h                        (one per step, optional road corridor)
     n^T x^h <= b_stop                                (one per step, optional stop line, see
                                                      ``stopline.py``; +inf bound while inactive)

@@ -5,7 +5,7 @@ line to a goal in free space). The reference trajectory ``x_ref`` samples it at 
 ``v_des T_s`` in arc length, starting from the projection of the vehicle's current position; with a
 speed profile (:func:`speed_profile`) the spacing is ``min(v_des, v(s)) T_s``, integrated forward.
 A :class:`Route` adds what the planner needs besides the path: the road corridor (linear QP rows)
-and the deadlock measure of eq. (Eq_Deadlock).
+and the deadlock measure of ``Eq_Deadlock``.
 """
 
 from __future__ import annotations
@@ -153,7 +153,7 @@ class Route:
     lane centreline", ``None`` leaves the plan free. ``bounds_profile`` (s, lo, hi), where the
     corridor changes along the route (lanes changed, edges of other widths), overrides them
     (``lateral_bounds`` then holds those at the start). ``deadlock_point``: the intersection variant
-    of eq. (Eq_Deadlock), which measures the distance to the point where the outgoing lane leaves
+    of ``Eq_Deadlock``, which measures the distance to the point where the outgoing lane leaves
     the junction instead of the distance to the reference path.
     """
 
@@ -190,7 +190,7 @@ class Route:
         return normal, row_lo, row_hi
 
     def deadlock_distances(self, points: Array) -> Array:
-        """``d(x^{-n}, x_ref)`` of eq. (Eq_Deadlock): signed (left positive) lateral offsets, or
+        """``d(x^{-n}, x_ref)`` of ``Eq_Deadlock``: signed (left positive) lateral offsets, or
         distances to ``deadlock_point``."""
         if self.deadlock_point is None:
             return self.path.project(points)[1]

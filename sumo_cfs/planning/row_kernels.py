@@ -8,7 +8,7 @@ their work folded together: a call's dispatch costs ~0.2 us per array argument. 
 :mod:`~sumo_cfs.planning.kernels`: the same floating-point operations in the same order as the
 numpy code they replace (no ``fastmath``), so bit for bit its results; the tests keep that numpy
 code as the reference. Why: the Python and numpy calls around the solver cost about as much as
-the solver (issue 11).
+the solver.
 """
 
 from __future__ import annotations
@@ -73,8 +73,8 @@ def road_rows(x_k: Array, origin: Array, start: Array, tangent: Array, knots: Ar
 @njit(cache=True)
 def collision_bounds(grad: Array, sd: Array, x_k: Array, origin: Array, threshold: float,
                      standing_tol: float, standing: bool, bound: Array) -> None:
-    """The rows' bounds of eq. (8), ``grad . (x_k - origin) - (sd - threshold)``, into ``bound``
-    (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2), one ``threshold`` for all rows, under
+    """The rows' bounds of ``Eq_DCFS_constraint``, ``grad . (x_k - origin) - (sd - threshold)``,
+    into ``bound`` (S, H); ``grad`` (S, H, 2), ``x_k`` (H, 2), one ``threshold`` for all rows, under
     ``standing`` lowered per row to ``sd - standing_tol`` as ``np.minimum`` does."""
     S, H = sd.shape
     for h in range(H):

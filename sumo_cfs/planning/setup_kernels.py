@@ -1,6 +1,6 @@
 """Compiled (numba) kernels for one replanning's work before its first linearisation: the
 neighbours' plans resampled at ``t`` with their headings, the slots' arrays, the time gap's
-footprints and the straight reference (issue 11: about 30 small numpy calls per replanning).
+footprints and the straight reference (about 30 small numpy calls per replanning).
 
 As in :mod:`~sumo_cfs.planning.kernels`, each kernel makes the numpy code's floating-point
 operations in the same order (no ``fastmath``), so the numbers are the same to the bit; the numpy

@@ -1,4 +1,4 @@
-"""Five SUMO scenarios this project did not design, built with SUMO's own tools (issue 9's test bed).
+"""Five SUMO scenarios this project did not design, built with SUMO's own tools (a test bed).
 
 Each :func:`build` writes ``<name>.net.xml``, ``<name>.rou.xml`` (the demand) and
 ``<name>.sumocfg`` into a folder. Networks keep SUMO's defaults (3.2 m lanes, netconvert's junction

@@ -1,6 +1,6 @@
 """Long stops of the controlled vehicles, waits at a red light (or in a queue behind one) apart.
 
-Issue 9's criterion: no controlled vehicle stopped more than :data:`STUCK_TIME` except at a red
+The criterion: no controlled vehicle stopped more than :data:`STUCK_TIME` except at a red
 light or in a queue behind one. Each step, every controlled vehicle slower than
 :data:`STUCK_SPEED` is classified from SUMO's own data:
 

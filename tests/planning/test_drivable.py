@@ -1,4 +1,4 @@
-"""The extensions that make plans drivable (issue 10): the softened along-track acceleration rows,
+"""The extensions that make plans drivable: the softened along-track acceleration rows,
 the ramped restore of a deadlock speed and the keep-clear fallback. Off, they change nothing."""
 
 import hashlib
@@ -108,7 +108,7 @@ def _digest(**kw) -> str:
 
 def test_switched_off_the_plans_are_bit_identical_to_the_papers_qp():
     """Digest of every plan of the merge and crossing cases (30 rounds each), computed with the
-    code before the extensions existed (integration branch 1b77870), every QP solved by OSQP
+    code before the extensions existed (the first integration), every QP solved by OSQP
     (``free_first`` off)."""
     assert PlannerParams().accel_bound is False and PlannerParams().restore_decel == 0.0
     assert PlannerParams().fallback_keep_clear is False
@@ -117,8 +117,8 @@ def test_switched_off_the_plans_are_bit_identical_to_the_papers_qp():
 
 
 def test_with_the_free_optimum_the_plans_are_pinned_too():
-    """The same digest with ``free_first`` (the default since session 8: the exact optimum
-    wherever no row binds, OSQP elsewhere), computed when it was introduced (session 7): its plans
+    """The same digest with ``free_first`` (the default: the exact optimum
+    wherever no row binds, OSQP elsewhere), computed when it was introduced: its plans
     differ from OSQP's by its tolerance only (tests/planning/test_free_optimum.py), and this pins
     them bit for bit."""
     assert PlannerParams().free_first is True

@@ -32,7 +32,7 @@ def test_a_constant_speed_plan_along_the_heading_is_accepted():
 
 def test_a_jump_is_rejected_by_the_speed_rule():
     pts = straight(20.0)
-    pts[1:] += (111.0, 0.0)  # the 113 m in one step
+    pts[1:] += (111.0, 0.0)  # the reported 113 m in one step
     assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS) == "speed 1130.0 m/s"
 
 

@@ -280,7 +280,7 @@ def test_a_hold_stays_on_whatever_the_speed(moves):
 
 
 def test_a_queued_vehicle_is_held_with_hold_queued(moves):
-    """Issue 10 (600 veh/h, 50 %, seed 2): a controlled left-turner queued behind a controlled
+    """The lock at 600 veh/h, 50 %, seed 2: a controlled left-turner queued behind a controlled
     leader at its line (no ticket) followed the leader from standing to 8 m/s in one round while
     a SUMO driver was inside a foe movement, and was committed. With ``hold_queued`` it is held
     by that SUMO driver, not by one at its line nor by a controlled ticket holder (they wait for

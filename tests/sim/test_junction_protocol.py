@@ -109,7 +109,7 @@ def _path(net, lanes):
 
 
 def _queue_behind_a_controlled_leader(hold_queued: bool):
-    """Issue 10's lock (600 veh/h, 50 %, seed 2), rebuilt: a SUMO driver going straight from the
+    """The lock at 600 veh/h, 50 %, seed 2, rebuilt: a SUMO driver going straight from the
     west has entered the junction; a controlled vehicle from the east stands at its line (straight
     on: no foe of that driver), a controlled left-turner (a foe) queued 0.4 m behind it. What the
     protocol makes of it: the held vehicles and their stop lines."""

@@ -54,8 +54,8 @@ def test_unstructured_all_reach_their_opposite_points(tmp_path):
 def test_intersection_all_four_cross_vehicles_3_and_4_first(tmp_path):
     """Paper: deadlock resolution is triggered at 20 T_r (by vehicles 3 and 4) and vehicles 3 and 4
     pass the intersection before vehicles 1 and 2. Here an opposite pair triggers at 20 T_r (it is
-    1 and 2, which then yield: see the README), vehicles 3 and 4 pass first, and all four cross on
-    their lane centres without collision."""
+    1 and 2, which then yield: see docs/usage/reproduce.md), vehicles 3 and 4 pass first, and all
+    four cross on their lane centres without collision."""
     summary, traj, events = run_config("intersection", tmp_path)
     assert_safe(summary)
     d = detected(events).sort_values("time")

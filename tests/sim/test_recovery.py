@@ -1,6 +1,6 @@
 """Recovery and hand-back through real SUMO, on a motorway on-ramp built here with netconvert from
 plain XML (SUMO's default 3.2 m lanes): the acceleration lane ``acc_0`` ends at x = 396 with no
-onward connection, as in issue 9, where a vehicle 1.5 m past its end fell back at every
+onward connection, as in the failure it pins, where a vehicle 1.5 m past its end fell back at every
 replanning for 255 s. Here such a vehicle must recover or be handed back to SUMO on a lane within
 ``2 * recovery_after`` replannings, and get a trip in tripinfo.xml."""
 
@@ -85,8 +85,8 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
 
 
 def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a_lane(tmp_path):
-    # the issue's failure needs the lane change of the time (sim.merge_gaps merges it off at
-    # once) and the issue's 3 m/s^2 turn bound (with the network's 5.5 it is handed back on
+    # the failure needs the lane change of the time (sim.merge_gaps merges it off at
+    # once) and a 3 m/s^2 turn bound (with the network's 5.5 it is handed back on
     # the junction's internal lane :C_0_0, with a trip)
     config = on_ramp(tmp_path, {"recovery_after": 10, "merge_gaps": False, "a_lat_max": 3.0})
     out = tmp_path / "out"
@@ -109,7 +109,7 @@ def test_a_vehicle_past_the_end_of_an_acceleration_lane_recovers_and_leaves_on_a
 
 
 def test_without_recovery_it_stays_stuck_and_never_gets_a_trip(tmp_path):
-    """The same placement with recovery pushed past the run: no trip (the issue's failure)."""
+    """The same placement with recovery pushed past the run: no trip (the failure)."""
     config = on_ramp(tmp_path, {"recovery_after": 10000, "offroad_after": 1000.0, "duration": 20.0,
                                 "merge_gaps": False})
     out = tmp_path / "out"

@@ -87,7 +87,7 @@ EXTRA = """<routes>
 
 
 def foreign_config(tmp_path: Path, planner: str, sim: dict, **keys) -> Path:
-    """A user config on the foreign roundabout (randomTrips demand, 50 % cav), README settings."""
+    """A user config on the foreign roundabout (randomTrips demand, 50 % cav), the documented settings."""
     sumocfg = foreign.build("roundabout", tmp_path, penetration=0.5, end=60.0)
     cfg = {"sumocfg": sumocfg.name, "planner": {"kind": planner, "H": 20, "T_s": 0.1, "r": 2.5,
                                                 "time_gap": 1.0, "sensing_radius": 60},
