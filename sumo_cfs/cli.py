@@ -142,6 +142,14 @@ def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
     return out
 
 
+@main.command("config-docs")
+def config_docs() -> None:
+    """Print the config reference (docs/config.md), generated from the config models."""
+    from .docs_config import markdown
+
+    click.echo(markdown(), nl=False)
+
+
 @main.command("validate")
 @click.argument("config", type=click.Path(path_type=Path))
 def validate(config: Path) -> None:

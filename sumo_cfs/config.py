@@ -18,7 +18,8 @@ from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, v
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              use_attribute_docstrings=True)
 
 
 def _range(lo: float, hi: float, *, open_lo: bool = True) -> Any:
@@ -44,15 +45,19 @@ Share = _range(0, 1, open_lo=False)
 class MccfsConfig(_Strict):
     """The centralized baseline's CFS loop, iterated to convergence at every replanning."""
 
-    tol: _range(0, 10) = 1e-3  # stop when no plan point moves more than this [m]
-    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50  # CFS iterations per replanning at most
+    tol: _range(0, 10) = 1e-3
+    """MCCFS iterates CFS until no plan point moves more than this [m]."""
+    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
+    """MCCFS's CFS iterations per replanning at most."""
 
 
 class OrcaConfig(_Strict):
     """The RVO baseline (ORCA); its discs keep centres ``r + sqrt(l^2 + w^2)`` apart."""
 
-    time_horizon: _range(0, 60) = 2.0  # tau: velocities collision-free for this long [s]
-    lookahead: _range(0, 60) = 1.0  # preferred velocity aims this far ahead on the reference [s]
+    time_horizon: _range(0, 60) = 2.0
+    """ORCA's tau: velocities are collision-free for this long [s]."""
+    lookahead: _range(0, 60) = 1.0
+    """ORCA's preferred velocity aims this far ahead on the reference [s]."""
 
 
 class JunctionConfig(_Strict):
@@ -61,21 +66,25 @@ class JunctionConfig(_Strict):
     (``controlled:``), off for configured ``vehicles:`` (the paper's scenarios)."""
 
     protocol: bool | None = None
-    ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
-    # tickets on a major movement (yielding to no foe: a ring, a priority road) go first
+    """The junction protocol (tickets, planning order, holds at the entry); unset: on for `traffic:` and
+    `controlled:` runs, off for configured `vehicles:`."""
+    ticket_distance: _range(0, 1000) = 30.0
+    """A ticket is drawn this far (front bumper) before the junction entry [m]."""
     right_of_way: bool = True
-    # at a zipper at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
-    # (``controlled:``), off elsewhere
+    """Tickets on a major movement (yielding to none of its foes: a roundabout's ring, a priority road) go
+    before those on minor ones; false: first come first served only."""
     ticket_speed: bool | None = None
-    # a vehicle queued behind another within ticket_distance is held too (a line at its entry
-    # while a conflicting vehicle with precedence has not cleared)
+    """At a zipper the ticket distance is at least `v^2 / (2 sim.decel_comfort) + 10` m; unset: on in user
+    scenarios (`controlled:`), off elsewhere."""
     hold_queued: bool = True
-    # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or
-    # approaching on a major one near a minor one, holds too
+    """A controlled vehicle queued behind another within `ticket_distance` (no ticket yet) is held at its
+    entry too, by SUMO's drivers inside a conflicting movement."""
     sumo_near: bool = True
-    # nobody inside a junction or moving at its lines this long, a controlled vehicle held there:
-    # a standoff, which releases it from SUMO's drivers that have not entered [s]
+    """A SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or approaching on a
+    major one near a minor one, holds a controlled vehicle as a foe would."""
     standoff: _range(0.05, 60) = 0.5
+    """Seconds without anybody inside a junction or moving at its lines, a controlled vehicle held there,
+    before that vehicle is released from SUMO's drivers outside [s]."""
 
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
@@ -93,54 +102,99 @@ class PlannerConfig(_Strict):
     """
 
     kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
+    """The planner: `cfs-dmpc` (distributed), `mccfs` (centralized), `orca` (reciprocal velocity obstacles)
+    or `sumo` (SUMO drives; nothing is taken over). `planner: mccfs` is short for `planner: {kind:
+    mccfs}`."""
     mccfs: MccfsConfig = MccfsConfig()
+    """The centralized baseline's settings (below)."""
     orca: OrcaConfig = OrcaConfig()
+    """The ORCA baseline's settings (below)."""
     junction: JunctionConfig = JunctionConfig()
+    """The junction protocol's settings (below)."""
     H: Annotated[int, Field(ge=3, le=200)] = 20
+    """Planning horizon [steps]."""
     T_s: Annotated[float, Field(ge=MIN_STEP, le=2.0, allow_inf_nan=False)] = 0.1
+    """Sampling time of a plan [s]."""
     c_o: PosFloat = 2.0
+    """Weight of the deviation from the reference."""
     c_a: Weight = 11.0
+    """Weight of the plan's raw second differences (may be 0)."""
     c_s: PosFloat = 50.0
+    """Weight of the start slack `s`, `x^1 = x^c + s`."""
     r: _range(0, 20) = 3.0
+    """Radius of the ego circle kept out of the others' rectangles [m]."""
     l: _range(0, 25) = 1.9
+    """Half-length of configured vehicles [m]."""
     w: _range(0, 5) = 1.0
+    """Half-width of configured vehicles [m]."""
     n: Annotated[int, Field(ge=1)] = 5
+    """Deadlock test window: the last `n` plan points (at most `H`)."""
     epsilon_1: _range(0, 100, open_lo=False) = 0.01
+    """Deadlock test: spread of the window's distances to the reference at most this [m]."""
     epsilon_2: _range(0, 100, open_lo=False) = 0.2
+    """Deadlock test: mean distance to the reference at least this [m]; also the consensus threshold."""
     deadlock_gain: _range(0, 10, open_lo=False) = 0.5
+    """Speed added per lower-ranked vehicle when a deadlock is broken [x v_des]."""
     deadlock_margin: _range(0, 100, open_lo=False) = 3.0
+    """A neighbour whose clearance along the plan is below this takes part in the ego's deadlock [m]."""
     max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
+    """CFS iterations per replanning (the paper: 1)."""
     cfs_tol: _range(0, 10) = 1e-3
+    """CFS stops iterating when the plan moves less than this [m]."""
     sensing_radius: Radius | None = None
+    """Neighbours farther than this (centre to centre) are ignored [m]; unset: none ignored."""
     max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
+    """At most this many neighbours (the nearest) enter a QP."""
     update_order: Literal["sequential", "synchronous"] = "sequential"
-    time_gap: _range(0, 10, open_lo=False) = 0.0  # [s], see PlannerParams; 0: the paper's margin
-    ignore_behind: bool = False  # see PlannerParams; off: the paper
+    """`sequential` (Gauss-Seidel: each vehicle plans against the plans already broadcast in the round) or
+    `synchronous` (Jacobi: against the previous round's)."""
+    time_gap: _range(0, 10, open_lo=False) = 0.0
+    """Each neighbour's footprint reaches back this many seconds of its planned speed, along its own plan
+    and only as far as that runs within 10 deg of its heading [s]; 0: the paper."""
+    ignore_behind: bool = False
+    """Leave neighbours behind the vehicle's rear out of its QP (they keep clear of it)."""
     mutual_margin: bool = False
-    # collision rows: paper (centre circle r vs rectangles), rectangles (own rectangle vs the
-    # others', gap >= margin), auto (rectangles for vehicles taken over from a user's scenario
-    # under cfs-dmpc, paper for the rest)
+    """Also keep each neighbour's centre `r` from the ego's own rectangle (geometry `paper` only)."""
     geometry: Literal["paper", "rectangles", "auto"] = "auto"
-    margin: _range(0, 10) = 0.4  # [m], the gap between rectangles under rectangles
-    # extensions (cfs-dmpc only; see PlannerParams). Unset: restore_decel and fallback_keep_clear
-    # on for vehicles taken over from SUMO (traffic: and controlled: scenarios), everything off for
-    # configured vehicles: (the paper's method); accel_bound only where a config turns it on
-    accel_bound: bool | None = None  # softened along-track acceleration rows
-    a_max: _range(0, 50) = 5.0  # [m/s^2], their bound
-    accel_weight: _range(0, 1e6) = 10.0  # slack penalty per (m/s^2)^2 and step
-    accel_start: bool = False  # the first step too, against the measured velocity
-    restore_decel: _range(0, 50, open_lo=False) | None = None  # [m/s^2]; 0: at once; unset: 3 / 0
-    fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
-    a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
-    solver: Literal["osqp", "daqp"] = "osqp"  # the QP solver of cfs-dmpc and mccfs (solvers.py)
-    free_first: bool = True  # cfs-dmpc: the QP's optimum without a solve when no row binds
-    batched: bool = False  # cfs-dmpc: a round planned in layers, the same plans (planning/batch.py)
-    # car following (planning/following.py); unset: on for taken-over vehicles, off for vehicles:
-    gap_recovery: _range(0, 50, open_lo=False) | None = None  # [m/s]; 0: off; unset: 2 / 0
-    follow_profile: bool | None = None  # reference slowed to brake to the leaders ahead
-    follow_decel: _range(0, 50) = 3.0  # [m/s^2], its deceleration
-    # the restart around standing still asks no row for more clearance than standing has
+    """Collision rows: `paper` (circle `r` against rectangles), `rectangles` (own rectangle `margin` from
+    the others'), `auto` (rectangles for `controlled:` vehicles under cfs-dmpc, else paper)."""
+    margin: _range(0, 10) = 0.4
+    """The gap kept between rectangles under `geometry: rectangles` [m]."""
+    accel_bound: bool | None = None
+    """Softened along-track acceleration rows; unset: off (on in the highway scenario configs)."""
+    a_max: _range(0, 50) = 5.0
+    """The acceleration rows' bound [m/s^2]."""
+    accel_weight: _range(0, 1e6) = 10.0
+    """The acceleration rows' slack penalty per (m/s^2)^2 and step."""
+    accel_start: bool = False
+    """The acceleration rows also tie the first step to the measured velocity."""
+    restore_decel: _range(0, 50, open_lo=False) | None = None
+    """A restored deadlock speed ramps down at this rate [m/s^2]; 0: at once (the paper); unset: 3 for
+    taken-over vehicles, else 0."""
+    fallback_keep_clear: bool | None = None
+    """A fallback brakes enough (up to `a_emergency`) to stay behind the predicted neighbours; unset: on
+    for taken-over vehicles."""
+    a_emergency: _range(0, 50) = 8.0
+    """The keep-clear fallback's largest deceleration [m/s^2]."""
+    solver: Literal["osqp", "daqp"] = "osqp"
+    """The QP solver of `cfs-dmpc` and `mccfs`: `osqp` or `daqp` (exact active-set, dense)."""
+    free_first: bool = True
+    """`cfs-dmpc`: return the QP's minimiser over its start rows when it holds every row (its exact
+    optimum, no solve); false: the solver every time, OSQP's plans bit for bit (the paper's six
+    configs)."""
+    batched: bool = False
+    """`cfs-dmpc`: plan a round in layers of independent vehicles with the per-round work shared; the same
+    plans."""
+    gap_recovery: _range(0, 50, open_lo=False) | None = None
+    """A time gap that covers the ego grows open at this rate [m/s]; 0: off; unset: 2 for taken-over
+    vehicles, else 0."""
+    follow_profile: bool | None = None
+    """The reference brakes in time behind leaders on the path; unset: on for taken-over vehicles."""
+    follow_decel: _range(0, 50) = 3.0
+    """The follow profile's deceleration [m/s^2]."""
     standstill_rows: bool | None = None
+    """The restart around standing still asks no row for more clearance than standing has; unset: on for
+    taken-over vehicles."""
 
     @model_validator(mode="after")
     def _n_within_horizon(self) -> PlannerConfig:
@@ -185,68 +239,85 @@ class SimConfig(_Strict):
     """Simulation settings. Times in seconds."""
 
     duration: _range(0, 1e6) = 10.0
-    T_r: Annotated[float, Field(ge=MIN_STEP, le=10.0, allow_inf_nan=False)] = 0.1  # = SUMO's step
+    """Simulated time, at least `T_r` and at most 10^7 steps [s]."""
+    T_r: Annotated[float, Field(ge=MIN_STEP, le=10.0, allow_inf_nan=False)] = 0.1
+    """Replanning period = SUMO's step length, a multiple of 0.001 [s]."""
     seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
+    """SUMO's seed (a 32-bit int, as SUMO accepts)."""
     tracking: Literal["ideal", "controller"] = "ideal"
-    controller: Literal["pursuit", "path"] = "pursuit"  # which low-level tracking controller
-    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7  # [m], bicycle model
+    """`ideal` (the vehicle is put on its plan) or `controller` (bicycle model under a low-level
+    controller)."""
+    controller: Literal["pursuit", "path"] = "pursuit"
+    """The low-level controller under `tracking: controller`: `pursuit` or `path`."""
+    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7
+    """The bicycle model's wheelbase [m]."""
     lateral_resolution: Annotated[float, Field(ge=0.01, le=10, allow_inf_nan=False)] | None = None
-    # (SUMO's sublane model; None = off)
-    # ideal tracking: a plan moving backwards keeps the vehicle's heading at any speed (it reverses),
-    # not only below CREEP_SPEED (0.1 m/s); None: on for vehicles taken over from SUMO, off for
-    # ``vehicles:`` (the paper's point vehicles turn round)
+    """SUMO's sublane model [m]; unset: off."""
     reverse_keeps_heading: bool | None = None
-    road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
-    lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
-    deadlock_at_junction_exit: bool = False  # intersection variant of Eq_Deadlock
-    # a lane change on a route is max(lane_change_min, v lane_change_time) long [m, s]
+    """Under `ideal`, a plan moving backwards keeps the heading at any speed (the car reverses); false:
+    only below 0.1 m/s; unset: on for taken-over vehicles, off for `vehicles:`."""
+    road_bounds: bool = True
+    """Keep plans inside the road's outer edges."""
+    lane_keeping: bool = False
+    """Plans stay on the lane centreline (intersection)."""
+    deadlock_at_junction_exit: bool = False
+    """The deadlock distance is measured to the junction exit (intersection variant of `Eq_Deadlock`)."""
     lane_change_time: Seconds = 3.0
+    """A lane change on a route is `max(lane_change_min, v lane_change_time)` long [s]."""
     lane_change_min: _range(0, 1000) = 15.0
-    # a lane ending in a lane drop (zipper) is left as the vehicle enters its edge, not merged at
-    # its end; None: on for vehicles taken over from SUMO, off for ``vehicles:``
+    """The shortest lane change on a route [m]; a change is compressed to fit, not below this."""
     avoid_lane_drops: bool | None = None
-    # gap acceptance off an acceleration lane and anticipated cut-ins from one (sim/merging.py);
-    # None: on for vehicles taken over from SUMO (the only ones it acts on)
+    """Leave a lane that ends at a zipper lane drop as the vehicle enters its edge (with `merge_gaps`: once
+    it accepts a gap); unset: on for taken-over vehicles, off for `vehicles:`."""
     merge_gaps: bool | None = None
-    # with merge_gaps, a lane ending in a zipper lane drop that is kept (no gap accepted before) ends
-    # in a lane change into the lane the zipper feeds, as late as it fits, instead of the zipper's
-    # sideways internal lane; None: on wherever merge_gaps is
+    """Gap acceptance off ending lanes and anticipated cut-ins; unset: on for taken-over vehicles (the only
+    ones it acts on)."""
     zipper_change: bool | None = None
-    merge_headway: Seconds = 1.0  # time headway kept to the new leader and follower [s]
-    merge_min_gap: _range(0, 100) = 2.5  # bumper-to-bumper gap at standstill (SUMO's minGap) [m]
-    # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
-    # over from SUMO, off for ``vehicles:``
+    """A dropping lane kept to a zipper ends in a late change into the lane the zipper feeds, not the
+    zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
+    merge_headway: Seconds = 1.0
+    """The gap acceptance's time headway to the new leader and follower [s]."""
+    merge_min_gap: _range(0, 100) = 2.5
+    """The gap acceptance's bumper-to-bumper gap at standstill (SUMO's minGap) [m]."""
     speed_profile: bool | None = None
-    # lateral acceleration bound of the speed profile [m/s^2]; None: for vehicles taken over in a
-    # user's scenario the network's own turn-speed bound (its limitTurnSpeed, netconvert's
-    # junctions.limit-turn-speed, 5.5 by default: what SUMO's drivers' turn speeds come from),
-    # else A_LAT_MAX
+    """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
+    off for `vehicles:`."""
     a_lat_max: _range(0, 50) | None = None
-    decel_comfort: _range(0, 50) = 2.0  # the profile ramps down to slower sections at this [m/s^2]
-    collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
-    # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
+    """The speed profile's lateral acceleration bound [m/s^2]; unset: the network's own turn-speed bound
+    (`limitTurnSpeed`, 5.5 by netconvert's default) for vehicles taken over in a user's scenario, 3
+    elsewhere."""
+    decel_comfort: _range(0, 50) = 2.0
+    """The speed profile's deceleration towards slower sections [m/s^2]."""
+    collision_radius: Radius = 30.0
+    """The own footprint check looks at vehicles this close [m]."""
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0
-    # a user's scenario: throughput counts vehicles entering these edges (default: the exits)
+    """SUMO's vehicles this close to a controlled one enter its QP as predicted obstacles [m]; 0 ignores
+    them."""
     count_edges: list[str] = []
-    # controlled vehicles keep behind the stop line at red (and stoppable yellow) signals
+    """A user's scenario: throughput counts vehicles entering these edges; empty: the network's exits."""
     traffic_lights: bool = True
-    # plausibility guard (planning/guard.py) on the taken-over vehicles' new plans; a rejected plan
-    # is replaced by the fallback. guard_configured: also on the configured vehicles' (off: the
-    # paper's plans exceed these limits briefly, and its scenarios run unchecked)
+    """Controlled vehicles stop at red and stoppable yellow signals."""
     guard: bool = True
+    """Plausibility guard on taken-over vehicles' plans; a rejected plan is replaced by the fallback."""
     guard_configured: bool = False
-    # x max(desired speed, lane limit), at most the vType's
+    """The guard also checks configured `vehicles:` (off: the paper's plans exceed a car's limits briefly)."""
     guard_speed_factor: _range(1, 100, open_lo=False) = 1.2
-    guard_accel: _range(0, 100) = 8.0  # [m/s^2] the controller's 5 plus a tolerance
-    # heading change per T_s [deg]: 30 held vehicles still in tight junction turns (a netgenerate
-    # spider), where a car lagging its path plans back to it 36-73 deg off its heading
+    """Guard: a plan's next step may need at most this times `max(desired speed, min(lane limit, vType
+    maxSpeed))`."""
+    guard_accel: _range(0, 100) = 8.0
+    """Guard: a plan's own speed gain from its first segment to its second at most this [m/s^2]."""
     guard_heading_deg: _range(0, 180) = 90.0
-    guard_road_margin: _range(0, 100, open_lo=False) = 0.5  # beyond the route's corridor [m]
-    # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is
-    # re-planned along its lane; after as many again a taken-over one is handed back to SUMO
+    """Guard: heading change per `T_s` at most this [deg]."""
+    guard_road_margin: _range(0, 100, open_lo=False) = 0.5
+    """Guard: the points driven before the next replanning at most this far outside the route's corridor
+    [m]."""
     recovery_after: Annotated[int, Field(ge=1, le=100_000)] = 20
-    offroad_distance: _range(0, 100) = 2.0  # off the road: no lane centreline this close [m]
-    offroad_after: Seconds = 3.0  # a taken-over vehicle off the road this long is handed back [s]
+    """Consecutive fallback replannings before a vehicle is re-planned along its lane (and as many again
+    before a taken-over one is handed back)."""
+    offroad_distance: _range(0, 100) = 2.0
+    """Off the road: no lane centreline this close [m]."""
+    offroad_after: Seconds = 3.0
+    """A taken-over vehicle off the road this long is handed back [s]."""
 
     @field_validator("T_r")
     @classmethod
@@ -276,16 +347,27 @@ class VehicleConfig(_Strict):
     """A controlled vehicle of a bundled scenario. Positions are the vehicle's centre [m]."""
 
     id: str
+    """The vehicle's id."""
     x: Coord
+    """Initial centre, x [m]."""
     y: Coord
-    speed: _range(0, 100, open_lo=False) = 10.0  # initial speed [m/s]
-    v_des: Speed | None = None  # desired speed [m/s]; default: the initial speed
-    heading_deg: _range(-360, 360, open_lo=False) | None = None  # [deg, ccw from +x]; default: along its path
-    target_lane: Annotated[int, Field(ge=0)] | None = None  # SUMO lane index to drive on
-    route: list[str] | None = None  # SUMO edges; default: the edge it starts on
-    goal: tuple[Coord, Coord] | None = None  # free space: drive straight to this point
-    length: Length | None = None  # [m]; default: the planner's 2 l
-    width: _range(0, 10) | None = None  # [m]; default: the planner's 2 w
+    """Initial centre, y [m]."""
+    speed: _range(0, 100, open_lo=False) = 10.0
+    """Initial speed [m/s]."""
+    v_des: Speed | None = None
+    """Desired speed [m/s]; unset: the initial speed."""
+    heading_deg: _range(-360, 360, open_lo=False) | None = None
+    """Initial heading [deg, counter-clockwise from +x]; unset: along its path."""
+    target_lane: Annotated[int, Field(ge=0)] | None = None
+    """SUMO lane index to drive on; unset: its start lane."""
+    route: list[str] | None = None
+    """SUMO edges; unset: straight on from the edge it starts on."""
+    goal: tuple[Coord, Coord] | None = None
+    """Free space: drive to this point instead (x, y) [m]."""
+    length: Length | None = None
+    """The vehicle's own length (its SUMO vType's too) [m]; unset: `2 planner.l`."""
+    width: _range(0, 10) | None = None
+    """The vehicle's own width [m]; unset: `2 planner.w`."""
 
     @model_validator(mode="after")
     def _one_reference(self) -> VehicleConfig:
@@ -297,11 +379,17 @@ class VehicleConfig(_Strict):
 class ControlSelector(_Strict):
     """Which vehicles of a user's own SUMO scenario the planners take over when they depart."""
 
-    vtypes: list[str] = []  # by vType id
-    id_prefix: str | None = None  # by id prefix
-    ids: list[str] = []  # a listed set of ids
-    target_lane: Annotated[int, Field(ge=0)] | None = None  # lane index; default: its own lane
-    v_des: Speed | None = None  # desired speed [m/s]; default: its lane's speed limit
+    vtypes: list[str] = []
+    """Take over the vehicles of these vTypes (also members of a `vTypeDistribution`)."""
+    id_prefix: str | None = None
+    """Take over the vehicles whose id starts with this."""
+    ids: list[str] = []
+    """Take over these vehicles (a flow's vehicles are `FLOWID.N`)."""
+    target_lane: Annotated[int, Field(ge=0)] | None = None
+    """Preferred lane index where it connects (it must exist on some selected vehicle's start edge); unset:
+    the vehicle's own lane."""
+    v_des: Speed | None = None
+    """Desired speed [m/s]; unset: the route's fastest lane limit, capped by the speed profile."""
 
     @model_validator(mode="after")
     def _selects_something(self) -> ControlSelector:
@@ -318,15 +406,25 @@ class VTypeSpec(_Strict):
     """One vType of the background mix (SUMO's vType attributes, SI units)."""
 
     id: str
-    share: _range(0, 1e6)  # relative share of the background departures
+    """The vType's id."""
+    share: _range(0, 1e6)
+    """Relative share of the background departures."""
     vClass: str = "passenger"
-    length: Length = 4.5  # [m]
-    width: _range(0, 10) = 1.8  # [m]
-    max_speed: Speed = 33.33  # [m/s]
-    accel: _range(0, 50) = 2.6  # [m/s^2]
-    decel: _range(0, 50) = 4.5  # [m/s^2]
-    sigma: Share = 0.5  # Krauss driver imperfection
-    speed_dev: Share = 0.1  # spread of the desired speed factor
+    """SUMO's vehicle class."""
+    length: Length = 4.5
+    """Length [m]."""
+    width: _range(0, 10) = 1.8
+    """Width [m]."""
+    max_speed: Speed = 33.33
+    """SUMO's maxSpeed [m/s]."""
+    accel: _range(0, 50) = 2.6
+    """SUMO's accel [m/s^2]."""
+    decel: _range(0, 50) = 4.5
+    """SUMO's decel [m/s^2]."""
+    sigma: Share = 0.5
+    """Krauss driver imperfection."""
+    speed_dev: Share = 0.1
+    """Spread of the desired speed factor."""
 
 
 class TrafficConfig(_Strict):
@@ -338,16 +436,24 @@ class TrafficConfig(_Strict):
     decide, so a seed gives the same departures for every planner.
     """
 
-    demand: _range(0, 10_000)  # [veh/h]
+    demand: _range(0, 10_000)
+    """Background flows [veh/h], per lane on the highway, per approach at the intersection."""
     penetration: Share = 0.2
-    warmup: _range(0, 1e6, open_lo=False) = 0.0  # metrics count from this time on [s]
-    v_des: Speed = 30.0  # the controlled vehicles' desired speed [m/s]
+    """Share of departures that are controlled (vType `cav`)."""
+    warmup: _range(0, 1e6, open_lo=False) = 0.0
+    """Metrics count from this time on [s]."""
+    v_des: Speed = 30.0
+    """The controlled vehicles' desired speed [m/s]."""
     mix: list[VTypeSpec] = [VTypeSpec(id="car", share=0.9),
                             VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
                                       max_speed=25.0, accel=1.3, decel=4.0)]
-    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
-    ssm: bool = True  # SUMO's SSM device on every vehicle, for near misses
-    ttc_threshold: _range(0, 60) = 1.5  # a near miss: time-to-collision below this [s]
+    """Background vTypes (see `traffic.mix[]`)."""
+    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)
+    """Intersection: right, straight and left shares (not all 0)."""
+    ssm: bool = True
+    """SUMO's SSM device on every vehicle, for near misses."""
+    ttc_threshold: _range(0, 60) = 1.5
+    """A near miss is a time-to-collision below this [s]."""
 
     @model_validator(mode="after")
     def _some_turn(self) -> TrafficConfig:
@@ -357,24 +463,38 @@ class TrafficConfig(_Strict):
 
 
 class OutputConfig(_Strict):
-    plans: bool = True  # write plans.csv (every replanning's planned trajectory)
-    # trajectories.csv: every vehicle, the controlled ones only, or none (long traffic runs)
+    plans: bool = True
+    """Write `plans.csv` (every replanning's plan)."""
     trajectories: Literal["all", "controlled", "none"] = "all"
+    """`trajectories.csv` rows for `all` vehicles, the `controlled` ones, or `none`."""
 
 
 class ScenarioConfig(_Strict):
     """One run: a network, the controlled vehicles, the planner and the simulation settings."""
 
     name: str | None = None
-    network: str = "highway"  # a bundled network's name, or a .net.xml path
-    sumocfg: str | None = None  # a user's own .sumocfg (its net, routes and settings) instead
-    route_files: list[str] = []  # extra SUMO route files (demand), relative to this config
+    """Scenario name in outputs and the default folder `results/<name>`: a plain folder name (no `/`,
+    backslash or `..`); unset: the file's stem."""
+    network: str = "highway"
+    """`highway`, `intersection`, `open` (free space) or a `.net.xml` path relative to the config."""
+    sumocfg: str | None = None
+    """A user's own `.sumocfg` (its network, demand and settings) instead of `network`."""
+    route_files: list[str] = []
+    """Extra SUMO route files (demand), relative to the config; beside `sumocfg` they are added to its own
+    route files."""
     planner: PlannerConfig = PlannerConfig()
+    """The planner and its parameters (`planner.*`)."""
     sim: SimConfig = SimConfig()
+    """Simulation settings (`sim.*`)."""
     vehicles: list[VehicleConfig] = []
+    """Configured controlled vehicles (`vehicles[].*`); their footprints may not overlap at the start."""
     controlled: ControlSelector | None = None
+    """Which of a user scenario's vehicles are taken over when they depart (`controlled.*`); needs
+    `sumocfg` or `route_files`."""
     traffic: TrafficConfig | None = None
+    """Background flows on a bundled network (`traffic.*`)."""
     outputs: OutputConfig = OutputConfig()
+    """What is written (`outputs.*`)."""
 
     def junction_protocol(self) -> bool:
         """Whether the junction protocol runs: ``planner.junction.protocol``, or by default on
