@@ -163,23 +163,25 @@ def test_run_raises_config_errors_with_one_line(tmp_path, keys, message):
         sumo_cfs.run(tmp_path / "missing.yaml")
 
 
-def readme_blocks() -> list[str]:
-    """The python blocks of the README's section "From your own TraCI loop / a notebook"."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("### From your own TraCI loop / a notebook", 1)[1].split("\n## ", 1)[0]
-    section = section.split("\n### ", 1)[0]
+DOCS_PAGE = ROOT / "docs" / "usage" / "own-scenario.md"
+
+
+def docs_blocks() -> list[str]:
+    """The python blocks of the docs' section "From your own TraCI loop or a notebook"."""
+    text = DOCS_PAGE.read_text()
+    section = text.split("## From your own TraCI loop or a notebook", 1)[1].split("\n## ", 1)[0]
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
-def test_the_readme_examples_run(tmp_path, monkeypatch):
+def test_the_documented_examples_run(tmp_path, monkeypatch):
     """Run as printed, from the repository's folder; only their output folders are moved."""
-    blocks = readme_blocks()
+    blocks = docs_blocks()
     assert len(blocks) == 2
     monkeypatch.chdir(ROOT)
     for block in blocks:
         code = block.replace('"results/', f'"{tmp_path}/')
         assert code != block
-        exec(compile(code, "README.md", "exec"), {})  # noqa: S102 - the README's own example
+        exec(compile(code, str(DOCS_PAGE), "exec"), {})  # noqa: S102 - the docs' own example
     s = pd.read_csv(tmp_path / "own_loop" / "summary.csv").iloc[0]
     assert s.vehicles_controlled >= 3 and s.collisions_own == 0 and s.red_light_entries == 0
     assert (tmp_path / "merge_notebook" / "summary.csv").is_file()

@@ -1,8 +1,12 @@
-"""The code base stays ruff clean."""
+"""The code base stays ruff clean and free of lab-notebook references."""
 
+import ast
+import io
+import re
 import shutil
 import subprocess
 import sys
+import tokenize
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -20,3 +24,75 @@ def test_planning_core_imports_nothing_from_sumo():
         text = path.read_text()
         for name in ("libsumo", "traci", "sumolib", "sumo_cfs.sim", "from ..sim"):
             assert f"import {name}" not in text and f"from {name}" not in text, (path, name)
+
+
+# Words that belong in a lab notebook, not in the repository: numbered work periods, issue
+# numbers, paths on a developer's machine, commit hashes in prose.
+NOTEBOOK = re.compile(r"(?i)\bsession[\s-]+\d|\bsessions?\s+\d|\bissues?\s*#?\s*\d|\bissue-\d|/wor[k]/")
+PROSE_ONLY = re.compile(r"/tm[p]/|(?<![\w./-])(?!0[bx])(?=[0-9a-f]*\d)(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
+SKIP_DIRS = {".git", "__pycache__", ".pytest_cache", ".ruff_cache", ".hypothesis", "build", "dist",
+             ".venv", ".ci-venv", "site", "results"}
+
+
+def _files() -> list[Path]:
+    """Every text file of the repository (what git would commit: caches and outputs left out)."""
+    out = []
+    for path in ROOT.rglob("*"):
+        rel = path.relative_to(ROOT).parts
+        if not path.is_file() or rel[0] == ".git" \
+                or any(p in SKIP_DIRS or p.endswith(".egg-info") for p in rel[:-1]):
+            continue
+        data = path.read_bytes()
+        if b"\0" not in data:
+            out.append(path)
+    return out
+
+
+def _prose(path: Path, text: str) -> str:
+    """The prose of a file: all of a Markdown file, a Python file's comments and docstrings,
+    the comments of YAML, TOML, shell and XML files; code and data are left out (a hex digest or
+    a path a test passes on purpose is data)."""
+    if path.suffix == ".md":
+        return text
+    if path.suffix == ".py":
+        parts = []
+        for tok in tokenize.generate_tokens(io.StringIO(text).readline):
+            if tok.type == tokenize.COMMENT:
+                parts.append(tok.string)
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant) \
+                    and isinstance(node.value.value, str):
+                parts.append(node.value.value)
+        return "\n".join(parts)
+    if path.suffix in (".xml", ".sumocfg"):
+        return "\n".join(re.findall(r"<!--(.*?)-->", text, flags=re.S))
+    return "\n".join(line.split("#", 1)[1] for line in text.splitlines() if "#" in line)
+
+
+def notebook_words(path: Path) -> list[str]:
+    """The lab-notebook references in ``path`` (its relative name and the offending text)."""
+    text = path.read_text(errors="replace")
+    hits = [m.group(0) for m in NOTEBOOK.finditer(text)]
+    hits += [m.group(0) for m in PROSE_ONLY.finditer(_prose(path, text))]
+    return [f"{path.relative_to(ROOT)}: {h!r}" for h in hits]
+
+
+def test_no_lab_notebook_references():
+    files = _files()
+    assert len(files) > 100
+    assert [hit for path in files for hit in notebook_words(path)] == []
+
+
+def test_the_notebook_check_finds_each_kind(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    cases = {"a.md": "measured in sess" + "ion 8", "b.py": "x = 1  # see iss" + "ue 11\n",
+             "c.yaml": "a: 1  # from /wo" + "rk/dbg/probe.py\n", "d.md": "on c" + "c65d5c",
+             "e.py": '"""Written to /t' + 'mp/x."""\n', "f.xml": "<!-- fixed in iss" + "ue #5 -->"}
+    for name, text in cases.items():
+        (tmp_path / name).write_text(text)
+        assert notebook_words(tmp_path / name), name
+    clean = {"g.py": 'DIGEST = "f43a45bd6c7f104a"\nBAD = "/t' + 'mp/victim"\n',
+             "h.md": "mode 0b011111, a SumoSession, 1e6 steps, sessions of SUMO"}
+    for name, text in clean.items():
+        (tmp_path / name).write_text(text)
+        assert notebook_words(tmp_path / name) == [], name

@@ -1,0 +1,37 @@
+site_name: sumo-cfs
+site_description: SUMO co-simulation with distributed CFS-based model predictive planners (CFS-DMPC)
+docs_dir: docs
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - tables
+  - toc:
+      permalink: true
+  - admonition
+  - pymdownx.superfences
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+nav:
+  - Overview: index.md
+  - The method: method.md
+  - Extensions: extensions.md
+  - Usage:
+      - Run and validate: usage/run.md
+      - Your own scenario: usage/own-scenario.md
+      # the lead adds here at merge time: usage/sumocfg.md, usage/own-loop.md, usage/runs.md
+      - Mixed traffic: usage/mixed-traffic.md
+      - Signals and junctions: usage/signals-and-junctions.md
+      - Plot: usage/plot.md
+      - Batch: usage/batch.md
+      - Reproduce the paper: usage/reproduce.md
+      - Networks you bring: usage/bench-networks.md
+  # the lead adds here at merge time: networks.md, safety.md, corpus.md
+  - Configuration: config.md
+  - Performance: performance.md
+  - Changelog: changelog.md
