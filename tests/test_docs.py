@@ -66,3 +66,12 @@ def test_the_readme_is_short_and_has_cis_commands():
     assert block.splitlines() == ['pip install -e ".[test]"', "pytest"]
     for link in re.findall(r"\]\((docs/[^)#]+)", text):
         assert (ROOT / link).is_file(), link
+
+
+def test_the_cli_prints_the_reference():
+    from click.testing import CliRunner
+
+    from sumo_cfs.cli import main
+
+    res = CliRunner().invoke(main, ["config-docs"])
+    assert res.exit_code == 0 and res.output == docs_config.markdown()
