@@ -24,14 +24,18 @@ nav:
   - Usage:
       - Run and validate: usage/run.md
       - Your own scenario: usage/own-scenario.md
-      # the lead adds here at merge time: usage/sumocfg.md, usage/own-loop.md, usage/runs.md
+      - A SUMO config of your own: usage/sumocfg.md
+      - Your own TraCI loop: usage/own-loop.md
+      - Runs and their outputs: usage/runs.md
       - Mixed traffic: usage/mixed-traffic.md
       - Signals and junctions: usage/signals-and-junctions.md
       - Plot: usage/plot.md
       - Batch: usage/batch.md
       - Reproduce the paper: usage/reproduce.md
       - Networks you bring: usage/bench-networks.md
-  # the lead adds here at merge time: networks.md, safety.md, corpus.md
+  - Networks: networks.md
+  - Safety: safety.md
+  - Corpus: corpus.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md
