@@ -105,8 +105,9 @@ def _fail(message: str) -> None:
 def _load(config: Path, overrides: dict | None = None, steps: int | None = None):
     """The config, its network and its configured vehicles, after every check that needs no SUMO
     (:func:`sumo_cfs.scenarios.checks.check_scenario`); bad input exits with one line."""
-    from .config import ConfigError, load
+    from .config import ConfigError
     from .scenarios.checks import check_scenario
+    from .scenarios.files import load
     from .scenarios.routes import ScenarioError
 
     try:
@@ -240,7 +241,7 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
     def progress(done: int, total: int) -> None:
         bar.update(done - bar.n)
 
-    from .config import resolve_files
+    from .scenarios.files import resolve_files
 
     sumocfg, route_files = resolve_files(cfg, config)
     try:

@@ -557,9 +557,9 @@ class ScenarioConfig(_Strict):
         return self
 
 
-def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
+def parse(path: str | Path, overrides: dict | None = None) -> ScenarioConfig:
     """Read and validate ``path`` with the dotted ``overrides`` applied (see
-    :func:`apply_override`); returns the config and the network file it names."""
+    :func:`apply_override`); the files it names are resolved by :mod:`sumo_cfs.scenarios.files`."""
     path = Path(path)
     _, raw = read_mapping(path)
     for key, value in (overrides or {}).items():
@@ -569,54 +569,6 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
             raise ConfigError(f"{path}: {exc}") from None
     raw.setdefault("name", path.stem)
     try:
-        cfg = ScenarioConfig.model_validate(raw)
+        return ScenarioConfig.model_validate(raw)
     except ValidationError as exc:
         raise ConfigError(validation_line(path, exc)) from None
-    sumocfg, _ = resolve_files(cfg, path)  # checks that every named file exists
-    if sumocfg is not None:
-        return cfg, net_of_sumocfg(sumocfg, path)
-    return cfg, resolve_network(cfg.network, path)
-
-
-def _existing(name: str, config_path: Path, key: str) -> Path:
-    f = (config_path.parent / name).resolve()
-    if not f.is_file():
-        raise ConfigError(f"{config_path}: {key}: no such file {f}")
-    return f
-
-
-def resolve_files(cfg: ScenarioConfig, config_path: Path) -> tuple[Path | None, tuple[Path, ...]]:
-    """The config's ``sumocfg`` and ``route_files`` as absolute, existing paths."""
-    path = Path(config_path)
-    sumocfg = _existing(cfg.sumocfg, path, "sumocfg") if cfg.sumocfg else None
-    return sumocfg, tuple(_existing(f, path, f"route_files[{i}]")
-                          for i, f in enumerate(cfg.route_files))
-
-
-def net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
-    """The network a .sumocfg names (its input/net-file), which sumolib reads for geometry."""
-    import xml.etree.ElementTree as ET
-
-    try:
-        node = ET.parse(sumocfg).find("./input/net-file")
-    except ET.ParseError as exc:
-        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} is not valid XML: {exc}") from None
-    if node is None or not node.get("value"):
-        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} names no input/net-file")
-    net = (sumocfg.parent / node.get("value")).resolve()
-    if not net.is_file():
-        raise ConfigError(f"{config_path}: sumocfg: its net-file {net} does not exist")
-    return net
-
-
-def resolve_network(network: str, config_path: Path) -> Path:
-    """A bundled network's .net.xml, or a path relative to the config file."""
-    from .scenarios.networks import NETWORK_NAMES, bundled_net
-
-    if network in NETWORK_NAMES:
-        return bundled_net(network)
-    net = (config_path.parent / network).resolve()
-    if not net.is_file():
-        raise ConfigError(f"{config_path}: network: no such network file {net} "
-                          f"(or use a bundled network: {', '.join(NETWORK_NAMES)})")
-    return net

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
-from sumo_cfs.config import load
 from sumo_cfs.interrupt import Interrupted, stop_on_signals
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -5,7 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from sumo_cfs.config import ConfigError, apply_override, load, read_mapping
+from sumo_cfs.config import ConfigError, apply_override, read_mapping
+from sumo_cfs.scenarios.files import load
 
 ROOT = Path(__file__).resolve().parents[1]
 MERGE = ROOT / "configs" / "merge.yaml"

@@ -10,8 +10,8 @@ import pytest
 from click.testing import CliRunner, Result
 
 from sumo_cfs.cli import main
-from sumo_cfs.config import load
 from sumo_cfs.results.plot import MARGIN, MAX_ASPECT, _lanes, _sizes, _view
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 ROOT = Path(__file__).resolve().parents[1]

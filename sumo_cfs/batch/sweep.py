@@ -19,7 +19,7 @@ timeout_s: 900                # per run [s]; null: no limit
 Keys are dotted config keys (``sim.seed``); a value may be any YAML value (a list or mapping
 replaces the whole entry, e.g. ``vehicles: [...]``). A grid key may not also be fixed.
 
-Every run's config is validated up front with :func:`sumo_cfs.config.load`, so a bad key or value
+Every run's config is validated up front with :func:`sumo_cfs.scenarios.files.load`, so a bad key or value
 fails before anything runs, as one line naming the sweep file, the sweep entry and the config key
 (:class:`SweepError`; the CLI exits with status 2). What only a run can find out (a vehicle that
 cannot be placed on the network, SUMO failing) fails that run alone.
@@ -43,7 +43,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..config import load
+from ..scenarios.files import load
 from ..yaml_input import ConfigError, read_mapping, validation_line
 
 MAX_LABEL = 120

@@ -83,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     if not isinstance(overrides, dict):
         return _fail("overrides must be a JSON object of dotted keys", 3)
 
-    from ..config import ConfigError, load, resolve_files
+    from ..config import ConfigError
+    from ..scenarios.files import load, resolve_files
     from ..scenarios.routes import ScenarioError
     from ..sim.cosim import run
     from ..sim.session import SumoError

@@ -44,7 +44,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..config import ScenarioConfig, load
+from ..config import ScenarioConfig
+from ..scenarios.files import load
 from ..scenarios.networks import bundled_net
 from ..sim.cosim import run as cosim
 from .batch import load_avg

@@ -40,8 +40,8 @@ def _summaries(out: Path, names: tuple[str, ...]) -> pd.DataFrame:
 
 def figures(out: Path, quiet: bool) -> list[Path]:
     """Run the six paper scenarios as configured and draw each like the paper's figures."""
-    from ..config import load
     from ..results.plot import plot_run
+    from ..scenarios.files import load
     from ..sim.cosim import run
 
     pngs = []

@@ -25,10 +25,10 @@ from dataclasses import replace
 import numpy as np
 
 from . import setup_kernels
-from .cfs_dmpc import Check, Obstacle, PlanResult, Setup, VehiclePlanner
+from .cfs_dmpc import Check, Setup, VehiclePlanner
 from .geometry import Array, directions_along, separation, signed_distance, unit
 from .params import PlannerParams
-from .plans import resample, resample_interp
+from .plans import Obstacle, PlanResult, resample, resample_interp
 from .reference import route_arrays
 from .stopline import StopLine
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,51 +37,13 @@ from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import MAX_TURN, Array, directions_along, unit
 from .params import PlannerParams
-from .plans import Plan, neighbour_arrays
+from .plans import Obstacle, Plan, PlanResult, neighbour_arrays
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
 COS_MAX_TURN = float(np.cos(MAX_TURN))  # geometry.trail's turn limit, its cosine
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """Another road user as the ego sees it: a broadcast (or predicted) plan and its footprint.
-
-    ``heading`` [rad] is its reported heading, used where its plan does not move. ``l``/``w``
-    default to the planner's rectangle.
-    """
-
-    id: str
-    plan: Plan
-    position: Array
-    heading: float
-    l: float | None = None
-    w: float | None = None
-
-
-@dataclass(slots=True)
-class PlanResult:
-    """The outcome of one replanning of one vehicle (not frozen: a frozen dataclass's ``__init__``
-    of its 13 fields took 3 us per replanning; nothing changes one, :func:`dataclasses.replace`
-    makes a new one)."""
-
-    plan: Plan
-    status: str  # OSQP's status; "fallback: <status>" when the fallback plan was used
-    fallback: bool
-    cfs_iterations: int
-    osqp_iterations: int
-    planning_seconds: float  # everything from receiving plans to returning the new plan
-    solver_seconds: float  # wall time of OSQP's update + solve
-    objective: float  # J in world coordinates without its constant term
-    active_constraints: int
-    neighbours: tuple[str, ...]
-    plan_change: float  # largest move of a plan point against the previous plan shifted to now [m]
-    # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
-    # true clearance) [m]; empty after a fallback
-    clearance: dict[str, float] = field(default_factory=dict)
 
 
 # a round's check of each new plan, before the vehicles planned after it see it (the bridge's

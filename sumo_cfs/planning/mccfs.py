@@ -61,13 +61,13 @@ from typing import Literal
 import numpy as np
 
 from ..vehicle.model import VehicleState
-from .cfs_dmpc import Obstacle, PlanResult, objective
+from .cfs_dmpc import objective
 from .coordinator import RoundResult
 from .fallback import fallback_plan, straight_plan
 from .geometry import Array, directions_along, signed_distance, trail, unit
 from .mccfs_qp import JointQP, JointRows
 from .params import PlannerParams
-from .plans import Plan, resample, shift_rows
+from .plans import Obstacle, Plan, PlanResult, resample, shift_rows
 from .reference import Route
 
 

@@ -31,11 +31,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..vehicle.model import VehicleState
-from .cfs_dmpc import Obstacle, PlanResult, objective
+from .cfs_dmpc import objective
 from .coordinator import RoundResult
 from .orca import OrcaParams, agent_orca_lines, linear_program2, linear_program3, neighbours
 from .params import PlannerParams
-from .plans import Plan
+from .plans import Obstacle, Plan, PlanResult
 from .reference import Route
 
 BIAS_ANGLE = 0.05  # keep-right turn of the cruising preferred velocity [rad]

@@ -12,7 +12,7 @@ turn its rectangle sideways.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -21,7 +21,6 @@ from . import kernels, setup_kernels
 from .geometry import Array, directions_along, unit
 
 if TYPE_CHECKING:
-    from .cfs_dmpc import Obstacle
     from .params import PlannerParams
 
 
@@ -81,6 +80,44 @@ def shift_rows(values: Array, steps: int) -> Array:
         return values.copy()
     steps = min(steps, len(values) - 1)
     return np.concatenate([values[steps:], np.repeat(values[-1:], steps, axis=0)], axis=0)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """Another road user as the ego sees it: a broadcast (or predicted) plan and its footprint.
+
+    ``heading`` [rad] is its reported heading, used where its plan does not move. ``l``/``w``
+    default to the planner's rectangle.
+    """
+
+    id: str
+    plan: Plan
+    position: Array
+    heading: float
+    l: float | None = None
+    w: float | None = None
+
+
+@dataclass(slots=True)
+class PlanResult:
+    """The outcome of one replanning of one vehicle (not frozen: a frozen dataclass's ``__init__``
+    of its 13 fields took 3 us per replanning; nothing changes one, :func:`dataclasses.replace`
+    makes a new one)."""
+
+    plan: Plan
+    status: str  # OSQP's status; "fallback: <status>" when the fallback plan was used
+    fallback: bool
+    cfs_iterations: int
+    osqp_iterations: int
+    planning_seconds: float  # everything from receiving plans to returning the new plan
+    solver_seconds: float  # wall time of OSQP's update + solve
+    objective: float  # J in world coordinates without its constant term
+    active_constraints: int
+    neighbours: tuple[str, ...]
+    plan_change: float  # largest move of a plan point against the previous plan shifted to now [m]
+    # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
+    # true clearance) [m]; empty after a fallback
+    clearance: dict[str, float] = field(default_factory=dict)
 
 
 def neighbour_arrays(t: float, neigh: list[Obstacle],

@@ -23,13 +23,10 @@ from ..config import (
     ControlSelector,
     ScenarioConfig,
     apply_override,
-    load,
-    net_of_sumocfg,
-    resolve_files,
-    resolve_network,
     validation_line,
 )
 from ..planning.geometry import rectangles_overlap
+from .files import load, net_of_sumocfg, resolve_files, resolve_network
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
 
 _DEFAULT_TYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle that names none
@@ -71,7 +68,7 @@ def _selects(sel: ControlSelector, d: Departure, types: tuple[str, ...]) -> bool
 
 def demand_files(cfg: ScenarioConfig, config_path: Path) -> list[tuple[str, Path]]:
     """(config key, absolute path) of every demand file: the sumocfg's route and additional files,
-    then ``route_files``. The sumocfg itself is checked by :func:`sumo_cfs.config.load`."""
+    then ``route_files``. The sumocfg itself is checked by :func:`sumo_cfs.scenarios.files.load`."""
     out: list[tuple[str, Path]] = []
     if cfg.sumocfg:
         sumocfg = (config_path.parent / cfg.sumocfg).resolve()

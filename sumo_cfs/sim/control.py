@@ -27,12 +27,11 @@ from pathlib import Path
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig, SimConfig
-from ..planning.cfs_dmpc import PlanResult
 from ..planning.coordinator import RoundPlanner
 from ..planning.fallback import A_BRAKE, fallback_plan
 from ..planning.guard import GuardLimits, check_plan
 from ..planning.params import PlannerParams
-from ..planning.plans import Plan
+from ..planning.plans import Plan, PlanResult
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route
 from ..planning.stopline import StopLine

@@ -24,11 +24,11 @@ import yaml
 
 from ..config import ScenarioConfig
 from ..interrupt import Interrupted, checkpoint
-from ..planning.cfs_dmpc import Obstacle
 from ..planning.coordinator import Coordinator, RoundPlanner
 from ..planning.mccfs import CentralizedCoordinator
 from ..planning.orca_planner import OrcaCoordinator
 from ..planning.params import PlannerParams
+from ..planning.plans import Obstacle
 from ..planning.reference import Path as RefPath
 from ..planning.warmup import warm_up
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
@@ -64,7 +64,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     """Run ``cfg`` for ``steps`` steps (default and at most: its duration) and write the results
     to ``out``, covering [0, steps T_r].
 
-    ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
+    ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``scenarios.files.resolve_files``), whose
     vehicles selected by ``cfg.controlled`` are taken over when they depart.
     """
     _warm_up(cfg)  # a start-up cost like the imports: before SUMO starts and the wall clock

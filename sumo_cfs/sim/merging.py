@@ -34,10 +34,9 @@ from typing import Any
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig
-from ..planning.cfs_dmpc import Obstacle
 from ..planning.fallback import A_BRAKE
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
-from ..planning.plans import Plan
+from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced

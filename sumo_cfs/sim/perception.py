@@ -12,8 +12,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from ..planning import kernels
-from ..planning.cfs_dmpc import Obstacle
-from ..planning.plans import Plan
+from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path
 from .sumo_api import Traffic
 

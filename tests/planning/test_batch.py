@@ -102,7 +102,7 @@ def test_neighbour_rows_are_each_planners_own_choice(ignore_behind, spacing):
     against each planner's ``select_neighbours``: the same neighbours in the same order, with ties
     at the K-th distance (vehicles on a regular grid) and external obstacles beside them."""
     from sumo_cfs.planning.batch import neighbour_rows
-    from sumo_cfs.planning.cfs_dmpc import Obstacle
+    from sumo_cfs.planning.plans import Obstacle
 
     case = cases.traffic(30, ignore_behind=ignore_behind, max_neighbours=3, sensing_radius=40.0)
     coord = case.coordinator

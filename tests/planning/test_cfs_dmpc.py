@@ -5,10 +5,10 @@ import numpy as np
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.cfs_dmpc import VehiclePlanner
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.params import PlannerParams
-from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.plans import Obstacle, Plan
 from sumo_cfs.planning.reference import Path, Route
 from sumo_cfs.planning.rollout import rollout
 

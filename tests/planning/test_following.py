@@ -4,11 +4,11 @@ reference's braking profile behind leaders."""
 import numpy as np
 
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.cfs_dmpc import VehiclePlanner
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.following import eased_reach, follow_cap, reach_cap
 from sumo_cfs.planning.params import PlannerParams
-from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.plans import Obstacle, Plan
 
 H, T_S = 20, 0.1
 

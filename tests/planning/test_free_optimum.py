@@ -8,12 +8,12 @@ import pytest
 import scipy.sparse as sp
 
 from sumo_cfs.bench import cases
-from sumo_cfs.config import load
 from sumo_cfs.planning.cfs_dmpc import VehiclePlanner
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.free_optimum import FreeFirst
 from sumo_cfs.planning.qp import AccelRows, VehicleQP
 from sumo_cfs.planning.rollout import rollout
+from sumo_cfs.scenarios.files import load
 
 
 def _qp(solver: str, free_first: bool, accel: bool = False, H: int = 10) -> tuple[VehicleQP, dict]:

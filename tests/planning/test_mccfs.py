@@ -6,11 +6,11 @@ from scipy.optimize import nnls
 
 from sumo_cfs.bench import cases
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.geometry import directions_along, signed_distance, unit
 from sumo_cfs.planning.mccfs import CentralizedCoordinator
 from sumo_cfs.planning.params import PlannerParams
+from sumo_cfs.planning.plans import Obstacle
 from sumo_cfs.planning.rollout import rollout
 from sumo_cfs.vehicle.model import VehicleState
 

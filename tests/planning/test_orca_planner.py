@@ -3,10 +3,10 @@
 import numpy as np
 
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.orca_planner import OrcaCoordinator, velocity_at
 from sumo_cfs.planning.params import PlannerParams
+from sumo_cfs.planning.plans import Obstacle
 from sumo_cfs.vehicle.model import VehicleState
 
 

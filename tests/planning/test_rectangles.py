@@ -8,11 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.cfs_dmpc import VehiclePlanner
 from sumo_cfs.planning.coordinator import Coordinator
 from sumo_cfs.planning.fallback import straight_plan
 from sumo_cfs.planning.geometry import rectangles_overlap, separation, signed_distance, unit
 from sumo_cfs.planning.params import PlannerParams
+from sumo_cfs.planning.plans import Obstacle
 from sumo_cfs.planning.rollout import rollout
 from sumo_cfs.vehicle.model import VehicleState
 

@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 
 from sumo_cfs.planning import setup_kernels
-from sumo_cfs.planning.cfs_dmpc import COS_MAX_TURN, Obstacle
+from sumo_cfs.planning.cfs_dmpc import COS_MAX_TURN
 from sumo_cfs.planning.geometry import directions_along, trail, unit
 from sumo_cfs.planning.params import PlannerParams
-from sumo_cfs.planning.plans import Plan, PlanTable, neighbour_arrays, resample
+from sumo_cfs.planning.plans import Obstacle, Plan, PlanTable, neighbour_arrays, resample
 from sumo_cfs.planning.reference import Path
 
 H = 20

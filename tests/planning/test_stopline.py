@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from sumo_cfs.bench.cases import lane
-from sumo_cfs.planning.cfs_dmpc import Obstacle, VehiclePlanner
+from sumo_cfs.planning.cfs_dmpc import VehiclePlanner
 from sumo_cfs.planning.fallback import A_BRAKE, fallback_plan, straight_plan
 from sumo_cfs.planning.params import PlannerParams
-from sumo_cfs.planning.plans import Plan
+from sumo_cfs.planning.plans import Obstacle, Plan
 from sumo_cfs.planning.stopline import B_COMFORT, StopLine, can_stop, cap_reference
 
 P = PlannerParams(H=20)

@@ -9,7 +9,7 @@ import pandas as pd
 from click.testing import CliRunner
 
 from sumo_cfs.cli import main
-from sumo_cfs.config import load
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import RunSummary, run
 
 MERGE = Path(__file__).resolve().parents[2] / "configs" / "merge.yaml"

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from sumo_cfs.config import load, resolve_files
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.cosim import run
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")

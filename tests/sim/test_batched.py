@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from sumo_cfs.config import load
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"

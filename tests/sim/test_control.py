@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from sumo_cfs.config import SimConfig
-from sumo_cfs.planning.cfs_dmpc import PlanResult
 from sumo_cfs.planning.fallback import straight_plan
+from sumo_cfs.planning.plans import PlanResult
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.planning.reference import Route
 from sumo_cfs.sim.control import HAND_BACK, RECOVER, Supervisor, lane_plan

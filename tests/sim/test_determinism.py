@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from sumo_cfs.config import load
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"

@@ -12,10 +12,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sumo_cfs.config import JunctionConfig, load
+from sumo_cfs.config import JunctionConfig
 from sumo_cfs.planning.junction import Claim
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.conflicts import movements
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.cosim import run

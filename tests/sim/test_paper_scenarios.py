@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sumo_cfs.config import load
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"

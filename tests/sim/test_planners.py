@@ -4,7 +4,8 @@ doing what that planner is for."""
 import pandas as pd
 import pytest
 
-from sumo_cfs.config import ConfigError, load
+from sumo_cfs.config import ConfigError
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
 
 CONFIGS = "configs"

@@ -10,9 +10,9 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from sumo_cfs.config import load, resolve_files
 from sumo_cfs.results.writer import RunWriter
 from sumo_cfs.scenarios import foreign
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.control import trip_ids
 from sumo_cfs.sim.cosim import _Loop
 from sumo_cfs.sim.options import SumoOptions

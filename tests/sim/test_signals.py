@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from sumo_cfs.config import load, resolve_files
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.cosim import run
 from sumo_cfs.sim.options import SumoOptions
 from sumo_cfs.sim.session import SumoSession

@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sumo_cfs.config import load, resolve_files
 from sumo_cfs.planning.geometry import separation, unit
 from sumo_cfs.results.writer import RunWriter
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.routes import build_vehicles
 from sumo_cfs.sim.cosim import _Loop, run
 from sumo_cfs.sim.options import SumoOptions

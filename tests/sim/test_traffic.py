@@ -4,7 +4,7 @@ traffic metrics of the run summary."""
 import pandas as pd
 import yaml
 
-from sumo_cfs.config import load, resolve_files
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.cosim import run
 
 SLOW = """<routes>

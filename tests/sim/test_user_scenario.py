@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from sumo_cfs.config import load, resolve_files
 from sumo_cfs.scenarios import foreign
+from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import ScenarioError
 from sumo_cfs.sim.cosim import RunSummary, run
