@@ -92,6 +92,8 @@ UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_
                     "follow_profile", "standstill_rows")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
+BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
+           "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
 
 
 class PlannerConfig(_Strict):
@@ -334,6 +336,12 @@ class SimConfig(_Strict):
             raise AtKeyError("duration", f"{self.duration:g} s at T_r = {self.T_r:g} s is "
                         f"{self.duration / self.T_r:.3g} steps, more than {MAX_STEPS:.0e}")
         return self
+
+    def for_vehicles(self, taken_over: bool) -> SimConfig:
+        """These settings with the keys left unset for a kind of vehicle (:data:`BY_KIND`) set: on
+        for vehicles taken over from SUMO, off for configured ``vehicles:``. The one place where
+        those defaults are decided; ``zipper_change`` acts only where ``merge_gaps`` is on."""
+        return self.model_copy(update={k: taken_over for k in BY_KIND if getattr(self, k) is None})
 
     def lateral_accel(self, network: float | None = None) -> float:
         """The speed profile's lateral acceleration bound: ``a_lat_max``, else ``network`` (the

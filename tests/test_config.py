@@ -106,3 +106,19 @@ def test_the_error_line_never_carries_a_whole_mapping_or_a_long_value():
     with pytest.raises(ConfigError) as exc:
         load(MERGE, {"planner.kind": "x" * 500})
     assert len(str(exc.value)) < len(str(MERGE)) + 160 and "..." in str(exc.value)
+
+
+def test_keys_unset_by_kind_of_vehicle_resolve_in_one_place():
+    """Every unset ``sim`` switch is on for taken-over vehicles and off for configured ones; a
+    value given in the config holds for both."""
+    from sumo_cfs.config import BY_KIND, SimConfig
+
+    switches = {k for k, f in SimConfig.model_fields.items() if f.annotation == bool | None}
+    assert switches == set(BY_KIND)
+    unset = SimConfig()
+    assert all(getattr(unset.for_vehicles(True), k) is True for k in BY_KIND)
+    assert all(getattr(unset.for_vehicles(False), k) is False for k in BY_KIND)
+    given = SimConfig(speed_profile=False, merge_gaps=True)
+    assert given.for_vehicles(True).speed_profile is False
+    assert given.for_vehicles(False).merge_gaps is True
+    assert given.for_vehicles(True).avoid_lane_drops is True

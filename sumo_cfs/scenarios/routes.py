@@ -153,7 +153,8 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     start = _nearest_lane(net, state.x, state.y)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
-    profile = cfg.sim.speed_profile is not False
+    sim = cfg.sim.for_vehicles(True)
+    profile = sim.speed_profile
     index = min(max(lane_index, 0), chain[0].getLaneNumber() - 1)
     if sel.v_des:
         v_des = sel.v_des
@@ -165,12 +166,12 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
                     .project(np.array([[state.x, state.y]]))[0][0])
     if defer is None:
-        defer = cfg.sim.merge_gaps is not False
-    avoid = cfg.sim.avoid_lane_drops is not False and (merge_now or not defer)
+        defer = sim.merge_gaps
+    avoid = sim.avoid_lane_drops and (merge_now or not defer)
     turn_limit = turn_speed_limit(net_file) if cfg.controlled is not None else None
     route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start, avoid,
                        turn_limit, defer, not merge_now, defer and merge_now,
-                       defer and cfg.sim.zipper_change is not False)
+                       defer and sim.zipper_change)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
@@ -212,8 +213,9 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
                                 f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
         shape = np.asarray(edges[0].getLane(target).getShape(), dtype=float)
         s_start = float(RefPath(shape, extend=True).project(start[None])[0][0])
-        route = lane_route(net, edges, target, target, cfg, v_des, cfg.sim.speed_profile is True,
-                           s_start, cfg.sim.avoid_lane_drops is True)
+        sim = cfg.sim.for_vehicles(False)
+        route = lane_route(net, edges, target, target, cfg, v_des, sim.speed_profile, s_start,
+                           sim.avoid_lane_drops)
     if v.heading_deg is not None:
         theta = math.radians(v.heading_deg)
     else:

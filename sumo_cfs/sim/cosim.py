@@ -194,7 +194,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
-            if cfg.sim.merge_gaps is not False and self.selector is not None \
+            if cfg.sim.for_vehicles(True).merge_gaps and self.selector is not None \
             and isinstance(self.coord, Coordinator) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking

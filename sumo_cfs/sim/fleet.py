@@ -108,10 +108,10 @@ class Fleet:
         res = [results[vid] for vid in ids]
         sts = [self.states[vid] for vid in ids]
         if self.tracking == "ideal":
-            keep = self.cfg.sim.reverse_keeps_heading
+            sim = self.cfg.sim
+            keep = {kind: sim.for_vehicles(kind).reverse_keeps_heading for kind in (False, True)}
             nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta,
-                                  math.inf if keep or (keep is None and vid in self.taken_over)
-                                  else CREEP_SPEED)
+                                  math.inf if keep[vid in self.taken_over] else CREEP_SPEED)
                    for vid, r, st in zip(ids, res, sts, strict=True)]
             acc = [(n.v - st.v) / p.T_r for n, st in zip(nxt, sts, strict=True)]
             steer = [0.0] * len(ids)

@@ -57,7 +57,7 @@ class MergeReader:
         sim = cfg.sim
         self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
         self.sim = sim
-        self.avoid_drops = sim.avoid_lane_drops is not False
+        self.avoid_drops = sim.for_vehicles(True).avoid_lane_drops
         self.T_s, self.H = T_s, H
         # vid -> the lane it accepted a gap on, and the reference it got for it
         self.accepted: dict[str, tuple[str, object]] = {}
