@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .planning.params import PlannerParams
+from .planning.params import MIN_STEP, Decel, Period, PlannerParams, PlannerSettings, Radius, Weight
+from .planning.params import finite as _range
 from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, validation_line
 
 
@@ -22,21 +23,11 @@ class _Strict(BaseModel):
                               use_attribute_docstrings=True)
 
 
-def _range(lo: float, hi: float, *, open_lo: bool = True) -> Any:
-    """A finite float in (lo, hi] (or [lo, hi] with ``open_lo=False``)."""
-    lower = {"gt": lo} if open_lo else {"ge": lo}
-    return Annotated[float, Field(**lower, le=hi, allow_inf_nan=False)]
-
-
 MAX_STEPS = 10_000_000  # duration / T_r at most: a run must end
 MAX_SEED = 2**31 - 1  # SUMO's --seed is a signed 32-bit int
-MIN_STEP = 0.001  # SUMO's smallest step length and its time resolution [s]
 
-PosFloat = _range(0, 1e6)  # a positive weight or tolerance
-Weight = _range(0, 1e6, open_lo=False)
 Speed = _range(0, 100)  # [m/s]: 360 km/h
 Length = _range(0, 50)  # a vehicle's dimension or a margin [m]
-Radius = _range(0, 10_000)  # a search radius [m]
 Seconds = _range(0, 3600)  # a time constant [s]
 Coord = _range(-1e6, 1e6, open_lo=False)  # a position [m]
 Share = _range(0, 1, open_lo=False)
@@ -96,12 +87,8 @@ BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_ch
            "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
 
 
-class PlannerConfig(_Strict):
-    """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`).
-
-    ``kind``: ``cfs-dmpc`` (distributed, default), ``mccfs`` (centralized), ``orca`` (reciprocal
-    velocity obstacles) or ``sumo`` (SUMO's own driver models; nothing is taken over).
-    """
+class _PlannerChoice(_Strict):
+    """The planner's kind and the settings beside its parameters (first in a written config)."""
 
     kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
     """The planner: `cfs-dmpc` (distributed), `mccfs` (centralized), `orca` (reciprocal velocity obstacles)
@@ -113,95 +100,40 @@ class PlannerConfig(_Strict):
     """The ORCA baseline's settings (below)."""
     junction: JunctionConfig = JunctionConfig()
     """The junction protocol's settings (below)."""
-    H: Annotated[int, Field(ge=3, le=200)] = 20
-    """Planning horizon [steps]."""
-    T_s: Annotated[float, Field(ge=MIN_STEP, le=2.0, allow_inf_nan=False)] = 0.1
-    """Sampling time of a plan [s]."""
-    c_o: PosFloat = 2.0
-    """Weight of the deviation from the reference."""
-    c_a: Weight = 11.0
-    """Weight of the plan's raw second differences (may be 0)."""
-    c_s: PosFloat = 50.0
-    """Weight of the start slack `s`, `x^1 = x^c + s`."""
-    r: _range(0, 20) = 3.0
-    """Radius of the ego circle kept out of the others' rectangles [m]."""
-    l: _range(0, 25) = 1.9
-    """Half-length of configured vehicles [m]."""
-    w: _range(0, 5) = 1.0
-    """Half-width of configured vehicles [m]."""
-    n: Annotated[int, Field(ge=1)] = 5
-    """Deadlock test window: the last `n` plan points (at most `H`)."""
-    epsilon_1: _range(0, 100, open_lo=False) = 0.01
-    """Deadlock test: spread of the window's distances to the reference at most this [m]."""
-    epsilon_2: _range(0, 100, open_lo=False) = 0.2
-    """Deadlock test: mean distance to the reference at least this [m]; also the consensus threshold."""
-    deadlock_gain: _range(0, 10, open_lo=False) = 0.5
-    """Speed added per lower-ranked vehicle when a deadlock is broken [x v_des]."""
-    deadlock_margin: _range(0, 100, open_lo=False) = 3.0
-    """A neighbour whose clearance along the plan is below this takes part in the ego's deadlock [m]."""
-    max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
-    """CFS iterations per replanning (the paper: 1)."""
-    cfs_tol: _range(0, 10) = 1e-3
-    """CFS stops iterating when the plan moves less than this [m]."""
+
+
+class PlannerConfig(PlannerSettings, _PlannerChoice):
+    """The planner and its parameters (:class:`~sumo_cfs.planning.params.PlannerSettings`, whose
+    ranges and defaults hold here), some of which a config may leave unset.
+
+    ``kind``: ``cfs-dmpc`` (distributed, default), ``mccfs`` (centralized), ``orca`` (reciprocal
+    velocity obstacles) or ``sumo`` (SUMO's own driver models; nothing is taken over).
+    """
+
     sensing_radius: Radius | None = None
     """Neighbours farther than this (centre to centre) are ignored [m]; unset: none ignored."""
-    max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
-    """At most this many neighbours (the nearest) enter a QP."""
-    update_order: Literal["sequential", "synchronous"] = "sequential"
-    """`sequential` (Gauss-Seidel: each vehicle plans against the plans already broadcast in the round) or
-    `synchronous` (Jacobi: against the previous round's)."""
-    time_gap: _range(0, 10, open_lo=False) = 0.0
-    """Each neighbour's footprint reaches back this many seconds of its planned speed, along its own plan
-    and only as far as that runs within 10 deg of its heading [s]; 0: the paper."""
-    ignore_behind: bool = False
-    """Leave neighbours behind the vehicle's rear out of its QP (they keep clear of it)."""
-    mutual_margin: bool = False
-    """Also keep each neighbour's centre `r` from the ego's own rectangle (geometry `paper` only)."""
     geometry: Literal["paper", "rectangles", "auto"] = "auto"
     """Collision rows: `paper` (circle `r` against rectangles), `rectangles` (own rectangle `margin` from
     the others'), `auto` (rectangles for `controlled:` vehicles under cfs-dmpc, else paper)."""
-    margin: _range(0, 10) = 0.4
-    """The gap kept between rectangles under `geometry: rectangles` [m]."""
     accel_bound: bool | None = None
     """Softened along-track acceleration rows; unset: off (on in the highway scenario configs)."""
-    a_max: _range(0, 50) = 5.0
-    """The acceleration rows' bound [m/s^2]."""
-    accel_weight: _range(0, 1e6) = 10.0
-    """The acceleration rows' slack penalty per (m/s^2)^2 and step."""
-    accel_start: bool = False
-    """The acceleration rows also tie the first step to the measured velocity."""
-    restore_decel: _range(0, 50, open_lo=False) | None = None
+    restore_decel: Decel | None = None
     """A restored deadlock speed ramps down at this rate [m/s^2]; 0: at once (the paper); unset: 3 for
     taken-over vehicles, else 0."""
     fallback_keep_clear: bool | None = None
     """A fallback brakes enough (up to `a_emergency`) to stay behind the predicted neighbours; unset: on
     for taken-over vehicles."""
-    a_emergency: _range(0, 50) = 8.0
-    """The keep-clear fallback's largest deceleration [m/s^2]."""
-    solver: Literal["osqp", "daqp"] = "osqp"
-    """The QP solver of `cfs-dmpc` and `mccfs`: `osqp` or `daqp` (exact active-set, dense)."""
-    free_first: bool = True
-    """`cfs-dmpc`: return the QP's minimiser over its start rows when it holds every row (its exact
-    optimum, no solve); false: the solver every time, OSQP's plans bit for bit (the paper's six
-    configs)."""
-    batched: bool = False
-    """`cfs-dmpc`: plan a round in layers of independent vehicles with the per-round work shared; the same
-    plans."""
-    gap_recovery: _range(0, 50, open_lo=False) | None = None
+    gap_recovery: Decel | None = None
     """A time gap that covers the ego grows open at this rate [m/s]; 0: off; unset: 2 for taken-over
     vehicles, else 0."""
     follow_profile: bool | None = None
     """The reference brakes in time behind leaders on the path; unset: on for taken-over vehicles."""
-    follow_decel: _range(0, 50) = 3.0
-    """The follow profile's deceleration [m/s^2]."""
     standstill_rows: bool | None = None
     """The restart around standing still asks no row for more clearance than standing has; unset: on for
     taken-over vehicles."""
 
     @model_validator(mode="after")
-    def _n_within_horizon(self) -> PlannerConfig:
-        if self.n > self.H:
-            raise AtKeyError("n", f"n = {self.n} must not exceed the horizon H = {self.H}")
+    def _geometry_fits(self) -> PlannerConfig:
         if self.geometry == "rectangles" and self.kind in ("mccfs", "orca"):
             raise AtKeyError("geometry", f"rectangles is built for cfs-dmpc only, not {self.kind}")
         if self.geometry == "rectangles" and self.mutual_margin:
@@ -210,12 +142,13 @@ class PlannerConfig(_Strict):
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry",
-                                          "junction", *UNSET_EXTENSIONS})
-        radius = math.inf if self.sensing_radius is None else self.sensing_radius
+        """The planning core's parameters: these settings with the unset ones resolved as for
+        configured vehicles, and the replanning period ``sim.T_r``; validated here already."""
         ext = self.with_extensions(False)
-        return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
-                             **{k: getattr(ext, k) for k in UNSET_EXTENSIONS}, **fields)
+        values = {k: getattr(ext, k) for k in PlannerSettings.model_fields}
+        values.update(sensing_radius=math.inf if self.sensing_radius is None else self.sensing_radius,
+                      geometry=self.geometry_for(False))
+        return PlannerParams.model_construct(T_r=T_r, **values)
 
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
         """The extensions left unset (``None``) resolved: ``restore_decel`` (3 m/s^2) and
@@ -242,7 +175,7 @@ class SimConfig(_Strict):
 
     duration: _range(0, 1e6) = 10.0
     """Simulated time, at least `T_r` and at most 10^7 steps [s]."""
-    T_r: Annotated[float, Field(ge=MIN_STEP, le=10.0, allow_inf_nan=False)] = 0.1
+    T_r: Period = 0.1
     """Replanning period = SUMO's step length, a multiple of 0.001 [s]."""
     seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     """SUMO's seed (a 32-bit int, as SUMO accepts)."""

@@ -8,7 +8,7 @@ of CFS-DMPC, from the same vehicles and parameters.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -98,5 +98,5 @@ def traffic(N: int, steps: int = 30, seed: int = 0, sensing_radius: float = 30.0
         veh.append((str(i), 25.0 * (i // 3) + 8.0 * (i % 3), y, 0.0, lane(target, (-5.0 - target,
                                                                                   5.0 - target)),
                     float(rng.uniform(18, 26))))
-    case = _case(f"traffic N={N}", replace(p), veh, steps, centralized)
+    case = _case(f"traffic N={N}", p, veh, steps, centralized)
     return case

@@ -2,7 +2,6 @@
 the ramped restore of a deadlock speed and the keep-clear fallback. Off, they change nothing."""
 
 import hashlib
-from dataclasses import replace
 
 import numpy as np
 
@@ -55,7 +54,7 @@ def test_without_the_rows_the_plan_asks_for_more_than_the_controller_can_do():
 
 
 def test_the_acceleration_bound_holds_within_the_slack_tolerance():
-    p = replace(P, accel_bound=True)
+    p = P.model_copy(update=dict(accel_bound=True))
     for plan in slow_down(p, rounds=10):
         acc = along_track_accel(plan, p.T_s)
         assert np.abs(acc).max() <= p.a_max + 0.1, np.abs(acc).max()
@@ -66,7 +65,7 @@ def test_the_acceleration_bound_holds_within_the_slack_tolerance():
 def test_the_start_row_ties_the_first_step_to_the_measured_speed():
     free = speed_up(P)
     assert (free[1, 0] - free[0, 0]) / P.T_s > 25.0  # 30 m/s from the first step
-    p = replace(P, accel_bound=True, accel_start=True)
+    p = P.model_copy(update=dict(accel_bound=True, accel_start=True))
     plan = speed_up(p)
     x0 = 0.0 - 10.0 * p.T_s  # the virtual point behind x^c = 0 at the measured 10 m/s
     first = (plan[1, 0] - 2 * plan[0, 0] + x0) / p.T_s**2
@@ -76,13 +75,13 @@ def test_the_start_row_ties_the_first_step_to_the_measured_speed():
 def test_a_heavier_slack_weight_holds_the_bound_tighter():
     excess = []
     for w in (0.01, 10.0):
-        p = replace(P, accel_bound=True, accel_weight=w)
+        p = P.model_copy(update=dict(accel_bound=True, accel_weight=w))
         excess.append(np.abs(along_track_accel(slow_down(p)[0], p.T_s)).max() - p.a_max)
     assert excess[0] > 1.0 > 0.1 > excess[1]
 
 
 def test_the_rows_live_beside_an_active_stop_line():
-    p = replace(P, accel_bound=True)
+    p = P.model_copy(update=dict(accel_bound=True))
     init = straight_plan(np.zeros(2), 0.0, 10.0, 0.0, p.T_s, p.H)
     planner = VehiclePlanner("ego", p, lane(0.0), 10.0, init, capacity=1)
     line = StopLine(np.array([30.0, 0.0]), np.array([1.0, 0.0]))
@@ -181,7 +180,7 @@ def test_a_keep_clear_fallback_stays_behind_the_leader_and_records_its_decelerat
     clear_of = 13.0 - 2 * 1.9 - 0.5  # the ego's centre behind the standing car's rear, gap 0.5
     plain = fall_back(P)
     assert plain.fallback and plain.plan.points[-1, 0] > clear_of + 0.5
-    res = fall_back(replace(P, fallback_keep_clear=True))
+    res = fall_back(P.model_copy(update=dict(fallback_keep_clear=True)))
     assert res.fallback and res.plan.points[-1, 0] <= clear_of + 1e-6
     a = 10.0**2 / (2 * (clear_of - 1.0))
     assert f"(brake {a:.2f} m/s2)" in res.status, res.status
