@@ -68,7 +68,7 @@ def bench_batch(runs: int | None, quick: bool) -> None:
 def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...]) -> None:
     """Five SUMO networks the project did not design, penetration 0.2 / 0.5, cfs-dmpc vs sumo.
 
-    Prints issue 9's criteria per network, penetration and planner (collisions, teleports,
+    Prints the acceptance criteria per network, penetration and planner (collisions, teleports,
     stopped vehicles, hand-backs, trips, speed and time loss against the sumo baseline), then one
     line of JSON; the table also goes to OUT/bench_networks.csv."""
     from .batch.engine import BatchError
@@ -105,8 +105,9 @@ def _fail(message: str) -> None:
 def _load(config: Path, overrides: dict | None = None, steps: int | None = None):
     """The config, its network and its configured vehicles, after every check that needs no SUMO
     (:func:`sumo_cfs.scenarios.checks.check_scenario`); bad input exits with one line."""
-    from .config import ConfigError, load
+    from .config import ConfigError
     from .scenarios.checks import check_scenario
+    from .scenarios.files import load
     from .scenarios.routes import ScenarioError
 
     try:
@@ -140,6 +141,14 @@ def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
     if seed is not None:
         out["sim.seed"] = seed
     return out
+
+
+@main.command("config-docs")
+def config_docs() -> None:
+    """Print the config reference (docs/config.md), generated from the config models."""
+    from .docs_config import markdown
+
+    click.echo(markdown(), nl=False)
 
 
 @main.command("validate")
@@ -232,7 +241,7 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
     def progress(done: int, total: int) -> None:
         bar.update(done - bar.n)
 
-    from .config import resolve_files
+    from .scenarios.files import resolve_files
 
     sumocfg, route_files = resolve_files(cfg, config)
     try:

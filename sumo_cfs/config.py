@@ -2,40 +2,32 @@
 
 Every error names the file and the key and says what is expected; ``ConfigError`` carries that one
 line, and the CLI prints it and exits with status 2. Every number must be finite and within a
-physical range (the constrained types below; the README's config table lists them).
+physical range (the constrained types below; docs/config.md lists them).
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .planning.params import PlannerParams
+from .planning.params import MIN_STEP, Decel, Period, PlannerParams, PlannerSettings, Radius, Weight
+from .planning.params import finite as _range
 from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, validation_line
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-def _range(lo: float, hi: float, *, open_lo: bool = True) -> Any:
-    """A finite float in (lo, hi] (or [lo, hi] with ``open_lo=False``)."""
-    lower = {"gt": lo} if open_lo else {"ge": lo}
-    return Annotated[float, Field(**lower, le=hi, allow_inf_nan=False)]
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              use_attribute_docstrings=True)
 
 
 MAX_STEPS = 10_000_000  # duration / T_r at most: a run must end
 MAX_SEED = 2**31 - 1  # SUMO's --seed is a signed 32-bit int
-MIN_STEP = 0.001  # SUMO's smallest step length and its time resolution [s]
 
-PosFloat = _range(0, 1e6)  # a positive weight or tolerance
-Weight = _range(0, 1e6, open_lo=False)
 Speed = _range(0, 100)  # [m/s]: 360 km/h
 Length = _range(0, 50)  # a vehicle's dimension or a margin [m]
-Radius = _range(0, 10_000)  # a search radius [m]
 Seconds = _range(0, 3600)  # a time constant [s]
 Coord = _range(-1e6, 1e6, open_lo=False)  # a position [m]
 Share = _range(0, 1, open_lo=False)
@@ -44,15 +36,19 @@ Share = _range(0, 1, open_lo=False)
 class MccfsConfig(_Strict):
     """The centralized baseline's CFS loop, iterated to convergence at every replanning."""
 
-    tol: _range(0, 10) = 1e-3  # stop when no plan point moves more than this [m]
-    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50  # CFS iterations per replanning at most
+    tol: _range(0, 10) = 1e-3
+    """MCCFS iterates CFS until no plan point moves more than this [m]."""
+    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
+    """MCCFS's CFS iterations per replanning at most."""
 
 
 class OrcaConfig(_Strict):
     """The RVO baseline (ORCA); its discs keep centres ``r + sqrt(l^2 + w^2)`` apart."""
 
-    time_horizon: _range(0, 60) = 2.0  # tau: velocities collision-free for this long [s]
-    lookahead: _range(0, 60) = 1.0  # preferred velocity aims this far ahead on the reference [s]
+    time_horizon: _range(0, 60) = 2.0
+    """ORCA's tau: velocities are collision-free for this long [s]."""
+    lookahead: _range(0, 60) = 1.0
+    """ORCA's preferred velocity aims this far ahead on the reference [s]."""
 
 
 class JunctionConfig(_Strict):
@@ -61,21 +57,25 @@ class JunctionConfig(_Strict):
     (``controlled:``), off for configured ``vehicles:`` (the paper's scenarios)."""
 
     protocol: bool | None = None
-    ticket_distance: _range(0, 1000) = 30.0  # a ticket is drawn this far before the entry [m]
-    # tickets on a major movement (yielding to no foe: a ring, a priority road) go first
+    """The junction protocol (tickets, planning order, holds at the entry); unset: on for `traffic:` and
+    `controlled:` runs, off for configured `vehicles:`."""
+    ticket_distance: _range(0, 1000) = 30.0
+    """A ticket is drawn this far (front bumper) before the junction entry [m]."""
     right_of_way: bool = True
-    # at a zipper at least v^2 / (2 sim.decel_comfort) + 10 m before it; None: on in user scenarios
-    # (``controlled:``), off elsewhere
+    """Tickets on a major movement (yielding to none of its foes: a roundabout's ring, a priority road) go
+    before those on minor ones; false: first come first served only."""
     ticket_speed: bool | None = None
-    # a vehicle queued behind another within ticket_distance is held too (a line at its entry
-    # while a conflicting vehicle with precedence has not cleared)
+    """At a zipper the ticket distance is at least `v^2 / (2 sim.decel_comfort) + 10` m; unset: on in user
+    scenarios (`controlled:`), off elsewhere."""
     hold_queued: bool = True
-    # a SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or
-    # approaching on a major one near a minor one, holds too
+    """A controlled vehicle queued behind another within `ticket_distance` (no ticket yet) is held at its
+    entry too, by SUMO's drivers inside a conflicting movement."""
     sumo_near: bool = True
-    # nobody inside a junction or moving at its lines this long, a controlled vehicle held there:
-    # a standoff, which releases it from SUMO's drivers that have not entered [s]
+    """A SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or approaching on a
+    major one near a minor one, holds a controlled vehicle as a foe would."""
     standoff: _range(0.05, 60) = 0.5
+    """Seconds without anybody inside a junction or moving at its lines, a controlled vehicle held there,
+    before that vehicle is released from SUMO's drivers outside [s]."""
 
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
@@ -83,72 +83,61 @@ UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_
                     "follow_profile", "standstill_rows")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
+BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
+           "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
+BY_SCENARIO = ("executed_bounds",)  # sim keys whose unset default is on in controlled: scenarios
 
 
-class PlannerConfig(_Strict):
-    """The planner and its parameters (see :class:`~sumo_cfs.planning.params.PlannerParams`).
+class _PlannerChoice(_Strict):
+    """The planner's kind and the settings beside its parameters (first in a written config)."""
+
+    kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
+    """The planner: `cfs-dmpc` (distributed), `mccfs` (centralized), `orca` (reciprocal velocity obstacles)
+    or `sumo` (SUMO drives; nothing is taken over). `planner: mccfs` is short for `planner: {kind:
+    mccfs}`."""
+    mccfs: MccfsConfig = MccfsConfig()
+    """The centralized baseline's settings (below)."""
+    orca: OrcaConfig = OrcaConfig()
+    """The ORCA baseline's settings (below)."""
+    junction: JunctionConfig = JunctionConfig()
+    """The junction protocol's settings (below)."""
+
+
+class PlannerConfig(PlannerSettings, _PlannerChoice):
+    """The planner and its parameters (:class:`~sumo_cfs.planning.params.PlannerSettings`, whose
+    ranges and defaults hold here), some of which a config may leave unset.
 
     ``kind``: ``cfs-dmpc`` (distributed, default), ``mccfs`` (centralized), ``orca`` (reciprocal
     velocity obstacles) or ``sumo`` (SUMO's own driver models; nothing is taken over).
     """
 
-    kind: Literal["cfs-dmpc", "mccfs", "orca", "sumo"] = "cfs-dmpc"
-    mccfs: MccfsConfig = MccfsConfig()
-    orca: OrcaConfig = OrcaConfig()
-    junction: JunctionConfig = JunctionConfig()
-    H: Annotated[int, Field(ge=3, le=200)] = 20
-    T_s: Annotated[float, Field(ge=MIN_STEP, le=2.0, allow_inf_nan=False)] = 0.1
-    c_o: PosFloat = 2.0
-    c_a: Weight = 11.0
-    c_s: PosFloat = 50.0
-    r: _range(0, 20) = 3.0
-    l: _range(0, 25) = 1.9
-    w: _range(0, 5) = 1.0
-    n: Annotated[int, Field(ge=1)] = 5
-    epsilon_1: _range(0, 100, open_lo=False) = 0.01
-    epsilon_2: _range(0, 100, open_lo=False) = 0.2
-    deadlock_gain: _range(0, 10, open_lo=False) = 0.5
-    deadlock_margin: _range(0, 100, open_lo=False) = 3.0
-    # an extension: deadlock breaking raises no desired speed above the lane limit (PlannerParams);
-    # unset: on in user scenarios (controlled:), off elsewhere
-    deadlock_cap: bool | None = None
-    max_cfs_iter: Annotated[int, Field(ge=1, le=100)] = 1
-    cfs_tol: _range(0, 10) = 1e-3
     sensing_radius: Radius | None = None
-    max_neighbours: Annotated[int, Field(ge=1, le=64)] = 8
-    update_order: Literal["sequential", "synchronous"] = "sequential"
-    time_gap: _range(0, 10, open_lo=False) = 0.0  # [s], see PlannerParams; 0: the paper's margin
-    ignore_behind: bool = False  # see PlannerParams; off: the paper
-    mutual_margin: bool = False
-    # collision rows: paper (centre circle r vs rectangles), rectangles (own rectangle vs the
-    # others', gap >= margin), auto (rectangles for vehicles taken over from a user's scenario
-    # under cfs-dmpc, paper for the rest)
+    """Neighbours farther than this (centre to centre) are ignored [m]; unset: none ignored."""
     geometry: Literal["paper", "rectangles", "auto"] = "auto"
-    margin: _range(0, 10) = 0.4  # [m], the gap between rectangles under rectangles
-    # extensions (cfs-dmpc only; see PlannerParams). Unset: restore_decel and fallback_keep_clear
-    # on for vehicles taken over from SUMO (traffic: and controlled: scenarios), everything off for
-    # configured vehicles: (the paper's method); accel_bound only where a config turns it on
-    accel_bound: bool | None = None  # softened along-track acceleration rows
-    a_max: _range(0, 50) = 5.0  # [m/s^2], their bound
-    accel_weight: _range(0, 1e6) = 10.0  # slack penalty per (m/s^2)^2 and step
-    accel_start: bool = False  # the first step too, against the measured velocity
-    restore_decel: _range(0, 50, open_lo=False) | None = None  # [m/s^2]; 0: at once; unset: 3 / 0
-    fallback_keep_clear: bool | None = None  # a fallback brakes to stay behind the neighbours
-    a_emergency: _range(0, 50) = 8.0  # [m/s^2], its largest deceleration
-    solver: Literal["osqp", "daqp"] = "osqp"  # the QP solver of cfs-dmpc and mccfs (solvers.py)
-    free_first: bool = True  # cfs-dmpc: the QP's optimum without a solve when no row binds
-    batched: bool = False  # cfs-dmpc: a round planned in layers, the same plans (planning/batch.py)
-    # car following (planning/following.py); unset: on for taken-over vehicles, off for vehicles:
-    gap_recovery: _range(0, 50, open_lo=False) | None = None  # [m/s]; 0: off; unset: 2 / 0
-    follow_profile: bool | None = None  # reference slowed to brake to the leaders ahead
-    follow_decel: _range(0, 50) = 3.0  # [m/s^2], its deceleration
-    # the restart around standing still asks no row for more clearance than standing has
+    """Collision rows: `paper` (circle `r` against rectangles), `rectangles` (own rectangle `margin` from
+    the others'), `auto` (rectangles for `controlled:` vehicles under cfs-dmpc, else paper)."""
+    accel_bound: bool | None = None
+    """Softened along-track acceleration rows; unset: off (on in the highway scenario configs)."""
+    restore_decel: Decel | None = None
+    """A restored deadlock speed ramps down at this rate [m/s^2]; 0: at once (the paper); unset: 3 for
+    taken-over vehicles, else 0."""
+    fallback_keep_clear: bool | None = None
+    """A fallback brakes enough (up to `a_emergency`) to stay behind the predicted neighbours; unset: on
+    for taken-over vehicles."""
+    gap_recovery: Decel | None = None
+    """A time gap that covers the ego grows open at this rate [m/s]; 0: off; unset: 2 for taken-over
+    vehicles, else 0."""
+    follow_profile: bool | None = None
+    """The reference brakes in time behind leaders on the path; unset: on for taken-over vehicles."""
     standstill_rows: bool | None = None
+    """The restart around standing still asks no row for more clearance than standing has; unset: on for
+    taken-over vehicles."""
+    deadlock_cap: bool | None = None
+    """Breaking a deadlock raises no desired speed above the lane limit where the vehicle is; unset: on
+    in `controlled:` scenarios, off elsewhere."""
 
     @model_validator(mode="after")
-    def _n_within_horizon(self) -> PlannerConfig:
-        if self.n > self.H:
-            raise AtKeyError("n", f"n = {self.n} must not exceed the horizon H = {self.H}")
+    def _geometry_fits(self) -> PlannerConfig:
         if self.geometry == "rectangles" and self.kind in ("mccfs", "orca"):
             raise AtKeyError("geometry", f"rectangles is built for cfs-dmpc only, not {self.kind}")
         if self.geometry == "rectangles" and self.mutual_margin:
@@ -157,19 +146,19 @@ class PlannerConfig(_Strict):
         return self
 
     def params(self, T_r: float) -> PlannerParams:
-        fields = self.model_dump(exclude={"kind", "sensing_radius", "mccfs", "orca", "geometry",
-                                          "junction", *UNSET_EXTENSIONS})
-        radius = math.inf if self.sensing_radius is None else self.sensing_radius
+        """The planning core's parameters: these settings with the unset ones resolved as for
+        configured vehicles, and the replanning period ``sim.T_r``; validated here already."""
         ext = self.with_extensions(False)
-        fields["deadlock_cap"] = bool(self.deadlock_cap)
-        return PlannerParams(T_r=T_r, sensing_radius=radius, geometry=self.geometry_for(False),
-                             **{k: getattr(ext, k) for k in UNSET_EXTENSIONS}, **fields)
+        values = {k: getattr(ext, k) for k in PlannerSettings.model_fields}
+        values.update(sensing_radius=math.inf if self.sensing_radius is None else self.sensing_radius,
+                      geometry=self.geometry_for(False), deadlock_cap=bool(self.deadlock_cap))
+        return PlannerParams.model_construct(T_r=T_r, **values)
 
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
         """The extensions left unset (``None``) resolved: ``restore_decel`` (3 m/s^2) and
         ``fallback_keep_clear`` on when the scenario's vehicles are taken over from SUMO, off for
-        configured ``vehicles:``; ``accel_bound`` off (on a signalised netgenerate grid it turned a
-        queue's stop into a rear-end at the stop line, 1 own collision against 0 without it)."""
+        configured ``vehicles:``; ``accel_bound`` off (it is on only where a config turns it on;
+        docs/extensions.md says why)."""
         on = taken_over and self.kind == "cfs-dmpc"
         defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
                     "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
@@ -189,78 +178,98 @@ class SimConfig(_Strict):
     """Simulation settings. Times in seconds."""
 
     duration: _range(0, 1e6) = 10.0
-    T_r: Annotated[float, Field(ge=MIN_STEP, le=10.0, allow_inf_nan=False)] = 0.1  # = SUMO's step
+    """Simulated time, at least `T_r` and at most 10^7 steps [s]."""
+    T_r: Period = 0.1
+    """Replanning period = SUMO's step length, a multiple of 0.001 [s]."""
     seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
+    """SUMO's seed (a 32-bit int, as SUMO accepts)."""
     tracking: Literal["ideal", "controller"] = "ideal"
-    controller: Literal["pursuit", "path"] = "pursuit"  # which low-level tracking controller
-    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7  # [m], bicycle model
+    """`ideal` (the vehicle is put on its plan) or `controller` (bicycle model under a low-level
+    controller)."""
+    controller: Literal["pursuit", "path"] = "pursuit"
+    """The low-level controller under `tracking: controller`: `pursuit` or `path`."""
+    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7
+    """The bicycle model's wheelbase [m]."""
     lateral_resolution: Annotated[float, Field(ge=0.01, le=10, allow_inf_nan=False)] | None = None
-    # (SUMO's sublane model; None = off)
-    # ideal tracking: a plan moving backwards keeps the vehicle's heading at any speed (it reverses),
-    # not only below CREEP_SPEED (0.1 m/s); None: on for vehicles taken over from SUMO, off for
-    # ``vehicles:`` (the paper's point vehicles turn round)
+    """SUMO's sublane model [m]; unset: off."""
     reverse_keeps_heading: bool | None = None
-    road_bounds: bool = True  # keep plans inside the road's outer edges (highway)
-    lane_keeping: bool = False  # "do not deviate from the lane centreline" (intersection)
-    deadlock_at_junction_exit: bool = False  # intersection variant of eq. (Eq_Deadlock)
-    # a lane change on a route is max(lane_change_min, v lane_change_time) long [m, s]
+    """Under `ideal`, a plan moving backwards keeps the heading at any speed (the car reverses); false:
+    only below 0.1 m/s; unset: on for taken-over vehicles, off for `vehicles:`."""
+    road_bounds: bool = True
+    """Keep plans inside the road's outer edges."""
+    lane_keeping: bool = False
+    """Plans stay on the lane centreline (intersection)."""
+    deadlock_at_junction_exit: bool = False
+    """The deadlock distance is measured to the junction exit (intersection variant of `Eq_Deadlock`)."""
     lane_change_time: Seconds = 3.0
+    """A lane change on a route is `max(lane_change_min, v lane_change_time)` long [s]."""
     lane_change_min: _range(0, 1000) = 15.0
-    # a lane ending in a lane drop (zipper) is left as the vehicle enters its edge, not merged at
-    # its end; None: on for vehicles taken over from SUMO, off for ``vehicles:``
+    """The shortest lane change on a route [m]; a change is compressed to fit, not below this."""
     avoid_lane_drops: bool | None = None
-    # gap acceptance off an acceleration lane and anticipated cut-ins from one (sim/merging.py);
-    # None: on for vehicles taken over from SUMO (the only ones it acts on)
+    """Leave a lane that ends at a zipper lane drop as the vehicle enters its edge (with `merge_gaps`: once
+    it accepts a gap); unset: on for taken-over vehicles, off for `vehicles:`."""
     merge_gaps: bool | None = None
-    # with merge_gaps, a lane ending in a zipper lane drop that is kept (no gap accepted before) ends
-    # in a lane change into the lane the zipper feeds, as late as it fits, instead of the zipper's
-    # sideways internal lane; None: on wherever merge_gaps is
+    """Gap acceptance off ending lanes and anticipated cut-ins; unset: on for taken-over vehicles (the only
+    ones it acts on)."""
     zipper_change: bool | None = None
-    merge_headway: Seconds = 1.0  # time headway kept to the new leader and follower [s]
-    merge_min_gap: _range(0, 100) = 2.5  # bumper-to-bumper gap at standstill (SUMO's minGap) [m]
-    # desired speed capped by lane limits, curvature and braking ahead; None: on for vehicles taken
-    # over from SUMO, off for ``vehicles:``
+    """A dropping lane kept to a zipper ends in a late change into the lane the zipper feeds, not the
+    zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
+    merge_headway: Seconds = 1.0
+    """The gap acceptance's time headway to the new leader and follower [s]."""
+    merge_min_gap: _range(0, 100) = 2.5
+    """The gap acceptance's bumper-to-bumper gap at standstill (SUMO's minGap) [m]."""
     speed_profile: bool | None = None
-    # lateral acceleration bound of the speed profile [m/s^2]; None: for vehicles taken over in a
-    # user's scenario the network's own turn-speed bound (its limitTurnSpeed, netconvert's
-    # junctions.limit-turn-speed, 5.5 by default: what SUMO's drivers' turn speeds come from),
-    # else A_LAT_MAX
+    """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
+    off for `vehicles:`."""
     a_lat_max: _range(0, 50) | None = None
-    decel_comfort: _range(0, 50) = 2.0  # the profile ramps down to slower sections at this [m/s^2]
-    collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
-    # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
+    """The speed profile's lateral acceleration bound [m/s^2]; unset: the network's own turn-speed bound
+    (`limitTurnSpeed`, 5.5 by netconvert's default) for vehicles taken over in a user's scenario, 3
+    elsewhere."""
+    decel_comfort: _range(0, 50) = 2.0
+    """The speed profile's deceleration towards slower sections [m/s^2]."""
+    collision_radius: Radius = 30.0
+    """The own footprint check looks at vehicles this close [m]."""
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0
-    # a user's scenario: throughput counts vehicles entering these edges (default: the exits)
+    """SUMO's vehicles this close to a controlled one enter its QP as predicted obstacles [m]; 0 ignores
+    them."""
     count_edges: list[str] = []
-    # controlled vehicles keep behind the stop line at red (and stoppable yellow) signals
+    """A user's scenario: throughput counts vehicles entering these edges; empty: the network's exits."""
     traffic_lights: bool = True
-    # plausibility guard (planning/guard.py) on the taken-over vehicles' new plans; a rejected plan
-    # is replaced by the fallback. guard_configured: also on the configured vehicles' (off: the
-    # paper's plans exceed these limits briefly, and its scenarios run unchecked)
+    """Controlled vehicles stop at red and stoppable yellow signals."""
     guard: bool = True
+    """Plausibility guard on taken-over vehicles' plans; a rejected plan is replaced by the fallback."""
     guard_configured: bool = False
-    # x max(desired speed, lane limit), at most the vType's
+    """The guard also checks configured `vehicles:` (off: the paper's plans exceed a car's limits briefly)."""
     guard_speed_factor: _range(1, 100, open_lo=False) = 1.2
-    guard_accel: _range(0, 100) = 8.0  # [m/s^2] the controller's 5 plus a tolerance
-    # heading change per T_s [deg]: 30 held vehicles still in tight junction turns (a netgenerate
-    # spider), where a car lagging its path plans back to it 36-73 deg off its heading
+    """Guard: a plan's next step may need at most this times `max(desired speed, min(lane limit, vType
+    maxSpeed))`."""
+    guard_accel: _range(0, 100) = 8.0
+    """Guard: a plan's own speed gain from its first segment to its second at most this [m/s^2]."""
     guard_heading_deg: _range(0, 180) = 90.0
-    guard_road_margin: _range(0, 100, open_lo=False) = 0.5  # beyond the route's corridor [m]
-    # executed-step bounds on every step of a taken-over vehicle (vehicle/bounds.py, docs/safety.md):
-    # speed within executed_speed_factor x min(lane limit, vType maxSpeed), acceleration within
-    # the vType's, safe following, lateral acceleration, heading; None: on in user scenarios
-    # (controlled:), off elsewhere (the configured vehicles are never bounded)
+    """Guard: heading change per `T_s` at most this [deg]."""
+    guard_road_margin: _range(0, 100, open_lo=False) = 0.5
+    """Guard: the points driven before the next replanning at most this far outside the route's corridor
+    [m]."""
     executed_bounds: bool | None = None
+    """Bound every executed step of a taken-over vehicle: speed, acceleration, safe following, lateral
+    acceleration, heading (docs/safety.md); unset: on in `controlled:` scenarios, off elsewhere."""
     executed_speed_factor: _range(1, 2, open_lo=False) = 1.05
-    executed_a_lat: _range(0, 50) | None = None  # [m/s^2]; None: max(4, the speed profile's bound)
-    executed_heading_deg: _range(0, 180) = 60.0  # the heading's largest deviation from the route's
-    leader_decel: Literal["decel", "emergency"] = "decel"  # a leader may brake at its vType's this
-    follow_min_gap: _range(0, 20) = 1.0  # [m] bumper to bumper, kept to the leader at standstill
-    # recovery: after this many consecutive fallback (or rejected) replannings a vehicle is
-    # re-planned along its lane; after as many again a taken-over one is handed back to SUMO
+    """Executed speed at most this times `min(lane limit, vType maxSpeed)`."""
+    executed_a_lat: _range(0, 50) | None = None
+    """Executed lateral acceleration bound [m/s^2]; unset: max(4, the speed profile's bound)."""
+    executed_heading_deg: _range(0, 180) = 60.0
+    """The executed heading's largest deviation from the route's [deg]."""
+    leader_decel: Literal["decel", "emergency"] = "decel"
+    """Safe following assumes a leader brakes at most at its vType's `decel` or `emergencyDecel`."""
+    follow_min_gap: _range(0, 20) = 1.0
+    """Bumper-to-bumper gap kept to the leader at standstill [m]."""
     recovery_after: Annotated[int, Field(ge=1, le=100_000)] = 20
-    offroad_distance: _range(0, 100) = 2.0  # off the road: no lane centreline this close [m]
-    offroad_after: Seconds = 3.0  # a taken-over vehicle off the road this long is handed back [s]
+    """Consecutive fallback replannings before a vehicle is re-planned along its lane (and as many again
+    before a taken-over one is handed back)."""
+    offroad_distance: _range(0, 100) = 2.0
+    """Off the road: no lane centreline this close [m]."""
+    offroad_after: Seconds = 3.0
+    """A taken-over vehicle off the road this long is handed back [s]."""
 
     @field_validator("T_r")
     @classmethod
@@ -278,6 +287,12 @@ class SimConfig(_Strict):
                         f"{self.duration / self.T_r:.3g} steps, more than {MAX_STEPS:.0e}")
         return self
 
+    def for_vehicles(self, taken_over: bool) -> SimConfig:
+        """These settings with the keys left unset for a kind of vehicle (:data:`BY_KIND`) set: on
+        for vehicles taken over from SUMO, off for configured ``vehicles:``. The one place where
+        those defaults are decided; ``zipper_change`` acts only where ``merge_gaps`` is on."""
+        return self.model_copy(update={k: taken_over for k in BY_KIND if getattr(self, k) is None})
+
     def lateral_accel(self, network: float | None = None) -> float:
         """The speed profile's lateral acceleration bound: ``a_lat_max``, else ``network`` (the
         network's turn-speed bound, given for a user's scenario), else :data:`A_LAT_MAX`."""
@@ -290,16 +305,27 @@ class VehicleConfig(_Strict):
     """A controlled vehicle of a bundled scenario. Positions are the vehicle's centre [m]."""
 
     id: str
+    """The vehicle's id."""
     x: Coord
+    """Initial centre, x [m]."""
     y: Coord
-    speed: _range(0, 100, open_lo=False) = 10.0  # initial speed [m/s]
-    v_des: Speed | None = None  # desired speed [m/s]; default: the initial speed
-    heading_deg: _range(-360, 360, open_lo=False) | None = None  # [deg, ccw from +x]; default: along its path
-    target_lane: Annotated[int, Field(ge=0)] | None = None  # SUMO lane index to drive on
-    route: list[str] | None = None  # SUMO edges; default: the edge it starts on
-    goal: tuple[Coord, Coord] | None = None  # free space: drive straight to this point
-    length: Length | None = None  # [m]; default: the planner's 2 l
-    width: _range(0, 10) | None = None  # [m]; default: the planner's 2 w
+    """Initial centre, y [m]."""
+    speed: _range(0, 100, open_lo=False) = 10.0
+    """Initial speed [m/s]."""
+    v_des: Speed | None = None
+    """Desired speed [m/s]; unset: the initial speed."""
+    heading_deg: _range(-360, 360, open_lo=False) | None = None
+    """Initial heading [deg, counter-clockwise from +x]; unset: along its path."""
+    target_lane: Annotated[int, Field(ge=0)] | None = None
+    """SUMO lane index to drive on; unset: its start lane."""
+    route: list[str] | None = None
+    """SUMO edges; unset: straight on from the edge it starts on."""
+    goal: tuple[Coord, Coord] | None = None
+    """Free space: drive to this point instead (x, y) [m]."""
+    length: Length | None = None
+    """The vehicle's own length (its SUMO vType's too) [m]; unset: `2 planner.l`."""
+    width: _range(0, 10) | None = None
+    """The vehicle's own width [m]; unset: `2 planner.w`."""
 
     @model_validator(mode="after")
     def _one_reference(self) -> VehicleConfig:
@@ -311,11 +337,17 @@ class VehicleConfig(_Strict):
 class ControlSelector(_Strict):
     """Which vehicles of a user's own SUMO scenario the planners take over when they depart."""
 
-    vtypes: list[str] = []  # by vType id
-    id_prefix: str | None = None  # by id prefix
-    ids: list[str] = []  # a listed set of ids
-    target_lane: Annotated[int, Field(ge=0)] | None = None  # lane index; default: its own lane
-    v_des: Speed | None = None  # desired speed [m/s]; default: its lane's speed limit
+    vtypes: list[str] = []
+    """Take over the vehicles of these vTypes (also members of a `vTypeDistribution`)."""
+    id_prefix: str | None = None
+    """Take over the vehicles whose id starts with this."""
+    ids: list[str] = []
+    """Take over these vehicles (a flow's vehicles are `FLOWID.N`)."""
+    target_lane: Annotated[int, Field(ge=0)] | None = None
+    """Preferred lane index where it connects (it must exist on some selected vehicle's start edge); unset:
+    the vehicle's own lane."""
+    v_des: Speed | None = None
+    """Desired speed [m/s]; unset: the route's fastest lane limit, capped by the speed profile."""
 
     @model_validator(mode="after")
     def _selects_something(self) -> ControlSelector:
@@ -332,15 +364,25 @@ class VTypeSpec(_Strict):
     """One vType of the background mix (SUMO's vType attributes, SI units)."""
 
     id: str
-    share: _range(0, 1e6)  # relative share of the background departures
+    """The vType's id."""
+    share: _range(0, 1e6)
+    """Relative share of the background departures."""
     vClass: str = "passenger"
-    length: Length = 4.5  # [m]
-    width: _range(0, 10) = 1.8  # [m]
-    max_speed: Speed = 33.33  # [m/s]
-    accel: _range(0, 50) = 2.6  # [m/s^2]
-    decel: _range(0, 50) = 4.5  # [m/s^2]
-    sigma: Share = 0.5  # Krauss driver imperfection
-    speed_dev: Share = 0.1  # spread of the desired speed factor
+    """SUMO's vehicle class."""
+    length: Length = 4.5
+    """Length [m]."""
+    width: _range(0, 10) = 1.8
+    """Width [m]."""
+    max_speed: Speed = 33.33
+    """SUMO's maxSpeed [m/s]."""
+    accel: _range(0, 50) = 2.6
+    """SUMO's accel [m/s^2]."""
+    decel: _range(0, 50) = 4.5
+    """SUMO's decel [m/s^2]."""
+    sigma: Share = 0.5
+    """Krauss driver imperfection."""
+    speed_dev: Share = 0.1
+    """Spread of the desired speed factor."""
 
 
 class TrafficConfig(_Strict):
@@ -352,16 +394,24 @@ class TrafficConfig(_Strict):
     decide, so a seed gives the same departures for every planner.
     """
 
-    demand: _range(0, 10_000)  # [veh/h]
+    demand: _range(0, 10_000)
+    """Background flows [veh/h], per lane on the highway, per approach at the intersection."""
     penetration: Share = 0.2
-    warmup: _range(0, 1e6, open_lo=False) = 0.0  # metrics count from this time on [s]
-    v_des: Speed = 30.0  # the controlled vehicles' desired speed [m/s]
+    """Share of departures that are controlled (vType `cav`)."""
+    warmup: _range(0, 1e6, open_lo=False) = 0.0
+    """Metrics count from this time on [s]."""
+    v_des: Speed = 30.0
+    """The controlled vehicles' desired speed [m/s]."""
     mix: list[VTypeSpec] = [VTypeSpec(id="car", share=0.9),
                             VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
                                       max_speed=25.0, accel=1.3, decel=4.0)]
-    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)  # intersection: right, straight, left
-    ssm: bool = True  # SUMO's SSM device on every vehicle, for near misses
-    ttc_threshold: _range(0, 60) = 1.5  # a near miss: time-to-collision below this [s]
+    """Background vTypes (see `traffic.mix[]`)."""
+    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)
+    """Intersection: right, straight and left shares (not all 0)."""
+    ssm: bool = True
+    """SUMO's SSM device on every vehicle, for near misses."""
+    ttc_threshold: _range(0, 60) = 1.5
+    """A near miss is a time-to-collision below this [s]."""
 
     @model_validator(mode="after")
     def _some_turn(self) -> TrafficConfig:
@@ -371,24 +421,38 @@ class TrafficConfig(_Strict):
 
 
 class OutputConfig(_Strict):
-    plans: bool = True  # write plans.csv (every replanning's planned trajectory)
-    # trajectories.csv: every vehicle, the controlled ones only, or none (long traffic runs)
+    plans: bool = True
+    """Write `plans.csv` (every replanning's plan)."""
     trajectories: Literal["all", "controlled", "none"] = "all"
+    """`trajectories.csv` rows for `all` vehicles, the `controlled` ones, or `none`."""
 
 
 class ScenarioConfig(_Strict):
     """One run: a network, the controlled vehicles, the planner and the simulation settings."""
 
     name: str | None = None
-    network: str = "highway"  # a bundled network's name, or a .net.xml path
-    sumocfg: str | None = None  # a user's own .sumocfg (its net, routes and settings) instead
-    route_files: list[str] = []  # extra SUMO route files (demand), relative to this config
+    """Scenario name in outputs and the default folder `results/<name>`: a plain folder name (no `/`,
+    backslash or `..`); unset: the file's stem."""
+    network: str = "highway"
+    """`highway`, `intersection`, `open` (free space) or a `.net.xml` path relative to the config."""
+    sumocfg: str | None = None
+    """A user's own `.sumocfg` (its network, demand and settings) instead of `network`."""
+    route_files: list[str] = []
+    """Extra SUMO route files (demand), relative to the config; beside `sumocfg` they are added to its own
+    route files."""
     planner: PlannerConfig = PlannerConfig()
+    """The planner and its parameters (`planner.*`)."""
     sim: SimConfig = SimConfig()
+    """Simulation settings (`sim.*`)."""
     vehicles: list[VehicleConfig] = []
+    """Configured controlled vehicles (`vehicles[].*`); their footprints may not overlap at the start."""
     controlled: ControlSelector | None = None
+    """Which of a user scenario's vehicles are taken over when they depart (`controlled.*`); needs
+    `sumocfg` or `route_files`."""
     traffic: TrafficConfig | None = None
+    """Background flows on a bundled network (`traffic.*`)."""
     outputs: OutputConfig = OutputConfig()
+    """What is written (`outputs.*`)."""
 
     def junction_protocol(self) -> bool:
         """Whether the junction protocol runs: ``planner.junction.protocol``, or by default on
@@ -460,9 +524,9 @@ class ScenarioConfig(_Strict):
         return self
 
 
-def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfig, Path]:
+def parse(path: str | Path, overrides: dict | None = None) -> ScenarioConfig:
     """Read and validate ``path`` with the dotted ``overrides`` applied (see
-    :func:`apply_override`); returns the config and the network file it names."""
+    :func:`apply_override`); the files it names are resolved by :mod:`sumo_cfs.scenarios.files`."""
     path = Path(path)
     _, raw = read_mapping(path)
     for key, value in (overrides or {}).items():
@@ -472,54 +536,6 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
             raise ConfigError(f"{path}: {exc}") from None
     raw.setdefault("name", path.stem)
     try:
-        cfg = ScenarioConfig.model_validate(raw)
+        return ScenarioConfig.model_validate(raw)
     except ValidationError as exc:
         raise ConfigError(validation_line(path, exc)) from None
-    sumocfg, _ = resolve_files(cfg, path)  # checks that every named file exists
-    if sumocfg is not None:
-        return cfg, net_of_sumocfg(sumocfg, path)
-    return cfg, resolve_network(cfg.network, path)
-
-
-def _existing(name: str, config_path: Path, key: str) -> Path:
-    f = (config_path.parent / name).resolve()
-    if not f.is_file():
-        raise ConfigError(f"{config_path}: {key}: no such file {f}")
-    return f
-
-
-def resolve_files(cfg: ScenarioConfig, config_path: Path) -> tuple[Path | None, tuple[Path, ...]]:
-    """The config's ``sumocfg`` and ``route_files`` as absolute, existing paths."""
-    path = Path(config_path)
-    sumocfg = _existing(cfg.sumocfg, path, "sumocfg") if cfg.sumocfg else None
-    return sumocfg, tuple(_existing(f, path, f"route_files[{i}]")
-                          for i, f in enumerate(cfg.route_files))
-
-
-def net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
-    """The network a .sumocfg names (its input/net-file), which sumolib reads for geometry."""
-    import xml.etree.ElementTree as ET
-
-    try:
-        node = ET.parse(sumocfg).find("./input/net-file")
-    except ET.ParseError as exc:
-        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} is not valid XML: {exc}") from None
-    if node is None or not node.get("value"):
-        raise ConfigError(f"{config_path}: sumocfg: {sumocfg} names no input/net-file")
-    net = (sumocfg.parent / node.get("value")).resolve()
-    if not net.is_file():
-        raise ConfigError(f"{config_path}: sumocfg: its net-file {net} does not exist")
-    return net
-
-
-def resolve_network(network: str, config_path: Path) -> Path:
-    """A bundled network's .net.xml, or a path relative to the config file."""
-    from .scenarios.networks import NETWORK_NAMES, bundled_net
-
-    if network in NETWORK_NAMES:
-        return bundled_net(network)
-    net = (config_path.parent / network).resolve()
-    if not net.is_file():
-        raise ConfigError(f"{config_path}: network: no such network file {net} "
-                          f"(or use a bundled network: {', '.join(NETWORK_NAMES)})")
-    return net

@@ -1,20 +1,22 @@
 """One vehicle's CFS-DMPC planner: lines 4-7 of Algorithm 1 for vehicle i.
 
 Each replanning resamples the neighbours' broadcast plans at the current time, convexifies the
-collision constraints around the previous plan (eq. (8), the convex feasible set), solves the QP and
-broadcasts the result. Collision rows, per neighbour and step, in one of two geometries:
+collision constraints around the previous plan (``Eq_DCFS_constraint``, the convex feasible set),
+solves the QP and broadcasts the result. Collision rows, per neighbour and step, in one of two
+geometries:
 
-- ``paper`` (eq. (8)): ``sd(x^h, O_j^h) >= r``, the ego's centre circle of radius ``r`` outside the
-  neighbour's rectangle ``O_j^h``;
+- ``paper`` (``Eq_DCFS_constraint``): ``sd(x^h, O_j^h) >= r``, the ego's centre circle of radius
+  ``r`` outside the neighbour's rectangle ``O_j^h``;
 - ``rectangles``: ``gap(R_i^h(x^h), O_j^h) >= margin``, the ego's own rectangle ``R_i^h`` (its own
   half sizes, centred at ``x^h``, headed along its previous plan and held there for the replanning)
   and the neighbour's rectangle at least ``margin`` apart along a separating axis
   (:func:`~sumo_cfs.planning.geometry.separation`). The gap is convex in ``x^h`` at fixed headings,
-  so its linearisation is a lower bound and each iterate stays feasible, as with eq. (8); a positive
-  margin makes overlapping footprints impossible at the planned headings, and the gap is the same
-  seen from either vehicle. A car keeping the centre of a 3.2 m lane has 1.4 m to a 1.8 m wide car
-  (1.05 m to a 2.5 m wide truck) keeping the next lane, so neither constrains the other, where the
-  paper's ``r = 3`` (or 2.5) from the centre is violated by 0.7 (0.2) m.
+  so its linearisation is a lower bound and each iterate stays feasible, as with
+  ``Eq_DCFS_constraint``; a positive margin makes overlapping footprints impossible at the planned
+  headings, and the gap is the same seen from either vehicle. A car keeping the centre of a 3.2 m
+  lane has 1.4 m to a 1.8 m wide car (1.05 m to a 2.5 m wide truck) keeping the next lane, so
+  neither constrains the other, where the paper's ``r = 3`` (or 2.5) from the centre is violated
+  by 0.7 (0.2) m.
 
 One CFS iteration per replanning by default, as in the paper: each iterate
 satisfies the original non-convex constraints, so stopping early is safe. A QP that OSQP does not
@@ -26,7 +28,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,51 +37,13 @@ from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import MAX_TURN, Array, directions_along, unit
 from .params import PlannerParams
-from .plans import Plan, neighbour_arrays
+from .plans import Obstacle, Plan, PlanResult, neighbour_arrays
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
 COS_MAX_TURN = float(np.cos(MAX_TURN))  # geometry.trail's turn limit, its cosine
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """Another road user as the ego sees it: a broadcast (or predicted) plan and its footprint.
-
-    ``heading`` [rad] is its reported heading, used where its plan does not move. ``l``/``w``
-    default to the planner's rectangle.
-    """
-
-    id: str
-    plan: Plan
-    position: Array
-    heading: float
-    l: float | None = None
-    w: float | None = None
-
-
-@dataclass(slots=True)
-class PlanResult:
-    """The outcome of one replanning of one vehicle (not frozen: a frozen dataclass's ``__init__``
-    of its 13 fields took 3 us per replanning; nothing changes one, :func:`dataclasses.replace`
-    makes a new one)."""
-
-    plan: Plan
-    status: str  # OSQP's status; "fallback: <status>" when the fallback plan was used
-    fallback: bool
-    cfs_iterations: int
-    osqp_iterations: int
-    planning_seconds: float  # everything from receiving plans to returning the new plan
-    solver_seconds: float  # wall time of OSQP's update + solve
-    objective: float  # J in world coordinates without its constant term
-    active_constraints: int
-    neighbours: tuple[str, ...]
-    plan_change: float  # largest move of a plan point against the previous plan shifted to now [m]
-    # min over the horizon of each neighbour's linearised phi at the new plan (a lower bound on its
-    # true clearance) [m]; empty after a fallback
-    clearance: dict[str, float] = field(default_factory=dict)
 
 
 # a round's check of each new plan, before the vehicles planned after it see it (the bridge's
@@ -339,7 +303,7 @@ class VehiclePlanner:
     def _solve_at(self, su: Setup, x_k: Array, warm_y: Array | None, retry: bool,
                   first: tuple[Array, Array] | None, standing: bool = False
                   ) -> tuple[QPSolution, Array, Array, int, float]:
-        """Eq. (8) around ``x_k`` (``first``: its distances and gradients, given), then the QP:
+        """``Eq_DCFS_constraint`` around ``x_k`` (``first``: its distances and gradients, given), then the QP:
         the solution, the rows' gradients and bounds, the solver's iterations and seconds. With
         ``retry`` a failure the solver does not certify as infeasible (iteration limit,
         inaccurate) is solved once more from cold duals; ``standing``: ``x_k`` is standing still

@@ -120,10 +120,10 @@ class Fleet:
             if not bounds.enabled:
                 lead = {}
         if self.tracking == "ideal":
-            keep = self.cfg.sim.reverse_keeps_heading
+            sim = self.cfg.sim
+            keep = {kind: sim.for_vehicles(kind).reverse_keeps_heading for kind in (False, True)}
             nxt = [ideal_tracking(r.plan.points, r.plan.t0, t + p.T_r, p.T_s, st.theta,
-                                  math.inf if keep or (keep is None and vid in self.taken_over)
-                                  else CREEP_SPEED)
+                                  math.inf if keep[vid in self.taken_over] else CREEP_SPEED)
                    for vid, r, st in zip(ids, res, sts, strict=True)]
             if lead:
                 nxt = bounds.bound_states(t, ids, sts, nxt, lead, paths, events)

@@ -34,10 +34,9 @@ from typing import Any
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig
-from ..planning.cfs_dmpc import Obstacle
 from ..planning.fallback import A_BRAKE
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
-from ..planning.plans import Plan
+from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced
@@ -58,7 +57,7 @@ class MergeReader:
         sim = cfg.sim
         self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
         self.sim = sim
-        self.avoid_drops = sim.avoid_lane_drops is not False
+        self.avoid_drops = sim.for_vehicles(True).avoid_lane_drops
         self.T_s, self.H = T_s, H
         # vid -> the lane it accepted a gap on, and the reference it got for it
         self.accepted: dict[str, tuple[str, object]] = {}

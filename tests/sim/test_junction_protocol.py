@@ -12,10 +12,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sumo_cfs.config import JunctionConfig, load
+from sumo_cfs.config import JunctionConfig
 from sumo_cfs.planning.junction import Claim
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.conflicts import movements
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.cosim import run
@@ -109,7 +110,7 @@ def _path(net, lanes):
 
 
 def _queue_behind_a_controlled_leader(hold_queued: bool):
-    """Issue 10's lock (600 veh/h, 50 %, seed 2), rebuilt: a SUMO driver going straight from the
+    """The lock at 600 veh/h, 50 %, seed 2, rebuilt: a SUMO driver going straight from the
     west has entered the junction; a controlled vehicle from the east stands at its line (straight
     on: no foe of that driver), a controlled left-turner (a foe) queued 0.4 m behind it. What the
     protocol makes of it: the held vehicles and their stop lines."""
