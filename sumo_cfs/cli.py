@@ -102,25 +102,36 @@ def _fail(message: str) -> None:
     raise SystemExit(2)
 
 
-def _load(config: Path, overrides: dict | None = None, steps: int | None = None):
-    """The config, its network and its configured vehicles, after every check that needs no SUMO
-    (:func:`sumo_cfs.scenarios.checks.check_scenario`); bad input exits with one line."""
+def _load(config: Path, overrides: dict | None = None, steps: int | None = None,
+          gui: bool | None = None):
+    """The config, its network, its configured vehicles and its number of steps, after every check
+    that needs no SUMO (:func:`sumo_cfs.scenarios.checks.check_scenario`); bad input exits with
+    one line. The notes on a user's sumocfg (:func:`sumo_cfs.scenarios.outputs.input_notes`; ``gui``
+    None: for ``validate``) go to stderr."""
     from .config import ConfigError, load
     from .scenarios.checks import check_scenario
+    from .scenarios.outputs import input_notes
     from .scenarios.routes import ScenarioError
+    from .scenarios.sumocfg import read_sumocfg, run_window
 
     try:
         cfg, net = load(config, overrides or None)
         specs = check_scenario(cfg, config, net)
+        own = read_sumocfg((config.parent / cfg.sumocfg).resolve()) if cfg.sumocfg else None
     except ConfigError as exc:
         _fail(str(exc))
     except ScenarioError as exc:
         _fail(f"{config}: {exc}")
-    total = int(round(cfg.sim.duration / cfg.sim.T_r))
+    for line in input_notes(cfg, config, gui):
+        click.echo(line, err=True)
+    sim = cfg.sim
+    _, total = run_window(sim.duration, "duration" in sim.model_fields_set, sim.T_r, own)
     if steps is not None and steps > total:
-        _fail(f"{config}: --steps {steps}: more than the {total} steps of sim.duration "
-              f"({cfg.sim.duration:g} s at T_r = {cfg.sim.T_r:g} s)")
-    return cfg, net, specs
+        what = ("sim.duration" if own is None
+                else f"the run from the sumocfg's begin {own.begin:g} s")
+        _fail(f"{config}: --steps {steps}: more than the {total} steps of {what} "
+              f"({total * sim.T_r:g} s at T_r = {sim.T_r:g} s)")
+    return cfg, net, specs, total
 
 
 def _overrides(sets: tuple[str, ...], seed: int | None) -> dict:
@@ -164,7 +175,7 @@ def validate(config: Path) -> None:
             _fail(str(exc))
         click.echo(f"{config}: ok (a sweep of {len(sweep.runs)} runs of {sweep.base.name})")
         return
-    cfg, net, specs = _load(config)
+    cfg, net, specs, _ = _load(config)
     chosen = (" + SUMO's vehicles selected by controlled" if cfg.controlled
               else " + the cav share of the traffic" if cfg.traffic else "")
     click.echo(f"{config}: ok ({len(specs)} controlled vehicles{chosen} on {net.name})")
@@ -218,14 +229,13 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
     from .sim.cosim import run
     from .sim.session import SumoError
 
-    cfg, net, _ = _load(config, _overrides(sets, seed), steps)
+    cfg, net, _, total = _load(config, _overrides(sets, seed), steps, gui)
     out = out if out is not None else Path("results") / (cfg.name or config.stem)
     target.append(out)
     try:
         check_out(out)
     except OutputError as exc:
         _fail(str(exc))
-    total = int(round(cfg.sim.duration / cfg.sim.T_r))
     bar = tqdm(total=steps or total, unit="step",
                disable=quiet or not sys.stderr.isatty(), desc=cfg.name, leave=False)
 

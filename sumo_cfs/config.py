@@ -459,9 +459,12 @@ def load(path: str | Path, overrides: dict | None = None) -> tuple[ScenarioConfi
 
 
 def _existing(name: str, config_path: Path, key: str) -> Path:
+    from .scenarios.xmlfiles import file_problem
+
     f = (config_path.parent / name).resolve()
-    if not f.is_file():
-        raise ConfigError(f"{config_path}: {key}: no such file {f}")
+    problem = file_problem(f)
+    if problem:
+        raise ConfigError(f"{config_path}: {key}: {problem}")
     return f
 
 
@@ -477,15 +480,20 @@ def net_of_sumocfg(sumocfg: Path, config_path: Path) -> Path:
     """The network a .sumocfg names (its input/net-file), which sumolib reads for geometry."""
     import xml.etree.ElementTree as ET
 
+    from .scenarios.xmlfiles import file_problem, open_xml
+
     try:
-        node = ET.parse(sumocfg).find("./input/net-file")
+        with open_xml(sumocfg) as stream:
+            root = ET.parse(stream).getroot()
     except ET.ParseError as exc:
         raise ConfigError(f"{config_path}: sumocfg: {sumocfg} is not valid XML: {exc}") from None
+    node = next((el for tag in ("net-file", "net", "n") for el in root.iter(tag)), None)
     if node is None or not node.get("value"):
         raise ConfigError(f"{config_path}: sumocfg: {sumocfg} names no input/net-file")
     net = (sumocfg.parent / node.get("value")).resolve()
-    if not net.is_file():
-        raise ConfigError(f"{config_path}: sumocfg: its net-file {net} does not exist")
+    problem = file_problem(net)
+    if problem:
+        raise ConfigError(f"{config_path}: sumocfg: its net-file: {problem}")
     return net
 
 

@@ -45,6 +45,7 @@ import yaml
 from ..batch.engine import OK, run_batch
 from ..batch.sweep import load_sweep
 from ..planning.geometry import signed_distance, unit
+from ..results.traffic import finished_trips
 from ..scenarios import foreign
 
 TRAFFIC = Path(__file__).resolve().parents[2] / "configs" / "traffic_highway.yaml"
@@ -136,11 +137,11 @@ def _num(value) -> float | None:
 
 
 def _trips(path: Path) -> dict[str, tuple[float, float]]:
-    """Vehicle id -> (time loss, arrival + IN_TIME_SLACK x travel time) [s] of every trip in a
-    tripinfo.xml."""
+    """Vehicle id -> (time loss, arrival + IN_TIME_SLACK x travel time) [s] of every finished trip
+    in a tripinfo.xml."""
     return {el.get("id"): (float(el.get("timeLoss")),
                            float(el.get("arrival")) + IN_TIME_SLACK * float(el.get("duration")))
-            for el in ET.parse(path).getroot().iter("tripinfo")}
+            for el in finished_trips(path)}
 
 
 def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict], dict]:

@@ -3,10 +3,10 @@ step), and travel times and near misses from SUMO's own outputs (tripinfo, SSM d
 
 Definitions, stated once:
 - mean speed: over every vehicle and step from the warm-up on [m/s];
-- throughput: crossings of the measurement cross-sections (line segments) on a bundled network,
-  or on a user's network entries into the counted edges (a vehicle whose lane moves onto one of
-  them from another edge; one departing there is not counted), from the warm-up on, per hour of
-  measured time [veh/h];
+- throughput: crossings of the measurement cross-sections (line segments) on a bundled network;
+  on a user's network entries into the counted edges (a vehicle whose lane moves onto one of
+  them from another edge; one departing there is not counted) or, without counted edges, the
+  vehicles arriving at their destination; from the warm-up on, per hour of measured time [veh/h];
 - stuck: a vehicle slower than :data:`STUCK_SPEED` for more than :data:`STUCK_TIME`;
 - near miss: an SSM conflict whose minimum time-to-collision is below the threshold, one per pair;
 - time loss: SUMO's, of the background vehicles' trips only (see :func:`tripinfo_means`).
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -30,9 +31,11 @@ class TrafficMeter:
     """Accumulates the per-step traffic metrics of all vehicles."""
 
     def __init__(self, sections: list[tuple[tuple[float, float], tuple[float, float]]],
-                 warmup: float, T_r: float, count_edges: frozenset[str] = frozenset()) -> None:
+                 warmup: float, T_r: float, count_edges: frozenset[str] = frozenset(),
+                 arrivals: bool = False) -> None:
         self.sections = [(np.asarray(p, float), np.asarray(q, float)) for p, q in sections]
         self.count_edges = count_edges
+        self.arrivals = arrivals  # the throughput counts arrivals (count_arrivals)
         self._edge: dict[str, str] = {}  # vehicle -> the last edge it was seen on
         self.warmup, self.T_r = warmup, T_r
         self._side: list[dict[str, float]] = [{} for _ in self.sections]
@@ -95,6 +98,11 @@ class TrafficMeter:
                 self.crossings += 1
             self._edge[vid] = edge
 
+    def count_arrivals(self, t: float, n: int) -> None:
+        """``n`` vehicles arrived in the step that ended at ``t`` (counted with :attr:`arrivals`)."""
+        if self.arrivals and t >= self.warmup - 1e-9:
+            self.crossings += n
+
     def stuck_now(self, t: float, present: set[str]) -> int:
         """Vehicles still present and stuck at the end."""
         return sum(1 for v, since in self._slow_since.items() if v in present and t - since > STUCK_TIME)
@@ -106,25 +114,36 @@ class TrafficMeter:
             "mean_speed_controlled": round(self.ctrl_speed_sum / self.ctrl_speed_count, 4)
             if self.ctrl_speed_count else "",
             "throughput_veh_h": round(self.crossings * 3600.0 / span, 2)
-            if (self.sections or self.count_edges) and span > 0 else "",
+            if (self.sections or self.count_edges or self.arrivals) and span > 0 else "",
             "vehicles_stuck": len(self.stuck),
         }
 
 
+def finished_trips(path: Path) -> Iterator[ET.Element]:
+    """The ``<tripinfo>`` rows of SUMO's tripinfo output whose vehicle arrived (none if the file is
+    missing). With ``tripinfo-output.write-unfinished`` / ``write-undeparted`` SUMO also writes the
+    vehicles still driving or waiting at the end, with ``arrival="-1.00"`` (and
+    ``vaporized="end"``): those are no trips. Each row is cleared after it is yielded."""
+    if not path.is_file():
+        return
+    for _, el in ET.iterparse(path):
+        if el.tag == "tripinfo":
+            if float(el.get("arrival", "-1")) >= 0:
+                yield el
+            el.clear()
+
+
 def tripinfo_means(path: Path, warmup: float, subjects: set[str]) -> dict:
-    """From SUMO's tripinfo, the trips that departed from the warm-up on: the mean travel time [s]
-    of all, and the mean time loss [s] of the background vehicles' trips. (SUMO's time loss of a
-    controlled vehicle is meaningless: it is measured against the uncapped speed the vehicle gets
-    while it is moved.)"""
+    """From SUMO's tripinfo, the finished trips that departed from the warm-up on: the mean travel
+    time [s] of all, and the mean time loss [s] of the background vehicles' trips. (SUMO's time
+    loss of a controlled vehicle is meaningless: it is measured against the uncapped speed the
+    vehicle gets while it is moved.)"""
     durations, losses = [], []
-    if path.is_file():
-        for _, el in ET.iterparse(path):
-            if el.tag == "tripinfo":
-                if float(el.get("depart", "nan")) >= warmup:
-                    durations.append(float(el.get("duration")))
-                    if el.get("id") not in subjects:
-                        losses.append(float(el.get("timeLoss")))
-                el.clear()
+    for el in finished_trips(path):
+        if float(el.get("depart", "nan")) >= warmup:
+            durations.append(float(el.get("duration")))
+            if el.get("id") not in subjects:
+                losses.append(float(el.get("timeLoss")))
     return {"trips": len(durations),
             "mean_travel_time_s": round(float(np.mean(durations)), 3) if durations else "",
             "time_loss_s": round(float(np.mean(losses)), 3) if losses else ""}
@@ -143,12 +162,6 @@ def near_misses(path: Path, threshold: float, subjects: set[str]) -> dict:
                 el.clear()
     return {"near_misses": len(pairs),
             "near_misses_controlled": sum(1 for a, b in pairs if a in subjects or b in subjects)}
-
-
-def exit_edges(net) -> frozenset[str]:
-    """A network's exits: the (non-internal) edges with no outgoing connection."""
-    return frozenset(e.getID() for e in net.getEdges(withInternal=False)
-                     if not e.getOutgoing())
 
 
 def sections_for(network: str, net) -> list[tuple[tuple[float, float], tuple[float, float]]]:

@@ -10,17 +10,14 @@ it is about. Nothing here runs SUMO.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import sumolib
 from pydantic import ValidationError
 
 from ..config import (
     ConfigError,
-    ControlSelector,
     ScenarioConfig,
     apply_override,
     load,
@@ -30,137 +27,22 @@ from ..config import (
     validation_line,
 )
 from ..planning.geometry import rectangles_overlap
+from .demand import check_selector, read_demand
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
-
-_DEFAULT_TYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle that names none
-
-
-@dataclass(frozen=True)
-class Departure:
-    """A ``<vehicle>``, ``<trip>`` or ``<flow>`` of a demand file (a flow's vehicles are ``id.N``)."""
-
-    id: str
-    type: str
-    start_edges: tuple[str, ...]  # the first edge of its route(s), where it departs
-    flow: bool
-
-
-@dataclass
-class Demand:
-    """The vehicles a scenario's demand files declare, and the vTypes its distributions draw."""
-
-    departures: list[Departure] = field(default_factory=list)
-    distributions: dict[str, tuple[str, ...]] = field(default_factory=dict)
-
-    def selected(self, sel: ControlSelector) -> list[Departure]:
-        """The departures ``sel`` takes over (by id, id prefix, or any vType they may draw)."""
-        return [d for d in self.departures if _selects(sel, d, self.distributions.get(d.type, (d.type,)))]
-
-
-def _selects(sel: ControlSelector, d: Departure, types: tuple[str, ...]) -> bool:
-    if any(t in sel.vtypes for t in types):
-        return True
-    if not d.flow:
-        return sel.matches(d.id, d.type)
-    own = f"{d.id}."
-    if any(i.startswith(own) and i[len(own):].isdigit() for i in sel.ids):
-        return True
-    p = sel.id_prefix
-    return p is not None and (own.startswith(p) or (p.startswith(own) and p[len(own):].isdigit()))
+from .sumocfg import read_sumocfg
 
 
 def demand_files(cfg: ScenarioConfig, config_path: Path) -> list[tuple[str, Path]]:
-    """(config key, absolute path) of every demand file: the sumocfg's route and additional files,
-    then ``route_files``. The sumocfg itself is checked by :func:`sumo_cfs.config.load`."""
+    """(config key, absolute path) of every demand file: the sumocfg's additional and route files
+    (SUMO loads the additional files first), then ``route_files``."""
     out: list[tuple[str, Path]] = []
     if cfg.sumocfg:
-        sumocfg = (config_path.parent / cfg.sumocfg).resolve()
-        try:
-            root = ET.parse(sumocfg).getroot()
-        except (ET.ParseError, OSError) as exc:
-            raise ScenarioError(f"sumocfg: {sumocfg} is not valid XML: {exc}") from None
-        for option in ("route-files", "additional-files"):
-            node = root.find(f"./input/{option}")
-            for name in (node.get("value", "") if node is not None else "").split(","):
-                if name.strip():
-                    out.append((f"sumocfg ({option})", (sumocfg.parent / name.strip()).resolve()))
+        sumocfg = read_sumocfg((config_path.parent / cfg.sumocfg).resolve())
+        for option in ("additional-files", "route-files"):
+            out += [(f"sumocfg ({option})", f) for f in sumocfg.files(option)]
     out += [(f"route_files[{i}]", (config_path.parent / f).resolve())
             for i, f in enumerate(cfg.route_files)]
     return out
-
-
-def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: str) -> Demand:
-    """Parse the demand ``files``; the first missing or malformed file, or edge not in ``net``,
-    raises :class:`ScenarioError` naming the key and the file."""
-    demand = Demand()
-    routes: dict[str, tuple[str, ...]] = {}  # route or routeDistribution id -> first edges
-    pending: list[tuple[str, Path, ET.Element, str]] = []  # (key, file, element, tag)
-    for key, path in files:
-        if not path.is_file():
-            raise ScenarioError(f"{key}: no such file {path}")
-        try:
-            root = ET.parse(path).getroot()
-        except ET.ParseError as exc:
-            raise ScenarioError(f"{key}: {path} is not valid XML: {exc}") from None
-        for el in root.iter():
-            where = f"{key}: {path.name}: <{el.tag} id={el.get('id', '?')!r}>"
-            if el.tag == "route" and el.get("edges") is not None:
-                edges = el.get("edges", "").split()
-                _known(net, edges, where, net_name)
-                if el.get("id") and edges:
-                    routes[el.get("id", "")] = (edges[0],)
-            elif el.tag in ("trip", "flow", "vehicle"):
-                _known(net, [el.get(a, "") for a in ("from", "to") if el.get(a)]
-                       + el.get("via", "").split(), where, net_name)
-                pending.append((key, path, el, el.tag))
-            elif el.tag == "vTypeDistribution":
-                members = el.get("vTypes", "").split() + [t.get("id", "") for t in el.findall("vType")]
-                demand.distributions[el.get("id", "")] = tuple(members)
-            elif el.tag == "routeDistribution":
-                routes[el.get("id", "")] = tuple(r.get("edges", "").split()[0] for r in el.findall("route")
-                                                 if r.get("edges", "").split())
-    for key, path, el, tag in pending:
-        inline = el.find("route")
-        ref = el.get("route")
-        if ref is not None and ref not in routes:
-            raise ScenarioError(f"{key}: {path.name}: <{tag} id={el.get('id', '?')!r}> names route "
-                                f"{ref!r}, which no demand file defines")
-        if inline is not None and inline.get("edges", "").split():
-            start: tuple[str, ...] = (inline.get("edges", "").split()[0],)
-        elif ref is not None:
-            start = routes[ref]
-        else:
-            start = (el.get("from"),) if el.get("from") else ()
-        demand.departures.append(Departure(el.get("id", ""), el.get("type", _DEFAULT_TYPE), start,
-                                           tag == "flow"))
-    return demand
-
-
-def _known(net: sumolib.net.Net, edges: list[str], where: str, net_name: str) -> None:
-    for e in edges:
-        if not net.hasEdge(e):
-            raise ScenarioError(f"{where} names edge {e!r}, which is not in {net_name}")
-
-
-def check_selector(sel: ControlSelector, demand: Demand, net: sumolib.net.Net) -> None:
-    """``controlled`` must select some departure, and its ``target_lane`` must exist on the start
-    edge of at least one of them (on an edge with fewer lanes the take-over uses its outermost
-    lane, as documented); without known start edges, on some edge of the network."""
-    chosen = demand.selected(sel)
-    if not chosen:
-        hint = [t for t in sel.vtypes if t in demand.distributions]
-        extra = (f" ({hint[0]} is a vTypeDistribution: name its member vTypes)" if hint else "")
-        raise ScenarioError(f"controlled: selects none of the {len(demand.departures)} vehicles "
-                            f"and flows of the demand files{extra}")
-    if sel.target_lane is None:
-        return
-    starts = {e for d in chosen for e in d.start_edges if net.hasEdge(e)}
-    edges = [net.getEdge(e) for e in sorted(starts)] or list(net.getEdges())
-    most = max((e.getLaneNumber() for e in edges), default=0)
-    if sel.target_lane >= most:
-        on = "the selected vehicles' start edges" if starts else "the edges of the network"
-        raise ScenarioError(f"controlled.target_lane: lane index {sel.target_lane} does not exist: "
-                            f"{on} have at most {most} lane{'s' if most != 1 else ''}")
 
 
 def check_overlaps(specs: list[ControlledSpec], l: float, w: float) -> None:
@@ -189,7 +71,7 @@ def check_scenario(cfg: ScenarioConfig, config_path: Path, net_file: Path) -> li
     check_overlaps(specs, cfg.planner.l, cfg.planner.w)
     files = demand_files(cfg, Path(config_path))
     if files:
-        demand = read_demand(files, net, net_file.name)
+        demand = read_demand(files, net, net_file.name, cfg.controlled)
         if cfg.controlled is not None:
             check_selector(cfg.controlled, demand, net)
     return specs

@@ -19,7 +19,6 @@ loop (:mod:`sumo_cfs.sim.cosim`) that acts on its decisions.
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -36,6 +35,7 @@ from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route
 from ..planning.stopline import StopLine
+from ..results.traffic import finished_trips
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
 from .session import SumoError, SumoSession
@@ -57,10 +57,9 @@ def lane_plan(path: RefPath, state: VehicleState, t: float, T_s: float, H: int) 
 
 
 def trip_ids(tripinfo: Path) -> set[str]:
-    """The ids of the vehicles with a trip in SUMO's ``tripinfo.xml`` (none if it is missing)."""
-    if not tripinfo.is_file():
-        return set()
-    return {el.get("id", "") for _, el in ET.iterparse(tripinfo) if el.tag == "tripinfo"}
+    """The ids of the vehicles with a finished trip in SUMO's ``tripinfo.xml`` (none if it is
+    missing; see :func:`~sumo_cfs.results.traffic.finished_trips`)."""
+    return {el.get("id", "") for el in finished_trips(tripinfo)}
 
 
 class Supervisor:

@@ -32,19 +32,21 @@ from ..planning.params import PlannerParams
 from ..planning.reference import Path as RefPath
 from ..planning.warmup import warm_up
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
-from ..results.traffic import TrafficMeter, exit_edges, sections_for
+from ..results.traffic import TrafficMeter, sections_for
 from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
+from ..scenarios.sumocfg import read_sumocfg, run_window, written_copy
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState
 from .control import Supervision, Supervisor
+from .drivable import not_drivable
 from .ends import EndWatch
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
-from .options import SumoOptions, sumocfg_step_length
+from .options import SumoOptions
 from .perception import LaneTable, perceive
 from .session import SumoSession
 from .signals import SignalReader
@@ -62,16 +64,19 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
         progress: Callable[[int, int], None] | None = None, sumocfg: Path | None = None,
         route_files: tuple[Path, ...] = ()) -> RunSummary:
     """Run ``cfg`` for ``steps`` steps (default and at most: its duration) and write the results
-    to ``out``, covering [0, steps T_r].
+    to ``out``, covering [begin, begin + steps T_r] in SUMO's time.
 
     ``sumocfg`` / ``route_files``: a user's own SUMO scenario (see ``config.resolve_files``), whose
-    vehicles selected by ``cfg.controlled`` are taken over when they depart.
+    vehicles selected by ``cfg.controlled`` are taken over when they depart. The run begins at the
+    sumocfg's begin and ends at its end or after ``sim.duration`` (:func:`run_window`); without
+    ``gui``, the sumocfg's GUI-only options are left out of a copy in the run folder.
     """
     _warm_up(cfg)  # a start-up cost like the imports: before SUMO starts and the wall clock
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
-    total = int(round(sim.duration / T_r))
+    own = read_sumocfg(sumocfg) if sumocfg is not None else None
+    begin, total = run_window(sim.duration, "duration" in sim.model_fields_set, T_r, own)
     n_steps = total if steps is None else min(steps, total)
     specs = build_vehicles(cfg, net_file)
     loop: _Loop | None = None
@@ -89,8 +94,11 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
                     extra = ("--device.ssm.file", str(writer.tmp / "ssm.xml"),
                              "--device.ssm.measures", "TTC", "--device.ssm.thresholds",
                              repr(cfg.traffic.ttc_threshold), "--device.ssm.trajectories", "false")
+            if own is not None and own.gui_only and not gui:
+                sumocfg = written_copy(own, writer.tmp / f"{sumocfg.stem}.nogui.sumocfg",
+                                       own.gui_only)
             opts = SumoOptions(net_file=net_file, sumocfg=sumocfg, route_files=route_files,
-                               step_length=T_r, seed=sim.seed,
+                               step_length=T_r, seed=sim.seed, begin=begin,
                                lateral_resolution=sim.lateral_resolution, gui=gui,
                                collision_output=writer.tmp / "sumo_collisions.xml",
                                tripinfo_output=writer.tmp / "tripinfo.xml", extra_args=extra)
@@ -99,7 +107,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
                 command = " ".join(sumo.command).replace(f"{writer.tmp}{os.sep}",
                                                          f"{writer.out}{os.sep}")
                 loop = open_loop(cfg, net_file, specs, sumo, writer, command,
-                                 sumocfg_step_length(sumocfg) if sumocfg else None)
+                                 own.step_length() if own else None)
                 loop.start()
                 drive(loop, range(n_steps), progress and (lambda k: progress(k, n_steps)))
                 summary = finish(loop, wall0)
@@ -179,7 +187,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self._lane_table = LaneTable()  # those of _lanes the perception has stacked
         self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
                                   else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
-                                  self._count_edges() if cfg.controlled else frozenset())
+                                  self._count_edges() if cfg.controlled else frozenset(),
+                                  arrivals=cfg.controlled is not None and not cfg.sim.count_edges)
         self.seen_background: set[str] = set()
         self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
@@ -239,16 +248,17 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.ends = EndWatch()
         self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
+        self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
 
     def _count_edges(self) -> frozenset[str]:
-        """A user's scenario: the edges whose entries are its throughput (``sim.count_edges``, or
-        else the network's exits)."""
+        """A user's scenario: the edges whose entries are its throughput (``sim.count_edges``; none
+        named: the throughput counts arrivals)."""
         net = read_net(self.net_file)
         named = self.cfg.sim.count_edges
         missing = [e for e in named if not net.hasEdge(e)]
         if missing:
             raise ScenarioError(f"sim.count_edges: no edge {missing[0]!r} in {self.net_file.name}")
-        return frozenset(named) if named else exit_edges(net)
+        return frozenset(named)
 
     def _step_length_note(self) -> list[tuple]:
         """The user's sumocfg's own step length, replaced by ``T_r``: a warning and an event."""
@@ -261,7 +271,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
     def _clock(self) -> float:
         """The run's time: SUMO's time at the begin of the step just made, as SUMO's own outputs
         (tripinfo, collisions, FCD) stamp a step. The vehicles inserted before the first step are
-        at t = 0, and a run of D / T_r steps ends at t = D. (SUMO refuses a negative --begin.)"""
+        at t = begin (0 unless a sumocfg sets one), and a run of D / T_r steps ends at t = begin +
+        D. (SUMO refuses a negative --begin.)"""
         return round(self.sumo.time - self.p.T_r, 6)
 
     def start(self) -> None:
@@ -290,7 +301,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                 self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
                                          types[size], lane_index=spec.lane_index)
         self.sumo.step()
-        self.t = self._clock()
+        self.t = self.t_begin = self._clock()
         for spec in specs:
             self.states[spec.id] = spec.state
             if self.sumo_drives:
@@ -314,6 +325,10 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         for vid in self.sumo.departed():
             info = self.sumo.describe(vid)
             if not sel.matches(vid, info.type_id):
+                continue
+            why = not_drivable(self.sumo.api, vid) if self.cfg.controlled else None
+            if why:
+                events.append((self.t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
                 continue
             st = self.sumo.states([vid])[vid]
             state = VehicleState(st.x, st.y, st.theta, st.speed)
@@ -469,6 +484,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                         np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)
+        self.meter.count_arrivals(t, len(self.sumo.arrived()))
         self.stops.update(t, ids, speed.tolist())
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))

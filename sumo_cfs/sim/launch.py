@@ -25,11 +25,15 @@ def start_error(what: str, exc: BaseException, output: str, command: list[str]) 
 
 
 def check_inputs(opts: SumoOptions) -> None:
-    """Every input file SUMO is given exists (SUMO's own error names none of them clearly)."""
+    """Every input file SUMO is given exists and is a regular file (SUMO's own error names none of
+    them clearly, and it blocks on a FIFO)."""
+    from sumo_cfs.scenarios.xmlfiles import file_problem
+
     files = [opts.net_file, opts.sumocfg, *opts.route_files, *opts.additional_files]
     for f in files:
-        if f is not None and not Path(f).is_file():
-            raise FileNotFoundError(f"SUMO input file not found: {f}")
+        problem = None if f is None else file_problem(Path(f))
+        if problem:
+            raise FileNotFoundError(f"SUMO input file: {problem}")
 
 
 def connect_traci(traci: Any, port: int, host: str | None, label: str, errors: tuple) -> Any:

@@ -183,27 +183,30 @@ def _file(p: Path) -> str:
     return os.path.abspath(p)
 
 
-def _sumocfg_value(sumocfg: Path, section: str, option: str) -> str | None:
-    """An option's ``value`` in a ``.sumocfg`` (``<section><option value=.../>``), if set; None
-    also for a file that is missing or not XML (SUMO reports that itself when it starts)."""
+def _sumocfg_value(sumocfg: Path, option: str) -> str | None:
+    """An option's ``value`` in a ``.sumocfg`` (an ``<option value=.../>`` in any section), if set;
+    None also for a file that is missing or not XML (SUMO reports that itself when it starts)."""
+    from sumo_cfs.scenarios.xmlfiles import open_xml
+
     try:
-        node = ET.parse(sumocfg).find(f"./{section}/{option}")
+        with open_xml(sumocfg) as stream:
+            node = next(ET.parse(stream).getroot().iter(option), None)
     except (OSError, ET.ParseError):
         return None
     return None if node is None else node.get("value")
 
 
 def sumocfg_files(sumocfg: Path, option: str) -> tuple[Path, ...]:
-    """The files a ``.sumocfg`` lists under ``input/<option>`` (``route-files``,
-    ``additional-files``), as absolute paths (SUMO resolves them relative to the configuration)."""
-    value = _sumocfg_value(sumocfg, "input", option) or ""
+    """The files a ``.sumocfg`` lists under ``<option>`` (``route-files``, ``additional-files``),
+    as absolute paths (SUMO resolves them relative to the configuration)."""
+    value = _sumocfg_value(sumocfg, option) or ""
     names = [n for n in value.replace(" ", ",").split(",") if n]
     return tuple(Path(os.path.abspath(Path(sumocfg).parent / n)) for n in names)
 
 
 def sumocfg_step_length(sumocfg: Path) -> float | None:
     """A ``.sumocfg``'s ``time/step-length`` [s], if it sets one (the run replaces it by ``T_r``)."""
-    value = _sumocfg_value(sumocfg, "time", "step-length")
+    value = _sumocfg_value(sumocfg, "step-length")
     return None if value is None else float(value)
 
 

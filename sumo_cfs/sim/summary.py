@@ -50,8 +50,8 @@ class Summarising:
     """The loop's summary row; the attributes it reads are the loop's (``cosim._Loop``)."""
 
     def _arrivals(self) -> int:
-        """Inserted vehicles removed at their goal, plus taken-over ones with a trip in SUMO's
-        tripinfo.xml (a vehicle handed back off the road would vanish without one)."""
+        """Inserted vehicles removed at their goal, plus taken-over ones with a finished trip in
+        SUMO's tripinfo.xml (a vehicle handed back off the road would vanish without one)."""
         trips = trip_ids(self.w.tmp / "tripinfo.xml")
         return (sum(1 for v in self.arrived if v not in self.ever_taken_over)
                 + len(self.ever_taken_over & trips))
@@ -74,13 +74,14 @@ class Summarising:
                        **(near_misses(self.w.tmp / "ssm.xml", tr.ttc_threshold, subjects)
                           if tr.ssm else {})}
         elif cfg.controlled is not None:
-            traffic |= {"count_edges": " ".join(sorted(self.meter.count_edges)),
+            traffic |= {"begin_s": self.t_begin,
+                        "count_edges": " ".join(sorted(self.meter.count_edges)),
                         "sumocfg_step_length_s": "" if self.sumocfg_step is None
                         else self.sumocfg_step}
         rms = np.asarray(self.round_ms or [math.nan])
         planned = not self.sumo_drives
         consensus = consensus_rounds(self.consensus) if self.consensus else None
-        sim_time = self.t
+        sim_time = self.t - self.t_begin
         return RunSummary({
             "scenario": cfg.name,
             "planner": cfg.planner.kind,

@@ -1,0 +1,20 @@
+"""Which departed vehicles of a user's scenario the planners may take over: road motor vehicles
+(:data:`sumo_cfs.scenarios.demand.DRIVABLE`) without stops in their plan (a bus serving its stops,
+a delivery van parking: the planners follow the route and would drive past them)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..scenarios.demand import DRIVABLE
+
+__all__ = ["not_drivable"]
+
+
+def not_drivable(api: Any, vid: str) -> str | None:
+    """Why the departed vehicle ``vid`` stays SUMO's (``vClass=bicycle``, ``stops=2``), or None."""
+    vclass = api.vehicle.getVehicleClass(vid)
+    if vclass not in DRIVABLE:
+        return f"vClass={vclass}"
+    stops = len(api.vehicle.getStops(vid))
+    return f"stops={stops}" if stops else None
