@@ -54,6 +54,19 @@ def bench_batch(runs: int | None, quick: bool) -> None:
     run(runs or (4 if quick else 40), quick)
 
 
+@bench.command("inputs")
+@click.option("--size-mb", default=100.0, show_default=True, type=click.FloatRange(0.1, 10_000),
+              help="Size of the generated route file [MB of XML].")
+@click.option("--quick", is_flag=True, help="A 10 MB file (tests and smoke runs).")
+def bench_inputs(size_mb: float, quick: bool) -> None:
+    """Seconds per 10 MB and resident memory growth of validating a large route file.
+
+    The file (plain and gzipped) is generated in a temporary folder and removed afterwards."""
+    from .bench.inputs import main as run
+
+    run(10.0 if quick else size_mb)
+
+
 @bench.command("networks")
 @click.option("--quick", is_flag=True, help="Short runs (15 s unless --duration says otherwise).")
 @click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,

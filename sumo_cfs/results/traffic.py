@@ -99,9 +99,13 @@ class TrafficMeter:
             self._edge[vid] = edge
 
     def count_arrivals(self, t: float, n: int) -> None:
-        """``n`` vehicles arrived in the step that ended at ``t`` (counted with :attr:`arrivals`)."""
+        """``n`` vehicles arrived in the step that ended at ``t`` (counted with :attr:`arrivals`,
+        over every step, also those with no vehicle left)."""
         if self.arrivals and t >= self.warmup - 1e-9:
             self.crossings += n
+            if self.t_first is None:
+                self.t_first = t
+            self.t_last = max(self.t_last, t)
 
     def stuck_now(self, t: float, present: set[str]) -> int:
         """Vehicles still present and stuck at the end."""

@@ -475,6 +475,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         if keep == "all" and n_bg:
             self.w.columns("trajectories", ([repr(t)] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
                                             bg.theta, bg.lanes, [""] * n_bg, [""] * n_bg))
+        self.meter.count_arrivals(t, len(self.sumo.arrived()))
         all_ids = ids + bg.ids
         if not all_ids:
             return []
@@ -484,7 +485,6 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                         np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)
-        self.meter.count_arrivals(t, len(self.sumo.arrived()))
         self.stops.update(t, ids, speed.tolist())
         self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))

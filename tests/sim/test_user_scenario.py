@@ -142,10 +142,11 @@ def test_a_user_scenario_summary_has_the_traffic_metrics_and_warns_of_its_step_l
                 "time_loss_s", "vehicles_stuck", "vehicles_stuck_at_end", "trips"):
         assert pd.notna(summary[key]), key
     assert 0 < summary.mean_speed_controlled < 20 and summary.throughput_veh_h > 0
-    # the throughput counts entries into the exits: the four outgoing arms
-    assert summary.count_edges == "outE outN outS outW"
     arrived = sum(1 for _ in ET.parse(out / "tripinfo.xml").getroot().iter("tripinfo"))
     assert summary.trips == arrived and summary.mean_travel_time_s > 10
+    # no count_edges: the throughput counts the arrivals, per hour of the run
+    assert pd.isna(summary.count_edges)
+    assert summary.throughput_veh_h == pytest.approx(arrived * 3600 / summary.sim_time_s, rel=0.01)
 
 
 def test_count_edges_names_the_throughput_edges_and_a_wrong_one_is_refused(tmp_path):

@@ -1,0 +1,100 @@
+"""A user's sumocfg in real SUMO runs: its begin and end are the run's, its GUI-only options do not
+stop it, vehicles still driving at the end are no trips, the throughput counts arrivals, and a
+bus serving its stops or a bicycle stays SUMO's."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from sumo_cfs.config import load, resolve_files
+from sumo_cfs.scenarios.networks import sumo_binary
+from sumo_cfs.sim.cosim import run
+
+from ..scenarios import usercase
+from ..scenarios.test_sumocfg_inputs import MULTIMODAL
+
+BEGIN = 54000.0  # 15:00:00
+
+
+def run_config(path: Path, out: Path) -> dict:
+    cfg, net = load(path)
+    sumocfg, routes = resolve_files(cfg, path)
+    return run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
+
+
+def test_the_sumocfgs_begin_and_end_are_the_runs_and_gui_options_do_not_stop_it(tmp_path):
+    options = ('<time><begin value="15:00:00"/><end value="15:00:12"/></time>'
+               '<gui_only><gui-settings-file value="missing.view.xml"/><delay value="100"/>'
+               '</gui_only>')
+    config = usercase.write(tmp_path, routes=usercase.demand(offset=BEGIN), gz=True,
+                            options=options, sim={})  # sim.duration unset: to the end
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    assert s["vehicles_controlled"] == 2 and s["begin_s"] == BEGIN and s["sim_time_s"] == 12.0
+    traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
+    assert traj.time.min() == BEGIN and traj.time.max() == BEGIN + 12.0
+    taken = pd.read_csv(out / "events.csv").query("kind == 'taken_over'")
+    assert sorted(taken.time) == [BEGIN, BEGIN + 4.0]
+    command = (out / "sumo_command.txt").read_text()
+    assert "--begin 54000.0" in command and "user.nogui.sumocfg" in command
+    assert "gui" not in (out / "user.nogui.sumocfg").read_text()
+    # sim.duration set: whichever comes first
+    config.write_text(config.read_text().replace("sim:", "sim:\n  duration: 5.0", 1))
+    assert run_config(config, tmp_path / "short")["sim_time_s"] == 5.0
+
+
+def test_vehicles_still_driving_at_the_end_are_no_trips(tmp_path):
+    options = ('<output><tripinfo-output.write-unfinished value="true"/>'
+               '<tripinfo-output.write-undeparted value="true"/></output>')
+    config = usercase.write(tmp_path, options=options, sim={"duration": 8.0})
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    assert (out / "tripinfo.xml").read_text().count("<tripinfo ") == 3  # SUMO wrote all three
+    assert s["vehicles_controlled"] == 2 and s["vehicles_arrived"] == 0
+    assert s["vehicles_without_trip"] == 2 and s["trips"] == 0
+
+
+GRID_ROUTES = """<routes>
+    <vType id="av"/>
+    <vType id="car"/>
+{}</routes>
+"""
+
+
+def test_the_default_throughput_counts_arrivals_on_a_network_without_dead_ends(tmp_path):
+    net = tmp_path / "grid.net.xml"  # netgenerate's defaults: every edge leads on
+    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "2", "--grid.length",
+                    "100", "-o", str(net)], check=True, capture_output=True)
+    rows = "".join(f'    <vehicle id="{t}{i}" type="{t}" depart="{i * 2}" departSpeed="max">'
+                   '<route edges="A0B0 B0B1"/></vehicle>\n'
+                   for i in range(4) for t in ("av", "car"))
+    config = usercase.write(tmp_path, routes=GRID_ROUTES.format(rows), sim={"duration": 40.0})
+    (tmp_path / "user.sumocfg").write_text((tmp_path / "user.sumocfg").read_text().replace(
+        str(usercase.bundled_net("intersection")), str(net)))
+    cfg = yaml.safe_load(config.read_text())
+    cfg["planner"]["kind"] = "sumo"
+    config.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    arrived = s["trips"]
+    assert arrived == 8 and s["count_edges"] == ""
+    assert s["throughput_veh_h"] == pytest.approx(arrived * 3600 / s["sim_time_s"], rel=0.01)
+
+
+def test_a_bus_with_stops_and_a_bicycle_stay_sumos(tmp_path):
+    config = usercase.write(tmp_path, routes=usercase.demand(extra=MULTIMODAL),
+                            controlled={"vtypes": ["av", "bus", "lorry"]}, sim={"duration": 12.0})
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str}, keep_default_na=False)
+    taken = set(events.vehicle_id[events.kind == "taken_over"])
+    assert taken == {"av0", "av1", "lorry0"} and s["vehicles_controlled"] == 3
+    skipped = events[events.kind == "not_taken_over"]
+    assert list(skipped.vehicle_id) == ["bus0"] and "stops=1" in skipped.detail.iloc[0]
+    traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
+    assert set(traj[traj.vehicle_id.isin(["bike0", "bus0"])].controlled) == {0}
