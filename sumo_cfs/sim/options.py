@@ -29,7 +29,7 @@ options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO docu
 
 ``--begin``, ``--step-length`` and ``--seed`` are always written out, so the argv documents the run
 completely. With a user's ``.sumocfg`` (``-c``) the options given here override the file's values:
-its ``time/step-length`` is replaced by ``T_r`` (:func:`sumocfg_step_length` reads it, so that the
+its ``time/step-length`` is replaced by ``T_r`` (``Sumocfg.step_length`` reads it, so that the
 run can warn) and its begin by ``begin``. File lists are the exception: SUMO's ``--route-files``
 and ``--additional-files`` on the command line *replace* the configuration's lists, so
 :func:`build_command` passes the configuration's own files (read from its ``input`` section,
@@ -53,7 +53,7 @@ from typing import Any
 from sumo_cfs.scenarios.networks import sumo_binary
 
 __all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS", "first_error_line", "stderr_captured",
-           "StderrRelay", "sumocfg_files", "sumocfg_step_length"]
+           "StderrRelay", "sumocfg_files"]
 
 
 def _path(value: Path | str | None) -> Path | None:
@@ -202,12 +202,6 @@ def sumocfg_files(sumocfg: Path, option: str) -> tuple[Path, ...]:
     value = _sumocfg_value(sumocfg, option) or ""
     names = [n for n in value.replace(" ", ",").split(",") if n]
     return tuple(Path(os.path.abspath(Path(sumocfg).parent / n)) for n in names)
-
-
-def sumocfg_step_length(sumocfg: Path) -> float | None:
-    """A ``.sumocfg``'s ``time/step-length`` [s], if it sets one (the run replaces it by ``T_r``)."""
-    value = _sumocfg_value(sumocfg, "step-length")
-    return None if value is None else float(value)
 
 
 def _file_list(opts: SumoOptions, option: str, extra: tuple[Path, ...]) -> str:

@@ -14,8 +14,9 @@ from sumo_cfs.config import load, resolve_files
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import ScenarioError
+from sumo_cfs.scenarios.sumocfg import read_sumocfg
 from sumo_cfs.sim.cosim import RunSummary, run
-from sumo_cfs.sim.options import SumoOptions, build_command, sumocfg_step_length
+from sumo_cfs.sim.options import SumoOptions, build_command
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>
@@ -170,7 +171,7 @@ def test_the_command_passes_the_sumocfgs_own_files_before_the_extra_ones(tmp_pat
     assert r == [str(tmp_path / "a.rou.xml"), str(tmp_path / "b.rou.xml"),
                  str(tmp_path / "x" / "e.rou.xml")]
     assert a == [str(tmp_path / "t.add.xml"), str(Path("f.add.xml").resolve())]
-    assert sumocfg_step_length(cfg) == 1.0
+    assert read_sumocfg(cfg).step_length() == 1.0
     # without extra files the sumocfg's own lists stand untouched
     argv = build_command(SumoOptions(sumocfg=cfg, step_length=0.1, seed=0))
     assert "-r" not in argv and "-a" not in argv
