@@ -67,10 +67,16 @@ def _id_selects(sel: ControlSelector | None, vid: str, flow: bool) -> bool:
     return p is not None and (own.startswith(p) or (p.startswith(own) and p[len(own):].isdigit()))
 
 
-def _known(net: sumolib.net.Net, edges: list[str], where: str, net_name: str) -> None:
+def _where(file: str, el: ET.Element) -> str:
+    """``key: file: <tag id='...'>``: an element named in an error (built only when needed)."""
+    return f"{file}: <{el.tag} id={el.get('id', '?')!r}>"
+
+
+def _known(net: sumolib.net.Net, edges: list[str], file: str, el: ET.Element,
+           net_name: str) -> None:
     for e in edges:
         if not net.hasEdge(e):
-            raise ScenarioError(f"{where} names edge {e!r}, which is not in {net_name}")
+            raise ScenarioError(f"{_where(file, el)} names edge {e!r}, which is not in {net_name}")
 
 
 def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: str,
@@ -84,9 +90,10 @@ def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: s
         if problem:
             raise ScenarioError(f"{key}: {problem}")
         try:
+            file = f"{key}: {path.name}"
             for event, el, depth in iter_xml(path):
                 if event == "end" and depth == 1:
-                    _element(demand, el, key, path, net, net_name, sel, first_use)
+                    _element(demand, el, file, net, net_name, sel, first_use)
         except ET.ParseError as exc:
             raise ScenarioError(f"{key}: {path} is not valid XML: {exc}") from None
         except OSError as exc:
@@ -97,21 +104,21 @@ def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: s
     return demand
 
 
-def _element(demand: Demand, el: ET.Element, key: str, path: Path, net: sumolib.net.Net,
-             net_name: str, sel: ControlSelector | None, first_use: dict[str, str]) -> None:
-    """One top-level element of a demand file, complete with its children."""
+def _element(demand: Demand, el: ET.Element, file: str, net: sumolib.net.Net, net_name: str,
+             sel: ControlSelector | None, first_use: dict[str, str]) -> None:
+    """One top-level element of a demand file (``file``: ``key: name``), complete with its
+    children."""
     tag = el.tag
-    where = f"{key}: {path.name}: <{tag} id={el.get('id', '?')!r}>"
     if tag == "route" and el.get("edges") is not None:
         edges = el.get("edges", "").split()
-        _known(net, edges, where, net_name)
+        _known(net, edges, file, el, net_name)
         if el.get("id") and edges:
             demand.routes[el.get("id", "")] = (edges[0],)
     elif tag == "routeDistribution":
         firsts = []
         for r in el.iter("route"):
             edges = r.get("edges", "").split()
-            _known(net, edges, where, net_name)
+            _known(net, edges, file, el, net_name)
             if edges:
                 firsts.append(edges[0])
                 if r.get("id"):
@@ -126,15 +133,16 @@ def _element(demand: Demand, el: ET.Element, key: str, path: Path, net: sumolib.
         demand.distributions[el.get("id", "")] = tuple(members)
     elif tag in _DEPARTURES:
         _known(net, [el.get(a, "") for a in ("from", "to") if el.get(a)] + el.get("via", "").split(),
-               where, net_name)
+               file, el, net_name)
         inline = el.find("route")
         ref = el.get("route")
         if inline is not None and inline.get("edges", "").split():
             edges = inline.get("edges", "").split()
-            _known(net, edges, where, net_name)
+            _known(net, edges, file, el, net_name)
             start = edges[0]
         elif ref is not None:
-            first_use.setdefault(ref, where)
+            if ref not in first_use:
+                first_use[ref] = _where(file, el)
             start = _REF + ref
         else:
             start = el.get("from", "")
