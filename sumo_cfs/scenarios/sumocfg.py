@@ -3,8 +3,10 @@ begin and end, its GUI-only options (dropped from a copy for ``sumo``), its file
 
 The options SUMO knows come from the installed SUMO itself (``sumo --save-template`` with
 ``--save-commented``: every option with its section, type and synonyms; its ``gui_only`` section
-lists the options that only ``sumo-gui`` acts on), read once per process. SUMO takes any element
-with a ``value`` attribute as an option, under a section or not, and refuses one it does not know.
+lists the options that only ``sumo-gui`` acts on; an option that only ``sumo-gui --save-template``
+lists, such as ``osg-view`` in a build with OpenSceneGraph, is GUI-only too), read once per
+process. SUMO takes any element with a ``value`` attribute as an option, under a section or not,
+and refuses one it does not know.
 """
 
 from __future__ import annotations
@@ -47,24 +49,45 @@ class SumoOptionTable:
         return self.options[name][1] == "FILE"
 
 
-@lru_cache(maxsize=1)
-def option_table() -> SumoOptionTable:
-    """The options of the installed ``sumo`` (one ``sumo --save-template`` call, about 0.3 s)."""
+def _template(binary: str) -> str | None:
+    """``binary --save-template`` with its comments, or None where it cannot run."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "template.xml"
-        subprocess.run([sumo_binary("sumo"), "--save-template", str(out), "--save-commented", "true"],
-                       capture_output=True, check=True)
-        text = out.read_text(encoding="utf-8")
-    version = re.search(r"Eclipse SUMO sumo (\S+)", text)
+        try:
+            subprocess.run([sumo_binary(binary), "--save-template", str(out), "--save-commented",
+                            "true"], capture_output=True, check=True, timeout=60)
+            return out.read_text(encoding="utf-8")
+        except (OSError, subprocess.SubprocessError):
+            return None
+
+
+def _read_template(text: str, options: dict[str, tuple[str, str]], synonyms: dict[str, str],
+                   section_of_new: str | None) -> None:
+    """Add a template's options (``section_of_new``: the section given to options not known yet)."""
     # its comments quote option names with "--", which XML forbids inside a comment
     root = ET.fromstring(re.sub(r"<!--.*?-->", "", text, flags=re.S))
-    options: dict[str, tuple[str, str]] = {}
-    synonyms: dict[str, str] = {}
     for section in root:
         for opt in section:
-            options[opt.tag] = (section.tag, opt.get("type", ""))
+            if opt.tag not in options:
+                options[opt.tag] = (section_of_new or section.tag, opt.get("type", ""))
             for syn in opt.get("synonymes", "").split():
-                synonyms[syn] = opt.tag
+                synonyms.setdefault(syn, opt.tag)
+
+
+@lru_cache(maxsize=1)
+def option_table() -> SumoOptionTable:
+    """The options of the installed ``sumo``, and as GUI-only those that only ``sumo-gui`` knows:
+    one ``--save-template`` call of each, about 0.3 s."""
+    text = _template("sumo")
+    if text is None:
+        raise ScenarioError(f"sumocfg: cannot list the options of {sumo_binary('sumo')}")
+    version = re.search(r"Eclipse SUMO sumo (\S+)", text)
+    options: dict[str, tuple[str, str]] = {}
+    synonyms: dict[str, str] = {}
+    _read_template(text, options, synonyms, None)
+    gui = _template("sumo-gui")
+    if gui is not None:
+        _read_template(gui, options, synonyms, GUI_SECTION)
     return SumoOptionTable(version.group(1) if version else "?", options, synonyms)
 
 
