@@ -138,24 +138,32 @@ def test_multimodal_demand_is_background_and_a_selection_of_only_bicycles_is_ref
                                     "(vType 'bike' has vClass bicycle")
 
 
-def big_routes(path: Path, vehicles: int) -> Path:
-    """``vehicles`` vehicles with inline routes (as duarouter writes them), gzipped if ``.gz``."""
-    rows = "".join(f'    <vehicle id="v{i}" type="av" depart="{i * 0.5:.2f}" departSpeed="10">'
-                   '<route edges="S2C C2N"/></vehicle>\n' for i in range(vehicles))
-    text = f'<routes>\n    <vType id="av"/>\n{rows}</routes>\n'.encode()
-    path.write_bytes(gzip.compress(text) if path.suffix == ".gz" else text)
-    return path
+def big_routes(vehicles: int) -> str:
+    """The usercase demand and ``vehicles`` more with inline routes, as duarouter writes them."""
+    return usercase.demand(extra="".join(
+        f'    <vehicle id="v{i}" type="av" depart="{i * 0.5:.2f}" departSpeed="10">'
+        '<route edges="S2C C2N"/></vehicle>\n' for i in range(vehicles)))
 
 
-def test_demand_files_are_read_in_bounded_memory(tmp_path):
-    routes = big_routes(tmp_path / "big.rou.xml", 60_000)  # about 6 MB
-    net = read_net(bundled_net("intersection"))
+@pytest.mark.parametrize("gz", [False, True])
+def test_validate_reads_a_large_demand_file_in_bounded_memory(tmp_path, gz):
+    config = usercase.write(tmp_path, routes=big_routes(60_000), gz=gz)  # 6 MB of XML
+    validate(config)  # the option table and the network's caches, read once per process
     tracemalloc.start()
     try:
-        demand = read_demand([("route_files[0]", routes)], net, "intersection.net.xml")
+        res = validate(config)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert demand.count == 60_000 and demand.groups == {("av", "S2C"): [60_000, 0]}
-    # the whole tree would take some hundred MB; a streamed read the size of one vehicle
+    assert res.exit_code == 0, res.output
+    # the whole tree takes about 80 MB; streamed, memory is that of one vehicle and the counts
     assert peak < 5e6, peak
+
+
+def test_the_demand_check_counts_every_departure_of_a_streamed_file(tmp_path):
+    path = tmp_path / "big.rou.xml.gz"
+    path.write_bytes(gzip.compress(big_routes(20_000).encode()))
+    net = read_net(bundled_net("intersection"))
+    demand = read_demand([("route_files[0]", path)], net, "intersection.net.xml")
+    assert demand.count == 20_003 and demand.groups[("av", "S2C")] == [20_000, 0]
+    assert demand.routes == {"north": ("S2C",), "south": ("N2C",)}
