@@ -27,12 +27,10 @@ def run_config(path: Path, out: Path) -> dict:
     return run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
 
 
-def test_the_sumocfgs_begin_and_end_are_the_runs_and_gui_options_do_not_stop_it(tmp_path):
-    options = ('<time><begin value="15:00:00"/><end value="15:00:12"/></time>'
-               '<gui_only><gui-settings-file value="missing.view.xml"/><delay value="100"/>'
-               '</gui_only>')
-    config = usercase.write(tmp_path, routes=usercase.demand(offset=BEGIN), gz=True,
-                            options=options, sim={})  # sim.duration unset: to the end
+def test_the_sumocfgs_begin_and_end_are_the_runs(tmp_path):
+    options = '<time><begin value="15:00:00"/><end value="15:00:12"/></time>'
+    config = usercase.write(tmp_path, routes=usercase.demand(offset=BEGIN), options=options,
+                            sim={})  # sim.duration unset: to the end
     out = tmp_path / "out"
     s = run_config(config, out)
     assert s["vehicles_controlled"] == 2 and s["begin_s"] == BEGIN and s["sim_time_s"] == 12.0
@@ -40,12 +38,23 @@ def test_the_sumocfgs_begin_and_end_are_the_runs_and_gui_options_do_not_stop_it(
     assert traj.time.min() == BEGIN and traj.time.max() == BEGIN + 12.0
     taken = pd.read_csv(out / "events.csv").query("kind == 'taken_over'")
     assert sorted(taken.time) == [BEGIN, BEGIN + 4.0]
-    command = (out / "sumo_command.txt").read_text()
-    assert "--begin 54000.0" in command and "user.nogui.sumocfg" in command
-    assert "gui" not in (out / "user.nogui.sumocfg").read_text()
+    assert "--begin 54000.0" in (out / "sumo_command.txt").read_text()
     # sim.duration set: whichever comes first
     config.write_text(config.read_text().replace("sim:", "sim:\n  duration: 5.0", 1))
     assert run_config(config, tmp_path / "short")["sim_time_s"] == 5.0
+
+
+def test_gui_only_options_are_dropped_from_a_copy_and_a_gzipped_demand_runs(tmp_path):
+    options = ('<gui_only><gui-settings-file value="missing.view.xml"/><delay value="100"/>'
+               '</gui_only>')
+    config = usercase.write(tmp_path, gz=True, options=options)
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    assert s["vehicles_controlled"] == 2 and s["sim_time_s"] == 10.0
+    assert "user.nogui.sumocfg" in (out / "sumo_command.txt").read_text()
+    copy = (out / "user.nogui.sumocfg").read_text()
+    assert all(o not in copy for o in ("<gui_only", "<gui-settings-file", "<delay"))
+    assert str(tmp_path / "demand.rou.xml.gz") in copy  # the files named from the copy's folder
 
 
 def test_vehicles_still_driving_at_the_end_are_no_trips(tmp_path):
