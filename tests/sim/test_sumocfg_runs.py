@@ -1,6 +1,6 @@
 """A user's sumocfg in real SUMO runs: its begin and end are the run's, its GUI-only options do not
-stop it, vehicles still driving at the end are no trips, the throughput counts arrivals, and a
-bus serving its stops or a bicycle stays SUMO's."""
+stop it, vehicles still driving at the end are no trips, the throughput counts arrivals, a bus
+serving its stops or a bicycle stays SUMO's, and ``run`` names the files SUMO writes elsewhere."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from click.testing import CliRunner
 
+from sumo_cfs.cli import main
 from sumo_cfs.config import load, resolve_files
 from sumo_cfs.scenarios.networks import sumo_binary
 from sumo_cfs.sim.cosim import run
@@ -107,3 +109,18 @@ def test_a_bus_with_stops_and_a_bicycle_stay_sumos(tmp_path):
     assert list(skipped.vehicle_id) == ["bus0"] and "stops=1" in skipped.detail.iloc[0]
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     assert set(traj[traj.vehicle_id.isin(["bike0", "bus0"])].controlled) == {0}
+
+
+def test_run_names_the_files_sumo_writes_outside_the_run_folder_and_where_tripinfo_goes(tmp_path):
+    options = ('<output><fcd-output value="fcd.xml"/><tripinfo-output value="mine.xml"/>'
+               '</output>')
+    config = usercase.write(tmp_path, options=options, sim={"duration": 2.0})
+    for k, verb in enumerate(("note: SUMO writes", "warning: SUMO overwrites")):
+        res = CliRunner().invoke(main, ["run", str(config), "--out", str(tmp_path / f"out{k}")])
+        assert res.exit_code == 0, res.output
+        assert (f"sumo_cfs: {verb} {tmp_path / 'fcd.xml'} (sumocfg fcd-output), outside the run "
+                "folder") in res.stderr.splitlines()
+        assert ("sumo_cfs: note: the sumocfg's tripinfo-output mine.xml is not written: the run "
+                "writes tripinfo.xml into the run folder instead") in res.stderr.splitlines()
+        assert (tmp_path / "fcd.xml").stat().st_size > 0 and not (tmp_path / "mine.xml").exists()
+        assert (tmp_path / f"out{k}" / "tripinfo.xml").exists()
