@@ -226,7 +226,7 @@ class SimConfig(_Strict):
     collision_radius: Radius = 30.0  # own footprint check against vehicles this close [m]
     # SUMO's vehicles this close to a controlled one are predicted obstacles in its QP; 0: ignored [m]
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0
-    # a user's scenario: throughput counts vehicles entering these edges (default: the exits)
+    # a user's scenario: throughput counts vehicles entering these edges (none: the arrivals)
     count_edges: list[str] = []
     # controlled vehicles keep behind the stop line at red (and stoppable yellow) signals
     traffic_lights: bool = True
