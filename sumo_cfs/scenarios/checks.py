@@ -4,8 +4,9 @@ Beyond the config's own keys (:mod:`sumo_cfs.config`): the network must be reada
 vehicles must be placeable and their initial footprints apart, and a user scenario's demand files
 (the sumocfg's route and additional files, ``route_files``) must be well-formed XML naming edges of
 the network, with at least one vehicle that ``controlled`` selects, on an edge that has its
-``target_lane``. Each problem is a :class:`ScenarioError` whose message starts with the config key
-it is about. Nothing here runs SUMO.
+``target_lane``; and every file SUMO writes outside the run folder must be one it can create.
+Each problem is a :class:`ScenarioError` whose message starts with the config key it is about.
+Nothing here runs SUMO.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from ..config import (
 )
 from ..planning.geometry import rectangles_overlap
 from .demand import check_selector, read_demand
+from .outputs import check_outputs
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
 from .sumocfg import read_sumocfg
 
@@ -69,6 +71,8 @@ def check_scenario(cfg: ScenarioConfig, config_path: Path, net_file: Path) -> li
         raise ScenarioError(f"{'sumocfg' if cfg.sumocfg else 'network'}: {exc}") from None
     specs = build_vehicles(cfg, net_file)
     check_overlaps(specs, cfg.planner.l, cfg.planner.w)
+    if cfg.sumocfg:
+        check_outputs(read_sumocfg((Path(config_path).parent / cfg.sumocfg).resolve()))
     files = demand_files(cfg, Path(config_path))
     if files:
         demand = read_demand(files, net, net_file.name, cfg.controlled)

@@ -116,6 +116,28 @@ def test_outputs_outside_the_run_folder_are_listed_and_an_existing_one_warned(tm
     assert len(lines) == len(expected) + 1
 
 
+@pytest.mark.parametrize("options, additional, expected", [
+    ('<output><fcd-output value="nodir/fcd.xml"/></output>', None,
+     "sumocfg (fcd-output): SUMO cannot write {d}/nodir/fcd.xml: its folder {d}/nodir does not exist"),
+    ("", '<additional><edgeData id="ed" file="nodir/e.xml"/></additional>',
+     "sumocfg (<edgeData id='ed'> in extra.add.xml): SUMO cannot write {d}/nodir/e.xml: its folder "
+     "{d}/nodir does not exist"),
+    ('<output><summary-output value="."/></output>', None,
+     "sumocfg (summary-output): SUMO cannot write {d}: {d} is a folder"),
+])
+def test_an_output_sumo_cannot_create_is_refused(tmp_path, options, additional, expected):
+    config = usercase.write(tmp_path, options=options, additional=additional)
+    refused(validate(config), config, expected.format(d=tmp_path))
+
+
+def test_standard_streams_and_sockets_are_no_output_files(tmp_path):
+    config = usercase.write(tmp_path, options='<report><log value="stdout"/><error-log '
+                                              'value="stderr"/></report><output><fcd-output '
+                                              'value="localhost:9000"/></output>')
+    res = validate(config)
+    assert res.exit_code == 0 and res.stderr == "", res.output
+
+
 MULTIMODAL = """    <vType id="bike" vClass="bicycle"/>
     <vType id="bus" vClass="bus"/>
     <vType id="lorry" vClass="trailer" length="16"/>
