@@ -131,14 +131,14 @@ def _load(config: Path, overrides: dict | None = None, steps: int | None = None,
         cfg, net = load(config, overrides or None)
         specs = check_scenario(cfg, config, net)
         own = read_sumocfg((config.parent / cfg.sumocfg).resolve()) if cfg.sumocfg else None
+        sim = cfg.sim
+        _, total = run_window(sim.duration, "duration" in sim.model_fields_set, sim.T_r, own)
     except ConfigError as exc:
         _fail(str(exc))
     except ScenarioError as exc:
         _fail(f"{config}: {exc}")
     for line in input_notes(cfg, config, gui):
         click.echo(line, err=True)
-    sim = cfg.sim
-    _, total = run_window(sim.duration, "duration" in sim.model_fields_set, sim.T_r, own)
     if steps is not None and steps > total:
         what = ("sim.duration" if own is None
                 else f"the run from the sumocfg's begin {own.begin:g} s")

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
+from ..config import MAX_STEPS
 from .networks import sumo_binary
 from .routes import ScenarioError
 from .xmlfiles import file_problem, open_xml
@@ -179,14 +180,20 @@ def run_window(duration: float, duration_set: bool, T_r: float,
                sumocfg: Sumocfg | None) -> tuple[float, int]:
     """The run's begin [s, SUMO's time] and its number of steps: from the sumocfg's begin, until
     ``begin + sim.duration`` or the sumocfg's end, whichever comes first; with ``sim.duration``
-    not set in the config and an end, until the end."""
+    not set in the config and an end, until the end. An end that would make the run longer than
+    :data:`~sumo_cfs.config.MAX_STEPS` steps is a ScenarioError (a run must end)."""
     if sumocfg is None:
         return 0.0, int(round(duration / T_r))
     begin, end = sumocfg.begin, sumocfg.end
     span = duration
     if end is not None:
         span = end - begin if not duration_set else min(duration, end - begin)
-    return begin, max(1, int(math.floor(span / T_r + 1e-9)))
+    steps = max(1, int(math.floor(span / T_r + 1e-9)))
+    if steps > MAX_STEPS:
+        raise ScenarioError(f"sumocfg: {sumocfg.path.name}: end {sumocfg.options['end']!r} makes "
+                            f"{steps:.3g} steps of T_r = {T_r:g} s, more than {MAX_STEPS:.0e} "
+                            "(set sim.duration)")
+    return begin, steps
 
 
 def written_copy(sumocfg: Sumocfg, dest: Path, drop: tuple[str, ...]) -> Path:

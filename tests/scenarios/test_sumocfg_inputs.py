@@ -57,6 +57,14 @@ def test_what_sumo_refuses_in_the_sumocfg_is_refused_by_validate(tmp_path, optio
     refused(validate(config), config, f"sumocfg: user.sumocfg: {expected}")
 
 
+def test_an_end_too_far_is_refused_unless_sim_duration_ends_the_run_first(tmp_path):
+    config = usercase.write(tmp_path, options='<time><end value="1e9"/></time>', sim={})
+    refused(validate(config), config, "sumocfg: user.sumocfg: end '1e9' makes 1e+10 steps of T_r = "
+                                      "0.1 s, more than 1e+07 (set sim.duration)")
+    bounded = usercase.write(tmp_path / "bounded", options='<time><end value="1e9"/></time>')
+    assert validate(bounded).exit_code == 0
+
+
 def test_gui_only_options_are_known_from_the_installed_sumo_and_dropped_with_a_warning(tmp_path):
     table = option_table()
     assert all(table.gui_only(o) for o in ("gui-settings-file", "start", "quit-on-end", "delay",
