@@ -48,6 +48,7 @@ from .junctions import JunctionReader, nearer
 from .merging import MergeReader, Merging
 from .options import SumoOptions
 from .perception import LaneTable, perceive
+from .prefix import unprefix
 from .session import SumoSession
 from .signals import SignalReader
 from .stops import StopMeter
@@ -150,6 +151,7 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
     """Close the session (an own SUMO then flushes its outputs, tripinfo and SSM, which the
     summary reads), write ``summary.csv`` and move the run folder into place."""
     loop.sumo.close()
+    unprefix(loop.w.tmp)  # a sumocfg's output-prefix renamed them
     summary = loop.summary(time.perf_counter() - wall0)
     loop.w.commit(summary.values)
     return summary

@@ -124,3 +124,17 @@ def test_run_names_the_files_sumo_writes_outside_the_run_folder_and_where_tripin
                 "writes tripinfo.xml into the run folder instead") in res.stderr.splitlines()
         assert (tmp_path / "fcd.xml").stat().st_size > 0 and not (tmp_path / "mine.xml").exists()
         assert (tmp_path / f"out{k}" / "tripinfo.xml").exists()
+
+
+def test_the_sumocfgs_output_prefix_leaves_the_runs_own_files_their_names(tmp_path):
+    plain = run_config(usercase.write(tmp_path / "plain", sim={"duration": 40.0}),
+                       tmp_path / "plain" / "out")
+    options = '<output><output-prefix value="p_"/><fcd-output value="fcd.xml"/></output>'
+    config = usercase.write(tmp_path, options=options, sim={"duration": 40.0})
+    out = tmp_path / "out"
+    s = run_config(config, out)
+    assert (out / "tripinfo.xml").is_file() and not list(out.glob("p_*"))
+    for key in ("vehicles_arrived", "vehicles_without_trip", "trips"):
+        assert s[key] == plain[key], key
+    assert s["vehicles_arrived"] == 1 and s["trips"] == 2
+    assert (tmp_path / "p_fcd.xml").is_file() and not (tmp_path / "fcd.xml").exists()
