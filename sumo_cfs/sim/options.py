@@ -16,6 +16,9 @@ options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO docu
     (1 for Krauss): a gap below ``minGap`` (2.5 m) would already be a "collision".
     (Simulation/Safety: "When setting --collision.mingap-factor 0, only physical collisions (i.e.
     front and back bumper meet or overlap) are registered.")
+``--random false``
+    The seed decides: a user's sumocfg with ``random`` true would seed SUMO from the clock instead,
+    and the same config and seed would no longer give the same run.
 ``--time-to-teleport -1``
     Never teleport a vehicle that has been stuck for a while (default 300 s): a standing
     controlled vehicle must stay where the planner left it. (``sumo --help``: "non-positive values
@@ -150,6 +153,7 @@ MANAGED_OPTIONS: dict[str, str] = {
     "--step-length": "SumoOptions.step_length",
     "--seed": "SumoOptions.seed",
     "--srand": "SumoOptions.seed",
+    "--random": "fixed: false",
     "--lateral-resolution": "SumoOptions.lateral_resolution",
     "--collision-output": "SumoOptions.collision_output",
     "--tripinfo-output": "SumoOptions.tripinfo_output",
@@ -224,6 +228,7 @@ def build_command(opts: SumoOptions) -> list[str]:
         "--begin", _num(opts.begin),
         "--step-length", _num(opts.step_length),
         "--seed", str(opts.seed),
+        "--random", "false",
         "--collision.action", "warn",
         "--collision.check-junctions", "true",
         "--collision.mingap-factor", "0",

@@ -62,6 +62,7 @@ def test_command_fixed_options() -> None:
     assert _value(argv, "-n") == str(bundled_net("highway"))
     assert _value(argv, "--step-length") == "0.1"
     assert _value(argv, "--seed") == "42"
+    assert _value(argv, "--random") == "false"
     assert _value(argv, "--begin") == "0.0"
     assert _value(argv, "--collision.action") == "warn"
     assert _value(argv, "--collision.check-junctions") == "true"

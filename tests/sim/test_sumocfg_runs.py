@@ -138,3 +138,16 @@ def test_the_sumocfgs_output_prefix_leaves_the_runs_own_files_their_names(tmp_pa
         assert s[key] == plain[key], key
     assert s["vehicles_arrived"] == 1 and s["trips"] == 2
     assert (tmp_path / "p_fcd.xml").is_file() and not (tmp_path / "fcd.xml").exists()
+
+
+def test_a_sumocfg_asking_for_random_seeds_still_runs_the_same_twice(tmp_path):
+    flow = ('    <vType id="dev" speedDev="0.3"/>\n    <flow id="f" type="dev" route="south" '
+            'begin="5" end="20" probability="0.5" departSpeed="max"/>\n')
+    options = '<random_number><random value="true"/></random_number>'
+    config = usercase.write(tmp_path, routes=usercase.demand(extra=flow), options=options,
+                            sim={"duration": 20.0})
+    runs = []
+    for k in range(2):
+        run_config(config, tmp_path / f"out{k}")
+        runs.append((tmp_path / f"out{k}" / "trajectories.csv").read_bytes())
+    assert runs[0] == runs[1] and b"f.3" in runs[0]
