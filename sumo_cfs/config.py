@@ -233,7 +233,7 @@ class SimConfig(_Strict):
     """SUMO's vehicles this close to a controlled one enter its QP as predicted obstacles [m]; 0 ignores
     them."""
     count_edges: list[str] = []
-    """A user's scenario: throughput counts vehicles entering these edges; empty: the network's exits."""
+    """A user's scenario: throughput counts vehicles entering these edges; empty: the arrivals."""
     traffic_lights: bool = True
     """Controlled vehicles stop at red and stoppable yellow signals."""
     guard: bool = True

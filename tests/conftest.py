@@ -30,7 +30,7 @@ SUMO_MODULES = frozenset({
     "scenarios/test_networks.py",
     "sim/test_batched.py", "sim/test_determinism.py", "sim/test_junction_protocol.py",
     "sim/test_lane_drop.py", "sim/test_merge_gaps.py", "sim/test_paper_scenarios.py",
-    "sim/test_planners.py", "sim/test_recovery.py", "sim/test_safe_following.py", "sim/test_session.py",
+    "sim/test_planners.py", "sim/test_recovery.py", "sim/test_safe_following.py", "sim/test_session.py", "sim/test_sumocfg_runs.py",
     "sim/test_signals.py",
     "sim/test_sizes.py", "sim/test_stops.py", "sim/test_traffic.py", "sim/test_user_scenario.py",
     "test_api.py", "test_cli.py", "test_cli_out.py", "test_cli_signals.py", "test_cli_validate.py",

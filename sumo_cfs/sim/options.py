@@ -16,6 +16,9 @@ options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO docu
     (1 for Krauss): a gap below ``minGap`` (2.5 m) would already be a "collision".
     (Simulation/Safety: "When setting --collision.mingap-factor 0, only physical collisions (i.e.
     front and back bumper meet or overlap) are registered.")
+``--random false``
+    The seed decides: a user's sumocfg with ``random`` true would seed SUMO from the clock instead,
+    and the same config and seed would no longer give the same run.
 ``--time-to-teleport -1``
     Never teleport a vehicle that has been stuck for a while (default 300 s): a standing
     controlled vehicle must stay where the planner left it. (``sumo --help``: "non-positive values
@@ -29,7 +32,7 @@ options, and why (checked against ``sumo --help`` of SUMO 1.28 and the SUMO docu
 
 ``--begin``, ``--step-length`` and ``--seed`` are always written out, so the argv documents the run
 completely. With a user's ``.sumocfg`` (``-c``) the options given here override the file's values:
-its ``time/step-length`` is replaced by ``T_r`` (:func:`sumocfg_step_length` reads it, so that the
+its ``time/step-length`` is replaced by ``T_r`` (``Sumocfg.step_length`` reads it, so that the
 run can warn) and its begin by ``begin``. File lists are the exception: SUMO's ``--route-files``
 and ``--additional-files`` on the command line *replace* the configuration's lists, so
 :func:`build_command` passes the configuration's own files (read from its ``input`` section,
@@ -53,7 +56,7 @@ from typing import Any
 from sumo_cfs.scenarios.networks import sumo_binary
 
 __all__ = ["SumoOptions", "build_command", "MANAGED_OPTIONS", "first_error_line", "stderr_captured",
-           "StderrRelay", "sumocfg_files", "sumocfg_step_length"]
+           "StderrRelay", "sumocfg_files"]
 
 
 def _path(value: Path | str | None) -> Path | None:
@@ -150,6 +153,7 @@ MANAGED_OPTIONS: dict[str, str] = {
     "--step-length": "SumoOptions.step_length",
     "--seed": "SumoOptions.seed",
     "--srand": "SumoOptions.seed",
+    "--random": "fixed: false",
     "--lateral-resolution": "SumoOptions.lateral_resolution",
     "--collision-output": "SumoOptions.collision_output",
     "--tripinfo-output": "SumoOptions.tripinfo_output",
@@ -183,28 +187,25 @@ def _file(p: Path) -> str:
     return os.path.abspath(p)
 
 
-def _sumocfg_value(sumocfg: Path, section: str, option: str) -> str | None:
-    """An option's ``value`` in a ``.sumocfg`` (``<section><option value=.../>``), if set; None
-    also for a file that is missing or not XML (SUMO reports that itself when it starts)."""
+def _sumocfg_value(sumocfg: Path, option: str) -> str | None:
+    """An option's ``value`` in a ``.sumocfg`` (an ``<option value=.../>`` in any section), if set;
+    None also for a file that is missing or not XML (SUMO reports that itself when it starts)."""
+    from sumo_cfs.scenarios.xmlfiles import open_xml
+
     try:
-        node = ET.parse(sumocfg).find(f"./{section}/{option}")
+        with open_xml(sumocfg) as stream:
+            node = next(ET.parse(stream).getroot().iter(option), None)
     except (OSError, ET.ParseError):
         return None
     return None if node is None else node.get("value")
 
 
 def sumocfg_files(sumocfg: Path, option: str) -> tuple[Path, ...]:
-    """The files a ``.sumocfg`` lists under ``input/<option>`` (``route-files``,
-    ``additional-files``), as absolute paths (SUMO resolves them relative to the configuration)."""
-    value = _sumocfg_value(sumocfg, "input", option) or ""
+    """The files a ``.sumocfg`` lists under ``<option>`` (``route-files``, ``additional-files``),
+    as absolute paths (SUMO resolves them relative to the configuration)."""
+    value = _sumocfg_value(sumocfg, option) or ""
     names = [n for n in value.replace(" ", ",").split(",") if n]
     return tuple(Path(os.path.abspath(Path(sumocfg).parent / n)) for n in names)
-
-
-def sumocfg_step_length(sumocfg: Path) -> float | None:
-    """A ``.sumocfg``'s ``time/step-length`` [s], if it sets one (the run replaces it by ``T_r``)."""
-    value = _sumocfg_value(sumocfg, "time", "step-length")
-    return None if value is None else float(value)
 
 
 def _file_list(opts: SumoOptions, option: str, extra: tuple[Path, ...]) -> str:
@@ -227,6 +228,7 @@ def build_command(opts: SumoOptions) -> list[str]:
         "--begin", _num(opts.begin),
         "--step-length", _num(opts.step_length),
         "--seed", str(opts.seed),
+        "--random", "false",
         "--collision.action", "warn",
         "--collision.check-junctions", "true",
         "--collision.mingap-factor", "0",

@@ -14,8 +14,9 @@ from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import ScenarioError
+from sumo_cfs.scenarios.sumocfg import read_sumocfg
 from sumo_cfs.sim.cosim import RunSummary, run
-from sumo_cfs.sim.options import SumoOptions, build_command, sumocfg_step_length
+from sumo_cfs.sim.options import SumoOptions, build_command
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>
@@ -142,10 +143,11 @@ def test_a_user_scenario_summary_has_the_traffic_metrics_and_warns_of_its_step_l
                 "time_loss_s", "vehicles_stuck", "vehicles_stuck_at_end", "trips"):
         assert pd.notna(summary[key]), key
     assert 0 < summary.mean_speed_controlled < 20 and summary.throughput_veh_h > 0
-    # the throughput counts entries into the exits: the four outgoing arms
-    assert summary.count_edges == "outE outN outS outW"
     arrived = sum(1 for _ in ET.parse(out / "tripinfo.xml").getroot().iter("tripinfo"))
     assert summary.trips == arrived and summary.mean_travel_time_s > 10
+    # no count_edges: the throughput counts the arrivals, per hour of the run
+    assert pd.isna(summary.count_edges)
+    assert summary.throughput_veh_h == pytest.approx(arrived * 3600 / summary.sim_time_s, rel=0.01)
 
 
 def test_count_edges_names_the_throughput_edges_and_a_wrong_one_is_refused(tmp_path):
@@ -169,7 +171,7 @@ def test_the_command_passes_the_sumocfgs_own_files_before_the_extra_ones(tmp_pat
     assert r == [str(tmp_path / "a.rou.xml"), str(tmp_path / "b.rou.xml"),
                  str(tmp_path / "x" / "e.rou.xml")]
     assert a == [str(tmp_path / "t.add.xml"), str(Path("f.add.xml").resolve())]
-    assert sumocfg_step_length(cfg) == 1.0
+    assert read_sumocfg(cfg).step_length() == 1.0
     # without extra files the sumocfg's own lists stand untouched
     argv = build_command(SumoOptions(sumocfg=cfg, step_length=0.1, seed=0))
     assert "-r" not in argv and "-a" not in argv
