@@ -1,6 +1,7 @@
 """sumo-cfs: CFS-DMPC planners co-simulated in SUMO.
 
-From Python: ``sumo_cfs.run(config, **overrides)`` (a run's results as DataFrames) and
+From Python: ``sumo_cfs.run(config, **overrides)`` (a run's results as DataFrames; ``config`` a
+YAML file, a mapping or a ``sumo_cfs.ScenarioConfig``) and
 ``sumo_cfs.Bridge`` (the planners inside your own TraCI / libsumo loop); imported on first use,
 so that the command line starts fast.
 """
@@ -10,10 +11,12 @@ from __future__ import annotations
 from typing import Any
 
 __version__ = "0.1.0"
-__all__ = ["Bridge", "ConfigError", "RunResult", "ScenarioError", "SumoError", "run"]
+__all__ = ["Bridge", "ConfigError", "Interrupted", "RunResult", "ScenarioConfig", "ScenarioError",
+           "SumoError", "run"]
 
 _WHERE = {"Bridge": "sim.bridge", "run": "api", "RunResult": "api", "ConfigError": "config",
-          "ScenarioError": "scenarios.routes", "SumoError": "sim.session"}
+          "ScenarioConfig": "config", "ScenarioError": "scenarios.routes", "SumoError": "sim.session",
+          "Interrupted": "interrupt"}
 
 
 def __getattr__(name: str) -> Any:

@@ -4,6 +4,7 @@ for a user's own TraCI loop, exported by the package)."""
 from __future__ import annotations
 
 import functools
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -52,33 +53,53 @@ class RunResult:
         return f"RunResult({str(self.path)!r}: {self.line})"
 
 
-def run(config: str | Path | ScenarioConfig, *, out: str | Path | None = None,
+def run(config: str | Path | ScenarioConfig | dict, *, out: str | Path | None = None,
         steps: int | None = None, **overrides: Any) -> RunResult:
-    """Run ``config`` (a YAML file or a :class:`ScenarioConfig`) as ``sumo_cfs run`` does and
-    return its results.
+    """Run ``config`` (a YAML file, a mapping of its keys or a :class:`ScenarioConfig`) as
+    ``sumo_cfs run`` does and return its results.
 
     ``overrides`` are config keys, the dots written as double underscores
     (``sim__duration=5``, ``vehicles__0__x=3``, ``planner="mccfs"``), or dotted through a dict
-    (``**{"sim.duration": 5}``), applied in order and validated like ``--set``. ``out``: the run
-    folder (default ``results/<name>/``); ``steps``: run only this many. Bad input raises
-    :class:`~sumo_cfs.config.ConfigError` or :class:`~sumo_cfs.scenarios.routes.ScenarioError`, a
-    SUMO failure :class:`~sumo_cfs.sim.session.SumoError`, an output folder that may not be
-    written :class:`~sumo_cfs.results.writer.OutputError`: each a one-line message.
+    (``**{"sim.duration": 5}``), applied in order and validated like ``--set``; a mapping merges
+    into its section (``sim={"duration": 5}`` keeps the other ``sim`` keys). ``out``: the run
+    folder (default ``results/<name>/``; required for a config without a name); ``steps``: run
+    only this many. Bad input raises :class:`~sumo_cfs.config.ConfigError` or
+    :class:`~sumo_cfs.scenarios.routes.ScenarioError`, a SUMO failure
+    :class:`~sumo_cfs.sim.session.SumoError`, an output folder that may not be written
+    :class:`~sumo_cfs.results.writer.OutputError`: each a one-line message. SIGINT and SIGTERM
+    stop the run as on the command line (nothing written, an earlier result kept) and raise
+    :class:`~sumo_cfs.interrupt.Interrupted`, a ``KeyboardInterrupt``.
     """
+    from .batch.lock import refuse_live_batch
+    from .interrupt import stop_on_signals
+    from .results.writer import check_out
     from .scenarios.checks import prepare
     from .scenarios.routes import ScenarioError
     from .sim.cosim import run as run_scenario
 
+    if out is not None and not isinstance(out, str | os.PathLike):
+        raise ConfigError(f"out={out!r}: expected a folder's path (a str or Path), "
+                          f"got {type(out).__name__}")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int)):
+        raise ConfigError(f"steps={steps!r}: expected a whole number of steps, "
+                          f"got {type(steps).__name__}")
     sc = prepare(config, {k.replace("__", "."): v for k, v in overrides.items()})
     cfg = sc.cfg
     total = int(round(cfg.sim.duration / cfg.sim.T_r))
     if steps is not None and not 1 <= steps <= total:
         raise ConfigError(f"{sc.source}: steps={steps}: give 1 to the {total} steps of "
                           f"sim.duration ({cfg.sim.duration:g} s at T_r = {cfg.sim.T_r:g} s)")
-    folder = Path(out) if out is not None else Path("results") / (cfg.name or sc.source.stem)
-    try:
-        summary = run_scenario(cfg, sc.net_file, folder, steps=steps, sumocfg=sc.sumocfg,
-                               route_files=sc.route_files)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{sc.source}: {exc}") from None
+    name = cfg.name or (sc.source.stem if isinstance(config, str | os.PathLike) else None)
+    if out is None and not name:
+        raise ConfigError(f"{sc.source}: name: the config has no name, so no default folder "
+                          f"results/<name>: give out= or a name")
+    folder = Path(out) if out is not None else Path("results") / name
+    refuse_live_batch(folder)
+    check_out(folder)
+    with stop_on_signals():
+        try:
+            summary = run_scenario(cfg, sc.net_file, folder, steps=steps, sumocfg=sc.sumocfg,
+                                   route_files=sc.route_files)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{sc.source}: {exc}") from None
     return RunResult(folder, summary.values, summary.line())

@@ -213,6 +213,7 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
 
     from tqdm import tqdm
 
+    from .batch.lock import refuse_live_batch
     from .results.writer import OutputError, check_out
     from .scenarios.routes import ScenarioError
     from .sim.cosim import run
@@ -222,6 +223,7 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
     out = out if out is not None else Path("results") / (cfg.name or config.stem)
     target.append(out)
     try:
+        refuse_live_batch(out)
         check_out(out)
     except OutputError as exc:
         _fail(str(exc))
@@ -295,6 +297,30 @@ def batch_cmd(sweep: Path, workers: int | None, scheduler: str | None, resume: b
     click.echo(result.line())
     if result.failed:
         raise SystemExit(1)
+
+
+@main.command("check")
+@click.argument("path", type=click.Path(path_type=Path))
+def check_cmd(path: Path) -> None:
+    """Verify a run folder, or every run of a batch folder, against its manifest.json.
+
+    One line per bad run (a file missing, truncated or changed since the run, no manifest, a run
+    of another config than the batch's); exit status 0 if all are good, 1 if any is bad, 2 if
+    PATH is neither a run folder nor a batch folder.
+    """
+    from .results.manifest import check
+
+    try:
+        bad, total = check(path)
+    except ValueError as exc:
+        _fail(str(exc))
+    for line in bad:
+        click.echo(line)
+    runs = f"{total} run{'s' if total != 1 else ''}"
+    if bad:
+        click.echo(f"{path}: {len(bad)} of {runs} bad", err=True)
+        raise SystemExit(1)
+    click.echo(f"{path}: ok ({runs})")
 
 
 @main.command("reproduce")

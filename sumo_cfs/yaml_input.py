@@ -126,8 +126,24 @@ def _index(node: list, part: str, where: str) -> int:
     return int(part)
 
 
+def _merged(old: object, new: object, planner: bool = False) -> object:
+    """``new`` deep-merged into ``old`` where both are mappings (key by key, recursively), else
+    ``new``; ``planner``: a name on either side is the ``planner: NAME`` shorthand for a kind."""
+    if planner:
+        old = {"kind": old} if isinstance(old, str) else old
+        new = {"kind": new} if isinstance(new, str) and isinstance(old, dict) else new
+    if not isinstance(old, dict) or not isinstance(new, dict):
+        return new
+    out = dict(old)
+    for k, v in new.items():
+        out[k] = _merged(out.get(k), v)
+    return out
+
+
 def apply_override(raw: dict, key: str, value: object) -> None:
-    """Set the dotted ``key`` (``sim.duration``, ``vehicles.0.x``) of the raw config to ``value``.
+    """Set the dotted ``key`` (``sim.duration``, ``vehicles.0.x``) of the raw config to ``value``;
+    a mapping merges into a mapping there key by key (``sim={duration: 5}`` keeps the other
+    ``sim`` keys), anything else replaces it (a list, a value, ``null``).
 
     Missing mappings on the way are created; a list is entered by an index within its range; a
     path through a plain value raises :class:`ConfigError` (without the file) naming the key."""
@@ -146,6 +162,8 @@ def apply_override(raw: dict, key: str, value: object) -> None:
                 raise ValueError(f"{where} is a value ({_shown(node) or type(node).__name__}), "
                                  "not a mapping")
             if depth == len(parts) - 1:
+                if isinstance(node, dict):
+                    value = _merged(node.get(idx), value, idx == "planner")
                 node[idx] = value
             else:
                 if isinstance(node, dict) and part not in node:

@@ -9,8 +9,11 @@ The batch folder ``DIR``::
     DIR/summary.csv         one row per run (see :class:`_Summary`), rewritten after every run
     DIR/summary_median.csv  per sweep point, the median over the seeds (written at the end)
 
-A run is complete iff ``DIR/runs/<run id>/summary.csv`` exists: the run writer renames its partial
-folder into place only at the very end, so a killed worker leaves only ``<run id>.partial/``.
+A run is complete iff ``DIR/runs/<run id>/`` matches its ``manifest.json`` (every file's size and
+SHA-256) and the manifest's config hash is that of the run's resolved config in batch.json: the run
+writer renames its partial folder into place only at the very end, so a killed worker leaves only
+``<run id>.partial/``, and ``--resume`` re-runs (one line on stderr each) a folder that was damaged,
+or written by another command, since.
 
 Execution. :func:`run_task` starts ``python -m sumo_cfs.batch.worker`` for one run and waits for it
 (with the sweep's ``timeout_s``), so libsumo's one-simulation-per-process limit and SUMO crashes
@@ -33,7 +36,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import fcntl
 import json
 import os
 import shutil
@@ -47,6 +49,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..results.batch_plot import median_table
+from ..results.manifest import MANIFEST, config_hash, verify
+from .lock import BatchError, lock_batch
 from .sweep import Run, Sweep
 from .worker import ERROR_MARK, PARENT_ENV
 
@@ -55,12 +59,7 @@ THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 CONNECT_TIMEOUT_S = 10
 KEEP_STDERR = 20_000  # characters of a failed run's stderr kept for its log
 STOP_GRACE_S = 5.0  # an interrupted batch's workers: SIGTERM, then SIGKILL after this
-LOCK = ".lock"
 WAKE_S = 0.1  # the local pool's main thread: longest wait between looks at pending signals
-
-
-class BatchError(Exception):
-    """Bad input for a batch (a used output folder, an unreachable scheduler): one line."""
 
 
 class BatchTerminated(SystemExit):
@@ -98,12 +97,14 @@ def _read_row(path: Path) -> dict:
         return next(csv.DictReader(f), {})
 
 
-def _complete_row(run_dir: Path) -> dict | None:
+def _complete_row(run_dir: Path, config_sha256: str | None = None) -> dict | None:
     """The summary row of a complete run folder, None if it is not complete."""
-    try:
-        return _read_row(run_dir / "summary.csv")
-    except (FileNotFoundError, NotADirectoryError):
-        return None
+    return None if verify(run_dir, config_sha256) else _read_row(run_dir / "summary.csv")
+
+
+def _expected(run: Run) -> str | None:
+    """The config hash a run folder of ``run`` must carry (None for an unvalidated sweep)."""
+    return config_hash(run.config) if run.config else None
 
 
 class WorkerProcs:
@@ -144,14 +145,15 @@ class WorkerProcs:
 
 
 def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | None,
-             procs: WorkerProcs | None = None) -> dict:
+             config_sha256: str | None = None, procs: WorkerProcs | None = None) -> dict:
     """Run one simulation in a new process and wait for it; never raises for a failed run.
 
     Returns ``status`` (ok / failed / timeout; pending if ``procs`` is stopped, nothing run),
     ``error`` (one line), ``row`` (the run's summary row, for an ok run), ``stderr`` (its tail, for
-    a failed run), ``returncode`` and ``wall_s``. A complete run folder is ok whatever the worker
-    did (it may have lost a race with another process that completed it). ``procs``: the local
-    batch's registry; a dask worker runs this without one.
+    a failed run), ``returncode`` and ``wall_s``. A complete run folder (its manifest verified,
+    of the config ``config_sha256``) is ok whatever the worker did (it may have lost a race with
+    another process that completed it). ``procs``: the local batch's registry; a dask worker runs
+    this without one.
     """
     cmd = [sys.executable, "-m", "sumo_cfs.batch.worker", base, out_dir, overrides_json]
     env = dict(os.environ)
@@ -177,7 +179,7 @@ def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | No
             proc.wait()
         procs.forget(proc)
     wall = round(time.perf_counter() - t0, 3)
-    row = _complete_row(Path(out_dir))
+    row = _complete_row(Path(out_dir), config_sha256)
     if row is not None:
         return {"status": OK, "error": "", "row": row, "stderr": "", "returncode": proc.returncode,
                 "wall_s": wall}
@@ -193,7 +195,7 @@ def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | No
             name = f"signal {-proc.returncode}"
         error = f"killed by {name}" + (f": {last}" if last else "")
     elif proc.returncode == 0:
-        error = "the worker ended without writing summary.csv"
+        error = f"the worker's run folder is not complete: {verify(Path(out_dir), config_sha256)}"
     else:
         error = last or f"exit status {proc.returncode}"
     return {"status": FAILED, "error": error, "row": None, "stderr": stderr[-KEEP_STDERR:],
@@ -219,7 +221,7 @@ def _local(jobs: Jobs, workers: int) -> Iterator[tuple[Run, dict]]:
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="sumo_cfs-batch")
     procs = WorkerProcs()
     try:
-        futures = {pool.submit(run_task, *args, procs): run for run, args in jobs}
+        futures = {pool.submit(run_task, *args, procs=procs): run for run, args in jobs}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=WAKE_S, return_when=FIRST_COMPLETED)
@@ -324,7 +326,7 @@ def _write_atomic(path: Path, text: str) -> None:
 
 
 def complete(out: Path, run: Run) -> bool:
-    return (out / "runs" / run.id / "summary.csv").is_file()
+    return (out / "runs" / run.id / MANIFEST).is_file()
 
 
 def _check(sweep: Sweep, out: Path, resume: bool) -> None:
@@ -351,39 +353,17 @@ def _check(sweep: Sweep, out: Path, resume: bool) -> None:
                          f"another --out")
 
 
-def _lock(out: Path) -> int:
-    """Lock ``out/.lock`` (``flock``) and return its descriptor; :class:`BatchError` if another
-    batch holds it. Never removed: that would let the next two batches lock two different files."""
-    path = out / LOCK
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError as exc:
-        raise BatchError(f"{path}: cannot create the batch's lock file: {exc.strerror}") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError as exc:
-        pid = os.pread(fd, 32, 0).decode(errors="replace").strip()
-        os.close(fd)
-        if not isinstance(exc, BlockingIOError):
-            raise BatchError(f"{path}: cannot lock: {exc.strerror}") from None
-        raise BatchError(f"{out}: another batch is running in this folder"
-                         f"{f' (pid {pid})' if pid.isdigit() else ''}; wait for it to end, or "
-                         f"pass another --out") from None
-    os.ftruncate(fd, 0)
-    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-    return fd
-
-
 def _prepare(sweep: Sweep, out: Path, resume: bool) -> int:
-    """Check ``out`` (:func:`_check`), lock it (:func:`_lock`), clear stale partial run folders,
-    write sweep.yaml and batch.json; returns the lock's descriptor (closing it unlocks)."""
+    """Check ``out`` (:func:`_check`), lock it (:func:`~sumo_cfs.batch.lock.lock_batch`), clear
+    stale partial run folders, write sweep.yaml and batch.json; returns the lock's descriptor
+    (closing it unlocks)."""
     _check(sweep, out, resume=True)  # a foreign folder: refused before anything is written in it
     runs = out / "runs"
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise BatchError(f"{out}: cannot create the batch folder: {exc.strerror}") from None
-    fd = _lock(out)
+    fd = lock_batch(out)
     try:
         _check(sweep, out, resume)  # again, locked: another batch may have ended in between
         try:
@@ -462,15 +442,18 @@ def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool,
     skipped = 0
     todo = []
     for run in sweep.runs:
-        row = _complete_row(out / "runs" / run.id) if resume else None
-        if row is not None:
-            summary.set(run, OK, "", row)
+        folder = out / "runs" / run.id
+        why = verify(folder, _expected(run)) if resume else "not resumed"
+        if why is None:
+            summary.set(run, OK, "", _read_row(folder / "summary.csv"))
             skipped += 1
         else:
+            if resume and folder.exists():
+                print(f"sumo_cfs: rerunning {run.id}: {why}", file=sys.stderr)
             todo.append(run)
     summary.write()
     jobs = [(run, (str(sweep.base), str(out / "runs" / run.id), json.dumps(run.overrides),
-                   sweep.timeout_s)) for run in todo]
+                   sweep.timeout_s, _expected(run))) for run in todo]
     if client is not None:
         results = _distributed(jobs, client)
     else:
@@ -497,7 +480,7 @@ def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool,
                     on_done(run, res)
     except (KeyboardInterrupt, BatchTerminated):
         for run in todo:  # a run that completed as the batch stopped is ok, not pending
-            row = _complete_row(out / "runs" / run.id)
+            row = _complete_row(out / "runs" / run.id, _expected(run))
             if row is not None:
                 summary.set(run, OK, "", row)
         if client is None:  # the local workers are gone; a cluster's may still write theirs

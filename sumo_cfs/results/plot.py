@@ -13,6 +13,7 @@ Every failure to read the run or write the figure is a :class:`PlotError`: one l
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 from xml.sax import SAXException
@@ -193,7 +194,7 @@ def _lanes(run_dir: Path) -> Lanes:
 
     cmd_file = run_dir / "sumo_command.txt"
     try:
-        cmd = cmd_file.read_text().split()
+        cmd = shlex.split(cmd_file.read_text(), comments=True)
         if "-n" not in cmd:
             return {}
         net_file = cmd[cmd.index("-n") + 1]

@@ -2,7 +2,8 @@
 and so that no folder but an earlier run's is ever replaced.
 
 Everything goes to ``<out>.partial/`` first; :meth:`RunWriter.commit` renames it to ``<out>/``
-(replacing an older result), so ``<out>/summary.csv`` exists only for a finished run. A failed or
+(replacing an older result), so ``<out>/summary.csv`` exists only for a finished run, and its
+``manifest.json`` (:mod:`~sumo_cfs.results.manifest`) says which files make it up. A failed or
 interrupted run removes its partial folder and leaves an older complete result untouched.
 
 Every folder the writer makes carries the marker file :data:`MARKER`. ``<out>`` (and a left-over
@@ -28,6 +29,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..interrupt import deferred
+from .manifest import MANIFEST, write_manifest
 
 CHUNK_ROWS = 50_000  # rows given as columns are buffered and written this many at a time
 MARKER = ".sumo_cfs_run"  # in every run folder the writer makes: it may be replaced by a new run
@@ -228,8 +230,10 @@ class RunWriter:
         except OSError as exc:
             raise self._failed(self.tmp / name, exc) from None
 
-    def commit(self, summary: dict) -> Path:
-        """Write ``summary.csv`` and move the folder into place (signals wait until it is done)."""
+    def commit(self, summary: dict, info: dict | None = None) -> Path:
+        """Write ``summary.csv``, then the manifest (``info`` and every file's size and SHA-256,
+        :mod:`~sumo_cfs.results.manifest`), and move the folder into place (signals wait until it
+        is done)."""
         self._close()
         try:
             with open(self.tmp / "summary.csv", "w", newline="") as f:
@@ -238,6 +242,10 @@ class RunWriter:
                 w.writerow(summary)
         except OSError as exc:
             raise self._failed(self.tmp / "summary.csv", exc) from None
+        try:
+            write_manifest(self.tmp, info or {})
+        except OSError as exc:
+            raise self._failed(self.tmp / MANIFEST, exc) from None
         if not _replaceable(self.out):  # it changed during the run
             raise OutputError(f"{self.out}: appeared during the run and is not an earlier run's "
                               "folder; refusing to replace it", during_run=True)

@@ -10,6 +10,8 @@ it is about. Nothing here runs SUMO.
 
 from __future__ import annotations
 
+import copy
+import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -207,18 +209,20 @@ class Scenario:
     route_files: tuple[Path, ...]
 
 
-def prepare(config: str | Path | ScenarioConfig, overrides: dict | None = None) -> Scenario:
-    """A config file (with dotted ``overrides``, as ``--set`` applies them) or a
-    :class:`ScenarioConfig` (its files relative to the current folder), with every check of
-    ``sumo_cfs validate``; bad input raises ConfigError or ScenarioError, one line naming the
-    file and the key."""
-    if isinstance(config, ScenarioConfig):
-        source = Path(f"<{config.name or 'config'}>")
-        if overrides:
-            raw = config.model_dump(mode="json")
-            for key, value in overrides.items():
+def prepare(config: str | Path | ScenarioConfig | dict, overrides: dict | None = None) -> Scenario:
+    """A config file, a mapping of config keys (validated as a file's) or a
+    :class:`ScenarioConfig` (the last two with their files relative to the current folder), with
+    dotted ``overrides`` applied as ``--set`` applies them and every check of ``sumo_cfs
+    validate``; bad input raises ConfigError or ScenarioError, one line naming the file (or
+    ``<name>`` for a mapping or a ScenarioConfig) and the key."""
+    if isinstance(config, ScenarioConfig | dict):
+        name = config.get("name") if isinstance(config, dict) else config.name
+        source = Path(f"<{name if isinstance(name, str) and name.strip() else 'config'}>")
+        if overrides or isinstance(config, dict):
+            raw = copy.deepcopy(config) if isinstance(config, dict) else config.model_dump(mode="json")
+            for key, value in (overrides or {}).items():
                 try:
-                    apply_override(raw, key, value)
+                    apply_override(raw, str(key), value)
                 except ConfigError as exc:
                     raise ConfigError(f"{source}: {exc}") from None
             try:
@@ -228,9 +232,12 @@ def prepare(config: str | Path | ScenarioConfig, overrides: dict | None = None) 
         cfg = config
         sumocfg, _ = resolve_files(cfg, source)
         net = net_of_sumocfg(sumocfg, source) if sumocfg else resolve_network(cfg.network, source)
-    else:
+    elif isinstance(config, str | os.PathLike):
         source = Path(config)
         cfg, net = load(source, overrides)
+    else:
+        raise ConfigError(f"config: expected a YAML file's path, a mapping of config keys or a "
+                          f"ScenarioConfig, got {type(config).__name__}")
     try:
         specs = check_scenario(cfg, source, net)
     except ScenarioError as exc:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import os
+import shlex
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -31,6 +32,7 @@ from ..planning.orca_planner import OrcaCoordinator
 from ..planning.params import PlannerParams
 from ..planning.reference import Path as RefPath
 from ..planning.warmup import warm_up
+from ..results.manifest import config_hash
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, exit_edges, sections_for
 from ..results.writer import OutputError, RunWriter
@@ -51,6 +53,7 @@ from .signals import SignalReader
 from .stops import StopMeter
 from .summary import RunSummary, Summarising
 from .sumo_api import EMPTY_TRAFFIC
+from .versions import checked_versions
 from .warm import warm_up_bridge
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
@@ -96,8 +99,8 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
                                tripinfo_output=writer.tmp / "tripinfo.xml", extra_args=extra)
             with SumoSession.start(opts, backend=backend) as sumo:
                 # the paths as they will be once the run is complete, not the partial folder's
-                command = " ".join(sumo.command).replace(f"{writer.tmp}{os.sep}",
-                                                         f"{writer.out}{os.sep}")
+                command = shlex.join(a.replace(f"{writer.tmp}{os.sep}", f"{writer.out}{os.sep}")
+                                     for a in sumo.command)
                 loop = open_loop(cfg, net_file, specs, sumo, writer, command,
                                  sumocfg_step_length(sumocfg) if sumocfg else None)
                 loop.start()
@@ -116,10 +119,13 @@ def open_loop(cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
     """The loop of a run on ``sumo``, its SUMO command and config written into the run folder;
     :meth:`_Loop.start` comes next (it inserts the configured vehicles and steps SUMO once)."""
     _warm_up(cfg)  # the Bridge's path: before its first timed replanning
+    versions = checked_versions(sumo.version(), sumo.backend)  # refuses a mismatched SUMO
     writer.text("sumo_command.txt", command + "\n")
     writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
-    return _Loop(cfg, net_file, specs, sumo, writer, cfg.planner.params(cfg.sim.T_r),
+    loop = _Loop(cfg, net_file, specs, sumo, writer, cfg.planner.params(cfg.sim.T_r),
                  sumocfg_step=sumocfg_step)
+    loop.versions = versions
+    return loop
 
 
 def drive(loop: _Loop, steps: Iterable[int], progress: Callable[[int], None] | None = None) -> None:
@@ -140,10 +146,13 @@ def drive(loop: _Loop, steps: Iterable[int], progress: Callable[[int], None] | N
 
 def finish(loop: _Loop, wall0: float) -> RunSummary:
     """Close the session (an own SUMO then flushes its outputs, tripinfo and SSM, which the
-    summary reads), write ``summary.csv`` and move the run folder into place."""
+    summary reads), write ``summary.csv`` and the manifest and move the run folder into place."""
     loop.sumo.close()
     summary = loop.summary(time.perf_counter() - wall0)
-    loop.w.commit(summary.values)
+    cfg = loop.cfg
+    loop.w.commit(summary.values, {"config_sha256": config_hash(cfg.model_dump(mode="json")),
+                                   "seed": cfg.sim.seed, "versions": loop.versions,
+                                   "backend": loop.sumo.backend, "command": sys.orig_argv})
     return summary
 
 
@@ -168,6 +177,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
+        self.versions: dict[str, str | None] = {}  # the manifest's, set by open_loop
         self.sumocfg_step = sumocfg_step  # the user's sumocfg's step length, replaced by T_r
         self.n_controlled = len(specs)
         self.taken_over: set[str] = set()

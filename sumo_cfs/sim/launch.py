@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import shlex
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ _TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1
 def start_error(what: str, exc: BaseException, output: str, command: list[str]) -> SumoError:
     """SUMO's first error line as the message; the command and SUMO's whole output as detail."""
     reason = first_error_line(output, str(exc).strip() or type(exc).__name__)
-    detail = f"{what}: {exc}\ncommand: {' '.join(command)}\nSUMO's output:\n{output}"
+    detail = f"{what}: {exc}\ncommand: {shlex.join(command)}\nSUMO's output:\n{output}"
     return SumoError(f"{what}: {reason}", detail=detail)
 
 

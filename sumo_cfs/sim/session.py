@@ -283,6 +283,14 @@ class SumoSession(VehicleControl, StateReading):
             self._delta = float(self._sim.getDeltaT())
         return self._delta
 
+    def version(self) -> str:
+        """The running SUMO's version (``simulation.getVersion()``, e.g. ``SUMO 1.28.0``)."""
+        get = getattr(self._sim, "getVersion", None) or self._api.getVersion
+        try:
+            return str(get()[1])
+        except self._errors as exc:
+            raise SumoError(f"reading SUMO's version failed: {exc}") from exc
+
     def close(self) -> None:
         """End the simulation (SUMO writes its outputs); safe to call again. An attached session
         only lets go of the simulation, which runs on."""
