@@ -1,7 +1,8 @@
 """``sumo_cfs plot DIR`` on a batch folder: each metric against a swept key, one line per planner.
 
 Reads ``DIR/summary.csv`` (from ``sumo_cfs batch``) and the swept keys (``DIR/batch.json``; else the
-dotted columns of the summary). Only runs with status ``ok`` are drawn.
+dotted columns of the summary). Only runs with status ``ok`` are drawn; an ok run without its
+summary values (a damaged run folder) is refused, naming the run, rather than drawn around.
 
 - x: ``x`` if given, else the first swept key whose name contains ``demand``, else the first numeric
   swept key that is not a seed, else the first other non-seed key (drawn as categories), else the
@@ -91,6 +92,20 @@ def _label(keys: Sequence[str], values: tuple) -> str:
     return ", ".join(f"{k}={v}" for k, v in zip(keys, values, strict=True))
 
 
+def _refuse_damaged(batch_dir: Path, ok: pd.DataFrame, swept: list[str]) -> None:
+    """:class:`PlotError` naming the first run with status ok whose own summary values (its
+    planner above all) are missing: its run folder was damaged and the batch summary took that
+    in. Such a run is not drawn around: the batch is checked and resumed first."""
+    own = [c for c in ok.columns if c not in ("run_id", "status", "error", *swept)]
+    key = ["planner"] if "planner" in own else own
+    damaged = ok[ok[key].isna().all(axis=1)] if key else ok.iloc[:0]
+    if not damaged.empty:
+        rid = damaged["run_id"].iloc[0]
+        raise PlotError(f"{batch_dir / 'summary.csv'}: run {rid}: status ok but no summary values "
+                        f"(a damaged run folder); find such runs with sumo_cfs check {batch_dir} "
+                        "and re-run them with sumo_cfs batch SWEEP --resume")
+
+
 def plot_batch(batch_dir: Path, out: Path | None = None, x: str | None = None,
                metrics: Sequence[str] = ()) -> Path:
     """Draw the batch folder's metrics against a swept key; returns the image's path."""
@@ -105,6 +120,7 @@ def plot_batch(batch_dir: Path, out: Path | None = None, x: str | None = None,
     ok = df[df.status == "ok"]
     if ok.empty:
         raise PlotError(f"{path}: no run with status ok to plot")
+    _refuse_damaged(batch_dir, ok, swept)
     if x is None:
         x = _default_x(swept, ok)
     elif x not in swept:

@@ -16,7 +16,7 @@ from importlib import metadata
 from .sumo_api import SumoError
 
 PACKAGES = ("sumo-cfs", "eclipse-sumo", "libsumo", "traci", "sumolib")
-_RELEASE = re.compile(r"(\d+)\.(\d+)\.(\d+)")
+_RELEASE = re.compile(r"(\d+)[._](\d+)[._](\d+)")  # 1.28.0, or v1_28_0 of a build from git
 
 
 class VersionMismatchError(SumoError):
@@ -35,7 +35,8 @@ def package_versions() -> dict[str, str | None]:
 
 
 def release(text: str) -> tuple[int, int, int] | None:
-    """The first ``X.Y.Z`` in ``text`` (``"SUMO 1.28.0"``, ``"1.28.0"``), None without one."""
+    """The first ``X.Y.Z`` (or ``X_Y_Z``) in ``text`` (``"SUMO 1.28.0"``, ``"1.28.0"``), None
+    without one."""
     m = _RELEASE.search(text)
     return None if m is None else (int(m[1]), int(m[2]), int(m[3]))
 
