@@ -16,8 +16,9 @@ quick:                        # optional, used with --quick (tests and smoke run
 timeout_s: 900                # per run [s]; null: no limit
 ```
 
-Keys are dotted config keys (``sim.seed``); a value may be any YAML value (a list or mapping
-replaces the whole entry, e.g. ``vehicles: [...]``). A grid key may not also be fixed.
+Keys are dotted config keys (``sim.seed``); a value may be any YAML value (a list replaces the
+whole entry, e.g. ``vehicles: [...]``; a mapping merges into a mapping key by key, as ``--set``
+does). A grid key may not also be fixed.
 
 Every run's config is validated up front with :func:`sumo_cfs.config.load`, so a bad key or value
 fails before anything runs, as one line naming the sweep file, the sweep entry and the config key
