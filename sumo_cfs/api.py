@@ -72,14 +72,12 @@ def run(config: str | Path | ScenarioConfig | dict, *, out: str | Path | None = 
     """
     from .batch.lock import refuse_live_batch
     from .interrupt import stop_on_signals
-    from .results.writer import check_out
+    from .results.writer import check_out, check_out_argument
     from .scenarios.checks import prepare
     from .scenarios.routes import ScenarioError
     from .sim.cosim import run as run_scenario
 
-    if out is not None and not isinstance(out, str | os.PathLike):
-        raise ConfigError(f"out={out!r}: expected a folder's path (a str or Path), "
-                          f"got {type(out).__name__}")
+    check_out_argument(out)
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int)):
         raise ConfigError(f"steps={steps!r}: expected a whole number of steps, "
                           f"got {type(steps).__name__}")

@@ -7,11 +7,14 @@ import sys
 import time
 from pathlib import Path
 
+import libsumo
 import pytest
+import traci
 import yaml
 
 import sumo_cfs
-from sumo_cfs import ConfigError
+from sumo_cfs import Bridge, ConfigError, SumoError
+from tests.test_api import libsumo_running, sumo_command
 
 ROOT = Path(__file__).resolve().parents[1]
 PLATOON = ROOT / "configs" / "platoon.yaml"
@@ -66,6 +69,33 @@ def test_a_mapping_runs_like_its_file(tmp_path):
     ran = yaml.safe_load((res.path / "config.yaml").read_text())
     assert ran["name"] == "mapped" and ran["sim"]["T_r"] == 0.02
     assert sorted(res.trajectories.time.unique()) == pytest.approx([0, 0.02, 0.04, 0.06, 0.08, 0.1])
+
+
+def test_a_bridge_refuses_a_traci_not_started_and_other_wrong_arguments(tmp_path):
+    assert not traci.isLoaded()
+    with pytest.raises(SumoError) as exc:
+        Bridge(traci, PLATOON, out=tmp_path / "b")
+    assert _one_line(exc) == "traci has no connection: call traci.start([...]) first"
+    with pytest.raises(ConfigError) as exc:
+        Bridge(5, PLATOON, out=tmp_path / "b")
+    assert _one_line(exc) == ("conn=5: expected the libsumo module, the traci module or a traci "
+                              "connection, got int")
+    with pytest.raises(ConfigError) as exc:
+        Bridge(libsumo, PLATOON, out=5)
+    assert _one_line(exc) == "out=5: expected a folder's path (a str or Path), got int"
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_bridge_closed_twice_gives_its_folder_again(tmp_path):
+    with libsumo_running(sumo_command(PLATOON)):
+        bridge = Bridge(libsumo, PLATOON, out=tmp_path / "b")
+        for _ in range(3):
+            libsumo.simulationStep()
+            bridge.step()
+        assert bridge.close() == bridge.close() == tmp_path / "b"
+        with bridge:  # and a with block around a closed bridge leaves it as it is
+            pass
+    assert (tmp_path / "b" / "manifest.json").is_file()
 
 
 SCRIPT = """

@@ -29,6 +29,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..interrupt import deferred
+from ..yaml_input import ConfigError
 from .manifest import MANIFEST, write_manifest
 
 CHUNK_ROWS = 50_000  # rows given as columns are buffered and written this many at a time
@@ -118,6 +119,13 @@ def _replaceable(folder: Path) -> bool:
     if folder.is_symlink() or not folder.is_dir():
         return False
     return (folder / MARKER).is_file() or not any(folder.iterdir())
+
+
+def check_out_argument(out: object) -> None:
+    """Refuse an API caller's ``out`` that is no path (:class:`ConfigError`, one line)."""
+    if out is not None and not isinstance(out, str | os.PathLike):
+        raise ConfigError(f"out={out!r}: expected a folder's path (a str or Path), "
+                          f"got {type(out).__name__}")
 
 
 def check_out(out: Path) -> None:

@@ -21,12 +21,23 @@ from types import TracebackType
 from typing import Any
 
 from ..config import ConfigError, ScenarioConfig
-from ..results.writer import RunWriter
+from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
 from .cosim import _Loop, drive, finish, open_loop
 from .session import SumoError, SumoSession
 
 __all__ = ["Bridge"]
+
+
+def _check_arguments(conn: Any, out: object) -> None:
+    """Refuse, in one line, a ``conn`` that is no libsumo / traci connection, the traci module
+    before ``traci.start`` and an ``out`` that is no path."""
+    if not all(hasattr(conn, name) for name in ("simulation", "vehicle", "simulationStep")):
+        raise ConfigError(f"conn={conn!r}: expected the libsumo module, the traci module or a "
+                          f"traci connection, got {type(conn).__name__}")
+    if getattr(conn, "__name__", "") == "traci" and not conn.isLoaded():
+        raise SumoError("traci has no connection: call traci.start([...]) first")
+    check_out_argument(out)
 
 
 class _Stopped(BaseException):
@@ -134,6 +145,7 @@ class Bridge:
     def __init__(self, conn: Any, config: str | Path | ScenarioConfig,
                  out: str | Path | None = None) -> None:
         self._wall0 = time.perf_counter()
+        _check_arguments(conn, out)
         scenario = prepare(config)
         cfg = scenario.cfg
         if cfg.traffic is not None:
@@ -143,6 +155,7 @@ class Bridge:
         self.out = Path(out) if out is not None else Path("results") / (cfg.name or "run")
         self._handoff = _Handoff(self._work)
         self._closed = False
+        self._folder: Path | None = None  # the run folder, once close() has written it
         self._writer = RunWriter(self.out, plans=cfg.outputs.plans)
         try:
             self._session = SumoSession.attach(conn, advance=self._handoff.pause)
@@ -185,9 +198,13 @@ class Bridge:
         return self.loop.t
 
     def close(self) -> Path:
-        """Write the run folder and let go of SUMO (which runs on); returns the folder."""
+        """Write the run folder and let go of SUMO (which runs on); returns the folder. Again:
+        the same folder; after a failed step or close there is none (SumoError)."""
         if self._closed:
-            raise SumoError("the bridge is closed")
+            if self._folder is None:
+                raise SumoError(f"{self.out}: the bridge stopped on an error and wrote no run "
+                                "folder")
+            return self._folder
         self._closed = True
         try:
             self._handoff.stop()
@@ -196,7 +213,8 @@ class Bridge:
             self._writer.abort()
             self._session.close()
             raise
-        return self._writer.out
+        self._folder = self._writer.out
+        return self._folder
 
     def _abort(self) -> None:
         """Stop without results: the partial folder goes, SUMO is let go."""

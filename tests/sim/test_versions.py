@@ -51,3 +51,52 @@ def test_the_manifest_records_the_running_sumo_and_the_packages(tmp_path, gui_fr
                                 **{p: version(p) for p in ("sumo-cfs", "eclipse-sumo", "libsumo",
                                                            "traci", "sumolib")}}
     assert body["command"] == sys.orig_argv
+
+
+def _installed_as(monkeypatch, package: str, release: str) -> None:
+    """importlib.metadata reports ``release`` for ``package``: an environment whose client
+    package is of another release than the SUMO that runs."""
+    import importlib.metadata
+
+    real = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version",
+                        lambda name: release if name == package else real(name))
+
+
+@pytest.mark.parametrize("backend", ["libsumo", "traci"])
+def test_a_run_refuses_a_sumo_of_another_release_than_its_client(tmp_path, monkeypatch, backend):
+    from sumo_cfs.config import load
+    from sumo_cfs.sim.cosim import run
+
+    _installed_as(monkeypatch, backend, "1.27.0")
+    cfg, net = load(PLATOON, {"sim.duration": 0.1})
+    with pytest.raises(SumoError) as exc:
+        run(cfg, net, tmp_path / "r", backend=backend)
+    assert str(exc.value) == (
+        "the running SUMO is 1.28.0 but the " + backend + " package is 1.27.0: install the same "
+        "release of eclipse-sumo, libsumo, traci and sumolib (pip install eclipse-sumo==1.27.0 "
+        "libsumo==1.27.0 traci==1.27.0 sumolib==1.27.0)")
+    assert not list(tmp_path.iterdir())  # no run folder, no partial one
+
+
+SCRIPT = """
+import importlib.metadata, sys
+real = importlib.metadata.version
+importlib.metadata.version = lambda name: "1.28.9" if name == "libsumo" else real(name)
+from sumo_cfs.cli import main
+sys.argv = ["sumo_cfs", *sys.argv[1:]]
+main()
+"""
+
+
+def test_a_patch_release_apart_warns_and_runs(tmp_path):
+    import subprocess
+
+    res = subprocess.run([sys.executable, "-c", SCRIPT, "run", str(PLATOON), "--out",
+                          str(tmp_path / "r"), "--set", "sim.duration=0.1", "--quiet"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert ("sumo_cfs: warning: the running SUMO is 1.28.0 but the libsumo package is 1.28.9 (a "
+            "different patch release)") in res.stderr.splitlines()
+    body = json.loads((tmp_path / "r" / "manifest.json").read_text())
+    assert body["versions"]["libsumo"] == "1.28.9"
