@@ -61,8 +61,8 @@ def test_the_manifest_lists_every_file_and_the_versions(batch):
     assert body["config_sha256"] == config_hash(config)
 
 
-def test_check_and_resume_find_damaged_runs(batch, tmp_path):
-    sweep, out, runs = _copy(batch, tmp_path)
+def test_check_finds_damaged_runs(batch, tmp_path):
+    _, out, runs = _copy(batch, tmp_path)
     good = sumo_cfs("check", out, cwd=tmp_path)
     assert good.returncode == 0 and good.stdout.strip() == f"{out}: ok (3 runs)", good.stdout
     assert sumo_cfs("check", runs[0], cwd=tmp_path).returncode == 0
@@ -82,6 +82,11 @@ def test_check_and_resume_find_damaged_runs(batch, tmp_path):
     one = sumo_cfs("check", runs[2], cwd=tmp_path)
     assert one.returncode == 1 and one.stdout.strip() == f"{runs[2]}: tripinfo.xml is missing"
 
+
+def test_resume_reruns_damaged_runs(batch, tmp_path):
+    """The reported case: each of the three damages was kept as ok."""
+    sweep, out, runs = _copy(batch, tmp_path)
+    _damage(runs)
     res = sumo_cfs("batch", sweep, "--workers", "2", "--out", out, "--resume", "--quiet",
                    cwd=tmp_path)
     assert res.returncode == 0, res.stderr
