@@ -50,9 +50,9 @@ def live_batch(folder: Path) -> tuple[Path, str] | None:
     holder's pid as `` (pid N)``; None if there is none."""
     here = Path(os.path.abspath(folder))
     for parent in (here, *here.parents):
-        if not (parent / LOCK).is_file() or not (parent / BATCH_FILE).is_file():
-            continue
-        try:
+        try:  # a name too long or a folder not readable holds no batch
+            if not (parent / LOCK).is_file() or not (parent / BATCH_FILE).is_file():
+                continue
             fd = os.open(parent / LOCK, os.O_RDONLY)
         except OSError:
             continue
