@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -21,18 +21,9 @@ from pydantic import (
     model_validator,
 )
 
+from .bool_numbers import refuse_bool_number
 from .planning.params import PlannerParams
 from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, validation_line
-
-
-def _admits(annotation: object, kinds: tuple[type, ...]) -> bool:
-    """Whether a field's type admits one of ``kinds`` (in a union, a tuple, a list)."""
-    return annotation in kinds or any(_admits(a, kinds) for a in get_args(annotation))
-
-
-def _has_bool(value: object) -> bool:
-    return isinstance(value, bool) or (isinstance(value, list | tuple)
-                                       and any(isinstance(v, bool) for v in value))
 
 
 class _Strict(BaseModel):
@@ -41,12 +32,9 @@ class _Strict(BaseModel):
     @field_validator("*", mode="before")
     @classmethod
     def _no_bool_numbers(cls, value: object, info: ValidationInfo) -> object:
-        """A bool is not a number: pydantic would read ``true`` as 1 (``sim.duration: true`` ran
-        for 1 s)."""
+        """A bool is not a number (:mod:`sumo_cfs.bool_numbers`)."""
         kind = cls.model_fields[info.field_name].annotation if info.field_name else None
-        if _has_bool(value) and _admits(kind, (int, float)) and not _admits(kind, (bool,)):
-            raise ValueError("expected a number, not true/false")
-        return value
+        return refuse_bool_number(value, kind)
 
 
 def _range(lo: float, hi: float, *, open_lo: bool = True) -> Any:
