@@ -16,6 +16,7 @@ import pytest
 
 from sumo_cfs.batch.engine import run_task
 from sumo_cfs.batch.worker import PARENT_ENV
+from sumo_cfs.results.manifest import write_manifest
 
 from .conftest import PLATOON, sumo_cfs, write_sweep
 
@@ -131,10 +132,15 @@ def test_a_complete_run_folder_is_ok_whatever_its_worker_did(tmp_path):
     assert bad["status"] == "failed" and bad["returncode"] == 3
     assert bad["error"].startswith("overrides are not valid JSON")
     run_dir.mkdir()
-    (run_dir / "summary.csv").write_text("scenario,min_distance\nplatoon,3.5\n")  # completed by another
-    res = run_task(str(PLATOON), str(run_dir), "not json", None)
+    (run_dir / "summary.csv").write_text("scenario,min_distance\nplatoon,3.5\n")
+    res = run_task(str(PLATOON), str(run_dir), "not json", None)  # a summary alone is no run
+    assert res["status"] == "failed" and res["error"].startswith("overrides are not valid"), res
+    write_manifest(run_dir, {"config_sha256": "c0ffee"})  # completed by another process
+    res = run_task(str(PLATOON), str(run_dir), "not json", None, config_sha256="c0ffee")
     assert res["status"] == "ok" and res["returncode"] == 3 and res["error"] == ""
     assert res["row"] == {"scenario": "platoon", "min_distance": "3.5"}
+    res = run_task(str(PLATOON), str(run_dir), "not json", None, config_sha256="another")
+    assert res["status"] == "failed"  # complete, but a run of another config
 
 
 def test_a_worker_whose_parent_is_already_gone_kills_itself():
