@@ -11,8 +11,17 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
+from .bool_numbers import refuse_bool_number
 from .planning.params import MIN_STEP, Decel, Period, PlannerParams, PlannerSettings, Radius, Weight
 from .planning.params import finite as _range
 from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, validation_line
@@ -21,6 +30,13 @@ from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, v
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
                               use_attribute_docstrings=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_numbers(cls, value: object, info: ValidationInfo) -> object:
+        """A bool is not a number (:mod:`sumo_cfs.bool_numbers`)."""
+        kind = cls.model_fields[info.field_name].annotation if info.field_name else None
+        return refuse_bool_number(value, kind)
 
 
 MAX_STEPS = 10_000_000  # duration / T_r at most: a run must end
