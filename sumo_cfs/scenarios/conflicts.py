@@ -5,14 +5,18 @@ lanes, two where netconvert built an internal junction for a left turn) a
 :class:`~sumo_cfs.planning.junction.Movement`: the internal lanes' joined centreline, the entry
 (the incoming lane's end) and the normal along the incoming lane's last segment. Which movements
 conflict is SUMO's own right-of-way data, the junction's ``<request index=i foes=...>`` rows
-(sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows
-(``Node.forbids``); geometry only places the conflict zone along each movement (the stretch of
-its centreline within half the sum of both lane widths of the foe's centreline), and the
-movements from other lanes that are not foes but come within ``NEAR_DISTANCE`` (``near``, for
-the controlled vehicles only). Dead-end and internal junctions have no movements of their own.
-A signalised junction's movements are marked ``signalised``: the phases keep most of SUMO's
-foes there apart, so the protocol only makes a movement that yields while its link is open (a
-permissive left turn on minor green ``g``) wait for its open foes (``planning/junction.py``).
+(sumolib ``Node.areFoes``), and which must yield to which its ``response`` rows (``Node.forbids``).
+A junction without such rows for its links (``unregulated`` ones, a network edited by hand) gets
+conservative foes from geometry instead: movements from different lanes whose centrelines come
+within half the sum of both lane widths or that merge into one lane, each yielding to the other (as
+at an all-way stop: the protocol's ticket order decides). Geometry only places the conflict zone
+along each movement (the stretch of its centreline within half the sum of both lane widths of the
+foe's centreline), and the movements from other lanes that are not foes but come within
+``NEAR_DISTANCE`` (``near``, for the controlled vehicles only). Dead-end and internal junctions
+have no movements of their own. A signalised junction's movements are marked ``signalised``: the
+phases keep most of SUMO's foes there apart, so the protocol only makes a movement that yields
+while its link is open (a permissive left turn on minor green ``g``) wait for its open foes
+(``planning/junction.py``).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import sumolib
 
 from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone
 from .routes import read_net
+from .shapes import lane_points
 
 
 def _chain(net: sumolib.net.Net, conn) -> list[str]:
@@ -44,15 +49,32 @@ def _movement(net: sumolib.net.Net, node, conn) -> Movement | None:
         return None
     pts: list[tuple[float, float]] = []
     for lid in lanes:
-        shape = [tuple(p[:2]) for p in net.getLane(lid).getShape()]
+        shape = [tuple(p) for p in lane_points(net.getLane(lid))]
         pts += shape if not pts else shape[1:] if np.allclose(pts[-1], shape[0]) else shape
     path = np.asarray(pts, dtype=float)
-    inc = np.asarray(conn.getFromLane().getShape(), dtype=float)[:, :2]
+    inc = lane_points(conn.getFromLane())
     seg = inc[-1] - inc[-2]
-    if len(path) < 2 or not np.hypot(*seg) > 0:
-        return None
     return Movement(lanes[0], node.getID(), conn.getFromLane().getID(), conn.getToLane().getID(),
                     tuple(lanes), path, seg / np.hypot(*seg), float(net.getLane(lanes[0]).getWidth()))
+
+
+def _has_rows(node, indices: list[int]) -> bool:
+    """Whether ``node`` has a ``<request>`` row, as long as its links, for each link index."""
+    if not indices:
+        return True
+    rows = node._foes  # sumolib keeps them privately; no public accessor exists
+    n = max(indices) + 1
+    return all(i in rows and len(rows[i]) >= n and len(node._prohibits.get(i, "")) >= n
+               for i in indices)
+
+
+def _crossing(m: Movement, f: Movement) -> bool:
+    """Foes by geometry, where SUMO's rows are missing: the paths cross, merge into one lane or
+    come within half the sum of both lane widths of each other."""
+    if m.incoming == f.incoming and m.outgoing != f.outgoing:
+        return False  # from one lane: one behind the other
+    return m.outgoing == f.outgoing or conflict_zone(m.path, f.path, 0.5 * (m.width + f.width)) \
+        is not None
 
 
 def movements(net_file: Path) -> dict[str, Movement]:
@@ -69,11 +91,16 @@ def movements(net_file: Path) -> dict[str, Movement]:
                  if c.getFrom().getFunction() != "internal"}
         made = [(c, _movement(net, node, c)) for c, i in index.items() if i >= 0]
         made = [(c, m) for c, m in made if m is not None]
+        rows = _has_rows(node, [index[c] for c, _ in made])
         for c, m in made:
-            i = index[c]
-            foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, index[d])]
-            m.foes = frozenset(f.key for _, f in foes)
-            m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
+            if rows:
+                i = index[c]
+                foes = [(d, f) for d, f in made if f is not m and node.areFoes(i, index[d])]
+                m.foes = frozenset(f.key for _, f in foes)
+                m.yields_to = frozenset(f.key for d, f in foes if node.forbids(d, c))
+            else:
+                foes = [(d, f) for d, f in made if f is not m and _crossing(m, f)]
+                m.foes = m.yields_to = frozenset(f.key for _, f in foes)
             m.signalised = signalised
             m.zipper = node.getType() == "zipper"
             for _, f in foes:

@@ -1,19 +1,20 @@
 """The lanes a vehicle drives along its SUMO edge route, and the reference polyline through them.
 
 SUMO's "best lanes" idea, read from the network's connections (sumolib only, nothing runs SUMO):
-on every edge the vehicle keeps its lane while a connection leads from it to the route's next edge,
-else it changes, one lane at a time, to the nearest lane that has one; a preferred lane (a
-``target_lane``) is taken wherever it connects. Of a lane's connections to the next edge the one
-landing on a lane that itself connects onward is taken. Between edges the path follows the
-connection's internal (via) lanes. A lane change is a cosine blend of the lateral offset between
-the two lanes' centrelines (zero slope at both ends), sampled every metre; it starts where the
-vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
-end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
-what is left of it: never a step. With ``defer`` a change the vehicle must make because its lane
-has no connection onward (an acceleration lane) is put at the lane's end instead (its nominal
-length, so the speed profile does not slow down for it): the merge's gap acceptance
-(``sim/merging.py``) holds the vehicle before it and rebuilds the reference from where the
-vehicle is once it accepts a gap.
+only lanes the vehicle's vClass may use count (:func:`usable`: not a sidewalk, a bike or bus lane
+for a car), and a change never crosses a lane it may not use (:func:`reachable`); on every edge the
+vehicle keeps its lane while a connection leads from it to the route's next edge, else it changes,
+one lane at a time, to the nearest lane that has one; a preferred lane (a ``target_lane``) is taken
+wherever it connects. Of a lane's connections to the next edge the one landing on a lane that
+itself connects onward is taken. Between edges the path follows the connection's internal (via)
+lanes. A lane change is a cosine blend of the lateral offset between the two lanes' centrelines
+(zero slope at both ends), sampled every metre; it starts where the vehicle enters the edge and is
+``max(L_min, v t_lc)`` long, compressed to fit before the lane's end (keeping a margin of up to 5
+m), down to ``L_min``, and on an edge too short for that into what is left of it: never a step.
+With ``defer`` a change the vehicle must make because its lane has no connection onward (an
+acceleration lane) is put at the lane's end instead (its nominal length, so the speed profile does
+not slow down for it): the merge's gap acceptance (``sim/merging.py``) holds the vehicle before it
+and rebuilds the reference from where the vehicle is once it accepts a gap.
 
 With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane
 that another lane of the edge continues into more directly: a zipper) does not count as leading
@@ -31,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..planning.reference import Path as RefPath
+from .shapes import lane_path, lane_points
 
 END_MARGIN = 5.0  # a lane change completes this far before its lane ends, where there is room [m]
 SAMPLE = 1.0  # spacing of the points of a lane change [m]
@@ -91,9 +92,30 @@ def _allowed(lane, vclass: str) -> bool:
     return lane.allows(vclass)
 
 
+def usable(edge, vclass: str) -> set[int]:
+    """Indices of ``edge``'s lanes that ``vclass`` may use (all, if it may use none)."""
+    return {ln.getIndex() for ln in edge.getLanes() if _allowed(ln, vclass)} \
+        or set(range(edge.getLaneNumber()))
+
+
+def reachable(edge, index: int, vclass: str) -> set[int]:
+    """The lanes of ``edge`` a ``vclass`` vehicle on lane ``index`` can change to without
+    crossing a lane it may not use (the unbroken run of usable lanes around ``index``)."""
+    ok = usable(edge, vclass)
+    if index not in ok:
+        return {index}
+    lo, hi = index, index
+    while lo - 1 in ok:
+        lo -= 1
+    while hi + 1 in ok:
+        hi += 1
+    return set(range(lo, hi + 1))
+
+
 def _onward(edge, nxt, vclass: str) -> set[int]:
     """Indices of ``edge``'s lanes from which a connection leads to ``nxt`` (all with no ``nxt``)."""
-    lanes = [ln for ln in edge.getLanes() if _allowed(ln, vclass)] or edge.getLanes()
+    ok = usable(edge, vclass)
+    lanes = [ln for ln in edge.getLanes() if ln.getIndex() in ok]
     if nxt is None:
         return {ln.getIndex() for ln in lanes}
     return {ln.getIndex() for ln in lanes
@@ -139,10 +161,13 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
             onward[k] = (onward[k] - drops(edges[k], edges[k + 1], vclass)) or onward[k]
     out = []
     cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
+    if cur not in (ok := usable(edges[0], vclass)):  # e.g. placed on a sidewalk: the nearest lane
+        cur = min(ok, key=lambda i: (abs(i - cur), i))
     for k, e in enumerate(edges):
-        good = onward[k]
-        if not good:
+        if not onward[k]:
             raise NotConnectedError(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
+        # never across a lane the vehicle may not use, unless nothing onward is reachable
+        good = (onward[k] & reachable(e, cur, vclass)) or onward[k]
         if preferred is not None and preferred in good:
             want = preferred
         elif cur in good:
@@ -232,7 +257,7 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
             g.exits.append(lanes[0].getShape()[0])
         start = g.s
         if len(lanes) == 1:
-            g.add(lanes[0].getShape(), *bounds[0], lanes[0].getSpeed())
+            g.add(lane_points(lanes[0]), *bounds[0], lanes[0].getSpeed())
             g.piece("lane", lanes[0].getID(), start)
         else:
             late = zipped or (defer and (k > 0 or defer_first)
@@ -248,7 +273,7 @@ def _changes(g: LaneGeometry, lanes: list, bounds: list, change_length: Callable
              minimum: float, s_in: float, late: bool = False) -> None:
     """One edge's lanes with the changes between them, from arc length ``s_in`` on its first
     (``late``: as late as they fit before its end)."""
-    shapes = [RefPath(np.asarray(ln.getShape(), dtype=float), extend=False) for ln in lanes]
+    shapes = [lane_path(ln, extend=False) for ln in lanes]
     f = min(max(s_in / shapes[0].length, 0.0), 1.0)  # position as a fraction of the edge
     room = (1.0 - f) * shapes[0].length
     room -= min(END_MARGIN, 0.2 * room)
@@ -290,7 +315,7 @@ def _junction(g: LaneGeometry, net, conn, b_from: tuple[float, float],
     while via:
         vlane = net.getLane(via)
         start = g.s
-        g.add(vlane.getShape(), lo, hi, vlane.getSpeed())
+        g.add(lane_points(vlane), lo, hi, vlane.getSpeed())
         g.piece("internal", via, start)
         nxt = vlane.getOutgoing()
         via = nxt[0].getViaLaneID() if nxt else ""

@@ -22,6 +22,7 @@ from ..planning.reference import Path as RefPath
 from ..planning.reference import Route, speed_profile
 from ..vehicle.model import VehicleState
 from . import lanes
+from .shapes import lane_path
 
 
 class ScenarioError(Exception):
@@ -39,6 +40,7 @@ class ControlledSpec:
     edges: tuple[str, ...]  # SUMO route
     lane_index: int  # SUMO lane index to insert on
     target_lane: int
+    vclass: str = "passenger"  # its vType's vClass: the lanes it may use
 
 
 @lru_cache(maxsize=8)
@@ -57,9 +59,11 @@ def _short(text: str, limit: int = 80) -> str:
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
-def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0):
+def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0,
+                  vclass: str | None = None):
+    """The nearest normal lane within ``radius`` (one ``vclass`` may use, if given), or None."""
     lanes = [(lane, d) for lane, d in net.getNeighboringLanes(x, y, radius, includeJunctions=False)
-             if not lane.getEdge().isSpecial()]
+             if not lane.getEdge().isSpecial() and (vclass is None or lane.allows(vclass))]
     if not lanes:
         return None
     return min(lanes, key=lambda ld: (ld[1], ld[0].getID()))[0]
@@ -92,7 +96,8 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
                cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
                avoid_drops: bool = False, turn_limit: float | None = None,
                defer: bool = False, defer_first: bool = True,
-               drops_first_only: bool = False, zipper_change: bool = False) -> Route:
+               drops_first_only: bool = False, zipper_change: bool = False,
+               vclass: str = "passenger") -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
     connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
     or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
@@ -102,7 +107,8 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     ``defer``: a change off a lane without onward connection at that lane's end
     (:func:`.lanes.build`), but not on the first edge if ``defer_first`` is false;
     ``drops_first_only``: ``avoid_drops`` on the first edge only; ``zipper_change``: a kept
-    dropping lane ends with a change into the lane the zipper feeds (:func:`.lanes.build`)."""
+    dropping lane ends with a change into the lane the zipper feeds (:func:`.lanes.build`);
+    ``vclass``: only lanes it may use, and no change across one it may not."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -110,7 +116,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
         return max(sim.lane_change_min, v * sim.lane_change_time)
 
     try:
-        plan = lanes.lane_sequence(edges, start, preferred, avoid_drops=avoid_drops,
+        plan = lanes.lane_sequence(edges, start, preferred, vclass, avoid_drops=avoid_drops,
                                    drops_first_only=drops_first_only)
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
@@ -137,7 +143,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
 def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
                    lane_speed: float, cfg: ScenarioConfig, net_file: Path,
                    sel: ControlSelector, defer: bool | None = None,
-                   merge_now: bool = False) -> ControlledSpec:
+                   merge_now: bool = False, vclass: str = "passenger") -> ControlledSpec:
     """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
     and lane, on the lanes that connect, preferring ``sel.target_lane`` where that connects, at
     ``sel.v_des``. Default desired speed: with the speed profile (``sim.speed_profile``, on unless
@@ -147,10 +153,11 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     and a lane that ends in a zipper lane drop is kept (``sim.avoid_lane_drops``: left once a gap
     is accepted; with ``sim.zipper_change``, on unless set false, its change into the lane the
     zipper feeds is put at its end); ``merge_now``: except on the current edge, where the change
-    starts from the vehicle's position (off a dropping lane too)."""
+    starts from the vehicle's position (off a dropping lane too); ``vclass``: its vType's, the
+    lanes it may use (a ``target_lane`` it may not use is ignored)."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
-    start = _nearest_lane(net, state.x, state.y)
+    start = _nearest_lane(net, state.x, state.y, vclass=vclass)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
     profile = cfg.sim.speed_profile is not False
@@ -158,23 +165,24 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     if sel.v_des:
         v_des = sel.v_des
     elif profile:
-        v_des = max(ln.getSpeed() for e in chain for ln in e.getLanes())
+        v_des = max(e.getLane(i).getSpeed() for e in chain for i in lanes.usable(e, vclass))
     else:
         v_des = lane_speed
     lane = chain[0].getLane(index)
-    s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
-                    .project(np.array([[state.x, state.y]]))[0][0])
+    s_start = float(lane_path(lane).project(np.array([[state.x, state.y]]))[0][0])
     if defer is None:
         defer = cfg.sim.merge_gaps is not False
     avoid = cfg.sim.avoid_lane_drops is not False and (merge_now or not defer)
     turn_limit = turn_speed_limit(net_file) if cfg.controlled is not None else None
     route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start, avoid,
                        turn_limit, defer, not merge_now, defer and merge_now,
-                       defer and cfg.sim.zipper_change is not False)
+                       defer and cfg.sim.zipper_change is not False, vclass)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
+    if target not in lanes.usable(chain[0], vclass):
+        target = index
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
-                          target)
+                          target, vclass)
 
 
 def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
@@ -210,8 +218,7 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         if target >= edges[0].getLaneNumber():
             raise ScenarioError(f"vehicle {v.id}: target_lane {target}: edge "
                                 f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
-        shape = np.asarray(edges[0].getLane(target).getShape(), dtype=float)
-        s_start = float(RefPath(shape, extend=True).project(start[None])[0][0])
+        s_start = float(lane_path(edges[0].getLane(target)).project(start[None])[0][0])
         route = lane_route(net, edges, target, target, cfg, v_des, cfg.sim.speed_profile is True,
                            s_start, cfg.sim.avoid_lane_drops is True)
     if v.heading_deg is not None:

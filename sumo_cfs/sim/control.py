@@ -241,7 +241,7 @@ class Supervision:
             sel = self.selector
             try:
                 spec = take_over_spec(vid, st, list(spec.edges), index, spec.v_des, self.cfg,
-                                      self.net_file, sel)
+                                      self.net_file, sel, vclass=spec.vclass)
             except ScenarioError as exc:
                 return f"no lane to recover on: {exc}"
             self.spec[vid] = spec

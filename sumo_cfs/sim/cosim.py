@@ -36,6 +36,7 @@ from ..results.traffic import TrafficMeter, exit_edges, sections_for
 from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
+from ..scenarios.shapes import lane_path, route_factor
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import make_controller
 from ..vehicle.model import VehicleState
@@ -318,10 +319,12 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             st = self.sumo.states([vid])[vid]
             state = VehicleState(st.x, st.y, st.theta, st.speed)
             spec = take_over_spec(vid, state, list(info.route), info.lane_index, info.lane_speed,
-                                  self.cfg, self.net_file, sel)
+                                  self.cfg, self.net_file, sel, vclass=info.vclass)
             self.spec[vid] = spec
             self.states[vid] = state
-            self.size[vid] = (info.length / 2, info.width / 2)  # its own vType, kept in SUMO
+            # its own vType, kept in SUMO; as long as SUMO makes it on its route's lanes
+            self.size[vid] = (info.length / 2 * route_factor(read_net(self.net_file), spec.edges),
+                              info.width / 2)
             self._sizes = None
             self.n_controlled += 1
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
@@ -484,8 +487,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
             return None
         path = self._lanes.get(lane_id)
         if path is None:
-            shape = read_net(self.net_file).getLane(lane_id).getShape()
-            path = self._lanes[lane_id] = RefPath(np.asarray(shape, dtype=float), extend=True)
+            path = self._lanes[lane_id] = lane_path(read_net(self.net_file).getLane(lane_id))
         return path
 
     def _perceived(self, t: float) -> list[Obstacle]:

@@ -53,6 +53,7 @@ from ..planning.junction import (
 )
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, StopLine
+from ..scenarios.shapes import factor
 from .signals import QUEUE_GAP
 from .sumo_api import BackgroundState
 
@@ -85,7 +86,7 @@ class JunctionReader:
         self.tickets = Tickets(cfg.ticket_distance, cfg.right_of_way, ticket_decel)
         self._placed: dict[str, tuple[RefPath, list[Placed]]] = {}
         self._inside: dict[str, Movement] = {}  # SUMO vehicles that entered a movement
-        self._lane_len: dict[str, float] = {}
+        self._lane_len: dict[str, tuple[float, float]] = {}
         self._paths = {k: RefPath(m.path) for k, m in moves.items()}
         self.held: dict[str, str] = {}  # vid -> the vehicle it waits for (this step)
         # the controlled vehicles within the ticket distance or inside (this step): the protocol
@@ -124,9 +125,11 @@ class JunctionReader:
         tls = self.api.vehicle.getNextTLS(vid)
         return not tls or tls[0][3] not in RED
 
-    def _lane_length(self, lane: str) -> float:
+    def _lane_length(self, lane: str) -> tuple[float, float]:
+        """``lane``'s length [m of lane position] and SUMO's length-geometry factor (cached)."""
         if lane not in self._lane_len:
-            self._lane_len[lane] = float(self.api.lane.getLength(lane))
+            length = float(self.api.lane.getLength(lane))
+            self._lane_len[lane] = (length, factor(length, self.api.lane.getShape(lane)))
         return self._lane_len[lane]
 
     def _background(self, vid: str, b: BackgroundState) -> list[Claim]:
@@ -150,7 +153,8 @@ class JunctionReader:
                 claims.append(Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False))
         if b.lane_id not in self.incoming:
             return claims
-        d = self._lane_length(b.lane_id) - float(self.api.vehicle.getLanePosition(vid))
+        length, f = self._lane_length(b.lane_id)
+        d = (length - float(self.api.vehicle.getLanePosition(vid))) * f  # in arc length
         if d > self.tickets.reach(b.speed, b.lane_id in self.zipper_in):
             return claims
         links = self.api.vehicle.getNextLinks(vid)
@@ -245,7 +249,9 @@ class JunctionReader:
         lead = self.api.vehicle.getLeader(c.vid, c.d)
         if not lead or not lead[0]:
             return "", float("inf")
-        return lead[0], float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))
+        lane = self.api.vehicle.getLaneID(c.vid)
+        f = self._lane_length(lane)[1] if lane else 1.0  # SUMO's gap is in lane positions
+        return lead[0], (float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))) * f
 
     def order(self) -> dict[str, int]:
         """The controlled vehicles' planning order: their tickets' precedence."""

@@ -40,8 +40,9 @@ from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_dist
 from ..planning.plans import Plan
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
-from ..scenarios.lanes import END_MARGIN, drops, forced
+from ..scenarios.lanes import END_MARGIN, drops, forced, reachable
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
+from ..scenarios.shapes import geometry_factor, lane_path
 from .session import SumoSession
 from .sumo_api import Traffic
 
@@ -63,8 +64,8 @@ class MergeReader:
         # vid -> the lane it accepted a gap on, and the reference it got for it
         self.accepted: dict[str, tuple[str, object]] = {}
         self._paths: dict[str, RefPath] = {}
-        # (lane, next edge) -> the target lane and whether the vehicle is held before the end
-        self._target: dict[tuple[str, str], tuple[str, bool] | None] = {}
+        # (lane, next edge, vClass) -> the target lane and whether the vehicle is held before the end
+        self._target: dict[tuple[str, str, str], tuple[str, bool] | None] = {}
         self._feeds: dict[str, frozenset[str]] = {}
         # where SUMO's drivers will move into another lane ahead of a controlled vehicle: from a
         # lane that ends (no connection at all, on an edge that continues) into its neighbour,
@@ -86,16 +87,17 @@ class MergeReader:
     def path(self, lane: str) -> RefPath:
         p = self._paths.get(lane)
         if p is None:
-            shape = np.asarray(self.net.getLane(lane).getShape(), dtype=float)
-            p = self._paths[lane] = RefPath(shape, extend=True)
+            p = self._paths[lane] = lane_path(self.net.getLane(lane))
         return p
 
-    def _neighbour(self, lane, nxt) -> str | None:
+    def _neighbour(self, lane, nxt, vclass: str | None = None) -> str | None:
         """The lane next to ``lane`` towards the nearest lane of its edge that continues (to
-        ``nxt``, or anywhere without one)."""
+        ``nxt``, or anywhere without one); with ``vclass``, only lanes it can change to
+        (:func:`~sumo_cfs.scenarios.lanes.reachable`)."""
         edge, i = lane.getEdge(), lane.getIndex()
-        good = [ln.getIndex() for ln in edge.getLanes()
-                if (nxt is None and ln.getOutgoing()) or (nxt is not None and not forced(ln, nxt))]
+        near = reachable(edge, i, vclass) if vclass else set(range(edge.getLaneNumber()))
+        good = [ln.getIndex() for ln in edge.getLanes() if ln.getIndex() in near and (
+            (nxt is None and ln.getOutgoing()) or (nxt is not None and not forced(ln, nxt)))]
         if not good:
             return None
         want = min(good, key=lambda k: (abs(k - i), k))
@@ -111,7 +113,8 @@ class MergeReader:
             self._feeds[lane] = frozenset(out)
         return self._feeds[lane]
 
-    def target(self, lane: str, edges: tuple[str, ...]) -> tuple[str, bool] | None:
+    def target(self, lane: str, edges: tuple[str, ...],
+               vclass: str = "passenger") -> tuple[str, bool] | None:
         """The lane to change to from ``lane`` if it has no connection to the route's next edge
         (held before its end), or it ends in a zipper lane drop and ``sim.avoid_lane_drops`` (not
         held: without a gap it merges in the zipper)."""
@@ -121,16 +124,16 @@ class MergeReader:
         if edge not in edges or edges.index(edge) + 1 >= len(edges):
             return None
         nxt = edges[edges.index(edge) + 1]
-        key = (lane, nxt)
+        key = (lane, nxt, vclass)
         if key not in self._target:
             ln = self.net.getLane(lane)
             nedge = self.net.getEdge(nxt)
             out = None
             if forced(ln, nedge):
-                t = self._neighbour(ln, nedge)
+                t = self._neighbour(ln, nedge, vclass)
                 out = None if t is None else (t, True)
             elif self.avoid_drops and ln.getIndex() in (gone := drops(ln.getEdge(), nedge)):
-                keep = [k for k in range(ln.getEdge().getLaneNumber()) if k not in gone]
+                keep = [k for k in reachable(ln.getEdge(), ln.getIndex(), vclass) if k not in gone]
                 if keep:
                     i = ln.getIndex()
                     want = min(keep, key=lambda k: (abs(k - i), k))
@@ -161,7 +164,7 @@ class MergeReader:
         than a change of ``lane_change_min`` fits."""
         ln, sim = self.net.getLane(lane), self.sim
         nominal = max(sim.lane_change_min, ln.getSpeed() * sim.lane_change_time)
-        room = ln.getLength() - END_MARGIN
+        room = ln.getLength() * geometry_factor(ln) - END_MARGIN  # arc length, as the vehicle's s
         return room - nominal if room > nominal else max(room - sim.lane_change_min, 0.0)
 
     def _slow_line(self, v: float, v_target: float) -> float:
@@ -197,7 +200,7 @@ class MergeReader:
         for vid, (st, lane, hl) in ctrl.items():
             if vid in self.accepted or vid not in specs:
                 continue
-            found = self.target(lane, specs[vid].edges)
+            found = self.target(lane, specs[vid].edges, specs[vid].vclass)
             if found is None:
                 continue
             target, held = found
@@ -210,7 +213,7 @@ class MergeReader:
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
                 events.append((t, "merge_forced", vid, "", f"lane={lane} to={target} "
-                               f"left={self.net.getLane(lane).getLength() - s_c:.1f}m"))
+                               f"left={hold + END_MARGIN - s_c:.1f}m"))
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
             if at is None:
@@ -309,7 +312,7 @@ class Merging:
             try:
                 new = take_over_spec(vid, st, list(spec.edges), int(lane.rsplit("_", 1)[1]),
                                      spec.v_des, self.cfg, self.net_file, self.selector,
-                                     merge_now=True)
+                                     merge_now=True, vclass=spec.vclass)
             except ScenarioError as exc:
                 events.append((t, "merge_failed", vid, "", str(exc)))
                 continue

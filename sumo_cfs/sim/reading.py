@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sumo_cfs.scenarios.shapes import factor
 from sumo_cfs.sim.sumo_api import (
     _STATE_VARS,
     _VAR_ANGLE,
@@ -36,6 +37,8 @@ class StateReading:
     _errors: tuple[type[BaseException], ...]
     _lengths: dict[str, float]
     _widths: dict[str, float]
+    _factors: dict[str, float]
+    _api: Any
     _added: dict[str, None]
     _taken_over: dict[str, _Previous]
     _subscribed: set[str]
@@ -78,6 +81,15 @@ class StateReading:
             width = self._widths[vid] = float(self._vehicle.getWidth(vid))
         return width
 
+    def _factor(self, lane: str) -> float:
+        """SUMO's length-geometry factor of ``lane`` (1 off the road), cached."""
+        f = self._factors.get(lane)
+        if f is None:
+            api = self._api.lane
+            f = self._factors[lane] = factor(float(api.getLength(lane)), api.getShape(lane)) \
+                if lane else 1.0
+        return f
+
     def states(self, ids: Iterable[str] | None = None) -> dict[str, VehicleState]:
         """``{id: VehicleState(x_centre, y_centre, theta, speed, lane_id)}`` (default: every vehicle).
 
@@ -106,7 +118,9 @@ class StateReading:
 
     def background(self) -> Traffic:
         """Every vehicle that is not controlled (SUMO's own traffic), as columns, in one pass over
-        the step's subscription results; sizes are read once per vehicle and cached."""
+        the step's subscription results; sizes are read once per vehicle and cached. A length is
+        the arc length SUMO's vehicle covers: its vType's length (in lane positions) times its
+        lane's length-geometry factor (:mod:`sumo_cfs.scenarios.shapes`), the centre halfway."""
         self._check_open()
         controlled, gone, res = self._added.keys() | self._taken_over.keys(), self._gone, self._results
         ids = [v for v in res if v not in controlled and v not in gone]
@@ -123,14 +137,21 @@ class StateReading:
         except self._errors as exc:
             raise self._error("reading the vehicle's size failed", vid, exc) from exc
         n = len(ids)
-        length = np.fromiter(map(lengths.__getitem__, ids), dtype=float, count=n)
+        lanes = [r[_VAR_LANE_ID] for r in rows]
+        try:
+            known = self._factors.get
+            scale = np.fromiter((known(ln) or self._factor(ln) for ln in lanes), dtype=float,
+                                count=n)
+        except self._errors as exc:
+            raise self._error("reading the lane's length failed", None, exc) from exc
+        length = np.fromiter(map(lengths.__getitem__, ids), dtype=float, count=n) * scale
         width = np.fromiter(map(widths.__getitem__, ids), dtype=float, count=n)
         front = np.fromiter(itertools.chain.from_iterable(r[_VAR_POSITION] for r in rows),
                             dtype=float, count=2 * n).reshape(-1, 2)
         angle = np.fromiter((r[_VAR_ANGLE] for r in rows), dtype=float, count=n)
         speed = np.fromiter((r[_VAR_SPEED] for r in rows), dtype=float, count=n)
         x, y, theta = _centre_columns(front, angle, length)
-        return Traffic(ids, x, y, theta, speed, [r[_VAR_LANE_ID] for r in rows], length, width)
+        return Traffic(ids, x, y, theta, speed, lanes, length, width)
 
     def background_states(self) -> dict[str, BackgroundState]:
         """States and sizes of every vehicle that is not controlled (SUMO's own traffic)."""

@@ -124,6 +124,7 @@ class SumoSession(VehicleControl, StateReading):
         self._time = 0.0
         self._lengths: dict[str, float] = {}  # vehicle id -> length [m], cached
         self._widths: dict[str, float] = {}  # vehicle id -> width [m], cached
+        self._factors: dict[str, float] = {}  # lane id -> SUMO's length-geometry factor, cached
         self._type_lengths: dict[str, float] = {}  # vType id -> length
         self._added: dict[str, None] = {}  # controlled vehicles inserted by add_controlled (ordered)
         self._parked: set[str] = set()  # off-road vehicles moved back onto their route for removal

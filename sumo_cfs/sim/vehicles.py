@@ -342,7 +342,8 @@ class VehicleControl:
             lane = v.getLaneID(vid)
             return VehicleInfo(v.getTypeID(vid), tuple(v.getRoute(vid)), v.getLaneIndex(vid),
                                self._api.lane.getMaxSpeed(lane) if lane else math.nan,
-                               self._length(vid), float(v.getWidth(vid)))
+                               self._length(vid), float(v.getWidth(vid)),
+                               v.getVehicleClass(vid))
         except self._errors as exc:
             raise self._error("reading the vehicle failed", vid, exc) from exc
 
