@@ -1,6 +1,7 @@
 """What can be checked of a scenario before SUMO starts, for ``validate`` and ``run`` alike.
 
-Beyond the config's own keys (:mod:`sumo_cfs.config`): the network must be readable, the configured
+Beyond the config's own keys (:mod:`sumo_cfs.config`): the network must be readable (and what a
+run reads of it, :func:`check_network`), the configured
 vehicles must be placeable and their initial footprints apart, and a user scenario's demand files
 (the sumocfg's route and additional files, ``route_files``) must be well-formed XML naming edges of
 the network, with at least one vehicle that ``controlled`` selects, on an edge that has its
@@ -30,7 +31,10 @@ from ..config import (
     validation_line,
 )
 from ..planning.geometry import rectangles_overlap
+from ..planning.reference import Path as RefPath
+from .conflicts import movements
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
+from .shapes import lane_path
 
 _DEFAULT_TYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle that names none
 
@@ -179,12 +183,32 @@ def check_overlaps(specs: list[ControlledSpec], l: float, w: float) -> None:
                                 f"({b.state.x:g}, {b.state.y:g}) intersect")
 
 
+def check_network(net: sumolib.net.Net, net_file: Path) -> None:
+    """What a run reads of the network before its first step: every lane's centreline as a path
+    (:func:`~sumo_cfs.scenarios.shapes.lane_path`) and the junctions' movements with their paths
+    (:func:`~sumo_cfs.scenarios.conflicts.movements`)."""
+    for edge in net.getEdges(withInternal=True):
+        for lane in edge.getLanes():
+            try:
+                lane_path(lane)
+            except ValueError as exc:
+                raise ScenarioError(f"{net_file.name}: lane {lane.getID()}: {exc}") from None
+    for key, m in movements(net_file).items():
+        try:
+            RefPath(m.path)
+        except ValueError as exc:
+            raise ScenarioError(f"{net_file.name}: junction {m.junction}: movement {key}: "
+                                f"{exc}") from None
+
+
 def check_scenario(cfg: ScenarioConfig, config_path: Path, net_file: Path) -> list[ControlledSpec]:
     """Every check of the module docstring; returns the configured vehicles' specs."""
+    key = "sumocfg" if cfg.sumocfg else "network"
     try:
         net = read_net(net_file)
+        check_network(net, net_file)
     except ScenarioError as exc:
-        raise ScenarioError(f"{'sumocfg' if cfg.sumocfg else 'network'}: {exc}") from None
+        raise ScenarioError(f"{key}: {exc}") from None
     specs = build_vehicles(cfg, net_file)
     check_overlaps(specs, cfg.planner.l, cfg.planner.w)
     files = demand_files(cfg, Path(config_path))

@@ -166,8 +166,11 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
     for k, e in enumerate(edges):
         if not onward[k]:
             raise NotConnectedError(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
-        # never across a lane the vehicle may not use, unless nothing onward is reachable
-        good = (onward[k] & reachable(e, cur, vclass)) or onward[k]
+        good = onward[k] & reachable(e, cur, vclass)  # never across a lane it may not use
+        if not good:
+            raise NotConnectedError(f"edge {e.getID()}: from lane {cur} a {vclass} vehicle reaches "
+                                    f"no lane that continues to {edges[k + 1].getID()} without "
+                                    "crossing a lane it may not use")
         if preferred is not None and preferred in good:
             want = preferred
         elif cur in good:

@@ -318,8 +318,13 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                 continue
             st = self.sumo.states([vid])[vid]
             state = VehicleState(st.x, st.y, st.theta, st.speed)
-            spec = take_over_spec(vid, state, list(info.route), info.lane_index, info.lane_speed,
-                                  self.cfg, self.net_file, sel, vclass=info.vclass)
+            try:
+                spec = take_over_spec(vid, state, list(info.route), info.lane_index,
+                                      info.lane_speed, self.cfg, self.net_file, sel,
+                                      vclass=info.vclass)
+            except ScenarioError as exc:  # no lanes it may use along its route: SUMO keeps it
+                events.append((self.t, "take_over_refused", vid, "", str(exc)))
+                continue
             self.spec[vid] = spec
             self.states[vid] = state
             # its own vType, kept in SUMO; as long as SUMO makes it on its route's lanes

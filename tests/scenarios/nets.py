@@ -61,3 +61,39 @@ def motorway(out: Path) -> Path:
     ``main3`` (2 lanes, 500 m) and a lane drop into ``main4`` (1 lane: only lane 0 continues)."""
     return foreign.netconvert(Path(out) / "motorway.net.xml", MOTORWAY_NODES, MOTORWAY_EDGES,
                               MOTORWAY_CONNECTIONS, "--offset.disable-normalization", "true")
+
+
+ARTEFACT_NODES = """<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="B" x="100" y="0" type="priority"/>
+  <node id="C" x="200" y="0" type="unregulated"/>
+  <node id="D" x="300" y="0"/>
+  <node id="N" x="200" y="100"/>
+  <node id="S" x="200" y="-100"/>
+</nodes>
+"""
+
+# lanes 0-2 of AB and BC: a sidewalk, a bike lane and a bus lane (as OSM imports make them)
+_SIDE_LANES = """    <lane index="0" allow="pedestrian" width="2.0"/>
+    <lane index="1" allow="bicycle" width="1.5"/>
+    <lane index="2" allow="bus"/>
+"""
+ARTEFACT_EDGES = f"""<edges>
+  <edge id="AB" from="A" to="B" numLanes="5" speed="13.89">
+{_SIDE_LANES}  </edge>
+  <edge id="BC" from="B" to="C" numLanes="5" speed="13.89" length="80">
+{_SIDE_LANES}  </edge>
+  <edge id="CD" from="C" to="D" numLanes="2" speed="13.89"/>
+  <edge id="NC" from="N" to="C" numLanes="1" speed="13.89"/>
+  <edge id="CS" from="C" to="S" numLanes="1" speed="13.89"/>
+</edges>
+"""
+
+
+def artefacts(out: Path) -> Path:
+    """A network with the artefacts of real-world imports: at the plain node ``B`` netconvert's
+    0.1 m internal lanes whose shape is one point twice; ``C`` an ``unregulated`` junction (no
+    ``<request>`` rows); ``BC`` with ``length="80"`` against a 95.3 m shape; on ``AB`` and
+    ``BC`` a sidewalk, a bike lane and a bus lane (lanes 0-2) right of two car lanes (3, 4)."""
+    return foreign.netconvert(Path(out) / "artefacts.net.xml", ARTEFACT_NODES, ARTEFACT_EDGES, "",
+                              "--offset.disable-normalization", "true")
