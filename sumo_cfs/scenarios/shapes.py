@@ -37,24 +37,35 @@ def _distinct(shape) -> np.ndarray:
     return pts[keep]
 
 
-def _end_tangent(lane, at_end: bool) -> np.ndarray | None:
-    """The unit tangent at the end (or start) of ``lane``'s shape, None if it is degenerate."""
-    pts = _distinct(lane.getShape())
+def _tangent(shape, at_end: bool) -> np.ndarray | None:
+    """The unit tangent at the end (or start) of a lane ``shape``, None if it is degenerate."""
+    pts = _distinct(shape)
     if len(pts) < 2:
         return None
     d = pts[-1] - pts[-2] if at_end else pts[1] - pts[0]
     return d / np.hypot(*d)
 
 
+def end_direction(shape, onward=()) -> tuple[np.ndarray, np.ndarray]:
+    """A lane ``shape``'s end point and unit direction of travel there; where the shape is
+    degenerate, the direction at the start of the first of the ``onward`` shapes (the lanes it
+    leads into) that is not, else +x."""
+    pts = _distinct(shape)
+    for t in (_tangent(shape, True), *(_tangent(s, False) for s in onward)):
+        if t is not None:
+            return pts[-1], t
+    return pts[-1], np.array([1.0, 0.0])
+
+
 def direction(lane) -> np.ndarray:
     """A degenerate lane's direction of travel: the tangent at the end of a lane leading into it,
     else at the start of one it leads to, else along its edge's end nodes, else +x."""
     for inc in lane.getIncoming():
-        t = _end_tangent(inc, True)
+        t = _tangent(inc.getShape(), True)
         if t is not None:
             return t
     for c in lane.getOutgoing():
-        t = _end_tangent(c.getToLane(), False)
+        t = _tangent(c.getToLane().getShape(), False)
         if t is not None:
             return t
     edge = lane.getEdge()

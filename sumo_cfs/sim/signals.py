@@ -36,6 +36,7 @@ import numpy as np
 
 from ..planning.fallback import A_BRAKE
 from ..planning.stopline import B_COMFORT, StopLine, can_stop
+from ..scenarios.shapes import end_direction
 
 RED = frozenset("rRu")
 YELLOW = frozenset("yY")
@@ -85,10 +86,10 @@ class SignalReader:
         """(incoming lane, its end point, unit normal along its last segment), cached."""
         key = (tls, link)
         if key not in self._lines:
-            lane = self.api.trafficlight.getControlledLinks(tls)[link][0][0]
-            shape = np.asarray(self.api.lane.getShape(lane), dtype=float)
-            seg = shape[-1] - shape[-2]
-            self._lines[key] = (lane, shape[-1], seg / np.hypot(*seg))
+            lane, out, via = self.api.trafficlight.getControlledLinks(tls)[link][0][:3]
+            get = self.api.lane.getShape
+            end, normal = end_direction(get(lane), [get(ln) for ln in (via, out) if ln])
+            self._lines[key] = (lane, end, normal)
         return self._lines[key]
 
     def _length(self, vid: str) -> float:
