@@ -97,3 +97,27 @@ def artefacts(out: Path) -> Path:
     ``BC`` a sidewalk, a bike lane and a bus lane (lanes 0-2) right of two car lanes (3, 4)."""
     return foreign.netconvert(Path(out) / "artefacts.net.xml", ARTEFACT_NODES, ARTEFACT_EDGES, "",
                               "--offset.disable-normalization", "true")
+
+
+JUNCTION_EDGES = """<edges>
+  <edge id="WC" from="W" to="C" numLanes="2" speed="13.89"/>
+  <edge id="CW" from="C" to="W" numLanes="2" speed="13.89"/>
+  <edge id="EC" from="E" to="C" numLanes="2" speed="13.89"/>
+  <edge id="CE" from="C" to="E" numLanes="2" speed="13.89"/>
+  <edge id="NC" from="N" to="C" numLanes="1" speed="13.89"{allow}/>
+  <edge id="CS" from="C" to="S" numLanes="1" speed="13.89"{allow}/>
+</edges>
+"""
+
+
+def crossing(out: Path, kind: str) -> Path:
+    """A four-arm junction ``C`` of netconvert ``type=kind``: a two-way road W-E (2 lanes each
+    way) crossed by a one-way N-S arm (a railway for ``rail_crossing``). Under ``priority`` the
+    left turn from ``EC`` into ``CS`` waits at one of netconvert's ``internal`` junctions."""
+    nodes = ('<nodes><node id="W" x="-200" y="0"/><node id="E" x="200" y="0"/>'
+             '<node id="N" x="0" y="200"/><node id="S" x="0" y="-200"/>'
+             f'<node id="C" x="0" y="0" type="{kind}"/></nodes>')
+    rail = ' allow="rail"' if kind == "rail_crossing" else ""
+    return foreign.netconvert(Path(out) / f"{kind}.net.xml", nodes,
+                              JUNCTION_EDGES.format(allow=rail), "",
+                              "--offset.disable-normalization", "true")
