@@ -2,11 +2,13 @@
 
 SUMO's "best lanes" idea, read from the network's connections (sumolib only, nothing runs SUMO):
 only lanes the vehicle's vClass may use count (:func:`usable`: not a sidewalk, a bike or bus lane
-for a car), and a change never crosses a lane it may not use (:func:`reachable`); on every edge the
-vehicle keeps its lane while a connection leads from it to the route's next edge, else it changes,
-one lane at a time, to the nearest lane that has one; a preferred lane (a ``target_lane``) is taken
-wherever it connects. Of a lane's connections to the next edge the one landing on a lane that
-itself connects onward is taken. Between edges the path follows the connection's internal (via)
+for a car), and a change never crosses a lane it may not use nor goes where the network's
+``changeLeft``/``changeRight`` forbid it (:func:`reachable`); on every edge the vehicle keeps its
+lane while a connection leads from it to a lane of the route's next edge from which the route goes
+on, else it changes, one lane at a time, to the nearest lane that has one; a preferred lane (a
+``target_lane``) is taken wherever it connects. Of a lane's connections to the next edge the one
+landing on a lane that itself connects onward is taken, else one from which such a lane is
+reachable. Between edges the path follows the connection's internal (via)
 lanes. A lane change is a cosine blend of the lateral offset between the two lanes' centrelines
 (zero slope at both ends), sampled every metre; it starts where the vehicle enters the edge and is
 ``max(L_min, v t_lc)`` long, compressed to fit before the lane's end (keeping a margin of up to 5
@@ -32,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .changes import may_change
 from .shapes import lane_path, lane_points
 
 END_MARGIN = 5.0  # a lane change completes this far before its lane ends, where there is room [m]
@@ -100,14 +103,15 @@ def usable(edge, vclass: str) -> set[int]:
 
 def reachable(edge, index: int, vclass: str) -> set[int]:
     """The lanes of ``edge`` a ``vclass`` vehicle on lane ``index`` can change to without
-    crossing a lane it may not use (the unbroken run of usable lanes around ``index``)."""
+    crossing a lane it may not use or a change the network forbids (``changeLeft`` and
+    ``changeRight``): the unbroken run of such lanes around ``index``."""
     ok = usable(edge, vclass)
     if index not in ok:
         return {index}
     lo, hi = index, index
-    while lo - 1 in ok:
+    while lo - 1 in ok and may_change(edge.getLane(lo), False, vclass):
         lo -= 1
-    while hi + 1 in ok:
+    while hi + 1 in ok and may_change(edge.getLane(hi), True, vclass):
         hi += 1
     return set(range(lo, hi + 1))
 
@@ -120,6 +124,14 @@ def _onward(edge, nxt, vclass: str) -> set[int]:
         return {ln.getIndex() for ln in lanes}
     return {ln.getIndex() for ln in lanes
             if any(c.getTo() == nxt and _allowed(c.getToLane(), vclass) for c in ln.getOutgoing())}
+
+
+def _leads(conn, nxt, vclass: str, ahead: set[int]) -> bool:
+    """Whether connection ``conn`` lands on a lane of ``nxt`` from which a lane of ``ahead`` is
+    reachable."""
+    to = conn.getToLane()
+    return conn.getTo() == nxt and _allowed(to, vclass) and bool(
+        reachable(nxt, to.getIndex(), vclass) & ahead)
 
 
 def drops(edge, nxt, vclass: str = "passenger") -> set[int]:
@@ -159,6 +171,10 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
     if avoid_drops:
         for k in range(min(1, len(edges) - 1) if drops_first_only else len(edges) - 1):
             onward[k] = (onward[k] - drops(edges[k], edges[k + 1], vclass)) or onward[k]
+    for k in range(len(edges) - 2, -1, -1):  # lanes landing where the route's next lanes are reachable
+        fine = {i for i in onward[k] if any(_leads(c, edges[k + 1], vclass, onward[k + 1])
+                                            for c in edges[k].getLane(i).getOutgoing())}
+        onward[k] = fine or onward[k]
     out = []
     cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
     if cur not in (ok := usable(edges[0], vclass)):  # e.g. placed on a sidewalk: the nearest lane
@@ -170,7 +186,8 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
         if not good:
             raise NotConnectedError(f"edge {e.getID()}: from lane {cur} a {vclass} vehicle reaches "
                                     f"no lane that continues to {edges[k + 1].getID()} without "
-                                    "crossing a lane it may not use")
+                                    "crossing a lane it may not use or changing lanes where "
+                                    "the network forbids it")
         if preferred is not None and preferred in good:
             want = preferred
         elif cur in good:
@@ -186,6 +203,7 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
             cands = [c for c in e.getLane(want).getOutgoing()
                      if c.getTo() == nxt and _allowed(c.getToLane(), vclass)]
             conn = min(enumerate(cands), key=lambda jc: (
+                not _leads(jc[1], nxt, vclass, ahead),
                 jc[1].getToLane().getIndex() not in ahead,
                 abs(jc[1].getToLane().getIndex() - preferred) if preferred is not None else 0,
                 jc[0]))[1]

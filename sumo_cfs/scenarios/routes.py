@@ -21,7 +21,7 @@ from ..config import ControlSelector, ScenarioConfig, VehicleConfig
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route, speed_profile
 from ..vehicle.model import VehicleState
-from . import lanes
+from . import changes, lanes
 from .shapes import lane_path
 
 
@@ -47,7 +47,9 @@ class ControlledSpec:
 def read_net(net_file: Path) -> sumolib.net.Net:
     """The network ``net_file`` (cached); one that sumolib cannot read raises :class:`ScenarioError`."""
     try:
-        return sumolib.net.readNet(str(net_file), withInternal=True)
+        net = sumolib.net.readNet(str(net_file), withInternal=True)
+        changes.attach(net, net_file)
+        return net
     except Exception as exc:  # noqa: BLE001 - sumolib's SAX handler raises anything (KeyError, ...)
         reason = str(exc).removeprefix(f"{net_file}:") or type(exc).__name__
         raise ScenarioError(f"{net_file} is not a valid SUMO network: {type(exc).__name__}: "

@@ -121,3 +121,50 @@ def crossing(out: Path, kind: str) -> Path:
     return foreign.netconvert(Path(out) / f"{kind}.net.xml", nodes,
                               JUNCTION_EDGES.format(allow=rail), "",
                               "--offset.disable-normalization", "true")
+
+
+PERMISSION_NODES = """<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="B" x="200" y="0" type="priority"/>
+  <node id="C" x="400" y="0" type="priority"/>
+  <node id="D" x="600" y="0"/>
+  <node id="E" x="600" y="-150"/>
+</nodes>
+"""
+
+PERMISSION_EDGES = """<edges>
+  <edge id="AB" from="A" to="B" numLanes="6" speed="13.89">
+    <lane index="0" allow="pedestrian" width="2.0"/>
+    <lane index="1" allow="bicycle" width="1.5"/>
+    <lane index="2" allow="bus"/>
+    <lane index="4" changeRight="bus"/>
+    <lane index="5" allow="tram rail_urban"/>
+  </edge>
+  <edge id="BC" from="B" to="C" numLanes="2" speed="13.89">
+    <lane index="0" changeLeft="bus"/>
+  </edge>
+  <edge id="CD" from="C" to="D" numLanes="1" speed="13.89"/>
+  <edge id="CE" from="C" to="E" numLanes="1" speed="13.89"/>
+</edges>
+"""
+
+PERMISSION_CONNECTIONS = """<connections>
+  <connection from="AB" to="BC" fromLane="1" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="2" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="3" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="4" toLane="1"/>
+  <connection from="BC" to="CD" fromLane="1" toLane="0"/>
+  <connection from="BC" to="CE" fromLane="0" toLane="0"/>
+</connections>
+"""
+
+
+def permissions(out: Path) -> Path:
+    """A road whose lanes are not all for cars, as city imports make them: ``AB`` (200 m) has a
+    sidewalk, a bike lane, a bus lane, two car lanes (3, 4; no change right from 4) and a tram
+    lane (0-5); ``BC`` two lanes with no change left from lane 0 for cars, and only its lane 1
+    continues into ``CD`` (lane 0 into ``CE``): a car on ``AB_3`` bound for ``CD`` must change
+    to ``AB_4`` before ``B``."""
+    return foreign.netconvert(Path(out) / "permissions.net.xml", PERMISSION_NODES,
+                              PERMISSION_EDGES, PERMISSION_CONNECTIONS,
+                              "--offset.disable-normalization", "true")

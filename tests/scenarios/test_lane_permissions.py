@@ -1,0 +1,112 @@
+"""Lane permissions on a city road (``nets.permissions``: a sidewalk, a bike lane, a bus lane, a
+tram lane and lane changes the network forbids): the lanes planned for a car, and a short
+co-simulation with controlled cars among pedestrians, bicycles, a bus, a truck, a trailer and a
+tram, under ``planner: sumo`` and ``cfs-dmpc``."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from sumo_cfs.cli import main
+from sumo_cfs.scenarios import lanes
+from sumo_cfs.scenarios.changes import may_change
+from sumo_cfs.scenarios.routes import read_net
+
+from . import nets
+
+pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
+
+
+@pytest.fixture(scope="module")
+def net_file(tmp_path_factory):
+    return nets.permissions(tmp_path_factory.mktemp("permissions"))
+
+
+def test_changes_only_where_the_network_allows(net_file):
+    net = read_net(net_file)
+    ab, bc, cd, ce = (net.getEdge(e) for e in ("AB", "BC", "CD", "CE"))
+    assert not may_change(ab.getLane(4), False, "passenger") and may_change(ab.getLane(4), False,
+                                                                             "bus")
+    assert lanes.usable(ab, "passenger") == {3, 4} and lanes.usable(ab, "tram") == {3, 4, 5}
+    assert lanes.reachable(ab, 3, "passenger") == {3, 4}
+    assert lanes.reachable(ab, 4, "passenger") == {4}  # no change right from AB_4
+    assert lanes.reachable(bc, 0, "passenger") == {0} and lanes.reachable(bc, 0, "bus") == {0, 1}
+    # BC_0 does not lead to CD for a car, so the change is made on AB, where it is allowed
+    assert [s for s, _ in lanes.lane_sequence([ab, bc, cd], 3, None)] == [[3, 4], [1], [0]]
+    assert [s for s, _ in lanes.lane_sequence([ab, bc, cd], 4, 3)] == [[4], [1], [0]]
+    assert [s for s, _ in lanes.lane_sequence([ab, bc, ce], 4, None)] == [[4], [1, 0], [0]]
+    with pytest.raises(lanes.NotConnectedError, match="where the network forbids it"):
+        lanes.lane_sequence([bc, cd], 0, None)
+    assert [s for s, _ in lanes.lane_sequence([bc, cd], 0, None, "bus")] == [[0, 1], [0]]
+
+
+DEMAND = """<routes>
+  <vType id="car" vClass="passenger"/>
+  <vType id="cav" vClass="passenger"/>
+  <vType id="bus" vClass="bus"/>
+  <vType id="bike" vClass="bicycle"/>
+  <vType id="truck" vClass="truck" length="12"/>
+  <vType id="trailer" vClass="trailer" length="16.5"/>
+  <vType id="tram" vClass="tram" length="30"/>
+  <vehicle id="bus0" type="bus" depart="0" departLane="2" departPos="5" departSpeed="max">
+    <route edges="AB BC CD"/></vehicle>
+  <vehicle id="bike0" type="bike" depart="0" departLane="1" departPos="5" departSpeed="max">
+    <route edges="AB BC CE"/></vehicle>
+  <vehicle id="tram0" type="tram" depart="0" departLane="5" departPos="40" departSpeed="max">
+    <route edges="AB"/></vehicle>
+  <vehicle id="cav0" type="cav" depart="0" departLane="3" departPos="20" departSpeed="max">
+    <route edges="AB BC CD"/></vehicle>
+  <vehicle id="cav1" type="cav" depart="0" departLane="4" departPos="50" departSpeed="max">
+    <route edges="AB BC CE"/></vehicle>
+  <person id="p0" depart="0" departPos="5"><walk edges="AB BC CE"/></person>
+  <vehicle id="car0" type="car" depart="1" departLane="4" departPos="10" departSpeed="max">
+    <route edges="AB BC CD"/></vehicle>
+  <person id="p1" depart="1" departPos="20"><walk edges="AB BC CD"/></person>
+  <vehicle id="cav2" type="cav" depart="2" departLane="3" departPos="10" departSpeed="max">
+    <route edges="AB BC CE"/></vehicle>
+  <vehicle id="truck0" type="truck" depart="4" departLane="3" departPos="15" departSpeed="max">
+    <route edges="AB BC CE"/></vehicle>
+  <vehicle id="trailer0" type="trailer" depart="5" departLane="4" departPos="15" departSpeed="max">
+    <route edges="AB BC CD"/></vehicle>
+  <vehicle id="cav3" type="cav" depart="7" departLane="3" departPos="10" departSpeed="max">
+    <route edges="AB BC CD"/></vehicle>
+</routes>
+"""
+
+
+@pytest.mark.parametrize("planner", ["sumo", "cfs-dmpc"])
+def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, tmp_path,
+                                                                      planner):
+    (tmp_path / "demand.rou.xml").write_text(DEMAND)
+    (tmp_path / "p.sumocfg").write_text(
+        f'<configuration><input><net-file value="{net_file}"/>'
+        '<route-files value="demand.rou.xml"/></input></configuration>')
+    config = tmp_path / "p.yaml"
+    config.write_text(yaml.safe_dump({
+        "sumocfg": "p.sumocfg", "controlled": {"vtypes": ["cav"]},
+        "planner": {"kind": planner}, "sim": {"duration": 45.0}}))
+    checked = CliRunner().invoke(main, ["validate", str(config)])
+    assert checked.exit_code == 0, checked.output
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["run", str(config), "--out", str(out), "--quiet"])
+    assert result.exit_code == 0 and result.exception is None, f"{result.exception!r}\n{result.output}"
+    summary = pd.read_csv(out / "summary.csv").iloc[0]
+    assert summary.vehicles_controlled == 4
+    traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str, "lane_id": str})
+    assert set(traj[traj.controlled == 1].vehicle_id) == {"cav0", "cav1", "cav2", "cav3"}
+    assert {"bus0", "bike0", "tram0", "truck0", "trailer0"} <= set(traj.vehicle_id)
+    net = read_net(net_file)
+    for vid, rows in traj[traj.controlled == 1].groupby("vehicle_id"):
+        seq = [ln for ln in rows.sort_values("time").lane_id.dropna() if not ln.startswith(":")]
+        assert all(net.getLane(ln).allows("passenger") for ln in seq), f"{vid}: {set(seq)}"
+        for a, b in zip(seq, seq[1:], strict=False):
+            la, lb = net.getLane(a), net.getLane(b)
+            if la.getEdge() is lb.getEdge() and la is not lb:  # a lane change, one lane at a time
+                assert abs(la.getIndex() - lb.getIndex()) == 1, f"{vid}: {a} -> {b}"
+                assert may_change(la, lb.getIndex() > la.getIndex(), "passenger"), f"{vid}: {a} -> {b}"
+        assert seq[-1] in ("CD_0", "CE_0"), f"{vid} ends on {seq[-1]}"
+    if planner == "sumo":
+        assert summary.collisions_own == 0 and summary.collisions_sumo_controlled == 0
