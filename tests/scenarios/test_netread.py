@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+import sumolib
 import yaml
 
 from sumo_cfs.config import JunctionConfig, ScenarioConfig, load, resolve_files
@@ -146,3 +147,30 @@ def test_a_run_on_the_artefacts(net_file, tmp_path, planner):
     used = set(ctrl.lane_id.dropna())
     assert used & {f"{e}_{i}" for e in ("AB", "BC") for i in range(3)} == set()
     assert {"BC_3", ":C_0_0"} <= used  # through the mismatched edge and the unregulated junction
+
+
+def test_positions_on_a_curved_edge_convert_as_sumo_converts_them(tmp_path):
+    """A quarter circle of radius 100 m with ``length="100"``: its two lanes share that length
+    against 164.3 m and 159.5 m of shape, so each lane has its own factor."""
+    arc = " ".join(f"{100 * np.sin(a):.3f},{100 - 100 * np.cos(a):.3f}"
+                   for a in np.linspace(0.0, np.pi / 2, 31))
+    net_file = foreign.netconvert(
+        tmp_path / "curve.net.xml", '<nodes><node id="a" x="0" y="0"/><node id="b" x="100" '
+        'y="100"/></nodes>', f'<edges><edge id="K" from="a" to="b" numLanes="2" length="100" '
+        f'shape="{arc}"/></edges>', "", "--offset.disable-normalization", "true")
+    net = read_net(net_file)
+    factors = [shapes.geometry_factor(net.getLane(f"K_{i}")) for i in (0, 1)]
+    assert factors[0] == pytest.approx(1.643, abs=0.01) and factors[1] == pytest.approx(1.595, abs=0.01)
+    with SumoSession.start(SumoOptions(net_file=net_file, step_length=0.1, seed=0)) as sumo:
+        api = sumo.api
+        api.route.add("r", ["K"])
+        api.vehicle.add("v", "r", departLane="0", departPos="10")
+        sumo.step()
+        for i, f in enumerate(factors):
+            shape = net.getLane(f"K_{i}").getShape()
+            for p in (10.0, 35.0, 60.0, 85.0):  # lane positions: at arc length p x f
+                x, y = sumolib.geomhelper.positionAtShapeOffset(shape, p * f)
+                api.vehicle.moveToXY("v", "K", i, x, y, keepRoute=2)
+                sumo.step()
+                assert api.vehicle.getLaneID("v") == f"K_{i}"
+                assert api.vehicle.getLanePosition("v") == pytest.approx(p, abs=0.05)

@@ -1,6 +1,7 @@
 """A seeded property test: the network of ``tests/scenarios/nets.artefacts`` mutated the ways
 real-world networks differ (``<request>`` rows dropped, lane shapes one point twice, other
-junction types, other lane permissions, ``length`` unlike the shape) either runs a short
+junction types, other lane permissions and lane-change permissions, ``length`` unlike the
+shape) either runs a short
 co-simulation under ``planner: sumo`` and ``cfs-dmpc`` or ends in one line with exit status 2."""
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ def _mutate(root: ET.Element, rng: random.Random) -> list[str]:
     junctions = [j for j in root.iter("junction") if j.get("type") != "internal"]
     lanes = list(root.iter("lane"))
     normal = [e for e in root.iter("edge") if e.get("function") != "internal"]
-    for kind in rng.sample(["rows", "degenerate", "type", "allow", "length"], rng.randint(1, 3)):
+    for kind in rng.sample(["rows", "degenerate", "type", "allow", "length", "change"],
+                           rng.randint(1, 3)):
         if kind == "rows":
             j = rng.choice([j for j in junctions if j.find("request") is not None])
             for r in j.findall("request"):
@@ -68,6 +70,11 @@ def _mutate(root: ET.Element, rng: random.Random) -> list[str]:
             if (allow := rng.choice(ALLOW)):
                 ln.set("allow", allow)
             done.append(f"{ln.get('id')} allow={allow or 'all'}")
+        elif kind == "change":
+            ln = rng.choice([ln for e in normal for ln in e.iter("lane")])
+            side = rng.choice(("changeLeft", "changeRight"))
+            ln.set(side, rng.choice(("bus", "", "passenger", "all")))
+            done.append(f"{ln.get('id')} {side}={ln.get(side)!r}")
         else:
             e = rng.choice(normal)
             scale = rng.uniform(0.5, 1.6)
