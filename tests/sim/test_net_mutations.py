@@ -1,8 +1,8 @@
 """A seeded property test: the network of ``tests/scenarios/nets.artefacts`` mutated the ways
 real-world networks differ (``<request>`` rows dropped, lane shapes one point twice, other
-junction types, other lane permissions and lane-change permissions, ``length`` unlike the
-shape) either runs a short
-co-simulation under ``planner: sumo`` and ``cfs-dmpc`` or ends in one line with exit status 2."""
+junction types, other lane and lane-change permissions, ``length`` unlike the shape) either runs
+a short co-simulation under ``planner: sumo`` and ``cfs-dmpc`` or ends in one line with exit
+status 2."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from tests.scenarios import nets
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-CASES = 8
+CASES = 12
 TYPES = ("unregulated", "internal", "zipper", "rail_crossing", "traffic_light_unregulated",
          "allway_stop", "priority_stop", "right_before_left", "left_before_right", "dead_end",
          "priority")
