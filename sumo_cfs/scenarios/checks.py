@@ -1,12 +1,12 @@
 """What can be checked of a scenario before SUMO starts, for ``validate`` and ``run`` alike.
 
 Beyond the config's own keys (:mod:`sumo_cfs.config`): the network must be readable (and what a
-run reads of it, :func:`check_network`), the configured
-vehicles must be placeable and their initial footprints apart, and a user scenario's demand files
-(the sumocfg's route and additional files, ``route_files``) must be well-formed XML naming edges of
-the network, with at least one vehicle that ``controlled`` selects, on an edge that has its
-``target_lane``. Each problem is a :class:`ScenarioError` whose message starts with the config key
-it is about. Nothing here runs SUMO.
+run reads of it, :func:`check_network`), the configured vehicles must be placeable and their
+initial footprints apart, and a user scenario's demand files (the sumocfg's route and additional
+files, ``route_files``) must be well-formed XML naming edges of the network and vTypes they define
+(each once, as SUMO requires), with at least one vehicle that ``controlled`` selects, on an edge
+that has its ``target_lane``. Each problem is a :class:`ScenarioError` whose message starts with
+the config key it is about. Nothing here runs SUMO.
 """
 
 from __future__ import annotations
@@ -35,8 +35,12 @@ from ..planning.reference import Path as RefPath
 from .conflicts import movements
 from .routes import ControlledSpec, ScenarioError, build_vehicles, read_net
 from .shapes import lane_path
+from .traffic import CAV, DISTRIBUTION
 
 _DEFAULT_TYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle that names none
+# the vTypes SUMO defines itself (a demand file may redefine each once)
+_SUMO_TYPES = frozenset({_DEFAULT_TYPE, "DEFAULT_PEDTYPE", "DEFAULT_BIKETYPE", "DEFAULT_TAXITYPE",
+                         "DEFAULT_RAILTYPE", "DEFAULT_CONTAINERTYPE"})
 
 
 @dataclass(frozen=True)
@@ -93,12 +97,15 @@ def demand_files(cfg: ScenarioConfig, config_path: Path) -> list[tuple[str, Path
     return out
 
 
-def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: str) -> Demand:
-    """Parse the demand ``files``; the first missing or malformed file, or edge not in ``net``,
-    raises :class:`ScenarioError` naming the key and the file."""
+def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: str,
+                known_types: frozenset[str] = frozenset()) -> Demand:
+    """Parse the demand ``files``; the first missing or malformed file, edge not in ``net``, or
+    vType neither defined there nor in ``known_types`` raises :class:`ScenarioError` naming the key
+    and the file."""
     demand = Demand()
     routes: dict[str, tuple[str, ...]] = {}  # route or routeDistribution id -> first edges
     pending: list[tuple[str, Path, ET.Element, str]] = []  # (key, file, element, tag)
+    types: set[str] = set()  # vType and vTypeDistribution ids defined so far
     for key, path in files:
         if not path.is_file():
             raise ScenarioError(f"{key}: no such file {path}")
@@ -117,13 +124,21 @@ def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: s
                 _known(net, [el.get(a, "") for a in ("from", "to") if el.get(a)]
                        + el.get("via", "").split(), where, net_name)
                 pending.append((key, path, el, el.tag))
-            elif el.tag == "vTypeDistribution":
+            if el.tag in ("vType", "vTypeDistribution") and el.get("id"):
+                if el.get("id") in types:  # SUMO stops on a second definition
+                    raise ScenarioError(f"{where}: vType {el.get('id')!r} is defined twice")
+                types.add(el.get("id", ""))
+            if el.tag == "vTypeDistribution":
                 members = el.get("vTypes", "").split() + [t.get("id", "") for t in el.findall("vType")]
                 demand.distributions[el.get("id", "")] = tuple(members)
             elif el.tag == "routeDistribution":
                 routes[el.get("id", "")] = tuple(r.get("edges", "").split()[0] for r in el.findall("route")
                                                  if r.get("edges", "").split())
     for key, path, el, tag in pending:
+        vtype = el.get("type", _DEFAULT_TYPE)
+        if vtype not in types | _SUMO_TYPES | known_types:
+            raise ScenarioError(f"{key}: {path.name}: <{tag} id={el.get('id', '?')!r}> names vType "
+                                f"{vtype!r}, which no demand file defines")
         inline = el.find("route")
         ref = el.get("route")
         if ref is not None and ref not in routes:
@@ -213,7 +228,9 @@ def check_scenario(cfg: ScenarioConfig, config_path: Path, net_file: Path) -> li
     check_overlaps(specs, cfg.planner.l, cfg.planner.w)
     files = demand_files(cfg, Path(config_path))
     if files:
-        demand = read_demand(files, net, net_file.name)
+        tr = cfg.traffic  # its flows' vTypes come from the file it writes
+        known = frozenset({CAV, DISTRIBUTION, *(v.id for v in tr.mix)} if tr else ())
+        demand = read_demand(files, net, net_file.name, known)
         if cfg.controlled is not None:
             check_selector(cfg.controlled, demand, net)
     return specs
