@@ -6,6 +6,7 @@ so :func:`attach` reads them from the network file once, beside sumolib's networ
 from __future__ import annotations
 
 import gzip
+import io
 import weakref
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -27,12 +28,17 @@ def attach(net, net_file: Path) -> None:
     """Record the lane-change restrictions of ``net_file``'s lanes on the sumolib ``net``."""
     opener = gzip.open if str(net_file).endswith(".gz") else open
     with opener(net_file, "rb") as f:
-        for _, el in ET.iterparse(f):
-            if el.tag == "lane" and ("changeLeft" in el.attrib or "changeRight" in el.attrib):
-                _RULES[net.getLane(el.get("id"))] = (_classes(el.get("changeLeft")),
-                                                     _classes(el.get("changeRight")))
-            elif el.tag == "edge":
-                el.clear()
+        data = f.read()
+    if b"changeLeft" not in data and b"changeRight" not in data:  # most networks: nothing to read
+        return
+    lanes = {ln.getID(): ln for e in net.getEdges(withInternal=True) for ln in e.getLanes()}
+    for _, el in ET.iterparse(io.BytesIO(data)):
+        if el.tag == "lane" and el.get("id") in lanes and (
+                "changeLeft" in el.attrib or "changeRight" in el.attrib):
+            _RULES[lanes[el.get("id")]] = (_classes(el.get("changeLeft")),
+                                           _classes(el.get("changeRight")))
+        elif el.tag == "edge":
+            el.clear()
 
 
 def may_change(lane, left: bool, vclass: str | None) -> bool:

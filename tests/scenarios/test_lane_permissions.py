@@ -5,6 +5,8 @@ tram, under ``planner: sumo`` and ``cfs-dmpc``."""
 
 from __future__ import annotations
 
+import gzip
+
 import pandas as pd
 import pytest
 import yaml
@@ -110,3 +112,10 @@ def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, 
         assert seq[-1] in ("CD_0", "CE_0"), f"{vid} ends on {seq[-1]}"
     if planner == "sumo":
         assert summary.collisions_own == 0 and summary.collisions_sumo_controlled == 0
+
+
+def test_lane_change_permissions_are_read_from_a_gzipped_network(net_file, tmp_path):
+    packed = tmp_path / "permissions.net.xml.gz"
+    packed.write_bytes(gzip.compress(net_file.read_bytes()))
+    ab = read_net(packed).getEdge("AB")
+    assert lanes.reachable(ab, 4, "passenger") == {4} and lanes.reachable(ab, 3, "passenger") == {3, 4}
