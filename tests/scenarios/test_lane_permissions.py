@@ -79,6 +79,10 @@ DEMAND = """<routes>
 """
 
 
+ROUTES = {"cav0": ("AB", "BC", "CD"), "cav1": ("AB", "BC", "CE"), "cav2": ("AB", "BC", "CE"),
+          "cav3": ("AB", "BC", "CD")}
+
+
 @pytest.mark.parametrize("planner", ["sumo", "cfs-dmpc"])
 def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, tmp_path,
                                                                       planner):
@@ -109,7 +113,9 @@ def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, 
             if la.getEdge() is lb.getEdge() and la is not lb:  # a lane change, one lane at a time
                 assert abs(la.getIndex() - lb.getIndex()) == 1, f"{vid}: {a} -> {b}"
                 assert may_change(la, lb.getIndex() > la.getIndex(), "passenger"), f"{vid}: {a} -> {b}"
-        assert seq[-1] in ("CD_0", "CE_0"), f"{vid} ends on {seq[-1]}"
+        route = ROUTES[vid]
+        assert {net.getLane(ln).getEdge().getID() for ln in seq} <= set(route), f"{vid}: {seq}"
+        assert seq[-1] == f"{route[-1]}_0", f"{vid} ends on {seq[-1]}"
     if planner == "sumo":
         assert summary.collisions_own == 0 and summary.collisions_sumo_controlled == 0
 
