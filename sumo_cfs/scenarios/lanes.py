@@ -212,10 +212,26 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
     return out
 
 
-def _bounds(edge, index: int, w: float) -> tuple[float, float]:
-    """The road's edges as offsets from lane ``index``'s centre, less the half-width ``w``."""
-    right = sum(edge.getLane(k).getWidth() for k in range(index))
-    left = sum(edge.getLane(k).getWidth() for k in range(index + 1, edge.getLaneNumber()))
+def _bounds(edge, index: int, w: float, vclass: str | None = None) -> tuple[float, float]:
+    """The outer edges of the unbroken run of lanes around ``index`` that ``vclass`` may use and
+    change between both ways (the whole road without a vClass), as offsets from lane ``index``'s
+    centre, less the half-width ``w``: a corridor never reaches over a sidewalk, a bike lane or
+    another lane it may not use, nor over a line it could not cross back."""
+    lo, hi = 0, edge.getLaneNumber() - 1
+    if vclass is not None:
+        ok = usable(edge, vclass)
+
+        def free(a: int) -> bool:  # lanes a and a + 1: both usable, changes allowed both ways
+            return {a, a + 1} <= ok and may_change(edge.getLane(a), True, vclass) \
+                and may_change(edge.getLane(a + 1), False, vclass)
+
+        lo = hi = index
+        while lo > 0 and free(lo - 1):
+            lo -= 1
+        while hi + 1 < edge.getLaneNumber() and free(hi):
+            hi += 1
+    right = sum(edge.getLane(k).getWidth() for k in range(lo, index))
+    left = sum(edge.getLane(k).getWidth() for k in range(index + 1, hi + 1))
     half = edge.getLane(index).getWidth() / 2
     return -(right + half) + w, left + half - w
 
@@ -251,7 +267,7 @@ def _zipper_rival(edge, conn):
 def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: float,
           change_length: Callable[[object], float], minimum: float,
           s_start: float = 0.0, defer: bool = False, defer_first: bool = True,
-          zipper_change: bool = False) -> LaneGeometry:
+          zipper_change: bool = False, vclass: str | None = None) -> LaneGeometry:
     """The reference along ``plan`` (from :func:`lane_sequence`) with its per-point data.
 
     ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
@@ -261,18 +277,19 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
     ``zipper_change``: an edge driven on one lane that ends in a zipper lane drop (:func:`drops`)
     ends with a change into the neighbour that the zipper feeds, as late as it fits, and its
     straight connection (instead of the drop's internal lane, a 3.2 m sideways S within the
-    junction that the speed profile's curvature cap slowed to about 7 m/s).
+    junction that the speed profile's curvature cap slowed to about 7 m/s); ``vclass``: the
+    corridor spans only lanes it may use (:func:`_bounds`).
     """
     g = LaneGeometry()
     for k, (edge, (seq, conn)) in enumerate(zip(edges, plan, strict=True)):
         lanes = [edge.getLane(i) for i in seq]
-        bounds = [_bounds(edge, i, w) for i in seq]
+        bounds = [_bounds(edge, i, w, vclass) for i in seq]
         zipped = False
         if zipper_change and conn is not None and len(seq) == 1 \
                 and seq[0] in drops(edge, edges[k + 1]) \
                 and (rival := _zipper_rival(edge, conn)) is not None:
             lanes.append(rival.getFromLane())
-            bounds.append(_bounds(edge, rival.getFromLane().getIndex(), w))
+            bounds.append(_bounds(edge, rival.getFromLane().getIndex(), w, vclass))
             conn, zipped = rival, True
         if k:
             g.exits.append(lanes[0].getShape()[0])
@@ -286,7 +303,7 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
             _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0, late)
         if conn is not None:
             _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),
-                                                        w))
+                                                        w, vclass))
     return g
 
 

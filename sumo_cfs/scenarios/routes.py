@@ -101,8 +101,9 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
                drops_first_only: bool = False, zipper_change: bool = False,
                vclass: str = "passenger") -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
-    connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
-    or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
+    connect (:mod:`.lanes`), with the corridor (the edges of the lanes it may use around the lane
+    actually driven, or its centre with ``lane_keeping``), the junction-exit deadlock point and,
+    with ``profile``,
     the speed profile (lane limits, curvature, braking ahead) capping ``v_des``; ``avoid_drops``:
     off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`); ``turn_limit``:
     the network's turn-speed bound, the profile's lateral one unless ``sim.a_lat_max`` is set;
@@ -123,7 +124,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
     geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start, defer,
-                      defer_first, zipper_change)
+                      defer_first, zipper_change, vclass)
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")

@@ -125,3 +125,20 @@ def test_lane_change_permissions_are_read_from_a_gzipped_network(net_file, tmp_p
     packed.write_bytes(gzip.compress(net_file.read_bytes()))
     ab = read_net(packed).getEdge("AB")
     assert lanes.reachable(ab, 4, "passenger") == {4} and lanes.reachable(ab, 3, "passenger") == {3, 4}
+
+
+def test_the_corridor_spans_only_lanes_the_car_may_use(net_file):
+    net = read_net(net_file)
+    edges = [net.getEdge(e) for e in ("AB", "BC", "CD")]
+    plan = lanes.lane_sequence(edges, 4, None)
+    w = 0.9
+    # from AB_4's centre: lanes 0-3 to its right and the tram lane to its left only without a
+    # vClass; with one, not even lane 3 (a car may not change back from it into AB_4)
+    for vclass, right, left in (("passenger", 1.6, 1.6),
+                                (None, 3.2 + 3.2 + 1.5 + 2.0 + 1.6, 1.6 + 3.2)):
+        geo = lanes.build(net, edges, plan, w, lambda _: 30.0, 10.0, vclass=vclass)
+        assert (geo.lo[0], geo.hi[0]) == pytest.approx((-right + w, left - w))
+    bc = net.getEdge("BC")  # BC_1 and BC_0: a car changes right freely, and not back
+    assert lanes._bounds(bc, 1, w, "passenger") == pytest.approx((-1.6 + w, 1.6 - w))
+    grid = net.getEdge("CD")
+    assert lanes._bounds(grid, 0, w, "passenger") == lanes._bounds(grid, 0, w)
