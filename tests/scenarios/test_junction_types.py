@@ -19,8 +19,8 @@ from . import nets
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-# per type: the routes through C (every one driven by a controlled car, every other one also by
-# a SUMO car) and whether netconvert writes <request> rows for C
+# per type: the routes through C (each driven by a controlled car and, 3 s later, a SUMO car)
+# and whether netconvert writes <request> rows for C
 ROAD = ["WC CE", "EC CW", "WC CS", "EC CS", "NC CE", "NC CW"]
 KINDS = {
     "unregulated": (ROAD, False),
