@@ -22,6 +22,9 @@ from .xmlfiles import file_problem, iter_xml
 __all__ = ["DEFAULT_TYPE", "DRIVABLE", "Demand", "check_selector", "read_demand"]
 
 DEFAULT_TYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle that names none
+# the vTypes SUMO defines itself (a demand file may redefine each once)
+SUMO_TYPES = frozenset({DEFAULT_TYPE, "DEFAULT_PEDTYPE", "DEFAULT_BIKETYPE", "DEFAULT_TAXITYPE",
+                        "DEFAULT_RAILTYPE", "DEFAULT_CONTAINERTYPE"})
 # vClasses a car planner can drive: SUMO's road motor vehicles (not bicycles, mopeds, rail, ships,
 # pedestrians); a vType without vClass is a passenger car
 DRIVABLE = frozenset({"passenger", "private", "taxi", "bus", "coach", "delivery", "truck",
@@ -41,6 +44,7 @@ class Demand:
     distributions: dict[str, tuple[str, ...]] = field(default_factory=dict)
     vclasses: dict[str, str] = field(default_factory=dict)  # vType id -> vClass
     routes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # route id -> first edges
+    types: set[str] = field(default_factory=set)  # vType and vTypeDistribution ids defined
 
     def members(self, vtype: str) -> tuple[str, ...]:
         return self.distributions.get(vtype, (vtype,))
@@ -80,11 +84,14 @@ def _known(net: sumolib.net.Net, edges: list[str], file: str, el: ET.Element,
 
 
 def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: str,
-                sel: ControlSelector | None = None) -> Demand:
+                sel: ControlSelector | None = None,
+                known_types: frozenset[str] = frozenset()) -> Demand:
     """Stream the demand ``files``; the first missing, special or malformed file, edge not in
-    ``net`` or route no file defines raises :class:`ScenarioError` naming the key and the file."""
+    ``net``, route no file defines, vType defined twice, or vType neither defined there nor in
+    ``known_types`` raises :class:`ScenarioError` naming the key and the file."""
     demand = Demand()
     first_use: dict[str, str] = {}  # route id referenced -> where, for the error
+    type_use: dict[str, str] = {}  # vType id named by a departure -> where, for the error
     for key, path in files:
         problem = file_problem(path)
         if problem:
@@ -93,7 +100,7 @@ def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: s
             file = f"{key}: {path.name}"
             for event, el, depth in iter_xml(path):
                 if event == "end" and depth == 1:
-                    _element(demand, el, file, net, net_name, sel, first_use)
+                    _element(demand, el, file, net, net_name, sel, first_use, type_use)
         except ET.ParseError as exc:
             raise ScenarioError(f"{key}: {path} is not valid XML: {exc}") from None
         except OSError as exc:
@@ -101,14 +108,22 @@ def read_demand(files: list[tuple[str, Path]], net: sumolib.net.Net, net_name: s
     for ref, where in first_use.items():
         if ref not in demand.routes:
             raise ScenarioError(f"{where} names route {ref!r}, which no demand file defines")
+    for vtype, where in type_use.items():
+        if vtype not in demand.types | SUMO_TYPES | known_types:
+            raise ScenarioError(f"{where} names vType {vtype!r}, which no demand file defines")
     return demand
 
 
 def _element(demand: Demand, el: ET.Element, file: str, net: sumolib.net.Net, net_name: str,
-             sel: ControlSelector | None, first_use: dict[str, str]) -> None:
+             sel: ControlSelector | None, first_use: dict[str, str],
+             type_use: dict[str, str]) -> None:
     """One top-level element of a demand file (``file``: ``key: name``), complete with its
     children."""
     tag = el.tag
+    if tag in ("vType", "vTypeDistribution") and el.get("id"):
+        if el.get("id") in demand.types:  # SUMO stops on a second definition
+            raise ScenarioError(f"{_where(file, el)}: vType {el.get('id')!r} is defined twice")
+        demand.types.add(el.get("id", ""))
     if tag == "route" and el.get("edges") is not None:
         edges = el.get("edges", "").split()
         _known(net, edges, file, el, net_name)
@@ -129,6 +144,8 @@ def _element(demand: Demand, el: ET.Element, file: str, net: sumolib.net.Net, ne
     elif tag == "vTypeDistribution":
         for t in el.findall("vType"):
             demand.vclasses[t.get("id", "")] = t.get("vClass", "passenger")
+            if t.get("id"):
+                demand.types.add(t.get("id", ""))
         members = el.get("vTypes", "").split() + [t.get("id", "") for t in el.findall("vType")]
         demand.distributions[el.get("id", "")] = tuple(members)
     elif tag in _DEPARTURES:
@@ -146,7 +163,10 @@ def _element(demand: Demand, el: ET.Element, file: str, net: sumolib.net.Net, ne
             start = _REF + ref
         else:
             start = el.get("from", "")
-        group = demand.groups.setdefault((el.get("type", DEFAULT_TYPE), start), [0, 0])
+        vtype = el.get("type", DEFAULT_TYPE)
+        if vtype not in type_use:
+            type_use[vtype] = _where(file, el)
+        group = demand.groups.setdefault((vtype, start), [0, 0])
         group[0] += 1
         group[1] += _id_selects(sel, el.get("id", ""), tag == "flow")
         demand.count += 1

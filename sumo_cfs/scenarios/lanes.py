@@ -1,19 +1,22 @@
 """The lanes a vehicle drives along its SUMO edge route, and the reference polyline through them.
 
 SUMO's "best lanes" idea, read from the network's connections (sumolib only, nothing runs SUMO):
-on every edge the vehicle keeps its lane while a connection leads from it to the route's next edge,
-else it changes, one lane at a time, to the nearest lane that has one; a preferred lane (a
+only lanes the vehicle's vClass may use count (:func:`usable`: not a sidewalk, a bike or bus lane
+for a car), and a change never crosses a lane it may not use nor goes where the network's
+``changeLeft``/``changeRight`` forbid it (:func:`reachable`); on every edge the vehicle keeps its
+lane while a connection leads from it to a lane of the route's next edge from which the route goes
+on, else it changes, one lane at a time, to the nearest lane that has one; a preferred lane (a
 ``target_lane``) is taken wherever it connects. Of a lane's connections to the next edge the one
-landing on a lane that itself connects onward is taken. Between edges the path follows the
-connection's internal (via) lanes. A lane change is a cosine blend of the lateral offset between
-the two lanes' centrelines (zero slope at both ends), sampled every metre; it starts where the
-vehicle enters the edge and is ``max(L_min, v t_lc)`` long, compressed to fit before the lane's
-end (keeping a margin of up to 5 m), down to ``L_min``, and on an edge too short for that into
-what is left of it: never a step. With ``defer`` a change the vehicle must make because its lane
-has no connection onward (an acceleration lane) is put at the lane's end instead (its nominal
-length, so the speed profile does not slow down for it): the merge's gap acceptance
-(``sim/merging.py``) holds the vehicle before it and rebuilds the reference from where the
-vehicle is once it accepts a gap.
+landing on a lane that itself connects onward is taken, else one from which such a lane is
+reachable. Between edges the path follows the connection's internal (via)
+lanes. A lane change is a cosine blend of the lateral offset between the two lanes' centrelines
+(zero slope at both ends), sampled every metre; it starts where the vehicle enters the edge and is
+``max(L_min, v t_lc)`` long, compressed to fit before the lane's end (keeping a margin of up to 5
+m), down to ``L_min``, and on an edge too short for that into what is left of it: never a step.
+With ``defer`` a change the vehicle must make because its lane has no connection onward (an
+acceleration lane) is put at the lane's end instead (its nominal length, so the speed profile does
+not slow down for it): the merge's gap acceptance (``sim/merging.py``) holds the vehicle before it
+and rebuilds the reference from where the vehicle is once it accepts a gap.
 
 With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane
 that another lane of the edge continues into more directly: a zipper) does not count as leading
@@ -31,7 +34,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..planning.reference import Path as RefPath
+from .changes import may_change
+from .shapes import lane_path, lane_points
 
 END_MARGIN = 5.0  # a lane change completes this far before its lane ends, where there is room [m]
 SAMPLE = 1.0  # spacing of the points of a lane change [m]
@@ -91,13 +95,43 @@ def _allowed(lane, vclass: str) -> bool:
     return lane.allows(vclass)
 
 
+def usable(edge, vclass: str) -> set[int]:
+    """Indices of ``edge``'s lanes that ``vclass`` may use (all, if it may use none)."""
+    return {ln.getIndex() for ln in edge.getLanes() if _allowed(ln, vclass)} \
+        or set(range(edge.getLaneNumber()))
+
+
+def reachable(edge, index: int, vclass: str) -> set[int]:
+    """The lanes of ``edge`` a ``vclass`` vehicle on lane ``index`` can change to without
+    crossing a lane it may not use or a change the network forbids (``changeLeft`` and
+    ``changeRight``): the unbroken run of such lanes around ``index``."""
+    ok = usable(edge, vclass)
+    if index not in ok:
+        return {index}
+    lo, hi = index, index
+    while lo - 1 in ok and may_change(edge.getLane(lo), False, vclass):
+        lo -= 1
+    while hi + 1 in ok and may_change(edge.getLane(hi), True, vclass):
+        hi += 1
+    return set(range(lo, hi + 1))
+
+
 def _onward(edge, nxt, vclass: str) -> set[int]:
     """Indices of ``edge``'s lanes from which a connection leads to ``nxt`` (all with no ``nxt``)."""
-    lanes = [ln for ln in edge.getLanes() if _allowed(ln, vclass)] or edge.getLanes()
+    ok = usable(edge, vclass)
+    lanes = [ln for ln in edge.getLanes() if ln.getIndex() in ok]
     if nxt is None:
         return {ln.getIndex() for ln in lanes}
     return {ln.getIndex() for ln in lanes
             if any(c.getTo() == nxt and _allowed(c.getToLane(), vclass) for c in ln.getOutgoing())}
+
+
+def _leads(conn, nxt, vclass: str, ahead: set[int]) -> bool:
+    """Whether connection ``conn`` lands on a lane of ``nxt`` from which a lane of ``ahead`` is
+    reachable."""
+    to = conn.getToLane()
+    return conn.getTo() == nxt and _allowed(to, vclass) and bool(
+        reachable(nxt, to.getIndex(), vclass) & ahead)
 
 
 def drops(edge, nxt, vclass: str = "passenger") -> set[int]:
@@ -137,12 +171,23 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
     if avoid_drops:
         for k in range(min(1, len(edges) - 1) if drops_first_only else len(edges) - 1):
             onward[k] = (onward[k] - drops(edges[k], edges[k + 1], vclass)) or onward[k]
+    for k in range(len(edges) - 2, -1, -1):  # lanes landing where the route's next lanes are reachable
+        fine = {i for i in onward[k] if any(_leads(c, edges[k + 1], vclass, onward[k + 1])
+                                            for c in edges[k].getLane(i).getOutgoing())}
+        onward[k] = fine or onward[k]
     out = []
     cur = min(max(start, 0), edges[0].getLaneNumber() - 1)
+    if cur not in (ok := usable(edges[0], vclass)):  # e.g. placed on a sidewalk: the nearest lane
+        cur = min(ok, key=lambda i: (abs(i - cur), i))
     for k, e in enumerate(edges):
-        good = onward[k]
-        if not good:
+        if not onward[k]:
             raise NotConnectedError(f"edges {e.getID()} and {edges[k + 1].getID()} are not connected")
+        good = onward[k] & reachable(e, cur, vclass)  # never across a lane it may not use
+        if not good:
+            raise NotConnectedError(f"edge {e.getID()}: from lane {cur} a {vclass} vehicle reaches "
+                                    f"no lane that continues to {edges[k + 1].getID()} without "
+                                    "crossing a lane it may not use or changing lanes where "
+                                    "the network forbids it")
         if preferred is not None and preferred in good:
             want = preferred
         elif cur in good:
@@ -158,6 +203,7 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
             cands = [c for c in e.getLane(want).getOutgoing()
                      if c.getTo() == nxt and _allowed(c.getToLane(), vclass)]
             conn = min(enumerate(cands), key=lambda jc: (
+                not _leads(jc[1], nxt, vclass, ahead),
                 jc[1].getToLane().getIndex() not in ahead,
                 abs(jc[1].getToLane().getIndex() - preferred) if preferred is not None else 0,
                 jc[0]))[1]
@@ -166,10 +212,26 @@ def lane_sequence(edges: list, start: int, preferred: int | None, vclass: str = 
     return out
 
 
-def _bounds(edge, index: int, w: float) -> tuple[float, float]:
-    """The road's edges as offsets from lane ``index``'s centre, less the half-width ``w``."""
-    right = sum(edge.getLane(k).getWidth() for k in range(index))
-    left = sum(edge.getLane(k).getWidth() for k in range(index + 1, edge.getLaneNumber()))
+def _bounds(edge, index: int, w: float, vclass: str | None = None) -> tuple[float, float]:
+    """The outer edges of the unbroken run of lanes around ``index`` that ``vclass`` may use and
+    change between both ways (the whole road without a vClass), as offsets from lane ``index``'s
+    centre, less the half-width ``w``: a corridor never reaches over a sidewalk, a bike lane or
+    another lane it may not use, nor over a line it could not cross back."""
+    lo, hi = 0, edge.getLaneNumber() - 1
+    if vclass is not None:
+        ok = usable(edge, vclass)
+
+        def free(a: int) -> bool:  # lanes a and a + 1: both usable, changes allowed both ways
+            return {a, a + 1} <= ok and may_change(edge.getLane(a), True, vclass) \
+                and may_change(edge.getLane(a + 1), False, vclass)
+
+        lo = hi = index
+        while lo > 0 and free(lo - 1):
+            lo -= 1
+        while hi + 1 < edge.getLaneNumber() and free(hi):
+            hi += 1
+    right = sum(edge.getLane(k).getWidth() for k in range(lo, index))
+    left = sum(edge.getLane(k).getWidth() for k in range(index + 1, hi + 1))
     half = edge.getLane(index).getWidth() / 2
     return -(right + half) + w, left + half - w
 
@@ -205,7 +267,7 @@ def _zipper_rival(edge, conn):
 def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: float,
           change_length: Callable[[object], float], minimum: float,
           s_start: float = 0.0, defer: bool = False, defer_first: bool = True,
-          zipper_change: bool = False) -> LaneGeometry:
+          zipper_change: bool = False, vclass: str | None = None) -> LaneGeometry:
     """The reference along ``plan`` (from :func:`lane_sequence`) with its per-point data.
 
     ``change_length(lane)`` is the nominal length of a lane change starting on ``lane`` [m];
@@ -215,24 +277,25 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
     ``zipper_change``: an edge driven on one lane that ends in a zipper lane drop (:func:`drops`)
     ends with a change into the neighbour that the zipper feeds, as late as it fits, and its
     straight connection (instead of the drop's internal lane, a 3.2 m sideways S within the
-    junction that the speed profile's curvature cap slowed to about 7 m/s).
+    junction that the speed profile's curvature cap slowed to about 7 m/s); ``vclass``: the
+    corridor spans only lanes it may use (:func:`_bounds`).
     """
     g = LaneGeometry()
     for k, (edge, (seq, conn)) in enumerate(zip(edges, plan, strict=True)):
         lanes = [edge.getLane(i) for i in seq]
-        bounds = [_bounds(edge, i, w) for i in seq]
+        bounds = [_bounds(edge, i, w, vclass) for i in seq]
         zipped = False
         if zipper_change and conn is not None and len(seq) == 1 \
                 and seq[0] in drops(edge, edges[k + 1]) \
                 and (rival := _zipper_rival(edge, conn)) is not None:
             lanes.append(rival.getFromLane())
-            bounds.append(_bounds(edge, rival.getFromLane().getIndex(), w))
+            bounds.append(_bounds(edge, rival.getFromLane().getIndex(), w, vclass))
             conn, zipped = rival, True
         if k:
             g.exits.append(lanes[0].getShape()[0])
         start = g.s
         if len(lanes) == 1:
-            g.add(lanes[0].getShape(), *bounds[0], lanes[0].getSpeed())
+            g.add(lane_points(lanes[0]), *bounds[0], lanes[0].getSpeed())
             g.piece("lane", lanes[0].getID(), start)
         else:
             late = zipped or (defer and (k > 0 or defer_first)
@@ -240,7 +303,7 @@ def build(net, edges: list, plan: list[tuple[list[int], object | None]], w: floa
             _changes(g, lanes, bounds, change_length, minimum, s_start if k == 0 else 0.0, late)
         if conn is not None:
             _junction(g, net, conn, bounds[-1], _bounds(conn.getTo(), conn.getToLane().getIndex(),
-                                                        w))
+                                                        w, vclass))
     return g
 
 
@@ -248,7 +311,7 @@ def _changes(g: LaneGeometry, lanes: list, bounds: list, change_length: Callable
              minimum: float, s_in: float, late: bool = False) -> None:
     """One edge's lanes with the changes between them, from arc length ``s_in`` on its first
     (``late``: as late as they fit before its end)."""
-    shapes = [RefPath(np.asarray(ln.getShape(), dtype=float), extend=False) for ln in lanes]
+    shapes = [lane_path(ln, extend=False) for ln in lanes]
     f = min(max(s_in / shapes[0].length, 0.0), 1.0)  # position as a fraction of the edge
     room = (1.0 - f) * shapes[0].length
     room -= min(END_MARGIN, 0.2 * room)
@@ -290,7 +353,7 @@ def _junction(g: LaneGeometry, net, conn, b_from: tuple[float, float],
     while via:
         vlane = net.getLane(via)
         start = g.s
-        g.add(vlane.getShape(), lo, hi, vlane.getSpeed())
+        g.add(lane_points(vlane), lo, hi, vlane.getSpeed())
         g.piece("internal", via, start)
         nxt = vlane.getOutgoing()
         via = nxt[0].getViaLaneID() if nxt else ""

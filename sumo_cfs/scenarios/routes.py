@@ -21,7 +21,8 @@ from ..config import ControlSelector, ScenarioConfig, VehicleConfig
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route, speed_profile
 from ..vehicle.model import VehicleState
-from . import lanes
+from . import changes, lanes
+from .shapes import lane_path
 
 
 class ScenarioError(Exception):
@@ -39,13 +40,16 @@ class ControlledSpec:
     edges: tuple[str, ...]  # SUMO route
     lane_index: int  # SUMO lane index to insert on
     target_lane: int
+    vclass: str = "passenger"  # its vType's vClass: the lanes it may use
 
 
 @lru_cache(maxsize=8)
 def read_net(net_file: Path) -> sumolib.net.Net:
     """The network ``net_file`` (cached); one that sumolib cannot read raises :class:`ScenarioError`."""
     try:
-        return sumolib.net.readNet(str(net_file), withInternal=True)
+        net = sumolib.net.readNet(str(net_file), withInternal=True)
+        changes.attach(net, net_file)
+        return net
     except Exception as exc:  # noqa: BLE001 - sumolib's SAX handler raises anything (KeyError, ...)
         reason = str(exc).removeprefix(f"{net_file}:") or type(exc).__name__
         raise ScenarioError(f"{net_file} is not a valid SUMO network: {type(exc).__name__}: "
@@ -57,9 +61,11 @@ def _short(text: str, limit: int = 80) -> str:
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
-def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0):
+def _nearest_lane(net: sumolib.net.Net, x: float, y: float, radius: float = 10.0,
+                  vclass: str | None = None):
+    """The nearest normal lane within ``radius`` (one ``vclass`` may use, if given), or None."""
     lanes = [(lane, d) for lane, d in net.getNeighboringLanes(x, y, radius, includeJunctions=False)
-             if not lane.getEdge().isSpecial()]
+             if not lane.getEdge().isSpecial() and (vclass is None or lane.allows(vclass))]
     if not lanes:
         return None
     return min(lanes, key=lambda ld: (ld[1], ld[0].getID()))[0]
@@ -92,17 +98,20 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
                cfg: ScenarioConfig, v_des: float, profile: bool, s_start: float = 0.0,
                avoid_drops: bool = False, turn_limit: float | None = None,
                defer: bool = False, defer_first: bool = True,
-               drops_first_only: bool = False, zipper_change: bool = False) -> Route:
+               drops_first_only: bool = False, zipper_change: bool = False,
+               vclass: str = "passenger") -> Route:
     """The planner's reference along SUMO ``edges`` from lane index ``start``, on the lanes that
-    connect (:mod:`.lanes`), with the corridor (the road's edges around the lane actually driven,
-    or its centre with ``lane_keeping``), the junction-exit deadlock point and, with ``profile``,
+    connect (:mod:`.lanes`), with the corridor (the edges of the lanes it may use around the lane
+    actually driven, or its centre with ``lane_keeping``), the junction-exit deadlock point and,
+    with ``profile``,
     the speed profile (lane limits, curvature, braking ahead) capping ``v_des``; ``avoid_drops``:
     off lanes that end in a lane drop before it (:func:`.lanes.lane_sequence`); ``turn_limit``:
     the network's turn-speed bound, the profile's lateral one unless ``sim.a_lat_max`` is set;
     ``defer``: a change off a lane without onward connection at that lane's end
     (:func:`.lanes.build`), but not on the first edge if ``defer_first`` is false;
     ``drops_first_only``: ``avoid_drops`` on the first edge only; ``zipper_change``: a kept
-    dropping lane ends with a change into the lane the zipper feeds (:func:`.lanes.build`)."""
+    dropping lane ends with a change into the lane the zipper feeds (:func:`.lanes.build`);
+    ``vclass``: only lanes it may use, and no change across one it may not."""
     sim, w = cfg.sim, cfg.planner.w
 
     def change_length(lane) -> float:
@@ -110,12 +119,12 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
         return max(sim.lane_change_min, v * sim.lane_change_time)
 
     try:
-        plan = lanes.lane_sequence(edges, start, preferred, avoid_drops=avoid_drops,
+        plan = lanes.lane_sequence(edges, start, preferred, vclass, avoid_drops=avoid_drops,
                                    drops_first_only=drops_first_only)
     except lanes.NotConnectedError as exc:
         raise ScenarioError(str(exc)) from None
     geo = lanes.build(net, edges, plan, w, change_length, sim.lane_change_min, s_start, defer,
-                      defer_first, zipper_change)
+                      defer_first, zipper_change, vclass)
     path = RefPath(np.array(geo.points, dtype=float), extend=True)
     if len(path.points) != len(geo.points):  # the per-point data must match the path's vertices
         raise AssertionError("lane geometry and path vertices differ")
@@ -138,7 +147,7 @@ def lane_route(net: sumolib.net.Net, edges: list, start: int, preferred: int | N
 def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: int,
                    lane_speed: float, cfg: ScenarioConfig, net_file: Path,
                    sel: ControlSelector, defer: bool | None = None,
-                   merge_now: bool = False) -> ControlledSpec:
+                   merge_now: bool = False, vclass: str = "passenger") -> ControlledSpec:
     """A SUMO vehicle taken over on departure: it follows its own SUMO route from its current edge
     and lane, on the lanes that connect, preferring ``sel.target_lane`` where that connects, at
     ``sel.v_des``. Default desired speed: with the speed profile (``sim.speed_profile``, on unless
@@ -148,10 +157,11 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     and a lane that ends in a zipper lane drop is kept (``sim.avoid_lane_drops``: left once a gap
     is accepted; with ``sim.zipper_change``, on unless set false, its change into the lane the
     zipper feeds is put at its end); ``merge_now``: except on the current edge, where the change
-    starts from the vehicle's position (off a dropping lane too)."""
+    starts from the vehicle's position (off a dropping lane too); ``vclass``: its vType's, the
+    lanes it may use (a ``target_lane`` it may not use is ignored)."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
-    start = _nearest_lane(net, state.x, state.y)
+    start = _nearest_lane(net, state.x, state.y, vclass=vclass)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
     sim = cfg.sim.for_vehicles(True)
@@ -160,23 +170,24 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     if sel.v_des:
         v_des = sel.v_des
     elif profile:
-        v_des = max(ln.getSpeed() for e in chain for ln in e.getLanes())
+        v_des = max(e.getLane(i).getSpeed() for e in chain for i in lanes.usable(e, vclass))
     else:
         v_des = lane_speed
     lane = chain[0].getLane(index)
-    s_start = float(RefPath(np.asarray(lane.getShape(), dtype=float), extend=True)
-                    .project(np.array([[state.x, state.y]]))[0][0])
+    s_start = float(lane_path(lane).project(np.array([[state.x, state.y]]))[0][0])
     if defer is None:
         defer = sim.merge_gaps
     avoid = sim.avoid_lane_drops and (merge_now or not defer)
     turn_limit = turn_speed_limit(net_file) if cfg.controlled is not None else None
     route = lane_route(net, chain, index, sel.target_lane, cfg, v_des, profile, s_start, avoid,
                        turn_limit, defer, not merge_now, defer and merge_now,
-                       defer and sim.zipper_change)
+                       defer and sim.zipper_change, vclass)
     target = index if sel.target_lane is None else min(sel.target_lane,
                                                         chain[0].getLaneNumber() - 1)
+    if target not in lanes.usable(chain[0], vclass):
+        target = index
     return ControlledSpec(vid, state, v_des, route, tuple(e.getID() for e in chain), lane_index,
-                          target)
+                          target, vclass)
 
 
 def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> ControlledSpec:
@@ -212,8 +223,7 @@ def build_vehicle(v: VehicleConfig, cfg: ScenarioConfig, net_file: Path) -> Cont
         if target >= edges[0].getLaneNumber():
             raise ScenarioError(f"vehicle {v.id}: target_lane {target}: edge "
                                 f"{edges[0].getID()} has {edges[0].getLaneNumber()} lanes")
-        shape = np.asarray(edges[0].getLane(target).getShape(), dtype=float)
-        s_start = float(RefPath(shape, extend=True).project(start[None])[0][0])
+        s_start = float(lane_path(edges[0].getLane(target)).project(start[None])[0][0])
         sim = cfg.sim.for_vehicles(False)
         route = lane_route(net, edges, target, target, cfg, v_des, sim.speed_profile, s_start,
                            sim.avoid_lane_drops)

@@ -61,3 +61,110 @@ def motorway(out: Path) -> Path:
     ``main3`` (2 lanes, 500 m) and a lane drop into ``main4`` (1 lane: only lane 0 continues)."""
     return foreign.netconvert(Path(out) / "motorway.net.xml", MOTORWAY_NODES, MOTORWAY_EDGES,
                               MOTORWAY_CONNECTIONS, "--offset.disable-normalization", "true")
+
+
+ARTEFACT_NODES = """<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="B" x="100" y="0" type="priority"/>
+  <node id="C" x="200" y="0" type="unregulated"/>
+  <node id="D" x="300" y="0"/>
+  <node id="N" x="200" y="100"/>
+  <node id="S" x="200" y="-100"/>
+</nodes>
+"""
+
+# lanes 0-2 of AB and BC: a sidewalk, a bike lane and a bus lane (as OSM imports make them)
+_SIDE_LANES = """    <lane index="0" allow="pedestrian" width="2.0"/>
+    <lane index="1" allow="bicycle" width="1.5"/>
+    <lane index="2" allow="bus"/>
+"""
+ARTEFACT_EDGES = f"""<edges>
+  <edge id="AB" from="A" to="B" numLanes="5" speed="13.89">
+{_SIDE_LANES}  </edge>
+  <edge id="BC" from="B" to="C" numLanes="5" speed="13.89" length="80">
+{_SIDE_LANES}  </edge>
+  <edge id="CD" from="C" to="D" numLanes="2" speed="13.89"/>
+  <edge id="NC" from="N" to="C" numLanes="1" speed="13.89"/>
+  <edge id="CS" from="C" to="S" numLanes="1" speed="13.89"/>
+</edges>
+"""
+
+
+def artefacts(out: Path) -> Path:
+    """A network with the artefacts of real-world imports: at the plain node ``B`` netconvert's
+    0.1 m internal lanes whose shape is one point twice; ``C`` an ``unregulated`` junction (no
+    ``<request>`` rows); ``BC`` with ``length="80"`` against a 95.3 m shape; on ``AB`` and
+    ``BC`` a sidewalk, a bike lane and a bus lane (lanes 0-2) right of two car lanes (3, 4)."""
+    return foreign.netconvert(Path(out) / "artefacts.net.xml", ARTEFACT_NODES, ARTEFACT_EDGES, "",
+                              "--offset.disable-normalization", "true")
+
+
+JUNCTION_EDGES = """<edges>
+  <edge id="WC" from="W" to="C" numLanes="2" speed="13.89"/>
+  <edge id="CW" from="C" to="W" numLanes="2" speed="13.89"/>
+  <edge id="EC" from="E" to="C" numLanes="2" speed="13.89"/>
+  <edge id="CE" from="C" to="E" numLanes="2" speed="13.89"/>
+  <edge id="NC" from="N" to="C" numLanes="1" speed="13.89"{allow}/>
+  <edge id="CS" from="C" to="S" numLanes="1" speed="13.89"{allow}/>
+</edges>
+"""
+
+
+def crossing(out: Path, kind: str) -> Path:
+    """A four-arm junction ``C`` of netconvert ``type=kind``: a two-way road W-E (2 lanes each
+    way) crossed by a one-way N-S arm (a railway for ``rail_crossing``). Under ``priority`` the
+    left turn from ``EC`` into ``CS`` waits at one of netconvert's ``internal`` junctions."""
+    nodes = ('<nodes><node id="W" x="-200" y="0"/><node id="E" x="200" y="0"/>'
+             '<node id="N" x="0" y="200"/><node id="S" x="0" y="-200"/>'
+             f'<node id="C" x="0" y="0" type="{kind}"/></nodes>')
+    rail = ' allow="rail"' if kind == "rail_crossing" else ""
+    return foreign.netconvert(Path(out) / f"{kind}.net.xml", nodes,
+                              JUNCTION_EDGES.format(allow=rail), "",
+                              "--offset.disable-normalization", "true")
+
+
+PERMISSION_NODES = """<nodes>
+  <node id="A" x="0" y="0"/>
+  <node id="B" x="200" y="0" type="priority"/>
+  <node id="C" x="400" y="0" type="priority"/>
+  <node id="D" x="600" y="0"/>
+  <node id="E" x="600" y="-150"/>
+</nodes>
+"""
+
+PERMISSION_EDGES = """<edges>
+  <edge id="AB" from="A" to="B" numLanes="6" speed="13.89">
+    <lane index="0" allow="pedestrian" width="2.0"/>
+    <lane index="1" allow="bicycle" width="1.5"/>
+    <lane index="2" allow="bus"/>
+    <lane index="4" changeRight="bus"/>
+    <lane index="5" allow="tram rail_urban"/>
+  </edge>
+  <edge id="BC" from="B" to="C" numLanes="2" speed="13.89">
+    <lane index="0" changeLeft="bus"/>
+  </edge>
+  <edge id="CD" from="C" to="D" numLanes="1" speed="13.89"/>
+  <edge id="CE" from="C" to="E" numLanes="1" speed="13.89"/>
+</edges>
+"""
+
+PERMISSION_CONNECTIONS = """<connections>
+  <connection from="AB" to="BC" fromLane="1" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="2" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="3" toLane="0"/>
+  <connection from="AB" to="BC" fromLane="4" toLane="1"/>
+  <connection from="BC" to="CD" fromLane="1" toLane="0"/>
+  <connection from="BC" to="CE" fromLane="0" toLane="0"/>
+</connections>
+"""
+
+
+def permissions(out: Path) -> Path:
+    """A road whose lanes are not all for cars, as city imports make them: ``AB`` (200 m) has a
+    sidewalk, a bike lane, a bus lane, two car lanes (3, 4; no change right from 4) and a tram
+    lane (0-5); ``BC`` two lanes with no change left from lane 0 for cars, and only its lane 1
+    continues into ``CD`` (lane 0 into ``CE``): a car on ``AB_3`` bound for ``CD`` must change
+    to ``AB_4`` before ``B``."""
+    return foreign.netconvert(Path(out) / "permissions.net.xml", PERMISSION_NODES,
+                              PERMISSION_EDGES, PERMISSION_CONNECTIONS,
+                              "--offset.disable-normalization", "true")
