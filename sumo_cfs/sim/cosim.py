@@ -43,6 +43,7 @@ from .control import Supervision, Supervisor
 from .ends import EndWatch
 from .fleet import Fleet
 from .junctions import JunctionReader, nearer
+from .lifecycle import Lifecycle
 from .merging import MergeReader, Merging
 from .options import SumoOptions, sumocfg_step_length
 from .perception import LaneTable, perceive
@@ -164,7 +165,7 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop(Supervision, Fleet, Merging, Summarising):
+class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -293,6 +294,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.t = self._clock()
         for spec in specs:
             self.states[spec.id] = spec.state
+            if self.sumo.attached:
+                self.sumo.watch(spec.id)
             if self.sumo_drives:
                 self.sumo.request_lane(spec.id, spec.target_lane)
             else:
@@ -328,6 +331,8 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
             self.sumo.take_over(vid)
+            if self.sumo.attached:
+                self.sumo.watch(vid)
             geometry = self.cfg.planner.geometry_for(self.cfg.controlled is not None)
             self.coord.add(vid, spec.route, spec.v_des, state, self.t,
                            capacity=max(1, len(self.states) - 1), size=self.size[vid],
@@ -407,6 +412,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising):
         self.sumo.step()
         self.time_sumo += time.perf_counter() - t0
         self.t = self._clock()
+        events += self._lifecycle()
         if self.sumo_drives:
             gone = set(self.sumo.arrived())
             for vid in [v for v in self.states if v in gone]:

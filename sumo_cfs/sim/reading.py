@@ -14,7 +14,9 @@ from sumo_cfs.sim.sumo_api import (
     _STATE_VARS,
     _VAR_ANGLE,
     _VAR_LANE_ID,
+    _VAR_LANEPOSITION,
     _VAR_POSITION,
+    _VAR_ROUTE_ID,
     _VAR_SPEED,
     EMPTY_TRAFFIC,
     Backend,
@@ -41,6 +43,8 @@ class StateReading:
     _subscribed: set[str]
     _results: dict[str, dict[int, Any]]
     _gone: set[str]
+    _poll: bool
+    _route_id: dict[str, str]
 
     if TYPE_CHECKING:  # provided by the session
         def _check_open(self) -> None: ...
@@ -52,6 +56,15 @@ class StateReading:
         are there). Under libsumo that call costs what four getters per vehicle cost; under TraCI
         it saves a round trip per vehicle."""
         v = self._vehicle
+        if self._poll:
+            self._results = res = {vid: {_VAR_POSITION: v.getPosition(vid),
+                                         _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
+                                         _VAR_LANE_ID: v.getLaneID(vid)}
+                                   for vid in sorted(v.getIDList())}
+            for vid in self._route_id:  # the watched ones (sim/watching.py)
+                if (r := res.get(vid)) is not None:
+                    r[_VAR_ROUTE_ID], r[_VAR_LANEPOSITION] = v.getRouteID(vid), v.getLanePosition(vid)
+            return
         for vid in new:
             if vid not in self._subscribed:
                 v.subscribe(vid, list(_STATE_VARS))

@@ -71,6 +71,7 @@ from sumo_cfs.sim.sumo_api import (
     _traci_errors,
 )
 from sumo_cfs.sim.vehicles import VehicleControl
+from sumo_cfs.sim.watching import Watching
 
 __all__ = [
     "SumoError",
@@ -95,7 +96,7 @@ __all__ = [
     "CONTROLLED_TYPE",
 ]
 
-class SumoSession(VehicleControl, StateReading):
+class SumoSession(VehicleControl, StateReading, Watching):
     """One running SUMO simulation; a context manager. Create it with :meth:`start`.
 
     Every libsumo/traci exception raised inside a method is re-raised as :class:`SumoError`
@@ -140,6 +141,11 @@ class SumoSession(VehicleControl, StateReading):
         self._new_collisions: list[Collision] = []
         self._collision_log: list[Collision] = []
         self._overlapping: set[frozenset[str]] = set()
+        # attached to a user's SUMO: what the user's calls did (sim/watching.py)
+        self._poll = False  # read with getters: a user's removal breaks libsumo's subscriptions
+        self._commanded: dict[str, tuple] = {}  # SUMO's state before the move, the move's front
+        self._route_id: dict[str, str] = {}  # the controlled vehicles' route ids
+        self._vanished: tuple[str, ...] = ()
 
     # --- life cycle -----------------------------------------------------------------------------
     @classmethod
@@ -243,7 +249,9 @@ class SumoSession(VehicleControl, StateReading):
         owner's to close). The session subscribes, on the same connection, every vehicle's
         position, angle, speed and lane, and under TraCI the simulation's time, departures,
         arrivals, teleports and collisions (SUMO adds the variables to an existing subscription
-        of the same object, so the owner's own subscriptions keep theirs)."""
+        of the same object, so the owner's own subscriptions keep theirs); under libsumo it reads
+        them with getters instead, as libsumo fails every later step once the user has removed a
+        subscribed vehicle."""
         if backend is None:
             backend = "libsumo" if getattr(api, "__name__", "") == "libsumo" else "traci"
         if backend == "libsumo":
@@ -262,6 +270,7 @@ class SumoSession(VehicleControl, StateReading):
             raise ValueError(f"backend must be 'libsumo' or 'traci', got {backend!r}")
         session = cls(api, backend, None, errors)
         session._owned = False
+        session._poll = backend == "libsumo"
         if advance is not None:
             session._advance = advance
         try:
@@ -282,6 +291,12 @@ class SumoSession(VehicleControl, StateReading):
         if self._delta is None:
             self._delta = float(self._sim.getDeltaT())
         return self._delta
+
+    @property
+    def attached(self) -> bool:
+        """Whether the simulation is someone else's (:meth:`attach`), who may change it between
+        steps."""
+        return not self._owned
 
     def close(self) -> None:
         """End the simulation (SUMO writes its outputs); safe to call again. An attached session
@@ -373,8 +388,12 @@ class SumoSession(VehicleControl, StateReading):
             for vid in sorted(self._parked):
                 self._vehicle.remove(vid)
             # the parked ones stay in the fetched results until the next step
+            ours = self._gone | self._parked  # removed by the session itself
             self._gone, self._parked = self._parked, set()
+            before = self._results
             self._refresh(self._departed)
+            if not self._owned:
+                self._note_vanished(before, (*self._arrived, *self._teleports.starting, *ours))
         except self._errors as exc:
             raise self._error("reading the vehicles after the step failed", None, exc) from exc
         return self._time

@@ -310,6 +310,9 @@ class _Previous:
 # lane id. Sizes are read once per vehicle: subscribing them too makes the per-step fetch slower.
 _VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID = 0x42, 0x43, 0x40, 0x51
 _STATE_VARS = (_VAR_POSITION, _VAR_ANGLE, _VAR_SPEED, _VAR_LANE_ID)
+# ... and for the controlled vehicles of an attached session also route id and lane position
+_VAR_ROUTE_ID, _VAR_LANEPOSITION = 0x53, 0x56
+_WATCH_VARS = (*_STATE_VARS, _VAR_ROUTE_ID, _VAR_LANEPOSITION)
 # ... and for the simulation subscription: time, departed, arrived, teleports, collisions.
 _VAR_TIME, _VAR_DEPARTED, _VAR_ARRIVED = 0x66, 0x74, 0x7A
 _VAR_TELEPORT_START, _VAR_TELEPORT_END, _VAR_COLLISIONS = 0x76, 0x78, 0x23

@@ -46,6 +46,9 @@ class VehicleControl:
     _taken_over: dict[str, _Previous]
     _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
     _route_ids: itertools.count
+    _owned: bool
+    _results: dict[str, dict[int, Any]]
+    _commanded: dict[str, Any]
 
     if TYPE_CHECKING:  # provided by the session
         def _check_open(self) -> None: ...
@@ -390,6 +393,11 @@ class VehicleControl:
                 move(vid, "", -1, a, b, c, 2)
         except self._errors as exc:
             raise self._error("moveToXY failed", vid, exc) from exc
+        if not self._owned:  # what the step after it should show (sim/watching.py)
+            res = self._results
+            self._commanded = {vid: (r, (a, b)) for vid, a, b in
+                               zip(ids, xf.tolist(), yf.tolist(), strict=True)
+                               if (r := res.get(vid)) is not None}
 
     def _half_lengths(self, ids: Sequence[str]) -> np.ndarray:
         """Half the lengths of ``ids`` (as :meth:`_move` takes them), from the session's cache in

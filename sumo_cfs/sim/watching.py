@@ -1,0 +1,183 @@
+"""What a user's own calls did to the controlled vehicles between two steps: a mixin of
+:class:`~sumo_cfs.sim.session.SumoSession` for a session attached to the user's SUMO.
+
+A user who steps SUMO can remove a vehicle, change its route or move it between the bridge's
+steps; SUMO applies all of it during the user's next ``simulationStep()``. After that step the
+session tells the bridge what happened, from SUMO's state alone:
+
+* a vehicle of the last step missing from the network without an arrival, collision or teleport
+  was removed by the user (a removal between steps is in ``getArrivedIDList`` only until the next
+  step begins);
+* a controlled vehicle whose front bumper is not where the bridge's ``moveToXY`` put it was moved
+  by the user (``moveToXY``, ``moveTo``); one whose reported speed is not its progress along its
+  lane per step got a speed command (``setSpeed``, ``slowDown``: SUMO then reports the commanded speed);
+* a controlled vehicle whose route id changed got a new route (``changeTarget``, ``setRoute``,
+  ``setRouteID``), unless its new route is the single edge it is on: that is how the bridge's
+  own ``keepRoute=2`` move replaces a route that does not continue from where it put the vehicle
+  (a user's route of only the current edge is taken for one of these).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+from sumo_cfs.sim.sumo_api import (
+    _VAR_LANE_ID,
+    _VAR_LANEPOSITION,
+    _VAR_POSITION,
+    _VAR_ROUTE_ID,
+    _VAR_SPEED,
+    _WATCH_VARS,
+    LANE_CHANGE_MODE_DEFAULT,
+    SPEED_MODE_DEFAULT,
+    SumoError,
+    _Previous,
+)
+
+MOVE_TOLERANCE = 0.01  # a front bumper this far from the commanded one was moved by the user [m]
+SPEED_TOLERANCE = 0.5  # a reported speed this far from the progress along the lane was set [m/s]
+
+
+class Watching:
+    """Detection of the user's calls on an attached session (see the module docstring)."""
+
+    _vehicle: Any
+    _sim: Any
+    _errors: tuple[type[BaseException], ...]
+    _time: float
+    _added: dict[str, None]
+    _taken_over: dict[str, _Previous]
+    _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
+    _subscribed: set[str]
+    _results: dict[str, dict[int, Any]]
+    _lengths: dict[str, float]
+    _widths: dict[str, float]
+    _commanded: dict[str, tuple[dict[int, Any], tuple[float, float]]]
+    _poll: bool
+    _route_id: dict[str, str]
+    _vanished: tuple[str, ...]
+
+    if TYPE_CHECKING:  # provided by the session
+        @property
+        def step_length(self) -> float: ...
+        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
+
+    def vanished(self) -> tuple[str, ...]:
+        """Vehicles of the step before the last that left the network in the last step without
+        arriving (attached sessions only): the user removed them."""
+        return self._vanished
+
+    def colliding(self) -> tuple[str, ...]:
+        """The vehicles SUMO found in a collision in the last step (``getCollidingVehiclesIDList``)."""
+        try:
+            return tuple(self._sim.getCollidingVehiclesIDList())
+        except self._errors as exc:
+            raise self._error("simulation.getCollidingVehiclesIDList failed", None, exc) from exc
+
+    def _note_vanished(self, before: dict[str, Any], left: Sequence[str]) -> None:
+        """After a step: the vehicles of ``before`` (the previous results) no longer there, but
+        for those that SUMO reports having ``left`` (arrived, teleporting)."""
+        now, gone = self._results, set(left)
+        self._vanished = tuple(v for v in before if v not in now and v not in gone)
+        for vid in self._vanished:
+            self._lengths.pop(vid, None)
+            self._widths.pop(vid, None)
+            self._subscribed.discard(vid)  # SUMO dropped it with the vehicle
+
+    def forget_controlled(self, vid: str) -> None:
+        """Drop a controlled vehicle that SUMO no longer has (removed, arrived)."""
+        self._added.pop(vid, None)
+        self._taken_over.pop(vid, None)
+        self._handing_back.pop(vid, None)
+        self._commanded.pop(vid, None)
+        self._route_id.pop(vid, None)
+        self._subscribed.discard(vid)
+
+    def watch(self, vid: str) -> None:
+        """Start watching a controlled vehicle (at insertion or take-over): its route id and lane
+        position come with its state from the next step on."""
+        try:
+            self._route_id[vid] = self._vehicle.getRouteID(vid)
+            if not self._poll:
+                self._vehicle.subscribe(vid, list(_WATCH_VARS))  # SUMO adds them to its state's
+        except self._errors as exc:
+            raise self._error("watching the vehicle failed", vid, exc) from exc
+
+    def moved_by_user(self, ids: Sequence[str]) -> dict[str, str]:
+        """Of the controlled ``ids`` present after the step, those whose pose or speed SUMO has
+        from a call of the user's, with what was seen. A speed is checked while the vehicle stays
+        on one lane: SUMO reports a moved vehicle's progress along it per step, or the speed the
+        user set."""
+        out: dict[str, str] = {}
+        dt, res = self.step_length, self._results
+        for vid in ids:
+            cmd, r = self._commanded.get(vid), res.get(vid)
+            if cmd is None or r is None or _VAR_LANEPOSITION not in r:
+                continue
+            before, (xc, yc) = cmd
+            x, y = r[_VAR_POSITION]
+            off = math.hypot(x - xc, y - yc)
+            if off > MOVE_TOLERANCE:
+                out[vid] = f"moved {off:.2f} m from the commanded pose"
+                continue
+            lane = r[_VAR_LANE_ID]
+            if not lane or lane != before[_VAR_LANE_ID] or _VAR_LANEPOSITION not in before:
+                continue
+            along = abs(r[_VAR_LANEPOSITION] - before[_VAR_LANEPOSITION]) / dt
+            if abs(r[_VAR_SPEED] - along) > SPEED_TOLERANCE:
+                out[vid] = f"speed {r[_VAR_SPEED]:.2f} m/s, progress {along:.2f} m/s"
+        return out
+
+    def rerouted(self, ids: Sequence[str]) -> dict[str, tuple[str, ...]]:
+        """Of the controlled ``ids``, those whose route the user changed, with the new route."""
+        out: dict[str, tuple[str, ...]] = {}
+        v, res, vid = self._vehicle, self._results, None
+        try:
+            for vid in ids:
+                old, r = self._route_id.get(vid), res.get(vid)
+                if old is None or r is None or r.get(_VAR_ROUTE_ID, old) == old:
+                    continue
+                self._route_id[vid] = r[_VAR_ROUTE_ID]
+                route = tuple(v.getRoute(vid))
+                lane = r[_VAR_LANE_ID]
+                edge = v.getRoadID(vid) if lane else ""
+                if len(route) == 1 and route[0] == edge:
+                    continue  # the bridge's own move onto an edge off its route replaced it
+                prev = self._taken_over.get(vid)
+                if prev is not None:
+                    prev.route = route  # a release keeps the user's route
+                out[vid] = route
+        except self._errors as exc:
+            raise self._error("reading the vehicle's route failed", vid, exc) from exc
+        return out
+
+    def let_go(self, vid: str, v_max: float | None = None) -> None:
+        """Stop controlling a vehicle where it is, for the user: a taken-over one gets back its
+        speed and lane change modes, speeds and decelerations (as :meth:`release`, without a move
+        or a route); one the bridge inserted gets SUMO's default modes and ``v_max`` as its
+        maxSpeed (its vType's is uncapped)."""
+        v = self._vehicle
+        prev = self._taken_over.pop(vid, None)
+        self._added.pop(vid, None)
+        self._commanded.pop(vid, None)
+        self._route_id.pop(vid, None)
+        try:
+            if prev is None:
+                v.setSpeedMode(vid, SPEED_MODE_DEFAULT)
+                v.setLaneChangeMode(vid, LANE_CHANGE_MODE_DEFAULT)
+                if v_max is not None:
+                    v.setMaxSpeed(vid, float(v_max))
+                return
+            v.setSpeedMode(vid, prev.speed_mode)
+            v.setLaneChangeMode(vid, prev.lane_change_mode)
+            if prev.max_speed is not None:
+                v.setMaxSpeed(vid, prev.max_speed)
+            if prev.speed_factor is not None:
+                v.setSpeedFactor(vid, prev.speed_factor)
+            if prev.decel is not None:
+                v.setDecel(vid, prev.decel)
+                v.setEmergencyDecel(vid, prev.emergency_decel)
+        except self._errors as exc:
+            raise self._error("letting the vehicle go failed", vid, exc) from exc
