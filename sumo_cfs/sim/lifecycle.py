@@ -63,11 +63,11 @@ class Lifecycle:
             events.append(self._leave(vid, "teleported", ""))
         if not sumo.attached or self.sumo_drives:
             return events
-        ids = list(self.states)
-        for vid, what in sumo.moved_by_user(ids).items():
+        for vid, what in sumo.moved_by_user(list(self.states)).items():
             sumo.let_go(vid, self.spec[vid].v_des)
             events.append(self._leave(vid, "taken_by_user", what))
-        for vid, route in sumo.rerouted(list(self.states)).items():
+        followed = {v: self.spec[v].edges for v in self.states}
+        for vid, route in sumo.rerouted(list(self.states), followed).items():
             events.append(self._reroute(vid, route))
         return events
 

@@ -10,17 +10,18 @@ session tells the bridge what happened, from SUMO's state alone:
   step begins);
 * a controlled vehicle whose front bumper is not where the bridge's ``moveToXY`` put it was moved
   by the user (``moveToXY``, ``moveTo``); one whose reported speed is not its progress along its
-  lane per step got a speed command (``setSpeed``, ``slowDown``: SUMO then reports the commanded speed);
+  lane per step got a speed command (``setSpeed``, ``slowDown``: SUMO then reports that speed);
+  one whose lane change state has SUMO's TraCI bit got a ``changeLane`` (the bridge makes none);
 * a controlled vehicle whose route id changed got a new route (``changeTarget``, ``setRoute``,
-  ``setRouteID``), unless its new route is the single edge it is on: that is how the bridge's
-  own ``keepRoute=2`` move replaces a route that does not continue from where it put the vehicle
-  (a user's route of only the current edge is taken for one of these).
+  ``setRouteID``), unless the new route is one that the bridge's own ``keepRoute=2`` move makes
+  (:meth:`Watching.rerouted`): a user's route along the edges the vehicle follows anyway, to the
+  same end, or of the current edge alone, is not told apart from those.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from sumo_cfs.sim.sumo_api import (
@@ -36,6 +37,7 @@ from sumo_cfs.sim.sumo_api import (
     _Previous,
 )
 
+_LCA_TRACI = 128  # traci.constants.LCA_TRACI: a lane change state bit, set by a changeLane
 MOVE_TOLERANCE = 0.01  # a front bumper this far from the commanded one was moved by the user [m]
 SPEED_TOLERANCE = 0.5  # a reported speed this far from the progress along the lane was set [m/s]
 
@@ -106,15 +108,22 @@ class Watching:
             raise self._error("watching the vehicle failed", vid, exc) from exc
 
     def moved_by_user(self, ids: Sequence[str]) -> dict[str, str]:
-        """Of the controlled ``ids`` present after the step, those whose pose or speed SUMO has
-        from a call of the user's, with what was seen. A speed is checked while the vehicle stays
+        """Of the controlled ``ids`` present after the step, those whose pose, speed or lane SUMO
+        has from a call of the user's, with what was seen. A speed is checked while the vehicle stays
         on one lane: SUMO reports a moved vehicle's progress along it per step, or the speed the
         user set."""
         out: dict[str, str] = {}
-        dt, res = self.step_length, self._results
+        dt, res, vid = self.step_length, self._results, None
+        try:
+            for vid in ids:
+                if vid in res and any(self._vehicle.getLaneChangeState(vid, d)[1] & _LCA_TRACI
+                                      for d in (-1, 1)):
+                    out[vid] = "lane change requested"
+        except self._errors as exc:
+            raise self._error("vehicle.getLaneChangeState failed", vid, exc) from exc
         for vid in ids:
             cmd, r = self._commanded.get(vid), res.get(vid)
-            if cmd is None or r is None or _VAR_LANEPOSITION not in r:
+            if vid in out or cmd is None or r is None or _VAR_LANEPOSITION not in r:
                 continue
             before, (xc, yc) = cmd
             x, y = r[_VAR_POSITION]
@@ -130,8 +139,13 @@ class Watching:
                 out[vid] = f"speed {r[_VAR_SPEED]:.2f} m/s, progress {along:.2f} m/s"
         return out
 
-    def rerouted(self, ids: Sequence[str]) -> dict[str, tuple[str, ...]]:
-        """Of the controlled ``ids``, those whose route the user changed, with the new route."""
+    def rerouted(self, ids: Sequence[str], followed: Mapping[str, Sequence[str]]
+                 ) -> dict[str, tuple[str, ...]]:
+        """Of the controlled ``ids``, those whose route the user changed, with the new route.
+        ``followed``: the edges each one's reference path runs along. A ``keepRoute=2`` move of
+        the bridge's own replaces a route that does not continue from where it put the vehicle,
+        by the edge it is on alone or by a route along the followed edges to the same end; any
+        other new route is the user's."""
         out: dict[str, tuple[str, ...]] = {}
         v, res, vid = self._vehicle, self._results, None
         try:
@@ -141,10 +155,11 @@ class Watching:
                     continue
                 self._route_id[vid] = r[_VAR_ROUTE_ID]
                 route = tuple(v.getRoute(vid))
-                lane = r[_VAR_LANE_ID]
-                edge = v.getRoadID(vid) if lane else ""
-                if len(route) == 1 and route[0] == edge:
-                    continue  # the bridge's own move onto an edge off its route replaced it
+                edge = v.getRoadID(vid) if r[_VAR_LANE_ID] else ""
+                ref = followed[vid]
+                if (len(route) == 1 and route[0] == edge) or \
+                        (route[-1] == ref[-1] and set(route) <= set(ref)):
+                    continue
                 prev = self._taken_over.get(vid)
                 if prev is not None:
                     prev.route = route  # a release keeps the user's route
