@@ -356,7 +356,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
             self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
             self.time_sumo += time.perf_counter() - t0
             self.t = self._clock()
-            events = self._take_over_departed() + self._record()
+            events = self._lifecycle() + self._take_over_departed() + self._record()
             self.w.rows("events", events)
             return False
         stops, events = self.signals.read(t, self.states) if self.signals else ({}, [])

@@ -146,6 +146,7 @@ class SumoSession(VehicleControl, StateReading, Watching):
         self._commanded: dict[str, tuple] = {}  # SUMO's state before the move, the move's front
         self._route_id: dict[str, str] = {}  # the controlled vehicles' route ids
         self._vanished: tuple[str, ...] = ()
+        self._jump_speed: dict[str, float] = {}  # the speeds of the vehicles the user moved
 
     # --- life cycle -----------------------------------------------------------------------------
     @classmethod

@@ -60,6 +60,7 @@ class Watching:
     _poll: bool
     _route_id: dict[str, str]
     _vanished: tuple[str, ...]
+    _jump_speed: dict[str, float]
 
     if TYPE_CHECKING:  # provided by the session
         @property
@@ -130,6 +131,7 @@ class Watching:
             off = math.hypot(x - xc, y - yc)
             if off > MOVE_TOLERANCE:
                 out[vid] = f"moved {off:.2f} m from the commanded pose"
+                self._jump_speed[vid] = before[_VAR_SPEED]
                 continue
             lane = r[_VAR_LANE_ID]
             if not lane or lane != before[_VAR_LANE_ID] or _VAR_LANEPOSITION not in before:
@@ -172,13 +174,17 @@ class Watching:
         """Stop controlling a vehicle where it is, for the user: a taken-over one gets back its
         speed and lane change modes, speeds and decelerations (as :meth:`release`, without a move
         or a route); one the bridge inserted gets SUMO's default modes and ``v_max`` as its
-        maxSpeed (its vType's is uncapped)."""
+        maxSpeed (its vType's is uncapped). One the user moved keeps the speed it had before the
+        move: SUMO takes a move's distance per step for its speed (300 m/s for 30 m in 0.1 s)."""
         v = self._vehicle
         prev = self._taken_over.pop(vid, None)
+        jump = self._jump_speed.pop(vid, None)
         self._added.pop(vid, None)
         self._commanded.pop(vid, None)
         self._route_id.pop(vid, None)
         try:
+            if jump is not None:
+                v.setPreviousSpeed(vid, jump)
             if prev is None:
                 v.setSpeedMode(vid, SPEED_MODE_DEFAULT)
                 v.setLaneChangeMode(vid, LANE_CHANGE_MODE_DEFAULT)
