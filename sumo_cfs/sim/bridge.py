@@ -124,11 +124,14 @@ class Bridge:
     (your loop and SUMO). For the same trajectories as ``sumo_cfs run``, start SUMO with the
     options it uses (its ``sumo_command.txt``; :func:`sumo_cfs.sim.options.build_command`).
 
-    The bridge subscribes, on your connection, to every vehicle's position, angle, speed and
-    lane, and under TraCI to the simulation's time, departures, arrivals, teleports and
-    collisions; SUMO adds these variables to a subscription of yours to the same object, which
-    keeps its own. After :meth:`close` the simulation is yours again; vehicles still under control
-    stay as they are (taken-over ones keep SUMO's checks off).
+    Under TraCI the bridge subscribes, on your connection, to every vehicle's position, angle,
+    speed and lane, and to the simulation's time, departures, arrivals, teleports and collisions;
+    SUMO adds these variables to a subscription of yours to the same object, which keeps its own.
+    Under libsumo it reads them with getters (libsumo fails every later step once a subscribed
+    vehicle is removed). Between your steps you may remove, reroute, move or slow a controlled
+    vehicle: the bridge forgets, replans or releases it, with an event (``docs/usage/own-loop.md``
+    lists each call). After :meth:`close` the simulation is yours again; vehicles still under
+    control stay as they are (taken-over ones keep SUMO's checks off).
     """
 
     def __init__(self, conn: Any, config: str | Path | ScenarioConfig,
