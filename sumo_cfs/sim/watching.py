@@ -9,9 +9,10 @@ session tells the bridge what happened, from SUMO's state alone:
   was removed by the user (a removal between steps is in ``getArrivedIDList`` only until the next
   step begins);
 * a controlled vehicle whose front bumper is not where the bridge's ``moveToXY`` put it was moved
-  by the user (``moveToXY``, ``moveTo``); one whose reported speed is not its progress along its
-  lane per step got a speed command (``setSpeed``, ``slowDown``: SUMO then reports that speed);
-  one whose lane change state has SUMO's TraCI bit got a ``changeLane`` (the bridge makes none);
+  by the user (``moveToXY``; a ``moveTo`` acts at once, and the bridge's move undoes it); one
+  whose reported speed is not its progress along its lane per step got a speed command
+  (``setSpeed``, ``slowDown``: SUMO then reports that speed); one whose lane change state has
+  SUMO's TraCI bit got a ``changeLane`` (the bridge makes none);
 * a controlled vehicle whose route id changed got a new route (``changeTarget``, ``setRoute``,
   ``setRouteID``), unless the new route is one that the bridge's own ``keepRoute=2`` move makes
   (:meth:`Watching.rerouted`): a user's route along the edges the vehicle follows anyway, to the

@@ -125,11 +125,17 @@ def test_a_vehicle_sumo_removes_or_teleports_at_a_collision_is_not_taken_for_the
     assert (av0.controlled == 1).all() and av0.time.max() == pytest.approx(4.9)
 
 
+def route_west(c: Any) -> None:
+    c.route.add("west", ["S2C", "C2W"])
+    c.vehicle.setRouteID("av0", "west")
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize(("call", "edge"), [
     (lambda c: c.vehicle.changeTarget("av0", "C2E"), "C2E"),
     (lambda c: c.vehicle.setRoute("av0", ["S2C", "C2W"]), "C2W"),
-], ids=["changeTarget", "setRoute"])
+    (route_west, "C2W"),
+], ids=["changeTarget", "setRoute", "setRouteID"])
 def test_a_route_the_user_changes_is_followed_and_kept_at_the_release(tmp_path, backend, call,
                                                                        edge):
     """av0 goes north (S2C C2N); at t = 3 s the user sends it east or west: the planner takes it
@@ -155,11 +161,14 @@ def move_ahead(c: Any) -> None:
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize(("call", "detail"), [
-    (move_ahead, "moved 29.00 m from the commanded pose"),
-    (lambda c: c.vehicle.setSpeed("av0", 2.0), "speed 2.00 m/s, progress 10.00 m/s"),
-], ids=["moveToXY", "setSpeed"])
-def test_a_users_move_or_speed_command_takes_the_vehicle_over(tmp_path, backend, call, detail):
+@pytest.mark.parametrize(("call", "detail", "slowest"), [
+    (move_ahead, "moved 29.00 m from the commanded pose", None),
+    (lambda c: c.vehicle.setSpeed("av0", 2.0), "speed 2.00 m/s, progress 10.00 m/s", 2.0),
+    # 0.8 m/s in its first step, then SUMO's own decel (4.5 m/s^2) until the 1 s are over
+    (lambda c: c.vehicle.slowDown("av0", 2.0, 1.0), "speed 9.20 m/s, progress 10.00 m/s", 4.7),
+], ids=["moveToXY", "setSpeed", "slowDown"])
+def test_a_users_move_or_speed_command_takes_the_vehicle_over(tmp_path, backend, call, detail,
+                                                               slowest):
     """The vehicle is released where SUMO has it, with SUMO's checks back on and the user's
     command in force; trajectories.csv shows what SUMO had, the jump included."""
     config = make_scenario(tmp_path)
@@ -176,7 +185,7 @@ def test_a_users_move_or_speed_command_takes_the_vehicle_over(tmp_path, backend,
         assert av0.y[30] - av0.y[29] == pytest.approx(30.0, abs=0.1)
         assert av0.speed[31] == pytest.approx(10.0, abs=0.5)  # its speed, not the jump's 300 m/s
     else:
-        assert seen[-1][2] == pytest.approx(2.0)  # the user's speed
+        assert min(v for t, _, v, *_ in seen if t > 3.0) == pytest.approx(slowest)  # the user's
 
 
 HIGHWAY_DEMAND = """<routes>
