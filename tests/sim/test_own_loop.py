@@ -220,3 +220,16 @@ def test_a_users_lane_change_takes_the_vehicle_over(tmp_path, backend):
         assert conn.vehicle.getLaneID("av0") == "highway_2"
     assert kinds(events(tmp_path / "out"), "av0")[1:] == [(3.0, "taken_by_user",
                                                            "lane change requested")]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_users_move_to_is_undone_by_the_bridges_move(tmp_path, backend):
+    """SUMO applies a moveTo at once; the move that the bridge set in the step before puts the
+    vehicle back at the next simulationStep: no jump, no event, still the planners'."""
+    config = make_scenario(tmp_path)
+    move = {3.0: lambda c: c.vehicle.moveTo("av0", "S2C_0", c.vehicle.getLanePosition("av0") + 30)}
+    with user_sumo(backend, sumo_command(config)) as conn:
+        user_loop(conn, config, tmp_path / "out", 40, move)
+    assert [k for _, k, _ in kinds(events(tmp_path / "out"), "av0")] == ["taken_over"]
+    av0 = trajectory(tmp_path / "out", "av0")
+    assert (av0.controlled == 1).all() and av0.y.diff().max() == pytest.approx(1.0, abs=0.01)
