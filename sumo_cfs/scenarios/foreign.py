@@ -212,10 +212,10 @@ def _random_trips(net: Path, out: Path, prefix: str, vtype: str, per_hour: float
 
 
 def write_demand(name: str, net: Path, out: Path, penetration: float, end: float = 600.0,
-                 seed: int = 0) -> tuple[Path, list[str]]:
-    """The mixed demand of ``name`` on ``net`` into ``out`` (departures until ``end`` [s]); a
-    seeded ``penetration`` share of all vehicles (cars only) gets the vType :data:`CAV`. Returns
-    the file and the controlled vehicles' ids."""
+                 seed: int = 0, scale: float = 1.0) -> tuple[Path, list[str]]:
+    """The mixed demand of ``name`` on ``net`` into ``out`` (departures until ``end`` [s], ``scale``
+    x :data:`DEMAND_VEH_H`); a seeded ``penetration`` share of all vehicles (cars only) gets the
+    vType :data:`CAV`. Returns the file and the controlled vehicles' ids."""
     work = out.parent
     vtypes = work / "vtypes.add.xml"
     add = ET.Element("additional")
@@ -233,7 +233,7 @@ def write_demand(name: str, net: Path, out: Path, penetration: float, end: float
             rows = "".join(f'        <edge id="{e}" value="{v!r}"/>\n' for e, v in values.items())
             Path(weights + suffix).write_text(f'<edgedata>\n    <interval begin="0" end="{end!r}">\n'
                                               f"{rows}    </interval>\n</edgedata>\n")
-    total = DEMAND_VEH_H[name]
+    total = DEMAND_VEH_H[name] * scale
     vehicles = []
     for prefix, vtype, share, s in (("c", "car", 1 - TRUCK_SHARE, seed), ("t", "truck", TRUCK_SHARE,
                                                                            seed + 1)):
