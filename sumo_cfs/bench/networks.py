@@ -143,10 +143,16 @@ def _trips(path: Path) -> dict[str, tuple[float, float]]:
             for el in ET.parse(path).getroot().iter("tripinfo")}
 
 
-def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict], dict]:
-    """One run's criteria, its SUMO-reported collisions involving a controlled vehicle, and the
-    sets that :func:`compare` matches against the baseline run: ``controlled`` (departed),
-    ``back`` (handed back on a lane), ``trips`` (see :func:`_trips`)."""
+def sizes_of(sumocfg: Path) -> dict[str, tuple[float, float]]:
+    """Vehicle id -> (length, width) [m] in a foreign scenario's demand."""
+    return {v: foreign.SIZES[t] for v, t in _vtypes(sumocfg).items()}
+
+
+def measure(run_dir: Path, sizes: dict[str, tuple[float, float]]) -> tuple[dict, list[dict], dict]:
+    """One run's criteria, its SUMO-reported collisions involving a controlled vehicle (footprints
+    from ``sizes``: vehicle id -> length, width), and the sets that :func:`compare` matches
+    against the baseline run: ``controlled`` (departed), ``back`` (handed back on a lane),
+    ``trips`` (see :func:`_trips`)."""
     summary = pd.read_csv(run_dir / "summary.csv").iloc[0]
     events = pd.read_csv(run_dir / "events.csv", dtype={"vehicle_id": str, "other_id": str},
                          keep_default_na=False)
@@ -156,7 +162,6 @@ def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict], dict]:
     trips = _trips(run_dir / "tripinfo.xml")
     back = set(events.vehicle_id[events.kind.isin(["released", "handed_back"])
                                  & events.detail.str.contains(r"lane=[^\s;]", regex=True)])
-    types = _vtypes(sumocfg)
     traj["t"] = traj.time.round(6)
     at = traj.set_index(["t", "vehicle_id"])
     listed = []
@@ -168,8 +173,8 @@ def measure(run_dir: Path, sumocfg: Path) -> tuple[dict, list[dict], dict]:
         key = round(float(e.time), 6)
         if (key, a) in at.index and (key, b) in at.index:
             ra, rb = at.loc[(key, a)], at.loc[(key, b)]
-            fa = (ra.x, ra.y, ra.heading, *foreign.SIZES[types[a]])
-            fb = (rb.x, rb.y, rb.heading, *foreign.SIZES[types[b]])
+            fa = (ra.x, ra.y, ra.heading, *sizes.get(a, foreign.SIZES["car"]))
+            fb = (rb.x, rb.y, rb.heading, *sizes.get(b, foreign.SIZES["car"]))
             dist = round(footprint_distance(fa, fb), 3)
         listed.append({"time": float(e.time), "collider": a, "victim": b, "type": e.detail,
                        "footprint_distance_m": dist})
@@ -252,7 +257,7 @@ def run(out: Path, duration: float, quick: bool = False,
         row["status"] = status[r.id]
         got = None
         if row["status"] == OK:
-            measured, listed, got = measure(batch / "runs" / r.id, m["sumocfg"])
+            measured, listed, got = measure(batch / "runs" / r.id, sizes_of(m["sumocfg"]))
             row.update(measured)
             collisions += [{**{k: m[k] for k in ("network", "penetration", "planner")}, **c}
                            for c in listed]

@@ -26,6 +26,7 @@ CORPUS = Path(__file__).resolve().parents[2] / "networks" / "corpus"
 CAV = foreign.CAV
 DEFAULT_VTYPE = "DEFAULT_VEHTYPE"  # SUMO's vType of a vehicle without a type attribute
 GENERATED_SCALE = 2.5  # x foreign.DEMAND_VEH_H: the generated networks near capacity
+VEHICLE_TAGS = ("vehicle", "trip")
 LICENSE_FILES = ("LICENSE", "LICENSE.md", "ATTRIBUTION.md")
 # SUMO's default length x width [m] per vClass (its vehicle type defaults)
 CLASS_SIZES = {"passenger": (5.0, 1.8), "private": (5.0, 1.8), "taxi": (5.0, 1.8),
@@ -123,8 +124,8 @@ def _distributions(roots: list[ET.Element]) -> dict[str, ET.Element]:
 def retype(roots: list[ET.Element], cav_from: str, penetration: float, seed: int) -> list[str]:
     """Give a seeded ``penetration`` share of the vehicles of vType ``cav_from`` (in all
     ``roots``, in file order) the vType :data:`CAV`, in place; returns their ids."""
-    cars = [v for r in roots for v in r.iter("vehicle")
-            if v.get("type", DEFAULT_VTYPE) == cav_from]
+    cars = [v for r in roots for v in r.iter() if v.tag in VEHICLE_TAGS
+            and v.get("type", DEFAULT_VTYPE) == cav_from]
     chosen = random.Random(seed).sample(cars, round(penetration * len(cars)))
     for v in chosen:
         v.set("type", CAV)
@@ -173,7 +174,9 @@ def build(name: str, folder: Path, penetration: float, seed: int = 0, duration: 
     dists = _distributions(roots + extra)
     sizes = {}
     for r in roots:
-        for v in (*r.iter("vehicle"), *r.iter("flow")):
+        for v in r.iter():
+            if v.tag not in (*VEHICLE_TAGS, "flow"):
+                continue
             t = v.get("type", DEFAULT_VTYPE)
             if t in dists:  # a drawn member: its distribution's first vType's size
                 t = next(iter(dists[t].iter("vType"))).get("id")

@@ -11,7 +11,6 @@ and how it was cut. Kept in the package so that the recipe stays with the loader
 from __future__ import annotations
 
 import gzip
-import random
 import shutil
 import subprocess
 import sys
@@ -155,18 +154,73 @@ def mixed_demand(net: Path, work: Path, end: float, car_period: float, seed: int
     return out
 
 
+FLOW_ONLY = ("begin", "end", "number", "period", "vehsPerHour")
+
+
+def expand_flow(flow: ET.Element) -> list[ET.Element]:
+    """A ``<flow>`` with ``number``, ``period`` or ``vehsPerHour`` as the vehicles (``<trip>``
+    for from/to) SUMO departs from it: ids ``<flow id>.<k>``, equally spaced from ``begin``."""
+    begin, end = float(flow.get("begin", 0)), float(flow.get("end", 3600))
+    if flow.get("number"):
+        n = int(flow.get("number"))
+        period = (end - begin) / max(n, 1)
+    else:
+        period = float(flow.get("period") or 3600.0 / float(flow.get("vehsPerHour")))
+        n = int((end - begin) / period + 1e-9)
+    tag = "trip" if flow.get("from") and not flow.get("route") and flow.find("route") is None \
+        else "vehicle"
+    out = []
+    for k in range(n):
+        e = ET.Element(tag, {a: v for a, v in flow.attrib.items() if a not in FLOW_ONLY})
+        e.set("id", f"{flow.get('id')}.{k}")
+        e.set("depart", repr(begin + k * period))
+        e.extend(flow)
+        out.append(e)
+    return out
+
+
 def cut_demand(src: Path, out: Path, begin: float, end: float) -> Path:
     """The vehicles (and their vTypes) of ``src`` departing in [begin, end), departure times
-    shifted by ``-begin`` (a run starts at 0); vehicles keep their order and attributes."""
+    shifted by ``-begin`` (a run starts at 0); vehicles keep their order and attributes, flows
+    are expanded (:func:`expand_flow`)."""
     root = ET.parse(_open(src)).getroot()
     new = ET.Element("routes")
+    vehicles = []
     for e in root:
         if e.tag in ("vType", "vTypeDistribution", "route"):
             new.append(e)
-        elif e.tag in ("vehicle", "trip", "person") and begin <= float(e.get("depart")) < end:
+        elif e.tag in ("vehicle", "trip", "person"):
+            vehicles.append(e)
+        elif e.tag == "flow":
+            vehicles += expand_flow(e)
+    for e in sorted(vehicles, key=lambda v: float(v.get("depart"))):
+        if begin <= float(e.get("depart")) < end:
             e.set("depart", f"{float(e.get('depart')) - begin:.2f}")
             new.append(e)
     return write_xml(new, out)
+
+
+def _rilsa(k: int) -> Callable[[Path, Path], None]:
+    """SUMO's RiLSA example ``k`` (sumolib/scenario/scenarios/RealWorld in SUMO's tools): its
+    net, signal program and vTypes, its makeRoutes.py flows expanded, the first 300 s."""
+    def make(src: Path, out: Path) -> None:
+        folder = _home() / "tools" / "sumolib" / "scenario" / "scenarios" / "RealWorld" / \
+            f"RiLSA_example{k}"
+        _copy_gz(folder / f"rilsa{k}.net.xml", out / "net.net.xml.gz")
+        for f in (f"rilsa{k}_tls.add.xml", "vtypes.add.xml"):
+            shutil.copy(folder / f, out / f)
+        work = out / "_work"
+        work.mkdir(exist_ok=True)
+        _call_in(work, [sys.executable, str(folder / "makeRoutes.py")])
+        cut_demand(work / "flows.rou.xml", out / "demand.rou.xml.gz", 0.0, 300.0)
+        shutil.rmtree(work)
+    return make
+
+
+def _call_in(cwd: Path, argv: list[str]) -> None:
+    done = subprocess.run(argv, capture_output=True, text=True, check=False, cwd=cwd)
+    if done.returncode != 0:
+        raise RuntimeError(f"failed (exit {done.returncode}): {' '.join(argv)}\n{done.stderr}")
 
 
 def _copy_gz(src: Path, out: Path) -> Path:
@@ -192,7 +246,7 @@ def _osm(name: str, box: tuple[float, float, float, float], car_period: float,
 def _grid(tls: bool, car_period: float) -> Callable[[Path, Path], None]:
     def make(src: Path, out: Path) -> None:
         net = out / "net.net.xml.gz"
-        opts = ["--grid", "--tls.guess", "true"] if tls else ["--grid"]
+        opts = ["--grid", "--default-junction-type", "traffic_light"] if tls else ["--grid"]
         _call([sumo_binary("netgenerate"), *opts, "--output-file", str(net)])
         work = out / "_work"
         work.mkdir(exist_ok=True)
@@ -299,6 +353,7 @@ RECIPES: dict[str, Callable[[Path, Path], None]] = {
     "grid_tls_trucks": _grid(True, 1.2),
     "grid_priority_trucks": _grid(False, 1.2),
     "interchange": _interchange,
+    **{f"rilsa{k}": _rilsa(k) for k in (1, 2, 3, 4)},
     "monaco_osm": _osm("monaco", (43.7370, 7.4170, 43.7450, 7.4290), 1.0),
     "badhersfeld_osm": _osm("badhersfeld", (50.8640, 9.6980, 50.8740, 9.7220), 1.0),
     "nds_motorway_osm": _osm("nds_motorway", (52.3000, 10.4950, 52.3200, 10.5350), 0.6,
