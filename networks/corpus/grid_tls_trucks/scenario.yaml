@@ -1,6 +1,6 @@
 name: grid_tls_trucks
 description: netgenerate --grid with SUMO's defaults (5 x 5 junctions, 100 m, one lane) and traffic lights
-  (--tls.guess); cars and 20 % 12 m trucks from randomTrips.
+  at every junction (--default-junction-type traffic_light); cars and 20 % 12 m trucks from randomTrips.
 source: generated with SUMO's netgenerate and randomTrips.py (no third-party data)
 license: generated; no third-party data
 cut: none
