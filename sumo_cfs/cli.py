@@ -54,28 +54,51 @@ def bench_batch(runs: int | None, quick: bool) -> None:
     run(runs or (4 if quick else 40), quick)
 
 
+def _csv_list(value: tuple[str, ...]) -> list[str]:
+    """A repeatable option's values, each of which may be a comma-separated list."""
+    return [v.strip() for item in value for v in item.split(",") if v.strip()]
+
+
 @bench.command("networks")
-@click.option("--quick", is_flag=True, help="Short runs (15 s unless --duration says otherwise).")
+@click.option("--quick", is_flag=True,
+              help="Short runs (15 s unless --duration says otherwise), no dense grid.")
 @click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Simulated seconds per run  [default: 120, 15 with --quick].")
+              help="Simulated seconds per run  [default: 300, 15 with --quick].")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("results/bench_networks"), show_default=True,
               help="Folder for the scenarios, the runs and the tables (an earlier bench's runs of "
                    "the same sweep are kept).")
-@click.option("--network", "names", multiple=True,
-              type=click.Choice(["grid", "spider", "random", "motorway", "roundabout"]),
-              help="Only this network; repeatable  [default: all five].")
-def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...]) -> None:
-    """Five SUMO networks the project did not design, penetration 0.2 / 0.5, cfs-dmpc vs sumo.
+@click.option("--network", "--networks", "names", multiple=True, metavar="NAME[,NAME...]",
+              help="Only these corpus networks; repeatable  [default: all of them].")
+@click.option("--penetration", "--penetrations", "pens", multiple=True, metavar="P[,P...]",
+              help="Penetrations in (0, 1]; repeatable  [default: 0.2, 0.3, 0.5].")
+@click.option("--grid-steps", type=click.IntRange(min=0), default=None,
+              help="Measured steps of bench sim's dense grid at 250 + 500 and 1000 + 2000 "
+                   "vehicles; 0: leave it out  [default: 100, 0 with --quick].")
+def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...],
+                   pens: tuple[str, ...], grid_steps: int | None) -> None:
+    """The corpus of SUMO networks, each at 20 / 30 / 50 % penetration, cfs-dmpc against sumo.
 
-    Prints issue 9's criteria per network, penetration and planner (collisions, teleports,
-    stopped vehicles, hand-backs, trips, speed and time loss against the sumo baseline), then one
-    line of JSON; the table also goes to OUT/bench_networks.csv."""
+    Prints one row per network and penetration with the judgement's criteria (tracebacks,
+    collisions, red-light entries, stopped cars, hand-backs, insertions, speed and time-loss
+    ratios to SUMO's drivers on the same files) and the dense grid's rows, then one line of
+    JSON; the table also goes to OUT/bench_networks.csv."""
     from .batch.engine import BatchError
     from .bench.networks import main as run
+    from .scenarios.corpus import names as corpus_names
 
+    known, chosen = corpus_names(), _csv_list(names)
+    for n in chosen:
+        if n not in known:
+            _fail(f"--network: unknown corpus network {n!r}; known: {', '.join(known)}")
     try:
-        run(out, duration, quick, names)
+        penetrations = tuple(float(p) for p in _csv_list(pens))
+    except ValueError:
+        _fail(f"--penetration: not a number in {', '.join(pens)}")
+    if any(not 0 < p <= 1 for p in penetrations):
+        _fail("--penetration: each must be in (0, 1]")
+    try:
+        run(out, duration, quick, tuple(chosen), penetrations, grid_steps)
     except BatchError as exc:
         _fail(str(exc))
 

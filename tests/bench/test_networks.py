@@ -1,5 +1,5 @@
-"""``sumo_cfs bench networks --quick``: every row of the table, the baseline ratio columns, the CSV
-and the JSON agree; the footprint distance it lists SUMO's collisions with."""
+"""``sumo_cfs bench networks``: the judgement of a cfs-dmpc run against SUMO's drivers, the table,
+the CSV and the JSON agree; the footprint distance it lists SUMO's collisions with."""
 
 import csv
 import json
@@ -8,17 +8,9 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from sumo_cfs.bench.networks import (
-    COLUMNS,
-    OK,
-    PENETRATIONS,
-    PLANNERS,
-    compare,
-    footprint_distance,
-    format_row,
-)
+from sumo_cfs.bench.judging import footprint_distance, judge
+from sumo_cfs.bench.networks import COLUMNS, format_row
 from sumo_cfs.cli import main
-from sumo_cfs.scenarios import foreign
 
 
 def test_footprint_distance():
@@ -31,66 +23,67 @@ def test_footprint_distance():
     assert d == pytest.approx(math.hypot(1.0, 1.0))
 
 
-def test_compare_counts_vehicles_in_time_and_matches_the_background():
-    """In time: SUMO's driver arrived with the slack to spare (arrival + 0.15 x travel time, as
-    ``_trips`` stores it, within the run); the time loss is over the background vehicles with a
-    trip in both runs; the ones only the baseline finished are late."""
-    base = {"controlled": {"a", "b", "c"}, "back": None,
-            "trips": {"a": (1.0, 100.0), "b": (1.0, 119.0), "c": (1.0, 121.0),
-                      "x": (2.0, 50.0), "y": (4.0, 60.0), "z": (3.0, 90.0)}}
-    run = {"controlled": {"a", "b", "c"}, "back": {"a", "c"},
-           "trips": {"a": (9.0, 110.0), "c": (9.0, 125.0), "x": (3.0, 50.0), "y": (7.0, 60.0)}}
-    row: dict = {}
-    compare(row, run, base, 120.0)
-    assert (row["in_time"], row["handed_back"], row["trips"]) == (2, 1, 1)  # a, b; a; a
-    assert row["background_matched"] == 2 and row["background_late"] == 1  # x, y; z
-    assert row["time_loss_background_s"] == 5.0 and row["_base_loss"] == 3.0
+def _measured(controlled, trips, **kw):
+    return {"controlled": set(controlled), "hand_backs": 0, "trips": trips, "collisions_own": 0,
+            "collisions_sumo": 0, "sumo_min_distance_m": None, "teleports": 0,
+            "red_light_entries": 0, "stopped_30s": 0, "mean_speed_controlled": 10.0,
+            "out_of_bounds": None, "real_time_factor": 1.0, **kw}
 
 
-def test_a_row_whose_baseline_failed_prints_dashes():
-    """The planned run is ok, SUMO's drivers' run of the same network failed: its row has no
-    baseline columns (in time, ratios) and shows them as ``-`` (it raised KeyError before)."""
-    row = {"network": "spider", "penetration": 0.2, "planner": "cfs-dmpc", "status": OK,
-           "departed": 5, "collisions_own": 0, "collisions_sumo": 0, "sumo_min_distance_m": "",
-           "teleports": 0, "red_light_entries": 0, "stopped_30s": 0, "stopped_30s_signal": 0,
-           "mean_speed_controlled": 6.5, "speed_ratio": "", "time_loss_ratio": "",
-           "real_time_factor": 3.0}
-    line = format_row(row)
-    assert line.startswith("spider") and "6.50" in line and line.split().count("-") == 9
-    failed = {"network": "spider", "penetration": 0.2, "planner": "sumo", "status": "failed"}
-    assert format_row(failed).split()[-1] == "failed"
+def test_judge_compares_with_sumos_drivers_on_the_same_vehicles():
+    """Insertions and hand-backs against the taken-over vehicles, the time loss over the
+    background vehicles with a trip in both runs (z finished only under SUMO's drivers, a is
+    controlled), the speed ratio; each threshold decides ``done``."""
+    sumo = _measured("abcd", {"a": 1.0, "x": 2.0, "y": 4.0, "z": 3.0})
+    cfs = _measured("abcd", {"a": 9.0, "x": 3.0, "y": 5.0}, mean_speed_controlled=9.5)
+    row = judge(cfs, sumo)
+    assert row["insertions_pct"] == 100.0 and row["hand_backs_pct"] == 0.0
+    assert row["background_matched"] == 2 and row["time_loss_ratio"] == round(4.0 / 3.0, 3)
+    assert row["speed_ratio"] == 0.95 and row["done"] is False  # 1.33x the time loss
+    assert judge(_measured("abcd", dict(sumo["trips"])), sumo)["done"] is True
+    for change in ({"controlled": set("abc")}, {"hand_backs": 1}, {"collisions_sumo": 1},
+                   {"stopped_30s": 1}, {"mean_speed_controlled": 8.9}, {"out_of_bounds": 3},
+                   {"red_light_entries": 1}):
+        row = judge(_measured("abcd", dict(sumo["trips"])) | change, sumo)
+        assert row["done"] is False, change
+    assert judge(_measured("abcd", dict(sumo["trips"])) | {"stopped_30s": 1},
+                 sumo | {"stopped_30s": 1})["done"] is True
 
 
-def test_bench_networks_quick_prints_every_row_with_the_baseline_ratios(tmp_path):
+def test_a_failed_pair_prints_dashes():
+    row = {"network": "wildau", "penetration": 0.3, "status": "cfs+sumo failed",
+           "tracebacks": 2, "done": False}
+    cells = format_row(row).split()
+    assert cells[:5] == ["wildau", "0.30", "cfs+sumo", "failed", "2"]
+    assert cells[-1] == "no" and cells.count("-") == 13  # all but the five given
+
+
+def test_bench_networks_judges_a_corpus_network(tmp_path):
     out = tmp_path / "bench"
     res = CliRunner().invoke(main, ["bench", "networks", "--quick", "--duration", "10",
-                                    "--network", "motorway", "--out", str(out)])
+                                    "--networks", "rilsa2", "--penetrations", "0.3,0.5",
+                                    "--out", str(out)])
     assert res.exit_code == 0, res.output + repr(res.exception)
     lines = res.stdout.strip().splitlines()
     data = json.loads(lines[-1])
-    assert data["quick"] is True and data["duration_s"] == 10.0 and data["networks"] == ["motorway"]
-    table = [ln.split() for ln in lines if ln.startswith("motorway ")]
-    expected = [(f"{p:.2f}", k) for p in PENETRATIONS for k in PLANNERS]
-    assert [(t[1], t[2]) for t in table] == expected
+    assert data["duration_s"] == 10.0 and data["networks"] == ["rilsa2"]
+    assert data["penetrations"] == [0.3, 0.5] and data["grid_steps"] == 0
+    table = [ln.split() for ln in lines if ln.startswith("rilsa2 ")]
+    assert [t[1] for t in table] == ["0.30", "0.50"] and all(t[2] == "ok" for t in table)
     with open(out / "bench_networks.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert tuple(rows[0]) == COLUMNS and len(rows) == len(data["rows"]) == 4
+    assert tuple(rows[0]) == COLUMNS and len(rows) == len(data["rows"]) == 2
     for row, js in zip(rows, data["rows"], strict=True):
-        assert row["status"] == "ok" and int(row["red_light_entries"]) >= 0
-        assert int(row["departed"]) == js["departed"] >= 1
-        assert int(row["stopped_30s"]) == int(row["stopped_30s_signal"]) == 0  # 10 s
-        assert 0 <= int(row["trips"]) <= int(row["in_time"]) <= int(row["departed"])
-        assert row["speed_ratio"] != "" and float(row["speed_ratio"]) > 0
-        if row["planner"] == "sumo":
-            assert float(row["speed_ratio"]) == 1.0 and row["handed_back"] == ""
-        else:
-            assert int(row["handed_back"]) >= 0
-    sumo = {r["penetration"]: int(r["departed"]) for r in rows if r["planner"] == "sumo"}
-    assert sumo["0.5"] > sumo["0.2"]  # the larger cav share of the same departures
-    assert (out / "collisions_sumo.csv").is_file()
-    assert "red: red-light entries;" in res.stdout
+        assert row["tracebacks"] == "0" and int(row["departed"]) == js["departed"] >= 1
+        assert int(row["departed_sumo"]) >= 1 and float(row["speed_ratio"]) > 0
+        assert row["out_of_bounds"] == "n/a" and row["done"] in ("True", "False")
+    assert int(rows[1]["departed_sumo"]) > int(rows[0]["departed_sumo"])  # the larger cav share
+    assert (out / "collisions_sumo.csv").is_file() and "red: red-light entries;" in res.stdout
 
 
-def test_the_cli_knows_every_foreign_network():
-    opt = next(p for p in main.commands["bench"].commands["networks"].params if p.name == "names")
-    assert tuple(opt.type.choices) == foreign.NAMES
+@pytest.mark.parametrize("args, says", [(["--network", "nowhere"], "unknown corpus network"),
+                                        (["--penetration", "1.5"], "in (0, 1]"),
+                                        (["--penetration", "x"], "not a number")])
+def test_bad_options_are_one_line_and_exit_2(args, says, tmp_path):
+    res = CliRunner().invoke(main, ["bench", "networks", *args, "--out", str(tmp_path)])
+    assert res.exit_code == 2 and says in res.stderr and len(res.stderr.splitlines()) == 1
