@@ -75,8 +75,10 @@ def _csv_list(value: tuple[str, ...]) -> list[str]:
 @click.option("--grid-steps", type=click.IntRange(min=0), default=None,
               help="Measured steps of bench sim's dense grid at 250 + 500 and 1000 + 2000 "
                    "vehicles; 0: leave it out  [default: 100, 0 with --quick].")
+@click.option("--workers", type=click.IntRange(1, 64), default=2, show_default=True,
+              help="Runs at once, each its own process.")
 def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[str, ...],
-                   pens: tuple[str, ...], grid_steps: int | None) -> None:
+                   pens: tuple[str, ...], grid_steps: int | None, workers: int) -> None:
     """The corpus of SUMO networks, each at 20 / 30 / 50 % penetration, cfs-dmpc against sumo.
 
     Prints one row per network and penetration with the judgement's criteria (tracebacks,
@@ -98,7 +100,7 @@ def bench_networks(quick: bool, duration: float | None, out: Path, names: tuple[
     if any(not 0 < p <= 1 for p in penetrations):
         _fail("--penetration: each must be in (0, 1]")
     try:
-        run(out, duration, quick, tuple(chosen), penetrations, grid_steps)
+        run(out, duration, quick, tuple(chosen), penetrations, grid_steps, workers)
     except BatchError as exc:
         _fail(str(exc))
 

@@ -5,7 +5,7 @@ Per network and penetration (the seeded share of its passenger cars given the vT
 one run under ``cfs-dmpc`` and one under ``sumo`` (SUMO's drivers on the same vehicles, same
 files, same seed), through the normal run path: a generated config with ``sumocfg`` +
 ``controlled: {vtypes: [cav]}`` and the planner and sim keys of ``configs/traffic_highway.yaml``
-(the README's traffic settings), run by the batch engine on two workers, each run its own
+(the README's traffic settings), run by the batch engine on two workers (``--workers``), each run its own
 process. Then, unless left out, ``bench sim``'s dense grid (:mod:`.grid`) at 250 + 500 and
 1000 + 2000 vehicles, each size its own process. Everything goes to ``OUT/``: ``scenarios/``,
 ``base.yaml`` and ``sweep.yaml``, ``batch/`` (the runs), ``bench_networks.csv`` (the table) and
@@ -165,15 +165,16 @@ def grid_rows(steps: int, sizes=GRID_SIZES) -> list[dict]:
 
 
 def run(out: Path, duration: float, networks: tuple[str, ...], penetrations: tuple[float, ...],
-        grid_steps: int = 0, echo: Callable[[str], None] = print) -> dict:
-    """Build, run and judge ``networks`` at ``penetrations`` into ``out`` (and the dense grid for
-    ``grid_steps`` measured steps, 0: not); prints as it goes, returns the JSON."""
+        grid_steps: int = 0, workers: int = WORKERS, echo: Callable[[str], None] = print) -> dict:
+    """Build, run and judge ``networks`` at ``penetrations`` into ``out`` on ``workers`` local
+    processes (then the dense grid for ``grid_steps`` measured steps, 0: not); prints as it goes,
+    returns the JSON."""
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     sweep_path, meta = prepare(out, duration, networks, penetrations)
     sweep = load_sweep(sweep_path)
     batch = out / "batch"
-    run_batch(sweep, batch, workers=WORKERS, resume=True, progress=False)
+    run_batch(sweep, batch, workers=workers, resume=True, progress=False)
     rows, collisions, failures = pair_rows(batch, sweep.runs, meta)
     if grid_steps:
         rows += grid_rows(grid_steps)
@@ -181,7 +182,7 @@ def run(out: Path, duration: float, networks: tuple[str, ...], penetrations: tup
     _write_csv(out / "collisions_sumo.csv", ("network", "penetration", "time", "collider",
                                              "victim", "type", "footprint_distance_m"), collisions)
     echo(f"bench networks: {len(networks)} networks x penetration {penetrations}, cfs-dmpc "
-         f"against sumo, {duration:g} s each, seed {SEED}, {WORKERS} workers; runs in {batch}")
+         f"against sumo, {duration:g} s each, seed {SEED}, {workers} workers; runs in {batch}")
     echo("".join(f"{h:<{w}}" if i < 3 else f"{h:>{w}}" for i, (h, w) in enumerate(HEADER)))
     for r in rows:
         echo(format_row(r))
@@ -211,8 +212,9 @@ def _write_csv(path: Path, columns: tuple[str, ...], rows: list[dict]) -> None:
 
 
 def main(out: Path, duration: float | None, quick: bool, networks: tuple[str, ...] = (),
-         penetrations: tuple[float, ...] = (), grid_steps: int | None = None) -> None:
+         penetrations: tuple[float, ...] = (), grid_steps: int | None = None,
+         workers: int = WORKERS) -> None:
     dur = duration if duration is not None else (QUICK_DURATION if quick else DURATION)
     steps = grid_steps if grid_steps is not None else (0 if quick else grid.STEPS)
     print(json.dumps(run(out, dur, networks or corpus.names(), penetrations or PENETRATIONS,
-                         steps)))
+                         steps, workers)))
