@@ -63,12 +63,21 @@ def _num(value) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def trips_of(path: Path) -> dict[str, float]:
-    """Vehicle id -> time loss [s] of every finished trip in a tripinfo.xml (undeparted and
-    still-driving vehicles, which ``write-undeparted`` lists with arrival -1, have none)."""
-    return {el.get("id"): float(el.get("timeLoss"))
+def trips_of(path: Path) -> dict[str, tuple[float, float]]:
+    """Vehicle id -> (time loss, duration) [s] of every finished trip in a tripinfo.xml
+    (undeparted and still-driving vehicles, which ``write-undeparted`` lists with arrival -1,
+    have none)."""
+    return {el.get("id"): (float(el.get("timeLoss")), float(el.get("duration")))
             for el in ET.parse(path).getroot().iter("tripinfo")
             if float(el.get("arrival", -1)) >= 0}
+
+
+def loss_pct(trips: dict[str, tuple[float, float]]) -> float | None:
+    """The time the trips lost, in % of their free-flow time (duration less time loss): how near
+    capacity the demand is (the corpus asks at least 20 % of SUMO's own drivers)."""
+    loss = sum(t[0] for t in trips.values())
+    free = sum(t[1] - t[0] for t in trips.values())
+    return round(100.0 * loss / free, 1) if free > 0 else None
 
 
 def measure(run_dir: Path, sizes: dict[str, tuple[float, float]]) -> tuple[dict, list[dict]]:
@@ -117,14 +126,15 @@ def _ratio(x: float | None, base: float | None) -> float | None:
 
 def judge(cfs: dict, sumo: dict) -> dict:
     """The comparison row of a ``cfs-dmpc`` run's :func:`measure` with SUMO's drivers' on the same
-    files: the counts, the ratios, and ``done`` (every threshold of the module docstring met; the
-    out-of-bounds count only where the run writes one). The background time loss is the mean over
-    the vehicles with a trip in both runs, controlled in neither (a vehicle delayed past the run's
-    end has no trip, which would flatter the slower run)."""
+    files: the counts, the ratios, SUMO's run's :func:`loss_pct`, and ``done`` (every threshold
+    of the module docstring met; the out-of-bounds count only where the run writes one). The
+    background time loss is the mean over the vehicles with a trip in both runs, controlled in
+    neither (a vehicle delayed past the run's end has no trip, which would flatter the slower
+    run)."""
     everyone = cfs["controlled"] | sumo["controlled"]
     matched = [v for v in cfs["trips"] if v in sumo["trips"] and v not in everyone]
-    loss = (float(np.mean([cfs["trips"][v] for v in matched])) if matched else None,
-            float(np.mean([sumo["trips"][v] for v in matched])) if matched else None)
+    loss = (float(np.mean([cfs["trips"][v][0] for v in matched])) if matched else None,
+            float(np.mean([sumo["trips"][v][0] for v in matched])) if matched else None)
     taken = len(cfs["controlled"])
     row = {"departed": taken, "departed_sumo": len(sumo["controlled"]),
            "collisions_own": cfs["collisions_own"], "collisions_sumo": cfs["collisions_sumo"],
@@ -136,6 +146,7 @@ def judge(cfs: dict, sumo: dict) -> dict:
            if sumo["controlled"] else None,
            "speed_ratio": _ratio(cfs["mean_speed_controlled"], sumo["mean_speed_controlled"]),
            "time_loss_ratio": _ratio(*loss), "background_matched": len(matched),
+           "sumo_loss_pct": loss_pct(sumo["trips"]),
            "teleports": cfs["teleports"], "out_of_bounds": cfs["out_of_bounds"],
            "real_time_factor": cfs["real_time_factor"]}
     row["done"] = (row["collisions_own"] == 0 and row["collisions_sumo"] == 0

@@ -42,15 +42,17 @@ SIM_KEYS = ("T_r", "tracking", "lane_keeping", "road_bounds")  # of traffic_high
 COLUMNS = ("network", "penetration", "status", "tracebacks", "departed", "departed_sumo",
            "collisions_own", "collisions_sumo", "sumo_min_distance_m", "red_light_entries",
            "stopped_30s", "stopped_30s_sumo", "hand_backs", "hand_backs_pct", "insertions_pct",
-           "speed_ratio", "time_loss_ratio", "background_matched", "teleports", "out_of_bounds",
+           "speed_ratio", "time_loss_ratio", "background_matched", "sumo_loss_pct", "teleports",
+           "out_of_bounds",
            "real_time_factor", "done")
 HEADER = (("network", 22), ("pen", 5), ("status", 16), ("tb", 3), ("dep", 5), ("own", 5),
           ("sumo", 5), ("min d", 7), ("red", 4), ("stop", 5), ("/sumo", 6), ("back%", 7),
-          ("ins%", 7), ("v/sumo", 7), ("loss/sumo", 10), ("oob", 5), ("rtf", 7), ("done", 5))
+          ("ins%", 7), ("v/sumo", 7), ("loss/sumo", 10), ("oob", 5), ("rtf", 7),
+          ("sumo loss%", 11), ("done", 5))
 _KEYS = ("network", "penetration", "status", "tracebacks", "departed", "collisions_own",
          "collisions_sumo", "sumo_min_distance_m", "red_light_entries", "stopped_30s",
          "stopped_30s_sumo", "hand_backs_pct", "insertions_pct", "speed_ratio", "time_loss_ratio",
-         "out_of_bounds", "real_time_factor", "done")
+         "out_of_bounds", "real_time_factor", "sumo_loss_pct", "done")
 LEGEND = ("tb: runs of the pair that ended in a traceback; dep: controlled vehicles departed "
           "(cfs-dmpc); own / sumo: collisions involving a controlled vehicle, own footprint check "
           "/ SUMO-reported; min d: smallest footprint distance at a SUMO-reported one [m]; red: "
@@ -60,8 +62,10 @@ LEGEND = ("tb: runs of the pair that ended in a traceback; dep: controlled vehic
           "controlled mean speed over SUMO's drivers'; loss/sumo: background time loss over "
           "SUMO's run (the vehicles with a trip in both); oob: executed steps outside the "
           "drivability bounds (n/a: the run writes no such count); rtf: real-time factor of the "
-          "cfs-dmpc run; done: every criterion met. grid rows: bench sim's dense grid, controlled "
-          "+ background vehicles, own collisions and hand-backs over its measured steps")
+          "cfs-dmpc run; sumo loss%: time lost by every finished trip of SUMO's run, of its "
+          "free-flow time (how near capacity the demand is); done: every criterion met. grid "
+          "rows: bench sim's dense grid, controlled + background vehicles, own collisions and "
+          "hand-backs over its measured steps")
 
 
 def scenario_name(network: str, penetration: float) -> str:

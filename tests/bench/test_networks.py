@@ -34,12 +34,15 @@ def test_judge_compares_with_sumos_drivers_on_the_same_vehicles():
     """Insertions and hand-backs against the taken-over vehicles, the time loss over the
     background vehicles with a trip in both runs (z finished only under SUMO's drivers, a is
     controlled), the speed ratio; each threshold decides ``done``."""
-    sumo = _measured("abcd", {"a": 1.0, "x": 2.0, "y": 4.0, "z": 3.0})
-    cfs = _measured("abcd", {"a": 9.0, "x": 3.0, "y": 5.0}, mean_speed_controlled=9.5)
+    sumo = _measured("abcd", {"a": (1.0, 11.0), "x": (2.0, 12.0), "y": (4.0, 14.0),
+                              "z": (3.0, 13.0)})
+    cfs = _measured("abcd", {"a": (9.0, 19.0), "x": (3.0, 13.0), "y": (5.0, 15.0)},
+                    mean_speed_controlled=9.5)
     row = judge(cfs, sumo)
     assert row["insertions_pct"] == 100.0 and row["hand_backs_pct"] == 0.0
     assert row["background_matched"] == 2 and row["time_loss_ratio"] == round(4.0 / 3.0, 3)
     assert row["speed_ratio"] == 0.95 and row["done"] is False  # 1.33x the time loss
+    assert row["sumo_loss_pct"] == 25.0  # 10 s lost over 40 s free flow
     assert judge(_measured("abcd", dict(sumo["trips"])), sumo)["done"] is True
     for change in ({"controlled": set("abc")}, {"hand_backs": 1}, {"collisions_sumo": 1},
                    {"stopped_30s": 1}, {"mean_speed_controlled": 8.9}, {"out_of_bounds": 3},
@@ -55,7 +58,7 @@ def test_a_failed_pair_prints_dashes():
            "tracebacks": 2, "done": False}
     cells = format_row(row).split()
     assert cells[:5] == ["wildau", "0.30", "cfs+sumo", "failed", "2"]
-    assert cells[-1] == "no" and cells.count("-") == 13  # all but the five given
+    assert cells[-1] == "no" and cells.count("-") == 14  # all but the five given
 
 
 def test_bench_networks_judges_a_corpus_network(tmp_path):
