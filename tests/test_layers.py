@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"interrupt", "yaml_input"}),  # foundations: import nothing of the package
+    frozenset({"bool_numbers", "interrupt", "yaml_input"}),  # foundations: import nothing of the package
     frozenset({"vehicle", "planning"}),  # the vehicle model and the planners, free of SUMO
     frozenset({"config"}),  # the typed config, which embeds the planner's parameters
     frozenset({"scenarios"}),  # networks, vehicles, routes and the files a config names

@@ -22,6 +22,8 @@ MANIFEST = "manifest.json"
 FORMAT = 1
 _BLOCK = 1 << 20
 
+MARKER = ".sumo_cfs_run"  # in every run folder the writer makes: it may be replaced by a new run
+
 
 def config_hash(config: dict) -> str:
     """SHA-256 of a resolved config (``model_dump(mode="json")``) as canonical JSON."""
@@ -106,8 +108,6 @@ def check(path: Path) -> tuple[list[str], int]:
     """``sumo_cfs check``: the lines for the bad runs of a run folder or a batch folder (every run
     batch.json lists, against its config hash) and the number of runs checked; ValueError if
     ``path`` is neither."""
-    from .writer import MARKER
-
     if (path / "batch.json").is_file():
         try:
             runs = json.loads((path / "batch.json").read_text())["runs"]

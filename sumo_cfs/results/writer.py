@@ -30,10 +30,9 @@ from numpy.typing import NDArray
 
 from ..interrupt import deferred
 from ..yaml_input import ConfigError
-from .manifest import MANIFEST, write_manifest
+from .manifest import MANIFEST, MARKER, write_manifest
 
 CHUNK_ROWS = 50_000  # rows given as columns are buffered and written this many at a time
-MARKER = ".sumo_cfs_run"  # in every run folder the writer makes: it may be replaced by a new run
 
 TABLES: dict[str, tuple[str, ...]] = {
     "trajectories": ("time", "vehicle_id", "controlled", "x", "y", "speed", "heading", "lane_id",
