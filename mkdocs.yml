@@ -32,10 +32,9 @@ nav:
       - Plot: usage/plot.md
       - Batch: usage/batch.md
       - Reproduce the paper: usage/reproduce.md
-      - Networks you bring: usage/bench-networks.md
   - Networks: networks.md
   - Safety: safety.md
-  - Corpus: corpus.md
+  - Networks you bring (the corpus): corpus.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md
