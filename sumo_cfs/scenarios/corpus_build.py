@@ -93,13 +93,15 @@ def cut_osm(src: Path, out: Path, south: float, west: float, north: float, east:
 
 def osm_net(osm: Path, out: Path, box: tuple[float, float, float, float]) -> Path:
     """netconvert of an OSM extract with the OSM web wizard's options and typemaps, the edges
-    kept that lie in the (south, west, north, east) box."""
+    kept that lie in the (south, west, north, east) box. The public transport stops are rewritten
+    without netconvert's header comment, which names this machine's paths."""
     typemaps = ",".join(str(_home() / "data" / "typemap" / t) for t in OSM_TYPEMAPS)
     south, west, north, east = box
+    stops = out.parent / "stops.add.xml"
     _call([sumo_binary("netconvert"), "--type-files", typemaps, *OSM_OPTIONS,
            "--keep-edges.in-geo-boundary", f"{west},{south},{east},{north}",
-           "--ptstop-output", str(out.parent / "stops.add.xml"),
-           "--osm-files", str(osm), "--output-file", str(out)])
+           "--ptstop-output", str(stops), "--osm-files", str(osm), "--output-file", str(out)])
+    write_xml(ET.parse(stops).getroot(), stops)
     return out
 
 
