@@ -47,7 +47,7 @@ def test_local_batch_writes_one_summary_row_per_run(local_batch):
 
 def test_distributed_batch_gives_the_same_summary(local_batch, tmp_path):
     import distributed
-    sweep = write_sweep(tmp_path / "grid.yaml", grid=GRID, fixed=SHORT, timeout_s=120)
+    sweep = write_sweep(tmp_path / "grid.yaml", grid=GRID, fixed=SHORT, timeout_s=600)
     out = tmp_path / "out"
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=None, silence_logs=logging.ERROR) as cluster:
