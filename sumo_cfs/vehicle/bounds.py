@@ -30,6 +30,7 @@ __all__ = ["STANDING", "Dynamics", "StepBounds", "Step", "euler_stop_distance", 
            "travel", "bound_step", "accepts"]
 
 _TOL = 1e-9
+_GAP_TOL = 1e-6  # [m]: a gap shortfall this small is rounding, not a cut-in
 STANDING = 0.1  # [m/s] a car slower than this is standing (SUMO's halting speed)
 
 
@@ -136,7 +137,9 @@ def bound_step(v: float, theta: float, a_cmd: float, kappa_cmd: float, tau: floa
         if math.isfinite(lim.gap) else math.inf
     a_speed = max((lim.v_max - v) / tau, -dyn.decel)  # slowing to a limit is never an emergency
     a = min(a_cmd, dyn.accel, a_speed, a_safe)
-    emergency = a_safe < -dyn.decel - _TOL
+    # a cut-in, unless braking at decel misses the condition only by rounding (_GAP_TOL)
+    emergency = a_safe < -dyn.decel - _TOL and safe_accel(
+        lim.gap + _GAP_TOL, lim.v_leader, lim.b_leader, v, dyn.decel, tau) < -dyn.decel - _TOL
     a = max(a, max(a_safe, -dyn.emergency) if emergency else -dyn.decel)
     v1, dist = travel(v, a, tau)
     fast2 = max(v, v1) ** 2
