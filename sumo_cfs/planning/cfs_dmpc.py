@@ -32,12 +32,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels, row_kernels, setup_kernels
+from . import compiled
 from .fallback import A_BRAKE, fallback_plan, keep_clear_decel
 from .following import eased_reach, follow_cap, reach_cap
 from .geometry import MAX_TURN, Array, directions_along, unit
 from .params import PlannerParams
-from .plans import Obstacle, Plan, PlanResult, neighbour_arrays
+from .plans import Obstacle, Plan, PlanResult, neighbour_arrays, resample
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
 from .stopline import StopLine, cap_reference
@@ -79,7 +79,7 @@ class Setup:
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:
     """J of problem (Eq_DCFS_opt) without the constant 1/2 c_o x_ref' x_ref, world coordinates."""
-    return row_kernels.objective(x, s, x_ref, float(p.c_o), float(p.c_a), float(p.c_s))
+    return compiled.qp_rows.objective(x, s, x_ref, float(p.c_o), float(p.c_a), float(p.c_s))
 
 
 class VehiclePlanner:
@@ -194,21 +194,21 @@ class VehiclePlanner:
         cap = self._capacity
         x_ref = self.route.path.reference(x_c, self.v_des, p.T_s, H)
         # neighbours at the ego's plan times, with their headings and footprints (unused slots
-        # keep a harmless placeholder: their rows have infinite bounds); compiled, setup_kernels
+        # keep a harmless placeholder: their rows have infinite bounds); compiled
         obs, heading, half_l, half_w, active, obs_t, heading_t, half_l_t, reach = self._buffers()
-        setup_kernels.load_slots(obs_m, heading_m, half_l_m, half_w_m, p.l, p.w, obs, heading,
-                                 half_l, half_w, active)
+        compiled.neighbours.load_slots(obs_m, heading_m, half_l_m, half_w_m, p.l, p.w, obs, heading,
+                                       half_l, half_w, active)
         if p.time_gap > 0:
             # each neighbour's footprint reaches time_gap seconds of its planned speed further
             # back, along its own plan (geometry.trail); a standing placeholder's is none
             reach = reach[:M]
-            setup_kernels.time_gap_reach(obs[:M], p.T_s, p.time_gap, reach)
+            compiled.neighbours.time_gap_reach(obs[:M], p.T_s, p.time_gap, reach)
             if p.gap_recovery > 0 and M:  # never over the ego's centre, growing (following.py)
                 cap_now = reach_cap(x_c, obs[:M, 0], heading[:M, 0], half_l[:M, 0],
                                     half_w[:M, 0], *self._clearance())
                 reach = eased_reach(reach, cap_now, p.gap_recovery, p.T_s)
-            setup_kernels.trail_slots(obs, heading, half_l, M, reach, COS_MAX_TURN, obs_t,
-                                      heading_t, half_l_t)
+            compiled.neighbours.trail_slots(obs, heading, half_l, M, reach, COS_MAX_TURN, obs_t,
+                                            heading_t, half_l_t)
             obs, heading, half_l = obs_t, heading_t, half_l_t
         if p.follow_profile and M:  # braking room behind the leaders on the path (following.py)
             x_ref = follow_cap(x_ref, self.route.path, obs[:M], np.broadcast_to(half_l[:M], (M, H)),
@@ -218,10 +218,8 @@ class VehiclePlanner:
             x_ref = cap_reference(x_ref, stop, p.T_s)
             stop_row = (stop.normal, stop.bound(x_c) - float(stop.normal @ x_c))
         # warm start: the previous plan shifted to now, duals shifted too (reset on a new set)
-        if x_k is None:  # plans.resample, compiled
-            x_k = np.empty((H, 2))
-            setup_kernels.resample_plan(np.asarray(self.plan.points, dtype=float),
-                                        (t - self.plan.t0) / p.T_s, H, x_k)
+        if x_k is None:
+            x_k = resample(self.plan.points, (t - self.plan.t0) / p.T_s, H)
         # the ego's own heading along its previous plan, held for this replanning; where that
         # plan stands still, its current heading (the reverse rows of mutual_margin: its
         # reference's); only the rectangles' rows and mutual_margin's reverse rows use it
@@ -270,7 +268,7 @@ class VehiclePlanner:
             if status != "solved":
                 break
             solved, x_new = sol, np.empty((H, 2))
-            moved = row_kernels.take_iterate(sol.x, x_c, x_k, x_new)
+            moved = compiled.qp_rows.take_iterate(sol.x, x_c, x_k, x_new)
             x_k, warm_y = x_new, sol.y
             if moved < p.cfs_tol:
                 break
@@ -284,7 +282,7 @@ class VehiclePlanner:
             # bound on the true clearance of the new plan; per neighbour min over h of
             # grad . (x - origin) - bound
             low = np.empty(M)
-            J, n_active, change = row_kernels.plan_numbers(
+            J, n_active, change = compiled.qp_rows.plan_numbers(
                 x_k, solved.s, su.x_ref, *self._weights, grad, bound, x_c,
                 self._capacity if self._mutual else 0, M, 1e-6, x_prev, low)
             if M:
@@ -293,7 +291,7 @@ class VehiclePlanner:
             plan, status = self._fallback(su, status)
             fell_back = True
             J = objective(plan.points, np.zeros(2), su.x_ref, p)
-            change = kernels.max_abs_diff(plan.points, x_prev, H - 1)
+            change = compiled.qp_rows.max_abs_diff(plan.points, x_prev, H - 1)
         self.plan = plan
         self.last_clearance = clearance
         return PlanResult(plan, status, fell_back, cfs_iters, iters,
@@ -318,8 +316,8 @@ class VehiclePlanner:
         else:
             sd, grad = first
             bound = np.empty(sd.shape)
-            row_kernels.collision_bounds(grad, sd, x_k, origin, self._threshold, STAND_TOL,
-                                         standing, bound)
+            compiled.qp_rows.collision_bounds(grad, sd, x_k, origin, self._threshold, STAND_TOL,
+                                              standing, bound)
         road = self.route.corridor_rows(x_k, origin)
         sol = self._qp.solve(su.x_ref, grad, bound, su.active, *road, x_k, warm_y,
                              su.stop_row, su.accel_rows, origin)
@@ -352,12 +350,12 @@ class VehiclePlanner:
         sd, grad, bound = self._rows_buf
         if self.geometry == "rectangles":
             assert su.own is not None
-            row_kernels.rectangle_rows(x_k[None], su.own, self._own_l, self._own_w, su.obs,
-                                       su.heading, su.half_l, su.half_w, su.x_c,
-                                       self._threshold, STAND_TOL, standing, sd, grad, bound)
+            compiled.qp_rows.rectangle_rows(x_k[None], su.own, self._own_l, self._own_w, su.obs,
+                                            su.heading, su.half_l, su.half_w, su.x_c,
+                                            self._threshold, STAND_TOL, standing, sd, grad, bound)
         else:
-            row_kernels.paper_rows(x_k[None], su.obs, su.heading, su.half_l, su.half_w, su.x_c,
-                                   self._threshold, STAND_TOL, standing, sd, grad, bound)
+            compiled.qp_rows.paper_rows(x_k[None], su.obs, su.heading, su.half_l, su.half_w, su.x_c,
+                                        self._threshold, STAND_TOL, standing, sd, grad, bound)
         return grad, bound
 
     def linearise(self, x_k: Array, su: Setup) -> tuple[Array, Array]:
@@ -370,11 +368,11 @@ class VehiclePlanner:
         sd, grad = np.empty((S, H)), np.empty((S, H, 2))
         if self.geometry == "rectangles":
             assert su.own is not None
-            kernels.separation_grid(x_k[None], su.own, self._own_l, self._own_w, su.obs,
-                                    su.heading, su.half_l, su.half_w, sd, grad)
+            compiled.geometry.separation_grid(x_k[None], su.own, self._own_l, self._own_w, su.obs,
+                                              su.heading, su.half_l, su.half_w, sd, grad)
         else:
-            kernels.signed_distance_grid(x_k[None], su.obs, su.heading, su.half_l, su.half_w,
-                                         sd, grad)
+            compiled.geometry.signed_distance_grid(x_k[None], su.obs, su.heading, su.half_l, su.half_w,
+                                                   sd, grad)
         return sd, grad
 
     def _clearance(self) -> tuple[float, float, bool]:

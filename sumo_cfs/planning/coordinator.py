@@ -42,11 +42,11 @@ from typing import Protocol
 import numpy as np
 
 from ..vehicle.model import VehicleState
-from .batch import batched_round, neighbour_rows
 from .cfs_dmpc import Check, VehiclePlanner
 from .deadlock import Candidate, deadlocked, priority_order, speed_factors
 from .fallback import straight_plan
 from .junction import order_by_tickets
+from .layered import batched_round, neighbour_rows
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, PlanTable
 from .reference import Route, end_tests

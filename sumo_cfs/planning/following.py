@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import profile_kernels
+from . import compiled
 from .geometry import Array
 from .reference import Path
 
@@ -52,7 +52,7 @@ def eased_reach(reach: Array, cap_now: Array, rate: float, T_s: float) -> Array:
     in one step asks 20 m/s^2 at 2 m/s and fails the guard's acceleration check). An infinite
     cap leaves a neighbour's reach as it is. Compiled (:mod:`.profile_kernels`)."""
     out = np.empty_like(reach)
-    profile_kernels.eased_reach(reach, cap_now, rate, T_s, GAP_EASE, out)
+    compiled.profiles.eased_reach(reach, cap_now, rate, T_s, GAP_EASE, out)
     return out
 
 
@@ -62,16 +62,16 @@ def follow_cap(x_ref: Array, path: Path, obs: Array, half_l: Array, half_w: Arra
     every neighbour ahead on the path: predicted centres ``obs`` (M, H, 2) with half sizes
     ``half_l`` (M, H) (time gap included) and ``half_w`` (M, 1); ``clear`` [m] is kept between the
     ego's centre and their rear. The recurrence along the horizon is compiled
-    (:func:`.profile_kernels.follow_profile`)."""
+    (:func:`.compiled.profiles.follow_profile`)."""
     if not len(obs):
         return x_ref
     s_ref, _ = path.project(x_ref)
     s, off = path.project(obs.reshape(-1, 2))
     s, off = s.reshape(obs.shape[:2]), off.reshape(obs.shape[:2])
     capped = np.empty_like(s_ref)
-    if not profile_kernels.follow_profile(s_ref, s, off, np.ascontiguousarray(half_l),
-                                          np.ascontiguousarray(half_w[:, 0]), own_w, SIDE_GAP,
-                                          clear, T_s, b, capped):
+    if not compiled.profiles.follow_profile(s_ref, s, off, np.ascontiguousarray(half_l),
+                                            np.ascontiguousarray(half_w[:, 0]), own_w, SIDE_GAP,
+                                            clear, T_s, b, capped):
         return x_ref
     if np.all(capped >= s_ref - 1e-9):
         return x_ref

@@ -6,17 +6,15 @@ A rectangle is its centre ``c``, heading ``theta`` [rad, counter-clockwise from 
 All functions broadcast over leading axes, so one call covers a horizon x neighbours grid. On
 the planner's ``(S, H)`` grids (points ``(1 or S, H, 2)``, rectangles ``(S, H, 2)``, half sizes
 scalars or 2-D) :func:`signed_distance` and :func:`separation` run the compiled kernels of
-:mod:`~sumo_cfs.planning.kernels`, bit for bit this numpy code, which runs for other shapes.
+:mod:`~sumo_cfs.planning.compiled.geometry`, bit for bit this numpy code, which runs for other shapes.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-from . import kernels
-from .kernels import Array
+from . import compiled
+from .compiled.numeric import Array
 
 
 def _grid_size(a: float | Array, S: int, H: int) -> Array | None:
@@ -51,7 +49,7 @@ def signed_distance(
         if _grid_points(points, S, H) and _grid_points(heading, S, H) and len(heading) == S \
                 and lg is not None and wg is not None:
             sd, grad = np.empty((S, H)), np.empty((S, H, 2))
-            kernels.signed_distance_grid(points, centres, heading, lg, wg, sd, grad)
+            compiled.geometry.signed_distance_grid(points, centres, heading, lg, wg, sd, grad)
             return sd, grad if with_grad else None
     cos, sin = heading[..., 0], heading[..., 1]
     rx = points[..., 0] - centres[..., 0]
@@ -103,8 +101,8 @@ def separation(
         if _grid_points(c1, S, H) and _grid_points(u1, S, H) and _grid_points(u2, S, H) \
                 and len(u2) == S and all(a is not None for a in sizes):
             gap, grad = np.empty((S, H)), np.empty((S, H, 2))
-            kernels.separation_grid(c1, u1, sizes[0], sizes[1], c2, u2, sizes[2], sizes[3], gap,
-                                    grad)
+            compiled.geometry.separation_grid(c1, u1, sizes[0], sizes[1], c2, u2, sizes[2], sizes[3], gap,
+                                              grad)
             return gap, grad
     dx, dy = c1[..., 0] - c2[..., 0], c1[..., 1] - c2[..., 1]
     ux1, uy1, ux2, uy2 = u1[..., 0], u1[..., 1], u2[..., 0], u2[..., 1]
@@ -148,7 +146,7 @@ def directions_along(plans: Array, fallback: Array, eps: float = 1e-6) -> Array:
     if fallback.shape != (len(plans), 2):
         fallback = np.broadcast_to(fallback, (len(plans), 2))
     out = np.empty(plans.shape)
-    kernels.directions_along(plans, fallback, eps, out)  # compiled (kernels.py)
+    compiled.geometry.directions_along(plans, fallback, eps, out)  # compiled
     return out
 
 
@@ -202,80 +200,7 @@ def trail(plans: Array, heading: Array, reach: Array, max_turn: float = MAX_TURN
     hd = heading.reshape(pts.shape)
     r = np.ascontiguousarray(np.broadcast_to(reach, plans.shape[:-1]).reshape(n, H), dtype=float)
     offset, direction, half = np.empty((n, H, 2)), np.empty((n, H, 2)), np.empty((n, H))
-    kernels.trail_rows(np.ascontiguousarray(pts, dtype=float), np.ascontiguousarray(hd, dtype=float),
-                       r, float(np.cos(max_turn)), offset, direction, half)  # compiled, same numbers
+    compiled.geometry.trail_rows(np.ascontiguousarray(pts, dtype=float),
+                                 np.ascontiguousarray(hd, dtype=float), r, float(np.cos(max_turn)),
+                                 offset, direction, half)  # compiled, same numbers
     return offset.reshape(lead + (H, 2)), direction.reshape(lead + (H, 2)), half.reshape(lead + (H,))
-
-
-def trail_numpy(plans: Array, heading: Array, reach: Array, max_turn: float = MAX_TURN
-                ) -> tuple[Array, Array, Array]:
-    """:func:`trail` in numpy: the kernel's reference (``tests/planning/test_kernels.py``)."""
-    lead, H = plans.shape[:-2], plans.shape[-2]
-    pts = plans.reshape(-1, H, 2)
-    n = len(pts)
-    hd = heading.reshape(pts.shape)
-    first = hd[:, 0]
-    r = np.broadcast_to(reach, plans.shape[:-1]).reshape(n, H)
-    step = pts[:, 1:] - pts[:, :-1]
-    seg = np.hypot(step[..., 0], step[..., 1])
-    far = r.max(axis=1) + 1.0  # a point far enough back: the interpolation extrapolates linearly
-    sk = np.empty((n, H + 1))  # arc length along the plan from its first point, one point before
-    sk[:, 0], sk[:, 1] = -far, 0.0
-    np.cumsum(seg, axis=1, out=sk[:, 2:])
-    s = sk[:, 1:]
-    fp = np.empty((n, H + 1, 2))
-    fp[:, 0], fp[:, 1:] = pts[:, 0] - far[:, None] * first, pts
-    b = s - np.minimum(r, _straight_behind(step, hd, first, s, seg, max_turn))
-    back = _interp_rows(b, sk, fp)
-    chord = pts - back
-    length = np.hypot(chord[..., 0], chord[..., 1])
-    ok = length > 1e-9
-    direction = np.where(ok[..., None], chord / np.where(ok, length, 1.0)[..., None],
-                         heading.reshape(pts.shape))
-    return ((chord / 2).reshape(lead + plans.shape[-2:]), direction.reshape(lead + plans.shape[-2:]),
-            (length / 2).reshape(lead + plans.shape[-2:-1]))
-
-
-def _interp_rows(x: Array, xp: Array, fp: Array) -> Array:
-    """``np.interp(x[k], xp[k], fp[k, :, d])`` for every row k and coordinate d at once, with
-    np.interp's own arithmetic (the same numbers to the bit): ``x`` (n, H), ``xp`` (n, K)
-    non-decreasing, ``fp`` (n, K, 2)."""
-    K = xp.shape[1]
-    j = np.count_nonzero(xp[:, None, :] <= x[:, :, None], axis=2) - 1  # xp[j] <= x < xp[j + 1]
-    at = np.minimum(np.maximum(j, 0), K - 1)
-    lo = np.minimum(at, K - 2)
-    rows = np.arange(len(x))[:, None]
-    x0, x1, y0, y1 = xp[rows, lo], xp[rows, lo + 1], fp[rows, lo], fp[rows, lo + 1]
-    inside = (j >= 0) & (j < K - 1) & (x0 != x)
-    slope = (y1 - y0) / np.where(inside, x1 - x0, 1.0)[..., None]
-    val = slope * (x - x0)[..., None] + y0
-    if np.isnan(val).any():  # np.interp's second try, from the segment's other end
-        alt = slope * (x - x1)[..., None] + y1
-        alt = np.where(np.isnan(alt) & (y0 == y1), y0, alt)
-        val = np.where(np.isnan(val), alt, val)
-    out = np.where(inside[..., None], val, fp[rows, at])  # before xp[0], at a knot, from xp[-1] on
-    return np.where(np.isnan(x)[..., None], x[..., None], out) if np.isnan(x).any() else out
-
-
-def _straight_behind(step: Array, hd: Array, first: Array, s: Array, seg: Array, max_turn: float
-                     ) -> Array:
-    """Per point of each plan (n, H) with segments ``step`` (n, H - 1, 2) of lengths ``seg``,
-    arc lengths ``s`` and headings ``hd``, the arc length [m] behind it over which the plan (and,
-    before its first point, ``first`` (n, 2)) stays within ``max_turn`` of its heading; inf where
-    it does all the way."""
-    ok = seg > 1e-9
-    d = np.where(ok[..., None], step / np.where(ok, seg, 1.0)[..., None], 0.0)
-    c = np.cos(max_turn)
-    index, earlier = _behind(hd.shape[1])
-    bad = ((hd @ d.transpose(0, 2, 1)) < c) & ok[:, None, :] & earlier
-    last = np.where(bad, index, -1).max(axis=2)  # (n, H) last turning segment
-    limit = np.where(last >= 0, s - s[np.arange(len(s))[:, None], np.maximum(last, 0) + 1], s)
-    return np.where((last < 0) & ((hd @ first[:, :, None])[..., 0] >= c), np.inf, limit)
-
-
-@lru_cache(maxsize=8)
-def _behind(n: int) -> tuple[Array, Array]:
-    """The segment indices 0..n-2 of a plan of ``n`` points and, per point (n, n-1), whether
-    each segment lies behind it."""
-    index = np.arange(n - 1)
-    return index, index[None, :] < np.arange(n)[:, None]

@@ -67,7 +67,7 @@ from .fallback import fallback_plan, straight_plan
 from .geometry import Array, directions_along, signed_distance, trail, unit
 from .mccfs_qp import JointQP, JointRows
 from .params import PlannerParams
-from .plans import Obstacle, Plan, PlanResult, resample, shift_rows
+from .plans import Obstacle, Plan, PlanResult, resample_plans, shift_rows
 from .reference import Route
 
 
@@ -287,11 +287,7 @@ class CentralizedCoordinator:
 
     def _shifted(self, t: float, veh: list[CentralizedVehicle]) -> Array:
         """The previous plans resampled at ``t + (h - 1) T_s``: (N, H, 2)."""
-        H = self.p.H
-        if all(len(v.plan.points) == H for v in veh):
-            shifts = np.array([(t - v.plan.t0) / v.plan.T_s for v in veh])
-            return resample(np.stack([v.plan.points for v in veh]), shifts, H)
-        return np.stack([v.plan.at(t, H) for v in veh])
+        return resample_plans([v.plan for v in veh], t, self.p.H)
 
     def _shifted_duals(self, t: float) -> Array | None:
         """The last round's duals moved forward by the steps elapsed since."""
@@ -311,11 +307,7 @@ class CentralizedCoordinator:
         if not external:
             return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, H)),
                               np.zeros(0), np.zeros((N, 0), dtype=int), [()] * N)
-        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in external])
-        if all(len(o.plan.points) == H for o in external):
-            obs = resample(np.stack([o.plan.points for o in external]), shifts, H)
-        else:
-            obs = np.stack([o.plan.at(t, H) for o in external])
+        obs = resample_plans([o.plan for o in external], t, H)
         heading = directions_along(obs, unit([o.heading for o in external]))
         half_l = np.array([[p.l if o.l is None else o.l] for o in external])
         half_w = np.array([p.w if o.w is None else o.w for o in external])

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import kernels, setup_kernels
-from .geometry import Array, directions_along, unit
+from . import compiled
+from .geometry import Array, unit
 
 if TYPE_CHECKING:
     from .params import PlannerParams
@@ -38,40 +38,41 @@ class Plan:
 
 
 def resample(points: Array, shift: float | Array, H: int) -> Array:
-    """``points`` (..., K, 2) evaluated at fractional indices ``shift + 0..H-1``, extrapolated linearly.
+    """``points`` (..., K, 2) evaluated at fractional indices ``shift + 0..H-1``, extrapolated
+    linearly, as one set (:func:`~sumo_cfs.planning.compiled.plans.resample`).
 
     ``shift`` is a scalar or one per leading index. Indices before 0 extrapolate with the first
     segment's velocity, past K-1 with the last one's.
     """
-    K = points.shape[-2]
-    if K == 1:
-        return np.repeat(points, H, axis=-2).astype(float)
-    if isinstance(shift, float | int):  # one shift: no array tests
-        k = int(round(shift))
-        whole = K == H and 0 <= k < H and shift == k
-    else:
-        shift = np.asarray(shift, dtype=float)
-        k = int(round(float(shift.flat[0]))) if shift.size else 0
-        whole = K == H and 0 <= k < H and bool(np.all(shift == k))
-    if whole:  # whole steps (T_r a multiple of T_s): the points from k on, then p[-1] + j step
-        out = np.empty(points.shape[:-2] + (H, 2))
-        kernels.resample_whole(np.asarray(points, dtype=float).reshape(-1, K, 2), k,
-                               out.reshape(-1, H, 2))
-        return out
-    return resample_interp(points, shift, H)
-
-
-def resample_interp(points: Array, shift: float | Array, H: int) -> Array:
-    """:func:`resample` by linear interpolation alone (also at whole-step shifts), K >= 2: at
-    index ``i``, ``p[lo] + (i - lo) (p[lo + 1] - p[lo])`` with ``lo = clip(floor(i), 0, K - 2)``
-    (compiled, :func:`~sumo_cfs.planning.kernels.resample_interp`)."""
     lead, K = points.shape[:-2], points.shape[-2]
-    pts = np.asarray(points, dtype=float).reshape(-1, K, 2)
-    shifts = np.asarray(shift, dtype=float)
-    shifts = (shifts if shifts.shape == lead else np.broadcast_to(shifts, lead)).reshape(-1)
-    out = np.empty((len(pts), H, 2))
-    kernels.resample_interp(pts, shifts, H, out)
+    pts = np.ascontiguousarray(points, dtype=float).reshape(-1, K, 2)
+    B = len(pts)
+    shifts = np.ascontiguousarray(np.broadcast_to(np.asarray(shift, dtype=float), lead).reshape(B))
+    out = np.empty((B, H, 2))
+    compiled.plans.resample(pts, np.full(B, K, dtype=np.int64), shifts, np.arange(B), H, out)
     return out.reshape(lead + (H, 2))
+
+
+def resample_plans(plans: Sequence[Plan], t: float, H: int) -> Array:
+    """The ``plans`` resampled at ``t`` as one set (n, H, 2), as :func:`resample` resamples
+    them stacked; plans of other lengths than ``H`` each alone, as :meth:`Plan.at`."""
+    points, K = _stacked(plans, H)
+    shift = np.array([(t - pl.t0) / pl.T_s for pl in plans], dtype=float)
+    out = np.empty((len(plans), H, 2))
+    compiled.plans.resample(points, K, shift, np.arange(len(plans)), H, out)
+    return out
+
+
+def _stacked(plans: Sequence[Plan], H: int) -> tuple[Array, Array]:
+    """The ``plans``' points in one array (n, K_max, 2), each from row 0 on, and their counts."""
+    K = np.array([len(pl.points) for pl in plans], dtype=np.int64)
+    width = int(K.max(initial=H))
+    if len(plans) and (width == K).all():
+        return np.stack([pl.points for pl in plans]).astype(float, copy=False), K
+    points = np.zeros((len(plans), width, 2))
+    for i, pl in enumerate(plans):
+        points[i, : len(pl.points)] = pl.points
+    return points, K
 
 
 def shift_rows(values: Array, steps: int) -> Array:
@@ -122,29 +123,19 @@ class PlanResult:
 
 def neighbour_arrays(t: float, neigh: list[Obstacle],
                      p: PlannerParams) -> tuple[Array, Array, Array, Array]:
-    """The chosen neighbours' plans resampled at ``t`` (M, H, 2), their unit headings along them
-    (M, H, 2) and half-lengths and half-widths (M,): what :meth:`VehiclePlanner.replan_with` takes.
-
-    Plans of the horizon's length are resampled together (one formula for all of them, see
-    :func:`~sumo_cfs.planning.plans.resample`), others one by one."""
-    H, M = p.H, len(neigh)
-    if not M:
-        return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
-    if all(len(o.plan.points) == H for o in neigh):
-        shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in neigh])
-        obs = resample(np.stack([o.plan.points for o in neigh]), shifts, H)
-    else:
-        obs = np.stack([o.plan.at(t, H) for o in neigh])
-    heading = directions_along(obs, unit([o.heading for o in neigh]))
-    half_l = np.array([p.l if o.l is None else o.l for o in neigh], dtype=float)
-    half_w = np.array([p.w if o.w is None else o.w for o in neigh], dtype=float)
-    return obs, heading, half_l, half_w
+    """The chosen neighbours' plans resampled at ``t`` together (M, H, 2), their unit headings
+    along them (M, H, 2) and half-lengths and half-widths (M,): what
+    :meth:`VehiclePlanner.replan_with` takes."""
+    table = PlanTable(t, [o.plan for o in neigh], [o.heading for o in neigh],
+                      np.array([p.l if o.l is None else o.l for o in neigh], dtype=float),
+                      np.array([p.w if o.w is None else o.w for o in neigh], dtype=float), p.H)
+    return table.arrays(np.arange(len(neigh)))
 
 
 class PlanTable:
     """A round's broadcast plans, one row per road user, for :meth:`arrays`: each vehicle's
     :func:`neighbour_arrays` in one compiled call
-    (:func:`~sumo_cfs.planning.setup_kernels.resample_rows`), the same numbers.
+    (:func:`~sumo_cfs.planning.compiled.plans.resample_headed`), the same numbers.
 
     ``plans``, ``headings`` [rad] and half sizes per row; :meth:`set` replaces a row's plan (a
     plan broadcast during the round)."""
@@ -152,14 +143,7 @@ class PlanTable:
     def __init__(self, t: float, plans: Sequence[Plan], headings: Sequence[float],
                  half_l: Array, half_w: Array, H: int) -> None:
         self.t, self.H = t, H
-        self.K = np.array([len(pl.points) for pl in plans], dtype=np.int64)
-        width = int(self.K.max(initial=H))
-        if len(plans) and (width == self.K).all():
-            self.points = np.stack([pl.points for pl in plans]).astype(float, copy=False)
-        else:
-            self.points = np.zeros((len(plans), width, 2))
-            for i, pl in enumerate(plans):
-                self.points[i, : len(pl.points)] = pl.points
+        self.points, self.K = _stacked(plans, H)
         self.shift = np.array([(t - pl.t0) / pl.T_s for pl in plans], dtype=float)
         self.fallback = unit(np.array(headings, dtype=float)).reshape(-1, 2)
         self.half_l, self.half_w = half_l, half_w
@@ -180,6 +164,6 @@ class PlanTable:
         M, H = len(cols), self.H
         obs, heading = np.empty((M, H, 2)), np.empty((M, H, 2))
         if M:
-            setup_kernels.resample_rows(self.points, self.K, self.shift, cols, self.fallback, H,
-                                        1e-6, obs, heading)
+            compiled.plans.resample_headed(self.points, self.K, self.shift, cols, self.fallback,
+                                           H, 1e-6, obs, heading)
         return obs, heading, self.half_l[cols], self.half_w[cols]

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from . import row_kernels
+from . import compiled
 from .free_optimum import FreeFirst
 from .geometry import Array
 from .plans import shift_rows
@@ -205,10 +205,10 @@ class VehicleQP:
         if not self.road:
             road_normal, road_lo, road_hi = _NONE_2, _NONE, _NONE
         Ax = self._Ax  # unused slots: a placeholder coefficient, no bound
-        row_kernels.fill_qp(self.c_o, x_ref, warm_x, _ORIGIN if origin is None else origin, grad,
-                            bound, active, self._pos_col, road_normal, road_lo, road_hi,
-                            self._pos_road, np.asarray(normal, dtype=float), float(b),
-                            self._pos_stop, self.q, Ax, self.l, self.u, self._warm_z)
+        compiled.qp_rows.fill_qp(self.c_o, x_ref, warm_x, _ORIGIN if origin is None else origin, grad,
+                                 bound, active, self._pos_col, road_normal, road_lo, road_hi,
+                                 self._pos_road, np.asarray(normal, dtype=float), float(b),
+                                 self._pos_stop, self.q, Ax, self.l, self.u, self._warm_z)
         if self.accel:
             self._accel_rows(*accel)
         warm_z = self._warm_z  # s = x^1 - x^c, x^c = 0; the acceleration slacks stay 0
@@ -224,8 +224,8 @@ class VehicleQP:
         ``+-a T_s^2`` (the start row's shifted by the virtual point's ``start_offset``)."""
         acc = self.accel
         assert acc is not None
-        row_kernels.fill_accel(tangents, self._acc_centres, self._pos_accel, self._accel_lim,
-                               acc.start, start_offset, self.row_accel, self._Ax, self.l, self.u)
+        compiled.qp_rows.fill_accel(tangents, self._acc_centres, self._pos_accel, self._accel_lim,
+                                    acc.start, start_offset, self.row_accel, self._Ax, self.l, self.u)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
-from . import kernels, row_kernels, setup_kernels
+from . import compiled
 from .geometry import Array
 
 _NONE = np.empty(0)  # no corridor profile
@@ -51,7 +51,7 @@ class Path:
     def segments(self) -> tuple[Array, Array, Array, Array]:
         """The segments' starts and unit tangents (K, 2) and the along-segment limits of a
         projection (K,): with ``s``, the arrays the compiled projection takes
-        (:func:`~sumo_cfs.planning.kernels.project`)."""
+        (:func:`~sumo_cfs.planning.compiled.reference.project`)."""
         return self._start, self._tangent, self._along_lo, self._along_hi
 
     def project(self, points: Array) -> tuple[Array, Array]:
@@ -59,20 +59,20 @@ class Path:
 
         ``points`` is (P, 2). Beyond the ends (with ``extend``) the end segments are prolonged,
         so a vehicle ahead of the path's end still gets a meaningful projection. Per point the
-        first nearest segment (compiled, :func:`~sumo_cfs.planning.kernels.project`).
+        first nearest segment (compiled, :func:`~sumo_cfs.planning.compiled.reference.project`).
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         out_s, out_lateral = np.empty(len(pts)), np.empty(len(pts))
         start, tangent, lo, hi = self.segments
-        kernels.project(pts, start, tangent, self.s, lo, hi, out_s, out_lateral)
+        compiled.reference.project(pts, start, tangent, self.s, lo, hi, out_s, out_lateral)
         return out_s, out_lateral
 
     def at(self, s: Array) -> tuple[Array, Array]:
         """Points (.., 2) and unit tangents (.., 2) at arc lengths ``s``."""
         s = np.asarray(s, dtype=float)
         points, tangent = np.empty(s.shape + (2,)), np.empty(s.shape + (2,))
-        kernels.path_at(s.reshape(-1), self.points, self._tangent, self.s, not self.extend,
-                        self.length, points.reshape(-1, 2), tangent.reshape(-1, 2))
+        compiled.reference.path_at(s.reshape(-1), self.points, self._tangent, self.s, not self.extend,
+                                   self.length, points.reshape(-1, 2), tangent.reshape(-1, 2))
         return points, tangent
 
     def reference(self, x_c: Array, v_des: float, T_s: float, H: int) -> Array:
@@ -81,9 +81,9 @@ class Path:
         if self.profile is None or v_des <= 0:  # compiled: project, then at (the same numbers)
             out = np.empty((H, 2))
             start, tangent, lo, hi = self.segments
-            setup_kernels.reference_line(np.asarray(x_c, dtype=float).reshape(-1, 2), start,
-                                         tangent, self.s, lo, hi, self.points, not self.extend,
-                                         self.length, v_des * T_s, out)
+            compiled.reference.reference_line(np.asarray(x_c, dtype=float).reshape(-1, 2), start,
+                                              tangent, self.s, lo, hi, self.points, not self.extend,
+                                              self.length, v_des * T_s, out)
             return out
         s0, _ = self.project(x_c)
         grid, v = self.profile
@@ -182,7 +182,7 @@ class Route:
     def corridor_rows(self, x_k: Array, origin: Array) -> tuple[Array | None, ...]:
         """The corridor's QP rows ``lo_h <= n_h . (x^h - origin) <= hi_h`` linearised at the
         projection of the iterate ``x_k`` (H, 2): the left normals ``n_h`` (H, 2) and both bounds
-        (H,), compiled (:func:`~sumo_cfs.planning.row_kernels.road_rows`); Nones without a
+        (H,), compiled (:func:`~sumo_cfs.planning.compiled.reference.road_rows`); Nones without a
         corridor."""
         if self.lateral_bounds is None:
             return None, None, None
@@ -193,9 +193,9 @@ class Route:
             grid, lo_grid, hi_grid = (np.asarray(a, dtype=float) for a in self.bounds_profile)
         path, H = self.path, len(x_k)
         normal, row_lo, row_hi = np.empty((H, 2)), np.empty(H), np.empty(H)
-        row_kernels.road_rows(x_k, origin, *path.segments[:2], path.s, *path.segments[2:],
-                              path.points, not path.extend, path.length, float(lo), float(hi),
-                              grid, lo_grid, hi_grid, normal, row_lo, row_hi)
+        compiled.reference.road_rows(x_k, origin, *path.segments[:2], path.s, *path.segments[2:],
+                                     path.points, not path.extend, path.length, float(lo), float(hi),
+                                     grid, lo_grid, hi_grid, normal, row_lo, row_hi)
         return normal, row_lo, row_hi
 
     def deadlock_distances(self, points: Array) -> Array:
@@ -207,11 +207,11 @@ class Route:
 
     def end_test(self, points: Array, n: int, epsilon_2: float) -> tuple[float, float, bool]:
         """The deadlock test's numbers of a plan ``points`` (K, 2) in one compiled call
-        (:func:`~sumo_cfs.planning.setup_kernels.plan_end`): of :meth:`deadlock_distances` of its
+        (:func:`~sumo_cfs.planning.compiled.reference.plan_end`): of :meth:`deadlock_distances` of its
         last ``n`` points the mean and the spread (max - min), and :meth:`reached`."""
         start, tangent, lo, hi = self.path.segments
         to_point = self.deadlock_point is not None
-        mean, spread, s_end = setup_kernels.plan_end(
+        mean, spread, s_end = compiled.reference.plan_end(
             points, n, start, tangent, self.path.s, lo, hi, self._point, to_point)
         return mean, spread, bool(s_end >= self._point_s) if to_point else \
             bool(abs(mean) < epsilon_2)
@@ -249,8 +249,8 @@ _ROUTES: list = [[], ()]  # the routes of the last route_arrays call and their a
 
 def route_arrays(routes: Sequence[Route]) -> tuple[Array, ...]:
     """The ``routes``' paths concatenated for the compiled kernels over many vehicles
-    (:func:`~sumo_cfs.planning.setup_kernels.path_tangents`,
-    :func:`~sumo_cfs.planning.setup_kernels.plan_ends`): each path's first segment row (n + 1,),
+    (:func:`~sumo_cfs.planning.compiled.reference.path_tangents`,
+    :func:`~sumo_cfs.planning.compiled.reference.plan_ends`): each path's first segment row (n + 1,),
     the segments' starts, tangents and along limits, the vertices' arc lengths and points (one row
     more per path), the clamps (not ``extend``) and lengths; then the deadlock points (n, 2),
     whether each route has one and their arc lengths. Kept while the routes are the same objects
@@ -270,13 +270,13 @@ def route_arrays(routes: Sequence[Route]) -> tuple[Array, ...]:
 def end_tests(routes: Sequence[Route], plans: Sequence[Array], n: int,
               epsilon_2: float) -> tuple[list[float], list[float], list[bool]]:
     """:meth:`Route.end_test` of each route's plan ``plans[i]`` (K_i, 2), in one compiled call
-    (:func:`~sumo_cfs.planning.setup_kernels.plan_ends`), the same numbers."""
+    (:func:`~sumo_cfs.planning.compiled.reference.plan_ends`), the same numbers."""
     k = len(routes)
     first = np.zeros(k + 1, dtype=np.int64)
     np.cumsum([len(pts) for pts in plans], out=first[1:])
     mean, spread, reached = np.empty(k), np.empty(k), np.empty(k, dtype=np.bool_)
     if k:
         arrays = route_arrays(routes)
-        setup_kernels.plan_ends(np.concatenate(plans), first, n, *arrays[:6], *arrays[9:],
-                                epsilon_2, mean, spread, reached)
+        compiled.reference.plan_ends(np.concatenate(plans), first, n, *arrays[:6], *arrays[9:],
+                                     epsilon_2, mean, spread, reached)
     return mean.tolist(), spread.tolist(), reached.tolist()

@@ -33,7 +33,7 @@ import osqp
 import scipy.sparse as sp
 
 from ..interrupt import check_solver
-from . import kernels, row_kernels
+from . import compiled
 from .geometry import Array
 
 SOLVERS: tuple[str, ...] = ("osqp", "daqp")
@@ -117,7 +117,7 @@ class OsqpSolver:
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
         s = self._solver
-        row_kernels.clip_bounds(l, u, self._inf, self._l, self._u)
+        compiled.solvers.clip_bounds(l, u, self._inf, self._l, self._u)
         s.update_data_vec(q=q, l=self._l, u=self._u)
         s.update_data_mat(P_x=None, P_i=None, A_x=Ax, A_i=None)
         s.warm_start(warm_x, self._cold_y if warm_y is None else warm_y)
@@ -154,14 +154,14 @@ class DaqpSolver:
 
     def solve(self, q: Array, l: Array, u: Array, Ax: Array, warm_x: Array,
               warm_y: Array | None) -> SolverResult:
-        M = self._M  # A R^-1, bit for bit scipy's sparse product (kernels.csc_times_dense)
-        kernels.csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
+        M = self._M  # A R^-1, bit for bit scipy's sparse product (compiled.solvers.csc_times_dense)
+        compiled.solvers.csc_times_dense(self._indptr, self._indices, Ax, self._Rinv, self._lead, M)
         f = self._Rinv.T @ q
         # equalities, and the warm active set; rows DAQP cannot activate together (dependent)
         # it drops itself
         sense = self._sense
-        kernels.daqp_sense(l, u, l if warm_y is None else warm_y, warm_y is not None, _EQUALITY,
-                           _ACTIVE, _LOWER, sense)
+        compiled.solvers.daqp_sense(l, u, l if warm_y is None else warm_y, warm_y is not None, _EQUALITY,
+                                    _ACTIVE, _LOWER, sense)
         if self._identity is not None:
             self._model.setup(self._identity, f, M, u, l, sense)
             self._identity = None

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import profile_kernels
+from . import compiled
 from .geometry import Array
 
 B_COMFORT = 3.0  # comfortable deceleration of the stop-line speed profile [m/s^2]
@@ -58,14 +58,14 @@ def cap_reference(x_ref: Array, stop: StopLine, T_s: float, b: float = B_COMFORT
     ``sqrt(2 b d)``, ``d`` the distance left to the stop row; it reaches the row and stays there.
 
     Applied after any other speed profile (it only ever lowers the reference's speed). The
-    recurrence along the horizon is compiled (:func:`.profile_kernels.stop_profile`).
+    recurrence along the horizon is compiled (:func:`.compiled.profiles.stop_profile`).
     """
     steps = np.hypot(*np.diff(x_ref, axis=0).T)
     if not np.any(steps > 1e-9):
         return x_ref
     s_ref = np.concatenate([[0.0], np.cumsum(steps)])  # the reference's own arc length
     out = np.empty_like(x_ref)
-    profile_kernels.stop_profile(np.ascontiguousarray(x_ref, dtype=float), steps, s_ref,
-                                 np.ascontiguousarray(stop.normal, dtype=float),
-                                 float(stop.normal @ stop.point) - stop.margin, T_s, b, out)
+    compiled.profiles.stop_profile(np.ascontiguousarray(x_ref, dtype=float), steps, s_ref,
+                                   np.ascontiguousarray(stop.normal, dtype=float),
+                                   float(stop.normal @ stop.point) - stop.margin, T_s, b, out)
     return out

@@ -1,4 +1,4 @@
-"""Load the compiled kernels (:mod:`~sumo_cfs.planning.kernels`) before anything is timed.
+"""Load the compiled kernels (:mod:`~sumo_cfs.planning.compiled`) before anything is timed.
 
 numba loads a cached kernel at its first call, about 2 s for all of them in a new process; a run
 that timed its first replanning would report that as the planner's worst case (Table I's max

@@ -18,8 +18,8 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
+from ..planning.compiled.numeric import np_max, np_min
 from ..planning.geometry import Array, rectangles_overlap, unit
-from ..planning.kernels import np_max, np_min
 
 NEAR = 12.0  # [m] beyond two half diagonals: the first, cheap search for the smallest distance
 ALL_PAIRS = 20  # up to this many controlled vehicles, every pair is measured (no KD-tree)

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from ..planning import kernels
+from ..planning import compiled
 from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path
 from .sumo_api import Traffic
@@ -88,10 +88,10 @@ def predict_along(pos: np.ndarray, speed: np.ndarray, lane: np.ndarray, tau: np.
     for m in range(len(pos)):
         i = lane[m]
         a, b, va, vb = seg[i], seg[i + 1], vert[i], vert[i + 1]
-        kernels.project(pos[m:m + 1], start[a:b], tangent[a:b], s[va:vb], lo[a:b], hi[a:b], s0,
-                        lateral)
-        kernels.path_at(s0[0] + speed[m] * tau, points[va:vb], tangent[a:b], s[va:vb], clamp[i],
-                        length[i], ahead, heading)
+        compiled.reference.project(pos[m:m + 1], start[a:b], tangent[a:b], s[va:vb], lo[a:b], hi[a:b], s0,
+                                   lateral)
+        compiled.reference.path_at(s0[0] + speed[m] * tau, points[va:vb], tangent[a:b], s[va:vb], clamp[i],
+                                   length[i], ahead, heading)
         for h in range(len(tau)):
             for d in range(2):
                 out[m, h, d] = ahead[h, d] - ahead[0, d] + pos[m, d]

@@ -26,7 +26,7 @@ from sumo_cfs.sim.sumo_api import (
     _Previous,
     unwrapped,
 )
-from sumo_cfs.vehicle.kernels import sumo_poses
+from sumo_cfs.vehicle.compiled import sumo_poses
 
 
 class VehicleControl:

@@ -15,7 +15,7 @@ import numpy as np
 from ..planning.reference import Path
 from ..results.metrics import Footprints, min_circle_to_rectangle
 from ..results.writer import round4
-from ..vehicle.kernels import sumo_poses
+from ..vehicle.compiled import sumo_poses
 from ..vehicle.model import bicycle_steps
 from ..vehicle.pursuit import PursuitController
 from .perception import perceive

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from sumo_cfs.vehicle import kernels
+from sumo_cfs.vehicle import compiled
 
 __all__ = ["VehicleState", "bicycle_step", "bicycle_steps", "states_of"]
 
@@ -87,7 +87,7 @@ def bicycle_steps(x: NDArray[np.float64], y: NDArray[np.float64], theta: NDArray
     input speed is treated as 0.  The returned heading is wrapped to [-pi, pi].
 
     Raises ``ValueError`` for ``T_r < 0``, ``L <= 0`` or any ``|delta| >= pi/2``. Compiled
-    (:func:`~sumo_cfs.vehicle.kernels.bicycle`): the numpy columns it replaced cost 2 us per
+    (:func:`~sumo_cfs.vehicle.compiled.bicycle`): the numpy columns it replaced cost 2 us per
     vehicle at 100 vehicles.
     """
     if T_r < 0.0:
@@ -96,7 +96,7 @@ def bicycle_steps(x: NDArray[np.float64], y: NDArray[np.float64], theta: NDArray
         raise ValueError(f"wheelbase L must be > 0, got {L}")
     n = len(x)
     out = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    bad = kernels.bicycle(x, y, theta, v, a, delta, T_r, L, *out)
+    bad = compiled.bicycle(x, y, theta, v, a, delta, T_r, L, *out)
     if bad >= 0:
         raise ValueError(f"|delta| must be < pi/2, got {delta[bad]}")
     return out

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sumo_cfs.vehicle import kernels
+from sumo_cfs.vehicle import compiled
 from sumo_cfs.vehicle.model import VehicleState, each
 from sumo_cfs.vehicle.tracking import TrackingLimits
 
@@ -59,15 +59,15 @@ class PursuitController:
                     T_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(a, delta)`` columns for vehicles in columns ``x, y, theta, v`` following ``plans``
         (each (H, 2), first point at ``plan_t0``) at time ``t``: one pass over all of them, compiled
-        (:mod:`sumo_cfs.vehicle.kernels`; the numpy columns it replaced cost 3.5 us per vehicle at
+        (:mod:`sumo_cfs.vehicle.compiled`; the numpy columns it replaced cost 3.5 us per vehicle at
         100 vehicles)."""
         la, lim = self.lookahead, self.limits
         n = len(plans)
         size = np.fromiter(map(len, plans), dtype=np.int64, count=n)
         pts = np.concatenate(plans) if n else np.zeros((0, 2))
         dx, dy = np.empty(n), np.empty(n)
-        kernels.pursuit_targets(x, y, pts, size, (t - plan_t0 + la) / T_s, dx, dy)
+        compiled.pursuit_targets(x, y, pts, size, (t - plan_t0 + la) / T_s, dx, dy)
         a, delta = np.empty(n), np.empty(n)
-        kernels.pursuit_controls(dx, dy, each(math.hypot, dx, dy), theta, v, self.wheelbase * 2.0, la,
+        compiled.pursuit_controls(dx, dy, each(math.hypot, dx, dy), theta, v, self.wheelbase * 2.0, la,
                                  la**2, lim.a_min, lim.a_max, lim.delta_max, a, delta)
         return a, delta

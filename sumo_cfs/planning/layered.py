@@ -9,11 +9,11 @@ higher-priority neighbours, and not before any higher-priority vehicle that has 
 (that one must still see its old plan); the vehicles of one layer do not depend on each other.
 
 Per round, everything that does not depend on the ego is done once for all vehicles instead of
-once per pair: the neighbour choice for all of them in one compiled pass, and each plan's
-resampling at ``t`` and its headings (:class:`Table`), refreshed once per layer for the vehicles
-that just planned. Each vehicle then gets exactly the arrays the one-by-one round would build
-(:func:`~sumo_cfs.planning.cfs_dmpc.neighbour_arrays`, both of its resampling formulas kept), so
-the plans are the same to the bit; its QP is solved in turn (``replan_with``).
+once per pair: the neighbour choice for all of them in one compiled pass, and every plan in one
+table (:class:`Table`), updated once per layer for the vehicles that just planned.
+Each vehicle then gets exactly the arrays the one-by-one round would build
+(:func:`~sumo_cfs.planning.plans.neighbour_arrays`), so the plans are the same to the bit; its
+QP is solved in turn (``replan_with``).
 """
 
 from __future__ import annotations
@@ -24,82 +24,37 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import setup_kernels
+from . import compiled
 from .cfs_dmpc import Check, Setup, VehiclePlanner
-from .geometry import Array, directions_along, separation, signed_distance, unit
+from .geometry import Array, separation, signed_distance
 from .params import PlannerParams
-from .plans import Obstacle, PlanResult, resample, resample_interp
+from .plans import Obstacle, Plan, PlanResult, PlanTable, resample
 from .reference import route_arrays
 from .stopline import StopLine
 
 
 class Table:
-    """Every road user's plan resampled at ``t`` with its headings: controlled vehicles first (in
-    the coordinator's order), then the external obstacles.
-
-    Two resamplings are kept, because the one-by-one round resamples a neighbour set together
-    when all its plans have the horizon's length (then one formula for all of them: whole steps
-    when all shifts are the same whole number, else interpolation) and plan by plan otherwise.
-    """
+    """Every road user's plan at ``t`` (:class:`~sumo_cfs.planning.plans.PlanTable`) with its
+    centre and id: controlled vehicles first (in the coordinator's order), then the external
+    obstacles."""
 
     def __init__(self, t: float, obstacles: Sequence[Obstacle], p: PlannerParams) -> None:
-        self.t, self.p = t, p
         self.ids = [o.id for o in obstacles]
-        n, H = len(obstacles), p.H
+        n = len(obstacles)
         self.position = np.array([o.position for o in obstacles], dtype=float).reshape(n, 2)
-        self.half_l = np.array([p.l if o.l is None else o.l for o in obstacles], dtype=float)
-        self.half_w = np.array([p.w if o.w is None else o.w for o in obstacles], dtype=float)
-        self.fallback = unit(np.array([o.heading for o in obstacles], dtype=float))
-        self.shift = np.zeros(n)
-        self.full = np.zeros(n, dtype=bool)  # a plan of the horizon's length
-        self.single = np.zeros((n, H, 2))  # resampled alone: Plan.at
-        self.interp = np.zeros((n, H, 2))  # the interpolation formula (full plans only)
-        self.single_heading = np.zeros((n, H, 2))
-        self.interp_heading = np.zeros((n, H, 2))
-        self.update(range(n), [o.plan for o in obstacles])
+        self.plans = PlanTable(
+            t, [o.plan for o in obstacles], [o.heading for o in obstacles],
+            np.array([p.l if o.l is None else o.l for o in obstacles], dtype=float),
+            np.array([p.w if o.w is None else o.w for o in obstacles], dtype=float), p.H)
 
-    def update(self, rows: Sequence[int], plans: Sequence) -> None:
-        """Resample the ``plans`` of ``rows`` at ``t``. Alone, a plan of the horizon's length is
-        interpolated unless its shift is a whole number of steps, so both resamplings differ only
-        there."""
-        rows = np.asarray(list(rows), dtype=int)
-        if not len(rows):
-            return
-        H, t = self.p.H, self.t
-        shift = np.array([(t - pl.t0) / pl.T_s for pl in plans])
-        full = np.array([len(pl.points) == H for pl in plans])
-        k = np.round(shift)
-        whole = full & (k >= 0) & (k < H) & (shift == k)
-        self.shift[rows], self.full[rows] = shift, full
-        inner = full & ~whole
-        if inner.any():  # interpolated together: the same numbers as one by one
-            self.single[rows[inner]] = resample_interp(
-                np.stack([pl.points for pl, i in zip(plans, inner, strict=True) if i]),
-                shift[inner], H)
-        for r, pl, i in zip(rows, plans, inner, strict=True):
-            if not i:
-                self.single[r] = pl.at(t, H)
-        fb = self.fallback[rows]
-        self.single_heading[rows] = directions_along(self.single[rows], fb)
-        self.interp[rows], self.interp_heading[rows] = self.single[rows], self.single_heading[rows]
-        if whole.any():
-            w = rows[whole]
-            pts = np.stack([pl.points for pl, i in zip(plans, whole, strict=True) if i])
-            self.interp[w] = resample_interp(pts, shift[whole], H)
-            self.interp_heading[w] = directions_along(self.interp[w], fb[whole])
+    def update(self, rows: Sequence[int], plans: Sequence[Plan]) -> None:
+        """The ``plans`` of ``rows`` are now theirs (broadcast during the round)."""
+        for r, pl in zip(rows, plans, strict=True):
+            self.plans.set(r, pl)
 
     def arrays(self, cols: Array) -> tuple[Array, Array, Array, Array]:
         """What ``neighbour_arrays`` returns for the neighbours ``cols``, from the table."""
-        if not len(cols):
-            H = self.p.H
-            return np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros(0), np.zeros(0)
-        if self.full[cols].all():
-            shifts = self.shift[cols]
-            k = int(round(float(shifts[0])))
-            if not (0 <= k < self.p.H and np.all(shifts == k)):  # the interpolation formula
-                return self.interp[cols], self.interp_heading[cols], self.half_l[cols], \
-                    self.half_w[cols]
-        return self.single[cols], self.single_heading[cols], self.half_l[cols], self.half_w[cols]
+        return self.plans.arrays(cols)
 
 
 def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
@@ -112,7 +67,7 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
 def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[VehiclePlanner],
                    p: PlannerParams) -> list[Array]:
     """:func:`choose_neighbours` from the road users' centres ``position`` (T, 2) and ``ids``, the
-    controlled vehicles' first, compiled (:func:`~sumo_cfs.planning.setup_kernels.neighbour_choice`):
+    controlled vehicles' first, compiled (:func:`~sumo_cfs.planning.compiled.neighbours.neighbour_choice`):
     with a finite sensing radius only the road users in the 3 x 3 grid cells around each vehicle
     are tested, not all T (the grid case: 1000 x 3000 distances per step). A vehicle with a road
     user within rounding of ``ignore_behind``'s limit is chosen from all road users with numpy's
@@ -127,17 +82,17 @@ def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[Vehic
     out, count = np.empty((n, min(K, T)), dtype=np.int64), np.empty(n, dtype=np.int64)
     unsure = np.empty(n, dtype=np.bool_)
     by_id, rank = _id_order(ids)
-    setup_kernels.neighbour_choice(position, n, float(p.sensing_radius), K, rank,
-                                   bool(p.ignore_behind), tangent, half_l,
-                                   bool(np.isfinite(p.sensing_radius)), out, count, unsure)
+    compiled.neighbours.neighbour_choice(position, n, float(p.sensing_radius), K, rank,
+                                         bool(p.ignore_behind), tangent, half_l,
+                                         bool(np.isfinite(p.sensing_radius)), out, count, unsure)
     for i in np.flatnonzero(unsure).tolist():  # numpy's matmul of the whole row decides
         rel = position - position[i]
         d = np.hypot(rel[:, 0], rel[:, 1])
         seen = d <= p.sensing_radius
         seen[i] = False
         seen &= np.matmul(rel, tangent[i]) >= -half_l[i]
-        setup_kernels.nearest_rows(np.where(seen, d, np.inf)[None], seen[None], K, by_id,
-                                   out[i:i + 1], count[i:i + 1])
+        compiled.neighbours.nearest_rows(np.where(seen, d, np.inf)[None], seen[None], K, by_id,
+                                         out[i:i + 1], count[i:i + 1])
     return [out[i, : count[i]] for i in range(n)]
 
 
@@ -145,8 +100,8 @@ def _tangents(x_c: Array, planners: Sequence[VehiclePlanner]) -> Array:
     """The unit tangent of each planner's reference path at the projection of its centre
     ``x_c[i]`` (``Path.project``, then ``Path.at``), (n, 2): one compiled call for all."""
     out = np.empty((len(planners), 2))
-    setup_kernels.path_tangents(np.ascontiguousarray(x_c),
-                                *route_arrays([pl.route for pl in planners])[:9], out)
+    compiled.reference.path_tangents(np.ascontiguousarray(x_c),
+                                     *route_arrays([pl.route for pl in planners])[:9], out)
     return out
 
 
@@ -189,23 +144,8 @@ def layers(order: Sequence[int], neighbours: Sequence[Array]) -> list[list[int]]
 
 
 def previous_plans(t: float, planners: Sequence[VehiclePlanner], p: PlannerParams) -> list[Array]:
-    """Each planner's previous plan resampled at ``t``, as its own ``setup`` would (whole steps
-    where the shift is one, else interpolation), those of the horizon's length together."""
-    H = p.H
-    out: list[Array | None] = [None] * len(planners)
-    interp: list[int] = []
-    for k, pl in enumerate(planners):
-        shift = (t - pl.plan.t0) / p.T_s
-        if len(pl.plan.points) == H and not (0 <= round(shift) < H and shift == round(shift)):
-            interp.append(k)
-        else:
-            out[k] = resample(pl.plan.points, shift, H)
-    if interp:
-        shifts = np.array([(t - planners[k].plan.t0) / p.T_s for k in interp])
-        pts = resample_interp(np.stack([planners[k].plan.points for k in interp]), shifts, H)
-        for k, x in zip(interp, pts, strict=True):
-            out[k] = x
-    return out  # type: ignore[return-value]
+    """Each planner's previous plan resampled at ``t``, as its own ``setup`` does."""
+    return [resample(pl.plan.points, (t - pl.plan.t0) / p.T_s, p.H) for pl in planners]
 
 
 def linearise(planners: Sequence[VehiclePlanner], setups: Sequence[Setup]

@@ -1,36 +1,15 @@
-"""Compiled (numba) loops of the speed profiles along the horizon: the time gap's eased growth
+"""Compiled speed profiles along the horizon: the time gap's eased growth
 (:func:`~sumo_cfs.planning.following.eased_reach`), the braking room behind leaders
 (:func:`~sumo_cfs.planning.following.follow_cap`) and the stop line's approach
-(:func:`~sumo_cfs.planning.stopline.cap_reference`).
-
-Each is a recurrence over the H plan steps, so numpy could only run it as H passes of 5-10 small
-array calls: in ``bench sim``'s grid (250 + 500 vehicles, every controlled vehicle taken over with
-the dense-traffic extensions) the three took 0.8 ms of a 2.5 ms replanning under cProfile.
-As in :mod:`~sumo_cfs.planning.kernels`: the same operations in the same order, no ``fastmath``,
-and numpy's ``minimum``/``maximum`` and Python's ``min``/``max`` each kept where the code used
-them, so the results are bit for bit the numpy loops' (``tests/planning/test_profile_kernels.py``
-keeps those loops as the reference).
-"""
+(:func:`~sumo_cfs.planning.stopline.cap_reference`). Each is a recurrence over the H plan steps,
+which numpy could only run as H passes of small array calls."""
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-from .geometry import Array
-from .kernels import np_max, np_min
-
-
-@njit(cache=True)
-def _py_min(a: float, b: float) -> float:
-    """Python's ``min`` of two floats (the first unless the second is smaller)."""
-    return b if b < a else a
-
-
-@njit(cache=True)
-def _py_max(a: float, b: float) -> float:
-    """Python's ``max`` of two floats (the first unless the second is larger)."""
-    return b if b > a else a
+from .numeric import Array, np_max, np_min, py_max, py_min
 
 
 @njit(cache=True)
@@ -80,8 +59,8 @@ def follow_profile(s_ref: Array, s: Array, off: Array, half_l: Array, half_w: Ar
             d = np_max(rear[m, h - 1] - capped[h - 1], 0.0)
             x = v_lead[m, h - 1] + np.sqrt(2.0 * b * d)
             low = x if x < low else low
-        v = _py_min((s_ref[h] - s_ref[h - 1]) / T_s, low)
-        capped[h] = capped[h - 1] + T_s * _py_max(v, 0.0)
+        v = py_min((s_ref[h] - s_ref[h - 1]) / T_s, low)
+        capped[h] = capped[h - 1] + T_s * py_max(v, 0.0)
     return True
 
 
@@ -97,13 +76,13 @@ def stop_profile(x_ref: Array, steps: Array, s_ref: Array, normal: Array, line: 
     s = 0.0
     for h in range(1, len(x_ref)):
         k = min(np.searchsorted(s_ref, s, side="right") - 1, K - 1)
-        f = (s - s_ref[k]) / _py_max(steps[k], 1e-12)
+        f = (s - s_ref[k]) / py_max(steps[k], 1e-12)
         p0 = x_ref[k, 0] + f * (x_ref[k + 1, 0] - x_ref[k, 0])
         p1 = x_ref[k, 1] + f * (x_ref[k + 1, 1] - x_ref[k, 1])
-        d = _py_max(line - (p0 * n0 + p1 * n1), 0.0)
-        s = _py_min(s_ref[h], s + _py_min(T_s * np.sqrt(2.0 * b * d), d))
+        d = py_max(line - (p0 * n0 + p1 * n1), 0.0)
+        s = py_min(s_ref[h], s + py_min(T_s * np.sqrt(2.0 * b * d), d))
         k = min(np.searchsorted(s_ref, s, side="right") - 1, K - 1)
         if s < s_ref[h]:
-            f = (s - s_ref[k]) / _py_max(steps[k], 1e-12)
+            f = (s - s_ref[k]) / py_max(steps[k], 1e-12)
             out[h, 0] = x_ref[k, 0] + f * (x_ref[k + 1, 0] - x_ref[k, 0])
             out[h, 1] = x_ref[k, 1] + f * (x_ref[k + 1, 1] - x_ref[k, 1])

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sumo_cfs.vehicle.kernels import remainder, sumo_poses
+from sumo_cfs.vehicle.compiled import remainder, sumo_poses
 from sumo_cfs.vehicle.model import bicycle_steps, each
 from sumo_cfs.vehicle.pursuit import PursuitController
 

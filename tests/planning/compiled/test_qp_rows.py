@@ -1,30 +1,20 @@
-"""The compiled kernels around the QP solve (planning/row_kernels.py) against the numpy code they
-replace, bit for bit: the references below are the planner's code before the kernels."""
+"""The compiled QP rows (planning/compiled/qp_rows.py) against the numpy code they replace, bit for
+bit: the references below are the planner's code before the kernels."""
 
 from __future__ import annotations
 
 from types import SimpleNamespace
 
 import numpy as np
-import scipy.sparse as sp
+import pytest
 
-from sumo_cfs.planning import kernels, row_kernels
+from sumo_cfs.planning import compiled
 from sumo_cfs.planning.cfs_dmpc import STAND_TOL, VehiclePlanner, objective
 from sumo_cfs.planning.geometry import separation, signed_distance, unit
 from sumo_cfs.planning.params import PlannerParams
 from sumo_cfs.planning.plans import Plan
 from sumo_cfs.planning.qp import AccelRows, VehicleQP
 from sumo_cfs.planning.reference import Path, Route
-from sumo_cfs.planning.solvers import OsqpSolver
-
-
-def _road_rows_numpy(route, x_k, origin):
-    s, _ = route.path.project(x_k)
-    lo, hi = route.bounds_at(s)
-    foot, tangent = route.path.at(s)
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    c = np.einsum("hd,hd->h", normal, foot - origin)
-    return normal, c + lo, c + hi
 
 
 def _objective_numpy(x, s, x_ref, p):
@@ -47,7 +37,13 @@ def _fill_numpy(qp, x_ref, grad, bound, active, road_normal, road_lo, road_hi, w
     H = qp.H
     q, Ax, l, u, wz = qp.q.copy(), qp._Ax.copy(), qp.l.copy(), qp.u.copy(), qp._warm_z.copy()
     q[: 2 * H] = -qp.c_o * x_ref.ravel()
-    kernels.fill_collision_rows(grad, bound, active, qp._pos_col, qp.row_collision, Ax, l)
+    pos = qp._pos_col
+    for s, used in enumerate(active):
+        rows = qp.row_collision + s * H + np.arange(H)
+        if used:
+            Ax[pos[s, 0]], Ax[pos[s, 1]], l[rows] = grad[s, :, 0], grad[s, :, 1], bound[s]
+        else:  # an unused slot's placeholder row
+            Ax[pos[s, 0]], Ax[pos[s, 1]], l[rows] = 1.0, 0.0, -np.inf
     if qp.road:
         Ax[qp._pos_road[0]], Ax[qp._pos_road[1]] = road_normal[:, 0], road_normal[:, 1]
         l[qp.row_road : qp.row_stop] = road_lo
@@ -74,57 +70,6 @@ def _fill_numpy(qp, x_ref, grad, bound, active, road_normal, road_lo, road_hi, w
     wz[: 2 * H] = warm_x.ravel()
     wz[2 * H : 2 * H + 2] = warm_x[0]
     return q, Ax, l, u, wz
-
-
-def _route(rng, profile):
-    """A winding polyline with a corridor, constant or varying along it (with a step: a repeated
-    arc length)."""
-    turn = np.cumsum(rng.normal(scale=0.4, size=8))
-    pts = np.concatenate([[[0.0, 0.0]], np.cumsum(
-        np.stack([np.cos(turn), np.sin(turn)], axis=1) * rng.uniform(2, 30, size=(8, 1)), axis=0)])
-    path = Path(pts, extend=bool(rng.integers(2)))
-    lo, hi = -rng.uniform(0, 3), rng.uniform(0, 3)
-    if not profile:
-        return Route(path, lateral_bounds=(lo, hi))
-    grid = np.sort(rng.uniform(0, path.length, size=6))
-    grid[3] = grid[2]
-    return Route(path, lateral_bounds=(lo, hi), bounds_profile=(
-        grid, -rng.uniform(0, 3, size=6), rng.uniform(0, 3, size=6)))
-
-
-def test_road_rows_are_the_numpy_rows_bit_for_bit():
-    """Corridors constant and interpolated, points on, beside, before and past the path."""
-    rng = np.random.default_rng(5)
-    seen = {"profile": 0, "before": 0, "past": 0}
-    for k in range(300):
-        route = _route(rng, profile=k % 2 == 1)
-        length = route.path.length
-        s = rng.uniform(-0.3, 1.3) * length + np.cumsum(rng.uniform(0, 3, size=20))
-        foot, tangent = route.path.at(np.clip(s, 0, length))
-        x_k = foot + rng.normal(scale=2.0, size=(20, 2))
-        if k % 7 == 0:  # some points exactly on knots of the corridor profile
-            x_k = route.path.at(np.full(20, length / 2))[0]
-        origin = x_k[0] + rng.normal(size=2)
-        got, want = route.corridor_rows(x_k, origin), _road_rows_numpy(route, x_k, origin)
-        for a, b in zip(got, want, strict=True):
-            assert np.array_equal(a, b)
-        seen["profile"] += route.bounds_profile is not None
-        seen["before"] += bool(np.any(s < 0))
-        seen["past"] += bool(np.any(s > length))
-    assert all(v > 20 for v in seen.values()), seen
-
-
-def test_interp_is_numpys_bit_for_bit():
-    """Outside, on and between knots, repeated knots, NaN, a two-knot grid."""
-    rng = np.random.default_rng(6)
-    for k in range(300):
-        n = 2 if k % 5 == 0 else int(rng.integers(3, 12))
-        xp = np.sort(rng.choice([0.0, 1.0, 2.5, 7.0], size=n) if k % 3 == 0
-                     else rng.uniform(-10, 10, size=n))
-        fp = rng.normal(size=n) * 10 ** rng.uniform(-3, 3)
-        xs = np.concatenate([rng.uniform(-12, 12, size=20), xp, [np.nan, xp[0], xp[-1]]])
-        got = np.array([row_kernels.interp(x, xp, fp) for x in xs])
-        assert np.array_equal(got, np.interp(xs, xp, fp), equal_nan=True)
 
 
 def test_objective_is_the_numpy_objective_bit_for_bit():
@@ -155,7 +100,7 @@ def test_collision_bounds_are_the_numpy_bounds_bit_for_bit():
         x_k, origin = rng.normal(size=(H, 2)) * 50, rng.normal(size=2) * 50
         thr, standing = float(rng.uniform(0.1, 3)), k % 2 == 0
         bound = np.empty((S, H))
-        row_kernels.collision_bounds(grad, sd, x_k, origin, thr, STAND_TOL, standing, bound)
+        compiled.qp_rows.collision_bounds(grad, sd, x_k, origin, thr, STAND_TOL, standing, bound)
         want = _bounds_numpy(grad, sd, x_k, origin, thr, standing)
         assert np.array_equal(bound, want, equal_nan=True)
         lowered += standing and bool(np.any(sd - STAND_TOL < thr))
@@ -183,30 +128,6 @@ def test_qp_fill_is_the_numpy_fill_bit_for_bit():
                  accel=acc)
         for a, b in zip((qp.q, qp._Ax, qp.l, qp.u, qp._warm_z), want, strict=True):
             assert np.array_equal(a, b)
-
-
-def test_osqp_bounds_clipped_as_numpy_clips_them():
-    rng = np.random.default_rng(10)
-    l = np.concatenate([rng.normal(size=50) * 1e31, [-np.inf, np.inf, np.nan, -1e30, 1e30]])
-    u = l[::-1].copy()
-    inf = 1e30
-    lo, hi = np.empty_like(l), np.empty_like(u)
-    row_kernels.clip_bounds(l, u, inf, lo, hi)
-    assert np.array_equal(lo, np.maximum(l, -inf), equal_nan=True)
-    assert np.array_equal(hi, np.minimum(u, inf), equal_nan=True)
-
-
-def test_osqp_solver_reuses_its_buffers_without_sharing_results():
-    """Two solves' results are separate arrays (the buffers are OSQP's inputs only)."""
-    P = sp.csc_matrix(np.eye(2))
-    A = sp.csc_matrix(np.eye(2))
-    q, l, u = np.zeros(2), np.array([-np.inf, 1.0]), np.array([np.inf, 2.0])
-    solver = OsqpSolver(sp.triu(P, format="csc"), A, q, l, u)
-    first = solver.solve(np.array([-1.0, 0.0]), l, u, A.data.copy(), np.zeros(2), None)
-    x_first = first.x.copy()
-    second = solver.solve(np.array([-3.0, 0.0]), l, u, A.data.copy(), first.x, first.y)
-    assert np.array_equal(first.x, x_first) and not np.array_equal(second.x, first.x)
-    assert first.status == second.status == "solved"
 
 
 def test_linearise_is_the_geometry_functions_bit_for_bit():
@@ -248,14 +169,14 @@ def test_fused_rows_are_the_distances_and_bounds_bit_for_bit():
         origin, thr, standing = x_k[0] + rng.normal(size=2), float(rng.uniform(0.2, 3)), k % 3 == 0
         sd, grad, bound = np.empty((S, H)), np.empty((S, H, 2)), np.empty((S, H))
         if k % 4 < 2:
-            row_kernels.paper_rows(x_k[None], obs, heading, half_l, half_w, origin, thr, STAND_TOL,
-                                   standing, sd, grad, bound)
+            compiled.qp_rows.paper_rows(x_k[None], obs, heading, half_l, half_w, origin, thr, STAND_TOL,
+                                        standing, sd, grad, bound)
             want_sd, want_grad = signed_distance(x_k[None], obs, heading, half_l, half_w)
         else:
             own = unit(rng.uniform(-np.pi, np.pi, size=(1, H))).reshape(1, H, 2)
             l, w = np.full((1, 1), 2.4), np.full((1, 1), 0.9)
-            row_kernels.rectangle_rows(x_k[None], own, l, w, obs, heading, half_l, half_w, origin,
-                                       thr, STAND_TOL, standing, sd, grad, bound)
+            compiled.qp_rows.rectangle_rows(x_k[None], own, l, w, obs, heading, half_l, half_w, origin,
+                                            thr, STAND_TOL, standing, sd, grad, bound)
             want_sd, want_grad = separation(x_k[None], own, 2.4, 0.9, obs, heading, half_l, half_w)
         assert np.array_equal(sd, want_sd) and np.array_equal(grad, want_grad)
         assert np.array_equal(bound, _bounds_numpy(grad, sd, x_k, origin, thr, standing))
@@ -276,20 +197,20 @@ def test_iterate_and_plan_numbers_are_the_numpy_numbers_bit_for_bit():
         x, s = z[: 2 * H].reshape(H, 2), z[2 * H : 2 * H + 2]
         origin, x_k = rng.normal(size=2) * 100, rng.normal(size=(H, 2)) * 100
         x_new = np.empty((H, 2))
-        moved = row_kernels.take_iterate(x, origin, x_k, x_new)
+        moved = compiled.qp_rows.take_iterate(x, origin, x_k, x_new)
         assert np.array_equal(x_new, x + origin)
-        assert moved == kernels.max_abs_diff(x + origin, x_k, H)
+        assert moved == compiled.qp_rows.max_abs_diff(x + origin, x_k, H)
         grad = rng.normal(size=(2 * cap, H, 2))
         bound = np.einsum("mhd,hd->mh", grad, x_new - origin) - rng.uniform(-0.5, 2, (2 * cap, H))
         bound[0, 0] = grad[0, 0] @ (x_new[0] - origin)  # an active row
         x_ref, x_prev, p = rng.normal(size=(H, 2)) * 100, rng.normal(size=(H, 2)) * 100, \
             SimpleNamespace(c_o=2.0, c_a=11.0, c_s=50.0)
         low, want_low = np.empty(M), np.empty(M)
-        J, n, change = row_kernels.plan_numbers(x_new, s, x_ref, p.c_o, p.c_a, p.c_s, grad, bound,
-                                                origin, half, M, 1e-6, x_prev, low)
-        want_n = kernels.linearised_clearance(grad, bound, x_new, origin, half, M, 1e-6,
-                                              want_low) if M else 0
-        want_change = kernels.max_abs_diff(x_new, x_prev, H - 1)
+        J, n, change = compiled.qp_rows.plan_numbers(x_new, s, x_ref, p.c_o, p.c_a, p.c_s, grad, bound,
+                                                     origin, half, M, 1e-6, x_prev, low)
+        want_n = compiled.qp_rows.linearised_clearance(grad, bound, x_new, origin, half, M, 1e-6,
+                                                       want_low) if M else 0
+        want_change = compiled.qp_rows.max_abs_diff(x_new, x_prev, H - 1)
         assert (J, n, change) == (objective(x_new, s, x_ref, p), want_n, want_change)
         assert np.array_equal(low, want_low)
         active_seen += n > 0
@@ -317,3 +238,28 @@ def test_qp_fill_translates_by_the_origin_as_numpy_does():
                  origin=origin)
         for a, b in zip((qp.q, qp._Ax, qp.l, qp.u, qp._warm_z), want, strict=True):
             assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("mutual", [False, True])
+def test_row_kernels_are_the_einsum_formulas_bit_for_bit(mutual):
+    rng = np.random.default_rng(5)
+    S, H, M = 6, 20, 2
+    grad, sd = rng.normal(size=(S, H, 2)), rng.normal(size=(S, H))
+    x_k, plan, origin = (rng.normal(size=(H, 2)) * 50 for _ in range(3))
+    origin = origin[0]
+    bound = np.empty((S, H))
+    compiled.qp_rows.collision_bounds(grad, sd, x_k, origin, 3.0, 1e-4, False, bound)
+    assert np.array_equal(bound, np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - 3.0))
+    standing = np.minimum(3.0, sd - 1e-4)  # standstill_rows: no more than standing has
+    compiled.qp_rows.collision_bounds(grad, sd, x_k, origin, 3.0, 1e-4, True, bound)
+    assert np.array_equal(bound, np.einsum("mhd,hd->mh", grad, x_k - origin) - (sd - standing))
+    bound[0, 4] = np.einsum("d,d->", grad[0, 4], plan[4] - origin)  # an active row
+    phi = np.einsum("mhd,hd->mh", grad, plan - origin) - bound
+    if mutual:
+        phi = np.minimum(phi[:S // 2], phi[S // 2:])
+    phi = phi[:M]
+    low = np.empty(M)
+    n = compiled.qp_rows.linearised_clearance(grad, bound, plan, origin, S // 2 if mutual else 0, M, 1e-6,
+                                              low)
+    assert np.array_equal(low, phi.min(axis=1)) and n == np.count_nonzero(phi < 1e-6) >= 1
+    assert compiled.qp_rows.max_abs_diff(plan, x_k, H - 1) == np.max(np.abs(plan[:-1] - x_k[:-1]))

@@ -1,4 +1,4 @@
-"""The compiled speed-profile loops (planning/profile_kernels.py) against the numpy loops they
+"""The compiled speed profiles (planning/compiled/profiles.py) against the numpy loops they
 replace, bit for bit: the references below are the planner's code before the kernels."""
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sumo_cfs.bench import cases
-from sumo_cfs.planning.batch import layers
+from sumo_cfs.planning.layered import layers
 from sumo_cfs.planning.rollout import rollout
 
 MAKERS = {
@@ -58,7 +58,7 @@ def test_layers_follow_the_priority_order():
 def test_traffic_round_has_several_vehicles_per_layer():
     """With a sensing radius most vehicles of the scaling case share a layer."""
     case = cases.traffic(50, batched=True)
-    from sumo_cfs.planning.batch import Table, choose_neighbours
+    from sumo_cfs.planning.layered import Table, choose_neighbours
 
     coord = case.coordinator
     snapshot = [coord._as_obstacle(v, case.states) for v in coord.planners]
@@ -101,7 +101,7 @@ def test_neighbour_rows_are_each_planners_own_choice(ignore_behind, spacing):
     """The round's neighbour choice for all vehicles at once (which the one-by-one round uses too)
     against each planner's ``select_neighbours``: the same neighbours in the same order, with ties
     at the K-th distance (vehicles on a regular grid) and external obstacles beside them."""
-    from sumo_cfs.planning.batch import neighbour_rows
+    from sumo_cfs.planning.layered import neighbour_rows
     from sumo_cfs.planning.plans import Obstacle
 
     case = cases.traffic(30, ignore_behind=ignore_behind, max_neighbours=3, sensing_radius=40.0)

@@ -1,7 +1,7 @@
 """Compiled kernels of the pursuit controller and the bicycle step over all vehicles at once.
 
 The same floating-point operations in the same order as the numpy column code they replace (kept
-as the tests' reference in ``tests/vehicle/test_kernels.py``), one vehicle at a time: the ``math``
+as the tests' reference in ``tests/vehicle/test_compiled.py``), one vehicle at a time: the ``math``
 functions they call are libm's, as Python's ``math`` module's are. ``math.hypot`` is not (Python
 has its own algorithm), so the distance to the pursuit target stays outside
 (:func:`~sumo_cfs.vehicle.model.each`); ``math.remainder`` is CPython's ``m_remainder``
