@@ -27,8 +27,6 @@ instead and the status is recorded.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,41 +38,11 @@ from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, neighbour_arrays, resample
 from .qp import AccelRows, QPSolution, VehicleQP
 from .reference import Path, Route
+from .replanning import Setup
 from .stopline import StopLine, cap_reference
 
 STAND_TOL = 1e-4  # standstill_rows: a row may ask this much less clearance than standing has [m]
 COS_MAX_TURN = float(np.cos(MAX_TURN))  # geometry.trail's turn limit, its cosine
-
-
-# a round's check of each new plan, before the vehicles planned after it see it (the bridge's
-# guard): given the vehicle and its result, the result to keep (a replacement also set as its plan)
-Check = Callable[[str, PlanResult], PlanResult]
-
-
-@dataclass(slots=True)
-class Setup:
-    """One replanning up to its first linearisation (:meth:`VehiclePlanner.setup`): the
-    reference, the neighbours' rows' geometry (``obs`` .. ``active``, per QP slot), the previous
-    plan at ``t`` (``x_k``) and the own headings along it, the warm start. Not frozen: a frozen
-    dataclass's ``__init__`` of 17 fields took 4 us per replanning; nothing changes one."""
-
-    t: float
-    x_c: Array
-    v: float
-    stop: StopLine | None
-    start: float
-    ids: tuple[str, ...]
-    x_ref: Array
-    stop_row: tuple[Array, float] | None
-    obs: Array
-    heading: Array
-    half_l: Array
-    half_w: Array
-    active: Array
-    x_k: Array
-    own: Array | None  # only with the rectangles' rows or mutual_margin
-    accel_rows: tuple[Array, float] | None
-    warm_y: Array | None
 
 
 def objective(x: Array, s: Array, x_ref: Array, p: PlannerParams) -> float:

@@ -42,7 +42,7 @@ from typing import Protocol
 import numpy as np
 
 from ..vehicle.model import VehicleState
-from .cfs_dmpc import Check, VehiclePlanner
+from .cfs_dmpc import VehiclePlanner
 from .deadlock import Candidate, deadlocked, priority_order, speed_factors
 from .fallback import straight_plan
 from .junction import order_by_tickets
@@ -50,6 +50,7 @@ from .layered import batched_round, neighbour_rows
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, PlanTable
 from .reference import Route, end_tests
+from .replanning import Check
 from .stopline import StopLine
 
 # a linearised collision row counts as violated beyond this [m]: OSQP's accuracy (eps 1e-4) when

@@ -50,7 +50,7 @@ def eased_reach(reach: Array, cap_now: Array, rate: float, T_s: float) -> Array:
     ``sqrt(2 GAP_EASE D)``, ``D`` the reach still missing), so the plan's speed relative to the
     leader changes by ``GAP_EASE T_s`` per step at most where the growth ends (a kink of ``rate``
     in one step asks 20 m/s^2 at 2 m/s and fails the guard's acceleration check). An infinite
-    cap leaves a neighbour's reach as it is. Compiled (:mod:`.profile_kernels`)."""
+    cap leaves a neighbour's reach as it is. Compiled (:mod:`.compiled.profiles`)."""
     out = np.empty_like(reach)
     compiled.profiles.eased_reach(reach, cap_now, rate, T_s, GAP_EASE, out)
     return out

@@ -25,11 +25,12 @@ from dataclasses import replace
 import numpy as np
 
 from . import compiled
-from .cfs_dmpc import Check, Setup, VehiclePlanner
+from .cfs_dmpc import VehiclePlanner
 from .geometry import Array, separation, signed_distance
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, PlanTable, resample
 from .reference import route_arrays
+from .replanning import Check, Setup
 from .stopline import StopLine
 
 

@@ -64,7 +64,8 @@ from ..vehicle.model import VehicleState
 from .cfs_dmpc import objective
 from .coordinator import RoundResult
 from .fallback import fallback_plan, straight_plan
-from .geometry import Array, directions_along, signed_distance, trail, unit
+from .geometry import Array, directions_along, signed_distance, unit
+from .mccfs_obstacles import Externals, externals, time_gap
 from .mccfs_qp import JointQP, JointRows
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, resample_plans, shift_rows
@@ -83,24 +84,6 @@ class CentralizedVehicle:
     l: float  # half-length [m]
     w: float  # half-width [m]
     last_clearance: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class _Externals:
-    """The non-communicating obstacles of a round: ``obs`` (E, H, 2) rectangle centres (their
-    plans resampled at ``t``), ``heading`` (E, H, 2), half sizes ``half_l`` (E, H) and ``half_w``
-    (E,); per vehicle ``idx`` (N, M) the obstacles it keeps clear of (-1: none), ``ids`` theirs."""
-
-    obs: Array
-    heading: Array
-    half_l: Array
-    half_w: Array
-    idx: Array
-    ids: list[tuple[str, ...]]
-
-    @property
-    def active(self) -> Array:
-        return self.idx >= 0
 
 
 class CentralizedCoordinator:
@@ -163,7 +146,7 @@ class CentralizedCoordinator:
         x_c = np.array([s.position for s in st], dtype=float)
         theta = np.array([s.theta for s in st], dtype=float)
         origin = x_c.mean(axis=0)
-        ext = self._externals(t, x_c, external or [])
+        ext = externals(t, x_c, external or [], self.p)
         qp, fresh = self._structure(vids, ext.idx.shape[1])
         x_ref = np.stack([v.route.path.reference(x_c[k], v.v_des, p.T_s, H)
                           for k, v in enumerate(veh)])
@@ -300,52 +283,16 @@ class CentralizedCoordinator:
         y[qp.row_pair :] = shift_rows(body, k).T.ravel()
         return y
 
-    def _externals(self, t: float, x_c: Array, external: list[Obstacle]) -> _Externals:
-        """The obstacles resampled at ``t`` and, per vehicle, the nearest ``max_neighbours``
-        within the sensing radius (in id order, as the distributed planner selects them)."""
-        p, H, N = self.p, self.p.H, len(x_c)
-        if not external:
-            return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, H)),
-                              np.zeros(0), np.zeros((N, 0), dtype=int), [()] * N)
-        obs = resample_plans([o.plan for o in external], t, H)
-        heading = directions_along(obs, unit([o.heading for o in external]))
-        half_l = np.array([[p.l if o.l is None else o.l] for o in external])
-        half_w = np.array([p.w if o.w is None else o.w for o in external])
-        back, heading, extra = self._time_gap(obs, heading)
-        obs, half_l = obs - back, half_l + extra
-        pos = np.array([o.position for o in external], dtype=float)
-        d = np.hypot(*(x_c[:, None] - pos[None]).transpose(2, 0, 1))  # (N, E)
-        order = np.argsort(d, axis=1, kind="stable")[:, : p.max_neighbours]
-        names = [o.id for o in external]
-        sel = [sorted((e for e in order[k] if d[k, e] <= p.sensing_radius), key=names.__getitem__)
-               for k in range(N)]
-        idx = np.full((N, max(len(s) for s in sel)), -1, dtype=int)
-        for k, s in enumerate(sel):
-            idx[k, : len(s)] = s
-        return _Externals(obs, heading, half_l, half_w, idx,
-                          [tuple(names[e] for e in s) for s in sel])
-
-    def _time_gap(self, plans: Array, heading: Array) -> tuple[Array, Array, Array]:
-        """``time_gap``: the rectangles' centres move back (..., H, 2) along the plan, their
-        headings (..., H, 2) and added half-lengths (..., H): ``time_gap`` seconds of the planned
-        speed, as in the distributed planner (:func:`~.geometry.trail`)."""
-        p = self.p
-        if p.time_gap <= 0:
-            return np.zeros_like(plans), heading, np.zeros(plans.shape[:-1])
-        step = np.diff(plans, axis=-2, append=2 * plans[..., -1:, :] - plans[..., -2:-1, :])
-        reach = np.hypot(step[..., 0], step[..., 1]) / p.T_s * p.time_gap
-        return trail(plans, heading, reach)
-
     def _footprints(self, plans: Array, theta: Array) -> tuple[Array, Array, Array]:
         """The controlled vehicles' rectangles along ``plans`` (N, H, 2): headings (N, H, 2),
         centre offsets from the plan points (N, H, 2) and half-lengths (N, H)."""
         heading = directions_along(plans, unit(theta))
-        back, heading, extra = self._time_gap(plans, heading)
+        back, heading, extra = time_gap(plans, heading, self.p)
         half_l = np.array([v.l for v in self.planners.values()])[:, None]
         return heading, back, half_l + extra
 
     def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
-                   ext: _Externals) -> JointRows:
+                   ext: Externals) -> JointRows:
         """Every row of the QP linearized around ``x_k`` (N, H, 2) [world] with the rectangles
         ``fp`` (see :meth:`_footprints`); bounds in the frame centred on ``origin``."""
         p, qp = self.p, self._qp
@@ -395,7 +342,7 @@ class CentralizedCoordinator:
         return JointRows(g, bound, ext_grad, ext_bound, road)
 
     def _clearance(self, vids: list[str], x: Array, rows: JointRows, linked: Array,
-                   ext: _Externals) -> tuple[list[dict[str, float]], Array]:
+                   ext: Externals) -> tuple[list[dict[str, float]], Array]:
         """Per vehicle, at the plan ``x`` (local frame): the min over h of the linearized phi
         against every other vehicle in range (both rows of the pair: each one's circle outside
         the other's rectangle) and every obstacle; and the number of its active rows (a pair row

@@ -241,7 +241,7 @@ def test_qp_fill_translates_by_the_origin_as_numpy_does():
 
 
 @pytest.mark.parametrize("mutual", [False, True])
-def test_row_kernels_are_the_einsum_formulas_bit_for_bit(mutual):
+def test_collision_rows_and_clearances_are_the_einsum_formulas_bit_for_bit(mutual):
     rng = np.random.default_rng(5)
     S, H, M = 6, 20, 2
     grad, sd = rng.normal(size=(S, H, 2)), rng.normal(size=(S, H))
