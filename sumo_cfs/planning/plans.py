@@ -44,12 +44,18 @@ def resample(points: Array, shift: float | Array, H: int) -> Array:
     ``shift`` is a scalar or one per leading index. Indices before 0 extrapolate with the first
     segment's velocity, past K-1 with the last one's.
     """
+    if points.ndim == 2 and np.ndim(shift) == 0:  # one plan: no table
+        out = np.empty((H, 2))
+        compiled.plans.resample_one(np.ascontiguousarray(points, dtype=float), float(shift), H,
+                                    out)
+        return out
     lead, K = points.shape[:-2], points.shape[-2]
     pts = np.ascontiguousarray(points, dtype=float).reshape(-1, K, 2)
     B = len(pts)
-    shifts = np.ascontiguousarray(np.broadcast_to(np.asarray(shift, dtype=float), lead).reshape(B))
+    shifts = np.empty(lead)
+    shifts[...] = shift  # a scalar or one per leading index
     out = np.empty((B, H, 2))
-    compiled.plans.resample(pts, np.full(B, K, dtype=np.int64), shifts, np.arange(B), H, out)
+    compiled.plans.resample(pts, np.full(B, K), shifts.reshape(B), np.arange(B), H, out)
     return out.reshape(lead + (H, 2))
 
 

@@ -28,6 +28,14 @@ def _whole(shift: float, H: int) -> bool:
 
 
 @njit(cache=True)
+def _own_mode(K: int, shift: float, H: int) -> int:
+    """The formula of a plan of ``K`` points resampled on its own."""
+    if K == 1:
+        return REPEAT
+    return WHOLE if K == H and _whole(shift, H) else INTERP
+
+
+@njit(cache=True)
 def _resample(pts: Array, K: int, shift: float, mode: int, H: int, out: Array) -> None:
     """``pts[:K]`` (K, 2) at ``shift + 0..H-1`` by the formula ``mode`` into ``out`` (H, 2)."""
     if mode == REPEAT:
@@ -71,13 +79,16 @@ def resample(points: Array, K: Array, shift: Array, rows: Array, H: int, out: Ar
     for m in range(M):
         c = rows[m]
         k = K[c]
-        if k == 1:
-            own = REPEAT
-        elif full:
-            own = mode
-        else:
-            own = WHOLE if k == H and _whole(shift[c], H) else INTERP
+        own = mode if full and k > 1 else _own_mode(k, shift[c], H)
         _resample(points[c], k, shift[c], own, H, out[m])
+
+
+@njit(cache=True)
+def resample_one(pts: Array, shift: float, H: int, out: Array) -> None:
+    """One plan ``pts`` (K, 2) at a scalar ``shift`` into ``out`` (H, 2): :func:`resample` of a
+    table of one plan, without the table's arrays."""
+    K = pts.shape[0]
+    _resample(pts, K, shift, _own_mode(K, shift, H), H, out)
 
 
 @njit(cache=True)

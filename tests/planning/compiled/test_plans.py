@@ -97,6 +97,7 @@ def test_a_plan_alone_is_the_numpy_formula():
             want = _alone_numpy(pts, shift, H)
             assert np.array_equal(resample(pts, shift, H), want)
             assert np.array_equal(Plan(pts, 0.0, 1.0).at(shift, H), want)
+            assert np.array_equal(resample(pts[None], np.array([shift]), H)[0], want)  # a table
 
 
 def _plans(rng, M, curved):
