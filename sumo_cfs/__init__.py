@@ -15,7 +15,7 @@ __all__ = ["Bridge", "ConfigError", "Interrupted", "RunResult", "ScenarioConfig"
            "SumoError", "run"]
 
 _WHERE = {"Bridge": "sim.bridge", "run": "api", "RunResult": "api", "ConfigError": "config",
-          "ScenarioConfig": "config", "ScenarioError": "scenarios.routes", "SumoError": "sim.session",
+          "ScenarioConfig": "config", "ScenarioError": "scenarios.routes", "SumoError": "sim.sumo.session",
           "Interrupted": "interrupt"}
 
 

@@ -65,7 +65,7 @@ def run(config: str | Path | ScenarioConfig | dict, *, out: str | Path | None = 
     folder (default ``results/<name>/``; required for a config without a name); ``steps``: run
     only this many. Bad input raises :class:`~sumo_cfs.config.ConfigError` or
     :class:`~sumo_cfs.scenarios.routes.ScenarioError`, a SUMO failure
-    :class:`~sumo_cfs.sim.session.SumoError`, an output folder that may not be written
+    :class:`~sumo_cfs.sim.sumo.session.SumoError`, an output folder that may not be written
     :class:`~sumo_cfs.results.writer.OutputError`: each a one-line message. SIGINT and SIGTERM
     stop the run as on the command line (nothing written, an earlier result kept) and raise
     :class:`~sumo_cfs.interrupt.Interrupted`, a ``KeyboardInterrupt``.

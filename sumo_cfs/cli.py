@@ -275,7 +275,7 @@ def _run(config: Path, out: Path | None, gui: bool, seed: int | None, steps: int
     from .results.writer import OutputError, check_out
     from .scenarios.routes import ScenarioError
     from .sim.cosim import run
-    from .sim.session import SumoError
+    from .sim.sumo.session import SumoError
 
     cfg, net, _, total = _load(config, _overrides(sets, seed), steps, gui)
     out = out if out is not None else Path("results") / (cfg.name or config.stem)

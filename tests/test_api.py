@@ -15,7 +15,7 @@ import sumo_cfs
 from sumo_cfs import Bridge, ConfigError, SumoError
 from sumo_cfs.scenarios.checks import prepare
 from sumo_cfs.sim.cosim import run
-from sumo_cfs.sim.options import SumoOptions, build_command
+from sumo_cfs.sim.sumo.options import SumoOptions, build_command
 from tests.sim.test_user_scenario import make_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

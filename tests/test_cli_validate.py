@@ -10,8 +10,8 @@ from click.testing import CliRunner
 
 from sumo_cfs.cli import main
 from sumo_cfs.scenarios.networks import bundled_net
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoError, SumoSession
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoError, SumoSession
 
 ROOT = Path(__file__).resolve().parents[1]
 MERGE = ROOT / "configs" / "merge.yaml"

@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     from ..scenarios.files import load, resolve_files
     from ..scenarios.routes import ScenarioError
     from ..sim.cosim import run
-    from ..sim.session import SumoError
+    from ..sim.sumo.session import SumoError
 
     try:
         cfg, net = load(base, overrides)

@@ -34,8 +34,8 @@ from ..results.writer import RunWriter
 from ..scenarios import foreign
 from ..scenarios.routes import build_vehicles
 from ..sim.cosim import _Loop
-from ..sim.options import SumoOptions
-from ..sim.session import SumoSession
+from ..sim.sumo.options import SumoOptions
+from ..sim.sumo.session import SumoSession
 
 GRID = ("--grid", "--grid.number", "10", "--grid.length", "200", "-L", "2")
 MIN_TRIP = 1500.0  # [m]: no trip ends within the run (released 30 m before its end)

@@ -27,8 +27,8 @@ from collections.abc import Callable
 import numpy as np
 
 from ..planning.geometry import rectangles_overlap
+from ..planning.preload import warm_up
 from ..planning.rollout import Rollout, rollout
-from ..planning.warmup import warm_up
 from . import cases
 
 Make = Callable[..., cases.Case]  # keyword arguments: planner parameters (the solver)

@@ -1,7 +1,7 @@
 """A junction protocol among the vehicles that plan: tickets, conflicts, and who must wait.
 
 Pure logic (no SUMO): ``scenarios/conflicts.py`` reads the movements and their foes from the
-network, ``sim/junctions.py`` says each step where every vehicle is, and this module decides.
+network, ``sim/junction_reader.py`` says each step where every vehicle is, and this module decides.
 
 - A **movement** is one connection through a junction: its internal lanes' centreline, the
   junction entry (the end of its incoming lane) and the unit normal there. Two movements
@@ -26,7 +26,7 @@ network, ``sim/junctions.py`` says each step where every vehicle is, and this mo
   roundabout's ring, a priority road) goes before every ticket on a minor one, then ticket order
   (a total order, so still no cycle); one that has entered goes before any that has not.
   SUMO's drivers have precedence as SUMO's own junction model gives it to them, mirrored here so
-  that no side waits for the other (measured, see ``sim/junctions.py``): a SUMO vehicle already
+  that no side waits for the other (measured, see ``sim/junction_reader.py``): a SUMO vehicle already
   inside; one approaching on a link with right of way over the controlled one's; at an all-way
   stop (mutual foes) one standing at its line that has waited longer than the controlled vehicle
   (SUMO's all-way stop lets the longer wait go and ignores a foe that is still moving), or moving
@@ -218,7 +218,7 @@ def _zipper_first(o: Claim, c: Claim, tickets: Tickets) -> bool:
     """At a zipper the controlled vehicles take turns in the order they drive (the front nearer
     the entry first; equal: the earlier ticket), whatever the tickets, which a fast vehicle draws
     long before a slow one. SUMO's drivers never hold a controlled vehicle here: one ahead of it
-    enters its QP on the merged lane instead (``sim/merging.py``), which keeps a time gap behind
+    enters its QP on the merged lane instead (``sim/merge_reader.py``), which keeps a time gap behind
     it rather than a stop line."""
     if not o.controlled:
         return False

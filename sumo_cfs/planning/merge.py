@@ -1,6 +1,6 @@
 """Gap acceptance for a vehicle that must leave its lane before the lane ends (an acceleration lane).
 
-Pure logic (no SUMO): ``sim/merging.py`` reads the vehicles on the target lane, this module
+Pure logic (no SUMO): ``sim/merge_reader.py`` reads the vehicles on the target lane, this module
 decides. Every vehicle is placed by its centre's arc length ``s`` along the target lane.
 
 A gap between the target lane's nearest vehicle ahead (the new leader ``L``) and behind (the new

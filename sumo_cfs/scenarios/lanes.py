@@ -15,7 +15,7 @@ lanes. A lane change is a cosine blend of the lateral offset between the two lan
 m), down to ``L_min``, and on an edge too short for that into what is left of it: never a step.
 With ``defer`` a change the vehicle must make because its lane has no connection onward (an
 acceleration lane) is put at the lane's end instead (its nominal length, so the speed profile does
-not slow down for it): the merge's gap acceptance (``sim/merging.py``) holds the vehicle before it
+not slow down for it): the merge's gap acceptance (``sim/merge_reader.py``) holds the vehicle before it
 and rebuilds the reference from where the vehicle is once it accepts a gap.
 
 With ``avoid_drops`` a lane that ends in a lane drop (its only connections onward lead into a lane

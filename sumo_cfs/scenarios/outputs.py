@@ -26,7 +26,7 @@ from .xmlfiles import file_problem, iter_xml
 __all__ = ["additional_outputs", "check_outputs", "input_notes", "outside_files",
            "sumocfg_outputs"]
 
-# the run's own outputs (sim/options.py), which replace the sumocfg's
+# the run's own outputs (sim/sumo/options.py), which replace the sumocfg's
 REPLACED = {"tripinfo-output": "tripinfo.xml", "collision-output": "sumo_collisions.xml"}
 # additional-file elements that write a file, and the attribute naming it
 _WRITERS = {tag: "file" for tag in (

@@ -24,7 +24,7 @@ from ..config import ConfigError, ScenarioConfig
 from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
 from .cosim import _Loop, drive, finish, open_loop
-from .session import SumoError, SumoSession
+from .sumo.session import SumoError, SumoSession
 
 __all__ = ["Bridge"]
 
@@ -133,7 +133,7 @@ class Bridge:
     whose moves no ``simulationStep()`` applied (``run`` stops after its last move), and the
     summary's round counts include it. ``time_sumo_s`` is the time between the bridge's steps
     (your loop and SUMO). For the same trajectories as ``sumo_cfs run``, start SUMO with the
-    options it uses (its ``sumo_command.txt``; :func:`sumo_cfs.sim.options.build_command`).
+    options it uses (its ``sumo_command.txt``; :func:`sumo_cfs.sim.sumo.options.build_command`).
 
     Under TraCI the bridge subscribes, on your connection, to every vehicle's position, angle,
     speed and lane, and to the simulation's time, departures, arrivals, teleports and collisions;

@@ -38,7 +38,7 @@ from ..results.traffic import finished_trips
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
 from .executed import ExecutedBounds
-from .session import SumoError, SumoSession
+from .sumo.session import SumoError, SumoSession
 
 RECOVER, HAND_BACK = "recover", "hand_back"
 

@@ -30,8 +30,8 @@ from ..planning.mccfs import CentralizedCoordinator
 from ..planning.orca_planner import OrcaCoordinator
 from ..planning.params import PlannerParams
 from ..planning.plans import Obstacle
+from ..planning.preload import warm_up
 from ..planning.reference import Path as RefPath
-from ..planning.warmup import warm_up
 from ..results.manifest import config_hash
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter, sections_for
@@ -49,19 +49,19 @@ from .drivable import not_drivable
 from .ends import EndWatch
 from .executed import ExecutedBounds
 from .fleet import Fleet
-from .junctions import JunctionReader, nearer
+from .junction_reader import JunctionReader, nearer
 from .lifecycle import Lifecycle
-from .merging import MergeReader, Merging
-from .options import SumoOptions
+from .merge_reader import MergeReader, Merging
 from .perception import LaneTable, perceive
-from .prefix import unprefix
-from .session import SumoSession
+from .preload import warm_up_bridge
 from .signals import SignalReader
 from .stops import StopMeter
 from .summary import RunSummary, Summarising
-from .sumo_api import EMPTY_TRAFFIC
-from .versions import checked_versions
-from .warm import warm_up_bridge
+from .sumo.options import SumoOptions
+from .sumo.prefix import unprefix
+from .sumo.session import SumoSession
+from .sumo.sumo_api import EMPTY_TRAFFIC
+from .sumo.versions import checked_versions
 
 CONTROLLED_TYPE = "sumo_cfs_controlled"
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
@@ -217,7 +217,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         self.junctions = JunctionReader(sumo.api, movements(net_file), cfg.planner.junction,
                                         cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
-        # gap acceptance off ending lanes and anticipated cut-ins (sim/merging.py), CFS-DMPC only
+        # gap acceptance off ending lanes and anticipated cut-ins (sim/merge_reader.py), CFS-DMPC only
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
             if cfg.sim.for_vehicles(True).merge_gaps and self.selector is not None \
             and isinstance(self.coord, Coordinator) else None

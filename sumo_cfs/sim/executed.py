@@ -24,7 +24,7 @@ from ..planning.reference import speed_profile
 from ..scenarios.routes import turn_speed_limit
 from ..vehicle.bounds import Dynamics, StepBounds, accepts, bound_step, safe_accel
 from ..vehicle.model import VehicleState, bicycle_step
-from .sumo_api import Traffic
+from .sumo.sumo_api import Traffic
 
 PASSENGER = Dynamics(2.6, 4.5, 9.0, 55.55)  # SUMO's passenger vType: a configured vehicle as leader
 A_LAT_FLOOR = 4.0  # [m/s^2] executed_a_lat's default is at least this

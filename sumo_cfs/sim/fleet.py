@@ -23,8 +23,8 @@ from ..vehicle.tracking import CREEP_SPEED, TrackingController, ideal_tracking
 from .control import Supervisor
 from .ends import EndWatch
 from .executed import ExecutedBounds
-from .session import SumoSession
-from .sumo_api import Traffic
+from .sumo.session import SumoSession
+from .sumo.sumo_api import Traffic
 
 GOAL_TOLERANCE = 0.5  # a free-space vehicle within this of its goal has arrived [m]
 END_MARGIN = 30.0  # a lane-following vehicle this close to its route's end is released [m]

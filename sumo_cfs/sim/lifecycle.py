@@ -14,8 +14,8 @@ from ..planning.coordinator import RoundPlanner
 from ..scenarios.routes import ControlledSpec, ScenarioError, take_over_spec
 from ..vehicle.model import VehicleState
 from .control import Supervisor
-from .junctions import JunctionReader
-from .session import SumoSession
+from .junction_reader import JunctionReader
+from .sumo.session import SumoSession
 
 
 class Lifecycle:

@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 from ..planning import kernels
 from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path
-from .sumo_api import Traffic
+from .sumo.sumo_api import Traffic
 
 
 class LaneTable:

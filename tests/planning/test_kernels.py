@@ -202,8 +202,8 @@ def test_warm_up_loads_the_kernels_the_planners_use():
     planners call is loaded before the first timed replanning."""
     from sumo_cfs.bench import cases
     from sumo_cfs.planning import kernels
+    from sumo_cfs.planning.preload import warm_up
     from sumo_cfs.planning.rollout import rollout
-    from sumo_cfs.planning.warmup import warm_up
 
     def signatures() -> dict[str, set[str]]:
         return {name: {str(sig) for sig in f.signatures} for name, f in vars(kernels).items()

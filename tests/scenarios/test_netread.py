@@ -16,9 +16,9 @@ from sumo_cfs.scenarios.conflicts import movements
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.routes import lane_route, read_net
 from sumo_cfs.sim.cosim import run
-from sumo_cfs.sim.junctions import JunctionReader
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.sim.junction_reader import JunctionReader
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 from . import nets
 

@@ -20,9 +20,9 @@ from sumo_cfs.scenarios.files import load
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.cosim import run
-from sumo_cfs.sim.junctions import JunctionReader
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.sim.junction_reader import JunctionReader
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 NET = BUNDLED_NETWORKS_DIR / "intersection" / "intersection.net.xml"
 

@@ -1,4 +1,4 @@
-"""Gap acceptance off an acceleration lane (``sim.merge_gaps``, ``sim/merging.py``), on a short
+"""Gap acceptance off an acceleration lane (``sim.merge_gaps``, ``sim/merge_reader.py``), on a short
 on-ramp built with SUMO's netconvert: a 1-lane main line carrying a car every 3 s at 25 m/s, a
 ramp whose lane continues as a 250 m acceleration lane that ends, and one controlled car on the
 ramp timed to arrive beside a main-line car. Without gap acceptance its reference changes lanes

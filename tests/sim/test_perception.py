@@ -11,7 +11,7 @@ from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.perception import LaneTable, perceive
-from sumo_cfs.sim.sumo_api import Traffic
+from sumo_cfs.sim.sumo.sumo_api import Traffic
 
 T_S, H = 0.1, 30
 

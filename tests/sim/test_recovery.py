@@ -15,8 +15,8 @@ from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.control import trip_ids
 from sumo_cfs.sim.cosim import _Loop
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 from sumo_cfs.vehicle.model import VehicleState
 
 NODES = """<nodes>

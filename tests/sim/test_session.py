@@ -13,8 +13,8 @@ import libsumo
 import pytest
 
 from sumo_cfs.scenarios.networks import bundled_net, sumo_binary
-from sumo_cfs.sim.options import SumoOptions, build_command
-from sumo_cfs.sim.session import (
+from sumo_cfs.sim.sumo.options import SumoOptions, build_command
+from sumo_cfs.sim.sumo.session import (
     CONTROLLED_TYPE,
     LANE_CHANGE_MODE_ALL_OFF,
     LANE_CHANGE_MODE_DEFAULT,

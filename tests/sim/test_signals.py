@@ -12,9 +12,9 @@ import yaml
 
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.cosim import run
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
 from sumo_cfs.sim.signals import stop_active
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 # B1 is the centre junction; in its first 42 s the west-east approaches are red
 DEMAND = """<routes>

@@ -15,8 +15,8 @@ from sumo_cfs.results.writer import RunWriter
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.routes import build_vehicles
 from sumo_cfs.sim.cosim import _Loop, run
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="14"/>

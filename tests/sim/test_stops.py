@@ -8,9 +8,9 @@ from types import SimpleNamespace
 import numpy as np
 
 from sumo_cfs.results.traffic import STUCK_SPEED, STUCK_TIME
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
 from sumo_cfs.sim.stops import StopMeter
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 
 def test_waits_at_red_and_in_its_queue_are_not_stops(tmp_path):

@@ -16,7 +16,7 @@ from sumo_cfs.scenarios.networks import bundled_net
 from sumo_cfs.scenarios.routes import ScenarioError
 from sumo_cfs.scenarios.sumocfg import read_sumocfg
 from sumo_cfs.sim.cosim import RunSummary, run
-from sumo_cfs.sim.options import SumoOptions, build_command
+from sumo_cfs.sim.sumo.options import SumoOptions, build_command
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from sumo_cfs.sim.session import SumoError
-from sumo_cfs.sim.versions import VersionMismatchError, check_release, release
+from sumo_cfs.sim.sumo.session import SumoError
+from sumo_cfs.sim.sumo.versions import VersionMismatchError, check_release, release
 
 ROOT = Path(__file__).resolve().parents[2]
 PLATOON = ROOT / "configs" / "platoon.yaml"

@@ -42,8 +42,8 @@ from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced, reachable
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..scenarios.shapes import geometry_factor, lane_path
-from .session import SumoSession
-from .sumo_api import Traffic
+from .sumo.session import SumoSession
+from .sumo.sumo_api import Traffic
 
 WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
 CUT_IN_FACTOR = 2.0  # see the module doc
@@ -297,7 +297,7 @@ class Merging:
     background: Traffic
 
     def _merging(self, t: float, obstacles: list[Obstacle]) -> tuple[dict, list[tuple]]:
-        """The merge's stop lines and events (``sim/merging.py``); appends the anticipated
+        """The merge's stop lines and events (``sim/merge_reader.py``); appends the anticipated
         cut-ins to ``obstacles`` and rebuilds the reference of each vehicle that changes now,
         from where it is (keeping its planner, plan and desired speed)."""
         ids = list(self.states)

@@ -36,10 +36,10 @@ import math
 from collections.abc import Callable, Iterable
 from typing import Any, ClassVar
 
-from sumo_cfs.sim.launch import check_inputs, connect_traci, launch_traci, start_error
-from sumo_cfs.sim.options import SumoOptions, build_command, stderr_captured
-from sumo_cfs.sim.reading import StateReading
-from sumo_cfs.sim.sumo_api import (
+from sumo_cfs.sim.sumo.launch import check_inputs, connect_traci, launch_traci, start_error
+from sumo_cfs.sim.sumo.options import SumoOptions, build_command, stderr_captured
+from sumo_cfs.sim.sumo.reading import StateReading
+from sumo_cfs.sim.sumo.sumo_api import (
     _STEP_VARS,
     _VAR_ARRIVED,
     _VAR_COLLISIONS,
@@ -70,8 +70,8 @@ from sumo_cfs.sim.sumo_api import (
     _Previous,
     _traci_errors,
 )
-from sumo_cfs.sim.vehicles import VehicleControl
-from sumo_cfs.sim.watching import Watching
+from sumo_cfs.sim.sumo.vehicles import VehicleControl
+from sumo_cfs.sim.sumo.watching import Watching
 
 __all__ = [
     "SumoError",
@@ -142,7 +142,7 @@ class SumoSession(VehicleControl, StateReading, Watching):
         self._new_collisions: list[Collision] = []
         self._collision_log: list[Collision] = []
         self._overlapping: set[frozenset[str]] = set()
-        # attached to a user's SUMO: what the user's calls did (sim/watching.py)
+        # attached to a user's SUMO: what the user's calls did (sim/sumo/watching.py)
         self._poll = False  # read with getters: a user's removal breaks libsumo's subscriptions
         self._commanded: dict[str, tuple] = {}  # SUMO's state before the move, the move's front
         self._route_id: dict[str, str] = {}  # the controlled vehicles' route ids

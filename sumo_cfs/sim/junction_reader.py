@@ -55,7 +55,7 @@ from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, StopLine
 from ..scenarios.shapes import factor
 from .signals import QUEUE_GAP
-from .sumo_api import BackgroundState
+from .sumo.sumo_api import BackgroundState
 
 RED = frozenset("rRu")
 

@@ -1,4 +1,4 @@
-"""The controlled vehicles of a :class:`~sumo_cfs.sim.session.SumoSession`: their vType, inserting,
+"""The controlled vehicles of a :class:`~sumo_cfs.sim.sumo.session.SumoSession`: their vType, inserting,
 taking over, moving, handing back and removing them (see the session's module docstring for the
 SUMO behaviour relied on). A mixin: the session holds the state these methods share."""
 
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sumo_cfs.sim.sumo_api import (
+from sumo_cfs.sim.sumo.sumo_api import (
     _INVALID_DOUBLE,
     _UNCAPPED_DECEL,
     _UNCAPPED_MAX_SPEED,
@@ -30,7 +30,7 @@ from sumo_cfs.vehicle.kernels import sumo_poses
 
 
 class VehicleControl:
-    """Controlled-vehicle methods of :class:`~sumo_cfs.sim.session.SumoSession`."""
+    """Controlled-vehicle methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
 
     _api: SumoAPI
     _vehicle: Any
@@ -408,7 +408,7 @@ class VehicleControl:
                 move(vid, "", -1, a, b, c, 2)
         except self._errors as exc:
             raise self._error("moveToXY failed", vid, exc) from exc
-        if not self._owned:  # what the step after it should show (sim/watching.py)
+        if not self._owned:  # what the step after it should show (sim/sumo/watching.py)
             res = self._results
             self._commanded = {vid: (r, (a, b)) for vid, a, b in
                                zip(ids, xf.tolist(), yf.tolist(), strict=True)

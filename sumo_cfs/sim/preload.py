@@ -19,7 +19,7 @@ from ..vehicle.kernels import sumo_poses
 from ..vehicle.model import bicycle_steps
 from ..vehicle.pursuit import PursuitController
 from .perception import perceive
-from .sumo_api import Traffic
+from .sumo.sumo_api import Traffic
 
 _warm = False
 

@@ -1,5 +1,5 @@
 """What a user's own calls did to the controlled vehicles between two steps: a mixin of
-:class:`~sumo_cfs.sim.session.SumoSession` for a session attached to the user's SUMO.
+:class:`~sumo_cfs.sim.sumo.session.SumoSession` for a session attached to the user's SUMO.
 
 A user who steps SUMO can remove a vehicle, change its route or move it between the bridge's
 steps; SUMO applies all of it during the user's next ``simulationStep()``. After that step the
@@ -25,7 +25,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from sumo_cfs.sim.sumo_api import (
+from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_LANE_ID,
     _VAR_LANEPOSITION,
     _VAR_POSITION,

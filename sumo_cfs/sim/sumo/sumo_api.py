@@ -1,6 +1,6 @@
 """What the session speaks to SUMO with: the libsumo/traci API subset, its constants, errors and
-result types. Shared by :mod:`sumo_cfs.sim.session` (life cycle, stepping, reading) and
-:mod:`sumo_cfs.sim.vehicles` (controlled vehicles); nothing here runs SUMO."""
+result types. Shared by :mod:`sumo_cfs.sim.sumo.session` (life cycle, stepping, reading) and
+:mod:`sumo_cfs.sim.sumo.vehicles` (controlled vehicles); nothing here runs SUMO."""
 
 from __future__ import annotations
 

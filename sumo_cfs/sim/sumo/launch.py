@@ -11,8 +11,8 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-from sumo_cfs.sim.options import StderrRelay, SumoOptions, first_error_line
-from sumo_cfs.sim.sumo_api import SumoError
+from sumo_cfs.sim.sumo.options import StderrRelay, SumoOptions, first_error_line
+from sumo_cfs.sim.sumo.sumo_api import SumoError
 
 _TRACI_CONNECT_TIMEOUT = 60.0  # s, for SUMO to open its TraCI port
 _TRACI_CONNECT_POLL = 0.02  # s between connection attempts (traci.start waits 1 s)

@@ -1,4 +1,4 @@
-"""Reading a :class:`~sumo_cfs.sim.session.SumoSession`'s vehicles after a step: one subscription
+"""Reading a :class:`~sumo_cfs.sim.sumo.session.SumoSession`'s vehicles after a step: one subscription
 fetch per step, the controlled vehicles' states and SUMO's own traffic as columns, lanes. A mixin:
 the session holds the state these methods share."""
 
@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sumo_cfs.scenarios.shapes import factor
-from sumo_cfs.sim.sumo_api import (
+from sumo_cfs.sim.sumo.sumo_api import (
     _STATE_VARS,
     _VAR_ANGLE,
     _VAR_LANE_ID,
@@ -32,7 +32,7 @@ from sumo_cfs.sim.sumo_api import (
 
 
 class StateReading:
-    """Reading methods of :class:`~sumo_cfs.sim.session.SumoSession`."""
+    """Reading methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
 
     _vehicle: Any
     _backend: Backend
@@ -64,7 +64,7 @@ class StateReading:
                                          _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
                                          _VAR_LANE_ID: v.getLaneID(vid)}
                                    for vid in sorted(v.getIDList())}
-            for vid in self._route_id:  # the watched ones (sim/watching.py)
+            for vid in self._route_id:  # the watched ones (sim/sumo/watching.py)
                 if (r := res.get(vid)) is not None:
                     r[_VAR_ROUTE_ID], r[_VAR_LANEPOSITION] = v.getRouteID(vid), v.getLanePosition(vid)
             return
