@@ -96,3 +96,46 @@ def test_the_notebook_check_finds_each_kind(tmp_path, monkeypatch):
     for name, text in clean.items():
         (tmp_path / name).write_text(text)
         assert notebook_words(tmp_path / name) == [], name
+
+
+SUMO_MODULES = {"libsumo", "traci"}
+SUMO_DOMAINS = {"vehicle", "simulation", "trafficlight", "lane", "route", "vehicletype", "edge",
+                "junction", "person", "gui"}
+
+
+def raw_sumo_uses(path: Path) -> list[str]:
+    """Where ``path`` reaches SUMO past a session: an import of libsumo or traci, a session's
+    ``.api``, or a call into one of the API's domains (``x.vehicle.getLeader(...)``)."""
+    hits = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import | ast.ImportFrom):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            hits += [n for n in names if n.split(".")[0] in SUMO_MODULES]
+        elif isinstance(node, ast.Attribute):
+            if node.attr == "api" and not (isinstance(node.value, ast.Name) and node.value.id == "pd"):
+                hits.append(f"line {node.lineno}: .api")
+            elif isinstance(node.value, ast.Attribute) and node.value.attr in SUMO_DOMAINS \
+                    and re.match(r"[a-z]+[A-Z]", node.attr):
+                hits.append(f"line {node.lineno}: .{node.value.attr}.{node.attr}")
+    return hits
+
+
+def test_only_the_sumo_adapter_touches_libsumo_traci_or_the_raw_api():
+    """libsumo, traci and their API are reached in ``sim/sumo/`` only; the readers and the loop
+    ask a :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
+    adapter = ROOT / "sumo_cfs" / "sim" / "sumo"
+    found = {str(p.relative_to(ROOT)): hits for p in sorted((ROOT / "sumo_cfs").rglob("*.py"))
+             if adapter not in p.parents and (hits := raw_sumo_uses(p))}
+    assert found == {}
+    assert raw_sumo_uses(adapter / "session.py")  # the check sees the adapter's own calls
+
+
+def test_the_raw_sumo_check_finds_each_kind(tmp_path):
+    cases = {"a.py": "import traci\n", "b.py": "from libsumo import vehicle\n",
+             "c.py": "def f(sumo):\n    return sumo.api\n",
+             "d.py": "def f(self, vid):\n    return self.conn.vehicle.getLeader(vid, 50.0)\n"}
+    for name, text in cases.items():
+        (tmp_path / name).write_text(text)
+        assert raw_sumo_uses(tmp_path / name), name
+    (tmp_path / "e.py").write_text("def f(sumo, pd, s):\n    return sumo.leader('a', 5.0), pd.api.types\n")
+    assert raw_sumo_uses(tmp_path / "e.py") == []

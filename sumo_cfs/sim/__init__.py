@@ -1,1 +1,2 @@
-"""The SUMO bridge: pose conversion, the SUMO command line and the libsumo/TraCI session."""
+"""The co-simulation: the loop, the readers that turn SUMO's state into the planners' inputs
+(signals, junctions, merges, stops) and, in :mod:`sumo_cfs.sim.sumo`, the SUMO adapter."""

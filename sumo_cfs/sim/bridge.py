@@ -24,19 +24,16 @@ from ..config import ConfigError, ScenarioConfig
 from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
 from .cosim import _Loop, drive, finish, open_loop
+from .sumo.launch import check_connection
 from .sumo.session import SumoError, SumoSession
 
 __all__ = ["Bridge"]
 
 
 def _check_arguments(conn: Any, out: object) -> None:
-    """Refuse, in one line, a ``conn`` that is no libsumo / traci connection, the traci module
-    before ``traci.start`` and an ``out`` that is no path."""
-    if not all(hasattr(conn, name) for name in ("simulation", "vehicle", "simulationStep")):
-        raise ConfigError(f"conn={conn!r}: expected the libsumo module, the traci module or a "
-                          f"traci connection, got {type(conn).__name__}")
-    if getattr(conn, "__name__", "") == "traci" and not conn.isLoaded():
-        raise SumoError("traci has no connection: call traci.start([...]) first")
+    """Refuse, in one line, a ``conn`` that is no live libsumo / traci connection and an ``out``
+    that is no path."""
+    check_connection(conn)
     check_out_argument(out)
 
 

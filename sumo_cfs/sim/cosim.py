@@ -206,15 +206,15 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
                                   self._count_edges() if cfg.controlled else frozenset(),
                                   arrivals=cfg.controlled is not None and not cfg.sim.count_edges)
         self.seen_background: set[str] = set()
-        self.stops = StopMeter(sumo.api)  # long stops of the controlled vehicles, signal waits apart
+        self.stops = StopMeter(sumo)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
-        self.signals = SignalReader(sumo.api, p.H * p.T_s) \
+        self.signals = SignalReader(sumo, p.H * p.T_s) \
             if read_net(net_file).getTrafficLights() else None
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
-        self.junctions = JunctionReader(sumo.api, movements(net_file), cfg.planner.junction,
+        self.junctions = JunctionReader(sumo, movements(net_file), cfg.planner.junction,
                                         cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # gap acceptance off ending lanes and anticipated cut-ins (sim/merge_reader.py), CFS-DMPC only
@@ -252,7 +252,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
         # in user scenarios and wherever the bounds are on
         self.bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
-                                     sumo.api.vehicle, cfg.executed_bounds()) \
+                                     sumo, cfg.executed_bounds()) \
             if self.selector is not None and not self.sumo_drives \
             and (cfg.controlled is not None or cfg.executed_bounds()) else None
         self.ever_taken_over: set[str] = set()
@@ -350,7 +350,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
             info = self.sumo.describe(vid)
             if not sel.matches(vid, info.type_id):
                 continue
-            why = not_drivable(self.sumo.api, vid) if self.cfg.controlled else None
+            why = not_drivable(self.sumo, vid) if self.cfg.controlled else None
             if why:
                 events.append((self.t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
                 continue

@@ -4,17 +4,16 @@ a delivery van parking: the planners follow the route and would drive past them)
 
 from __future__ import annotations
 
-from typing import Any
-
 from ..scenarios.demand import DRIVABLE
+from .sumo.session import SumoSession
 
 __all__ = ["not_drivable"]
 
 
-def not_drivable(api: Any, vid: str) -> str | None:
+def not_drivable(sumo: SumoSession, vid: str) -> str | None:
     """Why the departed vehicle ``vid`` stays SUMO's (``vClass=bicycle``, ``stops=2``), or None."""
-    vclass = api.vehicle.getVehicleClass(vid)
+    vclass = sumo.vehicle_class(vid)
     if vclass not in DRIVABLE:
         return f"vClass={vclass}"
-    stops = len(api.vehicle.getStops(vid))
+    stops = len(sumo.stops(vid))
     return f"stops={stops}" if stops else None

@@ -24,6 +24,7 @@ from ..planning.reference import speed_profile
 from ..scenarios.routes import turn_speed_limit
 from ..vehicle.bounds import Dynamics, StepBounds, accepts, bound_step, safe_accel
 from ..vehicle.model import VehicleState, bicycle_step
+from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
 PASSENGER = Dynamics(2.6, 4.5, 9.0, 55.55)  # SUMO's passenger vType: a configured vehicle as leader
@@ -50,14 +51,14 @@ class ExecutedBounds:
     """The bounds of the taken-over vehicles' steps (``enabled``) and the executed steps' metrics."""
 
     def __init__(self, sim: SimConfig, net_file: Path, T_r: float, delta_max: float,
-                 vehicle_api, enabled: bool) -> None:
+                 sumo: SumoSession, enabled: bool) -> None:
         self.sim, self.T_r, self.enabled = sim, T_r, enabled
         self.L = sim.wheelbase
         self.kappa_max = math.tan(delta_max) / self.L
         self.a_lat = sim.executed_a_lat if sim.executed_a_lat is not None \
             else max(A_LAT_FLOOR, sim.lateral_accel(turn_speed_limit(net_file)))
         self.heading_dev = math.radians(sim.executed_heading_deg)
-        self._vehicle = vehicle_api
+        self._sumo = sumo
         self.dyn: dict[str, Dynamics] = {}
         self._profiles: dict[str, tuple[RefPath, np.ndarray, np.ndarray]] = {}
         self._sumo_decel: dict[str, float] = {}
@@ -113,8 +114,7 @@ class ExecutedBounds:
         b = self._sumo_decel.get(vid)
         if b is None:
             try:
-                b = float(self._vehicle.getEmergencyDecel(vid) if emergency
-                          else self._vehicle.getDecel(vid))
+                b = self._sumo.decel(vid, emergency)
             except Exception:  # noqa: BLE001 - a configured vehicle SUMO does not drive
                 b = PASSENGER.emergency if emergency else PASSENGER.decel
             self._sumo_decel[vid] = b

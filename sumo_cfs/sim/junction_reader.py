@@ -55,6 +55,7 @@ from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, StopLine
 from ..scenarios.shapes import factor
 from .signals import QUEUE_GAP
+from .sumo.session import SumoSession
 from .sumo.sumo_api import BackgroundState
 
 RED = frozenset("rRu")
@@ -69,13 +70,13 @@ class Placed:
 
 
 class JunctionReader:
-    """The protocol's bridge to SUMO. ``api``: the libsumo module or a traci connection;
+    """The protocol's bridge to SUMO. ``sumo``: the running simulation;
     ``moves``: the network's movements (``scenarios/conflicts.py``); ``cfg``: the config's
     ``planner.junction``; ``ticket_decel``: with ``ticket_speed``, ``sim.decel_comfort``."""
 
-    def __init__(self, api: Any, moves: dict[str, Movement], cfg: JunctionConfig,
+    def __init__(self, sumo: SumoSession | None, moves: dict[str, Movement], cfg: JunctionConfig,
                  ticket_decel: float | None = None) -> None:
-        self.api, self.moves, self.cfg = api, moves, cfg
+        self.sumo, self.moves, self.cfg = sumo, moves, cfg
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
         for m in moves.values():
@@ -115,21 +116,21 @@ class JunctionReader:
             if s_rear <= p.movement.length:
                 d = p.s_entry - (s_c + half_length)
                 return Claim(vid, p.movement.key, d, s_rear, max(float(st.v), 0.0),
-                             float(self.api.vehicle.getWaitingTime(vid)),
+                             self.sumo.waiting_time(vid),
                              open=self._open(vid) if p.movement.signalised and 0.0 < d
                              <= self.tickets.distance else True)
         return None
 
     def _open(self, vid: str) -> bool:
         """Whether a controlled vehicle's next signal (``vehicle.getNextTLS``) is not red."""
-        tls = self.api.vehicle.getNextTLS(vid)
+        tls = self.sumo.next_tls(vid)
         return not tls or tls[0][3] not in RED
 
     def _lane_length(self, lane: str) -> tuple[float, float]:
         """``lane``'s length [m of lane position] and SUMO's length-geometry factor (cached)."""
         if lane not in self._lane_len:
-            length = float(self.api.lane.getLength(lane))
-            self._lane_len[lane] = (length, factor(length, self.api.lane.getShape(lane)))
+            length = self.sumo.lane_length(lane)
+            self._lane_len[lane] = (length, factor(length, self.sumo.lane_shape(lane)))
         return self._lane_len[lane]
 
     def _background(self, vid: str, b: BackgroundState) -> list[Claim]:
@@ -154,15 +155,15 @@ class JunctionReader:
         if b.lane_id not in self.incoming:
             return claims
         length, f = self._lane_length(b.lane_id)
-        d = (length - float(self.api.vehicle.getLanePosition(vid))) * f  # in arc length
+        d = (length - self.sumo.lane_position(vid)) * f  # in arc length
         if d > self.tickets.reach(b.speed, b.lane_id in self.zipper_in):
             return claims
-        links = self.api.vehicle.getNextLinks(vid)
+        links = self.sumo.next_links(vid)
         if not links or links[0][4] not in self.by_lane:
             return claims
         m = self.by_lane[links[0][4]]
         claims.append(Claim(vid, m.key, d, -d - b.length, b.speed,
-                            float(self.api.vehicle.getWaitingTime(vid)), controlled=False,
+                            self.sumo.waiting_time(vid), controlled=False,
                             open=links[0][5] not in RED))
         return claims
 
@@ -246,12 +247,12 @@ class JunctionReader:
     def _leader(self, c: Claim) -> tuple[str, float]:
         """``c``'s leader on its way (``vehicle.getLeader``) and its rear's distance from the
         front of ``c`` [m]; ("", inf) if none within ``c.d``."""
-        lead = self.api.vehicle.getLeader(c.vid, c.d)
+        lead = self.sumo.leader(c.vid, c.d)
         if not lead or not lead[0]:
             return "", float("inf")
-        lane = self.api.vehicle.getLaneID(c.vid)
+        lane = self.sumo.lane_id(c.vid)
         f = self._lane_length(lane)[1] if lane else 1.0  # SUMO's gap is in lane positions
-        return lead[0], (float(lead[1]) + float(self.api.vehicle.getMinGap(c.vid))) * f
+        return lead[0], (float(lead[1]) + self.sumo.min_gap(c.vid)) * f
 
     def order(self) -> dict[str, int]:
         """The controlled vehicles' planning order: their tickets' precedence."""

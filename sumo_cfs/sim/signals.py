@@ -37,6 +37,7 @@ import numpy as np
 from ..planning.fallback import A_BRAKE
 from ..planning.stopline import B_COMFORT, StopLine, can_stop
 from ..scenarios.shapes import end_direction
+from .sumo.session import SumoSession
 
 RED = frozenset("rRu")
 YELLOW = frozenset("yY")
@@ -69,11 +70,11 @@ def stop_active(state: str, v: float, d: float, holding: bool) -> bool:
 
 class SignalReader:
     """Reads the controlled vehicles' signals each step, turns them into stop lines and reports
-    crossings. ``api`` is the libsumo module or a traci connection; ``horizon`` [s] how far ahead
+    crossings. ``sumo`` is the running simulation; ``horizon`` [s] how far ahead
     a plan reaches (signals farther than a plan and its braking distance are ignored)."""
 
-    def __init__(self, api: Any, horizon: float) -> None:
-        self.api, self.horizon = api, horizon
+    def __init__(self, sumo: SumoSession, horizon: float) -> None:
+        self.sumo, self.horizon = sumo, horizon
         self._lines: dict[tuple[str, int], tuple[str, np.ndarray, np.ndarray]] = {}
         self._lengths: dict[str, float] = {}
         self._min_gaps: dict[str, float] = {}
@@ -86,38 +87,38 @@ class SignalReader:
         """(incoming lane, its end point, unit normal along its last segment), cached."""
         key = (tls, link)
         if key not in self._lines:
-            lane, out, via = self.api.trafficlight.getControlledLinks(tls)[link][0][:3]
-            get = self.api.lane.getShape
+            lane, out, via = self.sumo.controlled_links(tls)[link][0][:3]
+            get = self.sumo.lane_shape
             end, normal = end_direction(get(lane), [get(ln) for ln in (via, out) if ln])
             self._lines[key] = (lane, end, normal)
         return self._lines[key]
 
     def _length(self, vid: str) -> float:
         if vid not in self._lengths:
-            self._lengths[vid] = float(self.api.vehicle.getLength(vid))
+            self._lengths[vid] = self.sumo.vehicle_length(vid)
         return self._lengths[vid]
 
     def _stop_distance(self, vid: str, sig: Signal, v: float) -> float:
         """How far the front bumper may still go [m]: to the line, or to the end of the queue."""
-        lead = self.api.vehicle.getLeader(vid, sig.distance)
+        lead = self.sumo.leader(vid, sig.distance)
         if not lead or not lead[0]:
             return sig.distance
         if vid not in self._min_gaps:
-            self._min_gaps[vid] = float(self.api.vehicle.getMinGap(vid))
+            self._min_gaps[vid] = self.sumo.min_gap(vid)
         rear = float(lead[1]) + self._min_gaps[vid]  # getLeader's gap is net of the ego's minGap
         if rear >= sig.distance:
             return sig.distance
-        v_lead = float(self.api.vehicle.getSpeed(lead[0]))
+        v_lead = self.sumo.speed(lead[0])
         queue_end = rear + v_lead * v_lead / (2 * A_BRAKE) - QUEUE_GAP
         return min(sig.distance, max(queue_end, v * v / (2 * A_BRAKE)))
 
     def _next(self, vid: str, now: float) -> Signal | None:
-        tls = self.api.vehicle.getNextTLS(vid)
+        tls = self.sumo.next_tls(vid)
         if not tls:
             return None
         tid, link, dist, state = tls[0]
         return Signal(tid, int(link), float(dist), state,
-                      float(self.api.trafficlight.getNextSwitch(tid)) - now)
+                      self.sumo.next_switch(tid) - now)
 
     def read(self, now: float, states: dict[str, Any]) -> tuple[dict[str, StopLine], list[tuple]]:
         """Before a round: the active stop lines of the vehicles ``states`` ({id: state with x, y,
@@ -138,7 +139,7 @@ class SignalReader:
             lane, end, normal = self._line(sig.tls, sig.link)
             # on an earlier lane, only a line that the plan and its braking can reach matters
             reach = v * self.horizon + v * v / (2 * B_COMFORT) + 10.0
-            if sig.distance > reach and self.api.vehicle.getLaneID(vid) != lane:
+            if sig.distance > reach and self.sumo.lane_id(vid) != lane:
                 continue
             ahead = self._stop_distance(vid, sig, v)
             point = end - (sig.distance - ahead + 0.5 * self._length(vid)) * normal
@@ -165,11 +166,11 @@ class SignalReader:
             if old is None or old.distance > CROSS_RANGE:
                 continue
             new = self._next(vid, now)
-            lane = self.api.vehicle.getLaneID(vid)
+            lane = self.sumo.lane_id(vid)
             if (new is not None and new.tls == old.tls) or not lane \
                     or lane == self._line(old.tls, old.link)[0]:
                 continue
-            state = self.api.trafficlight.getRedYellowGreenState(old.tls)[old.link]
+            state = self.sumo.signal_state(old.tls)[old.link]
             red = state in RED
             self.red_light_entries += red
             events.append((now, "red_light_entry" if red else "signal_passed", vid, old.tls,

@@ -18,11 +18,11 @@ light or in a queue behind one. Each step, every controlled vehicle slower than
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
 from ..results.traffic import STUCK_SPEED, STUCK_TIME
+from .sumo.session import SumoSession
 
 AT_LINE = 10.0  # [m] a stopped front bumper this close to a red line waits for it
 QUEUE_GAP_MAX = 10.0  # [m] bumper-to-bumper gap to a queued leader
@@ -32,18 +32,18 @@ MAX_QUEUE = 60  # vehicles followed up a queue at most
 
 
 class StopMeter:
-    """Accumulates the stops of the controlled vehicles (see the module doc). ``api``: the
-    libsumo module or a traci connection."""
+    """Accumulates the stops of the controlled vehicles (see the module doc). ``sumo``: the
+    running simulation."""
 
-    def __init__(self, api: Any) -> None:
-        self.api = api
+    def __init__(self, sumo: SumoSession) -> None:
+        self.sumo = sumo
         self._since: dict[str, float] = {}  # counted stop stretch began
         self._slow_since: dict[str, float] = {}  # any stop stretch began
         self.stopped: set[str] = set()
         self.stopped_signal: set[str] = set()
 
     def _at_signal(self, vid: str) -> bool:
-        tls = self.api.vehicle.getNextTLS(vid)
+        tls = self.sumo.next_tls(vid)
         return bool(tls) and tls[0][3] in STOP_STATES and float(tls[0][2]) <= AT_LINE
 
     def _waits(self, vid: str, memo: dict[str, bool]) -> bool:
@@ -55,9 +55,9 @@ class StopMeter:
             if self._at_signal(vid):
                 out = True
                 break
-            lead = self.api.vehicle.getLeader(vid, QUEUE_GAP_MAX)
+            lead = self.sumo.leader(vid, QUEUE_GAP_MAX)
             if not lead or not lead[0] or float(lead[1]) > QUEUE_GAP_MAX \
-                    or float(self.api.vehicle.getSpeed(lead[0])) > SLOW:
+                    or self.sumo.speed(lead[0]) > SLOW:
                 break
             vid = lead[0]
         else:

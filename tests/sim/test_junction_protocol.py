@@ -125,7 +125,7 @@ def _queue_behind_a_controlled_leader(hold_queued: bool):
             if api.vehicle.getLaneID("sumo") == ":C_10_0":
                 break
         assert api.vehicle.getLaneID("sumo") == ":C_10_0"
-        reader = JunctionReader(api, movements(NET), JunctionConfig(hold_queued=hold_queued,
+        reader = JunctionReader(s, movements(NET), JunctionConfig(hold_queued=hold_queued,
                                                                      sumo_near=False))
         net = read_net(NET)
         poses = {"lead": (["E2C", "C2W"], ["E2C_0", ":C_4_0", "C2W_0"], 10.4),

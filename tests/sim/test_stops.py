@@ -3,7 +3,6 @@ grid with traffic lights, three cars queued at a light held red for 60 s (they a
 15 s), and a car stopped on a free road with one queued behind it."""
 
 import subprocess
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -27,7 +26,7 @@ def test_waits_at_red_and_in_its_queue_are_not_stops(tmp_path):
         api.vehicle.add("s", "free", depart="0", departSpeed="5")
         api.vehicle.add("behind", "free", depart="3", departSpeed="5")
         links = len(api.trafficlight.getControlledLinks("B1"))
-        meter = StopMeter(api)
+        meter = StopMeter(sumo)
         ids = ["q0", "q1", "q2", "s", "behind"]
         for k in range(800):
             t = 0.1 * (k + 1)
@@ -67,13 +66,14 @@ def _update_one_by_one(meter: StopMeter, t, ids, speeds) -> None:
             del d[vid]
 
 
-class _Vehicles:
-    """A fake vehicle domain: the vehicles named ``r*`` stand at a red line, nobody leads."""
+class _Signals:
+    """The session's two answers the meter asks for: the vehicles named ``r*`` stand at a red
+    line, nobody leads."""
 
-    def getNextTLS(self, vid):
+    def next_tls(self, vid):
         return [("B1", 0, 2.0, "r")] if vid.startswith("r") else []
 
-    def getLeader(self, vid, dist):
+    def leader(self, vid, dist):
         return None
 
 
@@ -81,8 +81,7 @@ def test_update_equals_the_one_by_one_reference():
     """Random fleets that come and go, stop, wait at a red line and move again: the same stop
     stretches (their insertion order too) and the same stopped vehicles as the reference."""
     rng = np.random.default_rng(9)
-    api = SimpleNamespace(vehicle=_Vehicles())
-    new, ref = StopMeter(api), StopMeter(api)
+    new, ref = StopMeter(_Signals()), StopMeter(_Signals())
     names = [f"{'r' if k % 3 == 0 else 'c'}{k}" for k in range(40)]
     for k in range(900):
         t = 0.1 * (k + 1)

@@ -11,6 +11,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+from sumo_cfs.config import ConfigError
 from sumo_cfs.sim.sumo.options import StderrRelay, SumoOptions, first_error_line
 from sumo_cfs.sim.sumo.sumo_api import SumoError
 
@@ -23,6 +24,16 @@ def start_error(what: str, exc: BaseException, output: str, command: list[str]) 
     reason = first_error_line(output, str(exc).strip() or type(exc).__name__)
     detail = f"{what}: {exc}\ncommand: {shlex.join(command)}\nSUMO's output:\n{output}"
     return SumoError(f"{what}: {reason}", detail=detail)
+
+
+def check_connection(conn: Any) -> None:
+    """Refuse, in one line, a ``conn`` that is no libsumo / traci connection (:class:`ConfigError`)
+    and the traci module before ``traci.start`` (:class:`SumoError`)."""
+    if not all(hasattr(conn, name) for name in ("simulation", "vehicle", "simulationStep")):
+        raise ConfigError(f"conn={conn!r}: expected the libsumo module, the traci module or a "
+                          f"traci connection, got {type(conn).__name__}")
+    if getattr(conn, "__name__", "") == "traci" and not conn.isLoaded():
+        raise SumoError("traci has no connection: call traci.start([...]) first")
 
 
 def check_inputs(opts: SumoOptions) -> None:

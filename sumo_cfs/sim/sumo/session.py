@@ -1,10 +1,9 @@
 """One SUMO simulation driven through libsumo (embedded) or TraCI (socket).
 
 SUMO runs the network and the background traffic; the project's planners drive the *controlled*
-vehicles, whose poses are written back every step with ``vehicle.moveToXY``. This module and the
-rest of :mod:`sumo_cfs.sim` are the only places in the project that import libsumo or traci; the
-rest of the code uses a :class:`SumoSession`, or the :class:`SumoAPI` protocol for anything the
-session does not wrap.
+vehicles, whose poses are written back every step with ``vehicle.moveToXY``. This package
+(:mod:`sumo_cfs.sim.sumo`) is the only place in the project that imports libsumo or traci or calls
+their API; the rest of the code asks a :class:`SumoSession`.
 
 SUMO behaviour relied on (TraCI docs "Change Vehicle State", SUMO 1.28; measured facts in
 ``shared/notes/sumo-and-osqp-facts.md`` and in ``tests/sim/test_session.py``):
@@ -38,6 +37,7 @@ from typing import Any, ClassVar
 
 from sumo_cfs.sim.sumo.launch import check_inputs, connect_traci, launch_traci, start_error
 from sumo_cfs.sim.sumo.options import SumoOptions, build_command, stderr_captured
+from sumo_cfs.sim.sumo.queries import Queries
 from sumo_cfs.sim.sumo.reading import StateReading
 from sumo_cfs.sim.sumo.sumo_api import (
     _STEP_VARS,
@@ -96,7 +96,7 @@ __all__ = [
     "CONTROLLED_TYPE",
 ]
 
-class SumoSession(VehicleControl, StateReading, Watching):
+class SumoSession(VehicleControl, StateReading, Queries, Watching):
     """One running SUMO simulation; a context manager. Create it with :meth:`start`.
 
     Every libsumo/traci exception raised inside a method is re-raised as :class:`SumoError`
