@@ -12,6 +12,8 @@ from typing import Any, Literal, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
+from sumo_cfs.sim.coords import centre_columns, from_sumo
+
 # --- speed mode / lane change mode ---------------------------------------------------------------
 # TraCI docs, "Change Vehicle State", speed mode (0xb3): a bitset, bit0 = regard safe speed,
 # bit1 = regard maximum acceleration, bit2 = regard maximum deceleration, bit3 = regard right of way
@@ -341,14 +343,9 @@ def _traci_errors() -> tuple[type[BaseException], ...]:
 
 
 def _centre_state(xf: float, yf: float, angle: float, speed: float, lane: str, length: float) -> VehicleState:
-    # coords.sumo_to_centre (scalar path), inlined: this runs once per vehicle and step.
     if xf == _INVALID_DOUBLE or angle == _INVALID_DOUBLE:  # added, but not through a step yet
         return VehicleState(math.nan, math.nan, math.nan, math.nan, lane)
-    theta = math.pi - (math.pi - math.radians(90.0 - angle)) % (2.0 * math.pi)
-    if theta <= -math.pi:
-        theta += 2.0 * math.pi
-    h = 0.5 * length
-    return VehicleState(xf - h * math.cos(theta), yf - h * math.sin(theta), theta, speed, lane)
+    return VehicleState(*from_sumo(xf, yf, angle, length), speed, lane)
 
 
 
@@ -356,10 +353,7 @@ def _centre_columns(front: np.ndarray, angle: np.ndarray, length: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_centre_state` on columns: front bumpers (N, 2) and SUMO angles [deg] -> centre x,
     y and heading; the same operations, so the same values (NaN for a vehicle not placed yet)."""
-    theta = np.pi - np.remainder(np.pi - np.radians(90.0 - angle), 2.0 * np.pi)
-    theta[theta <= -np.pi] += 2.0 * np.pi
-    h = 0.5 * length
-    x, y = front[:, 0] - h * np.cos(theta), front[:, 1] - h * np.sin(theta)
+    x, y, theta = centre_columns(front, angle, length)
     bad = (front[:, 0] == _INVALID_DOUBLE) | (angle == _INVALID_DOUBLE)
     if bad.any():
         x[bad] = y[bad] = theta[bad] = np.nan

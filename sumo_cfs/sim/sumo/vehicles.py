@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sumo_cfs.sim.coords import front, sumo_angle, to_sumo
 from sumo_cfs.sim.sumo.sumo_api import (
     _INVALID_DOUBLE,
     _UNCAPPED_DECEL,
@@ -141,8 +142,7 @@ class VehicleControl:
             raise ValueError(f"speed must be >= 0, got {speed!r}")
         try:
             length = self._type_length(type_id)
-            h = 0.5 * length
-            xf, yf = x + h * math.cos(theta), y + h * math.sin(theta)
+            xf, yf = front(x, y, theta, length)
             depart_lane, depart_pos = "best", "base"
             try:
                 edge, pos, index = self._sim.convertRoad(xf, yf)
@@ -165,8 +165,7 @@ class VehicleControl:
         try:
             self._vehicle.setSpeedMode(vid, SPEED_MODE_ALL_CHECKS_OFF)
             self._vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_ALL_OFF)
-            angle = (90.0 - math.degrees(theta)) % 360.0
-            self._vehicle.moveToXY(vid, "", -1, xf, yf, 0.0 if angle >= 360.0 else angle, keep_route)
+            self._vehicle.moveToXY(vid, "", -1, xf, yf, sumo_angle(theta), keep_route)
         except self._errors as exc:
             with contextlib.suppress(*self._errors):
                 self._vehicle.remove(vid)
@@ -182,7 +181,7 @@ class VehicleControl:
         self._check_open()
         try:
             length = self._type_length(type_id)
-            xf, yf = x + 0.5 * length * math.cos(theta), y + 0.5 * length * math.sin(theta)
+            xf, yf = front(x, y, theta, length)
             edge, pos, index = self._sim.convertRoad(xf, yf)
             if edge != edges[0]:
                 raise SumoError(f"its start ({x:.2f}, {y:.2f}) is not on its first edge {edges[0]!r} "
@@ -387,10 +386,8 @@ class VehicleControl:
 
     def _move(self, vid: str, x: float, y: float, theta: float, edge: str = "", lane: int = -1,
               keep_route: int = 2) -> None:
-        h = 0.5 * self._length(vid)
-        angle = (90.0 - math.degrees(theta)) % 360.0
-        self._vehicle.moveToXY(vid, edge, lane, x + h * math.cos(theta), y + h * math.sin(theta),
-                               0.0 if angle >= 360.0 else angle, keep_route)
+        xf, yf, angle = to_sumo(x, y, theta, self._length(vid))
+        self._vehicle.moveToXY(vid, edge, lane, xf, yf, angle, keep_route)
 
     def move_all(self, ids: Sequence[str], x: Any, y: Any, theta: Any) -> None:
         """:meth:`move` for every vehicle of ``ids`` (columns ``x, y, theta``), without hints: the
