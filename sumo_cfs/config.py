@@ -2,7 +2,10 @@
 
 Every error names the file and the key and says what is expected; ``ConfigError`` carries that one
 line, and the CLI prints it and exits with status 2. Every number must be finite and within a
-physical range (the constrained types below; docs/config.md lists them).
+physical range (docs/config.md lists them). This module holds the planner's sections and the
+whole :class:`ScenarioConfig`; the ``sim`` section is in :mod:`sumo_cfs.config_sim`, the vehicles,
+the controlled selector, the traffic and the outputs in :mod:`sumo_cfs.config_vehicles`, and all
+of them are importable from here.
 """
 
 from __future__ import annotations
@@ -12,41 +15,26 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import (
-    BaseModel,
-    ConfigDict,
     Field,
     ValidationError,
-    ValidationInfo,
     field_validator,
     model_validator,
 )
 
-from .bool_numbers import refuse_bool_number
-from .planning.params import MIN_STEP, Decel, Period, PlannerParams, PlannerSettings, Radius, Weight
+from .config_base import MAX_SEED, MAX_STEPS, _Strict
+from .config_sim import A_LAT_MAX, BY_KIND, BY_SCENARIO, SimConfig
+from .config_vehicles import ControlSelector, OutputConfig, TrafficConfig, VehicleConfig, VTypeSpec
+from .planning.params import Decel, PlannerParams, PlannerSettings, Radius
 from .planning.params import finite as _range
 from .yaml_input import AtKeyError, ConfigError, apply_override, read_mapping, validation_line
 
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
-                              use_attribute_docstrings=True)
-
-    @field_validator("*", mode="before")
-    @classmethod
-    def _no_bool_numbers(cls, value: object, info: ValidationInfo) -> object:
-        """A bool is not a number (:mod:`sumo_cfs.bool_numbers`)."""
-        kind = cls.model_fields[info.field_name].annotation if info.field_name else None
-        return refuse_bool_number(value, kind)
-
-
-MAX_STEPS = 10_000_000  # duration / T_r at most: a run must end
-MAX_SEED = 2**31 - 1  # SUMO's --seed is a signed 32-bit int
-
-Speed = _range(0, 100)  # [m/s]: 360 km/h
-Length = _range(0, 50)  # a vehicle's dimension or a margin [m]
-Seconds = _range(0, 3600)  # a time constant [s]
-Coord = _range(-1e6, 1e6, open_lo=False)  # a position [m]
-Share = _range(0, 1, open_lo=False)
+__all__ = [
+    "A_LAT_MAX", "BY_KIND", "BY_SCENARIO", "GAP_RECOVERY", "MAX_SEED", "MAX_STEPS", "RESTORE_DECEL",
+    "UNSET_EXTENSIONS", "AtKeyError", "ConfigError", "ControlSelector", "JunctionConfig",
+    "MccfsConfig", "OrcaConfig", "OutputConfig", "PlannerConfig", "ScenarioConfig", "SimConfig",
+    "TrafficConfig", "VTypeSpec", "VehicleConfig", "apply_override", "parse", "read_mapping",
+    "validation_line",
+]
 
 
 class MccfsConfig(_Strict):
@@ -94,14 +82,10 @@ class JunctionConfig(_Strict):
     before that vehicle is released from SUMO's drivers outside [s]."""
 
 
-A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_recovery",
                     "follow_profile", "standstill_rows")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
-BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
-           "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
-BY_SCENARIO = ("executed_bounds",)  # sim keys whose unset default is on in controlled: scenarios
 
 
 class _PlannerChoice(_Strict):
@@ -188,259 +172,6 @@ class PlannerConfig(PlannerSettings, _PlannerChoice):
         if self.geometry != "auto":
             return self.geometry
         return "rectangles" if user_vehicle and self.kind == "cfs-dmpc" else "paper"
-
-
-class SimConfig(_Strict):
-    """Simulation settings. Times in seconds."""
-
-    duration: _range(0, 1e6) = 10.0
-    """Simulated time, at least `T_r` and at most 10^7 steps [s]."""
-    T_r: Period = 0.1
-    """Replanning period = SUMO's step length, a multiple of 0.001 [s]."""
-    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
-    """SUMO's seed (a 32-bit int, as SUMO accepts)."""
-    tracking: Literal["ideal", "controller"] = "ideal"
-    """`ideal` (the vehicle is put on its plan) or `controller` (bicycle model under a low-level
-    controller)."""
-    controller: Literal["pursuit", "path"] = "pursuit"
-    """The low-level controller under `tracking: controller`: `pursuit` or `path`."""
-    wheelbase: Annotated[float, Field(ge=0.5, le=20, allow_inf_nan=False)] = 2.7
-    """The bicycle model's wheelbase [m]."""
-    lateral_resolution: Annotated[float, Field(ge=0.01, le=10, allow_inf_nan=False)] | None = None
-    """SUMO's sublane model [m]; unset: off."""
-    reverse_keeps_heading: bool | None = None
-    """Under `ideal`, a plan moving backwards keeps the heading at any speed (the car reverses); false:
-    only below 0.1 m/s; unset: on for taken-over vehicles, off for `vehicles:`."""
-    road_bounds: bool = True
-    """Keep plans inside the road's outer edges."""
-    lane_keeping: bool = False
-    """Plans stay on the lane centreline (intersection)."""
-    deadlock_at_junction_exit: bool = False
-    """The deadlock distance is measured to the junction exit (intersection variant of `Eq_Deadlock`)."""
-    lane_change_time: Seconds = 3.0
-    """A lane change on a route is `max(lane_change_min, v lane_change_time)` long [s]."""
-    lane_change_min: _range(0, 1000) = 15.0
-    """The shortest lane change on a route [m]; a change is compressed to fit, not below this."""
-    avoid_lane_drops: bool | None = None
-    """Leave a lane that ends at a zipper lane drop as the vehicle enters its edge (with `merge_gaps`: once
-    it accepts a gap); unset: on for taken-over vehicles, off for `vehicles:`."""
-    merge_gaps: bool | None = None
-    """Gap acceptance off ending lanes and anticipated cut-ins; unset: on for taken-over vehicles (the only
-    ones it acts on)."""
-    zipper_change: bool | None = None
-    """A dropping lane kept to a zipper ends in a late change into the lane the zipper feeds, not the
-    zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
-    merge_headway: Seconds = 1.0
-    """The gap acceptance's time headway to the new leader and follower [s]."""
-    merge_min_gap: _range(0, 100) = 2.5
-    """The gap acceptance's bumper-to-bumper gap at standstill (SUMO's minGap) [m]."""
-    speed_profile: bool | None = None
-    """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
-    off for `vehicles:`."""
-    a_lat_max: _range(0, 50) | None = None
-    """The speed profile's lateral acceleration bound [m/s^2]; unset: the network's own turn-speed bound
-    (`limitTurnSpeed`, 5.5 by netconvert's default) for vehicles taken over in a user's scenario, 3
-    elsewhere."""
-    decel_comfort: _range(0, 50) = 2.0
-    """The speed profile's deceleration towards slower sections [m/s^2]."""
-    collision_radius: Radius = 30.0
-    """The own footprint check looks at vehicles this close [m]."""
-    perception_radius: _range(0, 10_000, open_lo=False) = 60.0
-    """SUMO's vehicles this close to a controlled one enter its QP as predicted obstacles [m]; 0 ignores
-    them."""
-    count_edges: list[str] = []
-    """A user's scenario: throughput counts vehicles entering these edges; empty: the arrivals."""
-    traffic_lights: bool = True
-    """Controlled vehicles stop at red and stoppable yellow signals."""
-    guard: bool = True
-    """Plausibility guard on taken-over vehicles' plans; a rejected plan is replaced by the fallback."""
-    guard_configured: bool = False
-    """The guard also checks configured `vehicles:` (off: the paper's plans exceed a car's limits briefly)."""
-    guard_speed_factor: _range(1, 100, open_lo=False) = 1.2
-    """Guard: a plan's next step may need at most this times `max(desired speed, min(lane limit, vType
-    maxSpeed))`."""
-    guard_accel: _range(0, 100) = 8.0
-    """Guard: a plan's own speed gain from its first segment to its second at most this [m/s^2]."""
-    guard_heading_deg: _range(0, 180) = 90.0
-    """Guard: heading change per `T_s` at most this [deg]."""
-    guard_road_margin: _range(0, 100, open_lo=False) = 0.5
-    """Guard: the points driven before the next replanning at most this far outside the route's corridor
-    [m]."""
-    executed_bounds: bool | None = None
-    """Bound every executed step of a taken-over vehicle: speed, acceleration, safe following, lateral
-    acceleration, heading (docs/safety.md); unset: on in `controlled:` scenarios, off elsewhere."""
-    executed_speed_factor: _range(1, 2, open_lo=False) = 1.05
-    """Executed speed at most this times `min(lane limit, vType maxSpeed)`."""
-    executed_a_lat: _range(0, 50) | None = None
-    """Executed lateral acceleration bound [m/s^2]; unset: max(4, the speed profile's bound)."""
-    executed_heading_deg: _range(0, 180) = 60.0
-    """The executed heading's largest deviation from the route's [deg]."""
-    leader_decel: Literal["decel", "emergency"] = "decel"
-    """Safe following assumes a leader brakes at most at its vType's `decel` or `emergencyDecel`."""
-    follow_min_gap: _range(0, 20) = 1.0
-    """Bumper-to-bumper gap kept to the leader at standstill [m]."""
-    recovery_after: Annotated[int, Field(ge=1, le=100_000)] = 20
-    """Consecutive fallback replannings before a vehicle is re-planned along its lane (and as many again
-    before a taken-over one is handed back)."""
-    offroad_distance: _range(0, 100) = 2.0
-    """Off the road: no lane centreline this close [m]."""
-    offroad_after: Seconds = 3.0
-    """A taken-over vehicle off the road this long is handed back [s]."""
-
-    @field_validator("T_r")
-    @classmethod
-    def _whole_ms(cls, T_r: float) -> float:
-        if abs(T_r / MIN_STEP - round(T_r / MIN_STEP)) > 1e-6:
-            raise ValueError(f"must be a multiple of {MIN_STEP} s (SUMO's time resolution)")
-        return T_r
-
-    @model_validator(mode="after")
-    def _steps(self) -> SimConfig:
-        if self.duration < self.T_r:
-            raise AtKeyError("duration", f"{self.duration:g} s is shorter than one step T_r = {self.T_r:g} s")
-        if self.duration / self.T_r > MAX_STEPS:
-            raise AtKeyError("duration", f"{self.duration:g} s at T_r = {self.T_r:g} s is "
-                        f"{self.duration / self.T_r:.3g} steps, more than {MAX_STEPS:.0e}")
-        return self
-
-    def for_vehicles(self, taken_over: bool) -> SimConfig:
-        """These settings with the keys left unset for a kind of vehicle (:data:`BY_KIND`) set: on
-        for vehicles taken over from SUMO, off for configured ``vehicles:``. The one place where
-        those defaults are decided; ``zipper_change`` acts only where ``merge_gaps`` is on."""
-        return self.model_copy(update={k: taken_over for k in BY_KIND if getattr(self, k) is None})
-
-    def lateral_accel(self, network: float | None = None) -> float:
-        """The speed profile's lateral acceleration bound: ``a_lat_max``, else ``network`` (the
-        network's turn-speed bound, given for a user's scenario), else :data:`A_LAT_MAX`."""
-        if self.a_lat_max is not None:
-            return self.a_lat_max
-        return network if network is not None and network > 0 else A_LAT_MAX
-
-
-class VehicleConfig(_Strict):
-    """A controlled vehicle of a bundled scenario. Positions are the vehicle's centre [m]."""
-
-    id: str
-    """The vehicle's id."""
-    x: Coord
-    """Initial centre, x [m]."""
-    y: Coord
-    """Initial centre, y [m]."""
-    speed: _range(0, 100, open_lo=False) = 10.0
-    """Initial speed [m/s]."""
-    v_des: Speed | None = None
-    """Desired speed [m/s]; unset: the initial speed."""
-    heading_deg: _range(-360, 360, open_lo=False) | None = None
-    """Initial heading [deg, counter-clockwise from +x]; unset: along its path."""
-    target_lane: Annotated[int, Field(ge=0)] | None = None
-    """SUMO lane index to drive on; unset: its start lane."""
-    route: list[str] | None = None
-    """SUMO edges; unset: straight on from the edge it starts on."""
-    goal: tuple[Coord, Coord] | None = None
-    """Free space: drive to this point instead (x, y) [m]."""
-    length: Length | None = None
-    """The vehicle's own length (its SUMO vType's too) [m]; unset: `2 planner.l`."""
-    width: _range(0, 10) | None = None
-    """The vehicle's own width [m]; unset: `2 planner.w`."""
-
-    @model_validator(mode="after")
-    def _one_reference(self) -> VehicleConfig:
-        if self.goal is not None and (self.target_lane is not None or self.route is not None):
-            raise AtKeyError("goal", "give either goal (free space) or target_lane/route, not both")
-        return self
-
-
-class ControlSelector(_Strict):
-    """Which vehicles of a user's own SUMO scenario the planners take over when they depart."""
-
-    vtypes: list[str] = []
-    """Take over the vehicles of these vTypes (also members of a `vTypeDistribution`)."""
-    id_prefix: str | None = None
-    """Take over the vehicles whose id starts with this."""
-    ids: list[str] = []
-    """Take over these vehicles (a flow's vehicles are `FLOWID.N`)."""
-    target_lane: Annotated[int, Field(ge=0)] | None = None
-    """Preferred lane index where it connects (it must exist on some selected vehicle's start edge); unset:
-    the vehicle's own lane."""
-    v_des: Speed | None = None
-    """Desired speed [m/s]; unset: the route's fastest lane limit, capped by the speed profile."""
-
-    @model_validator(mode="after")
-    def _selects_something(self) -> ControlSelector:
-        if not (self.vtypes or self.id_prefix or self.ids):
-            raise ValueError("give vtypes, id_prefix or ids")
-        return self
-
-    def matches(self, vid: str, type_id: str) -> bool:
-        return (type_id in self.vtypes or vid in self.ids
-                or (self.id_prefix is not None and vid.startswith(self.id_prefix)))
-
-
-class VTypeSpec(_Strict):
-    """One vType of the background mix (SUMO's vType attributes, SI units)."""
-
-    id: str
-    """The vType's id."""
-    share: _range(0, 1e6)
-    """Relative share of the background departures."""
-    vClass: str = "passenger"
-    """SUMO's vehicle class."""
-    length: Length = 4.5
-    """Length [m]."""
-    width: _range(0, 10) = 1.8
-    """Width [m]."""
-    max_speed: Speed = 33.33
-    """SUMO's maxSpeed [m/s]."""
-    accel: _range(0, 50) = 2.6
-    """SUMO's accel [m/s^2]."""
-    decel: _range(0, 50) = 4.5
-    """SUMO's decel [m/s^2]."""
-    sigma: Share = 0.5
-    """Krauss driver imperfection."""
-    speed_dev: Share = 0.1
-    """Spread of the desired speed factor."""
-
-
-class TrafficConfig(_Strict):
-    """Background traffic on a bundled network: SUMO flows, a share of which the planners take over.
-
-    ``demand`` [veh/h] is per lane on the highway, per approach at the intersection. Each departure
-    is a controlled vehicle (vType ``cav``, the planner's rectangle) with probability
-    ``penetration``, else a background vehicle drawn from ``mix``; SUMO's seeded random numbers
-    decide, so a seed gives the same departures for every planner.
-    """
-
-    demand: _range(0, 10_000)
-    """Background flows [veh/h], per lane on the highway, per approach at the intersection."""
-    penetration: Share = 0.2
-    """Share of departures that are controlled (vType `cav`)."""
-    warmup: _range(0, 1e6, open_lo=False) = 0.0
-    """Metrics count from this time on [s]."""
-    v_des: Speed = 30.0
-    """The controlled vehicles' desired speed [m/s]."""
-    mix: list[VTypeSpec] = [VTypeSpec(id="car", share=0.9),
-                            VTypeSpec(id="truck", share=0.1, vClass="truck", length=12.0, width=2.5,
-                                      max_speed=25.0, accel=1.3, decel=4.0)]
-    """Background vTypes (see `traffic.mix[]`)."""
-    turning: tuple[Weight, Weight, Weight] = (0.2, 0.6, 0.2)
-    """Intersection: right, straight and left shares (not all 0)."""
-    ssm: bool = True
-    """SUMO's SSM device on every vehicle, for near misses."""
-    ttc_threshold: _range(0, 60) = 1.5
-    """A near miss is a time-to-collision below this [s]."""
-
-    @model_validator(mode="after")
-    def _some_turn(self) -> TrafficConfig:
-        if sum(self.turning) <= 0:
-            raise AtKeyError("turning", "the right, straight and left shares must not all be 0")
-        return self
-
-
-class OutputConfig(_Strict):
-    plans: bool = True
-    """Write `plans.csv` (every replanning's plan)."""
-    trajectories: Literal["all", "controlled", "none"] = "all"
-    """`trajectories.csv` rows for `all` vehicles, the `controlled` ones, or `none`."""
 
 
 class ScenarioConfig(_Strict):

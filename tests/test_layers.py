@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"bool_numbers", "interrupt", "yaml_input"}),  # foundations: import nothing of the package
     frozenset({"vehicle", "planning"}),  # the vehicle model and the planners, free of SUMO
-    frozenset({"config"}),  # the typed config, which embeds the planner's parameters
+    frozenset({"config", "config_base", "config_sim", "config_vehicles"}),  # the typed config,
+    # which embeds the planner's parameters
     frozenset({"scenarios"}),  # networks, vehicles, routes and the files a config names
     frozenset({"results"}),  # what a run writes and measures; the loop writes through it
     frozenset({"sim"}),  # the co-simulation loop, the only code that talks to SUMO
