@@ -6,7 +6,7 @@ The batch folder ``DIR``::
     DIR/batch.json          the expanded runs (id, overrides, resolved config): what --resume checks
     DIR/runs/<run id>/      each run's results, as ``sumo_cfs run`` writes them (atomically)
     DIR/logs/<run id>.log   the stderr of a run that failed (removed when it later succeeds)
-    DIR/summary.csv         one row per run (see :class:`_Summary`), rewritten after every run
+    DIR/summary.csv         one row per run (:class:`~sumo_cfs.batch.folder.Summary`), rewritten each run
     DIR/summary_median.csv  per sweep point, the median over the seeds (written at the end)
 
 A run is complete iff ``DIR/runs/<run id>/`` matches its ``manifest.json`` (every file's size and
@@ -35,7 +35,6 @@ holder dies), so a second batch on the folder, ``--resume`` included, is refused
 from __future__ import annotations
 
 import contextlib
-import csv
 import json
 import os
 import shutil
@@ -49,12 +48,23 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..results.batch_plot import median_table
-from ..results.manifest import MANIFEST, config_hash, verify
-from .lock import BatchError, lock_batch
+from ..results.manifest import verify
+from .folder import (
+    FAILED,
+    OK,
+    PENDING,
+    TIMEOUT,
+    Summary,
+    clear_partials,
+    complete_row,
+    expected_hash,
+    prepare,
+    read_row,
+)
+from .lock import BatchError
 from .sweep import Run, Sweep
 from .worker import ERROR_MARK, PARENT_ENV
 
-OK, FAILED, TIMEOUT, PENDING = "ok", "failed", "timeout", "pending"
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 CONNECT_TIMEOUT_S = 10
 KEEP_STDERR = 20_000  # characters of a failed run's stderr kept for its log
@@ -90,21 +100,6 @@ def _reason(stderr: str) -> str:
     if own:
         return own[-1].removeprefix(ERROR_MARK)
     return lines[-1] if lines else ""
-
-
-def _read_row(path: Path) -> dict:
-    with open(path, newline="") as f:
-        return next(csv.DictReader(f), {})
-
-
-def _complete_row(run_dir: Path, config_sha256: str | None = None) -> dict | None:
-    """The summary row of a complete run folder, None if it is not complete."""
-    return None if verify(run_dir, config_sha256) else _read_row(run_dir / "summary.csv")
-
-
-def _expected(run: Run) -> str | None:
-    """The config hash a run folder of ``run`` must carry (None for an unvalidated sweep)."""
-    return config_hash(run.config) if run.config else None
 
 
 class WorkerProcs:
@@ -179,7 +174,7 @@ def run_task(base: str, out_dir: str, overrides_json: str, timeout_s: float | No
             proc.wait()
         procs.forget(proc)
     wall = round(time.perf_counter() - t0, 3)
-    row = _complete_row(Path(out_dir), config_sha256)
+    row = complete_row(Path(out_dir), config_sha256)
     if row is not None:
         return {"status": OK, "error": "", "row": row, "stderr": "", "returncode": proc.returncode,
                 "wall_s": wall}
@@ -269,122 +264,6 @@ def _distributed(jobs: Jobs, client) -> Iterator[tuple[Run, dict]]:
             client.cancel([f for f, _ in futures.values()])
 
 
-class _Summary:
-    """``DIR/summary.csv``: ``run_id``, ``status``, ``error``, every swept key (its value in the
-    run's resolved config), then the union of the runs' own summary columns in order of first
-    appearance (run order); a value a run lacks is empty. Status is ok, failed, timeout or pending
-    (not run yet: the batch was interrupted). Rewritten whole and atomically after every run."""
-
-    def __init__(self, path: Path, sweep: Sweep) -> None:
-        self.path, self.sweep = path, sweep
-        self.state = {r.id: (PENDING, "", {}) for r in sweep.runs}
-
-    def set(self, run: Run, status: str, error: str, row: dict | None) -> None:
-        self.state[run.id] = (status, error, row or {})
-
-    @staticmethod
-    def _cell(value) -> str:
-        if value is None:
-            return ""
-        if isinstance(value, dict | list):
-            return json.dumps(value, separators=(",", ":"))
-        return str(value)
-
-    def write(self) -> None:
-        head = ["run_id", "status", "error", *self.sweep.swept]
-        cols = list(head)
-        for _, _, row in self.state.values():
-            cols += [c for c in row if c not in cols]
-        tmp = self.path.with_name(f".{self.path.name}.tmp")
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=cols, restval="", extrasaction="ignore")
-            w.writeheader()
-            for run in self.sweep.runs:
-                status, error, row = self.state[run.id]
-                swept = {k: self._cell(run.values.get(k)) for k in self.sweep.swept}
-                w.writerow({**row, **swept, "run_id": run.id, "status": status, "error": error})
-        os.replace(tmp, self.path)
-
-
-def _manifest(sweep: Sweep) -> dict:
-    return {"format": 1, "sweep": str(sweep.path.resolve()), "base": str(sweep.base),
-            "quick": sweep.quick, "timeout_s": sweep.timeout_s, "swept": sweep.swept,
-            "runs": [{"id": r.id, "overrides": r.overrides, "config": r.config} for r in sweep.runs]}
-
-
-def _same_runs(old: dict, new: dict) -> bool:
-    def key(m: dict) -> list:
-        return [(r.get("id"), r.get("config")) for r in m.get("runs", [])]
-
-    return key(json.loads(json.dumps(old))) == key(json.loads(json.dumps(new)))
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def complete(out: Path, run: Run) -> bool:
-    return (out / "runs" / run.id / MANIFEST).is_file()
-
-
-def _check(sweep: Sweep, out: Path, resume: bool) -> None:
-    """:class:`BatchError` unless ``out`` is free, or holds this very sweep's batch and ``resume``."""
-    if out.exists() and not out.is_dir():
-        raise BatchError(f"{out}: exists and is not a folder")
-    mpath = out / "batch.json"
-    if not (mpath.is_file() or (out / "summary.csv").is_file() or (out / "sweep.yaml").is_file()):
-        return
-    try:
-        old = json.loads(mpath.read_text()) if mpath.is_file() else None
-    except (OSError, json.JSONDecodeError):
-        old = None
-    if old is None:
-        raise BatchError(f"{out}: already holds other results (summary.csv or sweep.yaml); "
-                         f"pass another --out")
-    if not _same_runs(old, _manifest(sweep)):
-        raise BatchError(f"{out}: holds the batch of a different sweep (its runs or their "
-                         f"configs differ from {sweep.path}'s); pass another --out")
-    if not resume:
-        done = sum(complete(out, r) for r in sweep.runs)
-        raise BatchError(f"{out}: already holds this sweep's batch ({done} of "
-                         f"{len(sweep.runs)} runs complete); pass --resume to complete it, or "
-                         f"another --out")
-
-
-def _prepare(sweep: Sweep, out: Path, resume: bool) -> int:
-    """Check ``out`` (:func:`_check`), lock it (:func:`~sumo_cfs.batch.lock.lock_batch`), clear
-    stale partial run folders, write sweep.yaml and batch.json; returns the lock's descriptor
-    (closing it unlocks)."""
-    _check(sweep, out, resume=True)  # a foreign folder: refused before anything is written in it
-    runs = out / "runs"
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise BatchError(f"{out}: cannot create the batch folder: {exc.strerror}") from None
-    fd = lock_batch(out)
-    try:
-        _check(sweep, out, resume)  # again, locked: another batch may have ended in between
-        try:
-            runs.mkdir(exist_ok=True)
-            (out / "logs").mkdir(exist_ok=True)
-        except OSError as exc:
-            raise BatchError(f"{out}: cannot create the batch folder: {exc.strerror}") from None
-        _clear_partials(out)
-        _write_atomic(out / "batch.json", json.dumps(_manifest(sweep), indent=1) + "\n")  # marks it
-        _write_atomic(out / "sweep.yaml", sweep.text)
-    except BaseException:
-        os.close(fd)
-        raise
-    return fd
-
-
-def _clear_partials(out: Path) -> None:
-    for stale in [*(out / "runs").glob("*.partial"), *(out / "runs").glob("*.old")]:
-        shutil.rmtree(stale, ignore_errors=True)
-
-
 @contextlib.contextmanager
 def _sigterm_raises() -> Iterator[None]:
     """In the main thread, SIGTERM raises :class:`BatchTerminated` (once: a second one while the
@@ -422,7 +301,7 @@ def run_batch(sweep: Sweep, out: Path, workers: int | None = None, scheduler: st
     out = Path(out).resolve()
     client = connect(scheduler) if scheduler else None
     try:
-        lock = _prepare(sweep, out, resume)
+        lock = prepare(sweep, out, resume)
         try:
             with _sigterm_raises():
                 return _execute(sweep, out, workers, client, resume, progress, on_done)
@@ -438,14 +317,14 @@ def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool,
     """The body of :func:`run_batch`, in a prepared and locked ``out``."""
     from tqdm import tqdm
 
-    summary = _Summary(out / "summary.csv", sweep)
+    summary = Summary(out / "summary.csv", sweep)
     skipped = 0
     todo = []
     for run in sweep.runs:
         folder = out / "runs" / run.id
-        why = verify(folder, _expected(run)) if resume else "not resumed"
+        why = verify(folder, expected_hash(run)) if resume else "not resumed"
         if why is None:
-            summary.set(run, OK, "", _read_row(folder / "summary.csv"))
+            summary.set(run, OK, "", read_row(folder / "summary.csv"))
             skipped += 1
         else:
             if resume and folder.exists():
@@ -453,7 +332,7 @@ def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool,
             todo.append(run)
     summary.write()
     jobs = [(run, (str(sweep.base), str(out / "runs" / run.id), json.dumps(run.overrides),
-                   sweep.timeout_s, _expected(run))) for run in todo]
+                   sweep.timeout_s, expected_hash(run))) for run in todo]
     if client is not None:
         results = _distributed(jobs, client)
     else:
@@ -480,11 +359,11 @@ def _execute(sweep: Sweep, out: Path, workers: int | None, client, resume: bool,
                     on_done(run, res)
     except (KeyboardInterrupt, BatchTerminated):
         for run in todo:  # a run that completed as the batch stopped is ok, not pending
-            row = _complete_row(out / "runs" / run.id, _expected(run))
+            row = complete_row(out / "runs" / run.id, expected_hash(run))
             if row is not None:
                 summary.set(run, OK, "", row)
         if client is None:  # the local workers are gone; a cluster's may still write theirs
-            _clear_partials(out)
+            clear_partials(out)
         summary.write()
         raise
     finally:
