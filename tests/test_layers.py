@@ -19,9 +19,10 @@ LAYERS: tuple[frozenset[str], ...] = (
     # which embeds the planner's parameters
     frozenset({"scenarios"}),  # networks, vehicles, routes and the files a config names
     frozenset({"results"}),  # what a run writes and measures; the loop writes through it
-    frozenset({"sim"}),  # the co-simulation loop, the only code that talks to SUMO
+    frozenset({"sim"}),  # the co-simulation loop; its sim/sumo/ is the only code that talks to SUMO
     frozenset({"batch", "bench", "paper"}),  # sweeps, benchmarks, the paper's tables
-    frozenset({"api", "cli", "docs_config", "__main__", ""}),  # entry points; "" is the package
+    # the entry points; "" is the package
+    frozenset({"api", "cli", "cli_bench", "cli_errors", "docs_config", "__main__", ""}),
 )
 
 
