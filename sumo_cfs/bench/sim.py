@@ -17,9 +17,9 @@ fifth, the large grid of :mod:`sumo_cfs.bench.grid` (one process per size):
 Per run: ms per step (the wall time of the stepping loop / steps) and its shares in SUMO's
 ``simulationStep``, in planning (perception + the coordinator round) and in the bridge (the rest),
 from the run summary's ``time_sumo_s`` / ``time_planning_s`` / ``time_bridge_s``, and the planning
-time per vehicle and replanning. Case 1's bridge time is set beside that of the code of
-:data:`BASELINES` (each a ``git archive`` run in a subprocess). The controlled vehicles start with
-the planner and sim settings of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane,
+time per vehicle and replanning. Case 1's bridge time is set beside that of earlier code
+(:mod:`sumo_cfs.bench.baseline`). The controlled vehicles start with the planner and sim
+settings of ``configs/traffic_highway.yaml`` at 25 m/s on their own lane,
 :data:`SPACING` apart on each lane (staggered by a third of it between the lanes), so that every
 neighbour's time-gap footprint is clear and they hardly interact. In cases 2 and 3 they drive at
 the front of the road and the background vehicles, which depart at t = 0 evenly spaced on the three
@@ -33,8 +33,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -48,6 +46,7 @@ from ..config import ScenarioConfig
 from ..scenarios.files import load
 from ..scenarios.networks import bundled_net
 from ..sim.cosim import run as cosim
+from .baseline import baseline_bridge
 from .batch import load_avg
 from .grid import grid_case
 
@@ -68,25 +67,6 @@ BG_MAX_SPEED = 30.0  # [m/s]
 CAR_LENGTH_GAP = 7.0
 SUBLANE = 0.8  # sim.lateral_resolution of the sublane case [m]
 N_CONTROLLED_BG = 10  # controlled vehicles of the background cases
-
-# the code case 1's bridge is compared with, in that order: the first bridge speed-up (states by
-# subscription, KD-tree perception, chunked writing) and the last commit before it, with the
-# per-vehicle bridge (the merge-base of that speed-up)
-BASELINES = (("integ2", "76cf7da"), ("before", "d4be2f0"))
-REPO = Path(__file__).resolve().parents[2]
-_BASELINE_SCRIPT = """
-import json, sys, tempfile
-from pathlib import Path
-from sumo_cfs.bench.sim import scene
-from sumo_cfs.scenarios.networks import bundled_net
-from sumo_cfs.sim.cosim import run
-sizes, steps, out = json.loads(sys.argv[1]), int(sys.argv[2]), {}
-with tempfile.TemporaryDirectory() as d:
-    for n in sizes:
-        v = run(scene(n, steps), bundled_net("highway"), Path(d) / str(n), steps=steps).values
-        out[n] = 1e6 * v["time_bridge_s"] / steps / n
-print(json.dumps(out))
-"""
 
 FULL = {"n": (10, 50, 100, 200), "b": (0, 100, 200, 400), "steps": 100, "duration": 300.0}
 QUICK = {"n": (4, 8), "b": (0, 20), "steps": 10, "duration": 30.0}
@@ -263,48 +243,6 @@ def variant_case(key: str, planner: dict, label: str, sizes: tuple[int, ...], st
     slope = float(np.polyfit(ns, ms, 1)[0]) if len(ns) > 1 else float("nan")
     echo(f"slope {key}: {slope:.3f} ms per step and controlled vehicle (target 0.15)")
     return {"runs": out, "slope_ms_per_vehicle": round(slope, 4)}
-
-
-def _bridge_at(commit: str, sizes: tuple[int, ...], steps: int, tmp: Path) -> dict[str, float]:
-    """Case 1's bridge us per controlled vehicle with the code of ``commit`` (a ``git archive``
-    of it, run in a subprocess)."""
-    src = tmp / f"code_{commit}"
-    src.mkdir()
-    tar = subprocess.run(["git", "-C", str(REPO), "archive", commit], capture_output=True,
-                         check=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(src)], input=tar, check=True)
-    res = subprocess.run([sys.executable, "-c", _BASELINE_SCRIPT, json.dumps(list(sizes)),
-                          str(steps)], capture_output=True, text=True, check=True,
-                         env={**os.environ, "PYTHONPATH": str(src)}, cwd=src)
-    return json.loads(res.stdout.strip().splitlines()[-1])
-
-
-def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo) -> dict | None:
-    """Case 1's bridge time per controlled vehicle with the code of each of :data:`BASELINES`
-    (run right after this code's runs, same machine), and the ratios to this code's."""
-    old = {}
-    for name, commit in BASELINES:
-        try:
-            old[name] = _bridge_at(commit, sizes, steps, tmp)
-        except (OSError, subprocess.CalledProcessError) as exc:
-            echo(f"bridge against {name} ({commit}): not measured ({exc})")
-    if not old:
-        return None
-    echo("bridge per controlled vehicle and step [us], this code against "
-         + ", ".join(f"{n} ({c})" for n, c in BASELINES if n in old) + ", same machine, same run")
-    echo(f"{'N':<10}{'now':>9}" + "".join(f"{n:>10}{'ratio':>8}" for n in old))
-    out = {}
-    for n in sizes:
-        a = now[f"N{n}"]["bridge_us_per_vehicle"]
-        row = {"now_us": a}
-        line = f"{'N=' + str(n):<10}{a:>9.1f}"
-        for name, b in old.items():
-            row[f"{name}_us"], row[f"{name}_speedup"] = round(b[str(n)], 2), round(b[str(n)] / a, 2)
-            line += f"{b[str(n)]:>10.1f}{b[str(n)] / a:>7.2f}x"
-        out[f"N{n}"] = row
-        echo(line)
-    echo("target: at most 15 us per controlled vehicle and step")
-    return out
 
 
 def background_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo,

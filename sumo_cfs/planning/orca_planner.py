@@ -33,7 +33,8 @@ import numpy as np
 from ..vehicle.model import VehicleState
 from .cfs_dmpc import objective
 from .coordinator import RoundResult
-from .orca import OrcaParams, agent_orca_lines, linear_program2, linear_program3, neighbours
+from .orca import OrcaParams, agent_orca_lines, neighbours
+from .orca_lp import linear_program2, linear_program3
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult
 from .reference import Route

@@ -13,15 +13,13 @@ import pytest
 from scipy.optimize import linprog
 
 from sumo_cfs.planning.orca import (
-    OrcaLine,
     OrcaParams,
     agent_orca_lines,
-    linear_program2,
-    linear_program3,
     neighbours,
     orca_velocities,
     pref_velocity_to_goal,
 )
+from sumo_cfs.planning.orca_lp import OrcaLine, linear_program2, linear_program3
 
 DT = 0.1
 V_DES = 2.0
