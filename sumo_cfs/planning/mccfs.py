@@ -64,8 +64,9 @@ from ..vehicle.model import VehicleState
 from .cfs_dmpc import objective
 from .coordinator import RoundResult
 from .fallback import fallback_plan, straight_plan
-from .geometry import Array, directions_along, signed_distance, trail, unit
+from .geometry import Array, directions_along, trail, unit
 from .mccfs_qp import JointQP, JointRows
+from .mccfs_rows import Externals, linearize
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, resample, shift_rows
 from .reference import Route
@@ -83,24 +84,6 @@ class CentralizedVehicle:
     l: float  # half-length [m]
     w: float  # half-width [m]
     last_clearance: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class _Externals:
-    """The non-communicating obstacles of a round: ``obs`` (E, H, 2) rectangle centres (their
-    plans resampled at ``t``), ``heading`` (E, H, 2), half sizes ``half_l`` (E, H) and ``half_w``
-    (E,); per vehicle ``idx`` (N, M) the obstacles it keeps clear of (-1: none), ``ids`` theirs."""
-
-    obs: Array
-    heading: Array
-    half_l: Array
-    half_w: Array
-    idx: Array
-    ids: list[tuple[str, ...]]
-
-    @property
-    def active(self) -> Array:
-        return self.idx >= 0
 
 
 class CentralizedCoordinator:
@@ -187,7 +170,8 @@ class CentralizedCoordinator:
             as infeasible is solved once more from cold duals (as the distributed planner)."""
             nonlocal osqp_iters, solver_s
             fp = self._footprints(x_k, theta) if self.headings == "iterate" else fp_prev
-            rows = self._linearize(x_k, fp, origin, ext)
+            rows = linearize(qp, p, x_k, fp, origin, ext, list(self.planners.values()),
+                             self._capacity)
             qp.set_rows(rows, x_c - origin, x_ref - origin, in_range, ext_active)
             warm_z = np.concatenate([(x_k - origin).reshape(N, 2 * H), x_k[:, 0] - x_c],
                                     axis=1).ravel()
@@ -304,12 +288,12 @@ class CentralizedCoordinator:
         y[qp.row_pair :] = shift_rows(body, k).T.ravel()
         return y
 
-    def _externals(self, t: float, x_c: Array, external: list[Obstacle]) -> _Externals:
+    def _externals(self, t: float, x_c: Array, external: list[Obstacle]) -> Externals:
         """The obstacles resampled at ``t`` and, per vehicle, the nearest ``max_neighbours``
         within the sensing radius (in id order, as the distributed planner selects them)."""
         p, H, N = self.p, self.p.H, len(x_c)
         if not external:
-            return _Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, H)),
+            return Externals(np.zeros((0, H, 2)), np.zeros((0, H, 2)), np.zeros((0, H)),
                               np.zeros(0), np.zeros((N, 0), dtype=int), [()] * N)
         shifts = np.array([(t - o.plan.t0) / o.plan.T_s for o in external])
         if all(len(o.plan.points) == H for o in external):
@@ -330,7 +314,7 @@ class CentralizedCoordinator:
         idx = np.full((N, max(len(s) for s in sel)), -1, dtype=int)
         for k, s in enumerate(sel):
             idx[k, : len(s)] = s
-        return _Externals(obs, heading, half_l, half_w, idx,
+        return Externals(obs, heading, half_l, half_w, idx,
                           [tuple(names[e] for e in s) for s in sel])
 
     def _time_gap(self, plans: Array, heading: Array) -> tuple[Array, Array, Array]:
@@ -352,58 +336,8 @@ class CentralizedCoordinator:
         half_l = np.array([v.l for v in self.planners.values()])[:, None]
         return heading, back, half_l + extra
 
-    def _linearize(self, x_k: Array, fp: tuple[Array, Array, Array], origin: Array,
-                   ext: _Externals) -> JointRows:
-        """Every row of the QP linearized around ``x_k`` (N, H, 2) [world] with the rectangles
-        ``fp`` (see :meth:`_footprints`); bounds in the frame centred on ``origin``."""
-        p, qp = self.p, self._qp
-        I, J = qp.I, qp.J
-        N, H, S = len(x_k), p.H, qp.S
-        heading, back, half_l = fp
-        half_w = np.array([v.w for v in self.planners.values()])  # in the QP's vehicle order
-        # the rectangle of j translates with x_j (its heading and offset held): d phi / d x_j = -g
-        sd, g = signed_distance(x_k[I], x_k[J] - back[J], heading[J], half_l[J],
-                                half_w[J][:, None])
-        bound = np.einsum("phd,phd->ph", g, x_k[I] - x_k[J]) - (sd - p.r)  # frame-free
-        ext_grad = np.zeros((N, S, H, 2))
-        ext_grad[..., 0] = 1.0  # placeholder of unused slots (their rows have infinite bounds)
-        ext_bound = np.zeros((N, S, H))
-        M = ext.idx.shape[1]
-        if M:
-            e = np.maximum(ext.idx, 0)
-            ego = x_k[:, None]  # (N, 1, H, 2)
-            sd_e, g_e = signed_distance(ego, ext.obs[e], ext.heading[e], ext.half_l[e],
-                                        ext.half_w[e][..., None])
-            ext_grad[:, :M] = g_e
-            ext_bound[:, :M] = np.einsum("nmhd,nmhd->nmh", g_e, ego - origin) - (sd_e - p.r)
-            if p.mutual_margin:  # the ego's own rectangle kept r away from each obstacle's centre
-                own_l = np.array([v.l for v in self.planners.values()])[:, None, None]
-                sd_m, g_m = signed_distance(ext.obs[e], ego, heading[:, None], own_l,
-                                            half_w[:, None, None])
-                c = self._capacity
-                ext_grad[:, c : c + M] = -g_m
-                ext_bound[:, c : c + M] = np.einsum("nmhd,nmhd->nmh", -g_m, ego - origin) \
-                    - (sd_m - p.r)
-        road = None
-        if len(qp.road):
-            normals, cs, los, his = [], [], [], []
-            routes = [v.route for v in self.planners.values()]  # in the QP's vehicle order
-            for k in qp.road:
-                route = routes[k]
-                s, _ = route.path.project(x_k[k])
-                foot, tangent = route.path.at(s)
-                normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-                normals.append(normal)
-                cs.append(np.einsum("hd,hd->h", normal, foot - origin))
-                lo, hi = route.bounds_at(s)
-                los.append(np.broadcast_to(lo, s.shape))
-                his.append(np.broadcast_to(hi, s.shape))
-            c = np.stack(cs)
-            road = (np.stack(normals), c + np.stack(los), c + np.stack(his))
-        return JointRows(g, bound, ext_grad, ext_bound, road)
-
     def _clearance(self, vids: list[str], x: Array, rows: JointRows, linked: Array,
-                   ext: _Externals) -> tuple[list[dict[str, float]], Array]:
+                   ext: Externals) -> tuple[list[dict[str, float]], Array]:
         """Per vehicle, at the plan ``x`` (local frame): the min over h of the linearized phi
         against every other vehicle in range (both rows of the pair: each one's circle outside
         the other's rectangle) and every obstacle; and the number of its active rows (a pair row
