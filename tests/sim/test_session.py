@@ -27,6 +27,7 @@ from sumo_cfs.sim.sumo.session import (
     SumoAPI,
     SumoError,
     SumoSession,
+    TrafficLightDomain,
     VehicleDomain,
     VehicleTypeDomain,
 )
@@ -136,6 +137,7 @@ def test_libsumo_module_satisfies_the_protocol() -> None:
     assert isinstance(libsumo.route, RouteDomain)
     assert isinstance(libsumo.vehicletype, VehicleTypeDomain)
     assert isinstance(libsumo.lane, LaneDomain)
+    assert isinstance(libsumo.trafficlight, TrafficLightDomain)
 
 
 # --- controlled vehicles ------------------------------------------------------------------------

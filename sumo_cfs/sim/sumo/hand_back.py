@@ -7,25 +7,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
 
-from sumo_cfs.sim.sumo.sumo_api import SumoAPI, SumoError, _Previous
+from sumo_cfs.sim.sumo.state import SessionState
+from sumo_cfs.sim.sumo.sumo_api import SumoError
 
 
-class HandingBack:
+class HandingBack(SessionState):
     """Hand-back methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
-
-    _api: SumoAPI
-    _vehicle: Any
-    _errors: tuple[type[BaseException], ...]
-    _time: float
-    _added: dict[str, None]
-    _taken_over: dict[str, _Previous]
-    _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
-
-    if TYPE_CHECKING:  # provided by the session
-        def _check_open(self) -> None: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
 
     def release(self, vid: str, speed: float | None = None) -> str:
         """Give a vehicle taken over with :meth:`take_over` back to SUMO on a lane of its route,

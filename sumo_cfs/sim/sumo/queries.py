@@ -7,20 +7,13 @@ calls libsumo or traci. Each call is SUMO's getter of the same name, its errors 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from sumo_cfs.sim.sumo.sumo_api import SumoError
+from sumo_cfs.sim.sumo.state import SessionState
 
 
-class Queries:
+class Queries(SessionState):
     """Getters of :class:`~sumo_cfs.sim.sumo.session.SumoSession` for the readers."""
-
-    _api: Any
-    _vehicle: Any
-    _errors: tuple[type[BaseException], ...]
-
-    if TYPE_CHECKING:  # provided by the session
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
 
     def _ask(self, what: str, get: Callable[..., Any], key: str, *args: Any) -> Any:
         try:

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sumo_cfs.scenarios.shapes import factor
+from sumo_cfs.sim.sumo.state import SessionState
 from sumo_cfs.sim.sumo.sumo_api import (
     _STATE_VARS,
     _VAR_ANGLE,
@@ -20,38 +20,16 @@ from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_ROUTE_ID,
     _VAR_SPEED,
     EMPTY_TRAFFIC,
-    Backend,
     BackgroundState,
-    SumoError,
     Traffic,
     VehicleState,
     _centre_columns,
     _centre_state,
-    _Previous,
 )
 
 
-class StateReading:
+class StateReading(SessionState):
     """Reading methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
-
-    _vehicle: Any
-    _backend: Backend
-    _errors: tuple[type[BaseException], ...]
-    _lengths: dict[str, float]
-    _widths: dict[str, float]
-    _factors: dict[str, float]
-    _api: Any
-    _added: dict[str, None]
-    _taken_over: dict[str, _Previous]
-    _subscribed: set[str]
-    _results: dict[str, dict[int, Any]]
-    _gone: set[str]
-    _poll: bool
-    _route_id: dict[str, str]
-
-    if TYPE_CHECKING:  # provided by the session
-        def _check_open(self) -> None: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
 
     def _refresh(self, new: Iterable[str]) -> None:
         """Subscribe the ``new`` vehicles (position, angle, speed, lane) and fetch every vehicle's

@@ -5,9 +5,10 @@ the session holds the state these methods share."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Iterable
+from typing import Any
 
+from sumo_cfs.sim.sumo.state import SessionState
 from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_ARRIVED,
     _VAR_COLLISIONS,
@@ -15,48 +16,14 @@ from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_TELEPORT_END,
     _VAR_TELEPORT_START,
     _VAR_TIME,
-    Backend,
     Collision,
     SumoError,
     Teleports,
-    _Previous,
 )
 
 
-class Stepping:
+class Stepping(SessionState):
     """Stepping methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
-
-    _vehicle: Any
-    _sim: Any
-    _backend: Backend
-    _errors: tuple[type[BaseException], ...]
-    _owned: bool
-    _advance: Callable[[], object]
-    _time: float
-    _lengths: dict[str, float]
-    _widths: dict[str, float]
-    _added: dict[str, None]
-    _parked: set[str]
-    _taken_over: dict[str, _Previous]
-    _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
-    _subscribed: set[str]
-    _results: dict[str, dict[int, Any]]
-    _gone: set[str]
-    _departed: tuple[str, ...]
-    _arrived: tuple[str, ...]
-    _teleports: Teleports
-    _new_collisions: list[Collision]
-    _collision_log: list[Collision]
-    _overlapping: set[frozenset[str]]
-
-    if TYPE_CHECKING:  # provided by the session and its other parts
-        @property
-        def step_length(self) -> float: ...
-        def _check_open(self) -> None: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
-        def _finish_hand_backs(self) -> None: ...
-        def _refresh(self, new: Iterable[str]) -> None: ...
-        def _note_vanished(self, before: dict[str, Any], left: Sequence[str]) -> None: ...
 
     def step(self) -> float:
         """Advance one SUMO step (moves given with :meth:`move` take effect now); returns the time."""

@@ -5,14 +5,14 @@ SUMO behaviour relied on). A mixin: the session holds the state these methods sh
 from __future__ import annotations
 
 import contextlib
-import itertools
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from sumo_cfs.sim.coords import front, sumo_angle, to_sumo
+from sumo_cfs.sim.sumo.state import SessionState
 from sumo_cfs.sim.sumo.sumo_api import (
     _INVALID_DOUBLE,
     _UNCAPPED_DECEL,
@@ -21,7 +21,6 @@ from sumo_cfs.sim.sumo.sumo_api import (
     CONTROLLED_TYPE,
     LANE_CHANGE_MODE_ALL_OFF,
     SPEED_MODE_ALL_CHECKS_OFF,
-    SumoAPI,
     SumoError,
     VehicleInfo,
     _Previous,
@@ -30,33 +29,8 @@ from sumo_cfs.sim.sumo.sumo_api import (
 from sumo_cfs.vehicle.kernels import sumo_poses
 
 
-class VehicleControl:
+class VehicleControl(SessionState):
     """Controlled-vehicle methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
-
-    _api: SumoAPI
-    _vehicle: Any
-    _sim: Any
-    _errors: tuple[type[BaseException], ...]
-    _time: float
-    _closed: bool
-    _lengths: dict[str, float]
-    _type_lengths: dict[str, float]
-    _added: dict[str, None]
-    _parked: set[str]
-    _gone: set[str]
-    _taken_over: dict[str, _Previous]
-    _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
-    _route_ids: itertools.count
-    _owned: bool
-    _results: dict[str, dict[int, Any]]
-    _commanded: dict[str, Any]
-
-    if TYPE_CHECKING:  # provided by the session
-        def _check_open(self) -> None: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
-        def _length(self, vid: str) -> float: ...
-        def _forget(self, vid: str) -> None: ...
-        def _unsubscribe(self, vid: str) -> None: ...
 
     def define_controlled_type(
         self,

@@ -23,8 +23,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from sumo_cfs.sim.sumo.state import SessionState
 from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_LANE_ID,
     _VAR_LANEPOSITION,
@@ -34,8 +35,6 @@ from sumo_cfs.sim.sumo.sumo_api import (
     _WATCH_VARS,
     LANE_CHANGE_MODE_DEFAULT,
     SPEED_MODE_DEFAULT,
-    SumoError,
-    _Previous,
 )
 
 _LCA_TRACI = 128  # traci.constants.LCA_TRACI: a lane change state bit, set by a changeLane
@@ -43,30 +42,8 @@ MOVE_TOLERANCE = 0.01  # a front bumper this far from the commanded one was move
 SPEED_TOLERANCE = 0.5  # a reported speed this far from the progress along the lane was set [m/s]
 
 
-class Watching:
+class Watching(SessionState):
     """Detection of the user's calls on an attached session (see the module docstring)."""
-
-    _vehicle: Any
-    _sim: Any
-    _errors: tuple[type[BaseException], ...]
-    _time: float
-    _added: dict[str, None]
-    _taken_over: dict[str, _Previous]
-    _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
-    _subscribed: set[str]
-    _results: dict[str, dict[int, Any]]
-    _lengths: dict[str, float]
-    _widths: dict[str, float]
-    _commanded: dict[str, tuple[dict[int, Any], tuple[float, float]]]
-    _poll: bool
-    _route_id: dict[str, str]
-    _vanished: tuple[str, ...]
-    _jump_speed: dict[str, float]
-
-    if TYPE_CHECKING:  # provided by the session
-        @property
-        def step_length(self) -> float: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
 
     def vanished(self) -> tuple[str, ...]:
         """Vehicles of the step before the last that left the network in the last step without
