@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 from sumo_cfs.sim.sumo.state import SessionState
-from sumo_cfs.sim.sumo.sumo_api import SumoError
+from sumo_cfs.sim.sumo.sumo_api import SumoError, _Previous
 
 
 class HandingBack(SessionState):
@@ -42,15 +43,7 @@ class HandingBack(SessionState):
                 edge = self._api.lane.getEdgeID(lane)
                 keep = 1 if edge in v.getRoute(vid) else 0  # 0: maps onto the edge, restored below
                 v.moveToXY(vid, edge, int(lane.rsplit("_", 1)[1]), xf, yf, angle, keep)
-            v.setSpeedMode(vid, prev.speed_mode)
-            v.setLaneChangeMode(vid, prev.lane_change_mode)
-            if prev.max_speed is not None:
-                v.setMaxSpeed(vid, prev.max_speed)
-            if prev.speed_factor is not None:
-                v.setSpeedFactor(vid, prev.speed_factor)
-            if prev.decel is not None:
-                v.setDecel(vid, prev.decel)
-                v.setEmergencyDecel(vid, prev.emergency_decel)
+            restore(v, vid, prev)
             if moved or tuple(v.getRoute(vid)) != route:
                 self._handing_back[vid] = (route, speed if moved else None)
         except self._errors as exc:
@@ -102,6 +95,21 @@ class HandingBack(SessionState):
             except self._errors as exc:
                 raise self._error("handing back failed", vid, exc) from exc
         self._handing_back.clear()
+
+
+
+def restore(v: Any, vid: str, prev: _Previous) -> None:
+    """Give the vehicle back the modes and vType limits it had before the take-over (``v``: the
+    API's vehicle domain)."""
+    v.setSpeedMode(vid, prev.speed_mode)
+    v.setLaneChangeMode(vid, prev.lane_change_mode)
+    if prev.max_speed is not None:
+        v.setMaxSpeed(vid, prev.max_speed)
+    if prev.speed_factor is not None:
+        v.setSpeedFactor(vid, prev.speed_factor)
+    if prev.decel is not None:
+        v.setDecel(vid, prev.decel)
+        v.setEmergencyDecel(vid, prev.emergency_decel)
 
 
 def _project(shape: Sequence[tuple[float, float]], x: float, y: float) -> tuple[float, float, float, float]:

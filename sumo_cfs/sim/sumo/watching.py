@@ -25,6 +25,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from sumo_cfs.sim.sumo.hand_back import restore
 from sumo_cfs.sim.sumo.state import SessionState
 from sumo_cfs.sim.sumo.sumo_api import (
     _VAR_LANE_ID,
@@ -169,14 +170,6 @@ class Watching(SessionState):
                 if v_max is not None:
                     v.setMaxSpeed(vid, float(v_max))
                 return
-            v.setSpeedMode(vid, prev.speed_mode)
-            v.setLaneChangeMode(vid, prev.lane_change_mode)
-            if prev.max_speed is not None:
-                v.setMaxSpeed(vid, prev.max_speed)
-            if prev.speed_factor is not None:
-                v.setSpeedFactor(vid, prev.speed_factor)
-            if prev.decel is not None:
-                v.setDecel(vid, prev.decel)
-                v.setEmergencyDecel(vid, prev.emergency_decel)
+            restore(v, vid, prev)
         except self._errors as exc:
             raise self._error("letting the vehicle go failed", vid, exc) from exc
