@@ -317,6 +317,14 @@ def test_unknown_vehicle_raises_sumo_error(sumo: SumoSession) -> None:
         sumo.states(["ghost"])
     with pytest.raises(SumoError, match="ghost"):
         sumo.take_over("ghost")
+    # the readers' getters too, each naming SUMO's call
+    for ask in (sumo.next_tls, sumo.waiting_time, sumo.min_gap, sumo.decel, sumo.stops):
+        with pytest.raises(SumoError, match="ghost") as info:
+            ask("ghost")
+        assert info.value.vehicle == "ghost" and "vehicle.get" in str(info.value)
+    with pytest.raises(SumoError, match="lane.getShape\\('nolane'\\) failed") as info:
+        sumo.lane_shape("nolane")
+    assert info.value.vehicle is None
 
 
 def test_bad_route_raises_sumo_error(sumo: SumoSession) -> None:

@@ -16,10 +16,13 @@ class Queries(SessionState):
     """Getters of :class:`~sumo_cfs.sim.sumo.session.SumoSession` for the readers."""
 
     def _ask(self, what: str, get: Callable[..., Any], key: str, *args: Any) -> Any:
+        """``get(key, *args)``; an error names the vehicle, or the lane or signal ``key``."""
         try:
             return get(key, *args)
         except self._errors as exc:
-            raise self._error(f"{what} failed", key, exc) from exc
+            if what.startswith("vehicle."):
+                raise self._error(f"{what} failed", key, exc) from exc
+            raise self._error(f"{what}({key!r}) failed", None, exc) from exc
 
     def waiting_time(self, vid: str) -> float:
         """How long the vehicle has been standing [s] (``vehicle.getWaitingTime``)."""
