@@ -24,19 +24,16 @@ from ..config import ConfigError, ScenarioConfig
 from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
 from .cosim import _Loop, drive, finish, open_loop
-from .session import SumoError, SumoSession
+from .sumo.launch import check_connection
+from .sumo.session import SumoError, SumoSession
 
 __all__ = ["Bridge"]
 
 
 def _check_arguments(conn: Any, out: object) -> None:
-    """Refuse, in one line, a ``conn`` that is no libsumo / traci connection, the traci module
-    before ``traci.start`` and an ``out`` that is no path."""
-    if not all(hasattr(conn, name) for name in ("simulation", "vehicle", "simulationStep")):
-        raise ConfigError(f"conn={conn!r}: expected the libsumo module, the traci module or a "
-                          f"traci connection, got {type(conn).__name__}")
-    if getattr(conn, "__name__", "") == "traci" and not conn.isLoaded():
-        raise SumoError("traci has no connection: call traci.start([...]) first")
+    """Refuse, in one line, a ``conn`` that is no live libsumo / traci connection and an ``out``
+    that is no path."""
+    check_connection(conn)
     check_out_argument(out)
 
 
@@ -133,7 +130,7 @@ class Bridge:
     whose moves no ``simulationStep()`` applied (``run`` stops after its last move), and the
     summary's round counts include it. ``time_sumo_s`` is the time between the bridge's steps
     (your loop and SUMO). For the same trajectories as ``sumo_cfs run``, start SUMO with the
-    options it uses (its ``sumo_command.txt``; :func:`sumo_cfs.sim.options.build_command`).
+    options it uses (its ``sumo_command.txt``; :func:`sumo_cfs.sim.sumo.options.build_command`).
 
     Under TraCI the bridge subscribes, on your connection, to every vehicle's position, angle,
     speed and lane, and to the simulation's time, departures, arrivals, teleports and collisions;

@@ -20,9 +20,9 @@ from sumo_cfs.scenarios.files import load
 from sumo_cfs.scenarios.networks import BUNDLED_NETWORKS_DIR
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.sim.cosim import run
-from sumo_cfs.sim.junctions import JunctionReader
-from sumo_cfs.sim.options import SumoOptions
-from sumo_cfs.sim.session import SumoSession
+from sumo_cfs.sim.junction_reader import JunctionReader
+from sumo_cfs.sim.sumo.options import SumoOptions
+from sumo_cfs.sim.sumo.session import SumoSession
 
 NET = BUNDLED_NETWORKS_DIR / "intersection" / "intersection.net.xml"
 
@@ -125,7 +125,7 @@ def _queue_behind_a_controlled_leader(hold_queued: bool):
             if api.vehicle.getLaneID("sumo") == ":C_10_0":
                 break
         assert api.vehicle.getLaneID("sumo") == ":C_10_0"
-        reader = JunctionReader(api, movements(NET), JunctionConfig(hold_queued=hold_queued,
+        reader = JunctionReader(s, movements(NET), JunctionConfig(hold_queued=hold_queued,
                                                                      sumo_near=False))
         net = read_net(NET)
         poses = {"lead": (["E2C", "C2W"], ["E2C_0", ":C_4_0", "C2W_0"], 10.4),

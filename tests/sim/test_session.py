@@ -13,8 +13,8 @@ import libsumo
 import pytest
 
 from sumo_cfs.scenarios.networks import bundled_net, sumo_binary
-from sumo_cfs.sim.options import SumoOptions, build_command
-from sumo_cfs.sim.session import (
+from sumo_cfs.sim.sumo.options import SumoOptions, build_command
+from sumo_cfs.sim.sumo.session import (
     CONTROLLED_TYPE,
     LANE_CHANGE_MODE_ALL_OFF,
     LANE_CHANGE_MODE_DEFAULT,
@@ -27,6 +27,7 @@ from sumo_cfs.sim.session import (
     SumoAPI,
     SumoError,
     SumoSession,
+    TrafficLightDomain,
     VehicleDomain,
     VehicleTypeDomain,
 )
@@ -136,6 +137,7 @@ def test_libsumo_module_satisfies_the_protocol() -> None:
     assert isinstance(libsumo.route, RouteDomain)
     assert isinstance(libsumo.vehicletype, VehicleTypeDomain)
     assert isinstance(libsumo.lane, LaneDomain)
+    assert isinstance(libsumo.trafficlight, TrafficLightDomain)
 
 
 # --- controlled vehicles ------------------------------------------------------------------------
@@ -315,6 +317,14 @@ def test_unknown_vehicle_raises_sumo_error(sumo: SumoSession) -> None:
         sumo.states(["ghost"])
     with pytest.raises(SumoError, match="ghost"):
         sumo.take_over("ghost")
+    # the readers' getters too, each naming SUMO's call
+    for ask in (sumo.next_tls, sumo.waiting_time, sumo.min_gap, sumo.decel, sumo.stops):
+        with pytest.raises(SumoError, match="ghost") as info:
+            ask("ghost")
+        assert info.value.vehicle == "ghost" and "vehicle.get" in str(info.value)
+    with pytest.raises(SumoError, match="lane.getShape\\('nolane'\\) failed") as info:
+        sumo.lane_shape("nolane")
+    assert info.value.vehicle is None
 
 
 def test_bad_route_raises_sumo_error(sumo: SumoSession) -> None:

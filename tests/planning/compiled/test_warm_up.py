@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from sumo_cfs.bench import cases
 from sumo_cfs.planning import compiled
+from sumo_cfs.planning.preload import warm_up
 from sumo_cfs.planning.rollout import rollout
-from sumo_cfs.planning.warmup import warm_up
 
 MODULES = [getattr(compiled, name) for name in compiled.__all__]
 

@@ -1,6 +1,6 @@
 """What the session speaks to SUMO with: the libsumo/traci API subset, its constants, errors and
-result types. Shared by :mod:`sumo_cfs.sim.session` (life cycle, stepping, reading) and
-:mod:`sumo_cfs.sim.vehicles` (controlled vehicles); nothing here runs SUMO."""
+result types. Shared by :mod:`sumo_cfs.sim.sumo.session` (life cycle, stepping, reading) and
+:mod:`sumo_cfs.sim.sumo.vehicles` (controlled vehicles); nothing here runs SUMO."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
+
+from sumo_cfs.sim.coords import centre_columns, from_sumo
 
 # --- speed mode / lane change mode ---------------------------------------------------------------
 # TraCI docs, "Change Vehicle State", speed mode (0xb3): a bitset, bit0 = regard safe speed,
@@ -118,6 +120,13 @@ class VehicleDomain(Protocol):
     def getLength(self, vehID: str, /) -> float: ...
     def getWidth(self, vehID: str, /) -> float: ...
     def getVehicleClass(self, vehID: str, /) -> str: ...
+    def getWaitingTime(self, vehID: str, /) -> float: ...
+    def getNextTLS(self, vehID: str, /) -> Sequence[tuple[str, int, float, str]]: ...
+    def getNextLinks(self, vehID: str, /) -> Sequence[Any]: ...
+    def getLanePosition(self, vehID: str, /) -> float: ...
+    def getLeader(self, vehID: str, dist: float = ..., /) -> tuple[str, float] | None: ...
+    def getMinGap(self, vehID: str, /) -> float: ...
+    def getStops(self, vehID: str, limit: int = ..., /) -> Sequence[Any]: ...
     def getSpeedMode(self, vehID: str, /) -> int: ...
     def setSpeedMode(self, vehID: str, speedMode: int, /) -> None: ...
     def getLaneChangeMode(self, vehID: str, /) -> int: ...
@@ -174,6 +183,13 @@ class EdgeDomain(Protocol):
 
 
 @runtime_checkable
+class TrafficLightDomain(Protocol):
+    def getControlledLinks(self, tlsID: str, /) -> Sequence[Sequence[tuple[str, str, str]]]: ...
+    def getNextSwitch(self, tlsID: str, /) -> float: ...
+    def getRedYellowGreenState(self, tlsID: str, /) -> str: ...
+
+
+@runtime_checkable
 class SumoAPI(Protocol):
     """The part of the libsumo / traci API the project uses.
 
@@ -188,6 +204,7 @@ class SumoAPI(Protocol):
     vehicletype: VehicleTypeDomain
     lane: LaneDomain
     edge: EdgeDomain
+    trafficlight: TrafficLightDomain
 
     def simulationStep(self, step: float = ..., /) -> Any: ...
     def close(self) -> Any: ...
@@ -341,14 +358,9 @@ def _traci_errors() -> tuple[type[BaseException], ...]:
 
 
 def _centre_state(xf: float, yf: float, angle: float, speed: float, lane: str, length: float) -> VehicleState:
-    # coords.sumo_to_centre (scalar path), inlined: this runs once per vehicle and step.
     if xf == _INVALID_DOUBLE or angle == _INVALID_DOUBLE:  # added, but not through a step yet
         return VehicleState(math.nan, math.nan, math.nan, math.nan, lane)
-    theta = math.pi - (math.pi - math.radians(90.0 - angle)) % (2.0 * math.pi)
-    if theta <= -math.pi:
-        theta += 2.0 * math.pi
-    h = 0.5 * length
-    return VehicleState(xf - h * math.cos(theta), yf - h * math.sin(theta), theta, speed, lane)
+    return VehicleState(*from_sumo(xf, yf, angle, length), speed, lane)
 
 
 
@@ -356,10 +368,7 @@ def _centre_columns(front: np.ndarray, angle: np.ndarray, length: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_centre_state` on columns: front bumpers (N, 2) and SUMO angles [deg] -> centre x,
     y and heading; the same operations, so the same values (NaN for a vehicle not placed yet)."""
-    theta = np.pi - np.remainder(np.pi - np.radians(90.0 - angle), 2.0 * np.pi)
-    theta[theta <= -np.pi] += 2.0 * np.pi
-    h = 0.5 * length
-    x, y = front[:, 0] - h * np.cos(theta), front[:, 1] - h * np.sin(theta)
+    x, y, theta = centre_columns(front, angle, length)
     bad = (front[:, 0] == _INVALID_DOUBLE) | (angle == _INVALID_DOUBLE)
     if bad.any():
         x[bad] = y[bad] = theta[bad] = np.nan

@@ -1,4 +1,4 @@
-"""Reading a :class:`~sumo_cfs.sim.session.SumoSession`'s vehicles after a step: one subscription
+"""Reading a :class:`~sumo_cfs.sim.sumo.session.SumoSession`'s vehicles after a step: one subscription
 fetch per step, the controlled vehicles' states and SUMO's own traffic as columns, lanes. A mixin:
 the session holds the state these methods share."""
 
@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sumo_cfs.scenarios.shapes import factor
-from sumo_cfs.sim.sumo_api import (
+from sumo_cfs.sim.sumo.state import SessionState
+from sumo_cfs.sim.sumo.sumo_api import (
     _STATE_VARS,
     _VAR_ANGLE,
     _VAR_LANE_ID,
@@ -20,38 +20,16 @@ from sumo_cfs.sim.sumo_api import (
     _VAR_ROUTE_ID,
     _VAR_SPEED,
     EMPTY_TRAFFIC,
-    Backend,
     BackgroundState,
-    SumoError,
     Traffic,
     VehicleState,
     _centre_columns,
     _centre_state,
-    _Previous,
 )
 
 
-class StateReading:
-    """Reading methods of :class:`~sumo_cfs.sim.session.SumoSession`."""
-
-    _vehicle: Any
-    _backend: Backend
-    _errors: tuple[type[BaseException], ...]
-    _lengths: dict[str, float]
-    _widths: dict[str, float]
-    _factors: dict[str, float]
-    _api: Any
-    _added: dict[str, None]
-    _taken_over: dict[str, _Previous]
-    _subscribed: set[str]
-    _results: dict[str, dict[int, Any]]
-    _gone: set[str]
-    _poll: bool
-    _route_id: dict[str, str]
-
-    if TYPE_CHECKING:  # provided by the session
-        def _check_open(self) -> None: ...
-        def _error(self, what: str, vehicle: str | None, exc: BaseException) -> SumoError: ...
+class StateReading(SessionState):
+    """Reading methods of :class:`~sumo_cfs.sim.sumo.session.SumoSession`."""
 
     def _refresh(self, new: Iterable[str]) -> None:
         """Subscribe the ``new`` vehicles (position, angle, speed, lane) and fetch every vehicle's
@@ -64,7 +42,7 @@ class StateReading:
                                          _VAR_ANGLE: v.getAngle(vid), _VAR_SPEED: v.getSpeed(vid),
                                          _VAR_LANE_ID: v.getLaneID(vid)}
                                    for vid in sorted(v.getIDList())}
-            for vid in self._route_id:  # the watched ones (sim/watching.py)
+            for vid in self._route_id:  # the watched ones (sim/sumo/watching.py)
                 if (r := res.get(vid)) is not None:
                     r[_VAR_ROUTE_ID], r[_VAR_LANEPOSITION] = v.getRouteID(vid), v.getLanePosition(vid)
             return
