@@ -30,14 +30,17 @@ def bench_planner(repeats: int, solvers: tuple[str, ...], quick: bool) -> None:
 
 @bench.command("sim")
 @click.option("--quick", is_flag=True, help="Small sizes and few steps (tests and smoke runs).")
-def bench_sim(quick: bool) -> None:
+@click.option("--against", "against", multiple=True, metavar="REV",
+              help="A git revision of this repository whose bridge time (case 1) is measured "
+                   "beside this code's, in the same run; repeatable.")
+def bench_sim(quick: bool, against: tuple[str, ...]) -> None:
     """Co-simulation step time and its SUMO / planning / bridge shares.
 
     Against controlled and background vehicles, the sublane model's cost, and the real-time
     factor of the mixed-traffic highway."""
     from .bench.sim import main as run
 
-    run(quick)
+    run(quick, against)
 
 
 @bench.command("batch")

@@ -1,5 +1,6 @@
-"""``bench sim`` case 1's bridge time with the code of earlier commits (each a ``git archive`` run
-in a subprocess, right after this code's runs on the same machine), and the ratios to this code's."""
+"""``bench sim --against REV`` case 1's bridge time with the code of other git revisions of this
+repository (each a ``git archive`` run in a subprocess, right after this code's runs on the same
+machine), and the ratios to this code's."""
 
 from __future__ import annotations
 
@@ -9,10 +10,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-# the code case 1's bridge is compared with, in that order: the first bridge speed-up (states by
-# subscription, KD-tree perception, chunked writing) and the last commit before it, with the
-# per-vehicle bridge (the merge-base of that speed-up)
-BASELINES = (("integ2", "76cf7da"), ("before", "d4be2f0"))
 REPO = Path(__file__).resolve().parents[2]
 _BASELINE_SCRIPT = """
 import json, sys, tempfile
@@ -32,7 +29,7 @@ print(json.dumps(out))
 def _bridge_at(commit: str, sizes: tuple[int, ...], steps: int, tmp: Path) -> dict[str, float]:
     """Case 1's bridge us per controlled vehicle with the code of ``commit`` (a ``git archive``
     of it, run in a subprocess)."""
-    src = tmp / f"code_{commit}"
+    src = tmp / f"code_{len(list(tmp.glob('code_*')))}"
     src.mkdir()
     tar = subprocess.run(["git", "-C", str(REPO), "archive", commit], capture_output=True,
                          check=True).stdout
@@ -43,19 +40,21 @@ def _bridge_at(commit: str, sizes: tuple[int, ...], steps: int, tmp: Path) -> di
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo) -> dict | None:
-    """Case 1's bridge time per controlled vehicle with the code of each of :data:`BASELINES`
-    (run right after this code's runs, same machine), and the ratios to this code's."""
+def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, echo,
+                    against: tuple[str, ...] = ()) -> dict | None:
+    """Case 1's bridge time per controlled vehicle with the code of each revision in ``against``
+    (run right after this code's runs, same machine), and the ratios to this code's; None when
+    none could be measured."""
     old = {}
-    for name, commit in BASELINES:
+    for rev in against:
         try:
-            old[name] = _bridge_at(commit, sizes, steps, tmp)
+            old[rev] = _bridge_at(rev, sizes, steps, tmp)
         except (OSError, subprocess.CalledProcessError) as exc:
-            echo(f"bridge against {name} ({commit}): not measured ({exc})")
+            echo(f"bridge against {rev}: not measured ({exc})")
     if not old:
         return None
     echo("bridge per controlled vehicle and step [us], this code against "
-         + ", ".join(f"{n} ({c})" for n, c in BASELINES if n in old) + ", same machine, same run")
+         + ", ".join(old) + ", same machine, same run")
     echo(f"{'N':<10}{'now':>9}" + "".join(f"{n:>10}{'ratio':>8}" for n in old))
     out = {}
     for n in sizes:

@@ -196,7 +196,8 @@ def _line(echo: Callable[[str], None], key: str, m: dict) -> None:
          f"{m['round_ms_mean']:>10.2f}{m['bridge_us_per_vehicle']:>15.1f}")
 
 
-def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict:
+def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo,
+                    against: tuple[str, ...] = ()) -> dict:
     echo(f"1. step time against controlled vehicles N (no background, {steps} steps)")
     _columns(echo, "N")
     out = {}
@@ -211,7 +212,7 @@ def controlled_case(sizes: tuple[int, ...], steps: int, tmp: Path, echo) -> dict
     return {"runs": out, "slope_ms_per_vehicle": round(slope, 4),
             **{key: variant_case(key, planner, label, sizes, steps, tmp, out, echo)
                for key, planner, label in VARIANTS},
-            "baseline": baseline_bridge(sizes, steps, tmp, out, echo)}
+            "baseline": baseline_bridge(sizes, steps, tmp, out, echo, against)}
 
 
 # case 1 again with a planner key set, beside the plain runs: (JSON key, planner keys, label)
@@ -316,7 +317,8 @@ def scale_case(duration: float, tmp: Path, echo) -> dict:
     return m
 
 
-def run(quick: bool = False, echo: Callable[[str], None] = print) -> dict:
+def run(quick: bool = False, echo: Callable[[str], None] = print,
+        against: tuple[str, ...] = ()) -> dict:
     """Every case; prints the tables as it goes and returns the JSON-able results."""
     size = QUICK if quick else FULL
     steps = size["steps"]
@@ -324,7 +326,7 @@ def run(quick: bool = False, echo: Callable[[str], None] = print) -> dict:
         tmp = Path(d)
         out: dict = {"quick": quick, "load_avg_1min": load_avg()}
         echo(f"load average before the benchmark: {out['load_avg_1min']} ({os.cpu_count()} CPUs)")
-        out["controlled"] = controlled_case(size["n"], steps, tmp, echo)
+        out["controlled"] = controlled_case(size["n"], steps, tmp, echo, against)
         echo("")
         echo("2. step time against background vehicles")
         out["background"] = background_case(size["b"], steps, tmp, echo)
@@ -342,5 +344,5 @@ def run(quick: bool = False, echo: Callable[[str], None] = print) -> dict:
     return out
 
 
-def main(quick: bool = False) -> None:
-    print(json.dumps(run(quick)))
+def main(quick: bool = False, against: tuple[str, ...] = ()) -> None:
+    print(json.dumps(run(quick, against=against)))

@@ -46,7 +46,7 @@ def row(lines: list[str], key: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def sim() -> tuple[list[str], dict]:
-    return bench("sim", "--quick")
+    return bench("sim", "--quick", "--against", "HEAD")
 
 
 def test_bench_sim_controlled_and_background_cases(sim):
@@ -75,12 +75,11 @@ def test_bench_sim_controlled_and_background_cases(sim):
         assert list(base) == ["N4", "N8"]
         for n, b in base.items():
             assert b["now_us"] == runs[n]["bridge_us_per_vehicle"]
-            assert positive(b["integ2_us"]) and positive(b["before_us"])
-            assert b["before_speedup"] == pytest.approx(b["before_us"] / b["now_us"], rel=0.01)
+            assert positive(b["HEAD_us"])
+            assert b["HEAD_speedup"] == pytest.approx(b["HEAD_us"] / b["now_us"], rel=0.01)
             cells = row(lines, "N=" + n[1:])
             assert float(cells[1]) == pytest.approx(b["now_us"], abs=0.1)
-            assert float(cells[2]) == pytest.approx(b["integ2_us"], abs=0.1)
-            assert float(cells[4]) == pytest.approx(b["before_us"], abs=0.1)
+            assert float(cells[2]) == pytest.approx(b["HEAD_us"], abs=0.1)
     assert "grid" not in out  # the large case is not in --quick
     for case in (out["background"], out["sublane"]["runs"]):
         assert list(case) == ["B0", "B20"]
