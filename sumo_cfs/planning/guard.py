@@ -46,6 +46,10 @@ class GuardLimits:
     max_heading_change: float  # [rad] per T_s
     road_margin: float  # [m] beyond the route's corridor
     road_points: int = 3  # the first plan points checked against the corridor
+    # the next step measured from the plan's first point, not the vehicle's centre: where the
+    # vehicle's executed steps are bounded they bring it back to a plan that lane keeping anchors
+    # on the centreline (an offset after a kink SUMO's polyline turns at a vertex is no fault)
+    from_plan_start: bool = False
 
 
 def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
@@ -59,7 +63,7 @@ def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
         return "non-finite plan"
     head = pts[:3].tolist()  # Python floats: the same arithmetic as numpy's on these few
     (x0, y0), (x1, y1) = head[0], head[1]
-    cx, cy = x_c
+    cx, cy = (x0, y0) if limits.from_plan_start else x_c
     sx, sy = x1 - cx, y1 - cy
     dist = math.hypot(sx, sy)
     speed = dist / T_s

@@ -93,28 +93,32 @@ class Supervisor:
         return abs(dev) <= math.radians(self.sim.executed_heading_deg) + 1e-9
 
     def limits(self, v_des: float, lane_speed: float, own_max_speed: float,
-               bounded: bool = False) -> GuardLimits:
+               bounded: bool = False, steps_bounded: bool = False) -> GuardLimits:
         """The guard's limits for a vehicle with desired speed ``v_des`` now (raised while it
         breaks a deadlock) on a lane with limit ``lane_speed`` (NaN off the road) and vType
         ``maxSpeed`` ``own_max_speed`` [m/s]: speed <= factor x max(v_des, min(lane, maxSpeed)).
         Made once per combination (they are few: the lanes' limits, the vehicles' speeds).
-        ``bounded``: its steps are bounded (:mod:`.executed`), so a plan's turn is no reason."""
-        key = (v_des, lane_speed, own_max_speed, bounded)
+        ``bounded``: its steps are bounded (:mod:`.executed`) and it heads along its route, so a
+        plan's turn is no reason; ``steps_bounded``: its steps are bounded, so its next step is
+        measured from the plan's start (:attr:`GuardLimits.from_plan_start`)."""
+        key = (v_des, lane_speed, own_max_speed, bounded, steps_bounded)
         limits = self._limits.get(key)
         if limits is None:
             if len(self._limits) > 4096:  # desired speeds raised while breaking deadlocks vary
                 self._limits.clear()
-            limits = self._limits[key] = self._make_limits(v_des, lane_speed, own_max_speed, bounded)
+            limits = self._limits[key] = self._make_limits(v_des, lane_speed, own_max_speed,
+                                                           bounded, steps_bounded)
         return limits
 
     def _make_limits(self, v_des: float, lane_speed: float, own_max_speed: float,
-                     bounded: bool) -> GuardLimits:
+                     bounded: bool, steps_bounded: bool) -> GuardLimits:
         s = self.sim
         lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
         heading = math.inf if bounded else math.radians(s.guard_heading_deg)
         return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, heading,
                            s.guard_road_margin,
-                           road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9))
+                           road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9),
+                           from_plan_start=steps_bounded)
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
               limits: GuardLimits, route: Route, stop: StopLine | None = None) -> PlanResult:
@@ -206,8 +210,9 @@ class Supervision:
                 return res
             st, pl = self.states[vid], self.coord.planners[vid]
             lane_speed = sup.lane_speed(self.sumo.lane_id(vid) if taken else "")
+            steps = taken and sup.bounded
             limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf),
-                                taken and sup.bounded and sup.along_route(st, pl.route))
+                                steps and sup.along_route(st, pl.route), steps)
             checked = sup.check(res, previous[vid], t, st, limits, pl.route,
                                 (stops or {}).get(vid))
             if checked is not res:
