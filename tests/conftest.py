@@ -28,6 +28,7 @@ SUMO_MODULES = frozenset({
     "scenarios/test_lane_permissions.py", "scenarios/test_lanes.py",
     "scenarios/test_lanes_cosim.py", "scenarios/test_netread.py", "scenarios/test_networks.py",
     "sim/test_batched.py", "sim/test_determinism.py", "sim/test_junction_protocol.py",
+    "sim/test_kinked_lane.py",
     "sim/test_lane_drop.py", "sim/test_merge_gaps.py", "sim/test_net_mutations.py",
     "sim/test_own_loop.py", "sim/test_paper_scenarios.py", "sim/test_planners.py",
     "sim/test_recovery.py", "sim/test_safe_following.py", "sim/test_session.py",

@@ -158,3 +158,16 @@ def test_check_plan_gives_what_its_numpy_version_gave():
             assert got == check_plan_numpy(pts, T_S, x_c, theta, LIMITS), i
         seen.add(None if got is None else got.split()[0])
     assert seen == {None, "speed", "acceleration", "heading", "non-finite"}
+
+
+def test_a_bounded_cars_step_is_measured_from_its_plans_start():
+    """A lane-kept plan starts on the centreline; a car 1.4 m beside it (past a kink its bounded
+    steps could not turn at) is no fault once its steps are bounded, a jump still is."""
+    pts = straight(10.0, start=(0.0, 1.4))
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS) == "heading change 54 deg"
+    anchored = replace(LIMITS, max_speed=15.0, from_plan_start=True)
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, replace(anchored, from_plan_start=False)) \
+        == "speed 17.2 m/s"
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, anchored) is None
+    pts[1:] += (111.0, 0.0)
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, anchored) == "speed 1120.0 m/s"

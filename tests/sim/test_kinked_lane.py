@@ -1,0 +1,54 @@
+"""A lane whose polyline turns at a vertex, as OpenStreetMap imports' lanes do: SUMO's own cars turn
+there at once, a controlled car with bounded lateral acceleration cannot and leaves the centreline
+for a moment. Its bounded steps bring it back; its plans stay plausible, it is never handed back."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+import sumo_cfs
+from sumo_cfs.scenarios import foreign
+
+pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
+
+NODES = """<nodes><node id="a" x="0" y="0"/><node id="b" x="130" y="84"/>
+<node id="c" x="330" y="84"/></nodes>"""
+# a 40 degree kink 30 m after the start, then a straight edge on
+EDGES = """<edges><edge id="E1" from="a" to="b" numLanes="1" speed="13.89" shape="0,0 30,0 130,84"/>
+<edge id="E2" from="b" to="c" numLanes="1" speed="13.89"/></edges>"""
+DEMAND = """<routes>
+    <vType id="cav" length="5" width="1.8" sigma="0" accel="2.6" decel="4.5"/>
+    <route id="r" edges="E1 E2"/>
+    <vehicle id="k0" type="cav" route="r" depart="0" departSpeed="13"/>
+    <vehicle id="k1" type="cav" route="r" depart="4" departSpeed="13"/>
+</routes>
+"""
+
+
+def test_a_car_past_a_kink_keeps_its_plans_and_its_route(tmp_path: Path) -> None:
+    foreign.netconvert(tmp_path / "road.net.xml", NODES, EDGES, "<connections/>")
+    (tmp_path / "demand.rou.xml").write_text(DEMAND)
+    (tmp_path / "road.sumocfg").write_text(
+        '<configuration><input><net-file value="road.net.xml"/>'
+        '<route-files value="demand.rou.xml"/></input></configuration>')
+    cfg = {"sumocfg": "road.sumocfg", "controlled": {"vtypes": ["cav"]},
+           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
+                       "sensing_radius": 60},
+           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
+                   "road_bounds": False, "duration": 30.0, "seed": 0},
+           "outputs": {"plans": False, "trajectories": "controlled"}}
+    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "out"
+    sumo_cfs.run(tmp_path / "run.yaml", out=out)
+    events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
+    traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str, "lane_id": str})
+    kinds = set(events.kind)
+    assert "taken_over" in kinds
+    assert not kinds & {"handed_back", "removed", "recovered"}, events[events.kind != "plan_rejected"]
+    assert "plan_rejected" not in kinds, events[events.kind == "plan_rejected"]
+    # both cars drove past the kink onto the next edge
+    assert set(traj.vehicle_id[traj.lane_id.fillna("").str.startswith("E2")]) == {"k0", "k1"}
