@@ -115,10 +115,7 @@ class Supervisor:
         s = self.sim
         lane = 0.0 if math.isnan(lane_speed) else min(lane_speed, own_max_speed)
         heading = math.inf if bounded else math.radians(s.guard_heading_deg)
-        # bounded steps take at most the vType's accel, whatever the plan asks; and the plan's
-        # own acceleration, from its chords, reads a corner of the centreline as a speed change
-        accel = math.inf if steps_bounded else s.guard_accel
-        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, accel, heading,
+        return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, heading,
                            s.guard_road_margin,
                            road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9),
                            from_plan_start=steps_bounded)
