@@ -46,10 +46,11 @@ class GuardLimits:
     max_heading_change: float  # [rad] per T_s
     road_margin: float  # [m] beyond the route's corridor
     road_points: int = 3  # the first plan points checked against the corridor
-    # the next step measured from the plan's first point, not the vehicle's centre: where the
-    # vehicle's executed steps are bounded they bring it back to a plan that lane keeping anchors
-    # on the centreline (an offset after a kink SUMO's polyline turns at a vertex is no fault)
-    from_plan_start: bool = False
+    # the next step measured from the plan's first point, not the vehicle's centre, when that
+    # lies within this of the centre [m]: where the vehicle's executed steps are bounded they
+    # bring it back to a plan that lane keeping anchors on the centreline (an offset after a
+    # polyline's kink, which SUMO's cars take at once, is no fault; one beyond a lane is)
+    plan_start_within: float = 0.0
 
 
 def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
@@ -63,7 +64,9 @@ def check_plan(points: Array, T_s: float, x_c: Array, theta: float,
         return "non-finite plan"
     head = pts[:3].tolist()  # Python floats: the same arithmetic as numpy's on these few
     (x0, y0), (x1, y1) = head[0], head[1]
-    cx, cy = (x0, y0) if limits.from_plan_start else x_c
+    cx, cy = x_c
+    if limits.plan_start_within > 0 and math.hypot(x0 - cx, y0 - cy) <= limits.plan_start_within:
+        cx, cy = x0, y0
     sx, sy = x1 - cx, y1 - cy
     dist = math.hypot(sx, sy)
     speed = dist / T_s

@@ -100,7 +100,8 @@ class Supervisor:
         Made once per combination (they are few: the lanes' limits, the vehicles' speeds).
         ``bounded``: its steps are bounded (:mod:`.executed`) and it heads along its route, so a
         plan's turn is no reason; ``steps_bounded``: its steps are bounded, so its next step is
-        measured from the plan's start (:attr:`GuardLimits.from_plan_start`)."""
+        measured from the plan's start if it is within ``offroad_distance`` of the vehicle
+        (:attr:`GuardLimits.plan_start_within`)."""
         key = (v_des, lane_speed, own_max_speed, bounded, steps_bounded)
         limits = self._limits.get(key)
         if limits is None:
@@ -118,7 +119,7 @@ class Supervisor:
         return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, heading,
                            s.guard_road_margin,
                            road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9),
-                           from_plan_start=steps_bounded)
+                           plan_start_within=s.offroad_distance if steps_bounded else 0.0)
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
               limits: GuardLimits, route: Route, stop: StopLine | None = None) -> PlanResult:

@@ -162,12 +162,14 @@ def test_check_plan_gives_what_its_numpy_version_gave():
 
 def test_a_bounded_cars_step_is_measured_from_its_plans_start():
     """A lane-kept plan starts on the centreline; a car 1.4 m beside it (past a kink its bounded
-    steps could not turn at) is no fault once its steps are bounded, a jump still is."""
+    steps could not turn at) is no fault once its steps are bounded; 2.4 m off, or a jump, is."""
     pts = straight(10.0, start=(0.0, 1.4))
     assert check_plan(pts, T_S, np.zeros(2), 0.0, LIMITS) == "heading change 54 deg"
-    anchored = replace(LIMITS, max_speed=15.0, from_plan_start=True)
-    assert check_plan(pts, T_S, np.zeros(2), 0.0, replace(anchored, from_plan_start=False)) \
+    anchored = replace(LIMITS, max_speed=15.0, plan_start_within=2.0)
+    assert check_plan(pts, T_S, np.zeros(2), 0.0, replace(anchored, plan_start_within=0.0)) \
         == "speed 17.2 m/s"
     assert check_plan(pts, T_S, np.zeros(2), 0.0, anchored) is None
+    # beside the lane, not in it: measured from the car again
+    assert check_plan(pts + (0.0, 1.0), T_S, np.zeros(2), 0.0, anchored) == "speed 26.0 m/s"
     pts[1:] += (111.0, 0.0)
     assert check_plan(pts, T_S, np.zeros(2), 0.0, anchored) == "speed 1120.0 m/s"
