@@ -256,8 +256,8 @@ class Supervision:
     def _recover(self, vid: str, t: float, lane: str) -> str | None:
         """Re-plan ``vid`` from its current state along its lane: a fresh planner whose previous
         plan runs along the lane centreline. A taken-over vehicle gets a new reference from its
-        lane along its take-over route, from its centre if it is beside the lane
-        (:func:`~sumo_cfs.planning.rejoin.rejoin`); returns why it must be handed back instead,
+        lane along its take-over route, from its centre if it is beside the lane and its steps
+        are bounded (:func:`~sumo_cfs.planning.rejoin.rejoin`); returns why it must be handed back instead,
         if it must."""
         st, spec = self.states[vid], self.spec[vid]
         if vid in self.taken_over:
@@ -271,10 +271,12 @@ class Supervision:
                                       self.net_file, sel, vclass=spec.vclass)
             except ScenarioError as exc:
                 return f"no lane to recover on: {exc}"
-            sim = self.cfg.sim  # beside its lane: back into it over a lane change's length
-            spec = replace(spec, route=rejoin(spec.route, (st.x, st.y),
-                                              max(sim.lane_change_min, st.v * sim.lane_change_time),
-                                              sim.guard_road_margin))
+            sim = self.cfg.sim
+            if self.supervisor.bounded:  # beside its lane: back into it over a lane change's length
+                spec = replace(spec, route=rejoin(spec.route, (st.x, st.y),
+                                                  max(sim.lane_change_min,
+                                                      st.v * sim.lane_change_time),
+                                                  sim.guard_road_margin))
             self.spec[vid] = spec
         p = self.p
         self.coord.remove(vid)
