@@ -256,9 +256,9 @@ class Supervision:
     def _recover(self, vid: str, t: float, lane: str) -> str | None:
         """Re-plan ``vid`` from its current state along its lane: a fresh planner whose previous
         plan runs along the lane centreline. A taken-over vehicle gets a new reference from its
-        lane along its take-over route, from its centre if it is beside the lane and its steps
-        are bounded (:func:`~sumo_cfs.planning.rejoin.rejoin`); returns why it must be handed back instead,
-        if it must."""
+        lane along its take-over route, from its centre if it is beside the lane, heads along
+        its route and its steps are bounded (:func:`~sumo_cfs.planning.rejoin.rejoin`); returns
+        why it must be handed back instead, if it must."""
         st, spec = self.states[vid], self.spec[vid]
         if vid in self.taken_over:
             near = read_net(self.net_file).getLane(lane) if lane else self.supervisor.nearest_lane(st)
@@ -271,12 +271,14 @@ class Supervision:
                                       self.net_file, sel, vclass=spec.vclass)
             except ScenarioError as exc:
                 return f"no lane to recover on: {exc}"
-            sim = self.cfg.sim
-            if self.supervisor.bounded:  # beside its lane: back into it over a lane change's length
-                spec = replace(spec, route=rejoin(spec.route, (st.x, st.y),
-                                                  max(sim.lane_change_min,
-                                                      st.v * sim.lane_change_time),
-                                                  sim.guard_road_margin))
+            sim, sup = self.cfg.sim, self.supervisor
+            if sup.bounded:  # beside its lane: back into it over a lane change's length, if it
+                # heads that way (turned across it, as after a collision, it is a fault still)
+                back = rejoin(spec.route, (st.x, st.y),
+                              max(sim.lane_change_min, st.v * sim.lane_change_time),
+                              sim.guard_road_margin)
+                if back is not spec.route and sup.along_route(st, back):
+                    spec = replace(spec, route=back)
             self.spec[vid] = spec
         p = self.p
         self.coord.remove(vid)
