@@ -34,6 +34,7 @@ nav:
       - Reproduce the paper: usage/reproduce.md
   - Networks: networks.md
   - Safety: safety.md
+  - Recovery and hand-back: recovery.md
   - Networks you bring (the corpus): corpus.md
   - Configuration: config.md
   - Performance: performance.md
