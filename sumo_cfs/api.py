@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -74,7 +75,9 @@ def run(config: str | Path | ScenarioConfig | dict, *, out: str | Path | None = 
     from .interrupt import stop_on_signals
     from .results.writer import check_out, check_out_argument
     from .scenarios.checks import prepare
+    from .scenarios.outputs import input_notes
     from .scenarios.routes import ScenarioError
+    from .scenarios.sumocfg import read_sumocfg, run_window
     from .sim.cosim import run as run_scenario
 
     check_out_argument(out)
@@ -82,11 +85,19 @@ def run(config: str | Path | ScenarioConfig | dict, *, out: str | Path | None = 
         raise ConfigError(f"steps={steps!r}: expected a whole number of steps, "
                           f"got {type(steps).__name__}")
     sc = prepare(config, {k.replace("__", "."): v for k, v in overrides.items()})
-    cfg = sc.cfg
-    total = int(round(cfg.sim.duration / cfg.sim.T_r))
+    cfg, sim = sc.cfg, sc.cfg.sim
+    try:
+        own = read_sumocfg(sc.sumocfg) if sc.sumocfg else None
+        _, total = run_window(sim.duration, "duration" in sim.model_fields_set, sim.T_r, own)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{sc.source}: {exc}") from None
     if steps is not None and not 1 <= steps <= total:
-        raise ConfigError(f"{sc.source}: steps={steps}: give 1 to the {total} steps of "
-                          f"sim.duration ({cfg.sim.duration:g} s at T_r = {cfg.sim.T_r:g} s)")
+        what = ("sim.duration" if own is None
+                else f"the run from the sumocfg's begin {own.begin:g} s")
+        raise ConfigError(f"{sc.source}: steps={steps}: give 1 to the {total} steps of {what} "
+                          f"({total * sim.T_r:g} s at T_r = {sim.T_r:g} s)")
+    for line in input_notes(cfg, sc.source, False):  # as `sumo_cfs run` prints them
+        print(line, file=sys.stderr)
     name = cfg.name or (sc.source.stem if isinstance(config, str | os.PathLike) else None)
     if out is None and not name:
         raise ConfigError(f"{sc.source}: name: the config has no name, so no default folder "

@@ -151,3 +151,21 @@ def test_a_sumocfg_asking_for_random_seeds_still_runs_the_same_twice(tmp_path):
         run_config(config, tmp_path / f"out{k}")
         runs.append((tmp_path / f"out{k}" / "trajectories.csv").read_bytes())
     assert runs[0] == runs[1] and b"f.3" in runs[0]
+
+
+def test_the_api_runs_the_sumocfgs_window_and_names_the_outside_outputs(tmp_path, capsys):
+    """``sumo_cfs.run`` takes its steps from the sumocfg's begin and end, as ``sumo_cfs run`` does,
+    and prints the same notes on the files SUMO writes outside the run folder."""
+    from sumo_cfs import api
+    from sumo_cfs.config import ConfigError
+
+    options = ('<time><begin value="15:00:00"/><end value="15:00:04"/></time>'
+               '<output><fcd-output value="fcd.xml"/></output>')
+    config = usercase.write(tmp_path, routes=usercase.demand(offset=BEGIN), options=options,
+                            sim={})
+    with pytest.raises(ConfigError, match="the 40 steps of the run from the sumocfg's begin 54000 s"):
+        api.run(config, out=tmp_path / "out", steps=41)
+    res = api.run(config, out=tmp_path / "out", steps=40)
+    assert res.summary["begin_s"] == BEGIN and res.summary["sim_time_s"] == 4.0
+    assert (f"sumo_cfs: note: SUMO writes {tmp_path / 'fcd.xml'} (sumocfg fcd-output), outside the "
+            "run folder") in capsys.readouterr().err.splitlines()
