@@ -28,7 +28,7 @@ MAX_LOSS_RATIO = 1.1
 CAR = (5.0, 1.8)  # [m] the footprint of a vehicle of unknown size
 # the summary.csv column that counts a run's executed steps outside the drivability bounds, when
 # the run writes one (else the bench says n/a)
-OUT_OF_BOUNDS = "steps_out_of_bounds"
+OUT_OF_BOUNDS = "bound_violations"
 HAND_BACKS = ("handed_back", "removed")  # a controlled vehicle given up before its route's end
 
 
