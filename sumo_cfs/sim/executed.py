@@ -4,9 +4,10 @@ taken-over vehicle, after its tracking and before ``moveToXY``), and what the ex
 Per vehicle and step it finds what the pure bounds need: the speed bound (the lane limits ahead on
 its path, ``executed_speed_factor`` x min(limit, vType ``maxSpeed``), ramped down before slower
 lanes and curves at its vType's ``decel``), its leader (the nearest-binding vehicle ahead on its
-path, controlled or SUMO's, also one whose footprint reaches into its lane while it changes lanes),
-and the route's direction. Its metrics (lateral acceleration, speed over the limit) are measured
-whether the bounds are on or not, so that runs without them can be compared.
+path, controlled or SUMO's, whatever its heading, also one whose footprint reaches into its lane
+while it changes lanes), and the route's direction. Its metrics (lateral acceleration, speed
+over the limit) are measured whether the bounds are on or not, so that runs without them can be
+compared.
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ from .sumo_api import Traffic
 
 PASSENGER = Dynamics(2.6, 4.5, 9.0, 55.55)  # SUMO's passenger vType: a configured vehicle as leader
 A_LAT_FLOOR = 4.0  # [m/s^2] executed_a_lat's default is at least this
-LEADER_COS = 0.5  # a vehicle heading within 60 deg of the ego's path where it is can lead it
 _TOL = 1e-6
 
 
@@ -158,11 +158,13 @@ class ExecutedBounds:
                 ext_lat = HW[cand] * np.abs(c) + HL[cand] * sn
                 ext_long = HL[cand] * np.abs(c) + HW[cand] * sn
                 lo, hi = min(0.0, off_e) - side - SIDE_GAP, max(0.0, off_e) + side + SIDE_GAP
-                ok = (c >= LEADER_COS) & (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
+                # any heading: a car standing turned across the lane (stuck in a turn) blocks it
+                # as much as one along it; its speed along the path counts, none when oncoming
+                ok = (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
                 for k in np.flatnonzero(ok).tolist():
                     j = int(cand[k])
                     gap = float(s[k] - ext_long[k] - s_e - front) - min_gap
-                    v_l = float(SP[j] * c[k])
+                    v_l = float(SP[j] * max(c[k], 0.0))
                     b_l = self._decel_of(all_ids[j])
                     a = safe_accel(gap, v_l, b_l, st.v, dyn.decel, tau)
                     if a < best_a:

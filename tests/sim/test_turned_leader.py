@@ -1,0 +1,54 @@
+"""A car standing turned across the ego's lane (stuck halfway through a turn) is the ego's leader:
+the executed-step bounds keep the ego able to stop behind it, whatever its heading."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sumo_cfs.config import SimConfig
+from sumo_cfs.planning.reference import Path as RefPath
+from sumo_cfs.sim.executed import ExecutedBounds
+from sumo_cfs.sim.sumo_api import Traffic
+from sumo_cfs.vehicle.bounds import Dynamics, bound_step
+from sumo_cfs.vehicle.model import VehicleState
+
+CAR = Dynamics(2.6, 4.5, 9.0, 55.55)
+SIZE = (2.5, 0.9)  # half-length, half-width [m]
+NO_TRAFFIC = Traffic([], *(np.zeros(0),) * 4, [], np.zeros(0), np.zeros(0))
+
+
+def bounds() -> ExecutedBounds:
+    sim = SimConfig(T_r=0.1, executed_a_lat=4.0)
+    b = ExecutedBounds(sim, None, 0.1, 0.785, None, enabled=True)
+    for vid in ("ego", "stuck"):
+        b.add(vid, CAR)
+    return b
+
+
+@pytest.mark.parametrize("turned_deg", [0.0, 80.0, 100.0, 180.0])
+def test_a_car_standing_turned_in_the_lane_leads(turned_deg):
+    path = RefPath(np.array([[0.0, 0.0], [300.0, 0.0]]))
+    states = {"ego": VehicleState(50.0, 0.0, 0.0, 12.0),
+              "stuck": VehicleState(80.0, 0.3, math.radians(turned_deg), 0.0)}
+    b = bounds()
+    lead, heading, s_front = b.leaders(["ego"], states, {v: SIZE for v in states},
+                                       {"ego": path}, NO_TRAFFIC)["ego"]
+    assert lead.id == "stuck" and lead.speed == 0.0
+    # its footprint along the path: half its length turned by its heading, half its width across
+    ext = SIZE[0] * abs(math.cos(math.radians(turned_deg))) \
+        + SIZE[1] * abs(math.sin(math.radians(turned_deg)))
+    assert lead.gap == pytest.approx(80.0 - ext - s_front - 1.0, abs=1e-6)
+    # driving on at the planner's wish, the bounded steps stop it before the stuck car
+    st, tau = states["ego"], 0.1
+    for _ in range(200):
+        if st.v < 1e-3:  # it stands
+            break
+        lead = b.leaders(["ego"], {**states, "ego": st}, {v: SIZE for v in states},
+                         {"ego": path}, NO_TRAFFIC)["ego"]
+        step = bound_step(st.v, st.theta, CAR.accel, 0.0, tau, b._limits("ego", st.v, path, lead))
+        assert step.a >= -CAR.decel - 1e-9  # seen in time: no emergency brake
+        st = VehicleState(st.x + step.distance, 0.0, 0.0, step.v1)
+    assert st.v < 1e-3 and st.x + SIZE[0] < 80.0 - ext
