@@ -21,7 +21,8 @@ from ..config import ControlSelector, ScenarioConfig, VehicleConfig
 from ..planning.reference import Path as RefPath
 from ..planning.reference import Route, speed_profile
 from ..vehicle.model import VehicleState
-from . import changes, lanes
+from ..vehicle.tracking import TrackingLimits
+from . import changes, lanes, turns
 from .shapes import lane_path
 
 
@@ -158,12 +159,14 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     is accepted; with ``sim.zipper_change``, on unless set false, its change into the lane the
     zipper feeds is put at its end); ``merge_now``: except on the current edge, where the change
     starts from the vehicle's position (off a dropping lane too); ``vclass``: its vType's, the
-    lanes it may use (a ``target_lane`` it may not use is ignored)."""
+    lanes it may use (a ``target_lane`` it may not use is ignored). Its route ends before a
+    turnaround it cannot steer (:mod:`.turns`)."""
     net = read_net(net_file)
     chain = [net.getEdge(e) for e in edges]
     start = _nearest_lane(net, state.x, state.y, vclass=vclass)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
+    chain = turns.steerable(chain, cfg.sim.wheelbase / math.tan(TrackingLimits().delta_max))
     sim = cfg.sim.for_vehicles(True)
     profile = sim.speed_profile
     index = min(max(lane_index, 0), chain[0].getLaneNumber() - 1)
