@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from ..planning.reference import Path as RefPath
+from ..vehicle.model import VehicleState
 
 MIN_LENGTH = 0.1  # SUMO's minimum lane length (POSITION_EPS) [m]
 ROUNDING = 0.01  # netconvert writes lengths to 2 decimals: a smaller mismatch is none [m]
@@ -119,3 +120,13 @@ def route_factor(net, edges) -> float:
     at least 1: a vehicle of length ``L`` covers ``L x factor`` of arc length there in SUMO, so a
     controlled one plans with that length (its gaps in SUMO's lane positions stay positive)."""
     return max([1.0, *(geometry_factor(ln) for e in edges for ln in net.getEdge(e).getLanes())])
+
+
+def along_path(state: VehicleState, path: RefPath) -> VehicleState:
+    """``state`` heading along ``path`` where it is. SUMO drives a vehicle along its lane; the angle
+    it reports for one whose rear is still behind the lane's start (just inserted there, or leaving
+    a junction) mixes in the direction before it, some 20 degrees off the lane, and a car taken
+    over with it steers into the next lane."""
+    (s,), _ = path.project(np.array([[state.x, state.y]]))
+    t = path.at(np.array([s]))[1][0]
+    return VehicleState(state.x, state.y, math.atan2(float(t[1]), float(t[0])), state.v)

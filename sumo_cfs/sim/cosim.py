@@ -18,6 +18,7 @@ import shlex
 import sys
 import time
 from collections.abc import Callable, Iterable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +39,7 @@ from ..results.traffic import TrafficMeter, sections_for
 from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
-from ..scenarios.shapes import lane_path, route_factor
+from ..scenarios.shapes import along_path, lane_path, route_factor
 from ..scenarios.sumocfg import read_sumocfg, run_window, written_copy
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import TrackingLimits, make_controller
@@ -363,6 +364,9 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
             except ScenarioError as exc:  # no lanes it may use along its route: SUMO keeps it
                 events.append((self.t, "take_over_refused", vid, "", str(exc)))
                 continue
+            if self.cfg.controlled is not None:  # SUMO drove it along its lane
+                state = along_path(state, spec.route.path)
+                spec = replace(spec, state=state)
             self.spec[vid] = spec
             self.states[vid] = state
             # its own vType, kept in SUMO; as long as SUMO makes it on its route's lanes

@@ -12,8 +12,10 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
   else it keeps going. The vehicle
   is held (a stop line) where the deferred change starts (its nominal length at the lane's limit,
   ``END_MARGIN`` before the end). On acceptance the caller rebuilds its reference from where it is, the change
-  starting there (event ``merge_accepted`` with both gaps); a vehicle that can no longer stop before
-  the hold point merges anyway (``merge_forced``).
+  starting there (event ``merge_accepted`` with both gaps). A vehicle that can no longer stop
+  before the hold point (one taken over past it) still waits for a gap, held ``END_MARGIN`` before
+  the lane's end instead, as SUMO's drivers wait at the end of a lane they must leave; one that
+  cannot stop before that either merges anyway (``merge_forced``).
 - **Cut-ins.** A SUMO vehicle on such a lane, or on a lane into a zipper (or inside it), wholly
   ahead of a controlled vehicle on the lane it will move into (the neighbour; the lane the zipper
   feeds) or one leading into it, with less than :data:`CUT_IN_FACTOR` times the gap the
@@ -157,13 +159,16 @@ class MergeReader:
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
         return [LaneVehicle(r[0], float(si), r[3], r[4]) for r, si in zip(rows, s, strict=True)]
 
-    def _hold(self, lane: str) -> float:
+    def _hold(self, lane: str, latest: bool = False) -> float:
         """Where on ``lane`` a vehicle without a gap stops [m]: where the deferred change starts
         (its nominal length at the lane's limit, ``END_MARGIN`` before the end), and never later
-        than a change of ``lane_change_min`` fits."""
+        than a change of ``lane_change_min`` fits; ``latest``: ``END_MARGIN`` before the end, the
+        last place it can wait for a gap on its lane."""
         ln, sim = self.net.getLane(lane), self.sim
         nominal = max(sim.lane_change_min, ln.getSpeed() * sim.lane_change_time)
         room = ln.getLength() * geometry_factor(ln) - END_MARGIN  # arc length, as the vehicle's s
+        if latest:
+            return max(room, 0.0)
         return room - nominal if room > nominal else max(room - sim.lane_change_min, 0.0)
 
     def _slow_line(self, v: float, v_target: float) -> float:
@@ -208,6 +213,8 @@ class MergeReader:
             hold = self._hold(lane)
             if not held and hold - s_c < 0.0:
                 continue  # too late to change off a dropping lane: it merges in the zipper
+            if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
+                hold = self._hold(lane, latest=True)  # past it (taken over there): at the end
             if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
