@@ -79,7 +79,8 @@ def test_bench_networks_judges_a_corpus_network(tmp_path):
     for row, js in zip(rows, data["rows"], strict=True):
         assert row["tracebacks"] == "0" and int(row["departed"]) == js["departed"] >= 1
         assert int(row["departed_sumo"]) >= 1 and float(row["speed_ratio"]) > 0
-        assert row["out_of_bounds"] == "n/a" and row["done"] in ("True", "False")
+        assert int(row["out_of_bounds"]) == js["out_of_bounds"] >= 0  # the run counts them
+        assert row["done"] in ("True", "False")
     assert int(rows[1]["departed_sumo"]) > int(rows[0]["departed_sumo"])  # the larger cav share
     assert (out / "collisions_sumo.csv").is_file() and "red: red-light entries;" in res.stdout
 
