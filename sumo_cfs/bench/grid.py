@@ -113,16 +113,17 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
                     loop.step(k)
                 n0 = (len(loop.states), len(loop.background.ids))
                 t1 = time.perf_counter()
-                before = (loop.time_sumo, loop.time_planning, loop.time_move, loop.time_solver)
+                st = loop.stats
+                before = (st.time_sumo, st.time_planning, st.time_move, st.time_solver)
                 for k in range(WARMUP, WARMUP + steps):
                     loop.step(k)
                 wall = time.perf_counter() - t1
                 sumo_s, plan_s, move_s, solver_s = (
-                    loop.time_sumo - before[0], loop.time_planning - before[1],
-                    loop.time_move - before[2], loop.time_solver - before[3])
+                    loop.stats.time_sumo - before[0], loop.stats.time_planning - before[1],
+                    loop.stats.time_move - before[2], loop.stats.time_solver - before[3])
                 n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
                 rss = _rss_mb()
-                own, handed_back = len(loop.collided_own), len(loop.handed_back)
+                own, handed_back = len(loop.stats.collided_own), len(loop.handed_back)
         start = t1 - t0 - built
     bridge = wall - sumo_s - plan_s
     return {"controlled_at_start": n0[0], "background_at_start": n0[1], "controlled": n_ctrl,

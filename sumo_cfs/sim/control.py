@@ -39,6 +39,7 @@ from ..results.traffic import finished_trips
 from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
 from .executed import ExecutedBounds
+from .stats import RunStats
 from .sumo.session import SumoError, SumoSession
 
 RECOVER, HAND_BACK = "recover", "hand_back"
@@ -197,8 +198,7 @@ class Supervision:
     arrived: list[str]
     supervisor: Supervisor
     bounds: ExecutedBounds | None
-    rejected: int
-    recoveries: int
+    stats: RunStats
 
     def _guard(self, t: float, previous: dict, stops: dict | None,
                events: list) -> Callable[[str, PlanResult], PlanResult]:
@@ -219,7 +219,7 @@ class Supervision:
                                 (stops or {}).get(vid))
             if checked is not res:
                 pl.plan = checked.plan  # broadcast the fallback, not the rejected plan
-                self.rejected += 1
+                self.stats.rejected += 1
                 events.append((t, "plan_rejected", vid, "", checked.status))
             return checked
 
@@ -288,7 +288,7 @@ class Supervision:
                        initial_plan=lane_plan(spec.route.path, st, t, p.T_s, p.H),
                        capacity=max(1, len(self.states) - 1), size=self.size[vid],
                        geometry=geometry)
-        self.recoveries += 1
+        self.stats.recoveries += 1
         return None
 
     def _hand_back(self, vid: str, why: str) -> list[tuple]:

@@ -56,8 +56,9 @@ from .merge_reader import MergeReader, Merging
 from .perception import LaneTable, perceive
 from .preload import warm_up_bridge
 from .signals import SignalReader
+from .stats import RunStats
 from .stops import StopMeter
-from .summary import RunSummary, Summarising
+from .summary import RunEnd, RunSummary, run_summary
 from .sumo.options import SumoOptions
 from .sumo.prefix import unprefix
 from .sumo.session import SumoSession
@@ -155,7 +156,7 @@ def drive(loop: _Loop, steps: Iterable[int], progress: Callable[[int], None] | N
             if progress:
                 progress(k + 1)
     finally:
-        loop.time_loop = time.perf_counter() - t_loop
+        loop.stats.time_loop = time.perf_counter() - t_loop
 
 
 def finish(loop: _Loop, wall0: float) -> RunSummary:
@@ -188,13 +189,13 @@ def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
     return Coordinator(p)
 
 
-class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
+class _Loop(Supervision, Fleet, Merging, Lifecycle):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
         self.versions: dict[str, str | None] = {}  # the manifest's, set by open_loop
         self.sumocfg_step = sumocfg_step  # the user's sumocfg's step length, replaced by T_r
-        self.n_controlled = len(specs)
+        self.stats = RunStats(n_controlled=len(specs))
         self.taken_over: set[str] = set()
         self.sumo_drives = cfg.planner.kind == "sumo"
         # departures to take over: a user scenario's selection, or the traffic's cav vehicles
@@ -229,25 +230,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         self.spec = {s.id: s for s in specs}
         self.size: dict[str, tuple[float, float]] = {}  # half-length, half-width per subject [m]
         self.commands: dict[str, tuple[float, float]] = {}
-        self.collided_sumo: set[tuple[str, str]] = set()
-        self.collided_own: set[tuple[str, str]] = set()
         self.overlapping: set[tuple[str, str]] = set()
-        self.min_distance = math.inf
-        self.consensus: list[bool] = []
-        self.round_times: list[float] = []
-        self.total_cost = 0.0
-        self.plan_ms: list[float] = []  # per vehicle and replanning
-        self.round_ms: list[float] = []  # per round, summed over the vehicles
-        self.fallbacks = 0
-        self.deadlocks = 0
-        self.deadlocks_resolved = 0
-        # wall time of the stepping loop: in SUMO's simulationStep, in planning (the coordinator's
-        # round), and the rest (the bridge: reading states, perception, tracking, moveToXY,
-        # recording) [s]
-        self.time_sumo = self.time_planning = self.time_loop = 0.0
-        self.time_move = 0.0  # of the bridge's: in moveToXY, one call per vehicle [s]
-        self.time_solver = 0.0  # of the planning's: the QP solvers' update + solve [s]
-        self.teleports = 0
         self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
         self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r, cfg.executed_bounds())
         # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
@@ -259,8 +242,6 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         self.ever_taken_over: set[str] = set()
         self.own_max_speed: dict[str, float] = {}  # taken-over vehicles' vType maxSpeed [m/s]
         self.handed_back: set[str] = set()
-        self.rejected = self.recoveries = 0
-        self.path_length: dict[str, float] = {}  # executed path length per subject vehicle [m]
         # the vehicles' positions at their last record: those of the last record's vehicles in
         # _last_rec (ids, x, y), the older ones in _last_pos
         self._last_pos: dict[str, tuple[float, float]] = {}
@@ -272,6 +253,15 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
         self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
+
+    def summary(self, wall: float) -> RunSummary:
+        """The run's summary row, ``wall`` seconds after it began."""
+        end = RunEnd(self.w.tmp, set(self.spec), set(self.states), set(self.background.ids),
+                     self.seen_background, self.arrived, self.ever_taken_over, self.handed_back,
+                     self.meter, self.stops, self.bounds,
+                     self.signals.red_light_entries if self.signals else 0, self.sumo_drives,
+                     self.t, self.t_begin, self.sumocfg_step)
+        return run_summary(self.cfg, self.stats, end, wall)
 
     def _count_edges(self) -> frozenset[str]:
         """A user's scenario: the edges whose entries are its throughput (``sim.count_edges``; none
@@ -373,7 +363,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
             self.size[vid] = (info.length / 2 * route_factor(read_net(self.net_file), spec.edges),
                               info.width / 2)
             self._sizes = None
-            self.n_controlled += 1
+            self.stats.n_controlled += 1
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
@@ -403,7 +393,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
                 return False
             t0 = time.perf_counter()
             self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
-            self.time_sumo += time.perf_counter() - t0
+            self.stats.time_sumo += time.perf_counter() - t0
             self.t = self._clock()
             events = self._lifecycle() + self._take_over_departed() + self._record()
             self.w.rows("events", events)
@@ -439,15 +429,15 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
             rnd = self.coord.round(t, self.states, obstacles, stops=stops, **protocol_kw, **guard)
         else:
             rnd = self.coord.round(t, self.states, obstacles)
-        self.time_planning += time.perf_counter() - t0
+        self.stats.time_planning += time.perf_counter() - t0
         results, hand_back, supervised = self._supervise(t, rnd.results, previous,
                                                          stops or None, checked=bool(guard))
         events += guarded + supervised
-        self.consensus.append(rnd.consensus)
-        self.round_times.append(t)
+        self.stats.consensus.append(rnd.consensus)
+        self.stats.round_times.append(t)
         for e in rnd.deadlock_events:
-            self.deadlocks += e.kind == "detected"
-            self.deadlocks_resolved += e.kind == "restored"
+            self.stats.deadlocks += e.kind == "detected"
+            self.stats.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
         events += self._planner_stats(t, results)
         events += self._track(t, results, hand_back)
@@ -459,7 +449,7 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         events = []
         t0 = time.perf_counter()
         self.sumo.step()
-        self.time_sumo += time.perf_counter() - t0
+        self.stats.time_sumo += time.perf_counter() - t0
         self.t = self._clock()
         events += self._lifecycle()
         if self.sumo_drives:
@@ -473,13 +463,13 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         if self.signals:
             events += self.signals.crossings(self.t, list(self.states))
         tp = self.sumo.teleports()
-        self.teleports += len(tp)
+        self.stats.teleports += len(tp)
         events += [(self.t, "teleport_start", v, "", "") for v in tp.starting]
         events += [(self.t, "teleport_end", v, "", "") for v in tp.ending]
         for c in self.sumo.collisions():
             pair = (c.collider, c.victim)
-            if pair not in self.collided_sumo:
-                self.collided_sumo.add(pair)
+            if pair not in self.stats.collided_sumo:
+                self.stats.collided_sumo.add(pair)
                 events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
         events += self._record()
         if not self.sumo_drives:
@@ -526,11 +516,11 @@ class _Loop(Supervision, Fleet, Merging, Summarising, Lifecycle):
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)
         self.stops.update(t, ids, speed.tolist())
-        self.min_distance = min(self.min_distance, min_circle_to_rectangle(fp))
+        self.stats.min_distance = min(self.stats.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
         events = [(t, "collision_own", a, b, "footprints overlap")
-                  for a, b in sorted(now - self.overlapping) if (a, b) not in self.collided_own]
-        self.collided_own |= now
+                  for a, b in sorted(now - self.overlapping) if (a, b) not in self.stats.collided_own]
+        self.stats.collided_own |= now
         self.overlapping = now
         return events
 

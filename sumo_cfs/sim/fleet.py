@@ -23,6 +23,7 @@ from ..vehicle.tracking import CREEP_SPEED, TrackingController, ideal_tracking
 from .control import Supervisor
 from .ends import EndWatch
 from .executed import ExecutedBounds
+from .stats import RunStats
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
@@ -53,18 +54,12 @@ class Fleet:
     ends: EndWatch
     _columns: tuple | None
     size: dict[str, tuple[float, float]]
-    path_length: dict[str, float]
     _last_pos: dict[str, tuple[float, float]]
     _last_rec: tuple[list[str], np.ndarray, np.ndarray] | None
     _sizes: tuple[list[str], np.ndarray, np.ndarray] | None
     _command_cols: tuple[list[str], list[float], list[float]] | None
     _ends: tuple[list[str], list, list[float]] | None
-    total_cost: float
-    plan_ms: list[float]
-    round_ms: list[float]
-    fallbacks: int
-    time_move: float
-    time_solver: float
+    stats: RunStats
 
     if TYPE_CHECKING:  # provided by the loop's Supervision
         def _hand_back(self, vid: str, why: str) -> list[tuple]: ...
@@ -77,8 +72,8 @@ class Fleet:
         res = list(results.values())
         secs = [r.planning_seconds for r in res]
         solver = [r.solver_seconds for r in res]
-        self.round_ms.append(sum(secs) * 1e3)
-        self.time_solver += sum(solver)
+        self.stats.round_ms.append(sum(secs) * 1e3)
+        self.stats.time_solver += sum(solver)
         ms = (np.array(secs, dtype=float) * 1e3).tolist()
         # the three rounded columns at once (round4: Python's round, compiled)
         rounded = zip(round4(ms), round4(np.array(solver, dtype=float) * 1e3),
@@ -87,10 +82,10 @@ class Fleet:
                  r.active_constraints, len(r.neighbours), c,
                  "resolving" if (pl := planners[vid]).v_des != pl.v_des_original else "normal",
                  pl.v_des, r.objective) for (vid, r), (q, u, c) in zip(results.items(), rounded, strict=True)]
-        self.plan_ms += ms
+        self.stats.plan_ms += ms
         for row in rows:  # one at a time, as the totals always were
-            self.total_cost += row[13]
-            self.fallbacks += row[3]
+            self.stats.total_cost += row[13]
+            self.stats.fallbacks += row[3]
         self.w.buffered("planner", rows)
         # those rejected are plan_rejected events
         events = [(t, "fallback", vid, "", r.status) for vid, r in results.items()
@@ -154,7 +149,7 @@ class Fleet:
         self._command_cols = (ids, acc, steer)  # for the next _record's trajectory rows
         t1 = time.perf_counter()
         self.sumo.move_all(ids, *cols[:3])
-        self.time_move += time.perf_counter() - t1
+        self.stats.time_move += time.perf_counter() - t1
         return events
 
     def _observe(self, ids: list[str], sts: list[VehicleState]) -> None:
@@ -188,7 +183,7 @@ class Fleet:
         """Add each vehicle's move since its last record to its path length: for the same vehicles
         as the last record's (every step but those in which the fleet changed) in one pass, else
         one by one from the last position of each (the last record's kept in ``_last_pos`` then)."""
-        last, pl = self._last_rec, self.path_length
+        last, pl = self._last_rec, self.stats.path_length
         self._last_rec = (ids, x.copy(), y.copy())
         if last is not None and last[0] == ids:
             d = map(math.hypot, (x - last[1]).tolist(), (y - last[2]).tolist())
