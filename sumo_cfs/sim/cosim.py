@@ -12,13 +12,11 @@ from displacement); SUMO is the world they are written into.
 
 from __future__ import annotations
 
-import math
 import os
 import shlex
 import sys
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,35 +24,27 @@ import yaml
 
 from ..config import ScenarioConfig
 from ..interrupt import Interrupted, checkpoint
-from ..planning.coordinator import Coordinator, RoundPlanner
-from ..planning.mccfs import CentralizedCoordinator
-from ..planning.orca_planner import OrcaCoordinator
-from ..planning.params import PlannerParams
+from ..planning.coordinator import Coordinator
 from ..planning.plans import Obstacle
-from ..planning.preload import warm_up
-from ..planning.reference import Path as RefPath
 from ..results.manifest import config_hash
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
-from ..results.traffic import TrafficMeter, sections_for
 from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
-from ..scenarios.routes import ControlledSpec, ScenarioError, build_vehicles, read_net, take_over_spec
-from ..scenarios.shapes import along_path, lane_path, route_factor
+from ..scenarios.routes import ControlledSpec, build_vehicles, read_net
 from ..scenarios.sumocfg import read_sumocfg, run_window, written_copy
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import TrackingLimits, make_controller
-from ..vehicle.bounds import Dynamics
 from ..vehicle.model import VehicleState
 from .control import Supervision, Supervisor
-from .drivable import not_drivable
 from .ends import EndWatch
 from .executed import ExecutedBounds
 from .fleet import Fleet
 from .junction_reader import JunctionReader, nearer
 from .lifecycle import Lifecycle
 from .merge_reader import MergeReader, Merging
-from .perception import LaneTable, perceive
-from .preload import warm_up_bridge
+from .meter import traffic_meter
+from .perception import Perceiver
+from .planners import make_planner, warm_up_for
 from .signals import SignalReader
 from .stats import RunStats
 from .stops import StopMeter
@@ -64,9 +54,7 @@ from .sumo.prefix import unprefix
 from .sumo.session import SumoSession
 from .sumo.sumo_api import EMPTY_TRAFFIC
 from .sumo.versions import checked_versions
-
-CONTROLLED_TYPE = "sumo_cfs_controlled"
-DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
+from .takeover import TakeOver
 
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
@@ -81,7 +69,7 @@ def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None
     the sumocfg's begin and ends at its end or after ``sim.duration`` (:func:`run_window`); without
     ``gui``, the sumocfg's GUI-only options are left out of a copy in the run folder.
     """
-    _warm_up(cfg)  # a start-up cost like the imports: before SUMO starts and the wall clock
+    warm_up_for(cfg)  # a start-up cost like the imports: before SUMO starts and the wall clock
     wall0 = time.perf_counter()
     sim = cfg.sim
     T_r = sim.T_r
@@ -133,7 +121,7 @@ def open_loop(cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
               sumocfg_step: float | None = None) -> _Loop:
     """The loop of a run on ``sumo``, its SUMO command and config written into the run folder;
     :meth:`_Loop.start` comes next (it inserts the configured vehicles and steps SUMO once)."""
-    _warm_up(cfg)  # the Bridge's path: before its first timed replanning
+    warm_up_for(cfg)  # the Bridge's path: before its first timed replanning
     versions = checked_versions(sumo.version(), sumo.backend)  # refuses a mismatched SUMO
     writer.text("sumo_command.txt", command + "\n")
     writer.text("config.yaml", yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
@@ -172,24 +160,7 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
     return summary
 
 
-def _warm_up(cfg: ScenarioConfig) -> None:
-    """The compiled kernels loaded (once per process): the bridge's, the planner's if it uses them."""
-    warm_up_bridge()
-    if cfg.planner.kind in ("cfs-dmpc", "mccfs"):
-        warm_up()
-
-
-def make_planner(cfg: ScenarioConfig, p: PlannerParams) -> RoundPlanner:
-    """The round planner that ``planner.kind`` names (``sumo`` has none: SUMO drives)."""
-    kind = cfg.planner.kind
-    if kind == "mccfs":
-        return CentralizedCoordinator(p, tol=cfg.planner.mccfs.tol, max_iter=cfg.planner.mccfs.max_iter)
-    if kind == "orca":
-        return OrcaCoordinator(p, cfg.planner.orca.time_horizon, cfg.planner.orca.lookahead)
-    return Coordinator(p)
-
-
-class _Loop(Supervision, Fleet, Merging, Lifecycle):
+class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
@@ -201,12 +172,8 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle):
         # departures to take over: a user scenario's selection, or the traffic's cav vehicles
         self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
         self.background = EMPTY_TRAFFIC
-        self._lanes: dict[str, RefPath] = {}
-        self._lane_table = LaneTable()  # those of _lanes the perception has stacked
-        self.meter = TrafficMeter(sections_for(cfg.network, read_net(net_file)) if cfg.traffic
-                                  else [], cfg.traffic.warmup if cfg.traffic else 0.0, p.T_r,
-                                  self._count_edges() if cfg.controlled else frozenset(),
-                                  arrivals=cfg.controlled is not None and not cfg.sim.count_edges)
+        self.perception = Perceiver(net_file, cfg.sim.perception_radius, p.T_s, p.H)
+        self.meter = traffic_meter(cfg, net_file, p.T_r)
         self.seen_background: set[str] = set()
         self.stops = StopMeter(sumo)  # long stops of the controlled vehicles, signal waits apart
         self.coord = make_planner(cfg, p)
@@ -263,24 +230,6 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle):
                      self.t, self.t_begin, self.sumocfg_step)
         return run_summary(self.cfg, self.stats, end, wall)
 
-    def _count_edges(self) -> frozenset[str]:
-        """A user's scenario: the edges whose entries are its throughput (``sim.count_edges``; none
-        named: the throughput counts arrivals)."""
-        net = read_net(self.net_file)
-        named = self.cfg.sim.count_edges
-        missing = [e for e in named if not net.hasEdge(e)]
-        if missing:
-            raise ScenarioError(f"sim.count_edges: no edge {missing[0]!r} in {self.net_file.name}")
-        return frozenset(named)
-
-    def _step_length_note(self) -> list[tuple]:
-        """The user's sumocfg's own step length, replaced by ``T_r``: a warning and an event."""
-        if self.sumocfg_step is None or math.isclose(self.sumocfg_step, self.p.T_r):
-            return []
-        note = f"the sumocfg's step-length {self.sumocfg_step:g} s is replaced by sim.T_r = {self.p.T_r:g} s"
-        print(f"sumo_cfs: warning: {note}", file=sys.stderr)
-        return [(self.t, "step_length_replaced", "", "", note)]
-
     def _clock(self) -> float:
         """The run's time: SUMO's time at the begin of the step just made, as SUMO's own outputs
         (tripinfo, collisions, FCD) stamp a step. The vehicles inserted before the first step are
@@ -289,101 +238,13 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle):
         return round(self.sumo.time - self.p.T_r, 6)
 
     def start(self) -> None:
-        """Insert the controlled vehicles at their start poses; their first step places them.
-        Each has its configured length and width (default: the planner's ``2 l`` x ``2 w``), as a
-        vType per size, in its rows, as the others' obstacle and in the own footprint check."""
-        s = self.cfg.planner
-        base = DRIVEN_TYPE if self.sumo_drives else CONTROLLED_TYPE
-        types: dict[tuple[float, float], str] = {}
-        specs = list(self.spec.values())
-        for spec, v in zip(specs, self.cfg.vehicles, strict=True):
-            size = (v.length or 2 * s.l, v.width or 2 * s.w)
-            if size not in types:
-                name = base if not types else f"{base}_{size[0]:g}x{size[1]:g}"
-                # SUMO does not drive controlled vehicles: decelerations it infers from our moves
-                # (a lateral move lowers its longitudinal speed) are not braking, so no warnings
-                brake = {} if self.sumo_drives else dict(decel=1000.0, emergency_decel=1000.0)
-                types[size] = self.sumo.define_controlled_type(name, length=size[0],
-                                                               width=size[1], **brake)
-            self.size[spec.id] = (size[0] / 2, size[1] / 2)
-            st = spec.state
-            if self.sumo_drives:
-                self.sumo.add_driven(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                     spec.v_des, types[size], spec.lane_index)
-            else:
-                self.sumo.add_controlled(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
-                                         types[size], lane_index=spec.lane_index)
+        """Insert the configured vehicles and step SUMO once, which places them; take over the
+        selected vehicles that departed in that step."""
+        specs = self._insert_configured()
         self.sumo.step()
         self.t = self.t_begin = self._clock()
-        for spec in specs:
-            self.states[spec.id] = spec.state
-            if self.sumo.attached:
-                self.sumo.watch(spec.id)
-            if self.sumo_drives:
-                self.sumo.request_lane(spec.id, spec.target_lane)
-            else:
-                self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
-                               capacity=len(specs) - 1, size=self.size[spec.id])
-                if self.junctions:
-                    self.junctions.add(spec.id, list(spec.edges), spec.route.path)
-        kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
-        events = (self._step_length_note() + [(self.t, kind, s.id, "", "") for s in specs]
-                  + self._take_over_departed())
+        events = self._step_length_note() + self._adopt_inserted(specs) + self._take_over_departed()
         self.w.rows("events", events + self._record())
-
-    def _take_over_departed(self) -> list[tuple]:
-        """Take over the selected vehicles of a user's scenario that departed in the last step."""
-        sel = self.selector
-        if sel is None:
-            return []
-        events = []
-        for vid in self.sumo.departed():
-            info = self.sumo.describe(vid)
-            if not sel.matches(vid, info.type_id):
-                continue
-            why = not_drivable(self.sumo, vid) if self.cfg.controlled else None
-            if why:
-                events.append((self.t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
-                continue
-            st = self.sumo.states([vid])[vid]
-            state = VehicleState(st.x, st.y, st.theta, st.speed)
-            try:
-                spec = take_over_spec(vid, state, list(info.route), info.lane_index,
-                                      info.lane_speed, self.cfg, self.net_file, sel,
-                                      vclass=info.vclass)
-            except ScenarioError as exc:  # no lanes it may use along its route: SUMO keeps it
-                events.append((self.t, "take_over_refused", vid, "", str(exc)))
-                continue
-            if self.cfg.controlled is not None:  # SUMO drove it along its lane
-                state = along_path(state, spec.route.path)
-                spec = replace(spec, state=state)
-            self.spec[vid] = spec
-            self.states[vid] = state
-            # its own vType, kept in SUMO; as long as SUMO makes it on its route's lanes
-            self.size[vid] = (info.length / 2 * route_factor(read_net(self.net_file), spec.edges),
-                              info.width / 2)
-            self._sizes = None
-            self.stats.n_controlled += 1
-            if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
-                events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
-                continue
-            self.sumo.take_over(vid)
-            if self.sumo.attached:
-                self.sumo.watch(vid)
-            geometry = self.cfg.planner.geometry_for(self.cfg.controlled is not None)
-            self.coord.add(vid, spec.route, spec.v_des, state, self.t,
-                           capacity=max(1, len(self.states) - 1), size=self.size[vid],
-                           geometry=geometry)
-            if self.junctions:
-                self.junctions.add(vid, list(spec.edges), spec.route.path)
-            self.taken_over.add(vid)
-            self.ever_taken_over.add(vid)
-            self.own_max_speed[vid] = self.sumo.max_speed(vid)
-            if self.bounds is not None:
-                self.bounds.add(vid, Dynamics(*self.sumo.dynamics(vid)))
-            events.append((self.t, "taken_over", vid, "", f"type={info.type_id} size="
-                           f"{info.length:g}x{info.width:g} geometry={geometry}"))
-        return events
 
     def step(self, k: int) -> bool:
         """One T_r; returns False when no controlled vehicle is left."""
@@ -524,18 +385,7 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle):
         self.overlapping = now
         return events
 
-    def _lane_path(self, lane_id: str) -> RefPath | None:
-        """A lane's centreline (cached), or None off the road."""
-        if not lane_id:
-            return None
-        path = self._lanes.get(lane_id)
-        if path is None:
-            path = self._lanes[lane_id] = lane_path(read_net(self.net_file).getLane(lane_id))
-        return path
-
     def _perceived(self, t: float) -> list[Obstacle]:
         """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""
         _, x, y, _, _ = self._state_columns()
-        ego = np.column_stack([x, y])
-        return perceive(self.background, ego, self.cfg.sim.perception_radius, self._lane_path, t,
-                        self.p.T_s, self.p.H, self._lane_table)
+        return self.perception.obstacles(self.background, np.column_stack([x, y]), t)

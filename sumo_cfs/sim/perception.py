@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from os import PathLike
 
 import numpy as np
 from numba import njit
@@ -14,6 +15,8 @@ from scipy.spatial import cKDTree
 from ..planning import compiled
 from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path
+from ..scenarios.routes import read_net
+from ..scenarios.shapes import lane_path
 from .sumo.sumo_api import Traffic
 
 
@@ -144,3 +147,26 @@ def perceive(bg: Traffic, ego: np.ndarray, radius: float, lane_path: Callable[[s
     return [Obstacle(ids[k], Plan(p, t, T_s), q, th, hl, hw) for k, p, q, th, hl, hw
             in zip(near, pts, at, theta, (bg.length[near] / 2).tolist(), (bg.width[near] / 2).tolist(),
                    strict=True)]
+
+
+class Perceiver:
+    """A run's perception of SUMO's vehicles (:func:`perceive`), with the lanes' centrelines it
+    has met cached and stacked."""
+
+    def __init__(self, net_file: PathLike, radius: float, T_s: float, H: int) -> None:
+        self.net_file, self.radius, self.T_s, self.H = net_file, radius, T_s, H
+        self._lanes: dict[str, Path] = {}
+        self._table = LaneTable()  # those of _lanes the perception has stacked
+
+    def obstacles(self, bg: Traffic, ego: np.ndarray, t: float) -> list[Obstacle]:
+        """SUMO's vehicles ``bg`` within the perception radius of a controlled one at ``ego``."""
+        return perceive(bg, ego, self.radius, self._lane_path, t, self.T_s, self.H, self._table)
+
+    def _lane_path(self, lane_id: str) -> Path | None:
+        """A lane's centreline (cached), or None off the road."""
+        if not lane_id:
+            return None
+        path = self._lanes.get(lane_id)
+        if path is None:
+            path = self._lanes[lane_id] = lane_path(read_net(self.net_file).getLane(lane_id))
+        return path
