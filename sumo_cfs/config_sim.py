@@ -62,6 +62,10 @@ class SimConfig(_Strict):
     """The gap acceptance's time headway to the new leader and follower [s]."""
     merge_min_gap: _range(0, 100) = 2.5
     """The gap acceptance's bumper-to-bumper gap at standstill (SUMO's minGap) [m]."""
+    merge_stopping: bool | None = None
+    """The gap acceptance also needs the safe-following gap of the executed bounds for the new follower
+    and behind the new leader, at each one's vType `decel` (docs/safety.md); unset: on wherever
+    `executed_bounds` is."""
     speed_profile: bool | None = None
     """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
     off for `vehicles:`."""

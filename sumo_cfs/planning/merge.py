@@ -17,6 +17,12 @@ acceptable window, which moves with the gap's front vehicle; the vehicle is give
 and arrives there at the stream's speed, as a driver lets a car pass to fall in behind it.
 Without a target speed it keeps going. The caller holds it before the lane's end whatever
 happens.
+
+With ``GapRule.stopping`` every rear vehicle of a pair whose ``decel`` is known also needs the
+safe-following gap of docs/safety.md (:func:`stopping_gap`): braking at its own ``decel`` it can
+still stop behind the one ahead, which may brake at its ``b_lead``; the new follower only after a
+reaction time of one ``headway`` at unchanged speeds, as it notices the change only once the
+vehicle moves over into its lane.
 """
 
 from __future__ import annotations
@@ -24,25 +30,36 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..vehicle.bounds import euler_stop_distance, stop_reserve, travel
+
 
 @dataclass(frozen=True)
 class LaneVehicle:
-    """A vehicle on the target lane: centre arc length ``s`` [m], speed ``v`` [m/s], half-length."""
+    """A vehicle on the target lane: centre arc length ``s`` [m], speed ``v`` [m/s], half-length;
+    ``decel`` [m/s^2] its own braking and ``b_lead`` what a follower assumes it brakes at (its
+    vType's ``decel`` or ``emergencyDecel``; ``None``: unknown, no safe-following gap)."""
 
     vid: str
     s: float
     v: float
     half_length: float
+    decel: float | None = None
+    b_lead: float | None = None
 
 
 @dataclass(frozen=True)
 class GapRule:
     """``headway`` [s] at the rear vehicle's speed, ``min_gap`` [m] at standstill, ``decel``
-    [m/s^2] the braking a rear vehicle may need to match the speed of the one ahead."""
+    [m/s^2] the braking a rear vehicle may need to match the speed of the one ahead; ``stopping``:
+    also the safe-following gap (:func:`stopping_gap`) with the step ``tau`` [s] and the standstill
+    gap ``follow_min_gap`` [m] of the executed bounds."""
 
     headway: float = 1.0
     min_gap: float = 2.5
     decel: float = 2.0
+    stopping: bool = False
+    tau: float = 0.1
+    follow_min_gap: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -69,19 +86,45 @@ def required_gap(v_rear: float, v_front: float, rule: GapRule) -> float:
     return rule.min_gap + rule.headway * max(v_rear, 0.0) + closing * closing / (2.0 * rule.decel)
 
 
+def stopping_gap(v_rear: float, b_rear: float, v_front: float, b_front: float, rule: GapRule,
+                 react: float = 0.0) -> float:
+    """The bumper-to-bumper gap [m] a rear vehicle at ``v_rear`` needs so that braking at its
+    ``b_rear`` keeps the safe-following conditions (C1) and (C2) of docs/safety.md behind one at
+    ``v_front`` that brakes at up to ``b_front``, after ``react`` [s] at unchanged speeds."""
+    tau = rule.tau
+    v1, d = travel(v_rear, -b_rear, tau)
+    u = max(v_front, 0.0)
+    c1 = d - tau * max(u - b_front * tau, 0.0)
+    c2 = d + stop_reserve(v1, min(b_rear, b_front), tau) - euler_stop_distance(u, b_front, tau)
+    return rule.follow_min_gap + max(c1, c2, 0.0) + max(v_rear - v_front, 0.0) * react
+
+
+def _need(rear: LaneVehicle, v_front: float, front: LaneVehicle, rule: GapRule,
+          react: float) -> float:
+    """The gap [m] ``rear`` needs behind ``front`` (at ``v_front``): :func:`required_gap`, and
+    with ``rule.stopping`` and both decelerations known, :func:`stopping_gap` too."""
+    need = required_gap(rear.v, v_front, rule)
+    if rule.stopping and rear.decel is not None and front.b_lead is not None:
+        need = max(need, stopping_gap(rear.v, rear.decel, v_front, front.b_lead, rule, react))
+    return need
+
+
 def decide(s: float, v: float, half_length: float, others: list[LaneVehicle], rule: GapRule,
-           room: float = math.inf, v_max: float = math.inf) -> Decision:
-    """Whether the vehicle at ``s`` [m] (speed ``v``, ``half_length``) accepts the gap it is
-    beside on the target lane among ``others``, and if not, how it adjusts to one it can reach
-    within ``room`` [m] (to where it is held) at ``v_max`` [m/s] at most (module doc)."""
+           room: float = math.inf, v_max: float = math.inf, decel: float | None = None,
+           b_lead: float | None = None) -> Decision:
+    """Whether the vehicle at ``s`` [m] (speed ``v``, ``half_length``, its ``decel`` and
+    ``b_lead`` as in :class:`LaneVehicle`) accepts the gap it is beside on the target lane among
+    ``others``, and if not, how it adjusts to one it can reach within ``room`` [m] (to where it
+    is held) at ``v_max`` [m/s] at most (module doc)."""
     ahead = sorted((o for o in others if o.s >= s), key=lambda o: o.s)
     behind = sorted((o for o in others if o.s < s), key=lambda o: -o.s)
     lead = ahead[0] if ahead else None
     foll = behind[0] if behind else None
     g_lead = lead.s - lead.half_length - (s + half_length) if lead else math.inf
     g_foll = s - half_length - (foll.s + foll.half_length) if foll else math.inf
-    ok_lead = lead is None or g_lead >= required_gap(v, lead.v, rule)
-    ok_foll = foll is None or g_foll >= required_gap(foll.v, v, rule)
+    ego = LaneVehicle("", s, v, half_length, decel, b_lead)
+    ok_lead = lead is None or g_lead >= _need(ego, lead.v, lead, rule, 0.0)
+    ok_foll = foll is None or g_foll >= _need(foll, v, ego, rule, rule.headway)
     names = (lead.vid if lead else "", foll.vid if foll else "", g_lead, g_foll)
     if ok_lead and ok_foll:
         return Decision(True, *names)
@@ -89,9 +132,10 @@ def decide(s: float, v: float, half_length: float, others: list[LaneVehicle], ru
     for k, front in enumerate(fronts):  # the gap beside, then those behind it
         rear = fronts[k + 1] if k + 1 < len(fronts) else None
         v_g = min(front.v if front else max(v, rear.v if rear else v), v_max)
-        hi = front.s - front.half_length - half_length - required_gap(v_g, front.v, rule) \
+        at_gap = LaneVehicle("", s, v_g, half_length, decel, b_lead)
+        hi = front.s - front.half_length - half_length - _need(at_gap, front.v, front, rule, 0.0) \
             if front else math.inf
-        lo = rear.s + rear.half_length + half_length + required_gap(rear.v, v_g, rule) \
+        lo = rear.s + rear.half_length + half_length + _need(rear, v_g, at_gap, rule, rule.headway) \
             if rear else -math.inf
         if lo > hi:
             continue  # too short a gap

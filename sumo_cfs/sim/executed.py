@@ -62,6 +62,7 @@ class ExecutedBounds:
         self.dyn: dict[str, Dynamics] = {}
         self._profiles: dict[str, tuple[RefPath, np.ndarray, np.ndarray]] = {}
         self._sumo_decel: dict[str, float] = {}
+        self._sumo_own: dict[str, float] = {}  # SUMO's vehicles' own decel
         self._braking: set[str] = set()  # in an emergency brake now
         self.emergency_brakes = self.violations = self.cut_steps = 0
         self.max_lateral = self.max_speed_ratio = 0.0
@@ -119,6 +120,20 @@ class ExecutedBounds:
                 b = PASSENGER.emergency if emergency else PASSENGER.decel
             self._sumo_decel[vid] = b
         return b
+
+    def decels(self, vid: str) -> tuple[float, float]:
+        """A vehicle's own ``decel`` and the deceleration a follower assumes it brakes at
+        (:meth:`_decel_of`) [m/s^2]; SUMO's read once."""
+        dyn = self.dyn.get(vid)
+        if dyn is not None:
+            return dyn.decel, self._decel_of(vid)
+        own = self._sumo_own.get(vid)
+        if own is None:
+            try:
+                own = self._sumo_own[vid] = self._sumo.decel(vid)
+            except Exception:  # noqa: BLE001 - a configured vehicle SUMO does not drive
+                own = PASSENGER.decel
+        return own, self._decel_of(vid)
 
     def leaders(self, ids: list[str], states: dict[str, VehicleState],
                 sizes: dict[str, tuple[float, float]], paths: dict[str, RefPath],

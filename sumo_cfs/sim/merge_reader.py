@@ -30,6 +30,7 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +48,8 @@ from ..scenarios.shapes import geometry_factor, lane_path
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
+# a vehicle's own deceleration and the one a follower assumes it brakes at [m/s^2]
+Decels = Callable[[str], tuple[float, float]]
 WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
 CUT_IN_FACTOR = 2.0  # see the module doc
 SLOW_TIME = 1.0  # a target speed is approached in steps of decel_comfort times this [s]
@@ -58,7 +61,9 @@ class MergeReader:
     def __init__(self, cfg: ScenarioConfig, net_file: Path, T_s: float, H: int) -> None:
         self.net = read_net(net_file)
         sim = cfg.sim
-        self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
+        stopping = sim.merge_stopping if sim.merge_stopping is not None else cfg.executed_bounds()
+        self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort, stopping,
+                            sim.T_r, sim.follow_min_gap)
         self.sim = sim
         self.avoid_drops = sim.for_vehicles(True).avoid_lane_drops
         self.T_s, self.H = T_s, H
@@ -143,10 +148,12 @@ class MergeReader:
         return self._target[key]
 
     def _on(self, target: str, bg: Traffic, ctrl: list[tuple[str, Any, float]],
-            at: tuple[dict[str, list[int]], dict[str, list[int]]], skip: str) -> list[LaneVehicle]:
+            at: tuple[dict[str, list[int]], dict[str, list[int]]], skip: str,
+            decels: Decels | None) -> list[LaneVehicle]:
         """The vehicles on ``target`` and the lanes leading into it, placed along it: SUMO's
         (``bg``) and then the controlled ones (``ctrl``: id, state, half-length) but ``skip``,
-        each in its order, found by lane in ``at`` (:func:`_by_lane` of each)."""
+        each in its order, found by lane in ``at`` (:func:`_by_lane` of each), with their
+        ``decels`` (:data:`Decels`) when given."""
         feeds, path = self._feeding(target), self.path(target)
         bg_at, ctrl_at = at
         rows = [(bg.ids[k], bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
@@ -157,7 +164,8 @@ class MergeReader:
         if not rows:
             return []
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
-        return [LaneVehicle(r[0], float(si), r[3], r[4]) for r, si in zip(rows, s, strict=True)]
+        return [LaneVehicle(r[0], float(si), r[3], r[4], *(decels(r[0]) if decels else (None, None)))
+                for r, si in zip(rows, s, strict=True)]
 
     def _hold(self, lane: str, latest: bool = False) -> float:
         """Where on ``lane`` a vehicle without a gap stops [m]: where the deferred change starts
@@ -187,11 +195,14 @@ class MergeReader:
         self.accepted[vid] = (self.accepted[vid][0], route)
 
     def read(self, t: float, ctrl: dict[str, tuple[Any, str, float]], specs: dict[str, Any],
-             bg: Traffic) -> tuple[dict[str, StopLine], list[str], list[tuple]]:
+             bg: Traffic, decels: Decels | None = None) -> tuple[dict[str, StopLine], list[str],
+                                                            list[tuple]]:
         """Before a round at ``t``: ``ctrl`` {vid: (state with x, y, v; SUMO lane; half-length)} of
         the controlled vehicles, ``specs`` those that merge (the taken-over ones: their SUMO
-        ``edges`` and ``route``). Returns the merge's stop lines, the vehicles to change now (their
-        reference to be rebuilt from where they are, then :meth:`accept`) and events."""
+        ``edges`` and ``route``), ``decels`` the vehicles' decelerations (with ``rule.stopping``).
+        Returns the merge's stop lines, the vehicles to change now (their reference to be rebuilt
+        from where they are, then :meth:`accept`) and events."""
+        decels = decels if self.rule.stopping else None
         lines: dict[str, StopLine] = {}
         go: list[str] = []
         events: list[tuple] = []
@@ -225,9 +236,11 @@ class MergeReader:
             if at is None:
                 at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]))
                 rows = [(v, st, hl) for v, (st, _, hl) in ctrl.items()]
-            others = [o for o in self._on(target, bg, rows, at, vid) if abs(o.s - s_t) < WINDOW]
+            others = [o for o in self._on(target, bg, rows, at, vid, decels)
+                      if abs(o.s - s_t) < WINDOW]
             v_max = min(self.net.getLane(lane).getSpeed(), float(specs[vid].v_des))
-            d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max)
+            d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max,
+                       *(decels(vid) if decels else (None, None)))
             if d.accept:
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
@@ -296,6 +309,7 @@ class Merging:
     coord: Any
     junctions: Any
     merges: MergeReader
+    bounds: Any
     spec: dict[str, ControlledSpec]
     states: dict[str, Any]
     size: dict[str, tuple[float, float]]
@@ -312,7 +326,8 @@ class Merging:
                 for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
         obstacles += self.merges.cut_ins(t, ctrl, self.background)
         lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
-                                             self.background)
+                                             self.background,
+                                             self.bounds.decels if self.bounds else None)
         for vid in go:
             spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
             try:
