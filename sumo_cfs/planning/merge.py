@@ -20,9 +20,9 @@ happens.
 
 With ``GapRule.stopping`` every rear vehicle of a pair whose ``decel`` is known also needs the
 safe-following gap of docs/safety.md (:func:`stopping_gap`): braking at its own ``decel`` it can
-still stop behind the one ahead, which may brake at its ``b_lead``; the new follower only after a
-reaction time of one ``headway`` at unchanged speeds, as it notices the change only once the
-vehicle moves over into its lane.
+still stop behind the one ahead, which may brake at its ``b_lead``; the new follower only after
+``react`` at unchanged speeds, as it notices the change only once the vehicle moves over into its
+lane.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ class GapRule:
     """``headway`` [s] at the rear vehicle's speed, ``min_gap`` [m] at standstill, ``decel``
     [m/s^2] the braking a rear vehicle may need to match the speed of the one ahead; ``stopping``:
     also the safe-following gap (:func:`stopping_gap`) with the step ``tau`` [s] and the standstill
-    gap ``follow_min_gap`` [m] of the executed bounds."""
+    gap ``follow_min_gap`` [m] of the executed bounds, the new follower's after ``react`` [s]."""
 
     headway: float = 1.0
     min_gap: float = 2.5
@@ -60,6 +60,7 @@ class GapRule:
     stopping: bool = False
     tau: float = 0.1
     follow_min_gap: float = 1.0
+    react: float = 1.5
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,7 @@ def decide(s: float, v: float, half_length: float, others: list[LaneVehicle], ru
     g_foll = s - half_length - (foll.s + foll.half_length) if foll else math.inf
     ego = LaneVehicle("", s, v, half_length, decel, b_lead)
     ok_lead = lead is None or g_lead >= _need(ego, lead.v, lead, rule, 0.0)
-    ok_foll = foll is None or g_foll >= _need(foll, v, ego, rule, rule.headway)
+    ok_foll = foll is None or g_foll >= _need(foll, v, ego, rule, rule.react)
     names = (lead.vid if lead else "", foll.vid if foll else "", g_lead, g_foll)
     if ok_lead and ok_foll:
         return Decision(True, *names)
@@ -135,7 +136,7 @@ def decide(s: float, v: float, half_length: float, others: list[LaneVehicle], ru
         at_gap = LaneVehicle("", s, v_g, half_length, decel, b_lead)
         hi = front.s - front.half_length - half_length - _need(at_gap, front.v, front, rule, 0.0) \
             if front else math.inf
-        lo = rear.s + rear.half_length + half_length + _need(rear, v_g, at_gap, rule, rule.headway) \
+        lo = rear.s + rear.half_length + half_length + _need(rear, v_g, at_gap, rule, rule.react) \
             if rear else -math.inf
         if lo > hi:
             continue  # too short a gap

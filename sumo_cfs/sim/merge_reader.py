@@ -63,7 +63,7 @@ class MergeReader:
         sim = cfg.sim
         stopping = sim.merge_stopping if sim.merge_stopping is not None else cfg.executed_bounds()
         self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort, stopping,
-                            sim.T_r, sim.follow_min_gap)
+                            sim.T_r, sim.follow_min_gap, sim.lane_change_time / 2.0)
         self.sim = sim
         self.avoid_drops = sim.for_vehicles(True).avoid_lane_drops
         self.T_s, self.H = T_s, H

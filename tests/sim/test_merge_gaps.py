@@ -119,3 +119,49 @@ def test_a_car_beside_the_follower_falls_behind_it_unless_it_can_get_ahead():
     ahead = decide(5.0, 25.0, 2.5, stream, rule, room=150.0, v_max=33.0)
     assert not ahead.accept and ahead.v_target is None  # 8 m/s faster: 36 m gained in 150 m
     assert decide(5.0, 25.0, 2.5, stream, rule).v_target is None  # no speed limit: gets ahead
+
+
+FAST_EDGES = EDGES.replace('speed="25"', 'speed="33.3"').replace(
+    'id="ramp" from="ramp_in" to="merge" numLanes="1" speed="33.3"',
+    'id="ramp" from="ramp_in" to="merge" numLanes="1" speed="22"')
+FAST_ROUTES = """<routes>
+    <vType id="car" vClass="passenger" sigma="0"/>
+    <vType id="slow" vClass="passenger" sigma="0" maxSpeed="22"/>
+    <route id="main" edges="main_in accel main_out"/>
+    <route id="onramp" edges="ramp accel main_out"/>
+    <vehicle id="av" type="slow" route="onramp" depart="0" departSpeed="22" departLane="0"/>
+    <vehicle id="fast" type="car" route="main" depart="7.3" departSpeed="33.3" departLane="0"/>
+</routes>
+"""
+
+
+def _fast_follower(tmp_path, stopping: bool | None) -> tuple[dict, list[str]]:
+    """A controlled car limited to 22 m/s enters the acceleration lane with a controlled car at
+    33.3 m/s about 83 m behind it on the main line; the summary and the merge's events."""
+    tmp_path.mkdir()
+    net = foreign.netconvert(tmp_path / "ramp.net.xml", NODES, FAST_EDGES, CONNECTIONS)
+    (tmp_path / "ramp.rou.xml").write_text(FAST_ROUTES)
+    foreign.write_sumocfg(tmp_path / "ramp.sumocfg", net, [tmp_path / "ramp.rou.xml"])
+    cfg = {"sumocfg": "ramp.sumocfg", "controlled": {"ids": ["av", "fast"]},
+           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
+                       "sensing_radius": 60},
+           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
+                   "road_bounds": False, "duration": 24.0, "merge_stopping": stopping},
+           "outputs": {"plans": False, "trajectories": "all"}}
+    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
+    res = sumo_cfs.run(tmp_path / "run.yaml", out=tmp_path / "out")
+    ev = res.events
+    return res.summary, [f"{r.kind} {r.vehicle_id} {r.other_id}" for r in ev.itertuples()
+                         if r.kind in ("merge_accepted", "merge_forced", "emergency_brake")]
+
+
+def test_a_fast_follower_never_needs_an_emergency_brake_for_a_merging_car(tmp_path):
+    """The headway rule accepts the 83 m in front of the fast car, which then brakes beyond its
+    decel; with the follower's stopping distance (the default in controlled: scenarios) the ramp
+    car lets it pass and merges behind it."""
+    summary, events = _fast_follower(tmp_path / "on", None)
+    assert summary["collisions_own"] == 0 and summary["collisions_sumo"] == 0
+    assert summary["emergency_brakes"] == 0 and summary["bound_violations"] == 0, events
+    assert "merge_accepted av fast" in events, events  # behind it, as its new leader
+    summary, events = _fast_follower(tmp_path / "off", False)
+    assert summary["emergency_brakes"] > 0 and "emergency_brake fast av" in events, events
