@@ -148,24 +148,38 @@ class MergeReader:
         return self._target[key]
 
     def _on(self, target: str, bg: Traffic, ctrl: list[tuple[str, Any, float]],
-            at: tuple[dict[str, list[int]], dict[str, list[int]]], skip: str,
-            decels: Decels | None) -> list[LaneVehicle]:
+            at: tuple[dict[str, list[int]], dict[str, list[int]], dict[str, list[int]]],
+            skip: str, decels: Decels | None) -> list[LaneVehicle]:
         """The vehicles on ``target`` and the lanes leading into it, placed along it: SUMO's
         (``bg``) and then the controlled ones (``ctrl``: id, state, half-length) but ``skip``,
-        each in its order, found by lane in ``at`` (:func:`_by_lane` of each), with their
-        ``decels`` (:data:`Decels`) when given."""
+        each in its order, found by lane in ``at`` (:func:`_by_lane` of each; its third: the
+        controlled ones changing into a lane), with their ``decels`` (:data:`Decels`) when given."""
         feeds, path = self._feeding(target), self.path(target)
-        bg_at, ctrl_at = at
+        bg_at, ctrl_at, into = at
         rows = [(bg.ids[k], bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
                 for k in sorted(k for lane in feeds for k in bg_at.get(lane, ()))]
         rows += [(v, st.x, st.y, float(st.v), hl) for v, st, hl in
-                 (ctrl[j] for j in sorted(j for lane in feeds for j in ctrl_at.get(lane, ())))
+                 (ctrl[j] for j in sorted({j for lane in feeds for j in ctrl_at.get(lane, ())}
+                                          | set(into.get(target, ()))))
                  if v != skip]
         if not rows:
             return []
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
         return [LaneVehicle(r[0], float(si), r[3], r[4], *(decels(r[0]) if decels else (None, None)))
                 for r, si in zip(rows, s, strict=True)]
+
+    def _changing(self, ctrl: dict[str, tuple[Any, str, float]],
+                  specs: dict[str, Any]) -> dict[str, list[int]]:
+        """The indices in ``ctrl`` of the vehicles that accepted a gap and are still on the lane
+        they leave, by the lane they change into: the new follower or leader of a vehicle that
+        looks for a gap there too, although SUMO places them on their old lane."""
+        out: dict[str, list[int]] = {}
+        for j, (vid, (_, lane, _)) in enumerate(ctrl.items()):
+            if vid in self.accepted and vid in specs:
+                found = self.target(lane, specs[vid].edges, specs[vid].vclass)
+                if found is not None:
+                    out.setdefault(found[0], []).append(j)
+        return out
 
     def _hold(self, lane: str, latest: bool = False) -> float:
         """Where on ``lane`` a vehicle without a gap stops [m]: where the deferred change starts
@@ -234,7 +248,8 @@ class MergeReader:
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
             if at is None:
-                at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]))
+                at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]),
+                      self._changing(ctrl, specs) if self.rule.stopping else {})
                 rows = [(v, st, hl) for v, (st, _, hl) in ctrl.items()]
             others = [o for o in self._on(target, bg, rows, at, vid, decels)
                       if abs(o.s - s_t) < WINDOW]
