@@ -15,7 +15,8 @@ from .yaml_input import AtKeyError
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
            "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
-BY_SCENARIO = ("executed_bounds",)  # sim keys whose unset default is on in controlled: scenarios
+BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
+# scenarios (merge_stopping: wherever executed_bounds is)
 
 
 class SimConfig(_Strict):
