@@ -15,7 +15,8 @@ from .yaml_input import AtKeyError
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
            "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
-BY_SCENARIO = ("executed_bounds",)  # sim keys whose unset default is on in controlled: scenarios
+BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
+# scenarios (merge_stopping: wherever executed_bounds is)
 
 
 class SimConfig(_Strict):
@@ -62,6 +63,10 @@ class SimConfig(_Strict):
     """The gap acceptance's time headway to the new leader and follower [s]."""
     merge_min_gap: _range(0, 100) = 2.5
     """The gap acceptance's bumper-to-bumper gap at standstill (SUMO's minGap) [m]."""
+    merge_stopping: bool | None = None
+    """The gap acceptance also needs the safe-following gap of the executed bounds for the new follower
+    and behind the new leader, at each one's vType `decel` (docs/safety.md); unset: on wherever
+    `executed_bounds` is."""
     speed_profile: bool | None = None
     """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
     off for `vehicles:`."""

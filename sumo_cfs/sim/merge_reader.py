@@ -30,6 +30,7 @@ Each step before the round (:meth:`MergeReader.read`), with ``sim.merge_gaps``:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +48,8 @@ from ..scenarios.shapes import geometry_factor, lane_path
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
+# a vehicle's own deceleration and the one a follower assumes it brakes at [m/s^2]
+Decels = Callable[[str], tuple[float, float]]
 WINDOW = 200.0  # target-lane vehicles this far from the merging one are considered [m]
 CUT_IN_FACTOR = 2.0  # see the module doc
 SLOW_TIME = 1.0  # a target speed is approached in steps of decel_comfort times this [s]
@@ -58,7 +61,9 @@ class MergeReader:
     def __init__(self, cfg: ScenarioConfig, net_file: Path, T_s: float, H: int) -> None:
         self.net = read_net(net_file)
         sim = cfg.sim
-        self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort)
+        stopping = sim.merge_stopping if sim.merge_stopping is not None else cfg.executed_bounds()
+        self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort, stopping,
+                            sim.T_r, sim.follow_min_gap, sim.lane_change_time / 2.0)
         self.sim = sim
         self.avoid_drops = sim.for_vehicles(True).avoid_lane_drops
         self.T_s, self.H = T_s, H
@@ -143,21 +148,38 @@ class MergeReader:
         return self._target[key]
 
     def _on(self, target: str, bg: Traffic, ctrl: list[tuple[str, Any, float]],
-            at: tuple[dict[str, list[int]], dict[str, list[int]]], skip: str) -> list[LaneVehicle]:
+            at: tuple[dict[str, list[int]], dict[str, list[int]], dict[str, list[int]]],
+            skip: str, decels: Decels | None) -> list[LaneVehicle]:
         """The vehicles on ``target`` and the lanes leading into it, placed along it: SUMO's
         (``bg``) and then the controlled ones (``ctrl``: id, state, half-length) but ``skip``,
-        each in its order, found by lane in ``at`` (:func:`_by_lane` of each)."""
+        each in its order, found by lane in ``at`` (:func:`_by_lane` of each; its third: the
+        controlled ones changing into a lane), with their ``decels`` (:data:`Decels`) when given."""
         feeds, path = self._feeding(target), self.path(target)
-        bg_at, ctrl_at = at
+        bg_at, ctrl_at, into = at
         rows = [(bg.ids[k], bg.x[k], bg.y[k], float(bg.speed[k]), float(bg.length[k]) / 2)
                 for k in sorted(k for lane in feeds for k in bg_at.get(lane, ()))]
         rows += [(v, st.x, st.y, float(st.v), hl) for v, st, hl in
-                 (ctrl[j] for j in sorted(j for lane in feeds for j in ctrl_at.get(lane, ())))
+                 (ctrl[j] for j in sorted({j for lane in feeds for j in ctrl_at.get(lane, ())}
+                                          | set(into.get(target, ()))))
                  if v != skip]
         if not rows:
             return []
         s = path.project(np.array([[r[1], r[2]] for r in rows], dtype=float))[0]
-        return [LaneVehicle(r[0], float(si), r[3], r[4]) for r, si in zip(rows, s, strict=True)]
+        return [LaneVehicle(r[0], float(si), r[3], r[4], *(decels(r[0]) if decels else (None, None)))
+                for r, si in zip(rows, s, strict=True)]
+
+    def _changing(self, ctrl: dict[str, tuple[Any, str, float]],
+                  specs: dict[str, Any]) -> dict[str, list[int]]:
+        """The indices in ``ctrl`` of the vehicles that accepted a gap and are still on the lane
+        they leave, by the lane they change into: the new follower or leader of a vehicle that
+        looks for a gap there too, although SUMO places them on their old lane."""
+        out: dict[str, list[int]] = {}
+        for j, (vid, (_, lane, _)) in enumerate(ctrl.items()):
+            if vid in self.accepted and vid in specs:
+                found = self.target(lane, specs[vid].edges, specs[vid].vclass)
+                if found is not None:
+                    out.setdefault(found[0], []).append(j)
+        return out
 
     def _hold(self, lane: str, latest: bool = False) -> float:
         """Where on ``lane`` a vehicle without a gap stops [m]: where the deferred change starts
@@ -187,11 +209,14 @@ class MergeReader:
         self.accepted[vid] = (self.accepted[vid][0], route)
 
     def read(self, t: float, ctrl: dict[str, tuple[Any, str, float]], specs: dict[str, Any],
-             bg: Traffic) -> tuple[dict[str, StopLine], list[str], list[tuple]]:
+             bg: Traffic, decels: Decels | None = None) -> tuple[dict[str, StopLine], list[str],
+                                                            list[tuple]]:
         """Before a round at ``t``: ``ctrl`` {vid: (state with x, y, v; SUMO lane; half-length)} of
         the controlled vehicles, ``specs`` those that merge (the taken-over ones: their SUMO
-        ``edges`` and ``route``). Returns the merge's stop lines, the vehicles to change now (their
-        reference to be rebuilt from where they are, then :meth:`accept`) and events."""
+        ``edges`` and ``route``), ``decels`` the vehicles' decelerations (with ``rule.stopping``).
+        Returns the merge's stop lines, the vehicles to change now (their reference to be rebuilt
+        from where they are, then :meth:`accept`) and events."""
+        decels = decels if self.rule.stopping else None
         lines: dict[str, StopLine] = {}
         go: list[str] = []
         events: list[tuple] = []
@@ -223,11 +248,14 @@ class MergeReader:
                 continue
             s_t = float(self.path(target).project(np.array([[st.x, st.y]]))[0][0])
             if at is None:
-                at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]))
+                at = (_by_lane(bg.lanes), _by_lane([lane for _, lane, _ in ctrl.values()]),
+                      self._changing(ctrl, specs) if self.rule.stopping else {})
                 rows = [(v, st, hl) for v, (st, _, hl) in ctrl.items()]
-            others = [o for o in self._on(target, bg, rows, at, vid) if abs(o.s - s_t) < WINDOW]
+            others = [o for o in self._on(target, bg, rows, at, vid, decels)
+                      if abs(o.s - s_t) < WINDOW]
             v_max = min(self.net.getLane(lane).getSpeed(), float(specs[vid].v_des))
-            d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max)
+            d = decide(s_t, float(st.v), hl, others, self.rule, hold - s_c, v_max,
+                       *(decels(vid) if decels else (None, None)))
             if d.accept:
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
@@ -296,6 +324,7 @@ class Merging:
     coord: Any
     junctions: Any
     merges: MergeReader
+    bounds: Any
     spec: dict[str, ControlledSpec]
     states: dict[str, Any]
     size: dict[str, tuple[float, float]]
@@ -312,7 +341,8 @@ class Merging:
                 for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
         obstacles += self.merges.cut_ins(t, ctrl, self.background)
         lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
-                                             self.background)
+                                             self.background,
+                                             self.bounds.decels if self.bounds else None)
         for vid in go:
             spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
             try:
