@@ -9,10 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 
-import sumo_cfs
-from sumo_cfs.scenarios import foreign
+from tests.sim.roads import drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -43,20 +41,8 @@ def test_a_car_past_a_kink_keeps_its_plans_and_its_route(tmp_path: Path, net, v,
                                                           plausible) -> None:
     """``plausible``: the kink is one its plans follow; past the sharp one the car stands beside
     its lane and recovers from there (it was handed back)."""
-    foreign.netconvert(tmp_path / "road.net.xml", *net, "<connections/>")
-    (tmp_path / "demand.rou.xml").write_text(DEMAND.format(v=v))
-    (tmp_path / "road.sumocfg").write_text(
-        '<configuration><input><net-file value="road.net.xml"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
-    cfg = {"sumocfg": "road.sumocfg", "controlled": {"vtypes": ["cav"]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
-                   "road_bounds": False, "duration": 30.0, "seed": 0},
-           "outputs": {"plans": False, "trajectories": "controlled"}}
-    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
-    out = tmp_path / "out"
-    sumo_cfs.run(tmp_path / "run.yaml", out=out)
+    write_road(tmp_path, *net, "<connections/>", DEMAND.format(v=v))
+    out = drive(tmp_path, "road.sumocfg", {"vtypes": ["cav"]}, 30.0, "controlled").path
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str, "lane_id": str})
     kinds = set(events.kind)

@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
-import yaml
 
-import sumo_cfs
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.routes import read_net
+from tests.sim.roads import drive
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -21,16 +20,7 @@ def test_controlled_vehicles_do_not_merge_inside_the_zipper(tmp_path, avoid):
     sumocfg = foreign.build("motorway", tmp_path, penetration=0.5, end=25.0)
     net = read_net(sumocfg.parent / "motorway.net.xml")
     drop_lane = next(c.getViaLaneID() for c in net.getLane("main_mid_0").getOutgoing())
-    cfg = {"sumocfg": sumocfg.name, "controlled": {"vtypes": [foreign.CAV]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
-                   "road_bounds": False, "duration": 55.0, "seed": 0,
-                   "avoid_lane_drops": avoid},
-           "outputs": {"plans": False, "trajectories": "all"}}
-    path = tmp_path / "run.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    sumo_cfs.run(path, out=tmp_path / "out")
+    drive(tmp_path, sumocfg.name, {"vtypes": [foreign.CAV]}, 55.0, avoid_lane_drops=avoid)
     traj = pd.read_csv(tmp_path / "out" / "trajectories.csv")
     ctrl = traj[traj.controlled == 1]
     passed = set(ctrl[ctrl.lane_id.str.startswith("main_out")].vehicle_id)

@@ -8,11 +8,10 @@ in behind the car, accepts the gap and enters the main line with room to both ne
 from __future__ import annotations
 
 import pytest
-import yaml
 
-import sumo_cfs
 from sumo_cfs.planning.merge import GapRule, LaneVehicle, decide, required_gap
 from sumo_cfs.scenarios import foreign
+from tests.sim.roads import drive
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -57,14 +56,7 @@ def _merge(tmp_path, gaps: bool | None) -> tuple[dict, float, float]:
     net = foreign.netconvert(tmp_path / "ramp.net.xml", NODES, EDGES, CONNECTIONS)
     (tmp_path / "ramp.rou.xml").write_text(ROUTES)
     foreign.write_sumocfg(tmp_path / "ramp.sumocfg", net, [tmp_path / "ramp.rou.xml"])
-    cfg = {"sumocfg": "ramp.sumocfg", "controlled": {"ids": ["av"]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
-                   "road_bounds": False, "duration": 26.0, "merge_gaps": gaps},
-           "outputs": {"plans": False, "trajectories": "all"}}
-    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
-    res = sumo_cfs.run(tmp_path / "run.yaml", out=tmp_path / "out")
+    res = drive(tmp_path, "ramp.sumocfg", {"ids": ["av"]}, 26.0, merge_gaps=gaps)
     traj = res.trajectories
     av = traj[traj.vehicle_id == "av"]
     on = av[av.lane_id.isin(MAIN_LANES)]

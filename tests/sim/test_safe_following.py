@@ -12,13 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-import sumo_cfs
 from sumo_cfs.planning.reference import Path as RefPath
-from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.vehicle.bounds import euler_stop_distance, stop_reserve
+from tests.sim.roads import drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -60,22 +58,9 @@ TOL = 1e-3
 
 
 def run(folder: Path, bounds: bool) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    foreign.netconvert(folder / "road.net.xml", NODES, EDGES, CONNECTIONS)
-    (folder / "demand.rou.xml").write_text(DEMAND)
-    (folder / "road.sumocfg").write_text(
-        '<configuration><input><net-file value="road.net.xml"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
-    cfg = {"sumocfg": "road.sumocfg", "controlled": {"vtypes": ["av"]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": T_R, "tracking": "controller", "lane_keeping": True, "road_bounds": False,
-                   "duration": 45.0, "seed": 0, "executed_bounds": bounds,
-                   "executed_a_lat": A_LAT},
-           "outputs": {"plans": False, "trajectories": "all"}}
-    path = folder / "run.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    out = folder / "out"
-    sumo_cfs.run(path, out=out)
+    write_road(folder, NODES, EDGES, CONNECTIONS, DEMAND)
+    out = drive(folder, "road.sumocfg", {"vtypes": ["av"]}, 45.0, T_r=T_R,
+                executed_bounds=bounds, executed_a_lat=A_LAT).path
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "other_id": str})
     summary = pd.read_csv(out / "summary.csv").iloc[0].to_dict()

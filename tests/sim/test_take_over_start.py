@@ -10,10 +10,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 
-import sumo_cfs
-from sumo_cfs.scenarios import foreign
+from tests.sim.roads import drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -23,20 +21,8 @@ VTYPES = """<vType id="av" length="5" width="1.8" sigma="0"/>
 
 def run(folder: Path, nodes: str, edges: str, connections: str, demand: str,
         duration: float) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    foreign.netconvert(folder / "road.net.xml", nodes, edges, connections)
-    (folder / "demand.rou.xml").write_text(f"<routes>\n    {VTYPES}\n{demand}</routes>\n")
-    (folder / "road.sumocfg").write_text(
-        '<configuration><input><net-file value="road.net.xml"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
-    cfg = {"sumocfg": "road.sumocfg", "controlled": {"vtypes": ["av"]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
-                   "road_bounds": False, "duration": duration, "seed": 0},
-           "outputs": {"plans": False, "trajectories": "all"}}
-    (folder / "run.yaml").write_text(yaml.safe_dump(cfg))
-    out = folder / "out"
-    sumo_cfs.run(folder / "run.yaml", out=out)
+    write_road(folder, nodes, edges, connections, f"<routes>\n    {VTYPES}\n{demand}</routes>\n")
+    out = drive(folder, "road.sumocfg", {"vtypes": ["av"]}, duration).path
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "other_id": str})
     return traj, events, pd.read_csv(out / "summary.csv").iloc[0].to_dict()

@@ -11,12 +11,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 
-import sumo_cfs
-from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.scenarios.turns import movement_radius, steerable
+from tests.sim.roads import drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -36,12 +34,7 @@ DEMAND = """<routes>
 
 
 def build(folder: Path) -> Path:
-    net = foreign.netconvert(folder / "street.net.xml", NODES, EDGES, CONNECTIONS)
-    (folder / "demand.rou.xml").write_text(DEMAND)
-    (folder / "street.sumocfg").write_text(
-        '<configuration><input><net-file value="street.net.xml"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
-    return net
+    return write_road(folder, NODES, EDGES, CONNECTIONS, DEMAND, name="street")
 
 
 def test_a_turnaround_is_no_movement_a_car_can_steer(tmp_path):
@@ -56,15 +49,7 @@ def test_a_turnaround_is_no_movement_a_car_can_steer(tmp_path):
 
 def test_a_car_taken_over_before_a_turnaround_is_released_and_arrives(tmp_path):
     build(tmp_path)
-    cfg = {"sumocfg": "street.sumocfg", "controlled": {"vtypes": ["av"]},
-           "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
-                       "sensing_radius": 60},
-           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
-                   "road_bounds": False, "duration": 60.0, "seed": 0},
-           "outputs": {"plans": False, "trajectories": "all"}}
-    (tmp_path / "run.yaml").write_text(yaml.safe_dump(cfg))
-    out = tmp_path / "out"
-    sumo_cfs.run(tmp_path / "run.yaml", out=out)
+    out = drive(tmp_path, "street.sumocfg", {"vtypes": ["av"]}, 60.0).path
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "other_id": str})
     released = events[(events.kind == "released") & (events.vehicle_id == "av0")]
     assert len(released) == 1 and released.detail.iloc[0] == "lane=in_0"

@@ -1,0 +1,39 @@
+"""Small netconvert roads driven through the co-simulation: the controlled cars tracked by the
+vehicle controller inside real SUMO, as the take-over and following tests drive them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+import sumo_cfs
+from sumo_cfs.api import RunResult
+from sumo_cfs.scenarios import foreign
+
+PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
+           "sensing_radius": 60}
+
+
+def write_road(folder: Path, nodes: str, edges: str, connections: str, demand: str,
+               name: str = "road") -> Path:
+    """netconvert ``<name>.net.xml`` from plain XML, write ``demand.rou.xml`` and a
+    ``<name>.sumocfg`` naming both; returns the net file."""
+    net = foreign.netconvert(folder / f"{name}.net.xml", nodes, edges, connections)
+    (folder / "demand.rou.xml").write_text(demand)
+    foreign.write_sumocfg(folder / f"{name}.sumocfg", net, [folder / "demand.rou.xml"])
+    return net
+
+
+def drive(folder: Path, sumocfg: str, controlled: dict[str, list[str]], duration: float,
+          trajectories: str = "all", **sim: Any) -> RunResult:
+    """Run ``folder/sumocfg`` for ``duration`` s with ``controlled`` taken over (lane keeping, the
+    controller tracking, no road bounds; ``sim`` adds keys) into ``folder/out``."""
+    cfg = {"sumocfg": sumocfg, "controlled": controlled, "planner": PLANNER,
+           "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
+                   "road_bounds": False, "duration": duration, "seed": 0, **sim},
+           "outputs": {"plans": False, "trajectories": trajectories}}
+    path = folder / "run.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return sumo_cfs.run(path, out=folder / "out")
