@@ -8,10 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-from sumo_cfs.scenarios.files import load, resolve_files
-from sumo_cfs.sim.cosim import run
+from tests.sim.roads import run_yaml
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -33,12 +31,8 @@ def test_a_taken_over_vehicle_turns_left_smoothly(foreign_nets, tmp_path):
            "sim": {"T_r": 0.1, "tracking": "controller", "duration": 14.0, "road_bounds": False,
                    "lane_keeping": True, "a_lat_max": 3.0},  # not the network's 5.5
            "controlled": {"ids": ["av0"]}}
-    config = tmp_path / "user.yaml"
-    config.write_text(yaml.safe_dump(cfg))
-    cfg, net = load(config)
-    sumocfg, routes = resolve_files(cfg, config)
     out = tmp_path / "out"
-    summary = run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
+    summary = run_yaml(tmp_path / "user.yaml", cfg, out)
     assert summary["vehicles_controlled"] == 1 and summary["collisions_own"] == 0
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     av = traj[(traj.vehicle_id == "av0") & (traj.controlled == 1)]

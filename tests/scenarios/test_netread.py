@@ -8,17 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 import sumolib
-import yaml
 
 from sumo_cfs.config import JunctionConfig, ScenarioConfig
 from sumo_cfs.scenarios import foreign, lanes, shapes
 from sumo_cfs.scenarios.conflicts import movements
-from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.routes import lane_route, read_net
-from sumo_cfs.sim.cosim import run
 from sumo_cfs.sim.junction_reader import JunctionReader
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
+from tests.sim.roads import run_yaml
 
 from . import nets
 
@@ -133,12 +131,8 @@ def test_a_run_on_the_artefacts(net_file, tmp_path, planner):
         '<route-files value="demand.rou.xml"/></input></configuration>')
     cfg = {"sumocfg": "a.sumocfg", "controlled": {"vtypes": ["cav"]},
            "planner": {"kind": planner}, "sim": {"duration": 25.0}}
-    config = tmp_path / "a.yaml"
-    config.write_text(yaml.safe_dump(cfg))
-    cfg, net = load(config)
-    sumocfg, routes = resolve_files(cfg, config)
     out = tmp_path / "out"
-    summary = run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
+    summary = run_yaml(tmp_path / "a.yaml", cfg, out)
     assert summary["vehicles_controlled"] == 4
     # SUMO's own drivers do not yield to each other at an unregulated junction: only the
     # collisions with a controlled vehicle count here

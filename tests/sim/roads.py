@@ -11,6 +11,8 @@ import yaml
 import sumo_cfs
 from sumo_cfs.api import RunResult
 from sumo_cfs.scenarios import foreign
+from sumo_cfs.scenarios.files import load, resolve_files
+from sumo_cfs.sim.cosim import run
 
 PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
            "sensing_radius": 60}
@@ -37,3 +39,12 @@ def drive(folder: Path, sumocfg: str, controlled: dict[str, list[str]], duration
     path = folder / "run.yaml"
     path.write_text(yaml.safe_dump(cfg))
     return sumo_cfs.run(path, out=folder / "out")
+
+
+def run_yaml(path: Path, cfg: dict[str, Any], out: Path) -> dict[str, Any]:
+    """Write ``cfg`` to the YAML file ``path`` and run it as the command line does (load it,
+    resolve its files, run into ``out``); returns the summary."""
+    path.write_text(yaml.safe_dump(cfg))
+    scenario, net = load(path)
+    sumocfg, routes = resolve_files(scenario, path)
+    return run(scenario, net, out, sumocfg=sumocfg, route_files=routes).values

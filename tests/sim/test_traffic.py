@@ -2,10 +2,10 @@
 traffic metrics of the run summary."""
 
 import pandas as pd
-import yaml
 
-from sumo_cfs.scenarios.files import load, resolve_files
+from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
+from tests.sim.roads import run_yaml
 
 SLOW = """<routes>
     <vType id="slow" length="4.5" width="1.8" maxSpeed="8" sigma="0"/>
@@ -24,12 +24,8 @@ def follow(tmp_path, perception_radius: float):
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 12.0, "lane_keeping": True,
                    "road_bounds": False, "perception_radius": perception_radius},
            "vehicles": [{"id": "ego", "x": 0.0, "y": -4.0, "speed": 20.0, "target_lane": 0}]}
-    path = tmp_path / f"follow{perception_radius:g}.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    cfg, net = load(path)
-    _, routes = resolve_files(cfg, path)
-    out = tmp_path / path.stem
-    summary = run(cfg, net, out, route_files=routes).values
+    out = tmp_path / f"follow{perception_radius:g}"
+    summary = run_yaml(out.with_suffix(".yaml"), cfg, out)
     traj = pd.read_csv(out / "trajectories.csv")
     wide = traj.pivot_table(index="time", columns="vehicle_id", values=["x", "speed"])
     return summary, wide
@@ -91,12 +87,9 @@ def back_off(tmp_path, keep: bool) -> pd.DataFrame:
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 2.0, "lane_keeping": True,
                    "road_bounds": False, "reverse_keeps_heading": keep},
            "vehicles": [{"id": "ego", "x": 4.95, "y": -4.0, "speed": 0.5, "target_lane": 0}]}
-    path = tmp_path / f"back{keep:d}.yaml"
-    path.write_text(yaml.safe_dump(cfg))
-    cfg, net = load(path)
-    _, routes = resolve_files(cfg, path)
-    run(cfg, net, tmp_path / path.stem, route_files=routes)
-    traj = pd.read_csv(tmp_path / path.stem / "trajectories.csv")
+    out = tmp_path / f"back{keep:d}"
+    run_yaml(out.with_suffix(".yaml"), cfg, out)
+    traj = pd.read_csv(out / "trajectories.csv")
     return traj[traj.vehicle_id == "ego"]
 
 
