@@ -33,6 +33,7 @@ from ..config import ScenarioConfig
 from ..results.writer import RunWriter
 from ..scenarios import foreign
 from ..scenarios.routes import build_vehicles
+from ..scenarios.tools import sumo_home
 from ..sim.cosim import _Loop
 from ..sim.sumo.options import SumoOptions
 from ..sim.sumo.session import SumoSession
@@ -50,7 +51,7 @@ def build(folder: Path, controlled: int, background: int, seed: int = 1) -> tupl
     net = foreign.netgenerate(folder / "grid.net.xml", *GRID)
     n = controlled + background
     trips = folder / "grid.rou.xml"
-    subprocess.run([sys.executable, str(foreign._sumo_home() / "tools" / "randomTrips.py"),
+    subprocess.run([sys.executable, str(sumo_home() / "tools" / "randomTrips.py"),
                     "-n", str(net), "-o", str(folder / "grid.trips.xml"), "-r", str(trips),
                     "--seed", str(seed), "-b", "0", "-e", str(n), "-p", "1",
                     "--min-distance", repr(MIN_TRIP), "--validate"],

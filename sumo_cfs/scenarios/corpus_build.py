@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import gzip
 import shutil
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
 from .networks import sumo_binary
+from .tools import call, sumo_home
 
 # osmWebWizard.py's netconvert options (osmBuild.DEFAULT_NETCONVERT_OPTS plus the wizard's
 # additions for pedestrians, bicycles and public transport), as SUMO 1.28 ships them
@@ -37,19 +37,6 @@ VTYPES = (  # SUMO's defaults per vClass but the truck's length (12 m)
     {"id": BIKE, "vClass": "bicycle"},
 )
 DEPART = 'departLane="best" departSpeed="max"'
-
-
-def _home() -> Path:
-    import sumo
-
-    return Path(sumo.SUMO_HOME)
-
-
-def _call(argv: list[str]) -> None:
-    done = subprocess.run(argv, capture_output=True, text=True, check=False)
-    if done.returncode != 0:
-        raise RuntimeError(f"failed (exit {done.returncode}): {' '.join(argv)}\n"
-                           f"{done.stdout[-2000:]}{done.stderr[-2000:]}")
 
 
 def _open(path: Path):
@@ -95,10 +82,10 @@ def osm_net(osm: Path, out: Path, box: tuple[float, float, float, float]) -> Pat
     """netconvert of an OSM extract with the OSM web wizard's options and typemaps, the edges
     kept that lie in the (south, west, north, east) box. The public transport stops are rewritten
     without netconvert's header comment, which names this machine's paths."""
-    typemaps = ",".join(str(_home() / "data" / "typemap" / t) for t in OSM_TYPEMAPS)
+    typemaps = ",".join(str(sumo_home() / "data" / "typemap" / t) for t in OSM_TYPEMAPS)
     south, west, north, east = box
     stops = out.parent / "stops.add.xml"
-    _call([sumo_binary("netconvert"), "--type-files", typemaps, *OSM_OPTIONS,
+    call([sumo_binary("netconvert"), "--type-files", typemaps, *OSM_OPTIONS,
            "--keep-edges.in-geo-boundary", f"{west},{south},{east},{north}",
            "--ptstop-output", str(stops), "--osm-files", str(osm), "--output-file", str(out)])
     write_xml(ET.parse(stops).getroot(), stops)
@@ -115,13 +102,13 @@ def random_trips(net: Path, work: Path, prefix: str, vtype: str, period: float, 
         ET.SubElement(add, "vType", attrs)
     write_xml(add, vtypes)
     trips, routes = work / f"{prefix}.trips.xml", work / f"{prefix}.rou.xml"
-    argv = [sys.executable, str(_home() / "tools" / "randomTrips.py"), "-n", str(net),
+    argv = [sys.executable, str(sumo_home() / "tools" / "randomTrips.py"), "-n", str(net),
             "-o", str(trips), "--seed", str(seed), "-b", "0", "-e", repr(float(end)),
             "-p", repr(period), "--prefix", prefix, "--validate", *extra]
     if vtype:
         argv += ["-r", str(routes), "--trip-attributes", f'type="{vtype}" {DEPART}',
                  "--additional-files", str(vtypes)]
-    _call(argv)
+    call(argv, "randomTrips.py")
     root = ET.parse(routes if vtype else trips).getroot()
     return [e for e in root if e.tag in ("vehicle", "person", "trip")]
 
@@ -206,23 +193,17 @@ def _rilsa(k: int) -> Callable[[Path, Path], None]:
     """SUMO's RiLSA example ``k`` (sumolib/scenario/scenarios/RealWorld in SUMO's tools): its
     net, signal program and vTypes, its makeRoutes.py flows expanded, the first 300 s."""
     def make(src: Path, out: Path) -> None:
-        folder = _home() / "tools" / "sumolib" / "scenario" / "scenarios" / "RealWorld" / \
+        folder = sumo_home() / "tools" / "sumolib" / "scenario" / "scenarios" / "RealWorld" / \
             f"RiLSA_example{k}"
         _copy_gz(folder / f"rilsa{k}.net.xml", out / "net.net.xml.gz")
         for f in (f"rilsa{k}_tls.add.xml", "vtypes.add.xml"):
             shutil.copy(folder / f, out / f)
         work = out / "_work"
         work.mkdir(exist_ok=True)
-        _call_in(work, [sys.executable, str(folder / "makeRoutes.py")])
+        call([sys.executable, str(folder / "makeRoutes.py")], "makeRoutes.py", cwd=work)
         cut_demand(work / "flows.rou.xml", out / "demand.rou.xml.gz", 0.0, 300.0)
         shutil.rmtree(work)
     return make
-
-
-def _call_in(cwd: Path, argv: list[str]) -> None:
-    done = subprocess.run(argv, capture_output=True, text=True, check=False, cwd=cwd)
-    if done.returncode != 0:
-        raise RuntimeError(f"failed (exit {done.returncode}): {' '.join(argv)}\n{done.stderr}")
 
 
 def _copy_gz(src: Path, out: Path) -> Path:
@@ -249,7 +230,7 @@ def _grid(tls: bool, car_period: float) -> Callable[[Path, Path], None]:
     def make(src: Path, out: Path) -> None:
         net = out / "net.net.xml.gz"
         opts = ["--grid", "--default-junction-type", "traffic_light"] if tls else ["--grid"]
-        _call([sumo_binary("netgenerate"), *opts, "--output-file", str(net)])
+        call([sumo_binary("netgenerate"), *opts, "--output-file", str(net)], "netgenerate")
         work = out / "_work"
         work.mkdir(exist_ok=True)
         els = mixed_demand(net, work, 300.0, car_period, 0, truck_share=0.2, pedestrians=0)
@@ -326,7 +307,7 @@ def _interchange(src: Path, out: Path) -> None:
         f.write_text(text)
         argv += [option, str(f)]
     net = out / "net.net.xml.gz"
-    _call([*argv, "--output-file", str(net)])
+    call([*argv, "--output-file", str(net)], "netconvert")
     els = mixed_demand(net, work, 300.0, 0.75, 0, truck_share=0.15,
                        extra=("--fringe-factor", "1000"))
     write_demand(out / "demand.rou.xml.gz", els)

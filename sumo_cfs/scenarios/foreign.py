@@ -33,13 +33,13 @@ from __future__ import annotations
 
 import math
 import random
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
 from .networks import sumo_binary
+from .tools import call, sumo_home
 
 __all__ = ["NAMES", "CAV", "SIZES", "build", "build_net", "netconvert", "netgenerate",
            "write_demand", "write_sumocfg"]
@@ -58,22 +58,9 @@ DEPART = 'departLane="best" departSpeed="max"'
 NET_SEED = 7  # netgenerate --rand
 
 
-def _sumo_home() -> Path:
-    import sumo
-
-    return Path(sumo.SUMO_HOME)
-
-
-def _call(argv: list[str], what: str) -> None:
-    done = subprocess.run(argv, capture_output=True, text=True, check=False)
-    if done.returncode != 0:
-        raise RuntimeError(f"{what} failed (exit {done.returncode}):\n{' '.join(argv)}\n"
-                           f"{done.stdout}{done.stderr}")
-
-
 def _netgenerate(options: list[str]) -> Callable[[Path], None]:
     def make(out: Path) -> None:
-        _call([sumo_binary("netgenerate"), *options, "--no-turnarounds", "true",
+        call([sumo_binary("netgenerate"), *options, "--no-turnarounds", "true",
                "--output-file", str(out)], "netgenerate")
     return make
 
@@ -89,7 +76,7 @@ def _netconvert(nodes: str, edges: str, connections: str = "",
                 f = Path(f"{stem}.{suffix}.xml")
                 f.write_text(text)
                 argv += [option, str(f)]
-        _call([*argv, "--output-file", str(out)], "netconvert")
+        call([*argv, "--output-file", str(out)], "netconvert")
     return make
 
 
@@ -201,13 +188,13 @@ def build_net(name: str, folder: Path) -> Path:
 def _random_trips(net: Path, out: Path, prefix: str, vtype: str, per_hour: float, end: float,
                   seed: int, vtypes: Path, weights: str | None) -> list[ET.Element]:
     """randomTrips.py with duarouter: the routed vehicles of one vType."""
-    argv = [sys.executable, str(_sumo_home() / "tools" / "randomTrips.py"), "-n", str(net),
+    argv = [sys.executable, str(sumo_home() / "tools" / "randomTrips.py"), "-n", str(net),
             "-o", str(out.with_suffix(".trips.xml")), "-r", str(out), "--seed", str(seed),
             "-b", "0", "-e", repr(float(end)), "-p", repr(3600.0 / per_hour),
             "--prefix", prefix, "--trip-attributes", f'type="{vtype}" {DEPART}',
             "--additional-files", str(vtypes), "--min-distance", "100", "--validate"]
     argv += ["--weights-prefix", weights] if weights else ["--fringe-factor", "10"]
-    _call(argv, "randomTrips.py")
+    call(argv, "randomTrips.py")
     return ET.parse(out).getroot().findall("vehicle")
 
 
