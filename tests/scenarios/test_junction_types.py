@@ -14,6 +14,7 @@ import yaml
 from click.testing import CliRunner
 
 from sumo_cfs.cli import main
+from tests.sim.roads import write_sumocfg
 
 from . import nets
 
@@ -56,10 +57,7 @@ def test_a_junction_type_validates_and_runs(tmp_path, kind):
     assert c.get("type") == kind and (c.find("request") is not None) == rows
     if kind == "priority":
         assert any(j.get("type") == "internal" for j in root.iter("junction"))
-    (tmp_path / "demand.rou.xml").write_text(_demand(routes, kind == "rail_crossing"))
-    (tmp_path / "c.sumocfg").write_text(
-        f'<configuration><input><net-file value="{net.name}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "c", net.name, _demand(routes, kind == "rail_crossing"))
     for planner in ("sumo", "cfs-dmpc"):
         config = tmp_path / f"{planner}.yaml"
         config.write_text(yaml.safe_dump({

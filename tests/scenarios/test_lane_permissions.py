@@ -16,6 +16,7 @@ from sumo_cfs.cli import main
 from sumo_cfs.scenarios import lanes
 from sumo_cfs.scenarios.changes import may_change
 from sumo_cfs.scenarios.routes import read_net
+from tests.sim.roads import write_sumocfg
 
 from . import nets
 
@@ -86,10 +87,7 @@ ROUTES = {"cav0": ("AB", "BC", "CD"), "cav1": ("AB", "BC", "CE"), "cav2": ("AB",
 @pytest.mark.parametrize("planner", ["sumo", "cfs-dmpc"])
 def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, tmp_path,
                                                                       planner):
-    (tmp_path / "demand.rou.xml").write_text(DEMAND)
-    (tmp_path / "p.sumocfg").write_text(
-        f'<configuration><input><net-file value="{net_file}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "p", net_file, DEMAND)
     config = tmp_path / "p.yaml"
     config.write_text(yaml.safe_dump({
         "sumocfg": "p.sumocfg", "controlled": {"vtypes": ["cav"]},

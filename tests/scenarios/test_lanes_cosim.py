@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.sim.roads import run_yaml
+from tests.sim.roads import run_yaml, write_sumocfg
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -23,10 +23,7 @@ DEMAND = """<routes>
 
 
 def test_a_taken_over_vehicle_turns_left_smoothly(foreign_nets, tmp_path):
-    (tmp_path / "demand.rou.xml").write_text(DEMAND)
-    (tmp_path / "user.sumocfg").write_text(
-        f'<configuration><input><net-file value="{foreign_nets["grid"]}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "user", foreign_nets["grid"], DEMAND)
     cfg = {"sumocfg": "user.sumocfg", "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "controller", "duration": 14.0, "road_bounds": False,
                    "lane_keeping": True, "a_lat_max": 3.0},  # not the network's 5.5

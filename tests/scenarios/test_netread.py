@@ -16,7 +16,7 @@ from sumo_cfs.scenarios.routes import lane_route, read_net
 from sumo_cfs.sim.junction_reader import JunctionReader
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
-from tests.sim.roads import run_yaml
+from tests.sim.roads import run_yaml, write_sumocfg
 
 from . import nets
 
@@ -125,10 +125,7 @@ DEMAND = """<routes>
 
 @pytest.mark.parametrize("planner", ["sumo", "cfs-dmpc"])
 def test_a_run_on_the_artefacts(net_file, tmp_path, planner):
-    (tmp_path / "demand.rou.xml").write_text(DEMAND)
-    (tmp_path / "a.sumocfg").write_text(
-        f'<configuration><input><net-file value="{net_file}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "a", net_file, DEMAND)
     cfg = {"sumocfg": "a.sumocfg", "controlled": {"vtypes": ["cav"]},
            "planner": {"kind": planner}, "sim": {"duration": 25.0}}
     out = tmp_path / "out"

@@ -18,13 +18,23 @@ PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True
            "sensing_radius": 60}
 
 
+def write_sumocfg(folder: Path, name: str, net: Path | str, demand: str | None = None) -> Path:
+    """``<name>.sumocfg`` in ``folder`` naming the net file ``net`` (as given: a name beside it or
+    a path elsewhere) and ``demand.rou.xml``, written first from ``demand`` if given."""
+    if demand is not None:
+        (folder / "demand.rou.xml").write_text(demand)
+    path = folder / f"{name}.sumocfg"
+    path.write_text(f'<configuration><input><net-file value="{net}"/>'
+                    '<route-files value="demand.rou.xml"/></input></configuration>')
+    return path
+
+
 def write_road(folder: Path, nodes: str, edges: str, connections: str, demand: str,
                name: str = "road") -> Path:
     """netconvert ``<name>.net.xml`` from plain XML, write ``demand.rou.xml`` and a
     ``<name>.sumocfg`` naming both; returns the net file."""
     net = foreign.netconvert(folder / f"{name}.net.xml", nodes, edges, connections)
-    (folder / "demand.rou.xml").write_text(demand)
-    foreign.write_sumocfg(folder / f"{name}.sumocfg", net, [folder / "demand.rou.xml"])
+    write_sumocfg(folder, name, net.name, demand)
     return net
 
 

@@ -15,6 +15,7 @@ from click.testing import CliRunner
 
 from sumo_cfs.cli import main
 from tests.scenarios import nets
+from tests.sim.roads import write_sumocfg
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -94,9 +95,7 @@ def test_mutated_networks_run_or_end_in_one_line(tmp_path):
         done = _mutate(root, rng)
         net = tmp_path / f"m{case}.net.xml"
         ET.ElementTree(root).write(net, encoding="UTF-8", xml_declaration=True)
-        (tmp_path / f"m{case}.sumocfg").write_text(
-            f'<configuration><input><net-file value="{net.name}"/>'
-            '<route-files value="demand.rou.xml"/></input></configuration>')
+        write_sumocfg(tmp_path, f"m{case}", net.name)
         for planner in ("sumo", "cfs-dmpc"):
             config = tmp_path / f"m{case}_{planner}.yaml"
             config.write_text(yaml.safe_dump({

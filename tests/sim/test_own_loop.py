@@ -17,6 +17,7 @@ import yaml
 
 from sumo_cfs import Bridge
 from sumo_cfs.scenarios.networks import bundled_net
+from tests.sim.roads import write_sumocfg
 from tests.sim.test_user_scenario import make_scenario
 from tests.test_api import sumo_command
 
@@ -204,10 +205,7 @@ def highway_scenario(tmp_path: Path) -> Path:
     """The user scenario's config (its planner, sim and selection) on the three-lane highway,
     with av0 on the middle lane."""
     cfg = yaml.safe_load(make_scenario(tmp_path).read_text())
-    (tmp_path / "demand.rou.xml").write_text(HIGHWAY_DEMAND)
-    (tmp_path / "user.sumocfg").write_text(
-        f'<configuration><input><net-file value="{bundled_net("highway")}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "user", bundled_net("highway"), HIGHWAY_DEMAND)
     path = tmp_path / "highway.yaml"
     path.write_text(yaml.safe_dump(cfg))
     return path

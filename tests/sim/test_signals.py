@@ -15,6 +15,7 @@ from sumo_cfs.sim.cosim import run
 from sumo_cfs.sim.signals import stop_active
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
+from tests.sim.roads import write_sumocfg
 
 # B1 is the centre junction; in its first 42 s the west-east approaches are red
 DEMAND = """<routes>
@@ -42,10 +43,7 @@ def grid(tmp_path_factory) -> Path:
     subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "200", "-L",
                     "1", "--default-junction-type", "traffic_light", "-o", str(d / "grid.net.xml")],
                    check=True, capture_output=True)
-    (d / "demand.rou.xml").write_text(DEMAND)
-    (d / "grid.sumocfg").write_text(
-        '<configuration><input><net-file value="grid.net.xml"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(d, "grid", "grid.net.xml", DEMAND)
     cfg = {"sumocfg": "grid.sumocfg", "controlled": {"vtypes": ["cav"]},
            "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True},
            "sim": {"T_r": 0.1, "tracking": "controller", "duration": 100.0,

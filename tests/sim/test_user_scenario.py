@@ -17,6 +17,7 @@ from sumo_cfs.scenarios.routes import ScenarioError
 from sumo_cfs.scenarios.sumocfg import read_sumocfg
 from sumo_cfs.sim.cosim import RunSummary, run
 from sumo_cfs.sim.sumo.options import SumoOptions, build_command
+from tests.sim.roads import write_sumocfg
 
 DEMAND = """<routes>
     <vType id="car" length="4.5" width="1.8" maxSpeed="15"/>
@@ -31,10 +32,7 @@ DEMAND = """<routes>
 
 
 def make_scenario(tmp_path: Path) -> Path:
-    (tmp_path / "demand.rou.xml").write_text(DEMAND)
-    (tmp_path / "user.sumocfg").write_text(
-        f'<configuration><input><net-file value="{bundled_net("intersection")}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "user", bundled_net("intersection"), DEMAND)
     cfg = {"sumocfg": "user.sumocfg", "planner": {"H": 10, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 45.0, "road_bounds": False,
                    "lane_keeping": True},
