@@ -17,6 +17,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
+from .foreign import netconvert
 from .networks import sumo_binary
 from .tools import call, sumo_home
 
@@ -299,15 +300,8 @@ INTERCHANGE_CONNECTIONS = """<connections>
 def _interchange(src: Path, out: Path) -> None:
     work = out / "_work"
     work.mkdir(exist_ok=True)
-    argv = [sumo_binary("netconvert"), "--no-turnarounds", "true"]
-    for text, suffix, option in ((INTERCHANGE_NODES, "nod", "--node-files"),
-                                 (INTERCHANGE_EDGES, "edg", "--edge-files"),
-                                 (INTERCHANGE_CONNECTIONS, "con", "--connection-files")):
-        f = out / f"interchange.{suffix}.xml"
-        f.write_text(text)
-        argv += [option, str(f)]
-    net = out / "net.net.xml.gz"
-    call([*argv, "--output-file", str(net)], "netconvert")
+    net = netconvert(out / "net.net.xml.gz", INTERCHANGE_NODES, INTERCHANGE_EDGES,
+                     INTERCHANGE_CONNECTIONS, stem=out / "interchange")
     els = mixed_demand(net, work, 300.0, 0.75, 0, truck_share=0.15,
                        extra=("--fringe-factor", "1000"))
     write_demand(out / "demand.rou.xml.gz", els)

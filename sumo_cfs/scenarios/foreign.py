@@ -65,15 +65,15 @@ def _netgenerate(options: list[str]) -> Callable[[Path], None]:
     return make
 
 
-def _netconvert(nodes: str, edges: str, connections: str = "",
-                extra: tuple[str, ...] = ()) -> Callable[[Path], None]:
+def _netconvert(nodes: str, edges: str, connections: str = "", extra: tuple[str, ...] = (),
+                stem: Path | None = None) -> Callable[[Path], None]:
     def make(out: Path) -> None:
-        stem = out.parent / out.name.removesuffix(".net.xml")
+        base = stem or out.parent / out.name.removesuffix(".net.xml")
         argv = [sumo_binary("netconvert"), "--no-turnarounds", "true", *extra]
         for text, suffix, option in ((nodes, "nod", "--node-files"), (edges, "edg", "--edge-files"),
                                      (connections, "con", "--connection-files")):
             if text:
-                f = Path(f"{stem}.{suffix}.xml")
+                f = Path(f"{base}.{suffix}.xml")
                 f.write_text(text)
                 argv += [option, str(f)]
         call([*argv, "--output-file", str(out)], "netconvert")
@@ -86,9 +86,11 @@ def netgenerate(out: Path, *options: str) -> Path:
     return Path(out)
 
 
-def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra: str) -> Path:
-    """netconvert from plain-XML texts (written beside ``out``) into ``out``; returns ``out``."""
-    _netconvert(nodes, edges, connections, extra)(Path(out))
+def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra: str,
+               stem: Path | None = None) -> Path:
+    """netconvert from plain-XML texts into ``out``; returns ``out``. The texts are written as
+    ``<stem>.nod.xml`` (``.edg``, ``.con``); ``stem`` defaults to ``out`` without ``.net.xml``."""
+    _netconvert(nodes, edges, connections, extra, stem)(Path(out))
     return Path(out)
 
 
