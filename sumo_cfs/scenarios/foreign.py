@@ -33,13 +33,13 @@ from __future__ import annotations
 
 import math
 import random
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
 
 from .networks import sumo_binary
+from .tools import call, sumo_home
 
 __all__ = ["NAMES", "CAV", "SIZES", "build", "build_net", "netconvert", "netgenerate",
            "write_demand", "write_sumocfg"]
@@ -58,38 +58,25 @@ DEPART = 'departLane="best" departSpeed="max"'
 NET_SEED = 7  # netgenerate --rand
 
 
-def _sumo_home() -> Path:
-    import sumo
-
-    return Path(sumo.SUMO_HOME)
-
-
-def _call(argv: list[str], what: str) -> None:
-    done = subprocess.run(argv, capture_output=True, text=True, check=False)
-    if done.returncode != 0:
-        raise RuntimeError(f"{what} failed (exit {done.returncode}):\n{' '.join(argv)}\n"
-                           f"{done.stdout}{done.stderr}")
-
-
 def _netgenerate(options: list[str]) -> Callable[[Path], None]:
     def make(out: Path) -> None:
-        _call([sumo_binary("netgenerate"), *options, "--no-turnarounds", "true",
+        call([sumo_binary("netgenerate"), *options, "--no-turnarounds", "true",
                "--output-file", str(out)], "netgenerate")
     return make
 
 
-def _netconvert(nodes: str, edges: str, connections: str = "",
-                extra: tuple[str, ...] = ()) -> Callable[[Path], None]:
+def _netconvert(nodes: str, edges: str, connections: str = "", extra: tuple[str, ...] = (),
+                stem: Path | None = None) -> Callable[[Path], None]:
     def make(out: Path) -> None:
-        stem = out.parent / out.name.removesuffix(".net.xml")
+        base = stem or out.parent / out.name.removesuffix(".net.xml")
         argv = [sumo_binary("netconvert"), "--no-turnarounds", "true", *extra]
         for text, suffix, option in ((nodes, "nod", "--node-files"), (edges, "edg", "--edge-files"),
                                      (connections, "con", "--connection-files")):
             if text:
-                f = Path(f"{stem}.{suffix}.xml")
+                f = Path(f"{base}.{suffix}.xml")
                 f.write_text(text)
                 argv += [option, str(f)]
-        _call([*argv, "--output-file", str(out)], "netconvert")
+        call([*argv, "--output-file", str(out)], "netconvert")
     return make
 
 
@@ -99,9 +86,11 @@ def netgenerate(out: Path, *options: str) -> Path:
     return Path(out)
 
 
-def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra: str) -> Path:
-    """netconvert from plain-XML texts (written beside ``out``) into ``out``; returns ``out``."""
-    _netconvert(nodes, edges, connections, extra)(Path(out))
+def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra: str,
+               stem: Path | None = None) -> Path:
+    """netconvert from plain-XML texts into ``out``; returns ``out``. The texts are written as
+    ``<stem>.nod.xml`` (``.edg``, ``.con``); ``stem`` defaults to ``out`` without ``.net.xml``."""
+    _netconvert(nodes, edges, connections, extra, stem)(Path(out))
     return Path(out)
 
 
@@ -201,13 +190,13 @@ def build_net(name: str, folder: Path) -> Path:
 def _random_trips(net: Path, out: Path, prefix: str, vtype: str, per_hour: float, end: float,
                   seed: int, vtypes: Path, weights: str | None) -> list[ET.Element]:
     """randomTrips.py with duarouter: the routed vehicles of one vType."""
-    argv = [sys.executable, str(_sumo_home() / "tools" / "randomTrips.py"), "-n", str(net),
+    argv = [sys.executable, str(sumo_home() / "tools" / "randomTrips.py"), "-n", str(net),
             "-o", str(out.with_suffix(".trips.xml")), "-r", str(out), "--seed", str(seed),
             "-b", "0", "-e", repr(float(end)), "-p", repr(3600.0 / per_hour),
             "--prefix", prefix, "--trip-attributes", f'type="{vtype}" {DEPART}',
             "--additional-files", str(vtypes), "--min-distance", "100", "--validate"]
     argv += ["--weights-prefix", weights] if weights else ["--fringe-factor", "10"]
-    _call(argv, "randomTrips.py")
+    call(argv, "randomTrips.py")
     return ET.parse(out).getroot().findall("vehicle")
 
 

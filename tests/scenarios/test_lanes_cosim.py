@@ -8,10 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-from sumo_cfs.scenarios.files import load, resolve_files
-from sumo_cfs.sim.cosim import run
+from tests.sim.roads import run_yaml, write_sumocfg
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -25,20 +23,13 @@ DEMAND = """<routes>
 
 
 def test_a_taken_over_vehicle_turns_left_smoothly(foreign_nets, tmp_path):
-    (tmp_path / "demand.rou.xml").write_text(DEMAND)
-    (tmp_path / "user.sumocfg").write_text(
-        f'<configuration><input><net-file value="{foreign_nets["grid"]}"/>'
-        '<route-files value="demand.rou.xml"/></input></configuration>')
+    write_sumocfg(tmp_path, "user", foreign_nets["grid"], DEMAND)
     cfg = {"sumocfg": "user.sumocfg", "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "controller", "duration": 14.0, "road_bounds": False,
                    "lane_keeping": True, "a_lat_max": 3.0},  # not the network's 5.5
            "controlled": {"ids": ["av0"]}}
-    config = tmp_path / "user.yaml"
-    config.write_text(yaml.safe_dump(cfg))
-    cfg, net = load(config)
-    sumocfg, routes = resolve_files(cfg, config)
     out = tmp_path / "out"
-    summary = run(cfg, net, out, sumocfg=sumocfg, route_files=routes).values
+    summary = run_yaml(tmp_path / "user.yaml", cfg, out)
     assert summary["vehicles_controlled"] == 1 and summary["collisions_own"] == 0
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     av = traj[(traj.vehicle_id == "av0") & (traj.controlled == 1)]
