@@ -99,6 +99,9 @@ class SimConfig(_Strict):
     guard_road_margin: _range(0, 100, open_lo=False) = 0.5
     """Guard: the points driven before the next replanning at most this far outside the route's corridor
     [m]."""
+    guard_from_plan_start: bool = False
+    """Guard: a bounded car's next step is measured from its plan's first point when that lies within
+    `offroad_distance` of the car (after a polyline's kink); off by default (docs/recovery.md)."""
     executed_bounds: bool | None = None
     """Bound every executed step of a taken-over vehicle: speed, acceleration, safe following, lateral
     acceleration, heading (docs/safety.md); unset: on in `controlled:` scenarios, off elsewhere."""

@@ -121,7 +121,9 @@ class Supervisor:
         return GuardLimits(max(v_des, lane) * s.guard_speed_factor, s.guard_accel, heading,
                            s.guard_road_margin,
                            road_points=2 + math.ceil(2 * self.T_r / self.T_s - 1e-9),
-                           plan_start_within=s.offroad_distance if steps_bounded else 0.0)
+                           plan_start_within=(s.offroad_distance
+                                              if steps_bounded and s.guard_from_plan_start
+                                              else 0.0))
 
     def check(self, res: PlanResult, previous: Plan, t: float, state: VehicleState,
               limits: GuardLimits, route: Route, stop: StopLine | None = None) -> PlanResult:

@@ -42,7 +42,8 @@ def test_a_car_past_a_kink_keeps_its_plans_and_its_route(tmp_path: Path, net, v,
     """``plausible``: the kink is one its plans follow; past the sharp one the car stands beside
     its lane and recovers from there (it was handed back)."""
     write_road(tmp_path, *net, "<connections/>", DEMAND.format(v=v))
-    out = drive(tmp_path, "road.sumocfg", {"vtypes": ["cav"]}, 30.0, "controlled").path
+    out = drive(tmp_path, "road.sumocfg", {"vtypes": ["cav"]}, 30.0, "controlled",
+                guard_from_plan_start=True).path
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "detail": str})
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str, "lane_id": str})
     kinds = set(events.kind)

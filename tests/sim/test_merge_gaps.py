@@ -8,7 +8,9 @@ in behind the car, accepts the gap and enters the main line with room to both ne
 from __future__ import annotations
 
 import pytest
+import yaml
 
+import sumo_cfs
 from sumo_cfs.planning.merge import GapRule, LaneVehicle, decide, required_gap
 from sumo_cfs.scenarios import foreign
 from tests.sim.roads import drive
