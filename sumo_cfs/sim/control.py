@@ -22,6 +22,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -195,12 +196,15 @@ class Supervision:
     selector: ControlSelector | None
     taken_over: set[str]
     own_max_speed: dict[str, float]
-    size: dict[str, tuple[float, float]]  # half-length, half-width [m]
     handed_back: set[str]
     arrived: list[str]
     supervisor: Supervisor
     bounds: ExecutedBounds | None
     stats: RunStats
+
+    if TYPE_CHECKING:  # provided by the loop's Fleet
+        def _replan(self, vid: str, spec: ControlledSpec, st: VehicleState, t: float,
+                    initial_plan: Plan | None = None) -> None: ...
 
     def _guard(self, t: float, previous: dict, stops: dict | None,
                events: list) -> Callable[[str, PlanResult], PlanResult]:
@@ -283,13 +287,7 @@ class Supervision:
                     spec = replace(spec, route=back)
             self.spec[vid] = spec
         p = self.p
-        self.coord.remove(vid)
-        geometry = (self.cfg.planner.geometry_for(self.cfg.controlled is not None)
-                    if vid in self.taken_over else None)  # as when it was added
-        self.coord.add(vid, spec.route, spec.v_des, st, t,
-                       initial_plan=lane_plan(spec.route.path, st, t, p.T_s, p.H),
-                       capacity=max(1, len(self.states) - 1), size=self.size[vid],
-                       geometry=geometry)
+        self._replan(vid, spec, st, t, lane_plan(spec.route.path, st, t, p.T_s, p.H))
         self.stats.recoveries += 1
         return None
 

@@ -15,6 +15,7 @@ import numpy as np
 from ..config import ScenarioConfig
 from ..planning.coordinator import RoundPlanner
 from ..planning.params import PlannerParams
+from ..planning.plans import Plan
 from ..results.writer import RunWriter, round4
 from ..scenarios.routes import ControlledSpec
 from ..vehicle.model import VehicleState, bicycle_steps, states_of
@@ -63,6 +64,17 @@ class Fleet:
 
     if TYPE_CHECKING:  # provided by the loop's Supervision
         def _hand_back(self, vid: str, why: str) -> list[tuple]: ...
+
+    def _replan(self, vid: str, spec: ControlledSpec, st: VehicleState, t: float,
+                initial_plan: Plan | None = None) -> None:
+        """A fresh planner for ``vid`` along ``spec``'s route from ``st`` (a recovery, a user's new
+        route), with the collision geometry it was first added with."""
+        self.coord.remove(vid)
+        geometry = (self.cfg.planner.geometry_for(self.cfg.controlled is not None)
+                    if vid in self.taken_over else None)
+        self.coord.add(vid, spec.route, spec.v_des, st, t, initial_plan=initial_plan,
+                       capacity=max(1, len(self.states) - 1), size=self.size[vid],
+                       geometry=geometry)
 
     def _planner_stats(self, t: float, results: dict) -> list[tuple]:
         """The round's rows of planner.csv (and plans.csv), in one pass; the run's totals."""

@@ -8,9 +8,11 @@ gives a rerouted one a reference path along its new route; each with an event (t
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..config import ControlSelector, ScenarioConfig
 from ..planning.coordinator import RoundPlanner
+from ..planning.plans import Plan
 from ..scenarios.routes import ControlledSpec, ScenarioError, take_over_spec
 from ..vehicle.model import VehicleState
 from .control import Supervisor
@@ -28,7 +30,6 @@ class Lifecycle:
     coord: RoundPlanner
     spec: dict[str, ControlledSpec]
     states: dict[str, VehicleState]
-    size: dict[str, tuple[float, float]]
     commands: dict[str, tuple[float, float]]
     selector: ControlSelector | None
     taken_over: set[str]
@@ -39,6 +40,10 @@ class Lifecycle:
     _sizes: tuple | None
     _ends: tuple | None
     _command_cols: tuple | None
+
+    if TYPE_CHECKING:  # provided by the loop's Fleet
+        def _replan(self, vid: str, spec: ControlledSpec, st: VehicleState, t: float,
+                    initial_plan: Plan | None = None) -> None: ...
 
     def _lifecycle(self) -> list[tuple]:
         """The controlled vehicles that SUMO removed (``arrived``, ``collision_removed``), the
@@ -95,12 +100,7 @@ class Lifecycle:
             self.sumo.let_go(vid, spec.v_des)
             return self._leave(vid, "taken_by_user", f"no reference along its new route: {exc}")
         self.spec[vid] = new
-        self.coord.remove(vid)
-        geometry = (self.cfg.planner.geometry_for(self.cfg.controlled is not None)
-                    if vid in self.taken_over else None)
-        self.coord.add(vid, new.route, new.v_des, st, self.t,
-                       capacity=max(1, len(self.states) - 1), size=self.size[vid],
-                       geometry=geometry)
+        self._replan(vid, new, st, self.t)
         if self.junctions:
             self.junctions.add(vid, list(new.edges), new.route.path)
         self.supervisor.forget(vid)
