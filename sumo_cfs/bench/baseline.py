@@ -62,7 +62,8 @@ def baseline_bridge(sizes: tuple[int, ...], steps: int, tmp: Path, now: dict, ec
         row = {"now_us": a}
         line = f"{'N=' + str(n):<10}{a:>9.1f}"
         for name, b in old.items():
-            row[f"{name}_us"], row[f"{name}_speedup"] = round(b[str(n)], 2), round(b[str(n)] / a, 2)
+            row[f"{name}_us"] = round(b[str(n)], 2)
+            row[f"{name}_speedup"] = float(f"{b[str(n)] / a:.3g}")  # 3 digits also below 0.1
             line += f"{b[str(n)]:>10.1f}{b[str(n)] / a:>7.2f}x"
         out[f"N{n}"] = row
         echo(line)

@@ -326,6 +326,9 @@ def run(quick: bool = False, echo: Callable[[str], None] = print,
         tmp = Path(d)
         out: dict = {"quick": quick, "load_avg_1min": load_avg()}
         echo(f"load average before the benchmark: {out['load_avg_1min']} ({os.cpu_count()} CPUs)")
+        # the first run in a process compiles (or loads from the cache) the planner's kernels
+        run_scene(scene(size["n"][0], 2), tmp, "warm_up", 2)
+        echo("warm-up run done (kernels compiled or loaded; not measured)")
         out["controlled"] = controlled_case(size["n"], steps, tmp, echo, against)
         echo("")
         echo("2. step time against background vehicles")

@@ -76,7 +76,8 @@ def test_bench_sim_controlled_and_background_cases(sim):
         for n, b in base.items():
             assert b["now_us"] == runs[n]["bridge_us_per_vehicle"]
             assert positive(b["HEAD_us"])
-            assert b["HEAD_speedup"] == pytest.approx(b["HEAD_us"] / b["now_us"], rel=0.01)
+            # both figures are rounded to 0.01 us: their ratio is the speedup within that rounding
+            assert b["HEAD_speedup"] == pytest.approx(b["HEAD_us"] / b["now_us"], rel=0.02, abs=0.01)
             cells = row(lines, "N=" + n[1:])
             assert float(cells[1]) == pytest.approx(b["now_us"], abs=0.1)
             assert float(cells[2]) == pytest.approx(b["HEAD_us"], abs=0.1)
