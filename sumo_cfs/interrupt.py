@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -85,13 +86,23 @@ def stop_on_signals() -> Iterator[None]:
         yield
         return
     previous = {s: signal.signal(s, _handler) for s in SIGNALS}
+    hook = sys.unraisablehook
+    sys.unraisablehook = functools.partial(_quiet_interrupt, hook)
     _State.active, _State.raised, _State.held, _State.caught = True, False, None, None
     try:
         yield
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        sys.unraisablehook = hook
         _State.active = False
+
+
+def _quiet_interrupt(hook: Callable, unraisable) -> None:
+    """An :class:`Interrupted` swallowed by a finaliser prints nothing (:func:`checkpoint`
+    raises it again); anything else goes to ``hook``, the hook in place before."""
+    if not isinstance(unraisable.exc_value, Interrupted):
+        hook(unraisable)
 
 
 @contextmanager

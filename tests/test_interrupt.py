@@ -2,6 +2,7 @@
 
 import ctypes
 import signal
+import sys
 
 import pytest
 from osqp import ext_builtin
@@ -61,11 +62,18 @@ def test_an_interrupt_swallowed_in_a_finaliser_is_raised_again_at_the_next_check
         def __del__(self) -> None:
             signal.raise_signal(signal.SIGTERM)  # the handler runs here, inside the finaliser
 
-    with stop_on_signals():
-        checkpoint()  # nothing pending
-        Finalised()  # collected at once: its Interrupted is swallowed
-        with pytest.raises(Interrupted) as info:
-            checkpoint()
-    assert info.value.signum == signal.SIGTERM
+    seen: list = []
+    record = seen.append
+    hook, sys.unraisablehook = sys.unraisablehook, record
+    try:
+        with stop_on_signals():
+            checkpoint()  # nothing pending
+            Finalised()  # collected at once: its Interrupted is swallowed, and not printed
+            with pytest.raises(Interrupted) as info:
+                checkpoint()
+        assert sys.unraisablehook is record  # the hook in place before is back
+    finally:
+        sys.unraisablehook = hook
+    assert info.value.signum == signal.SIGTERM and seen == []
     with stop_on_signals():
         checkpoint()  # a new run starts clean
