@@ -19,6 +19,7 @@ from pathlib import Path
 
 from .foreign import netconvert
 from .networks import sumo_binary
+from .plain_net import PlainNet
 from .tools import call, sumo_home
 
 # osmWebWizard.py's netconvert options (osmBuild.DEFAULT_NETCONVERT_OPTS plus the wizard's
@@ -252,56 +253,37 @@ def _shared(net: str, routes: list[tuple[str, float, float]],
     return make
 
 
-INTERCHANGE_NODES = """<nodes>
-    <node id="in" x="0" y="0"/>
-    <node id="ramp_in" x="200" y="-150"/>
-    <node id="weave_start" x="700" y="0"/>
-    <node id="weave_end" x="1200" y="0"/>
-    <node id="ramp_out" x="1500" y="-150"/>
-    <node id="fork" x="2000" y="0"/>
-    <node id="east" x="3000" y="0"/>
-    <node id="b_in" x="3300" y="-300"/>
-    <node id="b_merge" x="2800" y="-800"/>
-    <node id="b_out" x="2300" y="-1400"/>
-</nodes>
-"""
-INTERCHANGE_EDGES = """<edges>
-    <edge id="main_in" from="in" to="weave_start" numLanes="3" speed="33.33" priority="3"/>
-    <edge id="ramp" from="ramp_in" to="weave_start" numLanes="1" speed="22.22" priority="1"/>
-    <edge id="weave" from="weave_start" to="weave_end" numLanes="4" speed="33.33" priority="3"/>
-    <edge id="exit" from="weave_end" to="ramp_out" numLanes="1" speed="22.22" priority="1"/>
-    <edge id="main_mid" from="weave_end" to="fork" numLanes="3" speed="33.33" priority="3"/>
-    <edge id="main_east" from="fork" to="east" numLanes="2" speed="33.33" priority="3"/>
-    <edge id="connector" from="fork" to="b_merge" numLanes="2" speed="22.22" priority="2"/>
-    <edge id="b_main" from="b_in" to="b_merge" numLanes="2" speed="33.33" priority="3"/>
-    <edge id="b_out" from="b_merge" to="b_out" numLanes="3" speed="33.33" priority="3"/>
-</edges>
-"""
 # the weaving section: the ramp's lane is the auxiliary lane 0 that ends at the exit, which
 # lanes 0 and 1 lead to; main lanes 1-3 continue; the fork splits lane 1 both ways
-INTERCHANGE_CONNECTIONS = """<connections>
-    <connection from="main_in" to="weave" fromLane="0" toLane="1"/>
-    <connection from="main_in" to="weave" fromLane="1" toLane="2"/>
-    <connection from="main_in" to="weave" fromLane="2" toLane="3"/>
-    <connection from="ramp" to="weave" fromLane="0" toLane="0"/>
-    <connection from="weave" to="exit" fromLane="0" toLane="0"/>
-    <connection from="weave" to="exit" fromLane="1" toLane="0"/>
-    <connection from="weave" to="main_mid" fromLane="1" toLane="0"/>
-    <connection from="weave" to="main_mid" fromLane="2" toLane="1"/>
-    <connection from="weave" to="main_mid" fromLane="3" toLane="2"/>
-    <connection from="main_mid" to="connector" fromLane="0" toLane="0"/>
-    <connection from="main_mid" to="connector" fromLane="1" toLane="1"/>
-    <connection from="main_mid" to="main_east" fromLane="1" toLane="0"/>
-    <connection from="main_mid" to="main_east" fromLane="2" toLane="1"/>
-</connections>
-"""
+INTERCHANGE = PlainNet(
+    nodes={"in": (0, 0), "ramp_in": (200, -150), "weave_start": (700, 0), "weave_end": (1200, 0),
+           "ramp_out": (1500, -150), "fork": (2000, 0), "east": (3000, 0), "b_in": (3300, -300),
+           "b_merge": (2800, -800), "b_out": (2300, -1400)},
+    edges={"main_in": ("in", "weave_start", 3, 33.33, 3),
+           "ramp": ("ramp_in", "weave_start", 1, 22.22, 1),
+           "weave": ("weave_start", "weave_end", 4, 33.33, 3),
+           "exit": ("weave_end", "ramp_out", 1, 22.22, 1),
+           "main_mid": ("weave_end", "fork", 3, 33.33, 3), "main_east": ("fork", "east", 2, 33.33, 3),
+           "connector": ("fork", "b_merge", 2, 22.22, 2), "b_main": ("b_in", "b_merge", 2, 33.33, 3),
+           "b_out": ("b_merge", "b_out", 3, 33.33, 3)},
+    connections={("main_in", "weave"): {0: 1, 1: 2, 2: 3}, ("ramp", "weave"): {0: 0},
+                 ("weave", "exit"): {0: 0, 1: 0}, ("weave", "main_mid"): {1: 0, 2: 1, 3: 2},
+                 ("main_mid", "connector"): {0: 0, 1: 1}, ("main_mid", "main_east"): {1: 0, 2: 1}})
+
+
+def _bologna(name: str) -> Callable[[Path, Path], None]:
+    """A Bologna scenario of SUMO's shared scenarios: its bus-lane net, the first 300 s of its car
+    and bus demand, and its vTypes, bus stops and signal programs."""
+    f = f"bologna/{name}/{name}"
+    return _shared(f"{f}_buslanes.net.xml", [(f"{f}.rou.xml", 0.0, 300.0),
+                                             (f"{f}_busses.rou.xml", 0.0, 300.0)],
+                   tuple(f"{f}_{extra}.add.xml" for extra in ("vtypes", "bus_stops", "tls")))
 
 
 def _interchange(src: Path, out: Path) -> None:
     work = out / "_work"
     work.mkdir(exist_ok=True)
-    net = netconvert(out / "net.net.xml.gz", INTERCHANGE_NODES, INTERCHANGE_EDGES,
-                     INTERCHANGE_CONNECTIONS, stem=out / "interchange")
+    net = netconvert(out / "net.net.xml.gz", *INTERCHANGE.texts(), stem=out / "interchange")
     els = mixed_demand(net, work, 300.0, 0.75, 0, truck_share=0.15,
                        extra=("--fringe-factor", "1000"))
     write_demand(out / "demand.rou.xml.gz", els)
@@ -309,18 +291,7 @@ def _interchange(src: Path, out: Path) -> None:
 
 
 RECIPES: dict[str, Callable[[Path, Path], None]] = {
-    "bologna_acosta": _shared("bologna/acosta/acosta_buslanes.net.xml",
-                              [("bologna/acosta/acosta.rou.xml", 0.0, 300.0),
-                               ("bologna/acosta/acosta_busses.rou.xml", 0.0, 300.0)],
-                              ("bologna/acosta/acosta_vtypes.add.xml",
-                               "bologna/acosta/acosta_bus_stops.add.xml",
-                               "bologna/acosta/acosta_tls.add.xml")),
-    "bologna_pasubio": _shared("bologna/pasubio/pasubio_buslanes.net.xml",
-                               [("bologna/pasubio/pasubio.rou.xml", 0.0, 300.0),
-                                ("bologna/pasubio/pasubio_busses.rou.xml", 0.0, 300.0)],
-                               ("bologna/pasubio/pasubio_vtypes.add.xml",
-                                "bologna/pasubio/pasubio_bus_stops.add.xml",
-                                "bologna/pasubio/pasubio_tls.add.xml")),
+    **{f"bologna_{k}": _bologna(k) for k in ("acosta", "pasubio")},
     "wildau": _shared("Wildau/net.net.xml.gz",
                       [("Wildau/randomTrips/osm.passenger.rou.xml", 54000.0, 54300.0)]),
     "doerpfeldstr": _shared("Doerpfeldstr/net.net.xml.gz",

@@ -39,6 +39,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .networks import sumo_binary
+from .plain_net import PlainNet
 from .tools import call, sumo_home
 
 __all__ = ["NAMES", "CAV", "SIZES", "build", "build_net", "netconvert", "netgenerate",
@@ -94,38 +95,17 @@ def netconvert(out: Path, nodes: str, edges: str, connections: str = "", *extra:
     return Path(out)
 
 
-MOTORWAY_NODES = """<nodes>
-    <node id="in" x="0" y="0"/>
-    <node id="ramp_in" x="150" y="-60"/>
-    <node id="merge" x="500" y="0"/>
-    <node id="accel_end" x="750" y="0"/>
-    <node id="drop" x="1050" y="0" type="zipper"/>
-    <node id="out" x="1350" y="0"/>
-</nodes>
-"""
-MOTORWAY_EDGES = """<edges>
-    <edge id="main_in" from="in" to="merge" numLanes="3" speed="33.33" priority="3"/>
-    <edge id="ramp" from="ramp_in" to="merge" numLanes="1" speed="22.22" priority="1"/>
-    <edge id="accel" from="merge" to="accel_end" numLanes="4" speed="33.33" priority="3"/>
-    <edge id="main_mid" from="accel_end" to="drop" numLanes="3" speed="33.33" priority="3"/>
-    <edge id="main_out" from="drop" to="out" numLanes="2" speed="33.33" priority="3"/>
-</edges>
-"""
 # lane 0 of "accel" is the ramp's lane; it has no onward connection (the acceleration lane ends);
 # at the zipper node the rightmost lane merges into the next one (the lane drop)
-MOTORWAY_CONNECTIONS = """<connections>
-    <connection from="main_in" to="accel" fromLane="0" toLane="1"/>
-    <connection from="main_in" to="accel" fromLane="1" toLane="2"/>
-    <connection from="main_in" to="accel" fromLane="2" toLane="3"/>
-    <connection from="ramp" to="accel" fromLane="0" toLane="0"/>
-    <connection from="accel" to="main_mid" fromLane="1" toLane="0"/>
-    <connection from="accel" to="main_mid" fromLane="2" toLane="1"/>
-    <connection from="accel" to="main_mid" fromLane="3" toLane="2"/>
-    <connection from="main_mid" to="main_out" fromLane="0" toLane="0"/>
-    <connection from="main_mid" to="main_out" fromLane="1" toLane="0"/>
-    <connection from="main_mid" to="main_out" fromLane="2" toLane="1"/>
-</connections>
-"""
+MOTORWAY = PlainNet(
+    nodes={"in": (0, 0), "ramp_in": (150, -60), "merge": (500, 0), "accel_end": (750, 0),
+           "drop": (1050, 0, "zipper"), "out": (1350, 0)},
+    edges={"main_in": ("in", "merge", 3, 33.33, 3), "ramp": ("ramp_in", "merge", 1, 22.22, 1),
+           "accel": ("merge", "accel_end", 4, 33.33, 3),
+           "main_mid": ("accel_end", "drop", 3, 33.33, 3), "main_out": ("drop", "out", 2, 33.33, 3)},
+    connections={("main_in", "accel"): {0: 1, 1: 2, 2: 3}, ("ramp", "accel"): {0: 0},
+                 ("accel", "main_mid"): {1: 0, 2: 1, 3: 2},
+                 ("main_mid", "main_out"): {0: 0, 1: 0, 2: 1}})
 # per hour; sources weighted for randomTrips (its --weights-prefix), all trips end at the exit
 MOTORWAY_FLOWS = {"main_in": 2000.0, "ramp": 400.0}
 
@@ -168,7 +148,7 @@ _NETS: dict[str, Callable[[Path], None]] = {
     "random": _netgenerate(["--rand", "--seed", str(NET_SEED), "--rand.iterations", "30",
                             "--rand.min-distance", "100", "--rand.max-distance", "200",
                             "--rand.random-lanenumber", "true", "--default.lanenumber", "2"]),
-    "motorway": _netconvert(MOTORWAY_NODES, MOTORWAY_EDGES, MOTORWAY_CONNECTIONS),
+    "motorway": _netconvert(*MOTORWAY.texts()),
     "roundabout": _netconvert(*_roundabout_xml()),
 }
 NAMES: tuple[str, ...] = tuple(_NETS)

@@ -12,6 +12,7 @@ import sumo_cfs
 from sumo_cfs.api import RunResult
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
+from sumo_cfs.scenarios.plain_net import PlainNet
 from sumo_cfs.sim.cosim import run
 
 PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
@@ -36,6 +37,14 @@ def write_road(folder: Path, nodes: str, edges: str, connections: str, demand: s
     net = foreign.netconvert(folder / f"{name}.net.xml", nodes, edges, connections)
     write_sumocfg(folder, name, net.name, demand)
     return net
+
+
+def lane_end(length: float, onward: float, speed: float) -> PlainNet:
+    """A two-lane road ``E1`` of ``length`` m whose left lane ends: only lane 0 continues, into the
+    one-lane ``E2`` of ``onward`` m; both at ``speed`` [m/s]."""
+    return PlainNet(nodes={"a": (0, 0), "b": (length, 0), "c": (length + onward, 0)},
+                    edges={"E1": ("a", "b", 2, speed), "E2": ("b", "c", 1, speed)},
+                    connections={("E1", "E2"): {0: 0}})
 
 
 def drive(folder: Path, sumocfg: str, controlled: dict[str, list[str]], duration: float,

@@ -13,32 +13,23 @@ import yaml
 import sumo_cfs
 from sumo_cfs.planning.merge import GapRule, LaneVehicle, decide, required_gap
 from sumo_cfs.scenarios import foreign
+from sumo_cfs.scenarios.plain_net import PlainNet
 from tests.sim.roads import drive
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-NODES = """<nodes>
-    <node id="in" x="0" y="0"/>
-    <node id="ramp_in" x="0" y="-20"/>
-    <node id="merge" x="300" y="0"/>
-    <node id="end" x="550" y="0"/>
-    <node id="out" x="750" y="0"/>
-</nodes>
-"""
-EDGES = """<edges>
-    <edge id="main_in" from="in" to="merge" numLanes="1" speed="25" priority="3"/>
-    <edge id="ramp" from="ramp_in" to="merge" numLanes="1" speed="25" priority="1"
-          shape="0,-20 200,-3.2 300,-3.2"/>
-    <edge id="accel" from="merge" to="end" numLanes="2" speed="25" priority="3"/>
-    <edge id="main_out" from="end" to="out" numLanes="1" speed="25" priority="3"/>
-</edges>
-"""
-CONNECTIONS = """<connections>
-    <connection from="main_in" to="accel" fromLane="0" toLane="1"/>
-    <connection from="ramp" to="accel" fromLane="0" toLane="0"/>
-    <connection from="accel" to="main_out" fromLane="1" toLane="0"/>
-</connections>
-"""
+
+def ramp(speed: float = 25, ramp_speed: float = 25) -> PlainNet:
+    """The on-ramp: main line and acceleration lane at ``speed``, the ramp at ``ramp_speed``."""
+    return PlainNet(
+        nodes={"in": (0, 0), "ramp_in": (0, -20), "merge": (300, 0), "end": (550, 0), "out": (750, 0)},
+        edges={"main_in": ("in", "merge", 1, speed, 3),
+               "ramp": ("ramp_in", "merge", 1, ramp_speed, 1, {"shape": "0,-20 200,-3.2 300,-3.2"}),
+               "accel": ("merge", "end", 2, speed, 3), "main_out": ("end", "out", 1, speed, 3)},
+        connections={("main_in", "accel"): {0: 1}, ("ramp", "accel"): {0: 0},
+                     ("accel", "main_out"): {1: 0}})
+
+
 ROUTES = """<routes>
     <vType id="car" vClass="passenger" sigma="0"/>
     <route id="main" edges="main_in accel main_out"/>
@@ -55,7 +46,7 @@ def _merge(tmp_path, gaps: bool | None) -> tuple[dict, float, float]:
     """Run the on-ramp; the summary and the controlled car's bumper-to-bumper gaps to the cars
     ahead of and behind it when it first is on the main line (SUMO's lane)."""
     tmp_path.mkdir()
-    net = foreign.netconvert(tmp_path / "ramp.net.xml", NODES, EDGES, CONNECTIONS)
+    net = foreign.netconvert(tmp_path / "ramp.net.xml", *ramp().texts())
     (tmp_path / "ramp.rou.xml").write_text(ROUTES)
     foreign.write_sumocfg(tmp_path / "ramp.sumocfg", net, [tmp_path / "ramp.rou.xml"])
     res = drive(tmp_path, "ramp.sumocfg", {"ids": ["av"]}, 26.0, merge_gaps=gaps)
@@ -115,9 +106,6 @@ def test_a_car_beside_the_follower_falls_behind_it_unless_it_can_get_ahead():
     assert decide(5.0, 25.0, 2.5, stream, rule).v_target is None  # no speed limit: gets ahead
 
 
-FAST_EDGES = EDGES.replace('speed="25"', 'speed="33.3"').replace(
-    'id="ramp" from="ramp_in" to="merge" numLanes="1" speed="33.3"',
-    'id="ramp" from="ramp_in" to="merge" numLanes="1" speed="22"')
 FAST_ROUTES = """<routes>
     <vType id="car" vClass="passenger" sigma="0"/>
     <vType id="slow" vClass="passenger" sigma="0" maxSpeed="22"/>
@@ -133,7 +121,7 @@ def _fast_follower(tmp_path, stopping: bool | None) -> tuple[dict, list[str]]:
     """A controlled car limited to 22 m/s enters the acceleration lane with a controlled car at
     33.3 m/s about 83 m behind it on the main line; the summary and the merge's events."""
     tmp_path.mkdir()
-    net = foreign.netconvert(tmp_path / "ramp.net.xml", NODES, FAST_EDGES, CONNECTIONS)
+    net = foreign.netconvert(tmp_path / "ramp.net.xml", *ramp(33.3, 22).texts())
     (tmp_path / "ramp.rou.xml").write_text(FAST_ROUTES)
     foreign.write_sumocfg(tmp_path / "ramp.sumocfg", net, [tmp_path / "ramp.rou.xml"])
     cfg = {"sumocfg": "ramp.sumocfg", "controlled": {"ids": ["av", "fast"]},

@@ -13,30 +13,19 @@ import yaml
 from sumo_cfs.results.writer import RunWriter
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
+from sumo_cfs.scenarios.plain_net import PlainNet
 from sumo_cfs.sim.control import trip_ids
 from sumo_cfs.sim.cosim import _Loop
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
 from sumo_cfs.vehicle.model import VehicleState
 
-NODES = """<nodes>
-  <node id="A" x="0" y="0"/> <node id="R" x="100" y="-40"/>
-  <node id="B" x="200" y="0" type="priority"/> <node id="C" x="400" y="0" type="priority"/>
-  <node id="D" x="700" y="0"/>
-</nodes>"""
-EDGES = """<edges>
-  <edge id="main" from="A" to="B" numLanes="2" speed="33.33" priority="3"/>
-  <edge id="ramp" from="R" to="B" numLanes="1" speed="22.22" priority="1"/>
-  <edge id="acc" from="B" to="C" numLanes="3" speed="33.33" priority="3"/>
-  <edge id="out" from="C" to="D" numLanes="2" speed="33.33" priority="3"/>
-</edges>"""
-CONNECTIONS = """<connections>
-  <connection from="main" to="acc" fromLane="0" toLane="1"/>
-  <connection from="main" to="acc" fromLane="1" toLane="2"/>
-  <connection from="ramp" to="acc" fromLane="0" toLane="0"/>
-  <connection from="acc" to="out" fromLane="1" toLane="0"/>
-  <connection from="acc" to="out" fromLane="2" toLane="1"/>
-</connections>"""
+RAMP = PlainNet(
+    nodes={"A": (0, 0), "R": (100, -40), "B": (200, 0, "priority"), "C": (400, 0, "priority"),
+           "D": (700, 0)},
+    edges={"main": ("A", "B", 2, 33.33, 3), "ramp": ("R", "B", 1, 22.22, 1),
+           "acc": ("B", "C", 3, 33.33, 3), "out": ("C", "D", 2, 33.33, 3)},
+    connections={("main", "acc"): {0: 1, 1: 2}, ("ramp", "acc"): {0: 0}, ("acc", "out"): {1: 0, 2: 1}})
 DEMAND = """<routes>
   <vType id="av" length="4.5" width="1.8" maxSpeed="30"/>
   <route id="r" edges="ramp acc out"/>
@@ -50,8 +39,8 @@ PAST_THE_END = VehicleState(397.5, -8.0, math.pi, 0.0)
 
 def on_ramp(tmp_path: Path, sim: dict) -> Path:
     (tmp_path / "ramp.rou.xml").write_text(DEMAND)
-    foreign.netconvert(tmp_path / "ramp.net.xml", NODES, EDGES, CONNECTIONS,
-                       "--offset.disable-normalization", "true")
+    foreign.netconvert(tmp_path / "ramp.net.xml", *RAMP.texts(), "--offset.disable-normalization",
+                       "true")
     cfg = {"network": "ramp.net.xml", "route_files": ["ramp.rou.xml"],
            "controlled": {"id_prefix": "av"}, "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 60.0, **sim}}

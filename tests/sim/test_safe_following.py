@@ -16,17 +16,12 @@ import pytest
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.scenarios.routes import read_net
 from sumo_cfs.vehicle.bounds import euler_stop_distance, stop_reserve
-from tests.sim.roads import drive, write_road
+from tests.sim.roads import drive, lane_end, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-NODES = """<nodes><node id="a" x="0" y="0"/><node id="b" x="400" y="0"/>
-<node id="c" x="900" y="0"/></nodes>"""
-EDGES = """<edges><edge id="E1" from="a" to="b" numLanes="2" speed="20"/>
-<edge id="E2" from="b" to="c" numLanes="1" speed="20"/></edges>"""
-CONNECTIONS = """<connections><connection from="E1" to="E2" fromLane="0" toLane="0"/>
-</connections>"""
 LIMIT = 20.0
+ROAD = lane_end(400, 500, LIMIT)
 AV = {"accel": 2.6, "decel": 4.5, "emergencyDecel": 9.0, "maxSpeed": 19.0}
 HARD = {"decel": 7.5, "emergencyDecel": 9.0}  # the leader's braking, beyond the AVs' decel
 DEMAND = f"""<routes>
@@ -58,7 +53,7 @@ TOL = 1e-3
 
 
 def run(folder: Path, bounds: bool) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    write_road(folder, NODES, EDGES, CONNECTIONS, DEMAND)
+    write_road(folder, *ROAD.texts(), DEMAND)
     out = drive(folder, "road.sumocfg", {"vtypes": ["av"]}, 45.0, T_r=T_R,
                 executed_bounds=bounds, executed_a_lat=A_LAT).path
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})

@@ -11,7 +11,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tests.sim.roads import drive, write_road
+from sumo_cfs.scenarios.plain_net import PlainNet
+from tests.sim.roads import drive, lane_end, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -19,9 +20,9 @@ VTYPES = """<vType id="av" length="5" width="1.8" sigma="0"/>
     <vType id="bg" length="5" width="1.8" sigma="0"/>"""
 
 
-def run(folder: Path, nodes: str, edges: str, connections: str, demand: str,
-        duration: float) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
-    write_road(folder, nodes, edges, connections, f"<routes>\n    {VTYPES}\n{demand}</routes>\n")
+def run(folder: Path, road: PlainNet, demand: str, duration: float
+        ) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    write_road(folder, *road.texts(), f"<routes>\n    {VTYPES}\n{demand}</routes>\n")
     out = drive(folder, "road.sumocfg", {"vtypes": ["av"]}, duration).path
     traj = pd.read_csv(out / "trajectories.csv", dtype={"vehicle_id": str})
     events = pd.read_csv(out / "events.csv", dtype={"vehicle_id": str, "other_id": str})
@@ -29,16 +30,14 @@ def run(folder: Path, nodes: str, edges: str, connections: str, demand: str,
 
 
 def test_a_car_taken_over_at_a_lane_start_drives_along_its_lane(tmp_path):
-    nodes = """<nodes><node id="a" x="-200" y="-120"/><node id="b" x="0" y="0"/>
-<node id="c" x="300" y="0"/></nodes>"""
-    edges = """<edges><edge id="E0" from="a" to="b" numLanes="2" speed="13.9"/>
-<edge id="E1" from="b" to="c" numLanes="2" speed="13.9"/></edges>"""
+    road = PlainNet(nodes={"a": (-200, -120), "b": (0, 0), "c": (300, 0)},
+                    edges={"E0": ("a", "b", 2, 13.9), "E1": ("b", "c", 2, 13.9)})
     demand = """    <route id="r" edges="E1"/>
     <vehicle id="av0" type="av" route="r" depart="0" departPos="1" departLane="0" departSpeed="12"/>
     <vehicle id="beside" type="bg" route="r" depart="0" departPos="3" departLane="1"
              departSpeed="12"/>
 """
-    traj, events, summary = run(tmp_path, nodes, edges, "", demand, 8.0)
+    traj, events, summary = run(tmp_path, road, demand, 8.0)
     av = traj[(traj.vehicle_id == "av0") & (traj.controlled == 1)].sort_values("time")
     assert len(av) > 50
     assert (av.lane_id == "E1_0").all()  # it never moves over into the lane beside
@@ -48,12 +47,6 @@ def test_a_car_taken_over_at_a_lane_start_drives_along_its_lane(tmp_path):
 
 
 def test_a_car_taken_over_past_its_change_point_waits_for_a_gap(tmp_path):
-    nodes = """<nodes><node id="a" x="0" y="0"/><node id="b" x="300" y="0"/>
-<node id="c" x="700" y="0"/></nodes>"""
-    edges = """<edges><edge id="E1" from="a" to="b" numLanes="2" speed="13.9"/>
-<edge id="E2" from="b" to="c" numLanes="1" speed="13.9"/></edges>"""
-    connections = """<connections><connection from="E1" to="E2" fromLane="0" toLane="0"/>
-</connections>"""
     # a SUMO stream in the lane that continues, the car beside it past its change point
     stream = "\n".join(
         f'    <vehicle id="s{k}" type="bg" route="r" depart="0" departPos="{280 - 14 * k}" '
@@ -63,7 +56,7 @@ def test_a_car_taken_over_past_its_change_point_waits_for_a_gap(tmp_path):
     <vehicle id="av0" type="av" route="r" depart="0" departPos="268" departLane="1"
              departSpeed="6"/>
 """
-    traj, events, summary = run(tmp_path, nodes, edges, connections, demand, 30.0)
+    traj, events, summary = run(tmp_path, lane_end(300, 400, 13.9), demand, 30.0)
     mine = events[events.vehicle_id == "av0"]
     assert "merge_forced" not in set(mine.kind)
     accepted = mine[mine.kind == "merge_accepted"]
