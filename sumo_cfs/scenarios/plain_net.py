@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 from xml.sax.saxutils import quoteattr
 
-__all__ = ["PlainNet", "element"]
+__all__ = ["PlainNet", "element", "root", "row"]
 
 Attrs = Mapping[str, Any]
 NODE_FIELDS = ("x", "y", "type")
@@ -21,13 +21,13 @@ def _text(value: Any) -> str:
 
 
 def element(tag: str, attrs: Attrs, children: Iterable[str] = (), indent: str = "    ") -> str:
-    """``<tag a="v" .../>`` on one line, or with the ``children`` lines inside, indented."""
+    """``<tag a="v" .../>`` on one line, or with the ``children`` (elements' texts) inside, indented."""
     head = f"<{tag}" + "".join(f" {k}={quoteattr(_text(v))}" for k, v in attrs.items())
-    inner = [f"{indent}{line}" for line in children]
+    inner = [f"{indent}{line}" for child in children for line in child.splitlines()]
     return "\n".join([f"{head}>", *inner, f"</{tag}>"]) if inner else f"{head}/>"
 
 
-def _row(fields: tuple[str, ...], values: tuple[Any, ...]) -> dict[str, Any]:
+def row(fields: tuple[str, ...], values: tuple[Any, ...]) -> dict[str, Any]:
     """A table row as attributes: the leading values named by ``fields``, a mapping last adds more."""
     extra = values[-1] if values and isinstance(values[-1], Mapping) else None
     plain = values[:-1] if extra is not None else values
@@ -36,16 +36,17 @@ def _row(fields: tuple[str, ...], values: tuple[Any, ...]) -> dict[str, Any]:
     return dict(zip(fields, plain, strict=False)) | dict(extra or {})
 
 
-def _root(tag: str, children: list[str]) -> str:
+def root(tag: str, children: Iterable[str]) -> str:
+    """A file's text: the root element ``tag`` holding ``children``, ending in a newline."""
     return element(tag, {}, children) + "\n"
 
 
 @dataclass(frozen=True)
 class PlainNet:
     """A network as tables: ``nodes`` id -> ``(x, y[, type])``; ``edges`` id -> ``(from, to,
-    numLanes[, speed[, priority]])``; ``connections`` ``(from, to)`` -> {fromLane: toLane} (an
-    empty mapping: let netconvert pick the lanes); ``lanes`` edge id -> {index: attributes}. Any
-    row may end in a mapping of further attributes (``shape``, ``length``, ``allow``, ...)."""
+    numLanes[, speed[, priority]])``; ``connections`` ``(from, to)`` -> {fromLane: toLane};
+    ``lanes`` edge id -> {index: attributes}. A node or edge row may end in a mapping of further
+    attributes (``shape``, ``length``, ``allow``, ...)."""
 
     nodes: Mapping[str, tuple[Any, ...]]
     edges: Mapping[str, tuple[Any, ...]]
@@ -53,27 +54,21 @@ class PlainNet:
     lanes: Mapping[str, Mapping[int, Attrs]] = field(default_factory=dict)
 
     def nod(self) -> str:
-        return _root("nodes", [element("node", {"id": k} | _row(NODE_FIELDS, v))
-                               for k, v in self.nodes.items()])
+        return root("nodes", [element("node", {"id": k} | row(NODE_FIELDS, v))
+                              for k, v in self.nodes.items()])
 
     def edg(self) -> str:
-        rows = []
-        for k, v in self.edges.items():
-            lanes = [element("lane", {"index": i} | dict(a))
-                     for i, a in self.lanes.get(k, {}).items()]
-            rows.append(element("edge", {"id": k} | _row(EDGE_FIELDS, v), lanes))
-        return _root("edges", [line for row in rows for line in row.splitlines()])
+        return root("edges", [element("edge", {"id": k} | row(EDGE_FIELDS, v),
+                                      [element("lane", {"index": i} | dict(a))
+                                       for i, a in self.lanes.get(k, {}).items()])
+                              for k, v in self.edges.items()])
 
     def con(self) -> str:
         """The connections' text, ``""`` without any (netconvert then guesses them all)."""
-        if not self.connections:
-            return ""
-        rows = []
-        for (a, b), lanes in self.connections.items():
-            pairs = lanes.items() if lanes else [(None, None)]
-            rows += [element("connection", {"from": a, "to": b} | (
-                {"fromLane": i, "toLane": j} if i is not None else {})) for i, j in pairs]
-        return _root("connections", rows)
+        return root("connections", [
+            element("connection", {"from": a, "to": b, "fromLane": i, "toLane": j})
+            for (a, b), lanes in self.connections.items() for i, j in lanes.items()
+        ]) if self.connections else ""
 
     def texts(self) -> tuple[str, str, str]:
         """The node, edge and connection files' texts, as :func:`~.foreign.netconvert` takes them."""

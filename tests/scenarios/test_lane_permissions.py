@@ -16,7 +16,7 @@ from sumo_cfs.cli import main
 from sumo_cfs.scenarios import lanes
 from sumo_cfs.scenarios.changes import may_change
 from sumo_cfs.scenarios.routes import read_net
-from tests.sim.roads import write_sumocfg
+from tests.sim.roads import demand, write_sumocfg
 
 from . import nets
 
@@ -46,38 +46,16 @@ def test_changes_only_where_the_network_allows(net_file):
     assert [s for s, _ in lanes.lane_sequence([bc, cd], 0, None, "bus")] == [[0, 1], [0]]
 
 
-DEMAND = """<routes>
-  <vType id="car" vClass="passenger"/>
-  <vType id="cav" vClass="passenger"/>
-  <vType id="bus" vClass="bus"/>
-  <vType id="bike" vClass="bicycle"/>
-  <vType id="truck" vClass="truck" length="12"/>
-  <vType id="trailer" vClass="trailer" length="16.5"/>
-  <vType id="tram" vClass="tram" length="30"/>
-  <vehicle id="bus0" type="bus" depart="0" departLane="2" departPos="5" departSpeed="max">
-    <route edges="AB BC CD"/></vehicle>
-  <vehicle id="bike0" type="bike" depart="0" departLane="1" departPos="5" departSpeed="max">
-    <route edges="AB BC CE"/></vehicle>
-  <vehicle id="tram0" type="tram" depart="0" departLane="5" departPos="40" departSpeed="max">
-    <route edges="AB"/></vehicle>
-  <vehicle id="cav0" type="cav" depart="0" departLane="3" departPos="20" departSpeed="max">
-    <route edges="AB BC CD"/></vehicle>
-  <vehicle id="cav1" type="cav" depart="0" departLane="4" departPos="50" departSpeed="max">
-    <route edges="AB BC CE"/></vehicle>
-  <person id="p0" depart="0" departPos="5"><walk edges="AB BC CE"/></person>
-  <vehicle id="car0" type="car" depart="1" departLane="4" departPos="10" departSpeed="max">
-    <route edges="AB BC CD"/></vehicle>
-  <person id="p1" depart="1" departPos="20"><walk edges="AB BC CD"/></person>
-  <vehicle id="cav2" type="cav" depart="2" departLane="3" departPos="10" departSpeed="max">
-    <route edges="AB BC CE"/></vehicle>
-  <vehicle id="truck0" type="truck" depart="4" departLane="3" departPos="15" departSpeed="max">
-    <route edges="AB BC CE"/></vehicle>
-  <vehicle id="trailer0" type="trailer" depart="5" departLane="4" departPos="15" departSpeed="max">
-    <route edges="AB BC CD"/></vehicle>
-  <vehicle id="cav3" type="cav" depart="7" departLane="3" departPos="10" departSpeed="max">
-    <route edges="AB BC CD"/></vehicle>
-</routes>
-"""
+DEMAND = demand(
+    {"car": {"vClass": "passenger"}, "cav": {"vClass": "passenger"}, "bus": {"vClass": "bus"},
+     "bike": {"vClass": "bicycle"}, "truck": {"vClass": "truck", "length": 12},
+     "trailer": {"vClass": "trailer", "length": 16.5}, "tram": {"vClass": "tram", "length": 30}},
+    {"bus0": ("AB BC CD", "bus", 0, 2, 5), "bike0": ("AB BC CE", "bike", 0, 1, 5),
+     "tram0": ("AB", "tram", 0, 5, 40), "cav0": ("AB BC CD", "cav", 0, 3, 20),
+     "cav1": ("AB BC CE", "cav", 0, 4, 50), "car0": ("AB BC CD", "car", 1, 4, 10),
+     "cav2": ("AB BC CE", "cav", 2, 3, 10), "truck0": ("AB BC CE", "truck", 4, 3, 15),
+     "trailer0": ("AB BC CD", "trailer", 5, 4, 15), "cav3": ("AB BC CD", "cav", 7, 3, 10)},
+    {"p0": (0, 5, "AB BC CE"), "p1": (1, 20, "AB BC CD")}, departSpeed="max")
 
 
 ROUTES = {"cav0": ("AB", "BC", "CD"), "cav1": ("AB", "BC", "CE"), "cav2": ("AB", "BC", "CE"),

@@ -3,6 +3,7 @@ vehicle controller inside real SUMO, as the take-over and following tests drive 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -12,11 +13,30 @@ import sumo_cfs
 from sumo_cfs.api import RunResult
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
-from sumo_cfs.scenarios.plain_net import PlainNet
+from sumo_cfs.scenarios.plain_net import PlainNet, element, root, row
 from sumo_cfs.sim.cosim import run
 
 PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
            "sensing_radius": 60}
+
+
+VEHICLE_FIELDS = ("type", "depart", "departLane", "departPos")
+
+
+def demand(vtypes: Mapping[str, Mapping[str, Any]], vehicles: Mapping[str, tuple[Any, ...]],
+           persons: Mapping[str, tuple[float, float, str]] | None = None, **every: Any) -> str:
+    """A route file's text: the ``vtypes`` (id -> attributes), then, in order of departure, the
+    ``vehicles`` (id -> ``(edges, type, depart[, departLane[, departPos]][, attributes])``, each
+    with ``every`` attribute and its route inside) and the walking ``persons`` (id -> ``(depart,
+    departPos, edges)``)."""
+    trips = [(float(v[2]), element("vehicle", {"id": k} | row(VEHICLE_FIELDS, v[1:]) | every,
+                                   [element("route", {"edges": v[0]})]))
+             for k, v in vehicles.items()]
+    trips += [(float(t), element("person", {"id": k, "depart": t, "departPos": pos},
+                                 [element("walk", {"edges": edges})]))
+              for k, (t, pos, edges) in (persons or {}).items()]
+    return root("routes", [element("vType", {"id": k} | dict(a)) for k, a in vtypes.items()]
+                + [text for _, text in sorted(trips, key=lambda trip: trip[0])])
 
 
 def write_sumocfg(folder: Path, name: str, net: Path | str, demand: str | None = None) -> Path:

@@ -5,20 +5,19 @@ import pandas as pd
 
 from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
-from tests.sim.roads import run_yaml
+from tests.sim.roads import demand, run_yaml
 
-SLOW = """<routes>
-    <vType id="slow" length="4.5" width="1.8" maxSpeed="8" sigma="0"/>
-    <vehicle id="slow0" type="slow" depart="0" departLane="0" departPos="160" departSpeed="8">
-        <route edges="highway"/>
-    </vehicle>
-</routes>
-"""
+
+def sumo_car(vtype: str, pos: float, speed: float) -> str:
+    """A route file of one SUMO car of ``vtype`` (at most 8 m/s), ``<vtype>0``, departing at
+    ``pos`` [m] in the highway's rightmost lane at ``speed`` [m/s]."""
+    return demand({vtype: {"length": 4.5, "width": 1.8, "maxSpeed": 8, "sigma": 0}},
+                  {f"{vtype}0": ("highway", vtype, 0, 0, pos, {"departSpeed": speed})})
 
 
 def follow(tmp_path, perception_radius: float):
     """A controlled vehicle at 20 m/s, kept in the rightmost lane, behind SUMO's car at 8 m/s."""
-    (tmp_path / "slow.rou.xml").write_text(SLOW)
+    (tmp_path / "slow.rou.xml").write_text(sumo_car("slow", 160, 8))
     cfg = {"network": "highway", "route_files": ["slow.rou.xml"],
            "planner": {"H": 20, "T_s": 0.1, "r": 2.5},
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 12.0, "lane_keeping": True,
@@ -69,19 +68,10 @@ def test_traffic_flows_take_over_the_cav_share_and_report_traffic_metrics(tmp_pa
     assert 'vehsPerHour="1500.0"' in demand and 'id="cav"' in demand
 
 
-STARTING = """<routes>
-    <vType id="parked" length="4.5" width="1.8" maxSpeed="8" sigma="0"/>
-    <vehicle id="parked0" type="parked" depart="0" departLane="0" departPos="112" departSpeed="0">
-        <route edges="highway"/>
-    </vehicle>
-</routes>
-"""
-
-
 def back_off(tmp_path, keep: bool) -> pd.DataFrame:
     """A controlled car at 0.5 m/s just behind a SUMO car (centre x = 9.75 m) that moves off: the
     leader's time gap grows (``gap_recovery``: at up to 2 m/s) and the plan backs off in front of it."""
-    (tmp_path / "parked.rou.xml").write_text(STARTING)
+    (tmp_path / "parked.rou.xml").write_text(sumo_car("parked", 112, 0))
     cfg = {"network": "highway", "route_files": ["parked.rou.xml"],
            "planner": {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "gap_recovery": 2.0},
            "sim": {"T_r": 0.1, "tracking": "ideal", "duration": 2.0, "lane_keeping": True,
