@@ -19,6 +19,11 @@ __all__ = ["RunResult", "run"]
 _IDS = {"vehicle_id": str, "other_id": str, "lane_id": str, "detail": str, "status": str}
 
 
+def _table(name: str) -> functools.cached_property[pd.DataFrame]:
+    """The run's ``<name>.csv`` as an attribute of :class:`RunResult`, read when first used."""
+    return functools.cached_property(lambda result: result.table(name))
+
+
 @dataclass(frozen=True)
 class RunResult:
     """A finished run: its folder, ``summary`` (``summary.csv``'s row as a dict) and its tables
@@ -34,21 +39,10 @@ class RunResult:
         return pd.read_csv(self.path / f"{name}.csv", keep_default_na=False, na_values=[""],
                            dtype={c: t for c, t in _IDS.items() if c in cols})
 
-    @functools.cached_property
-    def trajectories(self) -> pd.DataFrame:
-        return self.table("trajectories")
-
-    @functools.cached_property
-    def plans(self) -> pd.DataFrame:
-        return self.table("plans")
-
-    @functools.cached_property
-    def planner(self) -> pd.DataFrame:
-        return self.table("planner")
-
-    @functools.cached_property
-    def events(self) -> pd.DataFrame:
-        return self.table("events")
+    trajectories = _table("trajectories")
+    plans = _table("plans")
+    planner = _table("planner")
+    events = _table("events")
 
     def __repr__(self) -> str:
         return f"RunResult({str(self.path)!r}: {self.line})"

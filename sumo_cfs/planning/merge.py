@@ -35,16 +35,15 @@ from ..vehicle.bounds import euler_stop_distance, stop_reserve, travel
 
 @dataclass(frozen=True)
 class LaneVehicle:
-    """A vehicle on the target lane: centre arc length ``s`` [m], speed ``v`` [m/s], half-length;
-    ``decel`` [m/s^2] its own braking and ``b_lead`` what a follower assumes it brakes at (its
+    """A vehicle on the target lane. ``b_lead`` is what a follower assumes it brakes at (its
     vType's ``decel`` or ``emergencyDecel``; ``None``: unknown, no safe-following gap)."""
 
     vid: str
-    s: float
-    v: float
-    half_length: float
-    decel: float | None = None
-    b_lead: float | None = None
+    s: float  # centre arc length [m]
+    v: float  # speed [m/s]
+    half_length: float  # [m]
+    decel: float | None = None  # its own braking [m/s^2]
+    b_lead: float | None = None  # [m/s^2]
 
 
 @dataclass(frozen=True)
@@ -67,13 +66,13 @@ class GapRule:
 class Decision:
     """``accept``: change now. Otherwise ``follow`` is the new leader it is too close to (a line
     behind it) and ``v_target`` [m/s] the speed that takes it to its target gap; without either:
-    keep going. ``gap_leader``, ``gap_follower``: the bumper-to-bumper gaps [m] (inf without one)."""
+    keep going. The gaps are bumper to bumper, inf without a leader (follower)."""
 
     accept: bool
     leader: str
     follower: str
-    gap_leader: float
-    gap_follower: float
+    gap_leader: float  # [m]
+    gap_follower: float  # [m]
     follow: LaneVehicle | None = None
     v_target: float | None = None
 

@@ -66,20 +66,24 @@ class StopMeter:
             memo[v] = out
         return out
 
+    def note_slow(self, vid: str, t: float, memo: dict[str, bool]) -> None:
+        """``vid`` is slow at time ``t``: its stop stretches go on (a signal wait ends the counted
+        one), and one longer than :data:`STUCK_TIME` marks it; ``memo`` is shared within a step."""
+        slow_t = self._slow_since.setdefault(vid, t)
+        if self._waits(vid, memo):
+            self._since.pop(vid, None)
+            if t - slow_t > STUCK_TIME:
+                self.stopped_signal.add(vid)
+        elif t - self._since.setdefault(vid, t) > STUCK_TIME:
+            self.stopped.add(vid)
+
     def update(self, t: float, ids: list[str], speeds: Sequence[float]) -> None:
         """After a step at time ``t``: the controlled vehicles ``ids`` and their speeds. Only the
         slow ones are looked at one by one (few); the others leave both stop stretches at once."""
         memo: dict[str, bool] = {}
         slow = [ids[i] for i in np.flatnonzero(~(np.asarray(speeds, dtype=float) >= STUCK_SPEED)).tolist()]
         for vid in slow:
-            slow_t = self._slow_since.setdefault(vid, t)
-            if self._waits(vid, memo):
-                self._since.pop(vid, None)
-                if t - slow_t > STUCK_TIME:
-                    self.stopped_signal.add(vid)
-                continue
-            if t - self._since.setdefault(vid, t) > STUCK_TIME:
-                self.stopped.add(vid)
+            self.note_slow(vid, t, memo)
         keep = set(slow)  # moving again or gone: out of both stretches
         for d in (self._since, self._slow_since):
             for vid in [v for v in d if v not in keep]:

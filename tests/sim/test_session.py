@@ -13,23 +13,18 @@ import libsumo
 import pytest
 
 from sumo_cfs.scenarios.networks import bundled_net, sumo_binary
+from sumo_cfs.sim.sumo import sumo_api
 from sumo_cfs.sim.sumo.options import SumoOptions, build_command
-from sumo_cfs.sim.sumo.session import (
+from sumo_cfs.sim.sumo.session import SumoSession
+from sumo_cfs.sim.sumo.sumo_api import (
     CONTROLLED_TYPE,
     LANE_CHANGE_MODE_ALL_OFF,
     LANE_CHANGE_MODE_DEFAULT,
     SPEED_MODE_ALL_CHECKS_OFF,
     SPEED_MODE_DEFAULT,
-    LaneDomain,
     LibsumoBusyError,
-    RouteDomain,
-    SimulationDomain,
     SumoAPI,
     SumoError,
-    SumoSession,
-    TrafficLightDomain,
-    VehicleDomain,
-    VehicleTypeDomain,
 )
 
 T = 0.1
@@ -130,14 +125,15 @@ def test_extra_args_values_may_look_like_options() -> None:
 
 
 # --- the API protocol ---------------------------------------------------------------------------
+DOMAINS = {"simulation": sumo_api.SimulationDomain, "vehicle": sumo_api.VehicleDomain,
+           "route": sumo_api.RouteDomain, "vehicletype": sumo_api.VehicleTypeDomain,
+           "lane": sumo_api.LaneDomain, "trafficlight": sumo_api.TrafficLightDomain}
+
+
 def test_libsumo_module_satisfies_the_protocol() -> None:
     assert isinstance(libsumo, SumoAPI)
-    assert isinstance(libsumo.simulation, SimulationDomain)
-    assert isinstance(libsumo.vehicle, VehicleDomain)
-    assert isinstance(libsumo.route, RouteDomain)
-    assert isinstance(libsumo.vehicletype, VehicleTypeDomain)
-    assert isinstance(libsumo.lane, LaneDomain)
-    assert isinstance(libsumo.trafficlight, TrafficLightDomain)
+    for name, protocol in DOMAINS.items():
+        assert isinstance(getattr(libsumo, name), protocol), name
 
 
 # --- controlled vehicles ------------------------------------------------------------------------

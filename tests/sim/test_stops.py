@@ -6,7 +6,7 @@ import subprocess
 
 import numpy as np
 
-from sumo_cfs.results.traffic import STUCK_SPEED, STUCK_TIME
+from sumo_cfs.results.traffic import STUCK_SPEED
 from sumo_cfs.sim.stops import StopMeter
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
@@ -45,22 +45,16 @@ def test_waits_at_red_and_in_its_queue_are_not_stops(tmp_path):
 
 
 def _update_one_by_one(meter: StopMeter, t, ids, speeds) -> None:
-    """The per-vehicle update the one-pass :meth:`StopMeter.update` replaced (the reference)."""
+    """The per-vehicle update the one-pass :meth:`StopMeter.update` replaced (the reference): each
+    vehicle in turn, a fast one out of both stretches, a slow one through :meth:`StopMeter.note_slow`."""
     memo: dict[str, bool] = {}
     present = set(ids)
     for vid, v in zip(ids, speeds, strict=True):
         if v >= STUCK_SPEED:
             meter._since.pop(vid, None)
             meter._slow_since.pop(vid, None)
-            continue
-        slow = meter._slow_since.setdefault(vid, t)
-        if meter._waits(vid, memo):
-            meter._since.pop(vid, None)
-            if t - slow > STUCK_TIME:
-                meter.stopped_signal.add(vid)
-            continue
-        if t - meter._since.setdefault(vid, t) > STUCK_TIME:
-            meter.stopped.add(vid)
+        else:
+            meter.note_slow(vid, t, memo)
     for d in (meter._since, meter._slow_since):
         for vid in [v for v in d if v not in present]:
             del d[vid]

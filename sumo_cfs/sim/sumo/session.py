@@ -305,6 +305,11 @@ class SumoSession(Stepping, VehicleControl, HandingBack, StateReading, Queries, 
         steps."""
         return not self._owned
 
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._closed
+
     def close(self) -> None:
         """End the simulation (SUMO writes its outputs); safe to call again. An attached session
         only lets go of the simulation, which runs on."""
@@ -334,11 +339,8 @@ class SumoSession(Stepping, VehicleControl, HandingBack, StateReading, Queries, 
         self.close()
 
     @property
-    def closed(self) -> bool:
-        return self._closed
-
-    @property
     def backend(self) -> Backend:
+        """How the session talks to SUMO: ``"libsumo"`` (embedded) or ``"traci"`` (socket)."""
         return self._backend
 
     @property
