@@ -82,10 +82,19 @@ class JunctionConfig(_Strict):
     before that vehicle is released from SUMO's drivers outside [s]."""
 
 
-UNSET_EXTENSIONS = ("accel_bound", "restore_decel", "fallback_keep_clear", "gap_recovery",
-                    "follow_profile", "standstill_rows")
 RESTORE_DECEL = 3.0  # [m/s^2], restore_decel's default for taken-over vehicles
 GAP_RECOVERY = 2.0  # [m/s], gap_recovery's default for taken-over vehicles
+
+
+def extension_defaults(on: bool) -> dict[str, bool | float]:
+    """The values of the planner extensions a config leaves unset; ``on``: for vehicles taken
+    over from SUMO under cfs-dmpc. ``accel_bound`` stays off unless a config turns it on."""
+    return {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
+            "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
+            "follow_profile": on, "standstill_rows": on}
+
+
+UNSET_EXTENSIONS = tuple(extension_defaults(False))
 
 
 class _PlannerChoice(_Strict):
@@ -155,14 +164,11 @@ class PlannerConfig(PlannerSettings, _PlannerChoice):
         return PlannerParams.model_construct(T_r=T_r, **values)
 
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
-        """The extensions left unset (``None``) resolved: ``restore_decel`` (3 m/s^2) and
-        ``fallback_keep_clear`` on when the scenario's vehicles are taken over from SUMO, off for
-        configured ``vehicles:``; ``accel_bound`` off (it is on only where a config turns it on;
-        docs/extensions.md says why)."""
-        on = taken_over and self.kind == "cfs-dmpc"
-        defaults = {"accel_bound": False, "restore_decel": RESTORE_DECEL if on else 0.0,
-                    "fallback_keep_clear": on, "gap_recovery": GAP_RECOVERY if on else 0.0,
-                    "follow_profile": on, "standstill_rows": on}
+        """The extensions left unset (``None``) resolved by :func:`extension_defaults`: on when
+        the scenario's vehicles are taken over from SUMO, off for configured ``vehicles:``;
+        ``accel_bound`` off (it is on only where a config turns it on; docs/extensions.md says
+        why)."""
+        defaults = extension_defaults(taken_over and self.kind == "cfs-dmpc")
         return self.model_copy(update={k: v for k, v in defaults.items()
                                        if getattr(self, k) is None})
 

@@ -13,6 +13,7 @@ from .planning.params import finite as _range
 from .yaml_input import AtKeyError
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
+A_LAT_FLOOR = 4.0  # [m/s^2] sim.executed_a_lat's default is at least this
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
            "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
 BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
@@ -151,3 +152,10 @@ class SimConfig(_Strict):
         if self.a_lat_max is not None:
             return self.a_lat_max
         return network if network is not None and network > 0 else A_LAT_MAX
+
+    def executed_lateral_accel(self, network: float | None = None) -> float:
+        """The executed steps' lateral acceleration bound: ``executed_a_lat``, else the larger of
+        :data:`A_LAT_FLOOR` and the speed profile's bound (:meth:`lateral_accel` of ``network``)."""
+        if self.executed_a_lat is not None:
+            return self.executed_a_lat
+        return max(A_LAT_FLOOR, self.lateral_accel(network))

@@ -122,3 +122,16 @@ def test_keys_unset_by_kind_of_vehicle_resolve_in_one_place():
     assert given.for_vehicles(True).speed_profile is False
     assert given.for_vehicles(False).merge_gaps is True
     assert given.for_vehicles(True).avoid_lane_drops is True
+
+
+def test_unset_lateral_bounds_resolve_in_the_sim_section():
+    """``a_lat_max`` unset: the network's turn-speed bound where one is given, else 3 m/s^2;
+    ``executed_a_lat`` unset: that bound, but at least 4 m/s^2; a value given holds."""
+    from sumo_cfs.config import SimConfig
+
+    unset = SimConfig()
+    assert (unset.lateral_accel(), unset.lateral_accel(5.5), unset.lateral_accel(0.0)) == (3.0, 5.5, 3.0)
+    assert (unset.executed_lateral_accel(), unset.executed_lateral_accel(5.5)) == (4.0, 5.5)
+    given = SimConfig(a_lat_max=2.0, executed_a_lat=1.5)
+    assert given.lateral_accel(5.5) == 2.0 and given.executed_lateral_accel(5.5) == 1.5
+    assert SimConfig(a_lat_max=6.0).executed_lateral_accel() == 6.0

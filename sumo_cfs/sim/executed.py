@@ -29,7 +29,6 @@ from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
 PASSENGER = Dynamics(2.6, 4.5, 9.0, 55.55)  # SUMO's passenger vType: a configured vehicle as leader
-A_LAT_FLOOR = 4.0  # [m/s^2] executed_a_lat's default is at least this
 _TOL = 1e-6
 
 
@@ -55,8 +54,7 @@ class ExecutedBounds:
         self.sim, self.T_r, self.enabled = sim, T_r, enabled
         self.L = sim.wheelbase
         self.kappa_max = math.tan(delta_max) / self.L
-        self.a_lat = sim.executed_a_lat if sim.executed_a_lat is not None \
-            else max(A_LAT_FLOOR, sim.lateral_accel(turn_speed_limit(net_file)))
+        self.a_lat = sim.executed_lateral_accel(turn_speed_limit(net_file))
         self.heading_dev = math.radians(sim.executed_heading_deg)
         self._sumo = sumo
         self.dyn: dict[str, Dynamics] = {}

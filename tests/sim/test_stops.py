@@ -7,6 +7,7 @@ import subprocess
 import numpy as np
 
 from sumo_cfs.results.traffic import STUCK_SPEED
+from sumo_cfs.scenarios.networks import sumo_binary
 from sumo_cfs.sim.stops import StopMeter
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
@@ -14,7 +15,7 @@ from sumo_cfs.sim.sumo.session import SumoSession
 
 def test_waits_at_red_and_in_its_queue_are_not_stops(tmp_path):
     net = tmp_path / "grid.net.xml"
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "3", "--grid.length", "200", "-L",
+    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "3", "--grid.length", "200", "-L",
                     "1", "--default-junction-type", "traffic_light", "-o", str(net)],
                    check=True, capture_output=True)
     with SumoSession.start(SumoOptions(net_file=net, step_length=0.1, seed=0)) as sumo:
