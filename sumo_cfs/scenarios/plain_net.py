@@ -54,10 +54,12 @@ class PlainNet:
     lanes: Mapping[str, Mapping[int, Attrs]] = field(default_factory=dict)
 
     def nod(self) -> str:
+        """The node file's text."""
         return root("nodes", [element("node", {"id": k} | row(NODE_FIELDS, v))
                               for k, v in self.nodes.items()])
 
     def edg(self) -> str:
+        """The edge file's text, each edge's lane attributes inside it."""
         return root("edges", [element("edge", {"id": k} | row(EDGE_FIELDS, v),
                                       [element("lane", {"index": i} | dict(a))
                                        for i, a in self.lanes.get(k, {}).items()])

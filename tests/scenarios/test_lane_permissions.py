@@ -16,7 +16,7 @@ from sumo_cfs.cli import main
 from sumo_cfs.scenarios import lanes
 from sumo_cfs.scenarios.changes import may_change
 from sumo_cfs.scenarios.routes import read_net
-from tests.sim.roads import demand, write_sumocfg
+from tests.sim.roads import route_file, write_sumocfg
 
 from . import nets
 
@@ -46,7 +46,7 @@ def test_changes_only_where_the_network_allows(net_file):
     assert [s for s, _ in lanes.lane_sequence([bc, cd], 0, None, "bus")] == [[0, 1], [0]]
 
 
-DEMAND = demand(
+DEMAND = route_file(
     {"car": {"vClass": "passenger"}, "cav": {"vClass": "passenger"}, "bus": {"vClass": "bus"},
      "bike": {"vClass": "bicycle"}, "truck": {"vClass": "truck", "length": 12},
      "trailer": {"vClass": "trailer", "length": 16.5}, "tram": {"vClass": "tram", "length": 30}},

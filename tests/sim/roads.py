@@ -18,13 +18,11 @@ from sumo_cfs.sim.cosim import run
 
 PLANNER = {"H": 20, "T_s": 0.1, "r": 2.5, "time_gap": 1.0, "ignore_behind": True,
            "sensing_radius": 60}
-
-
 VEHICLE_FIELDS = ("type", "depart", "departLane", "departPos")
 
 
-def demand(vtypes: Mapping[str, Mapping[str, Any]], vehicles: Mapping[str, tuple[Any, ...]],
-           persons: Mapping[str, tuple[float, float, str]] | None = None, **every: Any) -> str:
+def route_file(vtypes: Mapping[str, Mapping[str, Any]], vehicles: Mapping[str, tuple[Any, ...]],
+               persons: Mapping[str, tuple[float, float, str]] | None = None, **every: Any) -> str:
     """A route file's text: the ``vtypes`` (id -> attributes), then, in order of departure, the
     ``vehicles`` (id -> ``(edges, type, depart[, departLane[, departPos]][, attributes])``, each
     with ``every`` attribute and its route inside) and the walking ``persons`` (id -> ``(depart,

@@ -15,7 +15,7 @@ from click.testing import CliRunner
 
 from sumo_cfs.cli import main
 from tests.scenarios import nets
-from tests.sim.roads import demand, write_sumocfg
+from tests.sim.roads import route_file, write_sumocfg
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
@@ -25,10 +25,10 @@ TYPES = ("unregulated", "internal", "zipper", "rail_crossing", "traffic_light_un
          "priority")
 ALLOW = ("pedestrian", "bicycle", "bus", "passenger", "")
 # vehicles placed to reach both junctions within the run's few seconds
-DEMAND = demand({"car": {"vClass": "passenger"}, "cav": {"vClass": "passenger"}},
-                {"c0": ("AB BC CD", "cav", 0, "best", 70), "c1": ("BC CS", "cav", 0, "best", 45),
-                 "s0": ("NC CD", "car", 0, "best", 75), "c2": ("NC CS", "cav", 1, "best", 60)},
-                departSpeed="max")
+DEMAND = route_file({"car": {"vClass": "passenger"}, "cav": {"vClass": "passenger"}},
+                    {"c0": ("AB BC CD", "cav", 0, "best", 70), "c1": ("BC CS", "cav", 0, "best", 45),
+                     "s0": ("NC CD", "car", 0, "best", 75), "c2": ("NC CS", "cav", 1, "best", 60)},
+                    departSpeed="max")
 
 
 def _mutate(root: ET.Element, rng: random.Random) -> list[str]:

@@ -5,14 +5,14 @@ import pandas as pd
 
 from sumo_cfs.scenarios.files import load
 from sumo_cfs.sim.cosim import run
-from tests.sim.roads import demand, run_yaml
+from tests.sim.roads import route_file, run_yaml
 
 
 def sumo_car(vtype: str, pos: float, speed: float) -> str:
     """A route file of one SUMO car of ``vtype`` (at most 8 m/s), ``<vtype>0``, departing at
     ``pos`` [m] in the highway's rightmost lane at ``speed`` [m/s]."""
-    return demand({vtype: {"length": 4.5, "width": 1.8, "maxSpeed": 8, "sigma": 0}},
-                  {f"{vtype}0": ("highway", vtype, 0, 0, pos, {"departSpeed": speed})})
+    return route_file({vtype: {"length": 4.5, "width": 1.8, "maxSpeed": 8, "sigma": 0}},
+                      {f"{vtype}0": ("highway", vtype, 0, 0, pos, {"departSpeed": speed})})
 
 
 def follow(tmp_path, perception_radius: float):
