@@ -165,9 +165,8 @@ class PlannerConfig(PlannerSettings, _PlannerChoice):
 
     def with_extensions(self, taken_over: bool) -> PlannerConfig:
         """The extensions left unset (``None``) resolved by :func:`extension_defaults`: on when
-        the scenario's vehicles are taken over from SUMO, off for configured ``vehicles:``;
-        ``accel_bound`` off (it is on only where a config turns it on; docs/extensions.md says
-        why)."""
+        the scenario's vehicles are taken over from SUMO under cfs-dmpc, off for configured
+        ``vehicles:`` (docs/extensions.md says why)."""
         defaults = extension_defaults(taken_over and self.kind == "cfs-dmpc")
         return self.model_copy(update={k: v for k, v in defaults.items()
                                        if getattr(self, k) is None})
