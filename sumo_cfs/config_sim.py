@@ -3,6 +3,7 @@ bridge (gap acceptance, speed profile, guard, executed bounds, recovery) and the
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -153,9 +154,10 @@ class SimConfig(_Strict):
             return self.a_lat_max
         return network if network is not None and network > 0 else A_LAT_MAX
 
-    def executed_lateral_accel(self, network: float | None = None) -> float:
+    def executed_lateral_accel(self, network: Callable[[], float | None] = lambda: None) -> float:
         """The executed steps' lateral acceleration bound: ``executed_a_lat``, else the larger of
-        :data:`A_LAT_FLOOR` and the speed profile's bound (:meth:`lateral_accel` of ``network``)."""
+        :data:`A_LAT_FLOOR` and the speed profile's bound (:meth:`lateral_accel` of the network's
+        turn-speed bound, which ``network`` reads only then)."""
         if self.executed_a_lat is not None:
             return self.executed_a_lat
-        return max(A_LAT_FLOOR, self.lateral_accel(network))
+        return max(A_LAT_FLOOR, self.lateral_accel(network()))

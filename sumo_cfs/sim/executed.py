@@ -54,7 +54,7 @@ class ExecutedBounds:
         self.sim, self.T_r, self.enabled = sim, T_r, enabled
         self.L = sim.wheelbase
         self.kappa_max = math.tan(delta_max) / self.L
-        self.a_lat = sim.executed_lateral_accel(turn_speed_limit(net_file))
+        self.a_lat = sim.executed_lateral_accel(lambda: turn_speed_limit(net_file))
         self.heading_dev = math.radians(sim.executed_heading_deg)
         self._sumo = sumo
         self.dyn: dict[str, Dynamics] = {}
