@@ -3,6 +3,7 @@ bridge (gap acceptance, speed profile, guard, executed bounds, recovery) and the
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -13,6 +14,7 @@ from .planning.params import finite as _range
 from .yaml_input import AtKeyError
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
+A_LAT_FLOOR = 4.0  # [m/s^2] sim.executed_a_lat's default is at least this
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
            "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
 BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
@@ -151,3 +153,11 @@ class SimConfig(_Strict):
         if self.a_lat_max is not None:
             return self.a_lat_max
         return network if network is not None and network > 0 else A_LAT_MAX
+
+    def executed_lateral_accel(self, network: Callable[[], float | None] = lambda: None) -> float:
+        """The executed steps' lateral acceleration bound: ``executed_a_lat``, else the larger of
+        :data:`A_LAT_FLOOR` and the speed profile's bound (:meth:`lateral_accel` of the network's
+        turn-speed bound, which ``network`` reads only then)."""
+        if self.executed_a_lat is not None:
+            return self.executed_a_lat
+        return max(A_LAT_FLOOR, self.lateral_accel(network()))
