@@ -2,28 +2,26 @@
 
 A researcher's script starts SUMO with its own options and steps it itself (signal control, own
 logging, ...). The bridge runs the same loop as ``sumo_cfs run`` (:func:`~.cosim.open_loop`,
-:meth:`_Loop.start`, :func:`~.cosim.drive`, :func:`~.cosim.finish`) on a session attached to
-that SUMO (:meth:`SumoSession.attach`), whose step is the user's: the loop runs in a worker
-thread that pauses where it would call ``simulationStep()`` and goes on when the user's
-``bridge.step()`` says SUMO has made it. The two threads never run at once (one hands over to
-the other and waits), so SUMO is driven exactly as by ``run``, call for call: the same
-``simulationStep()`` sequence and the same options give the same bytes in ``trajectories.csv``
-and ``events.csv``.
+:func:`~.cosim.finish`) on a session attached to that SUMO (:meth:`SumoSession.attach`), whose
+step is the user's: ``bridge.step()`` makes the two halves of the loop's step around the user's
+``simulationStep()``, first the read-back of the step SUMO made (:meth:`_Loop.stepped`), then the
+next plan and moves (:meth:`_Loop.plan`). SUMO is driven exactly as by ``run``, call for call:
+the same ``simulationStep()`` sequence and the same options give the same bytes in
+``trajectories.csv`` and ``events.csv``.
 """
 
 from __future__ import annotations
 
-import itertools
-import threading
 import time
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from ..config import ConfigError, ScenarioConfig
+from ..interrupt import checkpoint
 from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
-from .cosim import _Loop, drive, finish, open_loop
+from .cosim import _Loop, finish, open_loop
 from .sumo.launch import check_connection
 from .sumo.session import SumoError, SumoSession
 
@@ -37,69 +35,8 @@ def _check_arguments(conn: Any, out: object) -> None:
     check_out_argument(out)
 
 
-class _Stopped(BaseException):
-    """Raised in the worker at its pause when the bridge closes or aborts (not an error)."""
-
-
-class _Handoff:
-    """Runs ``target`` in a worker thread that pauses at every :meth:`pause` until the caller's
-    next :meth:`resume`; exactly one of the two threads runs at any time."""
-
-    def __init__(self, target: Any) -> None:
-        self._target = target
-        self._to_worker = threading.Semaphore(0)
-        self._to_caller = threading.Semaphore(0)
-        self._stop = False
-        self._running = False  # the worker has the turn (also after an interrupted resume)
-        self.done = False
-        self.error: BaseException | None = None
-        self._thread = threading.Thread(target=self._main, name="sumo_cfs-bridge", daemon=True)
-
-    def _main(self) -> None:
-        try:
-            self._to_worker.acquire()
-            if not self._stop:
-                self._target()
-        except _Stopped:
-            pass
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
-            self.error = exc
-        finally:
-            self.done = True
-            self._to_caller.release()
-
-    def pause(self) -> None:
-        """Worker: hand the turn to the caller, wait for it back."""
-        self._to_caller.release()
-        self._to_worker.acquire()
-        if self._stop:
-            raise _Stopped
-
-    def resume(self) -> None:
-        """Caller: let the worker run to its next pause or its end; its error is raised here."""
-        if not self._thread.is_alive() and not self.done:
-            self._thread.start()
-        if self.done:
-            return
-        self._running = True
-        self._to_worker.release()
-        self._to_caller.acquire()
-        self._running = False
-        if self.error is not None:
-            raise self.error
-
-    def stop(self) -> None:
-        """Caller: end the worker at its pause (waiting for it to get there if it has the turn)."""
-        if not self._thread.is_alive():
-            self.done = True
-            return
-        if self._running:
-            self._to_caller.acquire()
-            self._running = False
-        if not self.done:
-            self._stop = True
-            self._to_worker.release()
-        self._thread.join()
+def _stepped_by_caller() -> None:
+    """The session's advance under a bridge: SUMO has stepped already, in the caller's loop."""
 
 
 class Bridge:
@@ -153,12 +90,14 @@ class Bridge:
                               "run starts SUMO with; with your own SUMO, give it your routes and "
                               "select the vehicles with controlled:")
         self.out = Path(out) if out is not None else Path("results") / (cfg.name or "run")
-        self._handoff = _Handoff(self._work)
         self._closed = False
+        self._over = False  # no controlled vehicle is left and none can come: steps do nothing
+        self._loop_since: float | None = None  # the first step's time, for time_loop
         self._folder: Path | None = None  # the run folder, once close() has written it
         self._writer = RunWriter(self.out, plans=cfg.outputs.plans)
         try:
-            self._session = SumoSession.attach(conn, advance=self._handoff.pause)
+            # the session's step reads back the step the caller's simulationStep() made
+            self._session = SumoSession.attach(conn, advance=_stepped_by_caller)
             try:
                 dt = self._session.step_length
                 if abs(dt - cfg.sim.T_r) > 1e-9:
@@ -168,29 +107,38 @@ class Bridge:
                 what = f"SUMO started by the caller, attached through {self._session.backend}"
                 self.loop: _Loop = open_loop(cfg, scenario.net_file, scenario.specs,
                                              self._session, self._writer, f"# {what}")
-                self._handoff.resume()  # runs up to the first simulationStep
+                self.loop.insert()  # the caller's first simulationStep places them
             except BaseException:
                 self._session.close()
                 raise
         except BaseException:
-            self._handoff.stop()
             self._writer.abort()
             raise
-
-    def _work(self) -> None:
-        """The worker: ``run``'s loop, without end (the caller's loop decides)."""
-        self.loop.start()
-        drive(self.loop, itertools.count())
 
     def step(self) -> None:
         """After one ``simulationStep()`` of yours: record it, take over, plan, set the moves."""
         if self._closed:
             raise SumoError("the bridge is closed")
+        if self._over:
+            return
         try:
-            self._handoff.resume()
+            self._session.step()
+            self.loop.stepped()
+            if self._loop_since is None:
+                self._loop_since = time.perf_counter()
+            checkpoint()  # an interrupt swallowed on its way stops the run here
+            self._over = not self.loop.plan()
+            if self._over:
+                self._stop_clock()
         except BaseException:
             self._abort()
             raise
+
+    def _stop_clock(self) -> None:
+        """The loop's wall time, from the first step's plan on (``run``'s ``time_loop``)."""
+        if self._loop_since is not None:
+            self.loop.stats.time_loop = time.perf_counter() - self._loop_since
+            self._loop_since = None
 
     @property
     def time(self) -> float:
@@ -207,7 +155,7 @@ class Bridge:
             return self._folder
         self._closed = True
         try:
-            self._handoff.stop()
+            self._stop_clock()
             finish(self.loop, self._wall0)
         except BaseException:
             self._writer.abort()
@@ -222,9 +170,8 @@ class Bridge:
             return
         self._closed = True
         try:
-            self._handoff.stop()
-        finally:
             self._session.close()
+        finally:
             self._writer.abort()
 
     def __enter__(self) -> Bridge:

@@ -139,7 +139,7 @@ def drive(loop: _Loop, steps: Iterable[int], progress: Callable[[int], None] | N
     try:
         for k in steps:
             checkpoint()  # an interrupt swallowed on its way stops the run here
-            if not loop.step(k) and loop.selector is None:
+            if not loop.step(k):
                 break
             if progress:
                 progress(k + 1)
@@ -220,6 +220,11 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
         self.t = 0.0
         self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
+        # what stepped() does after SUMO's coming step, the step's events so far, and since when
+        # SUMO has had the turn (see _set_after)
+        self._after: Callable[[], list[tuple]] | None = None
+        self._events: list[tuple] = []
+        self._stepping_since: float | None = None
 
     def summary(self, wall: float) -> RunSummary:
         """The run's summary row, ``wall`` seconds after it began."""
@@ -238,30 +243,38 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         return round(self.sumo.time - self.p.T_r, 6)
 
     def start(self) -> None:
-        """Insert the configured vehicles and step SUMO once, which places them; take over the
+        """Insert the configured vehicles, step SUMO once, which places them, and take over the
         selected vehicles that departed in that step."""
-        specs = self._insert_configured()
+        self.insert()
         self.sumo.step()
-        self.t = self.t_begin = self._clock()
-        events = self._step_length_note() + self._adopt_inserted(specs) + self._take_over_departed()
-        self.w.rows("events", events + self._record())
+        self.stepped()
+
+    def insert(self) -> None:
+        """Before SUMO's first step: insert the configured vehicles (the step places them)."""
+        specs = self._insert_configured()
+        self._after = lambda: self._started(specs)
 
     def step(self, k: int) -> bool:
-        """One T_r; returns False when no controlled vehicle is left."""
+        """One T_r: plan, SUMO's step, read back; False once no controlled vehicle is left and
+        none can come (no ``controlled:`` or traffic selection), with SUMO not stepped."""
+        if not self.plan():
+            return False
+        self.sumo.step()
+        self.stepped()
+        return True
+
+    def plan(self) -> bool:
+        """Before SUMO's step: plan the controlled vehicles and write their poses into SUMO (the
+        step applies them); False, with nothing done, once none is left and none can come."""
         t = self.t
         if not self.states:
             if self.selector is None:
                 return False
-            t0 = time.perf_counter()
-            self.sumo.step()  # a user's scenario: wait for selected vehicles to depart
-            self.stats.time_sumo += time.perf_counter() - t0
-            self.t = self._clock()
-            events = self._lifecycle() + self._take_over_departed() + self._record()
-            self.w.rows("events", events)
-            return False
+            self._set_after([], self._waited)  # a user's scenario: wait for selected vehicles
+            return True
         stops, events = self.signals.read(t, self.states) if self.signals else ({}, [])
         if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
-            self.w.rows("events", events + self._advance())
+            self._set_after(events, self._advanced)
             return True
         obstacles = self._perceived(t)  # the bridge's: it reads SUMO's vehicles
         t0 = time.perf_counter()
@@ -302,15 +315,40 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
         events += self._planner_stats(t, results)
         events += self._track(t, results, hand_back)
-        self.w.rows("events", events + self._advance())
+        self._set_after(events, self._advanced)
         return True
 
-    def _advance(self) -> list[tuple]:
-        """Step SUMO; record teleports, collisions, trajectories; release, take over."""
+    def _set_after(self, events: list[tuple], after: Callable[[], list[tuple]]) -> None:
+        """What :meth:`stepped` does after SUMO's coming step, with this step's ``events`` so far;
+        the time from now to then is SUMO's."""
+        self._events, self._after = events, after
+        self._stepping_since = time.perf_counter()
+
+    def stepped(self) -> None:
+        """After SUMO's step: read it back (trajectories, events, the vehicles' lives) and write
+        the step's events."""
+        if self._stepping_since is not None:
+            self.stats.time_sumo += time.perf_counter() - self._stepping_since
+        events, after = self._events, self._after
+        self._events, self._after, self._stepping_since = [], None, None
+        self.w.rows("events", events + after())
+
+    def _started(self, specs: list[ControlledSpec]) -> list[tuple]:
+        """After the first step: the inserted vehicles' states and planners, the first take-overs
+        and record."""
+        self.t = self.t_begin = self._clock()
+        events = self._step_length_note() + self._adopt_inserted(specs) + self._take_over_departed()
+        return events + self._record()
+
+    def _waited(self) -> list[tuple]:
+        """After a step without controlled vehicles: the vehicles' lives, take-overs, record."""
+        self.t = self._clock()
+        return self._lifecycle() + self._take_over_departed() + self._record()
+
+    def _advanced(self) -> list[tuple]:
+        """After a step of the controlled vehicles: record teleports, collisions, trajectories;
+        release, take over."""
         events = []
-        t0 = time.perf_counter()
-        self.sumo.step()
-        self.stats.time_sumo += time.perf_counter() - t0
         self.t = self._clock()
         events += self._lifecycle()
         if self.sumo_drives:
