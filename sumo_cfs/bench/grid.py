@@ -112,7 +112,7 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
                 loop.start()
                 for k in range(WARMUP):
                     loop.step(k)
-                n0 = (len(loop.states), len(loop.background.ids))
+                n0 = (len(loop.fleet.states), len(loop.background.ids))
                 t1 = time.perf_counter()
                 st = loop.stats
                 before = (st.time_sumo, st.time_planning, st.time_move, st.time_solver)
@@ -122,9 +122,9 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
                 sumo_s, plan_s, move_s, solver_s = (
                     loop.stats.time_sumo - before[0], loop.stats.time_planning - before[1],
                     loop.stats.time_move - before[2], loop.stats.time_solver - before[3])
-                n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
+                n_ctrl, n_bg = len(loop.fleet.states), len(loop.background.ids)
                 rss = _rss_mb()
-                own, handed_back = len(loop.stats.collided_own), len(loop.handed_back)
+                own, handed_back = len(loop.stats.collided_own), len(loop.fleet.handed_back)
         start = t1 - t0 - built
     bridge = wall - sumo_s - plan_s
     return {"controlled_at_start": n0[0], "background_at_start": n0[1], "controlled": n_ctrl,

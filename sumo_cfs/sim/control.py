@@ -12,8 +12,8 @@
 * **Off the road.** A taken-over vehicle with no lane centreline within ``offroad_distance`` for
   more than ``offroad_after`` seconds is handed back.
 
-:class:`Supervisor` decides (no SUMO calls); :class:`Supervision` is the part of the bridge's
-loop (:mod:`sumo_cfs.sim.cosim`) that acts on its decisions.
+:class:`Supervisor` decides (no SUMO calls); :class:`Supervision`, a collaborator of the bridge's
+loop (:mod:`sumo_cfs.sim.cosim`), acts on its decisions.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -37,9 +36,10 @@ from ..planning.reference import Route
 from ..planning.rejoin import rejoin
 from ..planning.stopline import StopLine
 from ..results.traffic import finished_trips
-from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
+from ..scenarios.routes import ScenarioError, read_net, take_over_spec
 from ..vehicle.model import VehicleState
 from .executed import ExecutedBounds
+from .fleet import Fleet
 from .stats import RunStats
 from .sumo.session import SumoError, SumoSession
 
@@ -182,44 +182,30 @@ class Supervisor:
 
 
 class Supervision:
-    """The loop's guard, recovery and hand-back actions (a mixin of the co-simulation loop)."""
+    """The loop's guard, recovery and hand-back actions on the :class:`Supervisor`'s decisions."""
 
-    cfg: ScenarioConfig
-    net_file: Path
-    p: PlannerParams
-    t: float
-    sumo: SumoSession
-    coord: RoundPlanner
-    spec: dict[str, ControlledSpec]
-    states: dict[str, VehicleState]
-    commands: dict[str, tuple[float, float]]
-    selector: ControlSelector | None
-    taken_over: set[str]
-    own_max_speed: dict[str, float]
-    handed_back: set[str]
-    arrived: list[str]
-    supervisor: Supervisor
-    bounds: ExecutedBounds | None
-    stats: RunStats
+    def __init__(self, cfg: ScenarioConfig, net_file: Path, p: PlannerParams, sumo: SumoSession,
+                 fleet: Fleet, coord: RoundPlanner, supervisor: Supervisor,
+                 bounds: ExecutedBounds | None, stats: RunStats,
+                 selector: ControlSelector | None) -> None:
+        self.cfg, self.net_file, self.p, self.sumo = cfg, net_file, p, sumo
+        self.fleet, self.coord, self.supervisor, self.bounds = fleet, coord, supervisor, bounds
+        self.stats, self.selector = stats, selector
 
-    if TYPE_CHECKING:  # provided by the loop's Fleet
-        def _replan(self, vid: str, spec: ControlledSpec, st: VehicleState, t: float,
-                    initial_plan: Plan | None = None) -> None: ...
-
-    def _guard(self, t: float, previous: dict, stops: dict | None,
-               events: list) -> Callable[[str, PlanResult], PlanResult]:
+    def guard(self, t: float, previous: dict, stops: dict | None,
+              events: list) -> Callable[[str, PlanResult], PlanResult]:
         """The guard on a new plan of round ``t`` (``previous``: the plans before it), appending a
         ``plan_rejected`` event to ``events`` for each plan it replaces by the fallback."""
         sim, sup = self.cfg.sim, self.supervisor
 
         def check(vid: str, res: PlanResult) -> PlanResult:
-            taken = vid in self.taken_over
+            taken = vid in self.fleet.taken_over
             if not sim.guard or not (taken or sim.guard_configured):
                 return res
-            st, pl = self.states[vid], self.coord.planners[vid]
+            st, pl = self.fleet.states[vid], self.coord.planners[vid]
             lane_speed = sup.lane_speed(self.sumo.lane_id(vid) if taken else "")
             steps = taken and sup.bounded
-            limits = sup.limits(pl.v_des, lane_speed, self.own_max_speed.get(vid, math.inf),
+            limits = sup.limits(pl.v_des, lane_speed, self.fleet.own_max_speed.get(vid, math.inf),
                                 steps and sup.along_route(st, pl.route), steps)
             checked = sup.check(res, previous[vid], t, st, limits, pl.route,
                                 (stops or {}).get(vid))
@@ -231,18 +217,18 @@ class Supervision:
 
         return check
 
-    def _supervise(self, t: float, results: dict, previous: dict,
+    def supervise(self, t: float, results: dict, previous: dict,
                    stops: dict | None = None, checked: bool = False) -> tuple[dict, dict, list]:
         """The guard on each new plan (unless the round has ``checked`` them already, see
-        :meth:`_guard`), then recovery and hand-back decisions.
+        :meth:`guard`), then recovery and hand-back decisions.
 
         Returns the results (rejected plans replaced by their fallback), the vehicles to hand back
         with the reason, and the events."""
         sim, sup, events, hand_back = self.cfg.sim, self.supervisor, [], {}
-        guard = None if checked else self._guard(t, previous, stops, events)
+        guard = None if checked else self.guard(t, previous, stops, events)
         for vid, res in results.items():
-            st = self.states[vid]
-            taken = vid in self.taken_over
+            st = self.fleet.states[vid]
+            taken = vid in self.fleet.taken_over
             lane = self.sumo.lane_id(vid) if taken else ""
             if guard is not None:
                 results[vid] = res = guard(vid, res)
@@ -265,8 +251,8 @@ class Supervision:
         lane along its take-over route, from its centre if it is beside the lane, heads along
         its route and its steps are bounded (:func:`~sumo_cfs.planning.rejoin.rejoin`); returns
         why it must be handed back instead, if it must."""
-        st, spec = self.states[vid], self.spec[vid]
-        if vid in self.taken_over:
+        st, spec = self.fleet.states[vid], self.fleet.spec[vid]
+        if vid in self.fleet.taken_over:
             near = read_net(self.net_file).getLane(lane) if lane else self.supervisor.nearest_lane(st)
             if near is None:
                 return "off every lane"
@@ -285,29 +271,29 @@ class Supervision:
                               sim.guard_road_margin)
                 if back is not spec.route and sup.along_route(st, back):
                     spec = replace(spec, route=back)
-            self.spec[vid] = spec
+            self.fleet.spec[vid] = spec
         p = self.p
-        self._replan(vid, spec, st, t, lane_plan(spec.route.path, st, t, p.T_s, p.H))
+        self.fleet.replan(self.coord, vid, spec, st, t, lane_plan(spec.route.path, st, t, p.T_s, p.H))
         self.stats.recoveries += 1
         return None
 
-    def _hand_back(self, vid: str, why: str) -> list[tuple]:
+    def hand_back(self, t: float, vid: str, why: str) -> list[tuple]:
         """Give a taken-over vehicle back to SUMO on a lane of its route (or, if no lane of its
         route continues it, remove it)."""
-        st = self.states[vid]
+        st = self.fleet.states[vid]
         try:
             lane = self.sumo.release(vid, speed=st.v)
-            event = (self.t, "handed_back", vid, "", f"{why}; lane={lane}")
+            event = (t, "handed_back", vid, "", f"{why}; lane={lane}")
         except SumoError as exc:
             self.sumo.remove(vid)
-            event = (self.t, "removed", vid, "", f"{why}; {exc.detail}")
-        self.taken_over.discard(vid)
-        self.handed_back.add(vid)
+            event = (t, "removed", vid, "", f"{why}; {exc.detail}")
+        self.fleet.taken_over.discard(vid)
+        self.fleet.handed_back.add(vid)
         self.coord.remove(vid)
         self.supervisor.forget(vid)
         if self.bounds is not None:
             self.bounds.forget(vid)
-        self.commands.pop(vid, None)
-        self.arrived.append(vid)
+        self.fleet.commands.pop(vid, None)
+        self.fleet.arrived.append(vid)
         return [event]
 

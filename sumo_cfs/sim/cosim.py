@@ -27,24 +27,25 @@ from ..interrupt import Interrupted, checkpoint
 from ..planning.coordinator import Coordinator
 from ..planning.plans import Obstacle
 from ..results.manifest import config_hash
-from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.writer import OutputError, RunWriter
 from ..scenarios.conflicts import movements
 from ..scenarios.routes import ControlledSpec, build_vehicles, read_net
 from ..scenarios.sumocfg import read_sumocfg, run_window, written_copy
 from ..scenarios.traffic import selector, write_demand
-from ..vehicle import TrackingLimits, make_controller
+from ..vehicle import TrackingLimits
 from ..vehicle.model import VehicleState
 from .control import Supervision, Supervisor
-from .ends import EndWatch
 from .executed import ExecutedBounds
 from .fleet import Fleet
 from .junction_reader import JunctionReader, nearer
 from .lifecycle import Lifecycle
 from .merge_reader import MergeReader, Merging
 from .meter import traffic_meter
+from .moves import Mover
 from .perception import Perceiver
+from .planner_log import planner_rows
 from .planners import make_planner, warm_up_for
+from .record import Recorder
 from .signals import SignalReader
 from .stats import RunStats
 from .stops import StopMeter
@@ -160,64 +161,56 @@ def finish(loop: _Loop, wall0: float) -> RunSummary:
     return summary
 
 
-class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
+class _Loop:
+    """The co-simulation loop of one run: composes its collaborators (the fleet, the supervision,
+    the take-over, the vehicles' lives, the merges, the moves, the record) and orchestrates a
+    step: :meth:`plan` before SUMO's step, :meth:`stepped` after it."""
+
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
                  sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
         self.versions: dict[str, str | None] = {}  # the manifest's, set by open_loop
         self.sumocfg_step = sumocfg_step  # the user's sumocfg's step length, replaced by T_r
-        self.stats = RunStats(n_controlled=len(specs))
-        self.taken_over: set[str] = set()
+        self.stats = stats = RunStats(n_controlled=len(specs))
         self.sumo_drives = cfg.planner.kind == "sumo"
         # departures to take over: a user scenario's selection, or the traffic's cav vehicles
-        self.selector = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
+        self.selector = sel = cfg.controlled or (selector(cfg.traffic) if cfg.traffic else None)
         self.background = EMPTY_TRAFFIC
         self.perception = Perceiver(net_file, cfg.sim.perception_radius, p.T_s, p.H)
         self.meter = traffic_meter(cfg, net_file, p.T_r)
-        self.seen_background: set[str] = set()
         self.stops = StopMeter(sumo)  # long stops of the controlled vehicles, signal waits apart
-        self.coord = make_planner(cfg, p)
+        self.coord = coord = make_planner(cfg, p)
         # signals: read (and red-light entries counted) wherever the network has any; obeyed by
         # the CFS-DMPC planners with sim.traffic_lights (MCCFS and ORCA do not read them)
         self.signals = SignalReader(sumo, p.H * p.T_s) \
             if read_net(net_file).getTrafficLights() else None
-        self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
+        self.obey_signals = cfg.sim.traffic_lights and isinstance(coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
-        self.junctions = JunctionReader(sumo, movements(net_file), cfg.planner.junction,
-                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
-            if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
-        # gap acceptance off ending lanes and anticipated cut-ins (sim/merge_reader.py), CFS-DMPC only
-        self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
-            if cfg.sim.for_vehicles(True).merge_gaps and self.selector is not None \
-            and isinstance(self.coord, Coordinator) else None
-        # ORCA's agents are holonomic: they move exactly along their new velocity
-        self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
-        self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
-        self.states: dict[str, VehicleState] = {}
-        self.spec = {s.id: s for s in specs}
-        self.size: dict[str, tuple[float, float]] = {}  # half-length, half-width per subject [m]
-        self.commands: dict[str, tuple[float, float]] = {}
-        self.overlapping: set[tuple[str, str]] = set()
-        self.arrived: list[str] = []  # left control: removed at their goal, released, handed back
-        self.supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r, cfg.executed_bounds())
+        self.junctions = junctions = JunctionReader(
+            sumo, movements(net_file), cfg.planner.junction,
+            cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
+            if cfg.junction_protocol() and isinstance(coord, Coordinator) else None
+        self.supervisor = supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r,
+                                                  cfg.executed_bounds())
         # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
         # in user scenarios and wherever the bounds are on
-        self.bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
-                                     sumo, cfg.executed_bounds()) \
-            if self.selector is not None and not self.sumo_drives \
+        self.bounds = bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
+                                              sumo, cfg.executed_bounds()) \
+            if sel is not None and not self.sumo_drives \
             and (cfg.controlled is not None or cfg.executed_bounds()) else None
-        self.ever_taken_over: set[str] = set()
-        self.own_max_speed: dict[str, float] = {}  # taken-over vehicles' vType maxSpeed [m/s]
-        self.handed_back: set[str] = set()
-        # the vehicles' positions at their last record: those of the last record's vehicles in
-        # _last_rec (ids, x, y), the older ones in _last_pos
-        self._last_pos: dict[str, tuple[float, float]] = {}
-        self._last_rec: tuple[list[str], np.ndarray, np.ndarray] | None = None
-        self._sizes: tuple[list[str], np.ndarray, np.ndarray] | None = None  # of _half_sizes
-        self._command_cols: tuple[list[str], list[float], list[float]] | None = None  # of _track
-        self._ends: tuple[list[str], list, list[float]] | None = None  # of _release_finished
-        self.ends = EndWatch()
-        self._columns: tuple | None = None  # ids, states, x, y, theta, v of the controlled
+        self.fleet = fleet = Fleet(specs, cfg.planner.geometry_for(cfg.controlled is not None))
+        # gap acceptance off ending lanes and anticipated cut-ins (sim/merge_reader.py), CFS-DMPC only
+        self.merging = Merging(cfg, net_file, sumo, fleet, coord, MergeReader(cfg, net_file, p.T_s, p.H),
+                               junctions, bounds, sel) \
+            if cfg.sim.for_vehicles(True).merge_gaps and sel is not None \
+            and isinstance(coord, Coordinator) else None
+        self.supervision = Supervision(cfg, net_file, p, sumo, fleet, coord, supervisor, bounds,
+                                       stats, sel)
+        self.take_over = TakeOver(cfg, net_file, p, sumo, fleet, coord, junctions, bounds, stats,
+                                  sel, sumocfg_step)
+        self.lifecycle = Lifecycle(cfg, net_file, sumo, fleet, coord, supervisor, junctions, sel)
+        self.mover = Mover(cfg, p, sumo, fleet, coord, supervisor, bounds, stats)
+        self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats)
         self.t = 0.0
         self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
         # what stepped() does after SUMO's coming step, the step's events so far, and since when
@@ -228,8 +221,9 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
 
     def summary(self, wall: float) -> RunSummary:
         """The run's summary row, ``wall`` seconds after it began."""
-        end = RunEnd(self.w.tmp, set(self.spec), set(self.states), set(self.background.ids),
-                     self.seen_background, self.arrived, self.ever_taken_over, self.handed_back,
+        f = self.fleet
+        end = RunEnd(self.w.tmp, set(f.spec), set(f.states), set(self.background.ids),
+                     self.recorder.seen_background, f.arrived, f.ever_taken_over, f.handed_back,
                      self.meter, self.stops, self.bounds,
                      self.signals.red_light_entries if self.signals else 0, self.sumo_drives,
                      self.t, self.t_begin, self.sumocfg_step)
@@ -251,7 +245,7 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
 
     def insert(self) -> None:
         """Before SUMO's first step: insert the configured vehicles (the step places them)."""
-        specs = self._insert_configured()
+        specs = self.take_over.insert_configured()
         self._after = lambda: self._started(specs)
 
     def step(self, k: int) -> bool:
@@ -266,13 +260,13 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
     def plan(self) -> bool:
         """Before SUMO's step: plan the controlled vehicles and write their poses into SUMO (the
         step applies them); False, with nothing done, once none is left and none can come."""
-        t = self.t
-        if not self.states:
+        t, states = self.t, self.fleet.states
+        if not states:
             if self.selector is None:
                 return False
             self._set_after([], self._waited)  # a user's scenario: wait for selected vehicles
             return True
-        stops, events = self.signals.read(t, self.states) if self.signals else ({}, [])
+        stops, events = self.signals.read(t, states) if self.signals else ({}, [])
         if self.sumo_drives:  # the baseline: SUMO moves the scenario's vehicles, we measure
             self._set_after(events, self._advanced)
             return True
@@ -281,31 +275,31 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         previous = {vid: pl.plan for vid, pl in self.coord.planners.items()}
         if not self.obey_signals:
             stops = {}
-        if self.merges:
-            lines, merge_events = self._merging(t, obstacles)
+        if self.merging:
+            lines, merge_events = self.merging.lines(t, obstacles, self.background)
             events += merge_events
-            stops = nearer(stops, lines, self.states)
+            stops = nearer(stops, lines, self.fleet.states)
         protocol_kw: dict = {}
         if self.junctions:
-            held, protocol = self.junctions.read(t, self.states, {v: self.size[v][0]
-                                                                  for v in self.states},
+            held, protocol = self.junctions.read(t, self.fleet.states, {v: self.fleet.size[v][0]
+                                                                  for v in self.fleet.states},
                                                  self.background.states())
             events += protocol
-            stops = nearer(stops, held, self.states)
+            stops = nearer(stops, held, self.fleet.states)
             protocol_kw = {"tickets": self.junctions.order(), "held": self.junctions.claimed}
         # CFS-DMPC guards each plan as it is made (before the later vehicles of the round plan
         # against it), its fallback braking to every stop line of the step, the junction
         # protocol's too; the other planners' plans are guarded after their round
         guarded: list[tuple] = []
-        guard = ({"check": self._guard(t, previous, stops or None, guarded)}
+        guard = ({"check": self.supervision.guard(t, previous, stops or None, guarded)}
                  if isinstance(self.coord, Coordinator) else {})
         if stops or guard or protocol_kw:
-            rnd = self.coord.round(t, self.states, obstacles, stops=stops, **protocol_kw, **guard)
+            rnd = self.coord.round(t, self.fleet.states, obstacles, stops=stops, **protocol_kw, **guard)
         else:
-            rnd = self.coord.round(t, self.states, obstacles)
+            rnd = self.coord.round(t, self.fleet.states, obstacles)
         self.stats.time_planning += time.perf_counter() - t0
-        results, hand_back, supervised = self._supervise(t, rnd.results, previous,
-                                                         stops or None, checked=bool(guard))
+        results, hand_back, supervised = self.supervision.supervise(
+            t, rnd.results, previous, stops or None, checked=bool(guard))
         events += guarded + supervised
         self.stats.consensus.append(rnd.consensus)
         self.stats.round_times.append(t)
@@ -313,8 +307,10 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
             self.stats.deadlocks += e.kind == "detected"
             self.stats.deadlocks_resolved += e.kind == "restored"
             events.append((t, f"deadlock_{e.kind}", e.vehicle, "", f"v_des={e.v_des:.3f}"))
-        events += self._planner_stats(t, results)
-        events += self._track(t, results, hand_back)
+        events += planner_rows(t, results, self.coord.planners, self.stats, self.w)
+        for vid, why in hand_back.items():
+            events += self.supervision.hand_back(t, vid, why)
+        events += self.mover.track(t, results, hand_back, self.background)
         self._set_after(events, self._advanced)
         return True
 
@@ -337,30 +333,33 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         """After the first step: the inserted vehicles' states and planners, the first take-overs
         and record."""
         self.t = self.t_begin = self._clock()
-        events = self._step_length_note() + self._adopt_inserted(specs) + self._take_over_departed()
-        return events + self._record()
+        take = self.take_over
+        events = take.step_length_note(self.t) + take.adopt_inserted(self.t, specs)
+        return events + take.take_over_departed(self.t) + self._record()
 
     def _waited(self) -> list[tuple]:
         """After a step without controlled vehicles: the vehicles' lives, take-overs, record."""
         self.t = self._clock()
-        return self._lifecycle() + self._take_over_departed() + self._record()
+        return (self.lifecycle.after_step(self.t) + self.take_over.take_over_departed(self.t)
+                + self._record())
 
     def _advanced(self) -> list[tuple]:
         """After a step of the controlled vehicles: record teleports, collisions, trajectories;
         release, take over."""
         events = []
         self.t = self._clock()
-        events += self._lifecycle()
+        events += self.lifecycle.after_step(self.t)
+        fleet = self.fleet
         if self.sumo_drives:
             gone = set(self.sumo.arrived())
-            for vid in [v for v in self.states if v in gone]:
-                del self.states[vid]
-                self.arrived.append(vid)
+            for vid in [v for v in fleet.states if v in gone]:
+                del fleet.states[vid]
+                fleet.arrived.append(vid)
                 events.append((self.t, "arrived", vid, "", ""))
-            now = self.sumo.states([v for v in self.states])
-            self.states = {v: VehicleState(st.x, st.y, st.theta, st.speed) for v, st in now.items()}
+            now = self.sumo.states([v for v in fleet.states])
+            fleet.states = {v: VehicleState(st.x, st.y, st.theta, st.speed) for v, st in now.items()}
         if self.signals:
-            events += self.signals.crossings(self.t, list(self.states))
+            events += self.signals.crossings(self.t, list(fleet.states))
         tp = self.sumo.teleports()
         self.stats.teleports += len(tp)
         events += [(self.t, "teleport_start", v, "", "") for v in tp.starting]
@@ -372,58 +371,19 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
                 events.append((self.t, "collision_sumo", c.collider, c.victim, c.type))
         events += self._record()
         if not self.sumo_drives:
-            events += self._release_finished()
-        events += self._take_over_departed()  # recorded from the next step on
+            events += self.mover.release_finished(self.t)
+        events += self.take_over.take_over_departed(self.t)  # recorded from the next step on
         # not their own obstacle in the next round (their first plan was infeasible against it)
-        self.background = self.background.without(self.states)
+        self.background = self.background.without(fleet.states)
         return events
 
     def _record(self) -> list[tuple]:
-        """Trajectories of every vehicle at the current time, and the own footprint check: one
-        pass over the states, as columns (the controlled vehicles first, then SUMO's)."""
-        t, states = self.t, self.states
-        bg = self.sumo.background().without(states)  # without the ones SUMO drives for us
-        self.background = bg
-        self.seen_background.update(bg.ids)
-        ids, x, y, theta, speed = self._state_columns()
-        self._add_path_lengths(ids, x, y)
-        lanes = self.sumo.lane_ids(ids)
-        keep = self.cfg.outputs.trajectories
-        cmd, self._command_cols = self._command_cols, None  # the tracking's of this step
-        if keep != "none" and ids:
-            if cmd is not None and cmd[0] == ids:
-                acc, steer = cmd[1], cmd[2]
-            else:
-                none = ("", "") if self.sumo_drives else (0.0, 0.0)
-                commands = [self.commands.get(vid, none) for vid in ids]
-                acc, steer = [c[0] for c in commands], [c[1] for c in commands]
-            # the time's text made once (the csv module writes a float as its repr)
-            self.w.columns("trajectories", ([repr(t)] * len(ids), ids, [1] * len(ids), x, y, speed,
-                                            theta, lanes, acc, steer))
-        n_bg = len(bg.ids)
-        if keep == "all" and n_bg:
-            self.w.columns("trajectories", ([repr(t)] * n_bg, bg.ids, [0] * n_bg, bg.x, bg.y, bg.speed,
-                                            bg.theta, bg.lanes, [""] * n_bg, [""] * n_bg))
-        self.meter.count_arrivals(t, len(self.sumo.arrived()))
-        all_ids = ids + bg.ids
-        if not all_ids:
-            return []
-        hl, hw = self._half_sizes(ids)
-        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, bg.x]), np.concatenate([y, bg.y])]),
-                        np.concatenate([theta, bg.theta]), np.concatenate([hl, bg.length / 2]),
-                        np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
-        self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
-        self.meter.update_edges(t, all_ids, lanes + bg.lanes)
-        self.stops.update(t, ids, speed.tolist())
-        self.stats.min_distance = min(self.stats.min_distance, min_circle_to_rectangle(fp))
-        now = set(overlaps(fp, self.cfg.sim.collision_radius))
-        events = [(t, "collision_own", a, b, "footprints overlap")
-                  for a, b in sorted(now - self.overlapping) if (a, b) not in self.stats.collided_own]
-        self.stats.collided_own |= now
-        self.overlapping = now
-        return events
+        """The record of every vehicle at the current time (:class:`Recorder`)."""
+        self.background = self.sumo.background().without(self.fleet.states)  # not those SUMO
+        # drives for us
+        return self.recorder.record(self.t, self.background)
 
     def _perceived(self, t: float) -> list[Obstacle]:
         """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""
-        _, x, y, _, _ = self._state_columns()
+        _, x, y, _, _ = self.fleet.state_columns()
         return self.perception.obstacles(self.background, np.column_stack([x, y]), t)

@@ -37,14 +37,18 @@ from typing import Any
 import numpy as np
 
 from ..config import ControlSelector, ScenarioConfig
+from ..planning.coordinator import RoundPlanner
 from ..planning.fallback import A_BRAKE
 from ..planning.merge import Decision, GapRule, LaneVehicle, decide, follow_distance, required_gap
 from ..planning.plans import Obstacle, Plan
 from ..planning.reference import Path as RefPath
 from ..planning.stopline import B_COMFORT, STOP_MARGIN, StopLine, can_stop
 from ..scenarios.lanes import END_MARGIN, drops, forced, reachable
-from ..scenarios.routes import ControlledSpec, ScenarioError, read_net, take_over_spec
+from ..scenarios.routes import ScenarioError, read_net, take_over_spec
 from ..scenarios.shapes import geometry_factor, lane_path
+from .executed import ExecutedBounds
+from .fleet import Fleet
+from .junction_reader import JunctionReader
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
@@ -316,35 +320,28 @@ def _gaps(d: Decision, target: str) -> str:
 
 
 class Merging:
-    """The loop's merge actions (a mixin of the co-simulation loop, ``sim/cosim.py``)."""
+    """The loop's merge actions (a collaborator of the co-simulation loop, ``sim/cosim.py``)."""
 
-    cfg: ScenarioConfig
-    net_file: Path
-    sumo: SumoSession
-    coord: Any
-    junctions: Any
-    merges: MergeReader
-    bounds: Any
-    spec: dict[str, ControlledSpec]
-    states: dict[str, Any]
-    size: dict[str, tuple[float, float]]
-    taken_over: set[str]
-    selector: ControlSelector | None
-    background: Traffic
+    def __init__(self, cfg: ScenarioConfig, net_file: Path, sumo: SumoSession, fleet: Fleet,
+                 coord: RoundPlanner, merges: MergeReader, junctions: JunctionReader | None,
+                 bounds: ExecutedBounds | None, selector: ControlSelector | None) -> None:
+        self.cfg, self.net_file, self.sumo, self.fleet, self.coord = cfg, net_file, sumo, fleet, coord
+        self.merges, self.junctions, self.bounds, self.selector = merges, junctions, bounds, selector
 
-    def _merging(self, t: float, obstacles: list[Obstacle]) -> tuple[dict, list[tuple]]:
+    def lines(self, t: float, obstacles: list[Obstacle],
+              background: Traffic) -> tuple[dict, list[tuple]]:
         """The merge's stop lines and events (``sim/merge_reader.py``); appends the anticipated
         cut-ins to ``obstacles`` and rebuilds the reference of each vehicle that changes now,
         from where it is (keeping its planner, plan and desired speed)."""
-        ids = list(self.states)
-        ctrl = {v: (self.states[v], lane, self.size[v][0])
+        ids = list(self.fleet.states)
+        ctrl = {v: (self.fleet.states[v], lane, self.fleet.size[v][0])
                 for v, lane in zip(ids, self.sumo.lane_ids(ids), strict=True)}
-        obstacles += self.merges.cut_ins(t, ctrl, self.background)
-        lines, go, events = self.merges.read(t, ctrl, {v: self.spec[v] for v in self.taken_over},
-                                             self.background,
-                                             self.bounds.decels if self.bounds else None)
+        obstacles += self.merges.cut_ins(t, ctrl, background)
+        fleet = self.fleet
+        lines, go, events = self.merges.read(t, ctrl, {v: fleet.spec[v] for v in fleet.taken_over},
+                                             background, self.bounds.decels if self.bounds else None)
         for vid in go:
-            spec, st, lane = self.spec[vid], self.states[vid], ctrl[vid][1]
+            spec, st, lane = self.fleet.spec[vid], self.fleet.states[vid], ctrl[vid][1]
             try:
                 new = take_over_spec(vid, st, list(spec.edges), int(lane.rsplit("_", 1)[1]),
                                      spec.v_des, self.cfg, self.net_file, self.selector,
@@ -352,7 +349,7 @@ class Merging:
             except ScenarioError as exc:
                 events.append((t, "merge_failed", vid, "", str(exc)))
                 continue
-            self.spec[vid] = new
+            self.fleet.spec[vid] = new
             self.coord.planners[vid].route = new.route
             self.merges.accept(vid, new.route)
             if self.junctions:

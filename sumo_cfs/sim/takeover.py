@@ -1,4 +1,4 @@
-"""Vehicles coming under control (a mixin of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`):
+"""Vehicles coming under control (a collaborator of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`):
 the configured vehicles inserted at their start poses, and the selected vehicles of a user's
 scenario or of the traffic taken over as they depart."""
 
@@ -18,6 +18,7 @@ from ..vehicle.bounds import Dynamics
 from ..vehicle.model import VehicleState
 from .drivable import not_drivable
 from .executed import ExecutedBounds
+from .fleet import Fleet
 from .junction_reader import JunctionReader
 from .stats import RunStats
 from .sumo.session import CONTROLLED_TYPE, SumoSession
@@ -28,34 +29,23 @@ DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo
 class TakeOver:
     """Insertion and take-over: each vehicle's spec, size, state and planner."""
 
-    cfg: ScenarioConfig
-    net_file: Path
-    p: PlannerParams
-    t: float
-    sumo: SumoSession
-    coord: RoundPlanner
-    spec: dict[str, ControlledSpec]
-    states: dict[str, VehicleState]
-    size: dict[str, tuple[float, float]]
-    selector: ControlSelector | None
-    sumo_drives: bool
-    junctions: JunctionReader | None
-    bounds: ExecutedBounds | None
-    stats: RunStats
-    taken_over: set[str]
-    ever_taken_over: set[str]
-    own_max_speed: dict[str, float]
-    sumocfg_step: float | None
-    _sizes: tuple | None
+    def __init__(self, cfg: ScenarioConfig, net_file: Path, p: PlannerParams, sumo: SumoSession,
+                 fleet: Fleet, coord: RoundPlanner, junctions: JunctionReader | None,
+                 bounds: ExecutedBounds | None, stats: RunStats, selector: ControlSelector | None,
+                 sumocfg_step: float | None) -> None:
+        self.cfg, self.net_file, self.p, self.sumo, self.fleet = cfg, net_file, p, sumo, fleet
+        self.coord, self.junctions, self.bounds, self.stats = coord, junctions, bounds, stats
+        self.selector, self.sumocfg_step = selector, sumocfg_step
+        self.sumo_drives = cfg.planner.kind == "sumo"
 
-    def _insert_configured(self) -> list[ControlledSpec]:
+    def insert_configured(self) -> list[ControlledSpec]:
         """Insert the configured vehicles at their start poses (the next SUMO step places them).
         Each has its configured length and width (default: the planner's ``2 l`` x ``2 w``), as a
         vType per size, in its rows, as the others' obstacle and in the own footprint check."""
         s = self.cfg.planner
         base = DRIVEN_TYPE if self.sumo_drives else CONTROLLED_TYPE
         types: dict[tuple[float, float], str] = {}
-        specs = list(self.spec.values())
+        specs = list(self.fleet.spec.values())
         for spec, v in zip(specs, self.cfg.vehicles, strict=True):
             size = (v.length or 2 * s.l, v.width or 2 * s.w)
             if size not in types:
@@ -65,7 +55,7 @@ class TakeOver:
                 brake = {} if self.sumo_drives else dict(decel=1000.0, emergency_decel=1000.0)
                 types[size] = self.sumo.define_controlled_type(name, length=size[0],
                                                                width=size[1], **brake)
-            self.size[spec.id] = (size[0] / 2, size[1] / 2)
+            self.fleet.size[spec.id] = (size[0] / 2, size[1] / 2)
             st = spec.state
             if self.sumo_drives:
                 self.sumo.add_driven(spec.id, list(spec.edges), st.x, st.y, st.theta, st.v,
@@ -75,24 +65,24 @@ class TakeOver:
                                          types[size], lane_index=spec.lane_index)
         return specs
 
-    def _adopt_inserted(self, specs: list[ControlledSpec]) -> list[tuple]:
+    def adopt_inserted(self, t: float, specs: list[ControlledSpec]) -> list[tuple]:
         """The inserted vehicles' states and planners (or SUMO's lane changes, under ``planner:
         sumo``), after the step that placed them; their events."""
         for spec in specs:
-            self.states[spec.id] = spec.state
+            self.fleet.states[spec.id] = spec.state
             if self.sumo.attached:
                 self.sumo.watch(spec.id)
             if self.sumo_drives:
                 self.sumo.request_lane(spec.id, spec.target_lane)
             else:
-                self.coord.add(spec.id, spec.route, spec.v_des, spec.state, self.t,
-                               capacity=len(specs) - 1, size=self.size[spec.id])
+                self.coord.add(spec.id, spec.route, spec.v_des, spec.state, t,
+                               capacity=len(specs) - 1, size=self.fleet.size[spec.id])
                 if self.junctions:
                     self.junctions.add(spec.id, list(spec.edges), spec.route.path)
         kind = "driven_by_sumo" if self.sumo_drives else "taken_over"
-        return [(self.t, kind, s.id, "", "") for s in specs]
+        return [(t, kind, s.id, "", "") for s in specs]
 
-    def _take_over_departed(self) -> list[tuple]:
+    def take_over_departed(self, t: float) -> list[tuple]:
         """Take over the selected vehicles of a user's scenario that departed in the last step."""
         sel = self.selector
         if sel is None:
@@ -104,7 +94,7 @@ class TakeOver:
                 continue
             why = not_drivable(self.sumo, vid) if self.cfg.controlled else None
             if why:
-                events.append((self.t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
+                events.append((t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
                 continue
             st = self.sumo.states([vid])[vid]
             state = VehicleState(st.x, st.y, st.theta, st.speed)
@@ -113,43 +103,43 @@ class TakeOver:
                                       info.lane_speed, self.cfg, self.net_file, sel,
                                       vclass=info.vclass)
             except ScenarioError as exc:  # no lanes it may use along its route: SUMO keeps it
-                events.append((self.t, "take_over_refused", vid, "", str(exc)))
+                events.append((t, "take_over_refused", vid, "", str(exc)))
                 continue
             if self.cfg.controlled is not None:  # SUMO drove it along its lane
                 state = along_path(state, spec.route.path)
                 spec = replace(spec, state=state)
-            self.spec[vid] = spec
-            self.states[vid] = state
+            self.fleet.spec[vid] = spec
+            self.fleet.states[vid] = state
             # its own vType, kept in SUMO; as long as SUMO makes it on its route's lanes
-            self.size[vid] = (info.length / 2 * route_factor(read_net(self.net_file), spec.edges),
+            self.fleet.size[vid] = (info.length / 2 * route_factor(read_net(self.net_file), spec.edges),
                               info.width / 2)
-            self._sizes = None
+            self.fleet.size_columns = None
             self.stats.n_controlled += 1
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
-                events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
+                events.append((t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
             self.sumo.take_over(vid)
             if self.sumo.attached:
                 self.sumo.watch(vid)
-            geometry = self.cfg.planner.geometry_for(self.cfg.controlled is not None)
-            self.coord.add(vid, spec.route, spec.v_des, state, self.t,
-                           capacity=max(1, len(self.states) - 1), size=self.size[vid],
+            geometry = self.fleet.geometry
+            self.coord.add(vid, spec.route, spec.v_des, state, t,
+                           capacity=max(1, len(self.fleet.states) - 1), size=self.fleet.size[vid],
                            geometry=geometry)
             if self.junctions:
                 self.junctions.add(vid, list(spec.edges), spec.route.path)
-            self.taken_over.add(vid)
-            self.ever_taken_over.add(vid)
-            self.own_max_speed[vid] = self.sumo.max_speed(vid)
+            self.fleet.taken_over.add(vid)
+            self.fleet.ever_taken_over.add(vid)
+            self.fleet.own_max_speed[vid] = self.sumo.max_speed(vid)
             if self.bounds is not None:
                 self.bounds.add(vid, Dynamics(*self.sumo.dynamics(vid)))
-            events.append((self.t, "taken_over", vid, "", f"type={info.type_id} size="
+            events.append((t, "taken_over", vid, "", f"type={info.type_id} size="
                            f"{info.length:g}x{info.width:g} geometry={geometry}"))
         return events
 
-    def _step_length_note(self) -> list[tuple]:
+    def step_length_note(self, t: float) -> list[tuple]:
         """The user's sumocfg's own step length, replaced by ``T_r``: a warning and an event."""
         if self.sumocfg_step is None or math.isclose(self.sumocfg_step, self.p.T_r):
             return []
         note = f"the sumocfg's step-length {self.sumocfg_step:g} s is replaced by sim.T_r = {self.p.T_r:g} s"
         print(f"sumo_cfs: warning: {note}", file=sys.stderr)
-        return [(self.t, "step_length_replaced", "", "", note)]
+        return [(t, "step_length_replaced", "", "", note)]

@@ -74,8 +74,8 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
             loop.start()
             for k in range(int(cfg.sim.duration / cfg.sim.T_r)):
                 if k == place_at:
-                    assert "av0" in loop.states
-                    loop.states["av0"] = state
+                    assert "av0" in loop.fleet.states
+                    loop.fleet.states["av0"] = state
                     sumo.move("av0", state.x, state.y, state.theta)
                 loop.step(k)
             sumo.close()
