@@ -34,7 +34,7 @@ from ..results.writer import RunWriter
 from ..scenarios import foreign
 from ..scenarios.routes import build_vehicles
 from ..scenarios.tools import sumo_home
-from ..sim.cosim import _Loop
+from ..sim.loop import Loop
 from ..sim.sumo.options import SumoOptions
 from ..sim.sumo.session import SumoSession
 
@@ -107,7 +107,7 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
             opts = SumoOptions(net_file=net, route_files=(demand,), step_length=T_r,
                                seed=cfg.sim.seed, tripinfo_output=writer.tmp / "tripinfo.xml")
             with SumoSession.start(opts) as sumo:
-                loop = _Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
+                loop = Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
                              cfg.planner.params(T_r))
                 loop.start()
                 for k in range(WARMUP):

@@ -4,9 +4,9 @@ A researcher's script starts SUMO with its own options and steps it itself (sign
 logging, ...). The bridge runs the same loop as ``sumo_cfs run`` (:func:`~.cosim.open_loop`,
 :func:`~.cosim.finish`) on a session attached to that SUMO (:meth:`SumoSession.attach`), whose
 step is the user's: ``bridge.step()`` makes the two halves of the loop's step around the user's
-``simulationStep()``, first the read-back of the step SUMO made (:meth:`_Loop.stepped`), then the
-next plan and moves (:meth:`_Loop.plan`). SUMO is driven exactly as by ``run``, call for call:
-the same ``simulationStep()`` sequence and the same options give the same bytes in
+``simulationStep()``, first the read-back of the step SUMO made (:meth:`~.loop.Loop.stepped`),
+then the next plan and moves (:meth:`~.loop.Loop.plan`). SUMO is driven exactly as by ``run``,
+call for call: the same ``simulationStep()`` sequence and the same options give the same bytes in
 ``trajectories.csv`` and ``events.csv``.
 """
 
@@ -21,7 +21,8 @@ from ..config import ConfigError, ScenarioConfig
 from ..interrupt import checkpoint
 from ..results.writer import RunWriter, check_out_argument
 from ..scenarios.checks import prepare
-from .cosim import _Loop, finish, open_loop
+from .cosim import finish, open_loop
+from .loop import Loop
 from .sumo.launch import check_connection
 from .sumo.session import SumoError, SumoSession
 
@@ -105,7 +106,7 @@ class Bridge:
                                     f"sim.T_r = {cfg.sim.T_r:g} s: start SUMO with "
                                     f"--step-length {cfg.sim.T_r:g}")
                 what = f"SUMO started by the caller, attached through {self._session.backend}"
-                self.loop: _Loop = open_loop(cfg, scenario.net_file, scenario.specs,
+                self.loop: Loop = open_loop(cfg, scenario.net_file, scenario.specs,
                                              self._session, self._writer, f"# {what}")
                 self.loop.insert()  # the caller's first simulationStep places them
             except BaseException:

@@ -32,7 +32,7 @@ def lane_paths():
 
 
 def perceive_per_pair(bg: dict, ego: np.ndarray, radius: float, lane_path, t: float):
-    """The loop this replaced (``_Loop._perceived`` before the KD-tree)."""
+    """The loop this replaced (``Loop._perceived`` before the KD-tree)."""
     ids = list(bg)
     pos = np.array([(b["x"], b["y"]) for b in bg.values()])
     near = np.hypot(pos[:, None, 0] - ego[None, :, 0], pos[:, None, 1] - ego[None, :, 1]).min(axis=1)

@@ -14,7 +14,7 @@ from sumo_cfs.results.writer import RunWriter
 from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.sim.control import trip_ids
-from sumo_cfs.sim.cosim import _Loop
+from sumo_cfs.sim.loop import Loop
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
 from sumo_cfs.vehicle.model import VehicleState
@@ -70,7 +70,7 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
                            collision_output=w.tmp / "sumo_collisions.xml",
                            tripinfo_output=w.tmp / "tripinfo.xml")
         with SumoSession.start(opts) as sumo:
-            loop = _Loop(cfg, net, [], sumo, w, p)
+            loop = Loop(cfg, net, [], sumo, w, p)
             loop.start()
             for k in range(int(cfg.sim.duration / cfg.sim.T_r)):
                 if k == place_at:

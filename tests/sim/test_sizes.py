@@ -14,7 +14,8 @@ from sumo_cfs.planning.geometry import separation, unit
 from sumo_cfs.results.writer import RunWriter
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.routes import build_vehicles
-from sumo_cfs.sim.cosim import _Loop, run
+from sumo_cfs.sim.cosim import run
+from sumo_cfs.sim.loop import Loop
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
 
@@ -115,7 +116,7 @@ def test_configured_vehicles_have_their_own_length_and_width_in_sumo_and_the_pla
     p = cfg.planner.params(cfg.sim.T_r)
     opts = SumoOptions(net_file=net_file, step_length=cfg.sim.T_r, seed=0)
     with RunWriter(tmp_path / "out") as writer, SumoSession.start(opts) as sumo:
-        loop = _Loop(cfg, net_file, build_vehicles(cfg, net_file), sumo, writer, p)
+        loop = Loop(cfg, net_file, build_vehicles(cfg, net_file), sumo, writer, p)
         loop.start()
         vehicle = sumo.api.vehicle
         assert (vehicle.getLength("small"), vehicle.getWidth("small")) == (3.8, 2.0)
