@@ -13,7 +13,7 @@
   more than ``offroad_after`` seconds is handed back.
 
 :class:`Supervisor` decides (no SUMO calls); :class:`Supervision`, a collaborator of the bridge's
-loop (:mod:`sumo_cfs.sim.cosim`), acts on its decisions.
+loop (:mod:`sumo_cfs.sim.loop`), acts on its decisions.
 """
 
 from __future__ import annotations

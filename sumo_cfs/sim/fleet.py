@@ -1,6 +1,6 @@
 """The controlled vehicles (:class:`Fleet`): their specs, states, sizes and commands, who is
 taken over from SUMO and who left control, and their states as columns for the loop's passes
-over all of them (:mod:`sumo_cfs.sim.cosim`)."""
+over all of them (:mod:`sumo_cfs.sim.loop`)."""
 
 from __future__ import annotations
 

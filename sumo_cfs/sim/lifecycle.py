@@ -1,6 +1,6 @@
 """A controlled vehicle's life outside the planners' hands: SUMO or the user removes it, SUMO
 teleports it, the user reroutes, moves or slows it (a collaborator of the co-simulation loop,
-:mod:`sumo_cfs.sim.cosim`). Right after each SUMO step, before anything reads the controlled
+:mod:`sumo_cfs.sim.loop`). Right after each SUMO step, before anything reads the controlled
 vehicles, :meth:`Lifecycle.after_step` lets go of those that are no longer the planners' and
 gives a rerouted one a reference path along its new route; each with an event (the table in
 ``docs/usage/own-loop.md``)."""

@@ -320,7 +320,7 @@ def _gaps(d: Decision, target: str) -> str:
 
 
 class Merging:
-    """The loop's merge actions (a collaborator of the co-simulation loop, ``sim/cosim.py``)."""
+    """The loop's merge actions (a collaborator of the co-simulation loop, ``sim/loop.py``)."""
 
     def __init__(self, cfg: ScenarioConfig, net_file: Path, sumo: SumoSession, fleet: Fleet,
                  coord: RoundPlanner, merges: MergeReader, junctions: JunctionReader | None,

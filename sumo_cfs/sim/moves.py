@@ -1,6 +1,6 @@
 """The controlled vehicles' moves, all vehicles in one pass where it can be: the tracking step
 along the new plans and ``moveToXY``, the executed steps' metrics, the release at the route's end
-(a collaborator of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`)."""
+(a collaborator of the co-simulation loop, :mod:`sumo_cfs.sim.loop`)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """What the loop records after each SUMO step: every vehicle's trajectory row, the traffic
 meter's and the stop meter's counts, and the own footprint check (a collaborator of the
-co-simulation loop, :mod:`sumo_cfs.sim.cosim`)."""
+co-simulation loop, :mod:`sumo_cfs.sim.loop`)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Vehicles coming under control (a collaborator of the co-simulation loop, :mod:`sumo_cfs.sim.cosim`):
-the configured vehicles inserted at their start poses, and the selected vehicles of a user's
-scenario or of the traffic taken over as they depart."""
+"""Vehicles coming under control (a collaborator of the co-simulation loop,
+:mod:`sumo_cfs.sim.loop`): the configured vehicles inserted at their start poses, and the selected
+vehicles of a user's scenario or of the traffic taken over as they depart."""
 
 from __future__ import annotations
 
