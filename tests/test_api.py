@@ -4,6 +4,7 @@ as ``run`` does gives the same trajectories and events, bit for bit."""
 
 import contextlib
 import re
+import threading
 from pathlib import Path
 
 import libsumo
@@ -102,6 +103,21 @@ def test_configured_vehicles_through_the_bridge_give_runs_trajectories(tmp_path)
         own_loop(libsumo, config, tmp_path / "bridge", 101)
     same_tables(tmp_path / "run", tmp_path / "bridge")
     assert extra_round(tmp_path / "run", tmp_path / "bridge") == 4  # one round, 4 vehicles
+
+
+def test_the_bridge_works_in_the_callers_thread(tmp_path):
+    """No thread of the bridge's own: it plans in the caller's ``bridge.step()`` and between two
+    steps nothing of it runs, so the moves it set are in SUMO when the step returns."""
+    config = ROOT / "configs" / "merge.yaml"
+    with libsumo_running(sumo_command(config)):
+        before = threading.enumerate()
+        with Bridge(libsumo, config, out=tmp_path / "bridge") as bridge:
+            for _ in range(5):
+                libsumo.simulationStep()
+                bridge.step()
+                assert threading.enumerate() == before
+                assert bridge.loop.fleet.states  # the configured vehicles, planned and moved
+                assert bridge.loop.fleet.command_columns is not None
 
 
 def nothing_left(out: Path) -> bool:
