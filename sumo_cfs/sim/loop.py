@@ -22,6 +22,7 @@ import numpy as np
 
 from ..config import ScenarioConfig
 from ..planning.coordinator import Coordinator
+from ..planning.params import PlannerParams
 from ..planning.plans import Obstacle
 from ..results.writer import RunWriter
 from ..scenarios.conflicts import movements
@@ -56,7 +57,8 @@ class Loop:
     step: :meth:`plan` before SUMO's step, :meth:`stepped` after it."""
 
     def __init__(self, cfg: ScenarioConfig, net_file: Path, specs: list[ControlledSpec],
-                 sumo: SumoSession, writer: RunWriter, p, sumocfg_step: float | None = None) -> None:
+                 sumo: SumoSession, writer: RunWriter, p: PlannerParams,
+                 sumocfg_step: float | None = None) -> None:
         self.cfg, self.net_file, self.sumo, self.w, self.p = cfg, net_file, sumo, writer, p
         self.versions: dict[str, str | None] = {}  # the manifest's, set by open_loop
         self.sumocfg_step = sumocfg_step  # the user's sumocfg's step length, replaced by T_r
