@@ -108,16 +108,16 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
                                seed=cfg.sim.seed, tripinfo_output=writer.tmp / "tripinfo.xml")
             with SumoSession.start(opts) as sumo:
                 loop = Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
-                             cfg.planner.params(T_r))
+                            cfg.planner.params(T_r))
                 loop.start()
-                for k in range(WARMUP):
-                    loop.step(k)
+                for _ in range(WARMUP):
+                    loop.step()
                 n0 = (len(loop.fleet.states), len(loop.background.ids))
                 t1 = time.perf_counter()
                 st = loop.stats
                 before = (st.time_sumo, st.time_planning, st.time_move, st.time_solver)
-                for k in range(WARMUP, WARMUP + steps):
-                    loop.step(k)
+                for _ in range(steps):
+                    loop.step()
                 wall = time.perf_counter() - t1
                 sumo_s, plan_s, move_s, solver_s = (
                     loop.stats.time_sumo - before[0], loop.stats.time_planning - before[1],

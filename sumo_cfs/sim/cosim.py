@@ -113,7 +113,7 @@ def drive(loop: Loop, steps: Iterable[int], progress: Callable[[int], None] | No
     try:
         for k in steps:
             checkpoint()  # an interrupt swallowed on its way stops the run here
-            if not loop.step(k):
+            if not loop.step():
                 break
             if progress:
                 progress(k + 1)

@@ -139,7 +139,7 @@ class Loop:
         specs = self.take_over.insert_configured()
         self._after = lambda: self._started(specs)
 
-    def step(self, k: int) -> bool:
+    def step(self) -> bool:
         """One T_r: plan, SUMO's step, read back; False once no controlled vehicle is left and
         none can come (no ``controlled:`` or traffic selection), with SUMO not stepped."""
         if not self.plan():

@@ -77,7 +77,7 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
                     assert "av0" in loop.fleet.states
                     loop.fleet.states["av0"] = state
                     sumo.move("av0", state.x, state.y, state.theta)
-                loop.step(k)
+                loop.step()
             sumo.close()
             summary = loop.summary(1.0).values
         w.commit(summary)

@@ -127,7 +127,7 @@ def test_configured_vehicles_have_their_own_length_and_width_in_sumo_and_the_pla
         # the long vehicle's centre is where it was configured (SUMO's front bumper 6 m ahead)
         st = sumo.states(["long"])["long"]
         assert abs(st.x - 30.0) < 1e-6 and abs(st.y) < 1e-6
-        loop.step(0)
+        loop.step()
         assert loop.coord.planners["small"].geometry == "paper"
 
 
