@@ -34,7 +34,7 @@ from ..results.writer import RunWriter
 from ..scenarios import foreign
 from ..scenarios.routes import build_vehicles
 from ..scenarios.tools import sumo_home
-from ..sim.cosim import _Loop
+from ..sim.loop import Loop
 from ..sim.sumo.options import SumoOptions
 from ..sim.sumo.session import SumoSession
 
@@ -107,24 +107,24 @@ def measure(controlled: int, background: int, steps: int, planner: dict | None =
             opts = SumoOptions(net_file=net, route_files=(demand,), step_length=T_r,
                                seed=cfg.sim.seed, tripinfo_output=writer.tmp / "tripinfo.xml")
             with SumoSession.start(opts) as sumo:
-                loop = _Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
-                             cfg.planner.params(T_r))
+                loop = Loop(cfg, net, build_vehicles(cfg, net), sumo, writer,
+                            cfg.planner.params(T_r))
                 loop.start()
-                for k in range(WARMUP):
-                    loop.step(k)
-                n0 = (len(loop.states), len(loop.background.ids))
+                for _ in range(WARMUP):
+                    loop.step()
+                n0 = (len(loop.fleet.states), len(loop.background.ids))
                 t1 = time.perf_counter()
                 st = loop.stats
                 before = (st.time_sumo, st.time_planning, st.time_move, st.time_solver)
-                for k in range(WARMUP, WARMUP + steps):
-                    loop.step(k)
+                for _ in range(steps):
+                    loop.step()
                 wall = time.perf_counter() - t1
                 sumo_s, plan_s, move_s, solver_s = (
                     loop.stats.time_sumo - before[0], loop.stats.time_planning - before[1],
                     loop.stats.time_move - before[2], loop.stats.time_solver - before[3])
-                n_ctrl, n_bg = len(loop.states), len(loop.background.ids)
+                n_ctrl, n_bg = len(loop.fleet.states), len(loop.background.ids)
                 rss = _rss_mb()
-                own, handed_back = len(loop.stats.collided_own), len(loop.handed_back)
+                own, handed_back = len(loop.stats.collided_own), len(loop.fleet.handed_back)
         start = t1 - t0 - built
     bridge = wall - sumo_s - plan_s
     return {"controlled_at_start": n0[0], "background_at_start": n0[1], "controlled": n_ctrl,

@@ -15,7 +15,7 @@ from sumo_cfs.scenarios import foreign
 from sumo_cfs.scenarios.files import load, resolve_files
 from sumo_cfs.scenarios.plain_net import PlainNet
 from sumo_cfs.sim.control import trip_ids
-from sumo_cfs.sim.cosim import _Loop
+from sumo_cfs.sim.loop import Loop
 from sumo_cfs.sim.sumo.options import SumoOptions
 from sumo_cfs.sim.sumo.session import SumoSession
 from sumo_cfs.vehicle.model import VehicleState
@@ -59,14 +59,14 @@ def run_placed(config: Path, out: Path, place_at: int, state: VehicleState) -> d
                            collision_output=w.tmp / "sumo_collisions.xml",
                            tripinfo_output=w.tmp / "tripinfo.xml")
         with SumoSession.start(opts) as sumo:
-            loop = _Loop(cfg, net, [], sumo, w, p)
+            loop = Loop(cfg, net, [], sumo, w, p)
             loop.start()
             for k in range(int(cfg.sim.duration / cfg.sim.T_r)):
                 if k == place_at:
-                    assert "av0" in loop.states
-                    loop.states["av0"] = state
+                    assert "av0" in loop.fleet.states
+                    loop.fleet.states["av0"] = state
                     sumo.move("av0", state.x, state.y, state.theta)
-                loop.step(k)
+                loop.step()
             sumo.close()
             summary = loop.summary(1.0).values
         w.commit(summary)
