@@ -218,6 +218,12 @@ class ScenarioConfig(_Strict):
         on = self.sim.executed_bounds
         return on if on is not None else self.controlled is not None
 
+    def merge_stopping(self) -> bool:
+        """Whether gap acceptance keeps the follower's stopping distance: ``sim.merge_stopping``,
+        or by default as the executed bounds (on in user scenarios, ``controlled:``)."""
+        on = self.sim.merge_stopping
+        return on if on is not None else self.executed_bounds()
+
     def ticket_speed(self) -> bool:
         """Whether the ticket distance grows with speed: ``planner.junction.ticket_speed``, or by
         default on in user scenarios (``controlled:``)."""

@@ -10,7 +10,7 @@ from .conftest import SLOW_MODULES, SUMO_MODULES, _starts_sumo
 
 TESTS = Path(__file__).resolve().parent
 # names in a test module's source that mean it talks to SUMO or runs one of its tools
-SUMO_WORDS = re.compile(r"\b(libsumo|traci|netconvert|netgenerate|randomTrips|SumoSession|cosim)\b")
+SUMO_WORDS = re.compile(r"\b(libsumo|traci|netconvert|netgenerate|randomTrips|SumoSession|cosim|sim\.loop)\b")
 
 
 def test_listed_modules_exist():

@@ -65,7 +65,7 @@ class MergeReader:
     def __init__(self, cfg: ScenarioConfig, net_file: Path, T_s: float, H: int) -> None:
         self.net = read_net(net_file)
         sim = cfg.sim
-        stopping = sim.merge_stopping if sim.merge_stopping is not None else cfg.executed_bounds()
+        stopping = cfg.merge_stopping()
         self.rule = GapRule(sim.merge_headway, sim.merge_min_gap, sim.decel_comfort, stopping,
                             sim.T_r, sim.follow_min_gap, sim.lane_change_time / 2.0)
         self.sim = sim
