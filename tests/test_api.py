@@ -33,11 +33,14 @@ def sumo_command(config: Path) -> list[str]:
 
 @contextlib.contextmanager
 def libsumo_running(argv: list[str]):
-    """SUMO started in libsumo with ``argv`` for the block, closed after it whatever happens."""
+    """SUMO started in libsumo with ``argv`` for the block, closed after it whatever happens, one
+    step after the block (the bridge's last moves wait in libsumo for it: docs/usage/own-loop.md)."""
     libsumo.start(argv)
     try:
         yield
     finally:
+        with contextlib.suppress(libsumo.TraCIException):
+            libsumo.simulationStep()
         libsumo.close()
 
 

@@ -38,6 +38,9 @@ def user_sumo(backend: str, argv: list[str]) -> Iterator[Any]:
     try:
         yield conn
     finally:
+        if backend == "libsumo":  # the bridge's last moves wait for a step (docs/usage/own-loop.md)
+            with contextlib.suppress(libsumo.TraCIException):
+                conn.simulationStep()
         conn.close()
 
 

@@ -42,6 +42,7 @@ class HandingBack(SessionState):
                 lane, xf, yf, angle = self._nearest_route_lane(vid, route)
                 edge = self._api.lane.getEdgeID(lane)
                 keep = 1 if edge in v.getRoute(vid) else 0  # 0: maps onto the edge, restored below
+                self._moved = True
                 v.moveToXY(vid, edge, int(lane.rsplit("_", 1)[1]), xf, yf, angle, keep)
             restore(v, vid, prev)
             if moved or tuple(v.getRoute(vid)) != route:

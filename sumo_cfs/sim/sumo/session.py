@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import warnings
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -68,6 +69,11 @@ from sumo_cfs.sim.sumo.sumo_api import (
 )
 from sumo_cfs.sim.sumo.vehicles import VehicleControl
 from sumo_cfs.sim.sumo.watching import Watching
+
+PENDING_MOVES = (
+    "the bridge's last moves wait in libsumo for the next simulationStep(): make one before "
+    "libsumo.close() if this process starts libsumo again (SUMO 1.28 crashes at the next start "
+    "where a moved vehicle's id comes back)")
 
 __all__ = [
     "SumoError",
@@ -126,6 +132,7 @@ class SumoSession(Stepping, VehicleControl, HandingBack, StateReading, Queries, 
         self._type_lengths: dict[str, float] = {}  # vType id -> length
         self._added: dict[str, None] = {}  # controlled vehicles inserted by add_controlled (ordered)
         self._parked: set[str] = set()  # off-road vehicles moved back onto their route for removal
+        self._moved = False  # a moveToXY since the last step (libsumo holds it until the next)
         self._taken_over: dict[str, _Previous] = {}  # SUMO vehicles controlled via take_over
         # released vehicles placed on a lane in the coming step: (take-over route, speed or None)
         self._handing_back: dict[str, tuple[tuple[str, ...], float | None]] = {}
@@ -319,8 +326,12 @@ class SumoSession(Stepping, VehicleControl, HandingBack, StateReading, Queries, 
             self._closed = True
             if SumoSession._libsumo_owner is self:
                 SumoSession._libsumo_owner = None
+            if self._moved and self._backend == "libsumo":
+                warnings.warn(PENDING_MOVES, stacklevel=3)
             return
-        if self._parked:  # finish their removal: SUMO 1.28 crashes at the next load otherwise
+        # finish the parked vehicles' removal, and apply libsumo's pending moves: SUMO 1.28 crashes
+        # at the next load otherwise
+        if self._parked or (self._moved and self._backend == "libsumo"):
             with contextlib.suppress(SumoError):
                 self.step()
         self._closed = True

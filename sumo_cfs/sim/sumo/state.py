@@ -30,6 +30,7 @@ class SessionState:
     _type_lengths: dict[str, float]
     _added: dict[str, None]
     _parked: set[str]
+    _moved: bool
     _taken_over: dict[str, _Previous]
     _handing_back: dict[str, tuple[tuple[str, ...], float | None]]
     _subscribed: set[str]

@@ -31,6 +31,7 @@ class Stepping(SessionState):
         begin = self._time
         try:
             self._advance()
+            self._moved = False
             if self._backend == "traci":
                 r = self._sim.getSubscriptionResults()
                 self._time = r[_VAR_TIME]

@@ -139,6 +139,7 @@ class VehicleControl(SessionState):
         try:
             self._vehicle.setSpeedMode(vid, SPEED_MODE_ALL_CHECKS_OFF)
             self._vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_ALL_OFF)
+            self._moved = True
             self._vehicle.moveToXY(vid, "", -1, xf, yf, sumo_angle(theta), keep_route)
         except self._errors as exc:
             with contextlib.suppress(*self._errors):
@@ -273,6 +274,7 @@ class VehicleControl(SessionState):
     def _move(self, vid: str, x: float, y: float, theta: float, edge: str = "", lane: int = -1,
               keep_route: int = 2) -> None:
         xf, yf, angle = to_sumo(x, y, theta, self._length(vid))
+        self._moved = True
         self._vehicle.moveToXY(vid, edge, lane, xf, yf, angle, keep_route)
 
     def move_all(self, ids: Sequence[str], x: Any, y: Any, theta: Any) -> None:
@@ -286,6 +288,7 @@ class VehicleControl(SessionState):
         sumo_poses(np.asarray(x, dtype=float), np.asarray(y, dtype=float),
                    np.asarray(theta, dtype=float), self._half_lengths(ids), xf, yf, angle)
         vid, move = None, unwrapped(self._vehicle, "moveToXY")
+        self._moved = True
         try:
             for vid, a, b, c in zip(ids, xf.tolist(), yf.tolist(), angle.tolist(), strict=True):
                 move(vid, "", -1, a, b, c, 2)
@@ -319,6 +322,7 @@ class VehicleControl(SessionState):
             if self._vehicle.getLaneID(vid) == "":
                 edge = self._vehicle.getRoute(vid)[0]
                 x, y = self._api.lane.getShape(f"{edge}_0")[0]
+                self._moved = True
                 self._vehicle.moveToXY(vid, edge, 0, x, y, _INVALID_DOUBLE, 1)
                 self._parked.add(vid)
             else:
