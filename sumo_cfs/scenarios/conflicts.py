@@ -11,11 +11,12 @@ closer than half the sum of both lane widths (neighbouring lanes side by side ar
 merge into one lane, each yielding to the other (as at an all-way stop: the protocol's ticket order
 decides). Geometry only places the conflict zone along each movement (the stretch of its centreline
 within half the sum of both lane widths of the foe's centreline), and the movements from other
-lanes that are not foes but come within ``NEAR_DISTANCE`` (``near``, for the controlled vehicles
-only). Dead-end and internal junctions have no movements of their own. A signalised junction's
-movements are marked ``signalised``: the phases keep most of SUMO's foes there apart, so the
-protocol only makes a movement that yields while its link is open (a permissive left turn on minor
-green ``g``) wait for its open foes (``planning/junction.py``).
+lanes that are not foes but come within ``NEAR_DISTANCE`` and are not side by side (``near``,
+for the controlled vehicles only; ``planning/junction.py``). Dead-end and internal junctions
+have no movements of their own. A signalised junction's movements are marked ``signalised``:
+the phases keep most of SUMO's foes there apart, so the protocol only makes a movement that
+yields while its link is open (a permissive left turn on minor green ``g``) wait for its open
+foes (``planning/junction.py``).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import sumolib
 
-from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone
+from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone, side_by_side
 from .routes import ScenarioError, read_net
 from .shapes import lane_points
 
@@ -126,7 +127,7 @@ def _node_movements(net: sumolib.net.Net, node) -> dict[str, Movement]:
             if f is m or f.key in m.foes or d.getFromLane() is c.getFromLane():
                 continue
             zone = conflict_zone(m.path, f.path, NEAR_DISTANCE)
-            if zone is not None:
+            if zone is not None and not side_by_side(m.path, f.path):
                 near.append(f.key)
                 m.zones[f.key] = zone
         m.near = frozenset(near)

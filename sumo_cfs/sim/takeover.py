@@ -128,7 +128,8 @@ class TakeOver:
             if self.sumo_drives:  # the baseline: the same vehicles are followed, SUMO drives them
                 events.append((self.t, "driven_by_sumo", vid, "", f"type={info.type_id}"))
                 continue
-            self.sumo.take_over(vid)
+            # a user's scenario: SUMO's drivers behind it see its own decel (sim/sumo/vehicles.py)
+            self.sumo.take_over(vid, own_decel=self.cfg.controlled is not None)
             if self.sumo.attached:
                 self.sumo.watch(vid)
             geometry = self.cfg.planner.geometry_for(self.cfg.controlled is not None)

@@ -180,7 +180,7 @@ class VehicleControl(SessionState):
         except self._errors as exc:
             raise self._error("changeLane failed", vid, exc) from exc
 
-    def take_over(self, vid: str, uncap_speed: bool = True) -> None:
+    def take_over(self, vid: str, uncap_speed: bool = True, own_decel: bool = False) -> None:
         """Hand a SUMO-driven vehicle to the planners (undo with :meth:`release`).
 
         Sets speed mode :data:`SPEED_MODE_ALL_CHECKS_OFF` (32) and lane change mode
@@ -188,6 +188,10 @@ class VehicleControl(SessionState):
         also the vehicle's own ``maxSpeed``/``speedFactor`` (as in the controlled vType), so
         that its reported speed is not capped while it is moved, and its decelerations, so that
         SUMO does not warn of "emergency braking" it infers from moves it does not make itself.
+        ``own_decel``: its ``decel`` stays its vType's (only ``emergencyDecel``, which alone
+        triggers that warning, is uncapped): SUMO's drivers behind it and inserted behind it
+        assume their leader can brake at its ``decel``, and at 1000 m/s^2 they took it for a car
+        that stops at once, followed it at a crawl and inserted behind it at a few m/s.
         """
         self._check_open()
         if vid in self._taken_over or vid in self._added:
@@ -205,7 +209,8 @@ class VehicleControl(SessionState):
             if uncap_speed:
                 v.setMaxSpeed(vid, _UNCAPPED_MAX_SPEED)
                 v.setSpeedFactor(vid, _UNCAPPED_SPEED_FACTOR)
-                v.setDecel(vid, _UNCAPPED_DECEL)
+                if not own_decel:
+                    v.setDecel(vid, _UNCAPPED_DECEL)
                 v.setEmergencyDecel(vid, _UNCAPPED_DECEL)
         except self._errors as exc:
             raise self._error("take_over failed", vid, exc) from exc
