@@ -166,7 +166,7 @@ def take_over_spec(vid: str, state: VehicleState, edges: list[str], lane_index: 
     start = _nearest_lane(net, state.x, state.y, vclass=vclass)
     if start is not None and start.getEdge() in chain:
         chain = chain[chain.index(start.getEdge()):]
-    chain = turns.steerable(chain, cfg.sim.wheelbase / math.tan(TrackingLimits().delta_max))
+    chain = turns.steerable(chain, cfg.sim.wheelbase / math.tan(TrackingLimits().delta_max), net)
     sim = cfg.sim.for_vehicles(True)
     profile = sim.speed_profile
     index = min(max(lane_index, 0), chain[0].getLaneNumber() - 1)
