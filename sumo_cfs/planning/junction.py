@@ -10,7 +10,7 @@ network, ``sim/junction_reader.py`` says each step where every vehicle is, and t
   also conflict when they are **near**: their centrelines come within :data:`NEAR_DISTANCE`
   (opposite left turns 3.5 m apart in the bundled all-way stop: the planners' rectangles, headed
   along their plans, could not pass each other there and locked; parallel paths 4 m apart pass).
-  Paths **side by side** are not near (:func:`side_by_side`): where they come that close, they
+  Paths **side by side** are not near (:mod:`.side_by_side`): where they come that close, they
   run so nearly parallel, so far apart, that two cars on them pass each other (neighbouring
   lanes through a junction, 3.2 m apart: a ramp's lane beside the main line's).
   The **conflict zone** of a movement against a foe is the
@@ -64,9 +64,6 @@ from .geometry import Array
 from .stopline import StopLine, can_stop
 
 NEAR_DISTANCE = 3.6  # see the module doc: two 2 m wide cars, 0.4 m apart, plus 1.2 m [m]
-CAR_WIDTH, CAR_LENGTH, CAR_CLEARANCE = 2.0, 5.0, 0.4  # the car of NEAR_DISTANCE [m]
-CAR_WHEELBASE = 2.7  # [m] its heading on a path: the chord between its axles (see side_by_side)
-PARALLEL = np.cos(np.radians(30.0))  # side by side: headings within 30 degrees (see side_by_side)
 STANDING = 0.1  # a vehicle slower than this is standing (SUMO's halting speed) [m/s]
 AT_LINE = 2.0  # a standing SUMO vehicle whose front is this close to its line waits there [m]
 TICKET_MARGIN = 10.0  # added to the braking distance of the speed-dependent ticket distance [m]
@@ -130,55 +127,6 @@ def _distance_to_polyline(pts: Array, poly: Array) -> Array:
     u = np.clip(np.einsum("kij,ij->ki", rel, d) / l2, 0.0, 1.0)
     closest = p0[None] + u[..., None] * d[None]
     return np.min(np.hypot(*(pts[:, None, :] - closest).transpose(2, 0, 1)), axis=1)
-
-
-def _samples(a: Array, step: float) -> tuple[Array, Array]:
-    """Points of the polyline ``a`` every ``step`` [m], and the heading there of a car whose axles
-    lie on it :data:`CAR_WHEELBASE` apart (the chord between them; clipped at the ends) [rad]."""
-    lengths = np.hypot(*np.diff(a, axis=0).T)
-    s_pts = np.concatenate([[0.0], np.cumsum(lengths)])
-    s = np.linspace(0.0, s_pts[-1], max(2, int(np.ceil(s_pts[-1] / step)) + 1))
-
-    def at(q: Array) -> Array:
-        return np.column_stack([np.interp(q, s_pts, a[:, 0]), np.interp(q, s_pts, a[:, 1])])
-
-    half = CAR_WHEELBASE / 2
-    chord = at(np.minimum(s + half, s_pts[-1])) - at(np.maximum(s - half, 0.0))
-    return at(s), np.arctan2(chord[:, 1], chord[:, 0])
-
-
-def _passes(a: Array, b: Array, step: float) -> bool:
-    """Whether a car on ``a`` passes one on ``b`` wherever ``a`` comes within
-    :data:`NEAR_DISTANCE` of ``b`` (see :func:`side_by_side`)."""
-    if float(np.sum(np.hypot(*np.diff(a, axis=0).T))) <= 0.0:
-        return False
-    pts, heading = _samples(a, step)
-    close = _distance_to_polyline(pts, b) <= NEAR_DISTANCE
-    if not close.any():
-        return True
-    other, other_heading = _samples(b, step)
-    pts, heading = pts[close], heading[close]
-    gaps = np.hypot(*(pts[:, None, :] - other[None]).transpose(2, 0, 1))
-    nearest = np.argmin(gaps, axis=1)
-    dist = _distance_to_polyline(pts, b)
-    rel = heading - other_heading[nearest]
-    c = np.cos(rel)
-    need = CAR_WIDTH * (1.0 + c) / 2 + CAR_LENGTH / 2 * np.abs(np.sin(rel)) + CAR_CLEARANCE
-    return bool(np.all((c >= PARALLEL) & (dist >= need)))
-
-
-def side_by_side(a: Array, b: Array, step: float = 0.25) -> bool:
-    """Whether cars on the polylines ``a`` and ``b`` (N, 2), each on its centreline, drive side
-    by side: at every point where one comes within :data:`NEAR_DISTANCE` of the other, they head
-    the same way (within ``acos PARALLEL``) and their distance is at least the extent of two
-    such cars across it at their relative heading ``alpha``, ``W (1 + cos alpha) / 2 +
-    L |sin alpha| / 2``, plus :data:`CAR_CLEARANCE` (``W``, ``L``: :data:`CAR_WIDTH`,
-    :data:`CAR_LENGTH`). A car's heading is the chord between its axles on the path, not one
-    polyline segment's (netconvert's internal lanes bend 25 degrees over a metre to join lanes
-    4 m apart; a car spans the bend). Neighbouring lanes 3.2 m apart are (2.4 m needed); opposite left turns
-    3.5 m apart are not (they head opposite ways: the planners' footprints on their curves
-    locked there)."""
-    return _passes(a, b, step) and _passes(b, a, step)
 
 
 @dataclass(frozen=True)

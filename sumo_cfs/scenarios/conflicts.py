@@ -12,7 +12,7 @@ merge into one lane, each yielding to the other (as at an all-way stop: the prot
 decides). Geometry only places the conflict zone along each movement (the stretch of its centreline
 within half the sum of both lane widths of the foe's centreline), and the movements from other
 lanes that are not foes but come within ``NEAR_DISTANCE`` and are not side by side (``near``,
-for the controlled vehicles only; ``planning/junction.py``). Dead-end and internal junctions
+for the controlled vehicles only; ``planning/side_by_side.py``). Dead-end and internal junctions
 have no movements of their own. A signalised junction's movements are marked ``signalised``:
 the phases keep most of SUMO's foes there apart, so the protocol only makes a movement that
 yields while its link is open (a permissive left turn on minor green ``g``) wait for its open
@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 import sumolib
 
-from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone, side_by_side
+from ..planning.junction import NEAR_DISTANCE, Movement, conflict_zone
+from ..planning.side_by_side import side_by_side
 from .routes import ScenarioError, read_net
 from .shapes import lane_points
 

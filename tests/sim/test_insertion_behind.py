@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import sumo_cfs
-from sumo_cfs.planning.junction import side_by_side
+from sumo_cfs.planning.side_by_side import side_by_side
 from tests.sim.roads import PLANNER, drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
