@@ -10,6 +10,9 @@ network, ``sim/junction_reader.py`` says each step where every vehicle is, and t
   also conflict when they are **near**: their centrelines come within :data:`NEAR_DISTANCE`
   (opposite left turns 3.5 m apart in the bundled all-way stop: the planners' rectangles, headed
   along their plans, could not pass each other there and locked; parallel paths 4 m apart pass).
+  Paths **side by side** are not near (:mod:`.side_by_side`): where they come that close, they
+  run so nearly parallel, so far apart, that two cars on them pass each other (neighbouring
+  lanes through a junction, 3.2 m apart: a ramp's lane beside the main line's).
   The **conflict zone** of a movement against a foe is the
   stretch of its centreline within half the sum of both lanes' widths of the foe's centreline
   (a merge's zone runs to the movement's end).
