@@ -35,7 +35,9 @@ nav:
   - Networks: networks.md
   - Safety: safety.md
   - Recovery and hand-back: recovery.md
-  - Networks you bring (the corpus): corpus.md
+  - Networks you bring (the corpus):
+      - The corpus and its judgement: corpus.md
+      - Hand-backs and insertions: handbacks.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md
