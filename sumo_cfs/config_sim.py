@@ -59,6 +59,10 @@ class SimConfig(_Strict):
     zipper_change: bool | None = None
     """A dropping lane kept to a zipper ends in a late change into the lane the zipper feeds, not the
     zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
+    take_over_wait: bool | None = None
+    """A selected vehicle that departs where it can stop at none of the merge's hold points before a lane
+    change it must make stays SUMO's until it is on a lane that leads on, then it is taken over; unset: on
+    wherever `merge_gaps` is (docs/collisions.md)."""
     merge_headway: Seconds = 1.0
     """The gap acceptance's time headway to the new leader and follower [s]."""
     merge_min_gap: _range(0, 100) = 2.5

@@ -34,6 +34,7 @@ SUMO_MODULES = frozenset({
     "sim/test_recovery.py", "sim/test_safe_following.py", "sim/test_session.py",
     "sim/test_signals.py", "sim/test_sizes.py", "sim/test_stops.py",
     "sim/test_sumo_command_quoting.py", "sim/test_sumocfg_runs.py", "sim/test_take_over_start.py",
+    "sim/test_take_over_wait.py",
     "sim/test_traffic.py", "sim/test_turnaround.py", "sim/test_user_scenario.py",
     "sim/test_versions.py", "test_api.py", "test_api_errors.py", "test_cli.py", "test_cli_out.py",
     "test_cli_signals.py", "test_cli_validate.py", "test_config_fuzz.py", "test_overrides_merge.py",

@@ -55,6 +55,7 @@ from .sumo.session import SumoSession
 from .sumo.sumo_api import EMPTY_TRAFFIC
 from .sumo.versions import checked_versions
 from .takeover import TakeOver
+from .waiting import Waiting
 
 
 def run(cfg: ScenarioConfig, net_file: Path, out: Path, steps: int | None = None,
@@ -190,6 +191,8 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
             if cfg.sim.for_vehicles(True).merge_gaps and self.selector is not None \
             and isinstance(self.coord, Coordinator) else None
+        self.waiting = Waiting(self.merges) if self.merges and cfg.sim.take_over_wait is not False \
+            else None  # take-overs that wait for a lane that leads on (sim/waiting.py)
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)

@@ -193,6 +193,35 @@ class MergeReader:
             return max(room, 0.0)
         return room - nominal if room > nominal else max(room - sim.lane_change_min, 0.0)
 
+    def _reachable_hold(self, lane: str, s_c: float, v: float) -> float | None:
+        """Where on ``lane`` a vehicle whose centre is at ``s_c`` [m] at ``v`` [m/s] is held
+        before its change: :meth:`_hold`, or past it (taken over there) the latest hold, the
+        first it can stop at within ``A_BRAKE``; None: neither."""
+        for latest in (False, True):
+            hold = self._hold(lane, latest)
+            if hold - s_c >= 0.0 and can_stop(v, hold - s_c, A_BRAKE):
+                return hold
+        return None
+
+    def too_late(self, lane: str, edges: tuple[str, ...], vclass: str, x: float, y: float,
+                 v: float) -> str | None:
+        """Why a vehicle at ``x``, ``y`` at ``v`` on ``lane`` is not to be taken over yet: it
+        must leave the lane before its end (no connection to the route's next edge), and a change
+        of ``lane_change_min`` no longer fits before the latest hold point (its reference would
+        start the change where it is, squeezed into what is left, beside the cars in the target
+        lane), or it can stop at none of the hold points within ``A_BRAKE`` (the merge would change
+        it blind, ``merge_forced``); SUMO's driver keeps it until it is on a lane that leads on.
+        None: it can be taken over."""
+        found = self.target(lane, edges, vclass)
+        if found is None or not found[1]:
+            return None
+        s_c = float(self.path(lane).project(np.array([[x, y]]))[0][0])
+        latest = self._hold(lane, latest=True)
+        if latest - s_c >= self.sim.lane_change_min and self._reachable_hold(lane, s_c, v) is not None:
+            return None
+        left = latest + END_MARGIN - s_c
+        return f"lane={lane} to={found[0]} left={left:.1f}m v={v:.2f}"
+
     def _slow_line(self, v: float, v_target: float) -> float:
         """How far ahead [m] a stop line slows a vehicle at ``v`` towards ``v_target`` < ``v``:
         its profile (``B_COMFORT``, ``stopline.cap_reference``) starts at ``v_line`` and meets
@@ -238,9 +267,10 @@ class MergeReader:
             hold = self._hold(lane)
             if not held and hold - s_c < 0.0:
                 continue  # too late to change off a dropping lane: it merges in the zipper
-            if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
-                hold = self._hold(lane, latest=True)  # past it (taken over there): at the end
-            if held and (hold - s_c < 0.0 or not can_stop(st.v, hold - s_c, A_BRAKE)):
+            if held:
+                hold = self._reachable_hold(lane, s_c, float(st.v))
+            if held and hold is None:
+                hold = self._hold(lane, latest=True)
                 self.accepted[vid] = (lane, None)
                 go.append(vid)
                 events.append((t, "merge_forced", vid, "", f"lane={lane} to={target} "

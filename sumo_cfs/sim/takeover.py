@@ -21,6 +21,7 @@ from .executed import ExecutedBounds
 from .junction_reader import JunctionReader
 from .stats import RunStats
 from .sumo.session import CONTROLLED_TYPE, SumoSession
+from .waiting import Waiting
 
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
 
@@ -45,6 +46,7 @@ class TakeOver:
     taken_over: set[str]
     ever_taken_over: set[str]
     own_max_speed: dict[str, float]
+    waiting: Waiting | None
     sumocfg_step: float | None
     _sizes: tuple | None
 
@@ -97,8 +99,11 @@ class TakeOver:
         sel = self.selector
         if sel is None:
             return []
-        events = []
-        for vid in self.sumo.departed():
+        events: list[tuple] = []
+        wait = self.waiting
+        departed = self.sumo.departed() if wait is None \
+            else wait.candidates(self.sumo.departed(), self.sumo.arrived())
+        for vid in departed:
             info = self.sumo.describe(vid)
             if not sel.matches(vid, info.type_id):
                 continue
@@ -107,6 +112,9 @@ class TakeOver:
                 events.append((self.t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
                 continue
             st = self.sumo.states([vid])[vid]
+            if wait is not None and wait.holds(self.t, vid, self.sumo.lane_ids([vid])[0], info.route,
+                                               info.vclass, st.x, st.y, st.speed, events):
+                continue  # SUMO's driver keeps it for now (sim/waiting.py)
             state = VehicleState(st.x, st.y, st.theta, st.speed)
             try:
                 spec = take_over_spec(vid, state, list(info.route), info.lane_index,
