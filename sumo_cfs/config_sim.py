@@ -14,7 +14,7 @@ from .yaml_input import AtKeyError
 
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
-           "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
+           "speed_profile", "take_over_wait")  # sim keys whose unset default depends on the kind of vehicle
 BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
 # scenarios (merge_stopping: wherever executed_bounds is)
 
@@ -61,8 +61,8 @@ class SimConfig(_Strict):
     zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
     take_over_wait: bool | None = None
     """A selected vehicle that departs where it can stop at none of the merge's hold points before a lane
-    change it must make stays SUMO's until it is on a lane that leads on, then it is taken over; unset: on
-    wherever `merge_gaps` is (docs/collisions.md)."""
+    change it must make stays SUMO's until it is on a lane that leads on, then it is taken over (with
+    `merge_gaps`); unset: on for taken-over vehicles (the only ones it acts on)."""
     merge_headway: Seconds = 1.0
     """The gap acceptance's time headway to the new leader and follower [s]."""
     merge_min_gap: _range(0, 100) = 2.5

@@ -191,7 +191,7 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \
             if cfg.sim.for_vehicles(True).merge_gaps and self.selector is not None \
             and isinstance(self.coord, Coordinator) else None
-        self.waiting = Waiting(self.merges) if self.merges and cfg.sim.take_over_wait is not False \
+        self.waiting = Waiting(self.merges) if self.merges and cfg.sim.for_vehicles(True).take_over_wait \
             else None  # take-overs that wait for a lane that leads on (sim/waiting.py)
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
