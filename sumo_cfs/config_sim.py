@@ -15,8 +15,9 @@ from .yaml_input import AtKeyError
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
            "speed_profile", "take_over_wait")  # sim keys whose unset default depends on the kind of vehicle
-BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
-# scenarios (merge_stopping: wherever executed_bounds is)
+# sim keys whose unset default is on in controlled: scenarios (merge_stopping: wherever
+# executed_bounds is)
+BY_SCENARIO = ("executed_bounds", "merge_stopping", "sumo_bodies")
 
 
 class SimConfig(_Strict):
@@ -80,6 +81,10 @@ class SimConfig(_Strict):
     elsewhere."""
     decel_comfort: _range(0, 50) = 2.0
     """The speed profile's deceleration towards slower sections [m/s^2]."""
+    sumo_bodies: bool | None = None
+    """The own footprint check places SUMO's vehicles from the path their front drove (the back one
+    length back along it), not as a full-length rectangle behind the front: a long vehicle's body in a
+    turn; unset: on in `controlled:` scenarios, off elsewhere."""
     collision_radius: Radius = 30.0
     """The own footprint check looks at vehicles this close [m]."""
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0

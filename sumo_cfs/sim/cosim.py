@@ -35,6 +35,7 @@ from ..scenarios.sumocfg import read_sumocfg, run_window, written_copy
 from ..scenarios.traffic import selector, write_demand
 from ..vehicle import TrackingLimits, make_controller
 from ..vehicle.model import VehicleState
+from .bodies import Bodies
 from .control import Supervision, Supervisor
 from .ends import EndWatch
 from .executed import ExecutedBounds
@@ -193,6 +194,8 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
             and isinstance(self.coord, Coordinator) else None
         self.waiting = Waiting(self.merges) if self.merges and cfg.sim.for_vehicles(True).take_over_wait \
             else None  # take-overs that wait for a lane that leads on (sim/waiting.py)
+        on = cfg.sim.sumo_bodies
+        self.bodies = Bodies() if (on if on is not None else cfg.controlled is not None) else None
         # ORCA's agents are holonomic: they move exactly along their new velocity
         self.tracking = "ideal" if cfg.planner.kind == "orca" else cfg.sim.tracking
         self.controller = make_controller(cfg.sim.controller, cfg.sim.wheelbase, p.T_r)
@@ -374,8 +377,9 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         if not all_ids:
             return []
         hl, hw = self._half_sizes(ids)
-        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, bg.x]), np.concatenate([y, bg.y])]),
-                        np.concatenate([theta, bg.theta]), np.concatenate([hl, bg.length / 2]),
+        body = self.bodies.place(bg) if self.bodies else bg  # SUMO's bodies along their trails
+        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, body.x]), np.concatenate([y, body.y])]),
+                        np.concatenate([theta, body.theta]), np.concatenate([hl, body.length / 2]),
                         np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)

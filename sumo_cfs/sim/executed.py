@@ -23,7 +23,7 @@ from ..planning.following import SIDE_GAP
 from ..planning.reference import Path as RefPath
 from ..planning.reference import speed_profile
 from ..scenarios.routes import turn_speed_limit
-from ..vehicle.bounds import Dynamics, StepBounds, accepts, bound_step, safe_accel
+from ..vehicle.bounds import STANDING, Dynamics, StepBounds, accepts, bound_step, safe_accel
 from ..vehicle.model import VehicleState, bicycle_step
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
@@ -172,9 +172,13 @@ class ExecutedBounds:
                 sn = np.abs(tan[:, 0] * np.sin(TH[cand]) - tan[:, 1] * np.cos(TH[cand]))
                 ext_lat = HW[cand] * np.abs(c) + HL[cand] * sn
                 ext_long = HL[cand] * np.abs(c) + HW[cand] * sn
-                lo, hi = min(0.0, off_e) - side - SIDE_GAP, max(0.0, off_e) + side + SIDE_GAP
                 # any heading: a car standing turned across the lane (stuck in a turn) blocks it
-                # as much as one along it; its speed along the path counts, none when oncoming
+                # as much as one along it; its speed along the path counts, none when oncoming.
+                # One moving against the path leads only if its footprint reaches into the ego's
+                # own width, not its side gap: oncoming traffic passing in the next lane, taken
+                # for a standing leader, stopped a turning car inside a junction
+                margin = np.where((c < 0.0) & (SP[cand] >= STANDING), 0.0, SIDE_GAP)
+                lo, hi = min(0.0, off_e) - side - margin, max(0.0, off_e) + side + margin
                 ok = (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
                 for k in np.flatnonzero(ok).tolist():
                     j = int(cand[k])

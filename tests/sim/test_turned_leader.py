@@ -52,3 +52,25 @@ def test_a_car_standing_turned_in_the_lane_leads(turned_deg):
         assert step.a >= -CAR.decel - 1e-9  # seen in time: no emergency brake
         st = VehicleState(st.x + step.distance, 0.0, 0.0, step.v1)
     assert st.v < 1e-3 and st.x + SIZE[0] < 80.0 - ext
+
+
+@pytest.mark.parametrize("truck_speed, leads", [(6.0, False), (0.0, True)])
+def test_oncoming_traffic_in_the_next_lane_does_not_lead(truck_speed, leads):
+    """A 12 m truck in the opposite lane (3.3 m beside the ego's path, 0.5 degrees off its
+    reverse), the ego turned 16 degrees against its path (at a kink of a junction's internal
+    lane): passing, the truck is not a leader, and a car stopped by it inside the junction was run
+    into; standing, turned into the side gap, it still leads."""
+    path = RefPath(np.array([[0.0, 0.0], [300.0, 0.0]]))
+    states = {"ego": VehicleState(50.0, 0.0, math.radians(16.0), 4.0)}
+    truck = Traffic(["truck"], np.array([60.0]), np.array([3.34]),
+                    np.array([math.pi - math.radians(0.5)]), np.array([truck_speed]), ["L_0"],
+                    np.array([12.0]), np.array([2.5]))
+
+    class Sumo:
+        def decel(self, vid, emergency=False):
+            return 9.0 if emergency else 4.0
+
+    b = ExecutedBounds(SimConfig(T_r=0.1, executed_a_lat=4.0), None, 0.1, 0.785, Sumo(), True)
+    b.add("ego", CAR)
+    lead = b.leaders(["ego"], states, {"ego": SIZE}, {"ego": path}, truck)["ego"][0]
+    assert (lead.id == "truck") is leads
