@@ -38,6 +38,7 @@ nav:
   - Networks you bring (the corpus):
       - The corpus and its judgement: corpus.md
       - Hand-backs and insertions: handbacks.md
+      - Collisions: collisions.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md

@@ -16,9 +16,10 @@ from .yaml_input import AtKeyError
 A_LAT_MAX = 3.0  # [m/s^2] sim.a_lat_max's default where the network's bound does not apply
 A_LAT_FLOOR = 4.0  # [m/s^2] sim.executed_a_lat's default is at least this
 BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_change",
-           "speed_profile")  # sim keys whose unset default depends on the kind of vehicle
-BY_SCENARIO = ("executed_bounds", "merge_stopping")  # sim keys whose unset default is on in controlled:
-# scenarios (merge_stopping: wherever executed_bounds is)
+           "speed_profile", "take_over_wait")  # sim keys whose unset default depends on the kind of vehicle
+# sim keys whose unset default is on in controlled: scenarios (merge_stopping: wherever
+# executed_bounds is)
+BY_SCENARIO = ("executed_bounds", "merge_stopping", "sumo_bodies")
 
 
 class SimConfig(_Strict):
@@ -61,6 +62,10 @@ class SimConfig(_Strict):
     zipper_change: bool | None = None
     """A dropping lane kept to a zipper ends in a late change into the lane the zipper feeds, not the
     zipper's sideways internal lane; unset: on wherever `merge_gaps` is."""
+    take_over_wait: bool | None = None
+    """A selected vehicle that departs where it can stop at none of the merge's hold points before a lane
+    change it must make stays SUMO's until it is on a lane that leads on, then it is taken over (with
+    `merge_gaps`); unset: on for taken-over vehicles (the only ones it acts on)."""
     merge_headway: Seconds = 1.0
     """The gap acceptance's time headway to the new leader and follower [s]."""
     merge_min_gap: _range(0, 100) = 2.5
@@ -78,6 +83,10 @@ class SimConfig(_Strict):
     elsewhere."""
     decel_comfort: _range(0, 50) = 2.0
     """The speed profile's deceleration towards slower sections [m/s^2]."""
+    sumo_bodies: bool | None = None
+    """The own footprint check places SUMO's vehicles from the path their front drove (the back one
+    length back along it), not as a full-length rectangle behind the front: a long vehicle's body in a
+    turn; unset: on in `controlled:` scenarios, off elsewhere."""
     collision_radius: Radius = 30.0
     """The own footprint check looks at vehicles this close [m]."""
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0

@@ -30,6 +30,7 @@ from ..scenarios.routes import ControlledSpec, read_net
 from ..scenarios.traffic import selector
 from ..vehicle import TrackingLimits
 from ..vehicle.model import VehicleState
+from .bodies import Bodies
 from .control import Supervision, Supervisor
 from .executed import ExecutedBounds
 from .fleet import Fleet
@@ -49,6 +50,7 @@ from .summary import RunEnd, RunSummary, run_summary
 from .sumo.session import SumoSession
 from .sumo.sumo_api import EMPTY_TRAFFIC
 from .takeover import TakeOver
+from .waiting import Waiting
 
 
 class Loop:
@@ -97,11 +99,16 @@ class Loop:
             and isinstance(coord, Coordinator) else None
         self.supervision = Supervision(cfg, net_file, p, sumo, fleet, coord, supervisor, bounds,
                                        stats, sel)
+        # take-overs that wait for a lane that leads on (sim/waiting.py)
+        waiting = Waiting(self.merging.merges) \
+            if self.merging is not None and cfg.sim.for_vehicles(True).take_over_wait else None
         self.take_over = TakeOver(cfg, net_file, p, sumo, fleet, coord, junctions, bounds, stats,
-                                  sel, sumocfg_step)
+                                  sel, sumocfg_step, waiting)
         self.lifecycle = Lifecycle(cfg, net_file, sumo, fleet, coord, supervisor, junctions, sel)
         self.mover = Mover(cfg, p, sumo, fleet, coord, supervisor, bounds, stats)
-        self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats)
+        on = cfg.sim.sumo_bodies  # SUMO's bodies along their trails in the own check (sim/bodies.py)
+        bodies = Bodies() if (on if on is not None else cfg.controlled is not None) else None
+        self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats, bodies)
         self.t = 0.0
         self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
         # what stepped() does after SUMO's coming step, the step's events so far, and since when

@@ -10,6 +10,7 @@ from ..config import ScenarioConfig
 from ..results.metrics import Footprints, min_circle_to_rectangle, overlaps
 from ..results.traffic import TrafficMeter
 from ..results.writer import RunWriter
+from .bodies import Bodies
 from .fleet import Fleet
 from .stats import RunStats
 from .stops import StopMeter
@@ -21,9 +22,10 @@ class Recorder:
     """The trajectories and measurements of each step, and the footprints overlapping now."""
 
     def __init__(self, cfg: ScenarioConfig, sumo: SumoSession, w: RunWriter, fleet: Fleet,
-                 meter: TrafficMeter, stops: StopMeter, stats: RunStats) -> None:
+                 meter: TrafficMeter, stops: StopMeter, stats: RunStats,
+                 bodies: Bodies | None = None) -> None:
         self.cfg, self.sumo, self.w, self.fleet = cfg, sumo, w, fleet
-        self.meter, self.stops, self.stats = meter, stops, stats
+        self.meter, self.stops, self.stats, self.bodies = meter, stops, stats, bodies
         self.sumo_drives = cfg.planner.kind == "sumo"
         self.seen_background: set[str] = set()
         self.overlapping: set[tuple[str, str]] = set()
@@ -57,8 +59,9 @@ class Recorder:
         if not all_ids:
             return []
         hl, hw = fleet.half_sizes(ids)
-        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, bg.x]), np.concatenate([y, bg.y])]),
-                        np.concatenate([theta, bg.theta]), np.concatenate([hl, bg.length / 2]),
+        body = self.bodies.place(bg) if self.bodies else bg  # SUMO's bodies along their trails
+        fp = Footprints(all_ids, np.column_stack([np.concatenate([x, body.x]), np.concatenate([y, body.y])]),
+                        np.concatenate([theta, body.theta]), np.concatenate([hl, body.length / 2]),
                         np.concatenate([hw, bg.width / 2]), np.arange(len(all_ids)) < len(ids))
         self.meter.update(t, all_ids, fp.centres, np.concatenate([speed, bg.speed]), fp.controlled)
         self.meter.update_edges(t, all_ids, lanes + bg.lanes)

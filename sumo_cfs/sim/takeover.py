@@ -22,6 +22,7 @@ from .fleet import Fleet
 from .junction_reader import JunctionReader
 from .stats import RunStats
 from .sumo.session import CONTROLLED_TYPE, SumoSession
+from .waiting import Waiting
 
 DRIVEN_TYPE = "sumo_cfs_driven"  # the scenario's vehicles under ``planner: sumo``
 
@@ -32,10 +33,10 @@ class TakeOver:
     def __init__(self, cfg: ScenarioConfig, net_file: Path, p: PlannerParams, sumo: SumoSession,
                  fleet: Fleet, coord: RoundPlanner, junctions: JunctionReader | None,
                  bounds: ExecutedBounds | None, stats: RunStats, selector: ControlSelector | None,
-                 sumocfg_step: float | None) -> None:
+                 sumocfg_step: float | None, waiting: Waiting | None = None) -> None:
         self.cfg, self.net_file, self.p, self.sumo, self.fleet = cfg, net_file, p, sumo, fleet
         self.coord, self.junctions, self.bounds, self.stats = coord, junctions, bounds, stats
-        self.selector, self.sumocfg_step = selector, sumocfg_step
+        self.selector, self.sumocfg_step, self.waiting = selector, sumocfg_step, waiting
         self.sumo_drives = cfg.planner.kind == "sumo"
 
     def insert_configured(self) -> list[ControlledSpec]:
@@ -87,8 +88,11 @@ class TakeOver:
         sel = self.selector
         if sel is None:
             return []
-        events = []
-        for vid in self.sumo.departed():
+        events: list[tuple] = []
+        wait = self.waiting
+        departed = self.sumo.departed() if wait is None \
+            else wait.candidates(self.sumo.departed(), self.sumo.arrived())
+        for vid in departed:
             info = self.sumo.describe(vid)
             if not sel.matches(vid, info.type_id):
                 continue
@@ -97,6 +101,9 @@ class TakeOver:
                 events.append((t, "not_taken_over", vid, "", f"type={info.type_id} {why}"))
                 continue
             st = self.sumo.states([vid])[vid]
+            if wait is not None and wait.holds(t, vid, self.sumo.lane_ids([vid])[0], info.route,
+                                               info.vclass, st.x, st.y, st.speed, events):
+                continue  # SUMO's driver keeps it for now (sim/waiting.py)
             state = VehicleState(st.x, st.y, st.theta, st.speed)
             try:
                 spec = take_over_spec(vid, state, list(info.route), info.lane_index,
