@@ -131,20 +131,26 @@ def heading_along(path: Path, s: Array) -> Array:
 
 
 def speed_profile(path: Path, seg_limits: Array, a_lat_max: float, decel: float,
-                  ds: float = 1.0, window: float = 5.0) -> tuple[Array, Array]:
+                  ds: float = 1.0, window: float = 5.0, from_start: bool = False
+                  ) -> tuple[Array, Array]:
     """The desired-speed cap along ``path`` on a grid of ``ds`` [m]: ``min(lane limit,
     sqrt(a_lat_max / kappa))``, ramped down before every slower section at ``decel`` [m/s^2].
 
     ``seg_limits`` (one per path segment) are the lanes' speed limits [m/s]. ``kappa`` is the
     mean curvature over ``window`` [m] of :func:`heading_along`. Backward pass: ``v(s) <=
     sqrt(v(s')^2 + 2 decel (s' - s))``, so a vehicle at the profile's speed reaches a lower limit
-    braking at ``decel``.
+    braking at ``decel``. ``from_start``: a segment's limit also holds at the grid point before
+    its start, so that the cap is nowhere above a lane's limit inside the lane (a bound, not a
+    wish).
     """
     n = max(int(np.ceil(path.length / ds)), 1)
     grid = np.linspace(0.0, path.length, n + 1)
     seg = np.minimum(np.searchsorted(path.s, grid, side="right") - 1, len(seg_limits) - 1)
     limit = np.asarray(seg_limits, dtype=float)[seg]
     limit[1:] = np.minimum(limit[1:], limit[:-1])  # a grid point within the cells on both sides
+    if from_start:
+        k = np.searchsorted(grid, path.s[:len(seg_limits)], side="right") - 1
+        np.minimum.at(limit, np.clip(k, 0, n), np.asarray(seg_limits, dtype=float))
     kappa = np.abs(heading_along(path, grid + window / 2)
                    - heading_along(path, grid - window / 2)) / window
     v = np.minimum(limit, np.sqrt(a_lat_max / np.maximum(kappa, 1e-9)))

@@ -82,7 +82,7 @@ class ExecutedBounds:
                 return None
             dyn = self.dyn[vid]
             seg = np.minimum(path.limits, dyn.max_speed) * self.sim.executed_speed_factor
-            grid, v = speed_profile(path, seg, self.a_lat, dyn.decel)
+            grid, v = speed_profile(path, seg, self.a_lat, dyn.decel, from_start=True)
             hit = self._profiles[vid] = (path, grid, v)
         return hit[1], hit[2]
 
