@@ -77,6 +77,11 @@ class JunctionConfig(_Strict):
     sumo_near: bool = True
     """A SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or approaching on a
     major one near a minor one, holds a controlled vehicle as a foe would."""
+    waiting_inside: bool | None = None
+    """A SUMO driver standing inside a junction before its conflict zone with a controlled vehicle's
+    movement, which has right of way over its own (a left turn waiting at its internal stop for
+    oncoming traffic), waits for that vehicle and does not hold it; unset: on in user scenarios
+    (`controlled:`), off elsewhere."""
     standoff: _range(0.05, 60) = 0.5
     """Seconds without anybody inside a junction or moving at its lines, a controlled vehicle held there,
     before that vehicle is released from SUMO's drivers outside [s]."""
@@ -222,6 +227,12 @@ class ScenarioConfig(_Strict):
         """Whether the ticket distance grows with speed: ``planner.junction.ticket_speed``, or by
         default on in user scenarios (``controlled:``)."""
         on = self.planner.junction.ticket_speed
+        return on if on is not None else self.controlled is not None
+
+    def waiting_inside(self) -> bool:
+        """Whether a SUMO driver waiting inside for a controlled vehicle's right of way lets it go:
+        ``planner.junction.waiting_inside``, or by default on in user scenarios (``controlled:``)."""
+        on = self.planner.junction.waiting_inside
         return on if on is not None else self.controlled is not None
 
     @field_validator("planner", mode="before")

@@ -35,6 +35,7 @@ SUMO_MODULES = frozenset({
     "sim/test_signals.py", "sim/test_sizes.py", "sim/test_stops.py",
     "sim/test_sumo_command_quoting.py", "sim/test_sumocfg_runs.py", "sim/test_take_over_start.py",
     "sim/test_traffic.py", "sim/test_turnaround.py", "sim/test_user_scenario.py",
+    "sim/test_waiting_inside.py",
     "sim/test_versions.py", "test_api.py", "test_api_errors.py", "test_cli.py", "test_cli_out.py",
     "test_cli_signals.py", "test_cli_validate.py", "test_config_fuzz.py", "test_overrides_merge.py",
     "test_plot.py", "vehicle/test_batch.py",

@@ -58,6 +58,7 @@ from functools import cached_property
 import numpy as np
 
 from .geometry import Array
+from .reference import Path as RefPath
 from .stopline import StopLine, can_stop
 
 NEAR_DISTANCE = 3.6  # see the module doc: two 2 m wide cars, 0.4 m apart, plus 1.2 m [m]
@@ -135,7 +136,7 @@ class Claim:
     ``s_rear``: its rear's progress along the movement from the entry [m]; ``v`` [m/s];
     ``waiting``: SUMO's waiting time [s]; ``controlled``: planned by us; ``open``: (SUMO's)
     its link is not red; ``first``: no vehicle ahead of it before the entry (it heads its
-    lane's queue)."""
+    lane's queue); ``corners``: a SUMO vehicle's footprint corners once inside [m]."""
 
     vid: str
     movement: str
@@ -146,6 +147,7 @@ class Claim:
     controlled: bool = True
     open: bool = True
     first: bool = True
+    corners: tuple[tuple[float, float], ...] = ()
 
 
 class Tickets:
@@ -246,12 +248,27 @@ def behind(c: Claim, o: Claim, a_brake: float, b_comfort: float) -> float:
     return max(line, c.v * c.v / (2 * b_comfort))
 
 
-def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets) -> bool:
+def _waits_inside(o: Claim, c: Claim, movements: dict[str, Movement]) -> bool:
+    """Whether SUMO's ``o``, inside, stands wholly beside ``c``'s movement (every corner on one
+    side of its centreline, outside its lane), whose link has right of way over its own: it waits
+    there for ``c`` (a left turn at its internal stop, yielding to oncoming traffic, waited for a
+    car that waited for it: ``bench networks --network spider``)."""
+    mine, theirs = movements[c.movement], movements[o.movement]
+    if o.v >= STANDING or not o.corners or c.movement not in theirs.yields_to \
+            or o.movement in mine.yields_to:
+        return False
+    off = RefPath(mine.path, extend=False).project(np.array(o.corners))[1]
+    return bool(np.all(off > mine.width / 2) or np.all(off < -mine.width / 2))
+
+
+def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Tickets,
+             waiting_inside: bool = False) -> bool:
     """Whether vehicle ``o`` goes before the controlled vehicle ``c`` (their movements conflict).
     At a zipper the order they drive (:func:`_zipper_first`). At a signalised junction only a
     vehicle inside, or one whose open link has right of way over ``c``'s (a permissive left turn
     yields to oncoming traffic on green), goes first; a red link, or ``c``'s own red, is the
-    signal's business."""
+    signal's business. With ``waiting_inside`` a SUMO vehicle inside that waits for ``c``
+    (:func:`_waits_inside`) does not."""
     mine, theirs = movements[c.movement], movements[o.movement]
     if mine.zipper and theirs.zipper:
         return _zipper_first(o, c, tickets)
@@ -271,7 +288,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
             return True  # it has entered
         return tickets.rank(o.vid) < tickets.rank(c.vid)
     if entered(o):  # SUMO's vehicle is inside
-        return True
+        return not (waiting_inside and _waits_inside(o, c, movements))
     if not o.open or o.d > tickets.reach(o.v, movements[o.movement].zipper):
         return False
     if o.movement not in mine.foes:  # near, not SUMO's foe: a major road's driver will not yield
@@ -296,7 +313,7 @@ def queued(c: Claim, m: Movement, tickets: Tickets) -> bool:
 def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
           a_brake: float, released: frozenset[str] = frozenset(),
           before: frozenset[str] = frozenset(), hold_queued: bool = False,
-          sumo_near: bool = False) -> dict[str, str]:
+          sumo_near: bool = False, waiting_inside: bool = False) -> dict[str, str]:
     """The controlled vehicles that must wait at their entry this step: {vid: the vehicle it
     waits for}. The ``released`` ones (a standoff, :func:`standoff_release`) wait for no SUMO
     vehicle that has not entered. A vehicle held the step ``before`` stays held whatever its
@@ -306,7 +323,8 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
     into the junction before its ticket came, and SUMO's driver, once inside, does not yield to a
     vehicle entering after it. With ``sumo_near`` a SUMO driver inside a **near** movement holds
     too, as a foe would, and so does one approaching on a major near movement while ``c``'s is
-    minor (:func:`_major_near`). The measurements behind both rules are in docs/extensions.md."""
+    minor (:func:`_major_near`). The measurements behind both rules are in docs/extensions.md.
+    ``waiting_inside``: see :func:`precedes`."""
     out: dict[str, str] = {}
     for c in claims:
         if not c.controlled or entered(c) \
@@ -325,7 +343,8 @@ def holds(claims: list[Claim], movements: dict[str, Movement], tickets: Tickets,
                     or (c.vid in released and not o.controlled and not entered(o)) \
                     or (not ticketed and (o.controlled or not entered(o))):
                 continue
-            if not _cleared(o, movements, c.movement) and precedes(o, c, movements, tickets):
+            if not _cleared(o, movements, c.movement) \
+                    and precedes(o, c, movements, tickets, waiting_inside):
                 out[c.vid] = o.vid
                 break
     return out

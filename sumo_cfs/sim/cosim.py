@@ -184,7 +184,8 @@ class _Loop(Supervision, Fleet, Merging, Lifecycle, TakeOver):
         self.obey_signals = cfg.sim.traffic_lights and isinstance(self.coord, Coordinator)
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
         self.junctions = JunctionReader(sumo, movements(net_file), cfg.planner.junction,
-                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
+                                        cfg.sim.decel_comfort if cfg.ticket_speed() else None,
+                                        cfg.waiting_inside()) \
             if cfg.junction_protocol() and isinstance(self.coord, Coordinator) else None
         # gap acceptance off ending lanes and anticipated cut-ins (sim/merge_reader.py), CFS-DMPC only
         self.merges = MergeReader(cfg, net_file, p.T_s, p.H) \

@@ -72,11 +72,12 @@ class Placed:
 class JunctionReader:
     """The protocol's bridge to SUMO. ``sumo``: the running simulation;
     ``moves``: the network's movements (``scenarios/conflicts.py``); ``cfg``: the config's
-    ``planner.junction``; ``ticket_decel``: with ``ticket_speed``, ``sim.decel_comfort``."""
+    ``planner.junction``; ``ticket_decel``: with ``ticket_speed``, ``sim.decel_comfort``;
+    ``waiting_inside``: the config's resolved ``planner.junction.waiting_inside``."""
 
     def __init__(self, sumo: SumoSession | None, moves: dict[str, Movement], cfg: JunctionConfig,
-                 ticket_decel: float | None = None) -> None:
-        self.sumo, self.moves, self.cfg = sumo, moves, cfg
+                 ticket_decel: float | None = None, waiting_inside: bool = False) -> None:
+        self.sumo, self.moves, self.cfg, self.waiting_inside = sumo, moves, cfg, waiting_inside
         self.by_lane = {lane: m for m in moves.values() for lane in m.lanes}
         self.by_pair: dict[tuple[str, str], list[Movement]] = {}
         for m in moves.values():
@@ -151,7 +152,8 @@ class JunctionReader:
             if s_rear > m.length:
                 del self._inside[vid]
             else:
-                claims.append(Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False))
+                claims.append(Claim(vid, m.key, -1.0, s_rear, b.speed, controlled=False,
+                                    corners=_corners(b)))
         if b.lane_id not in self.incoming:
             return claims
         length, f = self._lane_length(b.lane_id)
@@ -190,7 +192,7 @@ class JunctionReader:
         before = self.held
         self.held = holds(claims, self.moves, self.tickets, A_BRAKE,
                           frozenset(self._released.values()), frozenset(before),
-                          self.cfg.hold_queued, self.cfg.sumo_near)
+                          self.cfg.hold_queued, self.cfg.sumo_near, self.waiting_inside)
         events += [(now, "junction_hold", vid, other, f"ticket={self.tickets.of(vid)}")
                    for vid, other in self.held.items() if before.get(vid) != other]
         lines = {}
@@ -268,3 +270,11 @@ def nearer(a: dict[str, StopLine], b: dict[str, StopLine], states: dict[str, Any
         if vid not in out or line.distance(centre) < out[vid].distance(centre):
             out[vid] = line
     return out
+
+
+def _corners(b: BackgroundState) -> tuple[tuple[float, float], ...]:
+    """A SUMO vehicle's footprint corners (centre ``x``, ``y``, heading ``theta``) [m]."""
+    c, s = np.cos(b.theta), np.sin(b.theta)
+    hl, hw = b.length / 2, b.width / 2
+    return tuple((float(b.x + i * hl * c - j * hw * s), float(b.y + i * hl * s + j * hw * c))
+                 for i, j in ((1, 1), (1, -1), (-1, -1), (-1, 1)))

@@ -66,10 +66,11 @@ def lane_end(length: float, onward: float, speed: float) -> PlainNet:
 
 
 def drive(folder: Path, sumocfg: str, controlled: dict[str, list[str]], duration: float,
-          trajectories: str = "all", **sim: Any) -> RunResult:
+          trajectories: str = "all", planner: Mapping[str, Any] | None = None,
+          **sim: Any) -> RunResult:
     """Run ``folder/sumocfg`` for ``duration`` s with ``controlled`` taken over (lane keeping, the
-    controller tracking, no road bounds; ``sim`` adds keys) into ``folder/out``."""
-    cfg = {"sumocfg": sumocfg, "controlled": controlled, "planner": PLANNER,
+    controller tracking, no road bounds; ``planner`` and ``sim`` add keys) into ``folder/out``."""
+    cfg = {"sumocfg": sumocfg, "controlled": controlled, "planner": {**PLANNER, **(planner or {})},
            "sim": {"T_r": 0.1, "tracking": "controller", "lane_keeping": True,
                    "road_bounds": False, "duration": duration, "seed": 0, **sim},
            "outputs": {"plans": False, "trajectories": trajectories}}
