@@ -78,8 +78,8 @@ class JunctionConfig(_Strict):
     """A SUMO driver inside a near movement (not SUMO's foe, centrelines within 3.6 m), or approaching on a
     major one near a minor one, holds a controlled vehicle as a foe would."""
     waiting_inside: bool | None = None
-    """A SUMO driver standing inside a junction before its conflict zone with a controlled vehicle's
-    movement, which has right of way over its own (a left turn waiting at its internal stop for
+    """A SUMO driver standing inside a junction wholly beside a controlled vehicle's movement (outside its
+    lane), whose link has right of way over its own (a left turn waiting at its internal stop for
     oncoming traffic), waits for that vehicle and does not hold it; unset: on in user scenarios
     (`controlled:`), off elsewhere."""
     standoff: _range(0.05, 60) = 0.5
