@@ -62,6 +62,7 @@ class ExecutedBounds:
         self._sumo_decel: dict[str, float] = {}
         self._sumo_own: dict[str, float] = {}  # SUMO's vehicles' own decel
         self._braking: set[str] = set()  # in an emergency brake now
+        self._front: dict[str, tuple[RefPath, float]] = {}  # path, its front's arc length (step start)
         self.emergency_brakes = self.violations = self.cut_steps = 0
         self.max_lateral = self.max_speed_ratio = 0.0
         self.min_gap = math.inf  # [m] bumper to bumper to a leader along the path
@@ -72,6 +73,7 @@ class ExecutedBounds:
     def forget(self, vid: str) -> None:
         self.dyn.pop(vid, None)
         self._profiles.pop(vid, None)
+        self._front.pop(vid, None)
         self._braking.discard(vid)
 
     def _profile(self, vid: str, path: RefPath) -> tuple[np.ndarray, np.ndarray] | None:
@@ -148,6 +150,7 @@ class ExecutedBounds:
         HW = np.concatenate([[sizes[v][1] for v in ctrl], bg.width / 2])
         index = {v: k for k, v in enumerate(ctrl)}
         out: dict[str, tuple[Leader, float, float]] = {}
+        self._front = {}
         tau, min_gap = self.T_r, self.sim.follow_min_gap
         for vid in ids:
             st, path, dyn = states[vid], paths[vid], self.dyn[vid]
@@ -183,6 +186,7 @@ class ExecutedBounds:
                     if a < best_a:
                         best, best_a = Leader(all_ids[j], gap, v_l, b_l), a
             out[vid] = (best, heading, float(s_e) + front)
+            self._front[vid] = (path, float(s_e) + front)
             self.min_gap = min(self.min_gap, best.gap + min_gap)
         return out
 
@@ -248,15 +252,26 @@ class ExecutedBounds:
             out[k] = bicycle_step(st, step.a, math.atan(step.kappa * self.L), tau, self.L)
         return out
 
+    def _lane_limit(self, vid: str, sumo_limit: float) -> float:
+        """The limit of the lane a bounded vehicle drives at its front, its route's (SUMO puts a
+        moved car on any internal lane that starts where its route's does, a slower turn's among
+        them), with its vType's maxSpeed; ``sumo_limit`` (SUMO's lane's) where it has no route's."""
+        hit = self._front.get(vid)
+        if hit is None or hit[0].limits is None:
+            return sumo_limit
+        return min(hit[0].limit_at(hit[1]), self.dyn[vid].max_speed)
+
     def observe(self, ids: list[str], before: list[VehicleState], after: list[VehicleState],
                 limits: list[float]) -> None:
         """The executed steps' metrics, bounds on or off: lateral acceleration (heading change x
-        distance / T_r^2), speed over ``limits`` (min(lane limit, vType maxSpeed) before the step;
-        NaN: unknown), and the steps outside the bounds (speed over ``executed_speed_factor`` x
-        limit unless braking at ``decel`` to it, as a car taken over faster does; lateral
-        acceleration over ``a_lat``; acceleration beyond ``accel`` or ``emergencyDecel``)."""
+        distance / T_r^2), speed over the limit before the step (:meth:`_lane_limit`, else
+        ``limits``: min(SUMO's lane limit, vType maxSpeed); NaN: unknown), and the steps outside
+        the bounds (speed over ``executed_speed_factor`` x limit unless braking at ``decel`` to it,
+        as a car taken over faster does; lateral acceleration over ``a_lat``; acceleration beyond
+        ``accel`` or ``emergencyDecel``)."""
         tau = self.T_r
-        for vid, st, n, lim in zip(ids, before, after, limits, strict=True):
+        for vid, st, n, sumo_lim in zip(ids, before, after, limits, strict=True):
+            lim = self._lane_limit(vid, sumo_lim)
             turn = abs(math.remainder(n.theta - st.theta, 2 * math.pi))
             lat = turn * math.hypot(n.x - st.x, n.y - st.y) / tau**2
             self.max_lateral = max(self.max_lateral, lat)

@@ -1,6 +1,8 @@
 """A taken-over car driving into a slower lane is at most ``executed_speed_factor`` x that lane's
 limit from the step its front enters it, wherever the lane's start falls on the speed bound's
-1 m grid (before, the bound reached the lower limit only at the first grid point inside it)."""
+1 m grid (before, the bound reached the lower limit only at the first grid point inside it); and
+a step is judged by the limit of the lane its route drives, not by an internal lane of another
+turn that SUMO reports for the moved car."""
 
 from __future__ import annotations
 
@@ -11,11 +13,14 @@ from sumo_cfs.config import SimConfig
 from sumo_cfs.planning.reference import Path as RefPath
 from sumo_cfs.planning.reference import speed_profile
 from sumo_cfs.sim.executed import NO_LEADER, ExecutedBounds
+from sumo_cfs.sim.sumo.sumo_api import Traffic
 from sumo_cfs.vehicle.bounds import Dynamics, bound_step
+from sumo_cfs.vehicle.model import VehicleState
 
 CAR = Dynamics(2.6, 4.5, 9.0, 55.55)
 FAST, SLOW = 13.9, 5.0  # [m/s]
 HALF = 2.5  # the car's half-length [m]
+NO_TRAFFIC = Traffic([], *(np.zeros(0),) * 4, [], np.zeros(0), np.zeros(0))
 
 
 def test_the_profile_holds_a_lanes_limit_from_the_grid_point_before_it_starts():
@@ -44,3 +49,21 @@ def test_a_car_bounded_into_a_slower_lane_keeps_its_limit(start, v0):
             entered += 1
             assert v <= sim.executed_speed_factor * SLOW + 1e-9 or v - v_before <= -CAR.decel * tau
     assert entered > 10
+
+
+def test_a_step_is_judged_by_its_routes_lane_not_an_internal_lane_sharing_its_start():
+    """SUMO put a moved car turning right (10.35 m/s) on the left turn from the same lane start
+    (8.81 m/s): its step at 9.7 m/s, braking gently, keeps its own lane's limit."""
+    sim = SimConfig(T_r=0.1, executed_a_lat=4.0)
+    b = ExecutedBounds(sim, None, 0.1, 0.785, None, enabled=True)
+    b.add("ego", CAR)
+    path = RefPath(np.array([[0.0, 0.0], [50.0, 0.0], [80.0, 0.0]]))
+    path.limits = np.array([13.89, 10.35])
+    states = {"ego": VehicleState(50.0, 0.0, 0.0, 9.9)}
+    b.leaders(["ego"], states, {"ego": (HALF, 0.9)}, {"ego": path}, NO_TRAFFIC)
+    b.observe(["ego"], [states["ego"]], [VehicleState(50.98, 0.0, 0.0, 9.7)], [8.81])
+    assert b.violations == 0
+    path.limits = np.array([13.89, 8.81])  # its own lane that slow: outside the bound
+    b.leaders(["ego"], states, {"ego": (HALF, 0.9)}, {"ego": path}, NO_TRAFFIC)
+    b.observe(["ego"], [states["ego"]], [VehicleState(50.98, 0.0, 0.0, 9.7)], [8.81])
+    assert b.violations == 1
