@@ -268,7 +268,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
     vehicle inside, or one whose open link has right of way over ``c``'s (a permissive left turn
     yields to oncoming traffic on green), goes first; a red link, or ``c``'s own red, is the
     signal's business. With ``waiting_inside`` a SUMO vehicle inside that waits for ``c``
-    (:func:`_waits_inside`) does not."""
+    (:func:`_waits_inside`; a permissive left turn on green too) does not."""
     mine, theirs = movements[c.movement], movements[o.movement]
     if mine.zipper and theirs.zipper:
         return _zipper_first(o, c, tickets)
@@ -276,7 +276,7 @@ def precedes(o: Claim, c: Claim, movements: dict[str, Movement], tickets: Ticket
         if not c.open or not o.open:
             return False
         if entered(o):
-            return True
+            return not (waiting_inside and _waits_inside(o, c, movements))
         return o.d <= tickets.reach(o.v, theirs.zipper) and o.movement in mine.yields_to \
             and c.movement not in theirs.yields_to
     if o.controlled:

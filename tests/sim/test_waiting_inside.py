@@ -1,8 +1,8 @@
-"""A SUMO driver turning left off a priority road stands at its internal stop inside the junction,
-wholly beside the oncoming lane, waiting for the controlled car coming along it. With
-``planner.junction.waiting_inside`` (on in ``controlled:`` scenarios) the controlled car goes, as
-its right of way says, and SUMO's driver follows; without it each waits for the other for good.
-Real SUMO on a netconvert T junction."""
+"""A SUMO driver turning left off a priority road (or on a permissive green) stands at its internal
+stop inside the junction, wholly beside the oncoming lane, waiting for the controlled car coming
+along it. With ``planner.junction.waiting_inside`` (on in ``controlled:`` scenarios) the controlled
+car goes, as its right of way says, and SUMO's driver follows; without it each waits for the other
+for good. Real SUMO on a netconvert T junction, unsignalised and signalised."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from tests.sim.roads import drive, write_road
 
 pytestmark = pytest.mark.filterwarnings("ignore:Module 'rtree' not available")
 
-NODES = """<nodes><node id="w" x="0" y="0"/><node id="j" x="200" y="0" type="priority"/>
+NODES = """<nodes><node id="w" x="0" y="0"/><node id="j" x="200" y="0" type="{}"/>
 <node id="e" x="400" y="0"/><node id="s" x="200" y="-200"/></nodes>"""
 EDGES = "<edges>" + "".join(
     f'<edge id="{k}" from="{k[0]}" to="{k[1]}" numLanes="1" speed="13.9" priority="{p}"/>'
@@ -25,9 +25,10 @@ DEMAND = """<routes><vType id="av" length="5" width="1.8" sigma="0" speedDev="0"
 </routes>"""
 
 
+@pytest.mark.parametrize("junction", ["priority", "traffic_light"])
 @pytest.mark.parametrize("waiting_inside", [True, False])
-def test_a_left_turn_waiting_inside_lets_the_controlled_car_go(tmp_path, waiting_inside):
-    write_road(tmp_path, NODES, EDGES, "", DEMAND)
+def test_a_left_turn_waiting_inside_lets_the_controlled_car_go(tmp_path, waiting_inside, junction):
+    write_road(tmp_path, NODES.format(junction), EDGES, "", DEMAND)
     res = drive(tmp_path, "road.sumocfg", {"vtypes": ["av"]}, 40.0,
                 planner={"junction": {"waiting_inside": waiting_inside}})
     traj = pd.read_csv(res.path / "trajectories.csv", dtype={"vehicle_id": str})
