@@ -39,6 +39,7 @@ nav:
       - The corpus and its judgement: corpus.md
       - Hand-backs and insertions: handbacks.md
       - Collisions: collisions.md
+      - Speed: speed.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md

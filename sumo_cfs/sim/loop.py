@@ -81,7 +81,7 @@ class Loop:
         # the junction protocol among the CFS-DMPC planners (planning/junction.py)
         self.junctions = junctions = JunctionReader(
             sumo, movements(net_file), cfg.planner.junction,
-            cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
+            cfg.sim.decel_comfort if cfg.ticket_speed() else None, cfg.waiting_inside()) \
             if cfg.junction_protocol() and isinstance(coord, Coordinator) else None
         self.supervisor = supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r,
                                                   cfg.executed_bounds())
