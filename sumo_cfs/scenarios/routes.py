@@ -24,6 +24,7 @@ from ..vehicle.model import VehicleState
 from ..vehicle.tracking import TrackingLimits
 from . import changes, lanes, turns
 from .shapes import lane_path
+from .xmlfiles import open_xml
 
 
 class ScenarioError(Exception):
@@ -89,8 +90,8 @@ def _straight_on(edge) -> list:
 def turn_speed_limit(net_file: Path) -> float | None:
     """The lateral acceleration [m/s^2] a network's turn speeds were built with (the root's
     ``limitTurnSpeed``, netconvert's ``junctions.limit-turn-speed``), None if it records none."""
-    with open(net_file, encoding="utf-8", errors="replace") as f:
-        head = f.read(1 << 16)  # the root follows the header comment (the options used)
+    with open_xml(net_file) as f:  # plain or gzipped, as SUMO reads it
+        head = f.read(1 << 16).decode("utf-8", errors="replace")  # the root follows the header
     m = re.search(r'<net\b[^>]*\blimitTurnSpeed="([-0-9.eE+]+)"', head)
     return float(m.group(1)) if m else None
 

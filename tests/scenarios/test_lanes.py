@@ -4,6 +4,7 @@ corridor along the lane actually driven, and the speed profile along the route."
 
 from __future__ import annotations
 
+import gzip
 import math
 
 import numpy as np
@@ -177,6 +178,9 @@ def test_a_user_scenario_turns_by_the_networks_own_bound(foreign_nets, tmp_path)
     plain = tmp_path / "plain.net.xml"
     plain.write_text('<net version="1.20">\n</net>\n')
     assert turn_speed_limit(plain) is None
+    packed = tmp_path / "grid.net.xml.gz"  # the same network gzipped: the same bound
+    packed.write_bytes(gzip.compress(foreign_nets["grid"].read_bytes()))
+    assert turn_speed_limit(packed) == 5.5
     sim = CFG.sim
     assert (sim.lateral_accel(5.5), sim.lateral_accel(None), sim.lateral_accel()) == (5.5, 3.0, 3.0)
     assert sim.model_copy(update={"a_lat_max": 2.0}).lateral_accel(5.5) == 2.0
