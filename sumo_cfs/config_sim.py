@@ -78,9 +78,9 @@ class SimConfig(_Strict):
     """Desired speed capped by lane limits, curvature and braking ahead; unset: on for taken-over vehicles,
     off for `vehicles:`."""
     a_lat_max: _range(0, 50) | None = None
-    """The speed profile's lateral acceleration bound [m/s^2]; unset: the network's own turn-speed bound
-    (`limitTurnSpeed`, 5.5 by netconvert's default) for vehicles taken over in a user's scenario, 3
-    elsewhere."""
+    """The speed profile's lateral acceleration bound [m/s^2]; unset: 3, or for vehicles taken over in a
+    user's scenario the network's own turn-speed bound (`limitTurnSpeed`, 5.5 by netconvert's default)
+    where it is lower."""
     decel_comfort: _range(0, 50) = 2.0
     """The speed profile's deceleration towards slower sections [m/s^2]."""
     sumo_bodies: bool | None = None
@@ -157,11 +157,11 @@ class SimConfig(_Strict):
         return self.model_copy(update={k: taken_over for k in BY_KIND if getattr(self, k) is None})
 
     def lateral_accel(self, network: float | None = None) -> float:
-        """The speed profile's lateral acceleration bound: ``a_lat_max``, else ``network`` (the
-        network's turn-speed bound, given for a user's scenario), else :data:`A_LAT_MAX`."""
+        """The speed profile's lateral acceleration bound: ``a_lat_max``, else :data:`A_LAT_MAX`,
+        or ``network`` (the network's turn-speed bound, given for a user's scenario) if lower."""
         if self.a_lat_max is not None:
             return self.a_lat_max
-        return network if network is not None and network > 0 else A_LAT_MAX
+        return min(network, A_LAT_MAX) if network is not None and network > 0 else A_LAT_MAX
 
     def executed_lateral_accel(self, network: Callable[[], float | None] = lambda: None) -> float:
         """The executed steps' lateral acceleration bound: ``executed_a_lat``, else the larger of

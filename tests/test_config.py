@@ -125,13 +125,14 @@ def test_keys_unset_by_kind_of_vehicle_resolve_in_one_place():
 
 
 def test_unset_lateral_bounds_resolve_in_the_sim_section():
-    """``a_lat_max`` unset: the network's turn-speed bound where one is given, else 3 m/s^2;
-    ``executed_a_lat`` unset: that bound, but at least 4 m/s^2; a value given holds."""
+    """``a_lat_max`` unset: 3 m/s^2, or the network's turn-speed bound where one is given and
+    lower; ``executed_a_lat`` unset: that bound, but at least 4 m/s^2; a value given holds."""
     from sumo_cfs.config import SimConfig
 
     unset = SimConfig()
-    assert (unset.lateral_accel(), unset.lateral_accel(5.5), unset.lateral_accel(0.0)) == (3.0, 5.5, 3.0)
-    assert (unset.executed_lateral_accel(), unset.executed_lateral_accel(lambda: 5.5)) == (4.0, 5.5)
+    assert (unset.lateral_accel(), unset.lateral_accel(5.5), unset.lateral_accel(2.0),
+            unset.lateral_accel(0.0)) == (3.0, 3.0, 2.0, 3.0)
+    assert (unset.executed_lateral_accel(), unset.executed_lateral_accel(lambda: 5.5)) == (4.0, 4.0)
     given = SimConfig(a_lat_max=2.0, executed_a_lat=1.5)
     assert given.lateral_accel(5.5) == 2.0
     assert given.executed_lateral_accel(lambda: 1 / 0) == 1.5  # the network is not read

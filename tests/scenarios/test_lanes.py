@@ -171,9 +171,9 @@ def test_the_corridor_follows_the_lane_driven(foreign_nets):
             assert hi[k] - lo[k] + 2 * w == pytest.approx(2 * half)
 
 
-def test_a_user_scenario_turns_by_the_networks_own_bound(foreign_nets, tmp_path):
-    """Unset ``a_lat_max``: the network's limitTurnSpeed (netconvert's 5.5 m/s^2) in a user's
-    scenario, given to the route; a set value wins; without a network bound, 3."""
+def test_a_user_scenario_turns_by_the_networks_own_bound_where_it_is_lower(foreign_nets, tmp_path):
+    """Unset ``a_lat_max``: 3 m/s^2, or the network's limitTurnSpeed (read plain or gzipped) in a
+    user's scenario where it is lower; a set value wins."""
     assert turn_speed_limit(foreign_nets["grid"]) == 5.5
     plain = tmp_path / "plain.net.xml"
     plain.write_text('<net version="1.20">\n</net>\n')
@@ -182,13 +182,15 @@ def test_a_user_scenario_turns_by_the_networks_own_bound(foreign_nets, tmp_path)
     packed.write_bytes(gzip.compress(foreign_nets["grid"].read_bytes()))
     assert turn_speed_limit(packed) == 5.5
     sim = CFG.sim
-    assert (sim.lateral_accel(5.5), sim.lateral_accel(None), sim.lateral_accel()) == (5.5, 3.0, 3.0)
+    assert (sim.lateral_accel(5.5), sim.lateral_accel(None), sim.lateral_accel()) == (3.0, 3.0, 3.0)
     assert sim.model_copy(update={"a_lat_max": 2.0}).lateral_accel(5.5) == 2.0
     net = read_net(foreign_nets["grid"])
     edges = [net.getEdge("A1B1"), net.getEdge("B1B2")]
-    slow, fast = (lane_route(net, edges, 1, None, CFG, 20.0, True, turn_limit=a).path.profile[1]
-                  for a in (None, 5.5))
-    assert fast.min() == pytest.approx(slow.min() * math.sqrt(5.5 / 3.0), rel=0.02)
+    default, netconvert, low = (
+        lane_route(net, edges, 1, None, CFG, 20.0, True, turn_limit=a).path.profile[1]
+        for a in (None, 5.5, 1.5))
+    assert (netconvert == default).all()  # 5.5 does not raise the bound
+    assert default.min() == pytest.approx(low.min() * math.sqrt(3.0 / 1.5), rel=0.02)
 
 
 def test_the_speed_profile_respects_lane_limits_and_the_curvature_cap(foreign_nets):
