@@ -19,7 +19,7 @@ BY_KIND = ("reverse_keeps_heading", "avoid_lane_drops", "merge_gaps", "zipper_ch
            "speed_profile", "take_over_wait")  # sim keys whose unset default depends on the kind of vehicle
 # sim keys whose unset default is on in controlled: scenarios (merge_stopping: wherever
 # executed_bounds is)
-BY_SCENARIO = ("executed_bounds", "merge_stopping", "sumo_bodies")
+BY_SCENARIO = ("executed_bounds", "merge_stopping", "sumo_bodies", "grade_separation")
 
 
 class SimConfig(_Strict):
@@ -87,6 +87,11 @@ class SimConfig(_Strict):
     """The own footprint check places SUMO's vehicles from the path their front drove (the back one
     length back along it), not as a full-length rectangle behind the front: a long vehicle's body in a
     turn; unset: on in `controlled:` scenarios, off elsewhere."""
+    grade_separation: bool | None = None
+    """Vehicles on roads that cross without a junction (a bridge, a tunnel: the shortest way along the
+    roads between their lanes is longer than twice their distance plus 50 m) do not see each other:
+    not in the taken-over vehicles' plans, not as a leader, not in the own footprint check; unset: on
+    in `controlled:` scenarios, off elsewhere."""
     collision_radius: Radius = 30.0
     """The own footprint check looks at vehicles this close [m]."""
     perception_radius: _range(0, 10_000, open_lo=False) = 60.0

@@ -46,7 +46,7 @@ from .cfs_dmpc import VehiclePlanner
 from .deadlock import Candidate, deadlocked, priority_order, speed_factors
 from .fallback import straight_plan
 from .junction import order_by_tickets
-from .layered import batched_round, neighbour_rows
+from .layered import Apart, batched_round, neighbour_rows, same_level
 from .params import PlannerParams
 from .plans import Obstacle, Plan, PlanResult, PlanTable
 from .reference import Route, end_tests
@@ -135,7 +135,8 @@ class Coordinator:
     def round(self, t: float, states: dict[str, VehicleState],
               external: list[Obstacle] | None = None,
               stops: dict[str, StopLine] | None = None, tickets: dict[str, int] | None = None,
-              held: frozenset[str] = frozenset(), check: Check | None = None) -> RoundResult:
+              held: frozenset[str] = frozenset(), check: Check | None = None,
+              apart: Apart | None = None) -> RoundResult:
         """Replan every controlled vehicle at time ``t`` [s] from its measured ``states``.
 
         ``external``: obstacles that do not communicate (e.g. SUMO's own vehicles, with predicted
@@ -144,7 +145,8 @@ class Coordinator:
         ``tickets``: the junction protocol's tickets (planning order); ``held``: the vehicles
         whose order it decides (no deadlock speed-up for them); ``check``: applied to each new plan
         before the vehicles planned after it see it (the bridge's plausibility guard: a rejected
-        plan was a prediction for the later ones while the vehicle followed its fallback).
+        plan was a prediction for the later ones while the vehicle followed its fallback);
+        ``apart``: pairs of road users that are no neighbours (roads crossing on a bridge).
         """
         events = self._deadlocks(t, states, held)
         external = external or []
@@ -154,7 +156,7 @@ class Coordinator:
         if self.p.batched:  # the same results, layer by layer
             snapshot = [self._as_obstacle(vid, states) for vid in self.planners]
             results = batched_round(t, self.planners, snapshot, external, order, states, stops,
-                                    self.p, check)
+                                    self.p, check, apart)
             order = []
         if order:  # every vehicle's neighbours chosen at once (the positions do not change)
             pls = list(self.planners.values())
@@ -163,7 +165,7 @@ class Coordinator:
             table = self._table(t, states, external)
             position = np.array([*((states[vid].x, states[vid].y) for vid in self.planners),
                                  *(o.position for o in external)], dtype=float).reshape(-1, 2)
-            rows = neighbour_rows(position, ids, pls, self.p)
+            rows = same_level(neighbour_rows(position, ids, pls, self.p), ids, apart)
             stops, sequential = stops or {}, self.p.update_order == "sequential"
         for vid in order:
             start = time.perf_counter()

@@ -19,7 +19,7 @@ QP is solved in turn (``replan_with``).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -32,6 +32,8 @@ from .plans import Obstacle, Plan, PlanResult, PlanTable, resample
 from .reference import route_arrays
 from .replanning import Check, Setup
 from .stopline import StopLine
+
+Apart = Callable[[str, str], bool]  # two road users that cannot meet (different levels)
 
 
 class Table:
@@ -63,6 +65,15 @@ def choose_neighbours(table: Table, planners: Sequence[VehiclePlanner],
     """Per controlled vehicle (row i of the table), the table rows of its neighbours sorted by id:
     :meth:`~sumo_cfs.planning.cfs_dmpc.VehiclePlanner.select_neighbours` for all at once."""
     return neighbour_rows(table.position, table.ids, planners, p)
+
+
+def same_level(rows: list[Array], ids: Sequence[str], apart: Apart | None) -> list[Array]:
+    """Each controlled vehicle's neighbour ``rows`` without those ``apart`` from it (on a road
+    that crosses its own without a junction: a bridge)."""
+    if apart is None:
+        return rows
+    return [cols[[not apart(ids[i], ids[j]) for j in cols.tolist()]] if len(cols) else cols
+            for i, cols in enumerate(rows)]
 
 
 def neighbour_rows(position: Array, ids: Sequence[str], planners: Sequence[VehiclePlanner],
@@ -215,7 +226,7 @@ def _checked(pl: VehiclePlanner, res: PlanResult, check: Check | None) -> PlanRe
 def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[Obstacle],
                   external: list[Obstacle], order: Sequence[str], states: dict,
                   stops: dict[str, StopLine] | None, p: PlannerParams,
-                  check: Check | None = None) -> dict[str, PlanResult]:
+                  check: Check | None = None, apart: Apart | None = None) -> dict[str, PlanResult]:
     """The replanning of every vehicle in ``order``, layer by layer: the same results as planning
     them one by one in that order (``sequential``) or all against the round's snapshot
     (``synchronous``, one layer). ``snapshot``: the controlled vehicles' obstacles, in the order of
@@ -224,7 +235,7 @@ def batched_round(t: float, planners: dict[str, VehiclePlanner], snapshot: list[
     table = Table(t, [*snapshot, *external], p)
     pls = list(planners.values())
     row = {vid: k for k, vid in enumerate(planners)}
-    neighbours = choose_neighbours(table, pls, p)
+    neighbours = same_level(choose_neighbours(table, pls, p), table.ids, apart)
     rows = [row[v] for v in order]
     groups = layers(rows, neighbours) if p.update_order == "sequential" else [rows]
     # the table and the neighbour choice shared out over all vehicles, each layer's table update

@@ -25,6 +25,7 @@ from ..planning.reference import speed_profile
 from ..scenarios.routes import turn_speed_limit
 from ..vehicle.bounds import STANDING, Dynamics, StepBounds, accepts, bound_step, safe_accel
 from ..vehicle.model import VehicleState, bicycle_step
+from .levels import Levels
 from .sumo.session import SumoSession
 from .sumo.sumo_api import Traffic
 
@@ -50,8 +51,9 @@ class ExecutedBounds:
     """The bounds of the taken-over vehicles' steps (``enabled``) and the executed steps' metrics."""
 
     def __init__(self, sim: SimConfig, net_file: Path, T_r: float, delta_max: float,
-                 sumo: SumoSession, enabled: bool) -> None:
+                 sumo: SumoSession, enabled: bool, levels: Levels | None = None) -> None:
         self.sim, self.T_r, self.enabled = sim, T_r, enabled
+        self.levels = levels  # sim.grade_separation: no leader on a road crossing without a junction
         self.L = sim.wheelbase
         self.kappa_max = math.tan(delta_max) / self.L
         self.a_lat = sim.executed_lateral_accel(lambda: turn_speed_limit(net_file))
@@ -147,6 +149,7 @@ class ExecutedBounds:
         HL = np.concatenate([[sizes[v][0] for v in ctrl], bg.length / 2])
         HW = np.concatenate([[sizes[v][1] for v in ctrl], bg.width / 2])
         index = {v: k for k, v in enumerate(ctrl)}
+        lanes = [*self._sumo.lane_ids(ctrl), *bg.lanes] if self.levels is not None else []
         out: dict[str, tuple[Leader, float, float]] = {}
         tau, min_gap = self.T_r, self.sim.follow_min_gap
         for vid in ids:
@@ -180,6 +183,9 @@ class ExecutedBounds:
                 ok = (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
                 for k in np.flatnonzero(ok).tolist():
                     j = int(cand[k])
+                    if lanes and self.levels.apart(lanes[index[vid]], lanes[j], float(
+                            math.hypot(X[j] - st.x, Y[j] - st.y))):
+                        continue
                     gap = float(s[k] - ext_long[k] - s_e - front) - min_gap
                     v_l = float(SP[j] * max(c[k], 0.0))
                     b_l = self._decel_of(all_ids[j])

@@ -35,6 +35,7 @@ from .control import Supervision, Supervisor
 from .executed import ExecutedBounds
 from .fleet import Fleet
 from .junction_reader import JunctionReader, nearer
+from .levels import Levels
 from .lifecycle import Lifecycle
 from .merge_reader import MergeReader, Merging
 from .meter import traffic_meter
@@ -83,12 +84,16 @@ class Loop:
             sumo, movements(net_file), cfg.planner.junction,
             cfg.sim.decel_comfort if cfg.ticket_speed() else None) \
             if cfg.junction_protocol() and isinstance(coord, Coordinator) else None
+        # roads crossing without a junction (sim/levels.py): vehicles there do not meet
+        on = cfg.sim.grade_separation
+        self.levels = levels = Levels(net_file) \
+            if (on if on is not None else cfg.controlled is not None) else None
         self.supervisor = supervisor = Supervisor(cfg.sim, net_file, p.T_s, p.T_r,
                                                   cfg.executed_bounds())
         # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
         # in user scenarios and wherever the bounds are on
         self.bounds = bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
-                                              sumo, cfg.executed_bounds()) \
+                                              sumo, cfg.executed_bounds(), levels) \
             if sel is not None and not self.sumo_drives \
             and (cfg.controlled is not None or cfg.executed_bounds()) else None
         self.fleet = fleet = Fleet(specs, cfg.planner.geometry_for(cfg.controlled is not None))
@@ -108,7 +113,8 @@ class Loop:
         self.mover = Mover(cfg, p, sumo, fleet, coord, supervisor, bounds, stats)
         on = cfg.sim.sumo_bodies  # SUMO's bodies along their trails in the own check (sim/bodies.py)
         bodies = Bodies() if (on if on is not None else cfg.controlled is not None) else None
-        self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats, bodies)
+        self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats, bodies,
+                                 levels)
         self.t = 0.0
         self.t_begin = 0.0  # SUMO's time at the first step (a sumocfg's begin)
         # what stepped() does after SUMO's coming step, the step's events so far, and since when
@@ -179,6 +185,8 @@ class Loop:
         guarded: list[tuple] = []
         guard = ({"check": self.supervision.guard(t, previous, stops or None, guarded)}
                  if isinstance(self.coord, Coordinator) else {})
+        if guard and self.levels is not None:
+            guard["apart"] = self._apart()
         if stops or guard or protocol_kw:
             rnd = self.coord.round(t, states, obstacles, stops=stops, **protocol_kw, **guard)
         else:
@@ -287,6 +295,14 @@ class Loop:
         self.background = self.sumo.background().without(self.fleet.states)  # not those SUMO
         # drives for us
         return self.recorder.record(self.t, self.background)
+
+    def _apart(self) -> Callable[[str, str], bool]:
+        """Which of the controlled and SUMO's vehicles are on roads crossing without a junction."""
+        ids, x, y, _, _ = self.fleet.state_columns()
+        bg = self.background
+        return self.levels.pair_test([*ids, *bg.ids], [*self.sumo.lane_ids(ids), *bg.lanes],
+                                     np.column_stack([np.concatenate([x, bg.x]),
+                                                      np.concatenate([y, bg.y])]))
 
     def _perceived(self, t: float) -> list[Obstacle]:
         """SUMO's vehicles within the perception radius of a controlled one (:func:`perceive`)."""

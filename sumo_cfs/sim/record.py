@@ -12,6 +12,7 @@ from ..results.traffic import TrafficMeter
 from ..results.writer import RunWriter
 from .bodies import Bodies
 from .fleet import Fleet
+from .levels import Levels
 from .stats import RunStats
 from .stops import StopMeter
 from .sumo.session import SumoSession
@@ -23,9 +24,10 @@ class Recorder:
 
     def __init__(self, cfg: ScenarioConfig, sumo: SumoSession, w: RunWriter, fleet: Fleet,
                  meter: TrafficMeter, stops: StopMeter, stats: RunStats,
-                 bodies: Bodies | None = None) -> None:
+                 bodies: Bodies | None = None, levels: Levels | None = None) -> None:
         self.cfg, self.sumo, self.w, self.fleet = cfg, sumo, w, fleet
         self.meter, self.stops, self.stats, self.bodies = meter, stops, stats, bodies
+        self.levels = levels  # sim.grade_separation: vehicles on roads crossing without a junction
         self.sumo_drives = cfg.planner.kind == "sumo"
         self.seen_background: set[str] = set()
         self.overlapping: set[tuple[str, str]] = set()
@@ -68,6 +70,9 @@ class Recorder:
         self.stops.update(t, ids, speed.tolist())
         self.stats.min_distance = min(self.stats.min_distance, min_circle_to_rectangle(fp))
         now = set(overlaps(fp, self.cfg.sim.collision_radius))
+        if self.levels is not None and now:  # a bridge over a road is no collision
+            apart = self.levels.pair_test(all_ids, lanes + bg.lanes, fp.centres)
+            now = {pair for pair in now if not apart(*pair)}
         events = [(t, "collision_own", a, b, "footprints overlap")
                   for a, b in sorted(now - self.overlapping) if (a, b) not in self.stats.collided_own]
         self.stats.collided_own |= now
