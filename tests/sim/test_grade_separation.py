@@ -68,5 +68,5 @@ def test_without_the_rule_the_bridge_stops_it(tmp_path):
     """The behaviour the switch replaces (``grade_separation: false``)."""
     traj, events, summary = run(tmp_path, grade_separation=False)
     av = traj[(traj.vehicle_id == "av0") & (traj.controlled == 1)]
-    print(av.speed.min(), summary["collisions_own"], list(events.kind))
-    assert av.speed.min() < 10.0 or summary["collisions_own"] >= 1
+    assert "emergency_brake" in set(events.kind) and summary["collisions_own"] >= 1
+    assert av.speed.min() < 17.0
