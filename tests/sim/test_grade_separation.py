@@ -50,6 +50,23 @@ def test_the_bridge_is_another_level_and_the_road_itself_is_not(tmp_path):
     assert not levels.apart("M_0", "M_0", 3.0) and not levels.apart("M_0", ":b_0_0", 3.0)
 
 
+def test_a_ramp_between_the_levels_is_a_long_way_round_and_a_junction_is_one_level(tmp_path):
+    """The bridge joined to the motorway by a ramp from the motorway's end: the two roads are
+    connected, but far further along the roads than in the plane; two roads crossing at a
+    junction share it."""
+    nodes = NODES.replace("</nodes>", '<node id="j" x="1000" y="0"/><node id="e" x="1000" y="-200"/>'
+                          '<node id="f" x="1000" y="200"/></nodes>')
+    edges = EDGES.replace("</edges>", '<edge id="R" from="b" to="d" numLanes="1" speed="15"/>'
+                          '<edge id="M2" from="b" to="j" numLanes="1" speed="20"/>'
+                          '<edge id="C" from="e" to="j" numLanes="1" speed="15"/>'
+                          '<edge id="C2" from="j" to="f" numLanes="1" speed="15"/></edges>')
+    levels = Levels(write_road(tmp_path, nodes, edges, "", DEMAND))
+    assert 400 < levels.road_distance("M_0", "B_0") < 600  # over the ramp
+    assert levels.apart("M_0", "B_0", 3.0) and not levels.apart("M_0", "B_0", 300.0)
+    assert levels.road_distance("M2_0", "C_0") == 0.0 and not levels.apart("M2_0", "C_0", 0.0)
+    assert not levels.apart("M2_0", "C2_0", 0.0)
+
+
 def test_a_car_drives_under_the_bridge_at_its_speed(tmp_path):
     traj, events, summary = run(tmp_path)
     av = traj[(traj.vehicle_id == "av0") & (traj.controlled == 1)]
