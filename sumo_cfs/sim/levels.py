@@ -19,6 +19,7 @@ than the two cars' distance.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -43,14 +44,13 @@ class Levels:
         for e in net.getEdges():
             a, b = self._node[e.getFromNode().getID()], self._node[e.getToNode().getID()]
             for key in ((a, b), (b, a)):
-                short[key] = min(e.getLength(), short.get(key, math.inf))
+                short[key] = min(max(e.getLength(), 0.01), short.get(key, math.inf))  # 0: no edge
         keys = [k for k in short if k[0] != k[1]]
-        graph = csr_matrix(([short[k] for k in keys], ([k[0] for k in keys], [k[1] for k in keys])),
-                           shape=(len(nodes), len(nodes)))
-        self._graph = graph
+        self._graph = csr_matrix(([short[k] for k in keys], ([k[0] for k in keys], [k[1] for k in keys])),
+                                 shape=(len(nodes), len(nodes)))
         self.slack, self.factor, self.limit = slack, factor, limit
         self._ends: dict[str, tuple[int, ...]] = {}
-        self._dist: dict[int, np.ndarray] = {}
+        self._dist: dict[tuple[tuple[int, ...], tuple[int, ...]], float] = {}
         self._net = net
 
     def _lane_ends(self, lane: str) -> tuple[int, ...]:
@@ -70,20 +70,19 @@ class Levels:
             self._ends[lane] = hit
         return hit
 
-    def _from(self, node: int) -> np.ndarray:
-        """Shortest distances along the roads from a node (cached; inf beyond ``limit``)."""
-        d = self._dist.get(node)
-        if d is None:
-            d = self._dist[node] = dijkstra(self._graph, directed=False, indices=node, limit=self.limit)
-        return d
-
     def road_distance(self, lane_a: str, lane_b: str) -> float:
-        """The shortest way along the roads between the two lanes' nodes (0: they share one;
-        inf: unknown lanes count as sharing one)."""
+        """The shortest way along the roads between the two lanes' nodes (0: they share one, or
+        either lane is unknown; inf: none within ``limit``). Cached per pair of node sets."""
         ea, eb = self._lane_ends(lane_a), self._lane_ends(lane_b)
         if not ea or not eb or set(ea) & set(eb):
             return 0.0
-        return float(min(self._from(a)[list(eb)].min() for a in ea))
+        key = (ea, eb) if ea <= eb else (eb, ea)
+        d = self._dist.get(key)
+        if d is None:
+            near = dijkstra(self._graph, directed=False, indices=list(key[0]), limit=self.limit,
+                            min_only=True)
+            d = self._dist[key] = float(near[list(key[1])].min())
+        return d
 
     def apart(self, lane_a: str, lane_b: str, distance: float) -> bool:
         """Whether two vehicles ``distance`` [m] apart in the plane, on these lanes, are on
@@ -92,7 +91,7 @@ class Levels:
             return False
         return self.road_distance(lane_a, lane_b) > self.factor * distance + self.slack
 
-    def pair_test(self, ids: list[str], lanes: list[str], xy: np.ndarray):
+    def pair_test(self, ids: list[str], lanes: list[str], xy: np.ndarray) -> Callable[[str, str], bool]:
         """``apart(a, b)`` for two of ``ids`` (on ``lanes``, at the centres ``xy`` (N, 2)); ids
         not among them are never apart."""
         at = {vid: k for k, vid in enumerate(ids)}
