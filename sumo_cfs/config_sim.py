@@ -89,7 +89,7 @@ class SimConfig(_Strict):
     turn; unset: on in `controlled:` scenarios, off elsewhere."""
     grade_separation: bool | None = None
     """Vehicles on roads that cross without a junction (a bridge, a tunnel: the shortest way along the
-    roads between their lanes is longer than twice their distance plus 50 m) do not see each other:
+    roads between their lanes is longer than twice their distance plus 20 m) do not see each other:
     not in the taken-over vehicles' plans, not as a leader, not in the own footprint check; unset: on
     in `controlled:` scenarios, off elsewhere."""
     collision_radius: Radius = 30.0

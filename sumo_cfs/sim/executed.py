@@ -183,8 +183,10 @@ class ExecutedBounds:
                 ok = (s > s_e) & (off + ext_lat > lo) & (off - ext_lat < hi)
                 for k in np.flatnonzero(ok).tolist():
                     j = int(cand[k])
-                    if lanes and self.levels.apart(lanes[index[vid]], lanes[j], float(
-                            math.hypot(X[j] - st.x, Y[j] - st.y))):
+                    # on another level (a bridge): the farther of its distance in the plane and
+                    # along the path, so that a leader round a bend of the path stays one
+                    if lanes and self.levels.apart(lanes[index[vid]], lanes[j], max(float(
+                            math.hypot(X[j] - st.x, Y[j] - st.y)), float(s[k] - s_e))):
                         continue
                     gap = float(s[k] - ext_long[k] - s_e - front) - min_gap
                     v_l = float(SP[j] * max(c[k], 0.0))

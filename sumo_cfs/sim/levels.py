@@ -28,7 +28,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from ..scenarios.routes import read_net
 
-SLACK = 50.0  # [m] room for bodies over short edges and for rounding of the nodes' positions
+SLACK = 20.0  # [m] room for a body (its back over a short edge behind its front's lane)
 FACTOR = 2.0  # along the roads at most this times the distance in the plane, on one surface
 
 
