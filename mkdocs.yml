@@ -40,6 +40,7 @@ nav:
       - Hand-backs and insertions: handbacks.md
       - Collisions: collisions.md
       - Speed: speed.md
+      - Motorway jams and bridges: jams.md
   - Configuration: config.md
   - Performance: performance.md
   - Changelog: changelog.md
