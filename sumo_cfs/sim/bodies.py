@@ -14,8 +14,8 @@ Each vehicle's front is followed from step to step (its trail); its back is the 
 one vehicle length back along it, and its rectangle runs from there to the front (centre halfway,
 heading and length along the chord). A vehicle whose trail is shorter than its length (just
 inserted) keeps the full-length rectangle, and a trail is started anew where the vehicle changes
-lanes within its edge (SUMO moves it sideways in one step) or its front moves too far for a step
-(a teleport).
+lanes within its edge (SUMO moves it sideways in one step) or its front moves farther or
+backwards than it can drive in a step (a teleport, or a user's ``moveTo``).
 """
 
 from __future__ import annotations
@@ -26,13 +26,15 @@ import numpy as np
 
 from .sumo.sumo_api import Traffic
 
-JUMP = 100.0  # [m] a front moving this far in one step was moved, not driven
+SLACK = 2.0  # [m] a front's step may exceed 1.5 times the speed's reach by this much
 
 
 class Bodies:
-    """The trails of SUMO's vehicles' fronts, newest point last (module doc)."""
+    """The trails of SUMO's vehicles' fronts, newest point last (module doc); ``T`` [s] is the
+    step length."""
 
-    def __init__(self) -> None:
+    def __init__(self, T: float) -> None:
+        self.T = T
         self._trails: dict[str, list[tuple[float, float]]] = {}
         self._lanes: dict[str, str] = {}
 
@@ -45,7 +47,7 @@ class Bodies:
         x, y, theta, length = bg.x.copy(), bg.y.copy(), bg.theta.copy(), bg.length.copy()
         fx = (bg.x + 0.5 * bg.length * np.cos(bg.theta)).tolist()
         fy = (bg.y + 0.5 * bg.length * np.sin(bg.theta)).tolist()
-        lengths = bg.length.tolist()
+        lengths, speeds = bg.length.tolist(), bg.speed.tolist()
         trails: dict[str, list[tuple[float, float]]] = {}
         for k, (vid, lane) in enumerate(zip(bg.ids, bg.lanes, strict=True)):
             f = (fx[k], fy[k])
@@ -53,7 +55,7 @@ class Bodies:
                 continue
             trail, was = self._trails.get(vid), self._lanes.get(vid, lane)
             if trail is None or (was != lane and was.rsplit("_", 1)[0] == lane.rsplit("_", 1)[0]) \
-                    or math.hypot(f[0] - trail[-1][0], f[1] - trail[-1][1]) > JUMP:
+                    or self._moved(trail[-1], f, float(bg.theta[k]), speeds[k]):
                 trail = [f]
             elif math.hypot(f[0] - trail[-1][0], f[1] - trail[-1][1]) > 1e-3:
                 trail.append(f)
@@ -65,6 +67,14 @@ class Bodies:
                 length[k] = math.hypot(f[0] - back[0], f[1] - back[1])
         self._trails, self._lanes = trails, dict(zip(bg.ids, bg.lanes, strict=True))
         return Traffic(bg.ids, x, y, theta, bg.speed, bg.lanes, length, bg.width)
+
+    def _moved(self, last: tuple[float, float], front: tuple[float, float], theta: float,
+               speed: float) -> bool:
+        """Whether the front went from ``last`` to ``front`` other than by driving one step: farther
+        than 1.5 times its speed's reach (at least 1 m/s) plus :data:`SLACK`, or backwards."""
+        dx, dy = front[0] - last[0], front[1] - last[1]
+        backwards = dx * math.cos(theta) + dy * math.sin(theta) < -SLACK
+        return backwards or math.hypot(dx, dy) > 1.5 * self.T * max(speed, 1.0) + SLACK
 
 
 def _back(trail: list[tuple[float, float]], length: float) -> tuple[float, float] | None:

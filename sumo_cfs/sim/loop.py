@@ -112,7 +112,7 @@ class Loop:
         self.lifecycle = Lifecycle(cfg, net_file, sumo, fleet, coord, supervisor, junctions, sel)
         self.mover = Mover(cfg, p, sumo, fleet, coord, supervisor, bounds, stats)
         on = cfg.sim.sumo_bodies  # SUMO's bodies along their trails in the own check (sim/bodies.py)
-        bodies = Bodies() if (on if on is not None else cfg.controlled is not None) else None
+        bodies = Bodies(p.T_r) if (on if on is not None else cfg.controlled is not None) else None
         self.recorder = Recorder(cfg, sumo, writer, fleet, self.meter, self.stops, stats, bodies,
                                  levels)
         self.t = 0.0

@@ -69,7 +69,7 @@ def test_controlled_cars_among_multimodal_traffic_keep_to_their_lanes(net_file, 
     config = tmp_path / "p.yaml"
     config.write_text(yaml.safe_dump({
         "sumocfg": "p.sumocfg", "controlled": {"vtypes": ["cav"]},
-        "planner": {"kind": planner}, "sim": {"duration": 45.0}}))
+        "planner": {"kind": planner}, "sim": {"duration": 60.0}}))
     checked = CliRunner().invoke(main, ["validate", str(config)])
     assert checked.exit_code == 0, checked.output
     out = tmp_path / "out"

@@ -31,7 +31,7 @@ def test_a_turning_truck_is_its_chord_from_back_to_front():
         a = (s - 20.0) / 6.0
         return (20.0 + 6.0 * math.sin(a), -6.0 + 6.0 * math.cos(a))
 
-    b = Bodies()
+    b = Bodies(0.1)
     for k in range(1, 70):
         s = 0.5 * k
         out = b.place(seen(point(s), point(max(s - L, 0.0)), "E_0"))
@@ -46,8 +46,20 @@ def test_a_turning_truck_is_its_chord_from_back_to_front():
 
 
 def test_a_lane_change_starts_the_trail_anew():
-    b = Bodies()
+    b = Bodies(0.1)
     for k in range(40):
         b.place(seen((float(k), 0.0), (k - L, 0.0), "E_0"))
     out = b.place(seen((40.0, 3.2), (40.0 - L, 3.2), "E_1"))  # SUMO moved it sideways in a step
     assert out.length[0] == L and out.y[0] == pytest.approx(3.2)
+
+
+def test_a_vehicle_moved_back_or_far_in_one_step_starts_its_trail_anew():
+    """A user's ``moveTo`` 28 m back, or a teleport ahead: the body is the full-length rectangle
+    behind the new front, not a chord back to where the front was (which lies ahead of it)."""
+    for jump in (-28.0, 40.0):
+        b = Bodies(0.1)
+        for k in range(40):  # 20 m driven east at 5 m/s: a trail longer than the truck
+            b.place(seen((0.5 * k, 0.0), (0.5 * k - L, 0.0), "E_0"))
+        front = (19.5 + jump, 0.0)
+        out = b.place(seen(front, (front[0] - L, 0.0), "E_0"))
+        assert out.length[0] == L and out.x[0] == pytest.approx(front[0] - L / 2)

@@ -158,7 +158,11 @@ def test_a_route_the_user_changes_is_followed_and_kept_at_the_release(tmp_path, 
     assert "C2N_0" not in set(av0.lane_id)
     assert (av0[av0.lane_id == f"{edge}_0"].controlled == 1).any()  # the planner drove it there
     after = [route for t, *_, route in seen if t > 3.0]
-    assert after and all(route == ("S2C", edge) for route in after)  # not undone at the release
+    # the user's route holds (not undone at the release) up to the junction, and its destination
+    # throughout: inside the junction SUMO may start the route at another movement's incoming edge,
+    # where the bridge's keepRoute=2 move put the car on that movement's internal lane
+    assert after and all(route[-1] == edge for route in after)
+    assert after[0] == ("S2C", edge)
     assert seen[-1][3] == edge and len(seen) < 600  # SUMO drove it to the user's destination
 
 
