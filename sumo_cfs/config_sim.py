@@ -3,7 +3,6 @@ bridge (gap acceptance, speed profile, guard, executed bounds, recovery) and the
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -124,7 +123,7 @@ class SimConfig(_Strict):
     executed_speed_factor: _range(1, 2, open_lo=False) = 1.05
     """Executed speed at most this times `min(lane limit, vType maxSpeed)`."""
     executed_a_lat: _range(0, 50) | None = None
-    """Executed lateral acceleration bound [m/s^2]; unset: max(4, the speed profile's bound)."""
+    """Executed lateral acceleration bound [m/s^2]; unset: max(4, `a_lat_max`), 4 while that is unset."""
     executed_heading_deg: _range(0, 180) = 60.0
     """The executed heading's largest deviation from the route's [deg]."""
     leader_decel: Literal["decel", "emergency"] = "decel"
@@ -168,10 +167,10 @@ class SimConfig(_Strict):
             return self.a_lat_max
         return min(network, A_LAT_MAX) if network is not None and network > 0 else A_LAT_MAX
 
-    def executed_lateral_accel(self, network: Callable[[], float | None] = lambda: None) -> float:
+    def executed_lateral_accel(self) -> float:
         """The executed steps' lateral acceleration bound: ``executed_a_lat``, else the larger of
-        :data:`A_LAT_FLOOR` and the speed profile's bound (:meth:`lateral_accel` of the network's
-        turn-speed bound, which ``network`` reads only then)."""
+        :data:`A_LAT_FLOOR` and the speed profile's bound without a network's (a network's bound
+        only lowers the profile's, never below the floor's reach)."""
         if self.executed_a_lat is not None:
             return self.executed_a_lat
-        return max(A_LAT_FLOOR, self.lateral_accel(network()))
+        return max(A_LAT_FLOOR, self.lateral_accel())

@@ -132,8 +132,8 @@ def test_unset_lateral_bounds_resolve_in_the_sim_section():
     unset = SimConfig()
     assert (unset.lateral_accel(), unset.lateral_accel(5.5), unset.lateral_accel(2.0),
             unset.lateral_accel(0.0)) == (3.0, 3.0, 2.0, 3.0)
-    assert (unset.executed_lateral_accel(), unset.executed_lateral_accel(lambda: 5.5)) == (4.0, 4.0)
+    assert unset.executed_lateral_accel() == 4.0 > unset.lateral_accel(5.5)  # no network raises it
     given = SimConfig(a_lat_max=2.0, executed_a_lat=1.5)
     assert given.lateral_accel(5.5) == 2.0
-    assert given.executed_lateral_accel(lambda: 1 / 0) == 1.5  # the network is not read
+    assert given.executed_lateral_accel() == 1.5
     assert SimConfig(a_lat_max=6.0).executed_lateral_accel() == 6.0

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -22,7 +21,6 @@ from ..config import SimConfig
 from ..planning.following import SIDE_GAP
 from ..planning.reference import Path as RefPath
 from ..planning.reference import speed_profile
-from ..scenarios.routes import turn_speed_limit
 from ..vehicle.bounds import STANDING, Dynamics, StepBounds, accepts, bound_step, safe_accel
 from ..vehicle.model import VehicleState, bicycle_step
 from .levels import Levels
@@ -50,13 +48,13 @@ NO_LEADER = Leader("", math.inf, 0.0, 1.0)
 class ExecutedBounds:
     """The bounds of the taken-over vehicles' steps (``enabled``) and the executed steps' metrics."""
 
-    def __init__(self, sim: SimConfig, net_file: Path, T_r: float, delta_max: float,
+    def __init__(self, sim: SimConfig, T_r: float, delta_max: float,
                  sumo: SumoSession, enabled: bool, levels: Levels | None = None) -> None:
         self.sim, self.T_r, self.enabled = sim, T_r, enabled
         self.levels = levels  # sim.grade_separation: no leader on a road crossing without a junction
         self.L = sim.wheelbase
         self.kappa_max = math.tan(delta_max) / self.L
-        self.a_lat = sim.executed_lateral_accel(lambda: turn_speed_limit(net_file))
+        self.a_lat = sim.executed_lateral_accel()
         self.heading_dev = math.radians(sim.executed_heading_deg)
         self._sumo = sumo
         self.dyn: dict[str, Dynamics] = {}

@@ -92,7 +92,7 @@ class Loop:
                                                   cfg.executed_bounds())
         # the executed-step bounds (on: cfg.executed_bounds()) and metrics of taken-over vehicles,
         # in user scenarios and wherever the bounds are on
-        self.bounds = bounds = ExecutedBounds(cfg.sim, net_file, p.T_r, TrackingLimits().delta_max,
+        self.bounds = bounds = ExecutedBounds(cfg.sim, p.T_r, TrackingLimits().delta_max,
                                               sumo, cfg.executed_bounds(), levels) \
             if sel is not None and not self.sumo_drives \
             and (cfg.controlled is not None or cfg.executed_bounds()) else None

@@ -35,7 +35,7 @@ def test_the_profile_holds_a_lanes_limit_from_the_grid_point_before_it_starts():
 @pytest.mark.parametrize("v0", [5.6, 6.0, 6.5])
 def test_a_car_bounded_into_a_slower_lane_keeps_its_limit(start, v0):
     sim = SimConfig(T_r=0.1, executed_a_lat=4.0)
-    b = ExecutedBounds(sim, None, 0.1, 0.785, None, enabled=True)
+    b = ExecutedBounds(sim, 0.1, 0.785, None, enabled=True)
     b.add("ego", CAR)
     path = RefPath(np.array([[0.0, 0.0], [start, 0.0], [200.0, 0.0]]))
     path.limits = np.array([FAST, SLOW])
@@ -55,7 +55,7 @@ def test_a_step_is_judged_by_its_routes_lane_not_an_internal_lane_sharing_its_st
     """SUMO put a moved car turning right (10.35 m/s) on the left turn from the same lane start
     (8.81 m/s): its step at 9.7 m/s, braking gently, keeps its own lane's limit."""
     sim = SimConfig(T_r=0.1, executed_a_lat=4.0)
-    b = ExecutedBounds(sim, None, 0.1, 0.785, None, enabled=True)
+    b = ExecutedBounds(sim, 0.1, 0.785, None, enabled=True)
     b.add("ego", CAR)
     path = RefPath(np.array([[0.0, 0.0], [50.0, 0.0], [80.0, 0.0]]))
     path.limits = np.array([13.89, 10.35])

@@ -22,7 +22,7 @@ NO_TRAFFIC = Traffic([], *(np.zeros(0),) * 4, [], np.zeros(0), np.zeros(0))
 
 def bounds() -> ExecutedBounds:
     sim = SimConfig(T_r=0.1, executed_a_lat=4.0)
-    b = ExecutedBounds(sim, None, 0.1, 0.785, None, enabled=True)
+    b = ExecutedBounds(sim, 0.1, 0.785, None, enabled=True)
     for vid in ("ego", "stuck"):
         b.add(vid, CAR)
     return b
@@ -70,7 +70,7 @@ def test_oncoming_traffic_in_the_next_lane_does_not_lead(truck_speed, leads):
         def decel(self, vid, emergency=False):
             return 9.0 if emergency else 4.0
 
-    b = ExecutedBounds(SimConfig(T_r=0.1, executed_a_lat=4.0), None, 0.1, 0.785, Sumo(), True)
+    b = ExecutedBounds(SimConfig(T_r=0.1, executed_a_lat=4.0), 0.1, 0.785, Sumo(), True)
     b.add("ego", CAR)
     lead = b.leaders(["ego"], states, {"ego": SIZE}, {"ego": path}, truck)["ego"][0]
     assert (lead.id == "truck") is leads
