@@ -15,8 +15,9 @@ session tells the bridge what happened, from SUMO's state alone:
   SUMO's TraCI bit got a ``changeLane`` (the bridge makes none);
 * a controlled vehicle whose route id changed got a new route (``changeTarget``, ``setRoute``,
   ``setRouteID``), unless the new route is one that the bridge's own ``keepRoute=2`` move makes
-  (:meth:`Watching.rerouted`): a user's route along the edges the vehicle follows anyway (its
-  first edge aside), to the same end, or of the current edge alone, is not told apart from those.
+  (:meth:`Watching.rerouted`): a user's route along the edges the vehicle follows anyway (on an
+  internal lane, its first edge aside), to the same end, or of the current edge alone, is not told
+  apart from those.
 """
 
 from __future__ import annotations
@@ -126,8 +127,8 @@ class Watching(SessionState):
         ``followed``: the edges each one's reference path runs along. A ``keepRoute=2`` move of
         the bridge's own replaces a route that does not continue from where it put the vehicle,
         by the edge it is on alone or by a route along the followed edges to the same end, whose
-        first edge may be another (where the move put the vehicle on another movement's internal
-        lane, SUMO starts the route at that lane's incoming edge); any other new route is the
+        first edge may be another where the move put the vehicle on another movement's internal
+        lane (SUMO starts the route at that lane's incoming edge); any other new route is the
         user's."""
         out: dict[str, tuple[str, ...]] = {}
         v, res, vid = self._vehicle, self._results, None
@@ -140,8 +141,10 @@ class Watching(SessionState):
                 route = tuple(v.getRoute(vid))
                 edge = v.getRoadID(vid) if r[_VAR_LANE_ID] else ""
                 ref = followed[vid]
+                # on an internal lane SUMO starts the route at that lane's incoming edge
+                along = route[1:] if edge.startswith(":") else route
                 if (len(route) == 1 and route[0] == edge) or \
-                        (route[-1] == ref[-1] and set(route[1:]) <= set(ref)):
+                        (route[-1] == ref[-1] and set(along) <= set(ref)):
                     continue
                 prev = self._taken_over.get(vid)
                 if prev is not None:
