@@ -36,14 +36,14 @@ def _passes(a: Array, b: Array, step: float) -> bool:
     if float(np.sum(np.hypot(*np.diff(a, axis=0).T))) <= 0.0:
         return False
     pts, heading = _samples(a, step)
-    close = _distance_to_polyline(pts, b) <= NEAR_DISTANCE
+    dist = _distance_to_polyline(pts, b)
+    close = dist <= NEAR_DISTANCE
     if not close.any():
         return True
     other, other_heading = _samples(b, step)
-    pts, heading = pts[close], heading[close]
+    pts, heading, dist = pts[close], heading[close], dist[close]
     gaps = np.hypot(*(pts[:, None, :] - other[None]).transpose(2, 0, 1))
     nearest = np.argmin(gaps, axis=1)
-    dist = _distance_to_polyline(pts, b)
     rel = heading - other_heading[nearest]
     c = np.cos(rel)
     need = CAR_WIDTH * (1.0 + c) / 2 + CAR_LENGTH / 2 * np.abs(np.sin(rel)) + CAR_CLEARANCE
